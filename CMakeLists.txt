@@ -1,0 +1,75 @@
+# SRMT fleet: distributed actor-learner training of the Shared Recurrent Memory Transformer.
+cmake_minimum_required(VERSION 3.25)
+project(srmt_fleet VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(SRMT_SANITIZE "" CACHE STRING "Sanitizers: empty, address (ASan+UBSan) or thread")
+option(SRMT_WERROR "Treat warnings as errors" OFF)
+option(SRMT_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
+option(SRMT_BUILD_TESTS "Build the tests" ON)
+option(SRMT_BUILD_BENCH "Build the benchmarks" ON)
+
+# Data shipped beside the checkout (../shared/data); tests and benchmarks find it through
+# this compile definition, never through the working directory.
+set(SRMT_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Benchmark maps and scenarios")
+get_filename_component(SRMT_DATA_DIR "${SRMT_DATA_DIR}" ABSOLUTE)
+
+add_library(srmt_warnings INTERFACE)
+target_compile_options(srmt_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+  -Wnon-virtual-dtor -Wcast-align -Woverloaded-virtual -Wno-maybe-uninitialized)
+if(SRMT_WERROR)
+  target_compile_options(srmt_warnings INTERFACE -Werror)
+endif()
+
+if(SRMT_NATIVE)
+  add_compile_options(-march=native)
+endif()
+if(SRMT_SANITIZE STREQUAL "address")
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+elseif(SRMT_SANITIZE STREQUAL "thread")
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(fmt REQUIRED)
+find_package(spdlog REQUIRED)
+
+# SuiteSparse:GraphBLAS (Debian ships the library and header without a CMake package).
+find_path(GRAPHBLAS_INCLUDE_DIR GraphBLAS.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(GRAPHBLAS_LIBRARY graphblas REQUIRED)
+add_library(GraphBLAS::GraphBLAS UNKNOWN IMPORTED)
+set_target_properties(GraphBLAS::GraphBLAS PROPERTIES
+  IMPORTED_LOCATION "${GRAPHBLAS_LIBRARY}"
+  INTERFACE_INCLUDE_DIRECTORIES "${GRAPHBLAS_INCLUDE_DIR}")
+
+if(SRMT_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+
+add_subdirectory(common)
+foreach(dir idl env_server actor learner)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt")
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+if(SRMT_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+if(SRMT_BUILD_BENCH AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt")
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Installs every Debian package SRMT fleet needs to build, test and run. Idempotent: packages
+# already present are skipped, and apt is not touched at all when nothing is missing.
+# Usage: deploy/install-deps.sh [--with-reference]   (reference: python3-torch for the
+# PyTorch reference tests)
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build pkg-config git
+  libfastrtps-dev fastddsgen fastdds-tools
+  libeigen3-dev
+  libsuitesparse-dev libgraphblas-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev libzstd-dev
+  libssl-dev openssl
+  python3 python3-numpy
+)
+if [[ "${1:-}" == "--with-reference" || "${SRMT_WITH_REFERENCE:-0}" == "1" ]]; then
+  packages+=(python3-torch)
+fi
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [[ ${#missing[@]} -eq 0 ]]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}"
+SUDO=""
+if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,69 @@
+// A grid map: free cells and obstacles, positions as (row, col), without POGEMA's padding.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace srmt::env {
+
+struct Pos {
+  int r = 0;
+  int c = 0;
+  friend bool operator==(const Pos&, const Pos&) = default;
+  friend auto operator<=>(const Pos&, const Pos&) = default;
+};
+
+// Obstacle grid, row-major. Cell index = r * cols + c.
+class Grid {
+ public:
+  Grid() = default;
+  Grid(int rows, int cols);  // all free
+  Grid(int rows, int cols, std::vector<uint8_t> obstacles);
+
+  // POGEMA string map: rows separated by '\n' (blank lines and surrounding spaces ignored);
+  // '.' free, '#' obstacle, and the benchmark markers '@' (possible start), '$' (possible
+  // target), '!' (both), which are free cells. Throws std::invalid_argument naming the
+  // offending row/column on any other character or ragged rows.
+  static Grid FromString(std::string_view text);
+  std::string ToString() const;  // '.' and '#', rows joined by '\n'
+
+  int rows() const { return rows_; }
+  int cols() const { return cols_; }
+  int size() const { return rows_ * cols_; }
+  bool InBounds(Pos p) const { return p.r >= 0 && p.r < rows_ && p.c >= 0 && p.c < cols_; }
+  bool IsObstacle(Pos p) const { return obstacles_[Index(p)] != 0; }
+  // Free and inside the map.
+  bool IsFree(Pos p) const { return InBounds(p) && obstacles_[Index(p)] == 0; }
+  int Index(Pos p) const { return p.r * cols_ + p.c; }
+  Pos At(int index) const { return {index / cols_, index % cols_}; }
+  const std::vector<uint8_t>& obstacles() const { return obstacles_; }
+  void SetObstacle(Pos p, bool obstacle) { obstacles_[Index(p)] = obstacle ? 1 : 0; }
+
+  // Benchmark markers kept from FromString (empty when the map had none).
+  const std::vector<Pos>& start_markers() const { return start_markers_; }
+  const std::vector<Pos>& target_markers() const { return target_markers_; }
+
+  // 64-bit content hash (dimensions and obstacles), used as a cache key.
+  uint64_t Hash() const;
+
+  friend bool operator==(const Grid& a, const Grid& b) {
+    return a.rows_ == b.rows_ && a.cols_ == b.cols_ && a.obstacles_ == b.obstacles_;
+  }
+
+ private:
+  int rows_ = 0;
+  int cols_ = 0;
+  std::vector<uint8_t> obstacles_;
+  std::vector<Pos> start_markers_;
+  std::vector<Pos> target_markers_;
+};
+
+// The five actions in POGEMA's order: 0 stay, 1 up, 2 down, 3 left, 4 right.
+inline constexpr int kNumActions = 5;
+inline constexpr int kActionDr[kNumActions] = {0, -1, 1, 0, 0};
+inline constexpr int kActionDc[kNumActions] = {0, 0, 0, -1, 1};
+inline Pos Move(Pos p, int action) { return {p.r + kActionDr[action], p.c + kActionDc[action]}; }
+
+}  // namespace srmt::env

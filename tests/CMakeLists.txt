@@ -1,0 +1,9 @@
+# One test executable per module, each in its own sub-folder; labels: unit, integration,
+# reference, learning, slow.
+add_compile_definitions(SRMT_DATA_DIR="${SRMT_DATA_DIR}"
+                        SRMT_TEST_ASSETS="${CMAKE_CURRENT_SOURCE_DIR}/assets")
+foreach(dir util env nn srmt learner actor transport fleet)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt")
+    add_subdirectory(${dir})
+  endif()
+endforeach()
