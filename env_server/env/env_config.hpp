@@ -1,0 +1,70 @@
+// The environment spec: POGEMA's GridConfig as a plain struct with its defaults, plus the
+// SRMT observation and reward choices, and the validation that rejects bad values by name.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "env_server/map/grid.hpp"
+
+namespace srmt::env {
+
+// How simultaneous moves into the same cell (or through each other) are resolved.
+enum class CollisionSystem { kPriority, kBlockBoth, kSoft };
+// What happens when an agent stands on its goal.
+enum class OnTarget { kFinish, kNothing, kRestart };
+// What the agents see: POGEMA's 3-channel default or the SRMT/Follower preprocessing.
+enum class ObservationType { kDefault, kSrmt };
+// Per-step reward shaping (paper Table 2, plus the lifelong path-following reward).
+enum class RewardType {
+  kSparse,
+  kDense,
+  kDirectional,
+  kDirectionalNegative,
+  kMovingNegative,
+  kLifelongPath
+};
+
+// Parse POGEMA's spellings ("priority", "block_both", "soft", ...); throw std::invalid_argument
+// naming `key` and the bad value.
+CollisionSystem ParseCollisionSystem(std::string_view value,
+                                     std::string_view key = "collision_system");
+OnTarget ParseOnTarget(std::string_view value, std::string_view key = "on_target");
+ObservationType ParseObservationType(std::string_view value,
+                                     std::string_view key = "observation_type");
+RewardType ParseRewardType(std::string_view value, std::string_view key = "reward_type");
+std::string_view ToString(CollisionSystem v);
+std::string_view ToString(OnTarget v);
+std::string_view ToString(ObservationType v);
+std::string_view ToString(RewardType v);
+
+struct EnvConfig {
+  int obs_radius = 5;
+  CollisionSystem collision_system = CollisionSystem::kPriority;
+  OnTarget on_target = OnTarget::kFinish;
+  int max_episode_steps = 64;
+  uint64_t seed = 0;
+  // 0: inferred, len(agents_xy) when given, else 1 (POGEMA). With agents_xy given, a smaller
+  // positive value keeps the first num_agents agents.
+  int num_agents = 0;
+  // Starts as (row, col) on the unpadded map; empty: generated from the seed (POGEMA placing).
+  std::vector<Pos> agents_xy;
+  // Per agent either one goal or a goal sequence (lifelong runs: each reached goal is replaced by
+  // the next one, cycling when used up). Under finish/nothing only the first goal is used. Under
+  // restart with one goal per agent, later goals are drawn from the agent's component.
+  std::vector<std::vector<Pos>> targets_xy;
+  ObservationType observation_type = ObservationType::kDefault;
+  RewardType reward_type = RewardType::kSparse;
+
+  int window() const { return 2 * obs_radius + 1; }
+  // Agents after inference (see num_agents).
+  int ResolvedNumAgents() const;
+  // Throws std::invalid_argument naming the key and value of the first problem: radius < 1,
+  // max_episode_steps < 1, starts/goals outside the map or on obstacles, duplicate starts, goal
+  // count mismatch, goals unreachable from the start, only one of agents_xy/targets_xy given.
+  void Validate(const Grid& grid) const;
+};
+
+}  // namespace srmt::env

@@ -1,0 +1,61 @@
+// Baseline policies behind a tiny interface: positions, targets and the grid in, actions out.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include "env_server/env/rng.hpp"
+#include "env_server/map/distance.hpp"
+#include "env_server/map/grid.hpp"
+
+namespace srmt::env {
+
+struct PolicyInput {
+  const Grid& grid;                 // unpadded map
+  std::span<const Pos> positions;   // (A)
+  std::span<const Pos> targets;     // (A)
+  std::span<const uint8_t> active;  // (A) inactive agents get action 0
+};
+
+class Policy {
+ public:
+  virtual ~Policy() = default;
+  virtual void Reset(uint64_t seed) = 0;
+  // Writes one action (0..4) per agent into `actions` (A).
+  virtual void Act(const PolicyInput& in, std::span<int32_t> actions) = 0;
+};
+
+// The paper's Bottleneck strategy: every agent takes the first move of its shortest path
+// (tie-break kPathTieBreak); when planned moves collide (two agents aiming at one cell, or two
+// swapping cells) the colliding agents stay instead.
+class ShortestPathPolicy : public Policy {
+ public:
+  explicit ShortestPathPolicy(DistanceCache* cache = nullptr);
+  void Reset(uint64_t seed) override;
+  void Act(const PolicyInput& in, std::span<int32_t> actions) override;
+
+ private:
+  DistanceCache* cache_;
+  std::vector<std::shared_ptr<const DistanceField>> fields_;  // (A) per current target
+  std::vector<Pos> planned_;                                  // (A)
+};
+
+// Uniform actions from a seeded xoshiro stream.
+class RandomPolicy : public Policy {
+ public:
+  explicit RandomPolicy(uint64_t seed = 0) : rng_(seed) {}
+  void Reset(uint64_t seed) override { rng_.Seed(seed); }
+  void Act(const PolicyInput& in, std::span<int32_t> actions) override;
+
+ private:
+  Rng rng_;
+};
+
+// "shortest-path" or "random"; throws std::invalid_argument naming the value otherwise.
+std::unique_ptr<Policy> MakePolicy(std::string_view name, uint64_t seed = 0,
+                                   DistanceCache* cache = nullptr);
+
+}  // namespace srmt::env
