@@ -1,0 +1,226 @@
+// Dense layers on Eigen maps; explicitly instantiated for float and double.
+#include "common/nn/layers.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/nn/tensor.hpp"
+
+namespace srmt::nn {
+
+namespace {
+int g_num_threads = 1;
+}
+
+void SetNumThreads(int n) {
+  g_num_threads = std::max(1, n);
+  omp_set_num_threads(g_num_threads);
+  Eigen::setNbThreads(g_num_threads);
+}
+int NumThreads() { return g_num_threads; }
+
+template <typename T>
+void linear_forward(T* out, const T* inp, const T* weight, const T* bias, int64_t N, int64_t C,
+                    int64_t OC) {
+  MapMat<T> o(out, N, OC);
+  o.noalias() = CMapMat<T>(inp, N, C) * CMapMat<T>(weight, OC, C).transpose();
+  if (bias) o.rowwise() += CMapRow<T>(bias, OC);
+}
+
+template <typename T>
+void linear_backward(T* dinp, T* dweight, T* dbias, const T* dout, const T* inp, const T* weight,
+                     int64_t N, int64_t C, int64_t OC) {
+  CMapMat<T> g(dout, N, OC);
+  if (dinp) MapMat<T>(dinp, N, C).noalias() += g * CMapMat<T>(weight, OC, C);
+  if (dweight) MapMat<T>(dweight, OC, C).noalias() += g.transpose() * CMapMat<T>(inp, N, C);
+  if (dbias) MapRow<T>(dbias, OC) += g.colwise().sum();
+}
+
+template <typename T>
+void conv1d_forward(T* out, const T* inp, const T* weight, const T* bias, int64_t N, int64_t C,
+                    int64_t OC) {
+  MapMat<T> o(out, N, OC);
+  o.noalias() = CMapMat<T>(inp, N, C) * CMapMat<T>(weight, C, OC);
+  if (bias) o.rowwise() += CMapRow<T>(bias, OC);
+}
+
+template <typename T>
+void conv1d_backward(T* dinp, T* dweight, T* dbias, const T* dout, const T* inp, const T* weight,
+                     int64_t N, int64_t C, int64_t OC) {
+  CMapMat<T> g(dout, N, OC);
+  if (dinp) MapMat<T>(dinp, N, C).noalias() += g * CMapMat<T>(weight, C, OC).transpose();
+  if (dweight) MapMat<T>(dweight, C, OC).noalias() += CMapMat<T>(inp, N, C).transpose() * g;
+  if (dbias) MapRow<T>(dbias, OC) += g.colwise().sum();
+}
+
+template <typename T>
+void relu_forward(T* out, const T* inp, int64_t n) {
+  for (int64_t i = 0; i < n; ++i) out[i] = inp[i] > T(0) ? inp[i] : T(0);
+}
+
+template <typename T>
+void relu_backward(T* dinp, const T* dout, const T* out, int64_t n) {
+  for (int64_t i = 0; i < n; ++i) dinp[i] += out[i] > T(0) ? dout[i] : T(0);
+}
+
+// gelu_new(x) = 0.5 x (1 + tanh(sqrt(2/pi) (x + 0.044715 x^3)))
+constexpr double kGeluScale = 0.7978845608028654;  // sqrt(2/pi)
+
+template <typename T>
+void gelu_forward(T* out, const T* inp, int64_t n) {
+  for (int64_t i = 0; i < n; ++i) {
+    const T x = inp[i];
+    const T u = T(kGeluScale) * (x + T(0.044715) * x * x * x);
+    out[i] = T(0.5) * x * (T(1) + std::tanh(u));
+  }
+}
+
+template <typename T>
+void gelu_backward(T* dinp, const T* dout, const T* inp, int64_t n) {
+  for (int64_t i = 0; i < n; ++i) {
+    const T x = inp[i];
+    const T u = T(kGeluScale) * (x + T(0.044715) * x * x * x);
+    const T t = std::tanh(u);
+    const T du = T(kGeluScale) * (T(1) + T(3 * 0.044715) * x * x);
+    const T g = T(0.5) * (T(1) + t) + T(0.5) * x * (T(1) - t * t) * du;
+    dinp[i] += g * dout[i];
+  }
+}
+
+template <typename T>
+void layernorm_forward(T* out, T* mean, T* rstd, const T* inp, const T* weight, const T* bias,
+                       int64_t N, int64_t C, double eps) {
+  for (int64_t r = 0; r < N; ++r) {
+    CMapRow<T> x(inp + r * C, C);
+    const T m = x.mean();
+    const T var = (x.array() - m).square().mean();
+    const T s = T(1) / std::sqrt(var + T(eps));
+    MapRow<T>(out + r * C, C) =
+        ((x.array() - m) * s) * CMapRow<T>(weight, C).array() + CMapRow<T>(bias, C).array();
+    if (mean) mean[r] = m;
+    if (rstd) rstd[r] = s;
+  }
+}
+
+template <typename T>
+void layernorm_backward(T* dinp, T* dweight, T* dbias, const T* dout, const T* inp, const T* weight,
+                        const T* mean, const T* rstd, int64_t N, int64_t C) {
+  Eigen::Array<T, 1, Eigen::Dynamic> xhat(C), dxhat(C);
+  for (int64_t r = 0; r < N; ++r) {
+    CMapRow<T> g(dout + r * C, C);
+    xhat = (CMapRow<T>(inp + r * C, C).array() - mean[r]) * rstd[r];
+    dxhat = g.array() * CMapRow<T>(weight, C).array();
+    if (dweight) MapRow<T>(dweight, C).array() += g.array() * xhat;
+    if (dbias) MapRow<T>(dbias, C) += g;
+    if (dinp) {
+      const T mean_d = dxhat.mean();
+      const T mean_dx = (dxhat * xhat).mean();
+      MapRow<T>(dinp + r * C, C).array() += (dxhat - mean_d - xhat * mean_dx) * rstd[r];
+    }
+  }
+}
+
+template <typename T>
+void embedding_forward(T* out, const int32_t* ids, const T* table, int64_t N, int64_t C) {
+  for (int64_t i = 0; i < N; ++i) std::copy_n(table + int64_t(ids[i]) * C, C, out + i * C);
+}
+
+template <typename T>
+void embedding_backward(T* dtable, const T* dout, const int32_t* ids, int64_t N, int64_t C) {
+  for (int64_t i = 0; i < N; ++i)
+    MapRow<T>(dtable + int64_t(ids[i]) * C, C) += CMapRow<T>(dout + i * C, C);
+}
+
+template <typename T>
+void dropout_forward(T* out, T* mask, const T* inp, int64_t n, double p, std::mt19937_64& rng) {
+  if (p <= 0) {
+    std::copy_n(inp, n, out);
+    std::fill_n(mask, n, T(1));
+    return;
+  }
+  std::bernoulli_distribution keep(1.0 - p);
+  const T scale = T(1.0 / (1.0 - p));
+  for (int64_t i = 0; i < n; ++i) {
+    mask[i] = keep(rng) ? scale : T(0);
+    out[i] = inp[i] * mask[i];
+  }
+}
+
+template <typename T>
+void dropout_backward(T* dinp, const T* dout, const T* mask, int64_t n) {
+  for (int64_t i = 0; i < n; ++i) dinp[i] += dout[i] * mask[i];
+}
+
+template <typename T>
+void categorical_forward(T* log_prob, T* entropy, const T* logits, const int32_t* actions,
+                         int64_t N, int64_t A) {
+  for (int64_t r = 0; r < N; ++r) {
+    const T* l = logits + r * A;
+    const T mx = *std::max_element(l, l + A);
+    T sum = 0;
+    for (int64_t j = 0; j < A; ++j) sum += std::exp(l[j] - mx);
+    const T lse = mx + std::log(sum);
+    if (log_prob) log_prob[r] = l[actions[r]] - lse;
+    if (entropy) {
+      T h = 0;
+      for (int64_t j = 0; j < A; ++j) {
+        const T lp = l[j] - lse;
+        h -= std::exp(lp) * lp;
+      }
+      entropy[r] = h;
+    }
+  }
+}
+
+template <typename T>
+void categorical_backward(T* dlogits, const T* dlog_prob, const T* dentropy, const T* logits,
+                          const int32_t* actions, int64_t N, int64_t A) {
+  for (int64_t r = 0; r < N; ++r) {
+    const T* l = logits + r * A;
+    const T mx = *std::max_element(l, l + A);
+    T sum = 0;
+    for (int64_t j = 0; j < A; ++j) sum += std::exp(l[j] - mx);
+    const T lse = mx + std::log(sum);
+    T h = 0;
+    for (int64_t j = 0; j < A; ++j) h -= std::exp(l[j] - lse) * (l[j] - lse);
+    for (int64_t j = 0; j < A; ++j) {
+      const T lp = l[j] - lse;
+      const T p = std::exp(lp);
+      T g = 0;
+      if (dlog_prob) g += dlog_prob[r] * ((j == actions[r] ? T(1) : T(0)) - p);
+      if (dentropy) g += dentropy[r] * (-p * (lp + h));
+      dlogits[r * A + j] += g;
+    }
+  }
+}
+
+#define SRMT_INSTANTIATE(T)                                                                        \
+  template void linear_forward<T>(T*, const T*, const T*, const T*, int64_t, int64_t, int64_t);    \
+  template void linear_backward<T>(T*, T*, T*, const T*, const T*, const T*, int64_t, int64_t,     \
+                                   int64_t);                                                       \
+  template void conv1d_forward<T>(T*, const T*, const T*, const T*, int64_t, int64_t, int64_t);    \
+  template void conv1d_backward<T>(T*, T*, T*, const T*, const T*, const T*, int64_t, int64_t,     \
+                                   int64_t);                                                       \
+  template void relu_forward<T>(T*, const T*, int64_t);                                            \
+  template void relu_backward<T>(T*, const T*, const T*, int64_t);                                 \
+  template void gelu_forward<T>(T*, const T*, int64_t);                                            \
+  template void gelu_backward<T>(T*, const T*, const T*, int64_t);                                 \
+  template void layernorm_forward<T>(T*, T*, T*, const T*, const T*, const T*, int64_t, int64_t,   \
+                                     double);                                                      \
+  template void layernorm_backward<T>(T*, T*, T*, const T*, const T*, const T*, const T*,          \
+                                      const T*, int64_t, int64_t);                                 \
+  template void embedding_forward<T>(T*, const int32_t*, const T*, int64_t, int64_t);              \
+  template void embedding_backward<T>(T*, const T*, const int32_t*, int64_t, int64_t);             \
+  template void dropout_forward<T>(T*, T*, const T*, int64_t, double, std::mt19937_64&);           \
+  template void dropout_backward<T>(T*, const T*, const T*, int64_t);                              \
+  template void categorical_forward<T>(T*, T*, const T*, const int32_t*, int64_t, int64_t);        \
+  template void categorical_backward<T>(T*, const T*, const T*, const T*, const int32_t*, int64_t, \
+                                        int64_t);
+
+SRMT_INSTANTIATE(float)
+SRMT_INSTANTIATE(double)
+#undef SRMT_INSTANTIATE
+
+}  // namespace srmt::nn

@@ -1,0 +1,30 @@
+// Row-major Eigen views over raw buffers, the one way the layers touch matrices.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+
+namespace srmt::nn {
+
+template <typename T>
+using MatRM = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+template <typename T>
+using MapMat = Eigen::Map<MatRM<T>>;
+template <typename T>
+using CMapMat = Eigen::Map<const MatRM<T>>;
+template <typename T>
+using Vec = Eigen::Matrix<T, Eigen::Dynamic, 1>;
+template <typename T>
+using MapVec = Eigen::Map<Vec<T>>;
+template <typename T>
+using CMapVec = Eigen::Map<const Vec<T>>;
+template <typename T>
+using MapRow = Eigen::Map<Eigen::Matrix<T, 1, Eigen::Dynamic>>;
+template <typename T>
+using CMapRow = Eigen::Map<const Eigen::Matrix<T, 1, Eigen::Dynamic>>;
+
+// Number of threads the layers and Eigen may use (OpenMP); 1 disables threading.
+void SetNumThreads(int n);
+int NumThreads();
+
+}  // namespace srmt::nn

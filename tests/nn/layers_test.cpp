@@ -1,0 +1,296 @@
+// Finite-difference checks (double) of every nn layer's backward, and forward spot checks.
+#include "common/nn/layers.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "common/nn/attention.hpp"
+#include "common/nn/conv.hpp"
+#include "common/nn/params.hpp"
+#include "tests/nn/gradcheck.hpp"
+
+namespace srmt::nn {
+namespace {
+
+using testing::Dot;
+using testing::ExpectGradClose;
+using testing::RandomVector;
+using V = std::vector<double>;
+
+TEST(Linear, GradientsMatchFiniteDifferences) {
+  std::mt19937_64 rng(1);
+  const int64_t N = 5, C = 4, OC = 3;
+  V x = RandomVector(N * C, rng), w = RandomVector(OC * C, rng), b = RandomVector(OC, rng);
+  V cot = RandomVector(N * OC, rng), out(N * OC);
+  auto loss = [&] {
+    linear_forward(out.data(), x.data(), w.data(), b.data(), N, C, OC);
+    return Dot(out, cot);
+  };
+  V dx(N * C, 0), dw(OC * C, 0), db(OC, 0);
+  linear_backward(dx.data(), dw.data(), db.data(), cot.data(), x.data(), w.data(), N, C, OC);
+  ExpectGradClose("dx", loss, x, dx);
+  ExpectGradClose("dw", loss, w, dw);
+  ExpectGradClose("db", loss, b, db);
+}
+
+TEST(Conv1D, GradientsMatchFiniteDifferences) {
+  std::mt19937_64 rng(2);
+  const int64_t N = 4, C = 3, OC = 6;
+  V x = RandomVector(N * C, rng), w = RandomVector(C * OC, rng), b = RandomVector(OC, rng);
+  V cot = RandomVector(N * OC, rng), out(N * OC);
+  auto loss = [&] {
+    conv1d_forward(out.data(), x.data(), w.data(), b.data(), N, C, OC);
+    return Dot(out, cot);
+  };
+  V dx(N * C, 0), dw(C * OC, 0), db(OC, 0);
+  conv1d_backward(dx.data(), dw.data(), db.data(), cot.data(), x.data(), w.data(), N, C, OC);
+  ExpectGradClose("dx", loss, x, dx);
+  ExpectGradClose("dw", loss, w, dw);
+  ExpectGradClose("db", loss, b, db);
+  // Conv1D is x W + b with W (C,OC).
+  conv1d_forward(out.data(), x.data(), w.data(), b.data(), N, C, OC);
+  double e = b[2];
+  for (int64_t c = 0; c < C; ++c) e += x[1 * C + c] * w[c * OC + 2];
+  EXPECT_NEAR(out[1 * OC + 2], e, 1e-12);
+}
+
+TEST(Pointwise, ReluGeluGradients) {
+  std::mt19937_64 rng(3);
+  const int64_t n = 50;
+  V x = RandomVector(n, rng), cot = RandomVector(n, rng), out(n);
+  auto gelu_loss = [&] {
+    gelu_forward(out.data(), x.data(), n);
+    return Dot(out, cot);
+  };
+  V dx(n, 0);
+  gelu_backward(dx.data(), cot.data(), x.data(), n);
+  ExpectGradClose("gelu", gelu_loss, x, dx);
+  // gelu_new(1) from its definition.
+  double one = 1.0, g;
+  gelu_forward(&g, &one, 1);
+  EXPECT_NEAR(g, 0.5 * (1 + std::tanh(std::sqrt(2 / M_PI) * (1 + 0.044715))), 1e-12);
+
+  auto relu_loss = [&] {
+    relu_forward(out.data(), x.data(), n);
+    return Dot(out, cot);
+  };
+  relu_loss();
+  V rx(n, 0);
+  relu_backward(rx.data(), cot.data(), out.data(), n);
+  ExpectGradClose("relu", relu_loss, x, rx);
+}
+
+TEST(LayerNorm, GradientsMatchFiniteDifferences) {
+  std::mt19937_64 rng(4);
+  const int64_t N = 3, C = 7;
+  V x = RandomVector(N * C, rng), w = RandomVector(C, rng), b = RandomVector(C, rng);
+  V cot = RandomVector(N * C, rng), out(N * C), mean(N), rstd(N);
+  auto loss = [&] {
+    layernorm_forward(out.data(), mean.data(), rstd.data(), x.data(), w.data(), b.data(), N, C);
+    return Dot(out, cot);
+  };
+  loss();
+  V dx(N * C, 0), dw(C, 0), db(C, 0);
+  layernorm_backward(dx.data(), dw.data(), db.data(), cot.data(), x.data(), w.data(), mean.data(),
+                     rstd.data(), N, C);
+  ExpectGradClose("dx", loss, x, dx);
+  ExpectGradClose("dw", loss, w, dw);
+  ExpectGradClose("db", loss, b, db);
+}
+
+TEST(Embedding, GradientsMatchFiniteDifferences) {
+  std::mt19937_64 rng(5);
+  const int64_t V_ = 6, C = 3, N = 5;
+  std::vector<int32_t> ids = {0, 2, 2, 5, 1};
+  V table = RandomVector(V_ * C, rng), cot = RandomVector(N * C, rng), out(N * C);
+  auto loss = [&] {
+    embedding_forward(out.data(), ids.data(), table.data(), N, C);
+    return Dot(out, cot);
+  };
+  V dt(V_ * C, 0);
+  embedding_backward(dt.data(), cot.data(), ids.data(), N, C);
+  ExpectGradClose("dtable", loss, table, dt);
+}
+
+TEST(Categorical, LogProbEntropyGradients) {
+  std::mt19937_64 rng(6);
+  const int64_t N = 4, A = 5;
+  std::vector<int32_t> act = {0, 4, 2, 2};
+  V logits = RandomVector(N * A, rng), clp = RandomVector(N, rng), cent = RandomVector(N, rng);
+  V lp(N), ent(N);
+  auto loss = [&] {
+    categorical_forward(lp.data(), ent.data(), logits.data(), act.data(), N, A);
+    return Dot(lp, clp) + Dot(ent, cent);
+  };
+  V dl(N * A, 0);
+  categorical_backward(dl.data(), clp.data(), cent.data(), logits.data(), act.data(), N, A);
+  ExpectGradClose("dlogits", loss, logits, dl);
+  // Uniform logits: entropy log(A), log-prob -log(A).
+  V u(A, 0.3);
+  int32_t a0 = 1;
+  double l1, e1;
+  categorical_forward(&l1, &e1, u.data(), &a0, 1, A);
+  EXPECT_NEAR(e1, std::log(5.0), 1e-12);
+  EXPECT_NEAR(l1, -std::log(5.0), 1e-12);
+}
+
+TEST(Dropout, MaskScalesAndGradientsFollow) {
+  std::mt19937_64 rng(7);
+  const int64_t n = 10000;
+  V x(n, 1.0), out(n), mask(n);
+  dropout_forward(out.data(), mask.data(), x.data(), n, 0.1, rng);
+  int64_t zeros = 0;
+  for (int64_t i = 0; i < n; ++i) {
+    if (out[i] == 0)
+      ++zeros;
+    else
+      EXPECT_NEAR(out[i], 1.0 / 0.9, 1e-12);
+  }
+  EXPECT_NEAR(double(zeros) / n, 0.1, 0.02);
+  V dx(n, 0), cot(n, 2.0);
+  dropout_backward(dx.data(), cot.data(), mask.data(), n);
+  for (int64_t i = 0; i < n; ++i) EXPECT_EQ(dx[i], 2.0 * mask[i]);
+  // p = 0 is the identity.
+  dropout_forward(out.data(), mask.data(), x.data(), n, 0.0, rng);
+  for (int64_t i = 0; i < n; ++i) EXPECT_EQ(out[i], 1.0);
+}
+
+TEST(Conv3x3, MatchesDirectConvolutionAndGradients) {
+  std::mt19937_64 rng(8);
+  const int64_t B = 2, H = 4, W = 5, C = 3, OC = 4;
+  V x = RandomVector(B * C * H * W, rng), w = RandomVector(OC * C * 9, rng),
+    b = RandomVector(OC, rng);
+  V ref(B * OC * H * W), xl(B * H * W * C), out(B * H * W * OC), outc(B * OC * H * W);
+  conv3x3_reference(ref.data(), x.data(), w.data(), b.data(), B, H, W, C, OC);
+  nchw_to_nhwc(xl.data(), x.data(), B, C, H, W);
+  conv3x3_forward(out.data(), xl.data(), w.data(), b.data(), B, H, W, C, OC);
+  nhwc_to_nchw(outc.data(), out.data(), B, OC, H, W);
+  for (size_t i = 0; i < ref.size(); ++i) EXPECT_NEAR(outc[i], ref[i], 1e-12);
+
+  V cot = RandomVector(B * H * W * OC, rng);
+  auto loss = [&] {
+    conv3x3_forward(out.data(), xl.data(), w.data(), b.data(), B, H, W, C, OC);
+    return Dot(out, cot);
+  };
+  V dx(xl.size(), 0), dw(w.size(), 0), db(OC, 0);
+  conv3x3_backward(dx.data(), dw.data(), db.data(), cot.data(), xl.data(), w.data(), B, H, W, C,
+                   OC);
+  ExpectGradClose("dinp", loss, xl, dx);
+  ExpectGradClose("dweight", loss, w, dw);
+  ExpectGradClose("dbias", loss, b, db);
+}
+
+TEST(Attention, CausalSelfAttentionGradients) {
+  std::mt19937_64 rng(9);
+  const int64_t B = 2, T = 4, C = 6, NH = 2;
+  V qkv = RandomVector(B * T * 3 * C, rng), cot = RandomVector(B * T * C, rng);
+  V out(B * T * C), att(B * NH * T * T);
+  std::vector<int32_t> pos = {0, 1, 2, 3};
+  AttentionShape s{B, T, T, C, NH, 3 * C, T * 3 * C, 3 * C, T * 3 * C};
+  auto loss = [&] {
+    attention_forward<double>(out.data(), att.data(), nullptr, qkv.data(), qkv.data() + C,
+                              qkv.data() + 2 * C, nullptr, pos.data(), s);
+    return Dot(out, cot);
+  };
+  loss();
+  // Causality: the first query sees only the first key, so its output is v_0.
+  for (int64_t c = 0; c < C; ++c) EXPECT_NEAR(out[c], qkv[2 * C + c], 1e-12);
+  V d(qkv.size(), 0);
+  attention_backward<double>(d.data(), d.data() + C, d.data() + 2 * C, cot.data(), att.data(),
+                             nullptr, qkv.data(), qkv.data() + C, qkv.data() + 2 * C, nullptr,
+                             pos.data(), s);
+  ExpectGradClose("dqkv", loss, qkv, d);
+}
+
+TEST(Attention, CrossAttentionToSharedSetsWithDropout) {
+  std::mt19937_64 rng(10);
+  const int64_t B = 3, Tq = 2, Nk = 5, C = 4, NH = 2, G = 2;
+  V q = RandomVector(B * Tq * C, rng), kv = RandomVector(G * Nk * 2 * C, rng);
+  V cot = RandomVector(B * Tq * C, rng), out(B * Tq * C), att(B * NH * Tq * Nk),
+    mask(B * NH * Tq * Nk);
+  std::vector<int32_t> set = {1, 0, 1};
+  AttentionShape s{B, Tq, Nk, C, NH, C, Tq * C, 2 * C, Nk * 2 * C};
+  std::mt19937_64 drop_rng(11);
+  attention_forward<double>(out.data(), att.data(), mask.data(), q.data(), kv.data(), kv.data() + C,
+                            set.data(), nullptr, s, 0.3, &drop_rng);
+  auto loss = [&] {  // fixed mask, as in one training step
+    attention_forward<double>(out.data(), att.data(), nullptr, q.data(), kv.data(), kv.data() + C,
+                              set.data(), nullptr, s);
+    // re-apply the stored dropout mask by recomputing with it
+    V o2(out.size(), 0);
+    const int64_t hs = C / NH;
+    for (int64_t b = 0; b < B; ++b)
+      for (int64_t h = 0; h < NH; ++h)
+        for (int64_t i = 0; i < Tq; ++i)
+          for (int64_t j = 0; j < Nk; ++j) {
+            const int64_t a = ((b * NH + h) * Tq + i) * Nk + j;
+            for (int64_t c = 0; c < hs; ++c)
+              o2[(b * Tq + i) * C + h * hs + c] +=
+                  att[a] * mask[a] * kv[(set[b] * Nk + j) * 2 * C + C + h * hs + c];
+          }
+    return Dot(o2, cot);
+  };
+  loss();
+  V att_saved = att;
+  V dq(q.size(), 0), dkv(kv.size(), 0);
+  attention_backward<double>(dq.data(), dkv.data(), dkv.data() + C, cot.data(), att_saved.data(),
+                             mask.data(), q.data(), kv.data(), kv.data() + C, set.data(), nullptr,
+                             s);
+  ExpectGradClose("dq", loss, q, dq);
+  ExpectGradClose("dkv", loss, kv, dkv);
+}
+
+TEST(Adam, MatchesTorchFormulaAndSkipsInactiveTail) {
+  std::vector<double> p = {1.0, -2.0, 3.0}, g = {0.5, -0.25, 0.0};
+  Adam<double> adam(3);
+  AdamConfig cfg;
+  cfg.lr = 0.1;
+  adam.Step(p.data(), g.data(), 2, cfg);
+  // First step: m_hat = g, v_hat = g^2, update lr * g/(|g| + eps).
+  EXPECT_NEAR(p[0], 1.0 - 0.1 * 0.5 / (0.5 + 1e-6), 1e-12);
+  EXPECT_NEAR(p[1], -2.0 + 0.1 * 0.25 / (0.25 + 1e-6), 1e-12);
+  EXPECT_EQ(p[2], 3.0);
+  adam.Step(p.data(), g.data(), 2, cfg);
+  const double m = 0.9 * 0.1 * 0.5 + 0.1 * 0.5, v = 0.999 * 0.001 * 0.25 + 0.001 * 0.25;
+  const double upd = 0.1 / (1 - 0.81) * m / (std::sqrt(v) / std::sqrt(1 - 0.998001) + 1e-6);
+  EXPECT_NEAR(p[0], 1.0 - 0.1 * 0.5 / (0.5 + 1e-6) - upd, 1e-12);
+}
+
+TEST(ClipGradNorm, ScalesOnlyAboveMax) {
+  std::vector<double> g = {3.0, 4.0};
+  EXPECT_NEAR(clip_grad_norm(g.data(), 2, 10.0), 5.0, 1e-12);
+  EXPECT_EQ(g[0], 3.0);
+  clip_grad_norm(g.data(), 2, 1.0);
+  EXPECT_NEAR(std::hypot(g[0], g[1]), 1.0, 1e-5);
+}
+
+TEST(OrthogonalInit, RowsOrColumnsAreOrthonormalTimesGain) {
+  std::mt19937_64 rng(12);
+  for (auto [r, c] : {std::pair<int64_t, int64_t>{8, 3}, {3, 8}, {5, 5}}) {
+    std::vector<double> w(r * c);
+    orthogonal_init(w.data(), r, c, 2.0, rng);
+    const int64_t k = std::min(r, c);
+    for (int64_t a = 0; a < k; ++a)
+      for (int64_t b = 0; b < k; ++b) {
+        double s = 0;
+        for (int64_t i = 0; i < std::max(r, c); ++i)
+          s += r >= c ? w[i * c + a] * w[i * c + b] : w[a * c + i] * w[b * c + i];
+        EXPECT_NEAR(s, a == b ? 4.0 : 0.0, 1e-10);
+      }
+  }
+}
+
+TEST(ParamLayout, OffsetsInOrderAndDuplicatesRefused) {
+  ParamLayout l;
+  EXPECT_EQ(l.Add("a", {2, 3}), 0);
+  EXPECT_EQ(l.Add("b", {4}), 6);
+  EXPECT_EQ(l.total(), 10);
+  EXPECT_EQ(l.At("b").numel, 4);
+  EXPECT_THROW(l.Add("a", {1}), std::exception);
+  EXPECT_THROW(l.At("zz"), std::exception);
+}
+
+}  // namespace
+}  // namespace srmt::nn
