@@ -1,0 +1,135 @@
+// ModelConfig validation, presets and JSON form.
+#include "common/srmt/config.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include "common/util/check.hpp"
+
+namespace srmt::model {
+
+const char* CoreName(CoreKind core) {
+  switch (core) {
+    case CoreKind::kSrmt:
+      return "srmt";
+    case CoreKind::kRmt:
+      return "rmt";
+    case CoreKind::kAttention:
+      return "attention";
+    case CoreKind::kEmpty:
+      return "empty";
+    case CoreKind::kGru:
+      return "gru";
+  }
+  return "?";
+}
+
+CoreKind ParseCore(const std::string& name) {
+  for (CoreKind c :
+       {CoreKind::kSrmt, CoreKind::kRmt, CoreKind::kAttention, CoreKind::kEmpty, CoreKind::kGru})
+    if (name == CoreName(c)) return c;
+  SRMT_CHECK(false, "core: unknown core '{}' (srmt, rmt, attention, empty, gru)", name);
+  return CoreKind::kSrmt;
+}
+
+void ModelConfig::Validate() const {
+  SRMT_CHECK(obs_channels >= 1, "obs_channels must be >= 1, got {}", obs_channels);
+  SRMT_CHECK(obs_size >= 1, "obs_size must be >= 1, got {}", obs_size);
+  SRMT_CHECK(num_filters >= 1, "num_filters must be >= 1, got {}", num_filters);
+  SRMT_CHECK(num_res_blocks >= 0, "num_res_blocks must be >= 0, got {}", num_res_blocks);
+  SRMT_CHECK(hidden_size >= 1, "hidden_size must be >= 1, got {}", hidden_size);
+  SRMT_CHECK(num_heads >= 1 && hidden_size % num_heads == 0,
+             "num_heads must divide hidden_size ({} vs {})", num_heads, hidden_size);
+  SRMT_CHECK(history_len >= 0, "history_len must be >= 0, got {}", history_len);
+  SRMT_CHECK(num_actions >= 1, "num_actions must be >= 1, got {}", num_actions);
+  SRMT_CHECK(max_position_embeddings >= history_len + 2,
+             "max_position_embeddings must be >= history_len + 2 ({} vs {})",
+             max_position_embeddings, history_len + 2);
+  SRMT_CHECK(dropout >= 0 && dropout < 1, "dropout must be in [0, 1), got {}", dropout);
+  SRMT_CHECK(layer_norm_eps > 0, "layer_norm_eps must be > 0, got {}", layer_norm_eps);
+}
+
+std::string ModelConfig::ToJson() const {
+  nlohmann::ordered_json j;
+  j["core"] = CoreName(core);
+  j["obs_channels"] = obs_channels;
+  j["obs_size"] = obs_size;
+  j["num_filters"] = num_filters;
+  j["num_res_blocks"] = num_res_blocks;
+  j["hidden_size"] = hidden_size;
+  j["num_heads"] = num_heads;
+  j["history_len"] = history_len;
+  j["num_actions"] = num_actions;
+  j["max_position_embeddings"] = max_position_embeddings;
+  j["dropout"] = dropout;
+  j["layer_norm_eps"] = layer_norm_eps;
+  return j.dump();
+}
+
+ModelConfig ModelConfig::FromJson(const std::string& text) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    SRMT_CHECK(false, "model config is not valid JSON: {}", e.what());
+  }
+  SRMT_CHECK(j.is_object(), "model config must be a JSON object");
+  ModelConfig c;
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string& k = it.key();
+    try {
+      if (k == "core")
+        c.core = ParseCore(it->get<std::string>());
+      else if (k == "obs_channels")
+        c.obs_channels = it->get<int>();
+      else if (k == "obs_size")
+        c.obs_size = it->get<int>();
+      else if (k == "num_filters")
+        c.num_filters = it->get<int>();
+      else if (k == "num_res_blocks")
+        c.num_res_blocks = it->get<int>();
+      else if (k == "hidden_size")
+        c.hidden_size = it->get<int>();
+      else if (k == "num_heads")
+        c.num_heads = it->get<int>();
+      else if (k == "history_len")
+        c.history_len = it->get<int>();
+      else if (k == "num_actions")
+        c.num_actions = it->get<int>();
+      else if (k == "max_position_embeddings")
+        c.max_position_embeddings = it->get<int>();
+      else if (k == "dropout")
+        c.dropout = it->get<double>();
+      else if (k == "layer_norm_eps")
+        c.layer_norm_eps = it->get<double>();
+      else
+        SRMT_CHECK(false, "model config: unknown key '{}'", k);
+    } catch (const nlohmann::json::exception& e) {
+      SRMT_CHECK(false, "model config key '{}' has the wrong type: {}", k, e.what());
+    }
+  }
+  c.Validate();
+  return c;
+}
+
+ModelConfig Preset(const std::string& name, CoreKind core) {
+  ModelConfig c;
+  c.core = core;
+  if (name == "bottleneck") {
+    c.obs_size = 5;
+    c.num_filters = 8;
+    c.num_res_blocks = 1;
+    c.hidden_size = 16;
+    c.num_heads = 4;
+  } else if (name == "lifelong") {
+    c.obs_size = 11;
+    c.num_filters = 64;
+    c.num_res_blocks = 8;
+    c.hidden_size = 512;
+    c.num_heads = 8;
+  } else {
+    SRMT_CHECK(false, "preset: unknown preset '{}' (bottleneck, lifelong)", name);
+  }
+  return c;
+}
+
+}  // namespace srmt::model
