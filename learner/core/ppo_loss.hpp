@@ -1,0 +1,70 @@
+// PPO loss over a minibatch, forward and backward w.r.t. action logits and values (Sample
+// Factory's).
+#pragma once
+
+#include <cstdint>
+
+namespace srmt::learner {
+
+struct PpoLossConfig {
+  double ppo_clip_ratio = 0.2;  // e; ratio clipped to [1/(1+e), 1+e]
+  double ppo_clip_value = 1.0;  // max |V - V_old| before the value is clipped
+  double value_loss_coeff = 0.5;
+  double exploration_loss_coeff = 0.0156;  // entropy bonus
+};
+
+// SF clamps the importance ratio to this range before the surrogate (noise guard).
+inline constexpr double kRatioMin = 0.05;
+inline constexpr double kRatioMax = 20.0;
+// SF's floor on the per-minibatch advantage std.
+inline constexpr double kAdvantageStdMin = 1e-7;
+
+// Every term as SF's Learner reports it; means are over the valid samples only.
+struct PpoLossStats {
+  double loss = 0.0;              // policy_loss + exploration_loss + value_loss
+  double policy_loss = 0.0;       // -mean(min(r*A, clip(r)*A))
+  double value_loss = 0.0;        // coeff * mean(max((V-R)^2, (Vc-R)^2))
+  double exploration_loss = 0.0;  // -coeff * mean(entropy)
+  double entropy = 0.0;           // mean entropy of pi_new
+  double kl_divergence = 0.0;     // mean KL(pi_new || pi_behaviour)
+  double kl_divergence_max = 0.0;
+  double fraction_clipped = 0.0;  // mean of [r < 1/(1+e)] + [r > 1+e]
+  double ratio_mean = 0.0;        // mean |1 - r|
+  double ratio_min = 0.0;
+  double ratio_max = 0.0;
+  double adv_mean = 0.0;  // of the unnormalised advantages
+  double adv_std = 0.0;   // unbiased, before the 1e-7 floor
+  int64_t num_valid = 0;
+};
+
+// Sample Factory's Learner._calculate_losses for a categorical policy, per valid sample i
+// (M valid samples, e = ppo_clip_ratio):
+//   lp = log_softmax(logits_i); r = clamp(exp(lp[a_i] - old_log_prob_i), 0.05, 20)
+//   A = (adv_i - mean(adv)) / max(std(adv), 1e-7)   (mean, unbiased std over valid samples)
+//   policy_loss      = -1/M sum min(r A, clamp(r, 1/(1+e), 1+e) A)
+//   exploration_loss = -coeff_H / M sum H(softmax(logits_i))
+//   Vc = V_old + clamp(V - V_old, -c_v, c_v)
+//   value_loss       = coeff_V / M sum max((V - R)^2, (Vc - R)^2)
+// The normalised advantages, returns and old values are constants (no gradient), as in SF.
+// Gradients follow torch's autograd conventions exactly: clamp passes the gradient on the
+// closed interval, min/max split it evenly on ties.
+// d_logits/d_values: the gradient of `loss` is ADDED (llm.c style); either may be nullptr
+// to skip the backward pass. Invalid samples (valids[i] == 0) get no gradient and enter no
+// statistic; their actions and old log-probs are never read. Deviations from SF, where SF
+// would produce NaN: M == 0 gives all-zero stats and no gradient; M == 1 gives std 0.
+// old_logits are the behaviour policy's logits (for KL only).
+template <typename T>
+PpoLossStats ppo_loss_forward_backward(T* d_logits,             // (N,A) or nullptr
+                                       T* d_values,             // (N) or nullptr
+                                       const T* logits,         // (N,A)
+                                       const T* values,         // (N)
+                                       const int32_t* actions,  // (N)
+                                       const T* old_log_probs,  // (N)
+                                       const T* old_logits,     // (N,A)
+                                       const T* old_values,     // (N)
+                                       const T* advantages,     // (N) unnormalised
+                                       const T* returns,        // (N) value targets
+                                       const uint8_t* valids,   // (N) or nullptr = all valid
+                                       const PpoLossConfig& config, int64_t N, int64_t A);
+
+}  // namespace srmt::learner
