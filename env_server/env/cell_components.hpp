@@ -1,5 +1,5 @@
 // Connected components of a grid's free cells (4-connected), for goal sampling and map checks.
-// A small BFS labelling kept inside env until the map library's GraphBLAS MapGraph is available.
+// A small BFS labelling of env's own; the map library's Components/MapGraph can replace it.
 #pragma once
 
 #include <cstdint>
@@ -9,7 +9,7 @@
 
 namespace srmt::env {
 
-struct Components {
+struct CellComponents {
   // Per grid cell (row-major): component id, -1 for obstacles. Ids are numbered in row-major
   // order of each component's first cell, as POGEMA's bfs labels them.
   std::vector<int32_t> label;
@@ -21,6 +21,6 @@ struct Components {
   }
 };
 
-Components LabelComponents(const Grid& grid);
+CellComponents LabelCellComponents(const Grid& grid);
 
 }  // namespace srmt::env

@@ -1,0 +1,163 @@
+// Parsing of the enum spellings and validation of an EnvConfig against its map.
+#include "env_server/env/env_config.hpp"
+
+#include <fmt/format.h>
+
+#include <array>
+#include <stdexcept>
+#include <utility>
+
+#include "env_server/env/cell_components.hpp"
+
+namespace srmt::env {
+namespace {
+
+template <typename E, size_t N>
+E ParseEnum(std::string_view value, std::string_view key,
+            const std::array<std::pair<std::string_view, E>, N>& names) {
+  for (const auto& [name, e] : names) {
+    if (name == value) return e;
+  }
+  std::string allowed;
+  for (const auto& [name, e] : names) {
+    if (!allowed.empty()) allowed += "|";
+    allowed += name;
+  }
+  throw std::invalid_argument(fmt::format("unknown {} '{}' (expected {})", key, value, allowed));
+}
+
+constexpr std::array<std::pair<std::string_view, CollisionSystem>, 3> kCollisionNames{{
+    {"priority", CollisionSystem::kPriority},
+    {"block_both", CollisionSystem::kBlockBoth},
+    {"soft", CollisionSystem::kSoft},
+}};
+constexpr std::array<std::pair<std::string_view, OnTarget>, 3> kOnTargetNames{{
+    {"finish", OnTarget::kFinish},
+    {"nothing", OnTarget::kNothing},
+    {"restart", OnTarget::kRestart},
+}};
+constexpr std::array<std::pair<std::string_view, ObservationType>, 2> kObservationNames{{
+    {"default", ObservationType::kDefault},
+    {"srmt", ObservationType::kSrmt},
+}};
+constexpr std::array<std::pair<std::string_view, RewardType>, 6> kRewardNames{{
+    {"sparse", RewardType::kSparse},
+    {"dense", RewardType::kDense},
+    {"directional", RewardType::kDirectional},
+    {"directional_negative", RewardType::kDirectionalNegative},
+    {"moving_negative", RewardType::kMovingNegative},
+    {"lifelong_path", RewardType::kLifelongPath},
+}};
+
+template <typename E, size_t N>
+std::string_view NameOf(E v, const std::array<std::pair<std::string_view, E>, N>& names) {
+  for (const auto& [name, e] : names) {
+    if (e == v) return name;
+  }
+  return "?";
+}
+
+void CheckCell(const Grid& grid, Pos p, std::string_view key, size_t i) {
+  if (!grid.InBounds(p)) {
+    throw std::invalid_argument(fmt::format("{}[{}] = [{}, {}] is outside the {}x{} map", key, i,
+                                            p.r, p.c, grid.rows(), grid.cols()));
+  }
+  if (grid.IsObstacle(p)) {
+    throw std::invalid_argument(
+        fmt::format("{}[{}] = [{}, {}] is on an obstacle", key, i, p.r, p.c));
+  }
+}
+
+}  // namespace
+
+CollisionSystem ParseCollisionSystem(std::string_view value, std::string_view key) {
+  return ParseEnum(value, key, kCollisionNames);
+}
+OnTarget ParseOnTarget(std::string_view value, std::string_view key) {
+  return ParseEnum(value, key, kOnTargetNames);
+}
+ObservationType ParseObservationType(std::string_view value, std::string_view key) {
+  return ParseEnum(value, key, kObservationNames);
+}
+RewardType ParseRewardType(std::string_view value, std::string_view key) {
+  return ParseEnum(value, key, kRewardNames);
+}
+std::string_view ToString(CollisionSystem v) { return NameOf(v, kCollisionNames); }
+std::string_view ToString(OnTarget v) { return NameOf(v, kOnTargetNames); }
+std::string_view ToString(ObservationType v) { return NameOf(v, kObservationNames); }
+std::string_view ToString(RewardType v) { return NameOf(v, kRewardNames); }
+
+int EnvConfig::ResolvedNumAgents() const {
+  if (num_agents > 0) return num_agents;
+  return agents_xy.empty() ? 1 : int(agents_xy.size());
+}
+
+void EnvConfig::Validate(const Grid& grid) const {
+  if (obs_radius < 1) {
+    throw std::invalid_argument(fmt::format("obs_radius must be >= 1, got {}", obs_radius));
+  }
+  if (max_episode_steps < 1) {
+    throw std::invalid_argument(
+        fmt::format("max_episode_steps must be >= 1, got {}", max_episode_steps));
+  }
+  if (num_agents < 0) {
+    throw std::invalid_argument(fmt::format("num_agents must be >= 0, got {}", num_agents));
+  }
+  if (agents_xy.empty() != targets_xy.empty()) {
+    throw std::invalid_argument(agents_xy.empty() ? "targets_xy is given without agents_xy"
+                                                  : "agents_xy is given without targets_xy");
+  }
+  if (agents_xy.empty()) return;  // generated at reset
+  if (agents_xy.size() != targets_xy.size()) {
+    throw std::invalid_argument(fmt::format("agents_xy has {} agents but targets_xy has {}",
+                                            agents_xy.size(), targets_xy.size()));
+  }
+  if (num_agents > int(agents_xy.size())) {
+    throw std::invalid_argument(fmt::format("num_agents = {} but agents_xy has only {} agents",
+                                            num_agents, agents_xy.size()));
+  }
+  const size_t n = size_t(ResolvedNumAgents());
+  std::vector<int32_t> start_of(size_t(grid.size()), -1);
+  for (size_t i = 0; i < n; ++i) {
+    CheckCell(grid, agents_xy[i], "agents_xy", i);
+    int32_t& seen = start_of[size_t(grid.Index(agents_xy[i]))];
+    if (seen >= 0) {
+      throw std::invalid_argument(fmt::format("agents_xy[{}] = [{}, {}] duplicates agents_xy[{}]",
+                                              i, agents_xy[i].r, agents_xy[i].c, seen));
+    }
+    seen = int32_t(i);
+    if (targets_xy[i].empty()) {
+      throw std::invalid_argument(fmt::format("targets_xy[{}] is empty", i));
+    }
+  }
+  const CellComponents components = LabelCellComponents(grid);
+  for (size_t i = 0; i < n; ++i) {
+    for (size_t k = 0; k < targets_xy[i].size(); ++k) {
+      const Pos g = targets_xy[i][k];
+      const std::string key = targets_xy[i].size() == 1 ? fmt::format("targets_xy[{}]", i)
+                                                        : fmt::format("targets_xy[{}][{}]", i, k);
+      if (!grid.InBounds(g)) {
+        throw std::invalid_argument(fmt::format("{} = [{}, {}] is outside the {}x{} map", key, g.r,
+                                                g.c, grid.rows(), grid.cols()));
+      }
+      if (grid.IsObstacle(g)) {
+        throw std::invalid_argument(fmt::format("{} = [{}, {}] is on an obstacle", key, g.r, g.c));
+      }
+      if (!components.Connected(grid, agents_xy[i], g)) {
+        throw std::invalid_argument(
+            fmt::format("{} = [{}, {}] is unreachable from agents_xy[{}] = [{}, {}]", key, g.r, g.c,
+                        i, agents_xy[i].r, agents_xy[i].c));
+      }
+    }
+    // Lifelong sampling needs a second cell to move the goal to.
+    if (on_target == OnTarget::kRestart && targets_xy[i].size() == 1 &&
+        components.cells[size_t(components.label[size_t(grid.Index(agents_xy[i]))])].size() < 2) {
+      throw std::invalid_argument(fmt::format(
+          "agents_xy[{}] = [{}, {}] is alone in its component: on_target=restart cannot draw "
+          "new goals for it",
+          i, agents_xy[i].r, agents_xy[i].c));
+    }
+  }
+}
+
+}  // namespace srmt::env
