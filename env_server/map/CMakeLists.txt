@@ -2,6 +2,20 @@
 add_library(srmt_map STATIC
   grid.cpp
   distance.cpp
+  text_file.cpp
+  movingai.cpp
+  yaml_doc.cpp
+  map_registry.cpp
+  benchmark_set.cpp
+  random_map.cpp
+  maze.cpp
+  warehouse.cpp
+  bottleneck.cpp
+  puzzle.cpp
+  components.cpp
+  graphblas.cpp
+  map_graph.cpp
 )
 target_include_directories(srmt_map PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(srmt_map PUBLIC srmt_util fmt::fmt Threads::Threads PRIVATE srmt_warnings)
+target_link_libraries(srmt_map PUBLIC srmt_util fmt::fmt Threads::Threads GraphBLAS::GraphBLAS
+  PRIVATE yaml-cpp srmt_warnings)

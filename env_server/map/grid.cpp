@@ -41,16 +41,23 @@ Grid Grid::FromString(std::string_view text) {
   std::vector<Pos> starts, targets;
   for (int r = 0; r < rows; ++r) {
     if (int(lines[r].size()) != cols) {
-      throw std::invalid_argument(fmt::format("map row {} has {} cells, row 0 has {}", r,
-                                              lines[r].size(), cols));
+      throw std::invalid_argument(
+          fmt::format("map row {} has {} cells, row 0 has {}", r, lines[r].size(), cols));
     }
     for (int c = 0; c < cols; ++c) {
       const char ch = lines[r][c];
       switch (ch) {
-        case '.': break;
-        case '#': obstacles[size_t(r) * cols + c] = 1; break;
-        case '@': starts.push_back({r, c}); break;
-        case '$': targets.push_back({r, c}); break;
+        case '.':
+          break;
+        case '#':
+          obstacles[size_t(r) * cols + c] = 1;
+          break;
+        case '@':
+          starts.push_back({r, c});
+          break;
+        case '$':
+          targets.push_back({r, c});
+          break;
         case '!':
           starts.push_back({r, c});
           targets.push_back({r, c});
