@@ -649,13 +649,18 @@ void SrmtModel<T>::ChunkBackward(const StepBatch<T>& b, int64_t row0, int64_t n,
 }
 
 template <typename T>
-void SrmtModel<T>::Infer(const StepBatch<T>& b, const StepOutputs<T>& out) {
-  if (cfg_.uses_shared_memory()) SharedKvForward(b, *ws_);
-  // Chunks bound the activation memory (about 64 Mi values).
+int64_t SrmtModel<T>::AutoChunkRows() const {
+  // Chunks bound the activation memory (about 64 Mi values per buffer).
   const int64_t per_row = std::max<int64_t>(
       1, int64_t(cfg_.obs_size) * cfg_.obs_size * cfg_.num_filters * (3 * cfg_.num_res_blocks + 4) +
              int64_t(cfg_.hidden_size) * (cfg_.history_len + 2) * 12);
-  const int64_t chunk = std::max<int64_t>(1, (int64_t(64) << 20) / per_row);
+  return std::max<int64_t>(1, (int64_t(64) << 20) / per_row);
+}
+
+template <typename T>
+void SrmtModel<T>::Infer(const StepBatch<T>& b, const StepOutputs<T>& out) {
+  if (cfg_.uses_shared_memory()) SharedKvForward(b, *ws_);
+  const int64_t chunk = AutoChunkRows();
   for (int64_t r0 = 0; r0 < b.rows; r0 += chunk)
     ChunkForward(b, r0, std::min(chunk, b.rows - r0), out, *ws_, false, false, nullptr);
 }
@@ -679,12 +684,11 @@ void SrmtModel<T>::TrainStep(const StepBatch<T>& b, const ChunkLoss& loss, bool 
                              std::mt19937_64* rng, int64_t chunk_rows) {
   if (cfg_.uses_shared_memory()) SharedKvForward(b, *ws_);
   const int64_t A = cfg_.num_actions;
-  std::vector<T> dl, dv;
+  if (chunk_rows <= 0) chunk_rows = AutoChunkRows();
+  std::vector<T> dl(b.rows * A, T(0)), dv(b.rows, T(0));
   for (int64_t r0 = 0; r0 < b.rows; r0 += chunk_rows) {
     const int64_t n = std::min(chunk_rows, b.rows - r0);
     ChunkForward(b, r0, n, StepOutputs<T>{}, *ws_, true, dropout, rng);
-    dl.assign(b.rows * A, T(0));
-    dv.assign(b.rows, T(0));
     loss(r0, n, ws_->a.logits, ws_->a.value, dl.data() + r0 * A, dv.data() + r0);
     StepCotangents<T> cot{dl.data(), dv.data(), nullptr};
     ChunkBackward(b, r0, n, cot, *ws_, InputGrads<T>{});

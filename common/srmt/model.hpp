@@ -95,16 +95,18 @@ class SrmtModel {
 
   // The learner's step: forward and backward chunk by chunk (bounded memory). `loss` gets
   // each chunk's outputs (rows [row0, row0+n)) and writes d_logits (n,A) and d_value (n,1).
+  // chunk_rows <= 0 picks a size that bounds activation memory.
   using ChunkLoss = std::function<void(int64_t row0, int64_t n, const T* logits, const T* value,
                                        T* d_logits, T* d_value)>;
   void TrainStep(const StepBatch<T>& batch, const ChunkLoss& loss, bool dropout,
-                 std::mt19937_64* rng, int64_t chunk_rows = 256);
+                 std::mt19937_64* rng, int64_t chunk_rows = 0);
 
   // Multiply-adds of one inference row, as computed (for GFLOP/s reports).
   double InferMacsPerRow(int64_t shared_size, double rows_per_group) const;
 
  private:
   void BuildLayout();
+  int64_t AutoChunkRows() const;
   void SharedKvForward(const StepBatch<T>& batch, Workspace<T>& ws);
   void SharedKvBackward(const StepBatch<T>& batch, Workspace<T>& ws, const InputGrads<T>& ig);
   void ChunkForward(const StepBatch<T>& batch, int64_t row0, int64_t n, const StepOutputs<T>& out,

@@ -1,0 +1,86 @@
+// Checkpoint save/load with name, shape and dtype checks.
+#include "common/srmt/checkpoint.hpp"
+
+#include <set>
+
+#include "common/util/check.hpp"
+
+namespace srmt::model {
+
+namespace {
+
+bool IsMaskBuffer(const std::string& name) {
+  auto ends = [&](const std::string& s) {
+    return name.size() >= s.size() && name.compare(name.size() - s.size(), s.size(), s) == 0;
+  };
+  return ends(".attn.bias") || ends(".attn.masked_bias") || ends(".crossattention.bias") ||
+         ends(".crossattention.masked_bias");
+}
+
+std::string ShapeStr(const std::vector<int64_t>& s) {
+  std::string out = "[";
+  for (size_t i = 0; i < s.size(); ++i) out += (i ? ", " : "") + std::to_string(s[i]);
+  return out + "]";
+}
+
+}  // namespace
+
+template <typename T>
+void SaveCheckpoint(const SrmtModel<T>& model, const std::string& path,
+                    const std::map<std::string, std::string>& extra) {
+  std::vector<float> f32(model.params().begin(), model.params().end());
+  std::vector<safetensors::TensorRef> refs;
+  for (const nn::TensorInfo& t : model.layout().tensors())
+    refs.push_back({t.name, safetensors::Dtype::kF32, t.shape, f32.data() + t.offset});
+  std::map<std::string, std::string> meta = extra;
+  meta[kConfigKey] = model.config().ToJson();
+  meta[kFormatKey] = kFormat;
+  safetensors::Write(path, refs, meta);
+}
+
+template <typename T>
+void LoadParams(const safetensors::File& file, const std::string& what, SrmtModel<T>& model) {
+  std::set<std::string> expected;
+  for (const nn::TensorInfo& t : model.layout().tensors()) {
+    expected.insert(t.name);
+    SRMT_CHECK(file.Has(t.name),
+               "checkpoint '{}' lacks tensor '{}' (shape {}) that a {} model needs", what, t.name,
+               ShapeStr(t.shape), CoreName(model.config().core));
+    const safetensors::Tensor& x = file.Get(t.name);
+    SRMT_CHECK(x.dtype == safetensors::Dtype::kF32,
+               "checkpoint '{}': tensor '{}' has dtype {}, expected F32", what, t.name,
+               safetensors::DtypeName(x.dtype));
+    SRMT_CHECK(x.shape == t.shape, "checkpoint '{}': tensor '{}' has shape {}, expected {}", what,
+               t.name, ShapeStr(x.shape), ShapeStr(t.shape));
+    const std::vector<float> v = x.ToVector<float>();
+    std::copy(v.begin(), v.end(), model.params().begin() + t.offset);
+  }
+  for (const auto& [name, t] : file.tensors()) {
+    (void)t;
+    SRMT_CHECK(expected.count(name) || IsMaskBuffer(name),
+               "checkpoint '{}' has unexpected tensor '{}' for a {} model", what, name,
+               CoreName(model.config().core));
+  }
+}
+
+template <typename T>
+SrmtModel<T> LoadCheckpoint(const std::string& path) {
+  const safetensors::File file = safetensors::File::Read(path);
+  auto it = file.metadata().find(kConfigKey);
+  SRMT_CHECK(it != file.metadata().end(), "checkpoint '{}' has no '{}' in its metadata", path,
+             kConfigKey);
+  SrmtModel<T> model(ModelConfig::FromJson(it->second));
+  LoadParams(file, path, model);
+  return model;
+}
+
+template void SaveCheckpoint<float>(const SrmtModel<float>&, const std::string&,
+                                    const std::map<std::string, std::string>&);
+template void SaveCheckpoint<double>(const SrmtModel<double>&, const std::string&,
+                                     const std::map<std::string, std::string>&);
+template void LoadParams<float>(const safetensors::File&, const std::string&, SrmtModel<float>&);
+template void LoadParams<double>(const safetensors::File&, const std::string&, SrmtModel<double>&);
+template SrmtModel<float> LoadCheckpoint<float>(const std::string&);
+template SrmtModel<double> LoadCheckpoint<double>(const std::string&);
+
+}  // namespace srmt::model

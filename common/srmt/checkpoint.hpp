@@ -1,0 +1,32 @@
+// Checkpoints: safetensors whose tensor names, shapes and layouts are the reference PyTorch
+// state_dict's, with the model config (JSON) in the metadata under "srmt_model_config".
+#pragma once
+
+#include <map>
+#include <string>
+
+#include "common/safetensors/safetensors.hpp"
+#include "common/srmt/model.hpp"
+
+namespace srmt::model {
+
+inline constexpr const char* kConfigKey = "srmt_model_config";
+inline constexpr const char* kFormatKey = "format";
+inline constexpr const char* kFormat = "srmt-fleet/checkpoint-v1";
+
+// Writes every parameter as F32 (atomically). `extra` metadata is added beside the config.
+template <typename T>
+void SaveCheckpoint(const SrmtModel<T>& model, const std::string& path,
+                    const std::map<std::string, std::string>& extra = {});
+
+// Copies the file's tensors into `model`'s parameters, checking that every expected name is
+// present with the expected shape and dtype F32 and that no unexpected tensor is there
+// (GPT-2's constant attention-mask buffers `*.attn.bias`/`*.masked_bias` are skipped).
+template <typename T>
+void LoadParams(const safetensors::File& file, const std::string& what, SrmtModel<T>& model);
+
+// Reads the config from the metadata, builds the model and loads its parameters.
+template <typename T>
+SrmtModel<T> LoadCheckpoint(const std::string& path);
+
+}  // namespace srmt::model

@@ -1,0 +1,56 @@
+// srmt_model: init, forward, vjp and bench for the SRMT model (see docs/srmt-model.md).
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+
+#include "common/srmt/cli/commands.hpp"
+
+int main(int argc, char** argv) {
+  using namespace srmt::model::cli;
+  CLI::App app{"SRMT model: initialise, run, differentiate and benchmark checkpoints"};
+  app.require_subcommand(1);
+
+  InitOptions init;
+  CLI::App* ci = app.add_subcommand("init", "write freshly initialised weights");
+  ci->add_option("--preset", init.preset, "bottleneck or lifelong")->required();
+  ci->add_option("--core", init.core, "srmt, rmt, attention, empty or gru");
+  ci->add_option("--config", init.config_json, "JSON object overriding preset fields");
+  ci->add_option("--seed", init.seed, "initialisation seed");
+  ci->add_option("--out", init.out, "output .safetensors")->required();
+
+  ForwardOptions fwd;
+  CLI::App* cf = app.add_subcommand("forward", "run the model on inputs from a safetensors file");
+  cf->add_option("--weights", fwd.weights)->required();
+  cf->add_option("--inputs", fwd.inputs)->required();
+  cf->add_option("--out", fwd.out)->required();
+
+  ForwardOptions vjp;
+  CLI::App* cv = app.add_subcommand("vjp", "gradients of sum(cotangents * outputs)");
+  cv->add_option("--weights", vjp.weights)->required();
+  cv->add_option("--inputs", vjp.inputs)->required();
+  cv->add_option("--cotangents", vjp.cotangents)->required();
+  cv->add_option("--out", vjp.out)->required();
+
+  BenchOptions bench;
+  CLI::App* cb = app.add_subcommand("bench", "inference and training throughput");
+  cb->add_option("--preset", bench.preset)->required();
+  cb->add_option("--core", bench.core);
+  cb->add_option("--rows", bench.rows, "inference rows (default 512 / 1024)");
+  cb->add_option("--minibatch", bench.minibatch, "training minibatch (default 4096 / 1024)");
+  cb->add_option("--agents-per-env", bench.agents_per_env, "default 2 / 64");
+  cb->add_option("--threads", bench.threads);
+  cb->add_option("--seconds", bench.seconds, "minimum measuring time per figure");
+  cb->add_flag("--json", bench.json);
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*ci) RunInit(init);
+    if (*cf) RunForward(fwd);
+    if (*cv) RunVjp(vjp);
+    if (*cb) RunBench(bench);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "srmt_model: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,121 @@
+// Checkpoints round-trip bit-exactly; truncated, mismatched or foreign files are refused.
+#include "common/srmt/checkpoint.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "common/util/check.hpp"
+
+namespace srmt::model {
+namespace {
+
+namespace st = srmt::safetensors;
+
+std::string TempPath(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / (name + std::to_string(::getpid()))).string();
+}
+
+std::string ErrorOf(const std::function<void()>& fn) {
+  try {
+    fn();
+  } catch (const CheckError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Checkpoint, RoundTripIsBitExactForEveryCore) {
+  for (CoreKind core :
+       {CoreKind::kSrmt, CoreKind::kRmt, CoreKind::kAttention, CoreKind::kEmpty, CoreKind::kGru}) {
+    SrmtModel<float> m(Preset("bottleneck", core));
+    m.InitWeights(5);
+    const std::string p = TempPath("ckpt_rt");
+    SaveCheckpoint(m, p);
+    SrmtModel<float> back = LoadCheckpoint<float>(p);
+    EXPECT_EQ(back.config().ToJson(), m.config().ToJson());
+    ASSERT_EQ(back.params().size(), m.params().size());
+    EXPECT_EQ(std::memcmp(back.params().data(), m.params().data(), m.params().size() * 4), 0);
+    // Saving again gives the same bytes.
+    const std::string p2 = TempPath("ckpt_rt2");
+    SaveCheckpoint(back, p2);
+    std::ifstream a(p, std::ios::binary), b(p2, std::ios::binary);
+    std::string sa((std::istreambuf_iterator<char>(a)), {}),
+        sb((std::istreambuf_iterator<char>(b)), {});
+    EXPECT_EQ(sa, sb);
+    std::filesystem::remove(p);
+    std::filesystem::remove(p2);
+  }
+}
+
+TEST(Checkpoint, TruncatedFileIsRefused) {
+  SrmtModel<float> m(Preset("bottleneck"));
+  m.InitWeights(1);
+  const std::string p = TempPath("ckpt_trunc");
+  SaveCheckpoint(m, p);
+  std::filesystem::resize_file(p, std::filesystem::file_size(p) - 100);
+  EXPECT_NE(ErrorOf([&] { LoadCheckpoint<float>(p); }).find("truncated"), std::string::npos);
+  std::filesystem::remove(p);
+}
+
+TEST(Checkpoint, MismatchedNamesShapesDtypesAndConfigAreRefused) {
+  SrmtModel<float> m(Preset("bottleneck"));
+  m.InitWeights(1);
+  std::vector<float> buf(m.params().begin(), m.params().end());
+  std::vector<double> dbl(m.params().begin(), m.params().end());
+  auto write = [&](const std::function<void(std::vector<st::TensorRef>&)>& edit) {
+    std::vector<st::TensorRef> refs;
+    for (const auto& t : m.layout().tensors())
+      refs.push_back({t.name, st::Dtype::kF32, t.shape, buf.data() + t.offset});
+    edit(refs);
+    const std::string p = TempPath("ckpt_bad");
+    st::Write(p, refs, {{kConfigKey, m.config().ToJson()}});
+    return p;
+  };
+  std::string p = write([](auto& r) { r.erase(r.begin() + 2); });
+  EXPECT_NE(ErrorOf([&] { LoadCheckpoint<float>(p); }).find("lacks tensor"), std::string::npos);
+  p = write([](auto& r) { r[0].shape[0] = 4; });
+  EXPECT_NE(ErrorOf([&] { LoadCheckpoint<float>(p); }).find("has shape"), std::string::npos);
+  p = write([&](auto& r) {
+    r[1].dtype = st::Dtype::kF64;
+    r[1].data = dbl.data() + m.layout().tensors()[1].offset;
+  });
+  EXPECT_NE(ErrorOf([&] { LoadCheckpoint<float>(p); }).find("dtype F64"), std::string::npos);
+  p = write([&](auto& r) { r.push_back({"extra.weight", st::Dtype::kF32, {1}, buf.data()}); });
+  EXPECT_NE(ErrorOf([&] { LoadCheckpoint<float>(p); }).find("unexpected tensor 'extra.weight'"),
+            std::string::npos);
+  // GPT-2's constant mask buffers are tolerated.
+  p = write([&](auto& r) {
+    r.push_back({"core.core_transformer.attn.bias", st::Dtype::kF32, {1}, buf.data()});
+  });
+  EXPECT_EQ(ErrorOf([&] { LoadCheckpoint<float>(p); }), "");
+  // A GRU model cannot load SRMT weights.
+  const st::File f = st::File::Read(p);
+  SrmtModel<float> gru(Preset("bottleneck", CoreKind::kGru));
+  EXPECT_NE(ErrorOf([&] { LoadParams(f, p, gru); }).find("lacks tensor 'core.core.weight_ih_l0'"),
+            std::string::npos);
+  // No config in the metadata.
+  std::vector<st::TensorRef> none;
+  st::Write(p, none, {});
+  EXPECT_NE(ErrorOf([&] { LoadCheckpoint<float>(p); }).find(kConfigKey), std::string::npos);
+  std::filesystem::remove(p);
+}
+
+TEST(Config, JsonRoundTripAndBadKeysNamed) {
+  ModelConfig c = Preset("lifelong", CoreKind::kRmt);
+  c.dropout = 0.05;
+  EXPECT_EQ(ModelConfig::FromJson(c.ToJson()).ToJson(), c.ToJson());
+  EXPECT_NE(ErrorOf([] { ModelConfig::FromJson("{\"hidden_sise\": 3}"); }).find("hidden_sise"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([] {
+              ModelConfig::FromJson("{\"hidden_size\": 6, \"num_heads\": 4}");
+            }).find("num_heads"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([] { Preset("huge"); }).find("huge"), std::string::npos);
+  EXPECT_NE(ErrorOf([] { ParseCore("lstm"); }).find("lstm"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace srmt::model
