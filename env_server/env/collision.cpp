@@ -84,7 +84,7 @@ void CollisionResolver::ApplyBlockBoth(const PaddedMap& map, std::span<const int
   }
 }
 
-CollisionResolver::Claims& CollisionResolver::ClaimsOf(int cell) {
+[[gnu::always_inline]] inline CollisionResolver::Claims& CollisionResolver::ClaimsOf(int cell) {
   int32_t& slot = slot_of_cell_[size_t(cell)];
   if (slot < 0) {
     slot = int32_t(claims_.size());
@@ -94,7 +94,7 @@ CollisionResolver::Claims& CollisionResolver::ClaimsOf(int cell) {
   return claims_[size_t(slot)];
 }
 
-void CollisionResolver::AddClaim(int cell, int agent) {
+[[gnu::always_inline]] inline void CollisionResolver::AddClaim(int cell, int agent) {
   Claims& c = ClaimsOf(cell);
   SRMT_DCHECK(c.n < 6);
   c.ids[c.n++] = agent;

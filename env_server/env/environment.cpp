@@ -41,6 +41,41 @@ EnvConfig Validated(const Grid& grid, EnvConfig config) {
   return config;
 }
 
+// Copies an m x m window (row stride `stride`) into a dense (m,m) plane. Row copies of a
+// compile-time width inline into a few vector moves; a libc memcpy call per 11-float row cost
+// about a third of a default-observation step.
+template <int M>
+void CopyWindowFixed(float* dst, const float* src, int stride) {
+  for (int k = 0; k < M; ++k) std::memcpy(dst + k * M, src + size_t(k) * stride, M * sizeof(float));
+}
+
+void CopyWindow(int m, float* dst, const float* src, int stride) {
+  switch (m) {
+    case 3:
+      return CopyWindowFixed<3>(dst, src, stride);
+    case 5:
+      return CopyWindowFixed<5>(dst, src, stride);
+    case 7:
+      return CopyWindowFixed<7>(dst, src, stride);
+    case 9:
+      return CopyWindowFixed<9>(dst, src, stride);
+    case 11:
+      return CopyWindowFixed<11>(dst, src, stride);
+    case 13:
+      return CopyWindowFixed<13>(dst, src, stride);
+    case 15:
+      return CopyWindowFixed<15>(dst, src, stride);
+    case 17:
+      return CopyWindowFixed<17>(dst, src, stride);
+    case 21:
+      return CopyWindowFixed<21>(dst, src, stride);
+    default:
+      for (int k = 0; k < m; ++k) {
+        std::memcpy(dst + size_t(k) * m, src + size_t(k) * stride, size_t(m) * sizeof(float));
+      }
+  }
+}
+
 }  // namespace
 
 Environment::Environment(Grid grid, EnvConfig config, DistanceCache* cache)
@@ -269,7 +304,6 @@ void Environment::WriteObservations(const StepOutput& out) {
   const int m = window();
   const int cols = padded_.cols();
   const size_t plane = size_t(m) * size_t(m);
-  const size_t row_bytes = size_t(m) * sizeof(float);
   const bool srmt = config_.observation_type == ObservationType::kSrmt;
   const float* obstacles =
       srmt ? padded_.obstacle_negative().data() : padded_.obstacle_positive().data();
@@ -280,10 +314,8 @@ void Environment::WriteObservations(const StepOutput& out) {
     float* ch_targets = obs + 2 * plane;
     const int pos = positions_[size_t(i)];
     const int corner = pos - r * cols - r;  // padded cell at window (0, 0)
-    for (int k = 0; k < m; ++k) {
-      std::memcpy(ch_obstacles + size_t(k) * m, obstacles + corner + k * cols, row_bytes);
-      std::memcpy(ch_agents + size_t(k) * m, occupancy_.data() + corner + k * cols, row_bytes);
-    }
+    CopyWindow(m, ch_obstacles, obstacles + corner, cols);
+    CopyWindow(m, ch_agents, occupancy_.data() + corner, cols);
     const int target = targets_[size_t(i)];
     const int dr = pos / cols - target / cols;  // POGEMA's dx = x - fx
     const int dc = pos % cols - target % cols;
@@ -297,9 +329,7 @@ void Environment::WriteObservations(const StepOutput& out) {
     }
     // Other agents' targets, anonymous: the own target's cell is cleared even when shared
     // (AnonymousTargetsWrapper).
-    for (int k = 0; k < m; ++k) {
-      std::memcpy(ch_targets + size_t(k) * m, target_marks_.data() + corner + k * cols, row_bytes);
-    }
+    CopyWindow(m, ch_targets, target_marks_.data() + corner, cols);
     if (target_in_window) ch_targets[size_t(r - dr) * m + size_t(r - dc)] = 0.0f;
     // The planned path, start to goal, drawn +1 until it leaves the window; nothing on the goal
     // itself (the Follower planner returns an empty path there).
