@@ -1,0 +1,129 @@
+#!/usr/bin/python3
+"""PyTorch reference test: our srmt_model forward and vjp against the same model in torch.
+
+For both presets and every core: random weights (written by this script, loaded by both
+sides), random inputs with some first-step rows, random cotangents. Compares logits, value,
+new_memory, encoding and every gradient (parameters and memory/history/shared_memory) with
+a float64 torch evaluation of the same float32 weights; fails on a relative error (max abs
+difference over max abs value, per tensor) above 1e-4, or if torch is missing.
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import numpy as np  # noqa: E402
+import torch  # noqa: E402 (a missing torch fails the test, as it should)
+
+import torch_srmt  # noqa: E402
+
+TOL = 1e-4
+
+
+def rel_err(ours, ref):
+    ours = np.asarray(ours, dtype=np.float64)
+    ref = np.asarray(ref, dtype=np.float64)
+    assert ours.shape == ref.shape, (ours.shape, ref.shape)
+    scale = max(np.max(np.abs(ref)) if ref.size else 0.0, 1e-6)
+    return float(np.max(np.abs(ours - ref)) / scale) if ref.size else 0.0
+
+
+def run(cmd):
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        raise SystemExit(f"command failed: {' '.join(cmd)}\n{r.stderr}")
+
+
+def check_one(exe, preset, core, tmp, rng):
+    w_path = os.path.join(tmp, f"w_{preset}_{core}.safetensors")
+    run([exe, "init", "--preset", preset, "--core", core, "--seed", "3", "--out", w_path])
+    weights, meta = torch_srmt.read_safetensors(w_path)
+    cfg = json.loads(meta["srmt_model_config"])
+    # Random weights of a moderate scale, so attention and LayerNorm are exercised.
+    for name, w in weights.items():
+        fan = w.shape[0] if w.ndim == 2 and "core_transformer" in name else (w.size // w.shape[0] if w.ndim > 1 else 1)
+        scale = 0.5 if w.ndim == 1 else 1.0 / np.sqrt(max(fan, 1))
+        weights[name] = (rng.standard_normal(w.shape) * scale).astype(np.float32)
+        if name.endswith(".weight") and w.ndim == 1:  # LayerNorm gains around 1
+            weights[name] += 1.0
+    torch_srmt.write_safetensors(w_path, weights, meta)
+
+    B, N, H, L, m = 5, 3, cfg["hidden_size"], cfg["history_len"], cfg["obs_size"]
+    inputs = {
+        "obs": rng.standard_normal((B, cfg["obs_channels"], m, m)).astype(np.float32),
+        "memory": rng.standard_normal((B, H)).astype(np.float32),
+        "history": rng.standard_normal((B, L, H)).astype(np.float32),
+        "shared_memory": rng.standard_normal((B, N, H)).astype(np.float32),
+        "first_step": np.array([0, 1, 0, 0, 1], dtype=np.uint8),
+    }
+    cot = {
+        "d_logits": rng.standard_normal((B, cfg["num_actions"])).astype(np.float32),
+        "d_value": rng.standard_normal((B, 1)).astype(np.float32),
+        "d_new_memory": rng.standard_normal((B, H)).astype(np.float32),
+    }
+    i_path, c_path = os.path.join(tmp, "in.safetensors"), os.path.join(tmp, "cot.safetensors")
+    o_path, g_path = os.path.join(tmp, "out.safetensors"), os.path.join(tmp, "grad.safetensors")
+    torch_srmt.write_safetensors(i_path, inputs)
+    torch_srmt.write_safetensors(c_path, cot)
+    run([exe, "forward", "--weights", w_path, "--inputs", i_path, "--out", o_path])
+    run([exe, "vjp", "--weights", w_path, "--inputs", i_path, "--cotangents", c_path, "--out", g_path])
+    ours, _ = torch_srmt.read_safetensors(o_path)
+    grads, _ = torch_srmt.read_safetensors(g_path)
+
+    model = torch_srmt.ActorCritic(cfg).double().eval()
+    model.load_state_dict({k: torch.from_numpy(v).double() for k, v in weights.items()}, strict=True)
+    t_in = {k: torch.from_numpy(v).double().requires_grad_(k in ("memory", "history", "shared_memory"))
+            for k, v in inputs.items() if k != "first_step"}
+    first = torch.from_numpy(inputs["first_step"]).long()
+    logits, value, new_mem, enc = model(t_in["obs"], t_in["memory"], t_in["history"], t_in["shared_memory"], first)
+    ref = {"logits": logits, "value": value, "new_memory": new_mem, "encoding": enc}
+    loss = (logits * torch.from_numpy(cot["d_logits"]).double()).sum() + \
+           (value * torch.from_numpy(cot["d_value"]).double()).sum() + \
+           (new_mem * torch.from_numpy(cot["d_new_memory"]).double()).sum()
+    params = dict(model.named_parameters())
+    names = list(params) + ["memory", "history", "shared_memory"]
+    tensors = list(params.values()) + [t_in["memory"], t_in["history"], t_in["shared_memory"]]
+    tgrads = torch.autograd.grad(loss, tensors, allow_unused=True)
+
+    worst, failures = 0.0, []
+    for k, r in ref.items():
+        e = rel_err(ours[k], r.detach().numpy())
+        worst = max(worst, e)
+        if e > TOL:
+            failures.append(f"{k}: {e:.2e}")
+    expected = {"grad." + n for n in names}
+    if set(grads) != expected:
+        failures.append(f"gradient names differ: missing {sorted(expected - set(grads))}, extra {sorted(set(grads) - expected)}")
+    for n, g in zip(names, tgrads):
+        g = np.zeros(tensors[names.index(n)].shape) if g is None else g.numpy()
+        e = rel_err(grads["grad." + n], g)
+        worst = max(worst, e)
+        if e > TOL:
+            failures.append(f"grad.{n}: {e:.2e}")
+    print(f"{preset:10s} {core:9s} worst relative error {worst:.2e} over {len(ref)} outputs and {len(names)} gradients")
+    return failures
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--srmt-model", required=True)
+    ap.add_argument("--presets", default="bottleneck,lifelong")
+    ap.add_argument("--cores", default="srmt,rmt,attention,empty,gru")
+    a = ap.parse_args()
+    rng = np.random.default_rng(0)
+    failures = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for preset in a.presets.split(","):
+            for core in a.cores.split(","):
+                failures += [f"{preset}/{core} {f}" for f in check_one(a.srmt_model, preset, core, tmp, rng)]
+    if failures:
+        print("FAILED:\n  " + "\n  ".join(failures))
+        sys.exit(1)
+    print("all outputs and gradients within", TOL)
+
+
+if __name__ == "__main__":
+    main()
