@@ -57,6 +57,10 @@ void EnsureGraphBlas() {
     // fine as long as the library is usable, which GrB_getVersion confirms.
     const GrB_Info info = GrB_init(GrB_NONBLOCKING);
     if (info != GrB_SUCCESS && info != GrB_INVALID_VALUE) CheckGrB(info, "GrB_init");
+    // One OpenMP thread per call: callers already run one environment per thread, and on a
+    // 256x256 map GraphBLAS's own threads made components 10x slower (1.3 s vs 0.12 s) on the
+    // 2 shared cores measured here. A user that wants parallel GraphBLAS can raise it later.
+    CheckGrB(GxB_Global_Option_set_INT32(GxB_GLOBAL_NTHREADS, 1), "GxB_Global_Option_set");
   });
 }
 
