@@ -1,0 +1,90 @@
+// The experiment config: presets and validation of every key and of the relations between keys.
+#include "common/config/config.hpp"
+
+#include <fmt/format.h>
+
+#include <regex>
+
+#include "common/config/fields.hpp"
+
+namespace srmt::config {
+
+void ApplyModelPreset(ModelConfig& model, const std::string& preset) {
+  if (preset == "bottleneck") {
+    model.num_filters = 8;
+    model.num_res_blocks = 1;
+    model.hidden_size = 16;
+    model.num_heads = 4;
+    model.gru_hidden_size = 16;
+  } else if (preset == "lifelong") {
+    model.num_filters = 64;
+    model.num_res_blocks = 8;
+    model.hidden_size = 512;
+    model.num_heads = 8;
+    model.gru_hidden_size = 512;
+  } else {
+    throw ConfigError(
+        fmt::format("model.preset: must be one of bottleneck, lifelong, got '{}'", preset));
+  }
+  model.history_length = 8;
+  model.preset = preset;
+}
+
+namespace {
+
+[[noreturn]] void Fail(const std::string& key, const std::string& what) {
+  throw ConfigError(key + ": " + what);
+}
+
+}  // namespace
+
+void Validate(const Config& config) {
+  Config c = config;  // the visitors take mutable references
+  detail::VisitSections(c, [](const char* section, auto& s) {
+    detail::VisitFields(s, [section](const char* key, auto& value, const auto& rule) {
+      const std::string error = rule(value);
+      if (!error.empty()) Fail(std::string(section) + "." + key, error);
+    });
+  });
+
+  const SamplingConfig& s = c.sampling;
+  if (s.rollout % s.recurrence != 0) {
+    Fail("sampling.recurrence",
+         fmt::format("must divide sampling.rollout ({}), got {}", s.rollout, s.recurrence));
+  }
+  if (s.batch_size % s.rollout != 0) {
+    Fail("sampling.batch_size", fmt::format("must be a multiple of sampling.rollout ({}), got {}",
+                                            s.rollout, s.batch_size));
+  }
+  const OptimizerConfig& o = c.optimizer;
+  if (o.lr_adaptive_max < o.lr_adaptive_min) {
+    Fail("optimizer.lr_adaptive_max",
+         fmt::format("must be >= optimizer.lr_adaptive_min ({}), got {}", o.lr_adaptive_min,
+                     o.lr_adaptive_max));
+  }
+  const EnvConfig& e = c.env;
+  if (e.bottleneck_max_length < e.bottleneck_min_length) {
+    Fail("env.bottleneck_max_length",
+         fmt::format("must be >= env.bottleneck_min_length ({}), got {}", e.bottleneck_min_length,
+                     e.bottleneck_max_length));
+  }
+  if (e.map_source == "benchmark" && e.benchmark.empty()) {
+    Fail("env.benchmark", "must be set when env.map_source is benchmark");
+  }
+  if (e.map_source == "map_list" && e.map_list.empty()) {
+    Fail("env.map_list", "must be set when env.map_source is map_list");
+  }
+  try {
+    std::regex pattern(e.map_name_pattern);
+  } catch (const std::regex_error& err) {
+    Fail("env.map_name_pattern",
+         fmt::format("not a valid regular expression '{}': {}", e.map_name_pattern, err.what()));
+  }
+  const ModelConfig& m = c.model;
+  if (m.hidden_size % m.num_heads != 0) {
+    Fail("model.num_heads",
+         fmt::format("must divide model.hidden_size ({}), got {}", m.hidden_size, m.num_heads));
+  }
+}
+
+}  // namespace srmt::config

@@ -1,0 +1,130 @@
+// The experiment config: plain structs with the paper's Table 1 and Sample Factory defaults.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+namespace srmt::config {
+
+// Thrown for any invalid config; the message starts with the full key, e.g.
+// "ppo.gamma: must be in (0, 1], got 1.5".
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Where a run lives and how long it lasts.
+struct ExperimentConfig {
+  std::string name = "srmt";
+  std::string train_dir = "train_dir";
+  int64_t seed = 42;                           // reference training_config.py
+  int64_t train_for_env_steps = 20'000'000;    // Table 1, MAPF
+  int64_t train_for_seconds = 10'000'000'000;  // SF default (no limit)
+  int64_t save_every_sec = 60;                 // reference
+  int64_t keep_checkpoints = 2;                // SF default
+
+  friend bool operator==(const ExperimentConfig&, const ExperimentConfig&) = default;
+};
+
+// PPO losses, GAE and returns (names as Sample Factory's cfg.py).
+struct PpoConfig {
+  double gamma = 0.9716;  // Table 1
+  double gae_lambda = 0.95;
+  double ppo_clip_ratio = 0.2;
+  double ppo_clip_value = 1.0;  // SF default
+  double value_loss_coeff = 0.5;
+  double exploration_loss_coeff = 0.0156;  // Table 1 entropy coefficient
+  bool normalize_returns = false;          // reference (SF default true)
+  bool value_bootstrap = true;             // reference (SF default false)
+  double reward_scale = 1.0;               // SF default
+  double reward_clip = 1000.0;             // SF default
+
+  friend bool operator==(const PpoConfig&, const PpoConfig&) = default;
+};
+
+// Adam, gradient clipping and the learning-rate schedule.
+struct OptimizerConfig {
+  std::string optimizer = "adam";
+  double learning_rate = 0.00013;                     // Table 1
+  std::string lr_schedule = "kl_adaptive_minibatch";  // Table 1 "Adaptive KL", reference
+  double lr_schedule_kl_threshold = 0.008;
+  double lr_adaptive_min = 1e-6;
+  double lr_adaptive_max = 1e-2;
+  double adam_eps = 1e-6;
+  double adam_beta1 = 0.9;
+  double adam_beta2 = 0.999;
+  double max_grad_norm = 4.0;  // 0 disables clipping
+
+  friend bool operator==(const OptimizerConfig&, const OptimizerConfig&) = default;
+};
+
+// Experience collection and minibatching.
+struct SamplingConfig {
+  int64_t rollout = 8;     // Table 1 recurrence rollout
+  int64_t recurrence = 1;  // reference (bottleneck)
+  int64_t batch_size = 16384;
+  int64_t num_batches_per_epoch = 16;  // reference
+  int64_t num_epochs = 1;
+  bool shuffle_minibatches = false;
+  int64_t max_policy_lag = 1;  // reference (SF default 1000)
+  bool async_rl = false;       // reference
+  int64_t num_workers = 4;
+  int64_t num_envs_per_worker = 4;
+  bool normalize_input = false;  // reference
+
+  friend bool operator==(const SamplingConfig&, const SamplingConfig&) = default;
+};
+
+// The environment, as plain values (validated here, interpreted by env_server).
+struct EnvConfig {
+  std::string map_source = "bottleneck";  // bottleneck | benchmark | map_list
+  int64_t bottleneck_min_length = 3;      // corridor lengths drawn from [min, max]
+  int64_t bottleneck_max_length = 30;
+  std::string benchmark;  // map_source benchmark: e.g. pogema-benchmark/02-mazes-mapf.yaml
+  std::string map_list;   // map_source map_list: e.g. learn-to-follow/training-maps.yaml
+  std::string map_name_pattern = ".*";  // regex over the map names of the list
+  int64_t num_agents = 2;
+  int64_t obs_radius = 2;
+  std::string collision_system = "block_both";  // priority | block_both | soft
+  std::string on_target = "finish";             // finish | nothing | restart
+  // sparse | dense | directional | directional_negative | moving_negative | lifelong_path
+  std::string reward = "sparse";
+  int64_t max_episode_steps = 512;
+
+  friend bool operator==(const EnvConfig&, const EnvConfig&) = default;
+};
+
+// The policy network: a preset sets the sizes, which keys given explicitly override.
+struct ModelConfig {
+  std::string preset = "bottleneck";  // bottleneck | lifelong
+  std::string core = "srmt";          // srmt | rmt | attention | empty | gru
+  int64_t num_filters = 8;            // ResNet filters F
+  int64_t num_res_blocks = 1;         // k
+  int64_t hidden_size = 16;           // H (encoder MLP and attention)
+  int64_t num_heads = 4;
+  int64_t history_length = 8;  // encoder outputs kept in the FIFO history
+  int64_t gru_hidden_size = 16;
+
+  friend bool operator==(const ModelConfig&, const ModelConfig&) = default;
+};
+
+struct Config {
+  ExperimentConfig experiment;
+  PpoConfig ppo;
+  OptimizerConfig optimizer;
+  SamplingConfig sampling;
+  EnvConfig env;
+  ModelConfig model;
+
+  friend bool operator==(const Config&, const Config&) = default;
+};
+
+// Sets the sizes of a preset: bottleneck F=8 k=1 H=16 4 heads; lifelong F=64 k=8 H=512 8 heads
+// (Table 1). Throws ConfigError naming model.preset for an unknown preset.
+void ApplyModelPreset(ModelConfig& model, const std::string& preset);
+
+// Checks every value and the relations between values; throws ConfigError naming the key.
+void Validate(const Config& config);
+
+}  // namespace srmt::config

@@ -1,0 +1,161 @@
+// The list of config keys with their rules, shared by the loader, the writer and Validate.
+#pragma once
+
+#include <fmt/format.h>
+
+#include <cstdint>
+#include <functional>
+#include <initializer_list>
+#include <string>
+#include <vector>
+
+#include "common/config/config.hpp"
+
+namespace srmt::config::detail {
+
+// A rule returns the empty string when the value is allowed, else what is wrong with it.
+template <typename T>
+using Rule = std::function<std::string(const T&)>;
+
+template <typename T>
+Rule<T> AnyValue() {
+  return [](const T&) { return std::string(); };
+}
+
+// Open or closed bounds: InRange(0.0, 1.0, true, false) is (0, 1].
+template <typename T>
+Rule<T> InRange(T lo, T hi, bool lo_open, bool hi_open) {
+  return [=](const T& x) {
+    const bool ok = (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
+    if (ok) return std::string();
+    return fmt::format("must be in {}{}, {}{}, got {}", lo_open ? "(" : "[", lo, hi,
+                       hi_open ? ")" : "]", x);
+  };
+}
+
+template <typename T>
+Rule<T> AtLeast(T lo) {
+  return [=](const T& x) {
+    return x >= lo ? std::string() : fmt::format("must be >= {}, got {}", lo, x);
+  };
+}
+
+template <typename T>
+Rule<T> Positive() {
+  return
+      [](const T& x) { return x > T(0) ? std::string() : fmt::format("must be > 0, got {}", x); };
+}
+
+inline Rule<std::string> OneOf(std::initializer_list<const char*> allowed) {
+  std::vector<std::string> names(allowed.begin(), allowed.end());
+  return [names](const std::string& x) {
+    for (const auto& n : names) {
+      if (x == n) return std::string();
+    }
+    return fmt::format("must be one of {}, got '{}'", fmt::join(names, ", "), x);
+  };
+}
+
+inline Rule<std::string> NonEmpty() {
+  return [](const std::string& x) {
+    return x.empty() ? std::string("must not be empty") : std::string();
+  };
+}
+
+template <typename V>
+void VisitFields(ExperimentConfig& c, V&& v) {
+  v("name", c.name, NonEmpty());
+  v("train_dir", c.train_dir, NonEmpty());
+  v("seed", c.seed, AtLeast<int64_t>(0));
+  v("train_for_env_steps", c.train_for_env_steps, Positive<int64_t>());
+  v("train_for_seconds", c.train_for_seconds, Positive<int64_t>());
+  v("save_every_sec", c.save_every_sec, Positive<int64_t>());
+  v("keep_checkpoints", c.keep_checkpoints, AtLeast<int64_t>(1));
+}
+
+template <typename V>
+void VisitFields(PpoConfig& c, V&& v) {
+  v("gamma", c.gamma, InRange(0.0, 1.0, true, false));
+  v("gae_lambda", c.gae_lambda, InRange(0.0, 1.0, false, false));
+  v("ppo_clip_ratio", c.ppo_clip_ratio, Positive<double>());
+  v("ppo_clip_value", c.ppo_clip_value, Positive<double>());
+  v("value_loss_coeff", c.value_loss_coeff, AtLeast(0.0));
+  v("exploration_loss_coeff", c.exploration_loss_coeff, AtLeast(0.0));
+  v("normalize_returns", c.normalize_returns, AnyValue<bool>());
+  v("value_bootstrap", c.value_bootstrap, AnyValue<bool>());
+  v("reward_scale", c.reward_scale, Positive<double>());
+  v("reward_clip", c.reward_clip, Positive<double>());
+}
+
+template <typename V>
+void VisitFields(OptimizerConfig& c, V&& v) {
+  v("optimizer", c.optimizer, OneOf({"adam"}));
+  v("learning_rate", c.learning_rate, Positive<double>());
+  v("lr_schedule", c.lr_schedule,
+    OneOf({"constant", "kl_adaptive_minibatch", "kl_adaptive_epoch"}));
+  v("lr_schedule_kl_threshold", c.lr_schedule_kl_threshold, Positive<double>());
+  v("lr_adaptive_min", c.lr_adaptive_min, Positive<double>());
+  v("lr_adaptive_max", c.lr_adaptive_max, Positive<double>());
+  v("adam_eps", c.adam_eps, Positive<double>());
+  v("adam_beta1", c.adam_beta1, InRange(0.0, 1.0, false, true));
+  v("adam_beta2", c.adam_beta2, InRange(0.0, 1.0, false, true));
+  v("max_grad_norm", c.max_grad_norm, AtLeast(0.0));
+}
+
+template <typename V>
+void VisitFields(SamplingConfig& c, V&& v) {
+  v("rollout", c.rollout, Positive<int64_t>());
+  v("recurrence", c.recurrence, Positive<int64_t>());
+  v("batch_size", c.batch_size, Positive<int64_t>());
+  v("num_batches_per_epoch", c.num_batches_per_epoch, Positive<int64_t>());
+  v("num_epochs", c.num_epochs, Positive<int64_t>());
+  v("shuffle_minibatches", c.shuffle_minibatches, AnyValue<bool>());
+  v("max_policy_lag", c.max_policy_lag, Positive<int64_t>());
+  v("async_rl", c.async_rl, AnyValue<bool>());
+  v("num_workers", c.num_workers, Positive<int64_t>());
+  v("num_envs_per_worker", c.num_envs_per_worker, Positive<int64_t>());
+  v("normalize_input", c.normalize_input, AnyValue<bool>());
+}
+
+template <typename V>
+void VisitFields(EnvConfig& c, V&& v) {
+  v("map_source", c.map_source, OneOf({"bottleneck", "benchmark", "map_list"}));
+  v("bottleneck_min_length", c.bottleneck_min_length, Positive<int64_t>());
+  v("bottleneck_max_length", c.bottleneck_max_length, Positive<int64_t>());
+  v("benchmark", c.benchmark, AnyValue<std::string>());
+  v("map_list", c.map_list, AnyValue<std::string>());
+  v("map_name_pattern", c.map_name_pattern, AnyValue<std::string>());
+  v("num_agents", c.num_agents, Positive<int64_t>());
+  v("obs_radius", c.obs_radius, Positive<int64_t>());
+  v("collision_system", c.collision_system, OneOf({"priority", "block_both", "soft"}));
+  v("on_target", c.on_target, OneOf({"finish", "nothing", "restart"}));
+  v("reward", c.reward,
+    OneOf({"sparse", "dense", "directional", "directional_negative", "moving_negative",
+           "lifelong_path"}));
+  v("max_episode_steps", c.max_episode_steps, Positive<int64_t>());
+}
+
+template <typename V>
+void VisitFields(ModelConfig& c, V&& v) {
+  v("preset", c.preset, OneOf({"bottleneck", "lifelong"}));
+  v("core", c.core, OneOf({"srmt", "rmt", "attention", "empty", "gru"}));
+  v("num_filters", c.num_filters, Positive<int64_t>());
+  v("num_res_blocks", c.num_res_blocks, AtLeast<int64_t>(0));
+  v("hidden_size", c.hidden_size, Positive<int64_t>());
+  v("num_heads", c.num_heads, Positive<int64_t>());
+  v("history_length", c.history_length, AtLeast<int64_t>(0));
+  v("gru_hidden_size", c.gru_hidden_size, Positive<int64_t>());
+}
+
+// Sections in file order.
+template <typename V>
+void VisitSections(Config& c, V&& v) {
+  v("experiment", c.experiment);
+  v("ppo", c.ppo);
+  v("optimizer", c.optimizer);
+  v("sampling", c.sampling);
+  v("env", c.env);
+  v("model", c.model);
+}
+
+}  // namespace srmt::config::detail
