@@ -42,11 +42,16 @@ MapGraph::MapGraph(const Grid& grid)
   // GrB_Matrix_import_BOOL wants a bool array, which std::vector<bool> is not.
   std::unique_ptr<bool[]> ones(new bool[std::max<size_t>(col.size(), 1)]);
   std::fill(ones.get(), ones.get() + col.size(), true);
-  EnsureGraphBlas();
-  GrB_Matrix a = nullptr;
-  SRMT_GRB(GrB_Matrix_import_BOOL(&a, GrB_BOOL, n, n, row_ptr.data(), col.data(), ones.get(), n + 1,
-                                  GrB_Index(col.size()), GrB_Index(col.size()), GrB_CSR_FORMAT));
-  adjacency_.reset(a);
+  if (col.empty()) {  // import rejects the null arrays an edgeless map would pass
+    adjacency_ = NewGrBMatrix(GrB_BOOL, n, n);
+  } else {
+    EnsureGraphBlas();
+    GrB_Matrix a = nullptr;
+    SRMT_GRB(GrB_Matrix_import_BOOL(&a, GrB_BOOL, n, n, row_ptr.data(), col.data(), ones.get(),
+                                    n + 1, GrB_Index(col.size()), GrB_Index(col.size()),
+                                    GrB_CSR_FORMAT));
+    adjacency_.reset(a);
+  }
   SRMT_GRB(GrB_Matrix_wait(adjacency_.get(), GrB_MATERIALIZE));
 }
 
