@@ -15,6 +15,7 @@ add_library(srmt_map STATIC
   components.cpp
   graphblas.cpp
   map_graph.cpp
+  task_check.cpp
 )
 target_include_directories(srmt_map PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(srmt_map PUBLIC srmt_util fmt::fmt Threads::Threads GraphBLAS::GraphBLAS

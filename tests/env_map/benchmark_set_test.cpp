@@ -4,8 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <map>
 
 #include "env_server/map/map_registry.hpp"
+#include "env_server/map/task_check.hpp"
 #include "tests/env_map/test_util.hpp"
 
 namespace srmt::env {
@@ -146,6 +148,14 @@ TEST(BenchmarkSet, LoadsEveryPogemaBenchmarkConfig) {
     EXPECT_EQ(first.collision_system, "soft");
     EXPECT_EQ(first.on_target, c.on_target);
     EXPECT_EQ(first.max_episode_steps, c.max_episode_steps);
+    // Every scenario, with all its agents, is a valid task on its map.
+    std::map<std::string, Components> components;
+    for (const BenchmarkScenario& s : set.scenarios()) {
+      const Grid& grid = maps.Get(s.map_name);
+      auto it = components.try_emplace(s.map_name, grid).first;
+      const auto problems = FindTaskProblems(grid, it->second, s.agents_xy, s.targets_xy);
+      EXPECT_TRUE(problems.empty()) << s.name << ": " << problems.front();
+    }
     // The last instance uses the largest agent count the scenarios carry.
     const BenchmarkInstance last = set.Instance(set.size() - 1);
     EXPECT_EQ(size_t(last.num_agents), set.scenarios().back().agents_xy.size());
