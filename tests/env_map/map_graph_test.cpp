@@ -46,6 +46,23 @@ void ExpectGraphMatchesPlain(const Grid& grid, int goals_per_map, const std::str
   }
 }
 
+// ctest runs each test in its own process, so here GrB_init really happens under contention.
+TEST(MapGraph, ConcurrentFirstUseInitialisesOnce) {
+  const Grid grid = GenerateRandomGrid(20, 20, 0.2, 4);
+  const Pos goal = grid.At(Components(grid).Cells(Components(grid).Largest())[0]);
+  const std::vector<int32_t> expect = DistanceField(grid, goal).values();
+  std::atomic<int> wrong{0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 8; ++t) {
+    threads.emplace_back([&] {
+      const MapGraph graph(grid);
+      if (graph.Distances(goal) != expect) ++wrong;
+    });
+  }
+  for (auto& th : threads) th.join();
+  EXPECT_EQ(wrong.load(), 0);
+}
+
 TEST(MapGraph, SmallGraphStructure) {
   const Grid g = Grid::FromString(
       "..#.\n"
