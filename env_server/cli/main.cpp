@@ -1,0 +1,27 @@
+// srmt_env: replay, benchmark, render and evaluate POGEMA-compatible environments.
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
+#include <exception>
+
+#include "env_server/cli/bench_command.hpp"
+#include "env_server/cli/eval_command.hpp"
+#include "env_server/cli/replay.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"srmt_env: the SRMT fleet grid environment (POGEMA-compatible)"};
+  app.require_subcommand(1);
+  srmt::env::AddReplayCommand(app);
+  srmt::env::AddBenchCommand(app);
+  srmt::env::AddEvalCommand(app);
+  srmt::env::AddRenderCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "srmt_env: error: {}\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,97 @@
+// Building evaluation instances from the Bottleneck generator and the benchmark configs.
+#include "env_server/eval/eval_sets.hpp"
+
+#include <fmt/format.h>
+
+#include <map>
+#include <stdexcept>
+
+#include "env_server/map/benchmark_set.hpp"
+#include "env_server/map/bottleneck.hpp"
+#include "env_server/map/map_registry.hpp"
+
+namespace srmt::env {
+
+std::vector<int> BottleneckTestLengths() {
+  std::vector<int> lengths;
+  for (int l = 3; l <= 50; ++l) lengths.push_back(l);
+  for (int l = 100; l <= 1000; l += 100) lengths.push_back(l);
+  return lengths;
+}
+
+std::vector<EvalInstance> BottleneckInstances(const std::vector<int>& lengths, int num_seeds,
+                                              const EnvConfig& base) {
+  std::vector<EvalInstance> out;
+  for (int length : lengths) {
+    for (int s = 0; s < num_seeds; ++s) {
+      const BottleneckTask task = GenerateBottleneck(length, uint64_t(s));
+      EvalInstance inst;
+      inst.group = fmt::format("L={}", length);
+      inst.x = length;
+      inst.grid = task.grid;
+      inst.config = base;
+      inst.config.collision_system = CollisionSystem::kBlockBoth;
+      inst.config.on_target = OnTarget::kFinish;
+      inst.config.obs_radius = 2;
+      inst.config.max_episode_steps = task.max_episode_steps;
+      inst.config.seed = uint64_t(s);
+      inst.config.agents_xy.assign(task.agents_xy.begin(), task.agents_xy.end());
+      inst.config.targets_xy = {{task.targets_xy[0]}, {task.targets_xy[1]}};
+      inst.fixed_seed = true;
+      out.push_back(std::move(inst));
+    }
+  }
+  return out;
+}
+
+std::vector<EvalInstance> BenchmarkInstances(const std::filesystem::path& config, int limit,
+                                             const EnvConfig& base) {
+  const std::string stem = config.stem().string();
+  const size_t dash = stem.rfind('-');
+  if (dash == std::string::npos) {
+    throw std::invalid_argument(fmt::format(
+        "benchmark config '{}': expected a name like NN-set-mapf.yaml", config.string()));
+  }
+  const std::filesystem::path maps_file =
+      config.parent_path() / (stem.substr(0, dash) + "-maps.yaml");
+  const MapRegistry maps = MapRegistry::FromFile(maps_file);
+  const BenchmarkSet set = BenchmarkSet::Load(config, maps);
+  std::vector<EvalInstance> out;
+  std::map<int, int> per_group;
+  for (size_t i = 0; i < set.size(); ++i) {
+    BenchmarkInstance bi = set.Instance(i);
+    if (limit > 0 && per_group[bi.num_agents] >= limit) continue;
+    ++per_group[bi.num_agents];
+    EvalInstance inst;
+    inst.group = fmt::format("agents={}", bi.num_agents);
+    inst.x = bi.num_agents;
+    inst.grid = std::move(bi.grid);
+    inst.config = base;
+    inst.config.collision_system = ParseCollisionSystem(bi.collision_system);
+    inst.config.on_target = ParseOnTarget(bi.on_target);
+    inst.config.max_episode_steps = bi.max_episode_steps;
+    inst.config.obs_radius = bi.obs_radius;
+    inst.config.num_agents = bi.num_agents;
+    inst.config.agents_xy = std::move(bi.agents_xy);
+    inst.config.targets_xy = std::move(bi.targets_xy);
+    if (bi.seed) {
+      inst.config.seed = uint64_t(*bi.seed);
+      inst.fixed_seed = true;
+    }
+    out.push_back(std::move(inst));
+  }
+  return out;
+}
+
+std::vector<EvalInstance> InstancesForSet(const std::string& set, int num_seeds, int limit,
+                                          const EnvConfig& base) {
+  if (set == "bottleneck") return BottleneckInstances(BottleneckTestLengths(), num_seeds, base);
+  const std::filesystem::path path(set);
+  if (!std::filesystem::exists(path)) {
+    throw std::invalid_argument(fmt::format(
+        "--set: '{}' is neither 'bottleneck' nor an existing benchmark config file", set));
+  }
+  return BenchmarkInstances(path, limit, base);
+}
+
+}  // namespace srmt::env

@@ -1,0 +1,195 @@
+// Parallel episode evaluation and its reports.
+#include "env_server/eval/evaluation.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+
+#include <atomic>
+#include <exception>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include "env_server/env/policies.hpp"
+
+namespace srmt::env {
+namespace {
+
+class BaselineEpisodePolicy : public EpisodePolicy {
+ public:
+  explicit BaselineEpisodePolicy(std::unique_ptr<Policy> policy) : policy_(std::move(policy)) {}
+  void BeginEpisode(const Environment&, uint64_t seed) override { policy_->Reset(seed); }
+  void Act(const Environment& env, const StepOutput&, std::span<int32_t> actions) override {
+    const int n = env.num_agents();
+    positions_.resize(n);
+    targets_.resize(n);
+    active_.resize(n);
+    for (int i = 0; i < n; ++i) {
+      positions_[i] = env.position(i);
+      targets_[i] = env.target(i);
+      active_[i] = env.is_active(i) ? 1 : 0;
+    }
+    policy_->Act(PolicyInput{env.grid(), positions_, targets_, active_}, actions);
+  }
+
+ private:
+  std::unique_ptr<Policy> policy_;
+  std::vector<Pos> positions_, targets_;
+  std::vector<uint8_t> active_;
+};
+
+std::string Cell(const MeanCi& m, int precision) {
+  return fmt::format("{:.{}f} ± {:.{}f}", m.mean, precision, m.ci95, precision);
+}
+
+}  // namespace
+
+EpisodePolicyFactory BaselinePolicyFactory(const std::string& name) {
+  MakePolicy(name);  // validates the name now, not inside a worker thread
+  return [name]() -> std::unique_ptr<EpisodePolicy> {
+    return std::make_unique<BaselineEpisodePolicy>(MakePolicy(name));
+  };
+}
+
+std::vector<EpisodeResult> RunEvaluation(std::span<const EvalInstance> instances,
+                                         const EpisodePolicyFactory& factory,
+                                         const EvalOptions& options) {
+  // One job per (instance, seed), in instance order.
+  struct Job {
+    size_t instance;
+    uint64_t seed;
+  };
+  std::vector<Job> job_list;
+  for (size_t i = 0; i < instances.size(); ++i) {
+    if (instances[i].fixed_seed) {
+      job_list.push_back({i, instances[i].config.seed});
+    } else {
+      for (int s = 0; s < options.num_seeds; ++s) {
+        job_list.push_back({i, options.seed_offset + uint64_t(s)});
+      }
+    }
+  }
+  const size_t jobs = job_list.size();
+  std::vector<EpisodeResult> results(jobs);
+  std::atomic<size_t> next{0};
+  std::mutex error_mu;
+  std::exception_ptr error;
+
+  auto worker = [&]() {
+    try {
+      auto policy = factory();
+      std::vector<int32_t> actions;
+      while (true) {
+        const size_t job = next.fetch_add(1);
+        if (job >= jobs) break;
+        const size_t inst = job_list[job].instance;
+        const uint64_t seed = job_list[job].seed;
+        const EvalInstance& instance = instances[inst];
+        EnvConfig config = instance.config;
+        config.seed = seed;
+        Environment env(instance.grid, config);
+        EnvBuffers buffers(env.num_agents(), env.obs_radius());
+        const StepOutput out = buffers.view();
+        env.Reset(seed, out);
+        policy->BeginEpisode(env, seed);
+        actions.assign(size_t(env.num_agents()), 0);
+        while (!env.done()) {
+          policy->Act(env, out, actions);
+          env.Step(actions, out);
+        }
+        results[job] = EpisodeResult{inst, seed, env.metrics()};
+      }
+    } catch (...) {
+      std::lock_guard lock(error_mu);
+      if (!error) error = std::current_exception();
+      next.store(jobs);  // stop the other workers early
+    }
+  };
+
+  const int threads =
+      std::max(1, std::min<int>(options.num_threads, int(std::max<size_t>(1, jobs))));
+  if (threads == 1) {
+    worker();
+  } else {
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+    for (auto& th : pool) th.join();
+  }
+  if (error) std::rethrow_exception(error);
+  return results;
+}
+
+std::vector<GroupResult> Summarize(std::span<const EvalInstance> instances,
+                                   std::span<const EpisodeResult> episodes) {
+  std::vector<std::string> order;
+  std::map<std::string, std::vector<const EpisodeResult*>> by_group;
+  std::map<std::string, double> x_of;
+  for (const auto& inst : instances) {
+    if (!by_group.count(inst.group)) {
+      order.push_back(inst.group);
+      by_group[inst.group];
+      x_of[inst.group] = inst.x;
+    }
+  }
+  for (const auto& e : episodes) by_group[instances[e.instance].group].push_back(&e);
+  std::vector<GroupResult> out;
+  for (const auto& name : order) {
+    const auto& eps = by_group[name];
+    std::vector<double> isr, csr, soc, makespan, tp;
+    for (const EpisodeResult* e : eps) {
+      isr.push_back(e->metrics.isr);
+      csr.push_back(e->metrics.csr);
+      soc.push_back(double(e->metrics.soc));
+      makespan.push_back(double(e->metrics.makespan));
+      tp.push_back(e->metrics.avg_throughput);
+    }
+    out.push_back(GroupResult{name, x_of[name], int(eps.size()), MeanWithCi(isr), MeanWithCi(csr),
+                              MeanWithCi(soc), MeanWithCi(makespan), MeanWithCi(tp)});
+  }
+  return out;
+}
+
+void PrintTable(std::ostream& os, std::span<const GroupResult> groups) {
+  size_t w = 5;
+  for (const auto& g : groups) w = std::max(w, g.group.size());
+  fmt::print(os, "{:<{}} {:>4}  {:>15}  {:>15}  {:>19}  {:>17}  {:>17}\n", "group", w, "n", "ISR",
+             "CSR", "SoC", "makespan", "throughput");
+  for (const auto& g : groups) {
+    fmt::print(os, "{:<{}} {:>4}  {:>15}  {:>15}  {:>19}  {:>17}  {:>17}\n", g.group, w, g.episodes,
+               Cell(g.isr, 3), Cell(g.csr, 3), Cell(g.soc, 1), Cell(g.makespan, 1),
+               Cell(g.throughput, 4));
+  }
+}
+
+void WriteCsv(std::ostream& os, std::span<const GroupResult> groups) {
+  os << "group,x,episodes,isr,isr_ci95,csr,csr_ci95,soc,soc_ci95,makespan,makespan_ci95,"
+        "throughput,throughput_ci95\n";
+  for (const auto& g : groups) {
+    fmt::print(os,
+               "{},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n",
+               g.group, g.x, g.episodes, g.isr.mean, g.isr.ci95, g.csr.mean, g.csr.ci95, g.soc.mean,
+               g.soc.ci95, g.makespan.mean, g.makespan.ci95, g.throughput.mean, g.throughput.ci95);
+  }
+}
+
+std::string ToJson(std::span<const GroupResult> groups) {
+  std::string s = "[";
+  for (size_t i = 0; i < groups.size(); ++i) {
+    const auto& g = groups[i];
+    auto m = [](const char* k, const MeanCi& v) {
+      return fmt::format(R"("{}":{:.6g},"{}_ci95":{:.6g})", k, v.mean, k, v.ci95);
+    };
+    std::string name;
+    for (char c : g.group) {
+      if (c == '"' || c == '\\') name.push_back('\\');
+      name.push_back(c);
+    }
+    s += fmt::format(R"({}{{"group":"{}","x":{},"episodes":{},{},{},{},{},{}}})", i ? "," : "",
+                     name, g.x, g.episodes, m("isr", g.isr), m("csr", g.csr), m("soc", g.soc),
+                     m("makespan", g.makespan), m("throughput", g.throughput));
+  }
+  s += "]";
+  return s;
+}
+
+}  // namespace srmt::env

@@ -1,0 +1,83 @@
+// Evaluation of a policy over a set of instances and seeds: episode metrics, grouped, with 95%
+// confidence intervals, printed as a table and written as CSV / JSON.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <ostream>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "env_server/env/env_config.hpp"
+#include "env_server/env/environment.hpp"
+#include "env_server/env/metrics.hpp"
+#include "env_server/eval/stats.hpp"
+#include "env_server/map/grid.hpp"
+
+namespace srmt::env {
+
+// One environment to evaluate on; `group` labels the row it is aggregated into (e.g. "L=30" or
+// "validation-random-seed-000/a=32") and `x` the number a plot puts on its axis (e.g. L).
+struct EvalInstance {
+  std::string group;
+  double x = 0.0;
+  Grid grid;
+  EnvConfig config;
+  // Run once with config.seed (instances whose starts were drawn for that seed) instead of once
+  // per evaluation seed.
+  bool fixed_seed = false;
+};
+
+// Acts in one environment, one episode at a time. Implementations: the baseline policies here,
+// the trained SRMT policy in the learner's evaluation.
+class EpisodePolicy {
+ public:
+  virtual ~EpisodePolicy() = default;
+  virtual void BeginEpisode(const Environment& env, uint64_t seed) = 0;
+  // `obs`: the buffers the last Reset/Step wrote. Writes one action per agent.
+  virtual void Act(const Environment& env, const StepOutput& obs, std::span<int32_t> actions) = 0;
+};
+
+// Creates one policy per evaluation thread.
+using EpisodePolicyFactory = std::function<std::unique_ptr<EpisodePolicy>()>;
+
+// A baseline of env/policies.hpp ("shortest-path", "random") as an EpisodePolicy factory.
+EpisodePolicyFactory BaselinePolicyFactory(const std::string& name);
+
+struct EpisodeResult {
+  size_t instance = 0;  // index into the instance list
+  uint64_t seed = 0;
+  EpisodeMetrics metrics;
+};
+
+struct GroupResult {
+  std::string group;
+  double x = 0.0;
+  int episodes = 0;
+  MeanCi isr, csr, soc, makespan, throughput;
+};
+
+struct EvalOptions {
+  // Episode seeds seed_offset + 0..num_seeds-1 for each instance without a fixed seed.
+  int num_seeds = 10;
+  uint64_t seed_offset = 0;
+  int num_threads = 1;
+};
+
+// Runs every (instance, seed) episode to its end. Deterministic for the same inputs, whatever
+// num_threads is.
+std::vector<EpisodeResult> RunEvaluation(std::span<const EvalInstance> instances,
+                                         const EpisodePolicyFactory& factory,
+                                         const EvalOptions& options);
+
+// Aggregates episodes by instance group (in first-seen order of the instance list).
+std::vector<GroupResult> Summarize(std::span<const EvalInstance> instances,
+                                   std::span<const EpisodeResult> episodes);
+
+void PrintTable(std::ostream& os, std::span<const GroupResult> groups);
+void WriteCsv(std::ostream& os, std::span<const GroupResult> groups);
+std::string ToJson(std::span<const GroupResult> groups);  // a JSON array, one object per group
+
+}  // namespace srmt::env

@@ -1,0 +1,3 @@
+add_executable(test_eval stats_test.cpp svg_animation_test.cpp evaluation_test.cpp)
+target_link_libraries(test_eval PRIVATE srmt_eval srmt_render GTest::gtest_main srmt_warnings)
+gtest_discover_tests(test_eval PROPERTIES LABELS unit)

@@ -1,0 +1,100 @@
+// Evaluation runs episodes to the end, aggregates by group and is independent of thread count.
+#include "env_server/eval/evaluation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include "env_server/eval/eval_sets.hpp"
+
+namespace srmt::env {
+namespace {
+
+TEST(Evaluation, ShortestPathSolvesSingleAgentOptimally) {
+  EvalInstance inst;
+  inst.group = "open";
+  inst.grid = Grid::FromString(".....\n.....\n.....\n.....\n.....");
+  inst.config.on_target = OnTarget::kFinish;
+  inst.config.agents_xy = {{0, 0}};
+  inst.config.targets_xy = {{{4, 4}}};
+  inst.config.max_episode_steps = 64;
+  const std::vector<EvalInstance> set = {inst};
+  EvalOptions opt;
+  opt.num_seeds = 3;
+  const auto episodes = RunEvaluation(set, BaselinePolicyFactory("shortest-path"), opt);
+  ASSERT_EQ(episodes.size(), 3u);
+  for (const auto& e : episodes) {
+    EXPECT_DOUBLE_EQ(e.metrics.isr, 1.0);
+    EXPECT_DOUBLE_EQ(e.metrics.csr, 1.0);
+    EXPECT_EQ(e.metrics.soc, 8);
+    EXPECT_EQ(e.metrics.makespan, 8);
+  }
+  const auto groups = Summarize(set, episodes);
+  ASSERT_EQ(groups.size(), 1u);
+  EXPECT_EQ(groups[0].episodes, 3);
+  EXPECT_DOUBLE_EQ(groups[0].csr.mean, 1.0);
+  EXPECT_DOUBLE_EQ(groups[0].csr.ci95, 0.0);
+}
+
+TEST(Evaluation, BottleneckGroupsByLengthAndIsThreadIndependent) {
+  const auto set = BottleneckInstances({3, 8}, 6);
+  ASSERT_EQ(set.size(), 12u);
+  EXPECT_EQ(set[0].config.max_episode_steps, 2 * 3 + 100);
+  EXPECT_EQ(set[6].config.max_episode_steps, 2 * 8 + 100);
+  EvalOptions one, two;
+  one.num_threads = 1;
+  two.num_threads = 2;
+  const auto a = RunEvaluation(set, BaselinePolicyFactory("random"), one);
+  const auto b = RunEvaluation(set, BaselinePolicyFactory("random"), two);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].seed, b[i].seed);
+    EXPECT_EQ(a[i].metrics.soc, b[i].metrics.soc) << i;
+    EXPECT_EQ(a[i].metrics.isr, b[i].metrics.isr) << i;
+  }
+  const auto groups = Summarize(set, a);
+  ASSERT_EQ(groups.size(), 2u);
+  EXPECT_EQ(groups[0].group, "L=3");
+  EXPECT_EQ(groups[1].group, "L=8");
+  EXPECT_EQ(groups[1].x, 8.0);
+  EXPECT_EQ(groups[0].episodes, 6);
+}
+
+TEST(Evaluation, ReportsInAllFormats) {
+  const auto set = BottleneckInstances({4}, 2);
+  const auto groups =
+      Summarize(set, RunEvaluation(set, BaselinePolicyFactory("shortest-path"), {}));
+  std::ostringstream table, csv;
+  PrintTable(table, groups);
+  WriteCsv(csv, groups);
+  EXPECT_NE(table.str().find("L=4"), std::string::npos);
+  EXPECT_EQ(csv.str().rfind("group,x,episodes,isr,", 0), 0u);
+  EXPECT_NE(csv.str().find("\nL=4,4,2,"), std::string::npos);
+  const std::string json = ToJson(groups);
+  EXPECT_EQ(json.front(), '[');
+  EXPECT_NE(json.find(R"("group":"L=4")"), std::string::npos);
+}
+
+TEST(Evaluation, BenchmarkSetLoadsAndRuns) {
+  const auto set =
+      BenchmarkInstances(std::string(SRMT_DATA_DIR) + "/pogema-benchmark/05-puzzles-mapf.yaml", 2);
+  ASSERT_FALSE(set.empty());
+  EvalOptions opt;
+  opt.num_threads = 2;
+  const auto groups =
+      Summarize(set, RunEvaluation(set, BaselinePolicyFactory("shortest-path"), opt));
+  ASSERT_FALSE(groups.empty());
+  for (const auto& g : groups) {
+    EXPECT_GE(g.isr.mean, 0.0);
+    EXPECT_LE(g.isr.mean, 1.0);
+    EXPECT_GT(g.episodes, 0);
+  }
+}
+
+TEST(Evaluation, UnknownSetAndPolicyAreRejected) {
+  EXPECT_THROW(InstancesForSet("no-such-set.yaml", 1), std::invalid_argument);
+  EXPECT_THROW(BaselinePolicyFactory("greedy-ish"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace srmt::env
