@@ -90,6 +90,27 @@ TEST(PpoLoss, HandComputedMinibatch) {
   for (int i = 0; i < 6; ++i) EXPECT_NEAR(d_values[i], expected_d_values[i], 1e-12) << i;
 }
 
+TEST(PpoLoss, TiesSplitTheGradientAsTorch) {
+  // One sample whose clipped and unclipped value losses tie while the value is outside the
+  // clip range: v = 2, v_old = 0, R = 1.5, clip 1 -> (2 - 1.5)^2 == (1 - 1.5)^2. torch.max
+  // gives half the gradient to each branch; the clipped branch passes none (clamp saturated),
+  // so dL/dv = 0.5 * coeff * 2 * (v - R) / 2.
+  const std::vector<double> logits(kA, 0.0), old_logits(kA, 0.0);
+  const int32_t action = 0;
+  const double old_log_prob = -std::log(5.0), adv = 1.0, value = 2.0, old_value = 0.0, ret = 1.5;
+  std::vector<double> d_logits(kA, 0.0);
+  double d_value = 0.0;
+  const PpoLossConfig config{0.2, 1.0, 0.5, 0.0};
+  const PpoLossStats s = ppo_loss_forward_backward<double>(
+      d_logits.data(), &d_value, logits.data(), &value, &action, &old_log_prob, old_logits.data(),
+      &old_value, &adv, &ret, nullptr, config, 1, kA);
+  EXPECT_NEAR(s.value_loss, 0.5 * 0.25, 1e-12);
+  EXPECT_NEAR(d_value, 0.5 * 0.5 * 2.0 * 0.5, 1e-12);
+  // A single valid sample: std 0, so the normalised advantage and the policy gradient are 0.
+  EXPECT_EQ(s.adv_std, 0.0);
+  for (double d : d_logits) EXPECT_EQ(d, 0.0);
+}
+
 TEST(PpoLoss, BackwardAddsIntoGradientBuffers) {
   HandCase c;
   std::vector<double> d_logits(6 * kA, 0.0), d_values(6, 0.0);
