@@ -11,7 +11,7 @@
 namespace srmt::env {
 namespace {
 
-using nlohmann::json;
+using json = nlohmann::ordered_json;
 
 // The float as its shortest decimal form (0.005, not 0.004999999888).
 double Shortest(float v) { return std::stod(fmt::format("{}", v)); }

@@ -8,3 +8,13 @@ add_executable(test_env
 )
 target_link_libraries(test_env PRIVATE srmt_env_core GTest::gtest_main srmt_warnings)
 gtest_discover_tests(test_env PROPERTIES LABELS unit)
+
+# The replay command end to end (needs the srmt_env executable).
+if(TARGET srmt_env)
+  add_executable(test_env_replay replay_test.cpp)
+  target_link_libraries(test_env_replay PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json
+    srmt_warnings)
+  target_compile_definitions(test_env_replay PRIVATE SRMT_ENV_BIN="$<TARGET_FILE:srmt_env>")
+  add_dependencies(test_env_replay srmt_env)
+  gtest_discover_tests(test_env_replay PROPERTIES LABELS integration)
+endif()
