@@ -57,6 +57,7 @@ struct BenchmarkInstance {
 // order, last key fastest), and for each such variant every scenario runs in file order with its
 // own map and seed, its agents cut to the variant's num_agents (num_agents then is the number
 // kept). Without scenarios every grid_search key is expanded and starts come from the seed.
+// map_name is an exact name here (the toolbox also takes a regex; the benchmark sets never do).
 class BenchmarkSet {
  public:
   // Throws std::invalid_argument naming file, line and key on a missing file, a missing or
