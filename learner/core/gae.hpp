@@ -29,7 +29,9 @@ struct AdvantagesConfig {
   bool value_bootstrap = false;
 };
 
-// Sample Factory's Learner._prepare_batch from the values onward, for one batch of chunks:
+// Sample Factory's Learner._prepare_batch from the values onward. Call it once per training
+// iteration on that iteration's whole experience (all K chunks), as SF does, so that the
+// returns normaliser sees the batch in one update:
 //  1. valid_T := valid_{T-1} (SF uses the previous step's validity for the bootstrap column);
 //  2. values are denormalised with returns_normalizer when it is not nullptr (the value head
 //     predicts normalised returns), otherwise used as is;
