@@ -88,6 +88,7 @@ struct EnvConfig {
   int64_t obs_radius = 2;
   std::string collision_system = "block_both";  // priority | block_both | soft
   std::string on_target = "finish";             // finish | nothing | restart
+  std::string observation_type = "srmt";        // srmt (Follower preprocessing) | default
   // sparse | dense | directional | directional_negative | moving_negative | lifelong_path
   std::string reward = "sparse";
   int64_t max_episode_steps = 512;

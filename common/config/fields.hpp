@@ -129,6 +129,7 @@ void VisitFields(EnvConfig& c, V&& v) {
   v("obs_radius", c.obs_radius, Positive<int64_t>());
   v("collision_system", c.collision_system, OneOf({"priority", "block_both", "soft"}));
   v("on_target", c.on_target, OneOf({"finish", "nothing", "restart"}));
+  v("observation_type", c.observation_type, OneOf({"srmt", "default"}));
   v("reward", c.reward,
     OneOf({"sparse", "dense", "directional", "directional_negative", "moving_negative",
            "lifelong_path"}));

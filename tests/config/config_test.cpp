@@ -80,6 +80,7 @@ TEST(Config, DefaultsAreTable1MapfAndSampleFactory) {
   EXPECT_EQ(c.env.obs_radius, 2);  // 5x5 observation patch
   EXPECT_EQ(c.env.collision_system, "block_both");
   EXPECT_EQ(c.env.on_target, "finish");
+  EXPECT_EQ(c.env.observation_type, "srmt");
   EXPECT_EQ(c.env.bottleneck_min_length, 3);
   EXPECT_EQ(c.env.bottleneck_max_length, 30);
   EXPECT_EQ(c.model.num_filters, 8);
