@@ -2,7 +2,6 @@
 # the vectorised pool and the baseline policies.
 add_library(srmt_env_core STATIC
   env_config.cpp
-  cell_components.cpp
   placement.cpp
   padded_map.cpp
   collision.cpp

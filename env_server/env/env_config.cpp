@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <utility>
 
-#include "env_server/env/cell_components.hpp"
+#include "env_server/map/components.hpp"
 
 namespace srmt::env {
 namespace {
@@ -130,7 +130,7 @@ void EnvConfig::Validate(const Grid& grid) const {
       throw std::invalid_argument(fmt::format("targets_xy[{}] is empty", i));
     }
   }
-  const CellComponents components = LabelCellComponents(grid);
+  const Components components(grid);
   for (size_t i = 0; i < n; ++i) {
     for (size_t k = 0; k < targets_xy[i].size(); ++k) {
       const Pos g = targets_xy[i][k];
@@ -143,7 +143,7 @@ void EnvConfig::Validate(const Grid& grid) const {
       if (grid.IsObstacle(g)) {
         throw std::invalid_argument(fmt::format("{} = [{}, {}] is on an obstacle", key, g.r, g.c));
       }
-      if (!components.Connected(grid, agents_xy[i], g)) {
+      if (!components.Connected(agents_xy[i], g)) {
         throw std::invalid_argument(
             fmt::format("{} = [{}, {}] is unreachable from agents_xy[{}] = [{}, {}]", key, g.r, g.c,
                         i, agents_xy[i].r, agents_xy[i].c));
@@ -151,7 +151,7 @@ void EnvConfig::Validate(const Grid& grid) const {
     }
     // Lifelong sampling needs a second cell to move the goal to.
     if (on_target == OnTarget::kRestart && targets_xy[i].size() == 1 &&
-        components.cells[size_t(components.label[size_t(grid.Index(agents_xy[i]))])].size() < 2) {
+        components.Size(components.Label(agents_xy[i])) < 2) {
       throw std::invalid_argument(fmt::format(
           "agents_xy[{}] = [{}, {}] is alone in its component: on_target=restart cannot draw "
           "new goals for it",

@@ -83,7 +83,7 @@ Environment::Environment(Grid grid, EnvConfig config, DistanceCache* cache)
       config_(Validated(grid_, std::move(config))),
       cache_(cache != nullptr ? cache : &DistanceCache::Global()),
       padded_(grid_, config_.obs_radius),
-      components_(LabelCellComponents(grid_)),
+      components_(grid_),
       resolver_(config_.collision_system, padded_.size(), config_.num_agents),
       num_agents_(config_.num_agents),
       needs_fields_(config_.observation_type == ObservationType::kSrmt ||
@@ -157,7 +157,7 @@ int Environment::NextTarget(int agent) {
   }
   // Uniform over the agent's component, never its own cell (POGEMA's generate_new_target).
   const int here = padded_.inner(positions_[i]);
-  const auto& cells = components_.cells[size_t(components_.label[size_t(here)])];
+  const auto cells = components_.Cells(components_.labels()[size_t(here)]);
   SRMT_DCHECK(cells.size() >= 2);
   int next = here;
   while (next == here) next = cells[size_t(goal_rngs_[i].Below(cells.size()))];

@@ -8,12 +8,12 @@
 #include <span>
 #include <vector>
 
-#include "env_server/env/cell_components.hpp"
 #include "env_server/env/collision.hpp"
 #include "env_server/env/env_config.hpp"
 #include "env_server/env/metrics.hpp"
 #include "env_server/env/padded_map.hpp"
 #include "env_server/env/rng.hpp"
+#include "env_server/map/components.hpp"
 #include "env_server/map/distance.hpp"
 #include "env_server/map/grid.hpp"
 
@@ -90,7 +90,7 @@ class Environment {
   EnvConfig config_;
   DistanceCache* cache_;
   PaddedMap padded_;
-  CellComponents components_;  // of the unpadded map, for goal sampling
+  Components components_;  // of the unpadded map, for goal sampling
   CollisionResolver resolver_;
   int num_agents_;
   bool needs_fields_;  // SRMT observation or a distance-based reward

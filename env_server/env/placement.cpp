@@ -10,7 +10,7 @@
 
 namespace srmt::env {
 
-Placement GeneratePlacement(const Grid& grid, const CellComponents& components, int num_agents,
+Placement GeneratePlacement(const Grid& grid, const Components& components, int num_agents,
                             uint64_t seed) {
   if (num_agents < 1) {
     throw std::invalid_argument(fmt::format("num_agents must be >= 1, got {}", num_agents));
@@ -18,7 +18,7 @@ Placement GeneratePlacement(const Grid& grid, const CellComponents& components, 
   std::vector<int32_t> order;
   order.reserve(size_t(grid.size()));
   for (int v = 0; v < grid.size(); ++v) {
-    if (components.label[size_t(v)] >= 0) order.push_back(v);
+    if (components.labels()[size_t(v)] != kNoComponent) order.push_back(v);
   }
   Rng rng(seed);
   for (size_t i = order.size(); i > 1; --i) {
@@ -27,16 +27,16 @@ Placement GeneratePlacement(const Grid& grid, const CellComponents& components, 
 
   // A start reserves two cells of its component (itself and a future goal); a later cell of the
   // same component answers the most recent open request (POGEMA pops the last one).
-  std::vector<int64_t> unreserved(components.cells.size());
-  for (size_t k = 0; k < components.cells.size(); ++k) {
-    unreserved[k] = int64_t(components.cells[k].size());
+  std::vector<int64_t> unreserved(size_t(components.count()));
+  for (int k = 0; k < components.count(); ++k) {
+    unreserved[size_t(k)] = components.Size(k);
   }
-  std::vector<std::vector<int32_t>> requests(components.cells.size());
+  std::vector<std::vector<int32_t>> requests(size_t(components.count()));
   Placement out;
   std::vector<int32_t> goal_of(size_t(num_agents), -1);
   int done = 0;
   for (const int32_t v : order) {
-    const int32_t id = components.label[size_t(v)];
+    const int32_t id = components.labels()[size_t(v)];
     if (!requests[size_t(id)].empty()) {
       goal_of[size_t(requests[size_t(id)].back())] = v;
       requests[size_t(id)].pop_back();

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "env_server/env/cell_components.hpp"
+#include "env_server/map/components.hpp"
 #include "env_server/map/grid.hpp"
 
 namespace srmt::env {
@@ -19,7 +19,7 @@ struct Placement {
 // latest open request of its component as a goal, or else, while starts are missing and its
 // component still has two unreserved cells, becomes a start and opens a request. Throws
 // std::invalid_argument when the map cannot hold num_agents start/goal pairs.
-Placement GeneratePlacement(const Grid& grid, const CellComponents& components, int num_agents,
+Placement GeneratePlacement(const Grid& grid, const Components& components, int num_agents,
                             uint64_t seed);
 
 }  // namespace srmt::env

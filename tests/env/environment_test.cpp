@@ -4,9 +4,9 @@
 
 #include <set>
 
-#include "env_server/env/cell_components.hpp"
 #include "env_server/env/placement.hpp"
 #include "env_server/env/policies.hpp"
+#include "env_server/map/components.hpp"
 #include "env_test_util.hpp"
 
 namespace srmt::env {
@@ -186,7 +186,7 @@ TEST(Determinism, SameSeedSameEpisodeOtherSeedOtherPlacement) {
 
 TEST(Placement, DistinctCellsPairedWithinComponents) {
   const Grid grid = Grid::FromString("..#....\n..#....\n###.##.\n.......");
-  const CellComponents comps = LabelCellComponents(grid);
+  const Components comps(grid);
   for (uint64_t seed = 0; seed < 50; ++seed) {
     const Placement p = GeneratePlacement(grid, comps, 6, seed);
     ASSERT_EQ(p.starts.size(), 6u);
@@ -195,7 +195,7 @@ TEST(Placement, DistinctCellsPairedWithinComponents) {
     for (size_t i = 0; i < 6; ++i) {
       EXPECT_TRUE(cells.insert(p.starts[i]).second);
       EXPECT_TRUE(cells.insert(p.targets[i]).second);
-      EXPECT_TRUE(comps.Connected(grid, p.starts[i], p.targets[i]));
+      EXPECT_TRUE(comps.Connected(p.starts[i], p.targets[i]));
     }
     const Placement again = GeneratePlacement(grid, comps, 6, seed);
     EXPECT_EQ(again.starts, p.starts);
@@ -203,14 +203,6 @@ TEST(Placement, DistinctCellsPairedWithinComponents) {
   }
   // 4 free cells in the top-left room, 16 elsewhere: 10 pairs cannot fit.
   EXPECT_THROW(GeneratePlacement(grid, comps, 11, 0), std::invalid_argument);
-}
-
-TEST(CellComponents, LabelsInRowMajorOrder) {
-  const Grid grid = Grid::FromString(".#.\n##.\n.#.");
-  const CellComponents c = LabelCellComponents(grid);
-  EXPECT_EQ(c.label, (std::vector<int32_t>{0, -1, 1, -1, -1, 1, 2, -1, 1}));
-  ASSERT_EQ(c.cells.size(), 3u);
-  EXPECT_EQ(c.cells[1], (std::vector<int32_t>{2, 5, 8}));
 }
 
 TEST(Environment, GeneratedEpisodeUsesSeededPlacement) {
