@@ -15,18 +15,16 @@ void ApplyModelPreset(ModelConfig& model, const std::string& preset) {
     model.num_res_blocks = 1;
     model.hidden_size = 16;
     model.num_heads = 4;
-    model.gru_hidden_size = 16;
   } else if (preset == "lifelong") {
     model.num_filters = 64;
     model.num_res_blocks = 8;
     model.hidden_size = 512;
     model.num_heads = 8;
-    model.gru_hidden_size = 512;
   } else {
     throw ConfigError(
         fmt::format("model.preset: must be one of bottleneck, lifelong, got '{}'", preset));
   }
-  model.history_length = 8;
+  model.history_len = 8;
   model.preset = preset;
 }
 
@@ -81,6 +79,11 @@ void Validate(const Config& config) {
          fmt::format("not a valid regular expression '{}': {}", e.map_name_pattern, err.what()));
   }
   const ModelConfig& m = c.model;
+  if (m.max_position_embeddings < m.history_len + 2) {
+    Fail("model.max_position_embeddings",
+         fmt::format("must be >= model.history_len + 2 ({}), got {}", m.history_len + 2,
+                     m.max_position_embeddings));
+  }
   if (m.hidden_size % m.num_heads != 0) {
     Fail("model.num_heads",
          fmt::format("must divide model.hidden_size ({}), got {}", m.hidden_size, m.num_heads));

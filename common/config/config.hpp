@@ -102,10 +102,11 @@ struct ModelConfig {
   std::string core = "srmt";          // srmt | rmt | attention | empty | gru
   int64_t num_filters = 8;            // ResNet filters F
   int64_t num_res_blocks = 1;         // k
-  int64_t hidden_size = 16;           // H (encoder MLP and attention)
+  int64_t hidden_size = 16;           // H (encoder MLP, attention, GRU hidden)
   int64_t num_heads = 4;
-  int64_t history_length = 8;  // encoder outputs kept in the FIFO history
-  int64_t gru_hidden_size = 16;
+  int64_t history_len = 8;                  // encoder outputs kept in the FIFO history
+  int64_t max_position_embeddings = 16384;  // rows of core.wpe, as the reference
+  double dropout = 0.1;                     // GPT-2 dropout, training only
 
   friend bool operator==(const ModelConfig&, const ModelConfig&) = default;
 };

@@ -144,8 +144,9 @@ void VisitFields(ModelConfig& c, V&& v) {
   v("num_res_blocks", c.num_res_blocks, AtLeast<int64_t>(0));
   v("hidden_size", c.hidden_size, Positive<int64_t>());
   v("num_heads", c.num_heads, Positive<int64_t>());
-  v("history_length", c.history_length, AtLeast<int64_t>(0));
-  v("gru_hidden_size", c.gru_hidden_size, Positive<int64_t>());
+  v("history_len", c.history_len, AtLeast<int64_t>(0));
+  v("max_position_embeddings", c.max_position_embeddings, Positive<int64_t>());
+  v("dropout", c.dropout, InRange(0.0, 1.0, false, true));
 }
 
 // Sections in file order.

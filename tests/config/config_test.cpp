@@ -176,6 +176,8 @@ TEST(Config, RelationsBetweenKeysNameTheKey) {
             "env.map_list: must be set when env.map_source is map_list");
   EXPECT_EQ(
       ErrorOfYaml("env:\n  map_name_pattern: 'mazes-(['\n").rfind("env.map_name_pattern: ", 0), 0u);
+  EXPECT_EQ(ErrorOfYaml("model:\n  history_len: 20\n  max_position_embeddings: 21\n"),
+            "model.max_position_embeddings: must be >= model.history_len + 2 (22), got 21");
   EXPECT_EQ(ErrorOfYaml("model:\n  num_heads: 3\n"),
             "model.num_heads: must divide model.hidden_size (16), got 3");
 }
@@ -243,7 +245,7 @@ TEST(Config, PaperRunConfigsHaveTable1Values) {
   const Config b = LoadConfigFile(dir / "bottleneck-directional_negative-gru.yaml");
   EXPECT_EQ(b.env.reward, "directional_negative");
   EXPECT_EQ(b.model.core, "gru");
-  EXPECT_EQ(b.model.gru_hidden_size, 16);
+  EXPECT_EQ(b.model.hidden_size, 16);  // Table 1 GRU hidden size
   EXPECT_EQ(b.experiment.name, "bottleneck-directional_negative-gru");
   EXPECT_EQ(b.optimizer.learning_rate, 0.00013);
   EXPECT_EQ(b.ppo.gamma, 0.9716);
