@@ -20,59 +20,56 @@ double min_share_of_first(double a, double b) {
   return 0.5;
 }
 
+bool is_valid(const uint8_t* valids, int64_t i) { return valids == nullptr || valids[i] != 0; }
+
 }  // namespace
 
 template <typename T>
-PpoLossStats ppo_loss_forward_backward(T* d_logits, T* d_values, const T* logits, const T* values,
-                                       const int32_t* actions, const T* old_log_probs,
-                                       const T* old_logits, const T* old_values,
-                                       const T* advantages, const T* returns, const uint8_t* valids,
-                                       const PpoLossConfig& config, int64_t N, int64_t A) {
+PpoAdvantageNorm ppo_advantage_norm(const T* advantages, const uint8_t* valids, int64_t N) {
   SRMT_CHECK_GE(N, int64_t(0));
+  PpoAdvantageNorm norm;
+  double sum = 0.0;
+  for (int64_t i = 0; i < N; ++i) {
+    if (!is_valid(valids, i)) continue;
+    sum += advantages[i];
+    ++norm.num_valid;
+  }
+  if (norm.num_valid == 0) return norm;
+  norm.adv_mean = sum / static_cast<double>(norm.num_valid);
+  double sq = 0.0;
+  for (int64_t i = 0; i < N; ++i) {
+    if (!is_valid(valids, i)) continue;
+    const double d = advantages[i] - norm.adv_mean;
+    sq += d * d;
+  }
+  // torch.std_mean is unbiased; with one sample SF would get NaN, we take 0.
+  norm.adv_std = norm.num_valid > 1 ? std::sqrt(sq / static_cast<double>(norm.num_valid - 1)) : 0.0;
+  return norm;
+}
+
+template <typename T>
+void ppo_loss_chunk_forward_backward(PpoLossSums& sums, T* d_logits, T* d_values, const T* logits,
+                                     const T* values, const int32_t* actions,
+                                     const T* old_log_probs, const T* old_logits,
+                                     const T* old_values, const T* advantages, const T* returns,
+                                     const uint8_t* valids, const PpoAdvantageNorm& norm,
+                                     const PpoLossConfig& config, int64_t n, int64_t A) {
+  SRMT_CHECK_GE(n, int64_t(0));
   SRMT_CHECK_GE(A, int64_t(1));
   SRMT_CHECK_GT(config.ppo_clip_ratio, 0.0);
   SRMT_CHECK_GT(config.ppo_clip_value, 0.0);
-  auto is_valid = [valids](int64_t i) { return valids == nullptr || valids[i] != 0; };
+  if (norm.num_valid == 0) return;
 
-  PpoLossStats stats;
-  // Advantage normalisation statistics over the valid samples (torch.std_mean: unbiased).
-  double adv_sum = 0.0;
-  int64_t M = 0;
-  for (int64_t i = 0; i < N; ++i) {
-    if (!is_valid(i)) continue;
-    adv_sum += advantages[i];
-    ++M;
-  }
-  stats.num_valid = M;
-  if (M == 0) return stats;
-  const double adv_mean = adv_sum / static_cast<double>(M);
-  double adv_sq = 0.0;
-  for (int64_t i = 0; i < N; ++i) {
-    if (!is_valid(i)) continue;
-    const double d = advantages[i] - adv_mean;
-    adv_sq += d * d;
-  }
-  const double adv_std = M > 1 ? std::sqrt(adv_sq / static_cast<double>(M - 1)) : 0.0;
-  const double adv_scale = 1.0 / std::max(adv_std, kAdvantageStdMin);
-  stats.adv_mean = adv_mean;
-  stats.adv_std = adv_std;
-
+  const double adv_scale = 1.0 / std::max(norm.adv_std, kAdvantageStdMin);
   const double clip_high = 1.0 + config.ppo_clip_ratio;
   const double clip_low = 1.0 / clip_high;
   const double clip_value = config.ppo_clip_value;
-  const double inv_m = 1.0 / static_cast<double>(M);
-  const bool backward = d_logits != nullptr || d_values != nullptr;
+  const double inv_m = 1.0 / static_cast<double>(norm.num_valid);
 
   std::vector<double> lp(static_cast<size_t>(A));
   std::vector<double> p(static_cast<size_t>(A));
-  double policy_sum = 0.0, value_sum = 0.0, entropy_sum = 0.0, kl_sum = 0.0;
-  double clipped_sum = 0.0, ratio_dev_sum = 0.0;
-  double kl_max = -std::numeric_limits<double>::infinity();
-  double ratio_min = std::numeric_limits<double>::infinity();
-  double ratio_max = -std::numeric_limits<double>::infinity();
-
-  for (int64_t i = 0; i < N; ++i) {
-    if (!is_valid(i)) continue;
+  for (int64_t i = 0; i < n; ++i) {
+    if (!is_valid(valids, i)) continue;
     const T* z = logits + i * A;
     const T* z_old = old_logits + i * A;
     const int32_t a = actions[i];
@@ -101,11 +98,10 @@ PpoLossStats ppo_loss_forward_backward(T* d_logits, T* d_values, const T* logits
     // Importance ratio, clamped against noise, then the clipped surrogate.
     const double ratio_raw = std::exp(lp[a] - static_cast<double>(old_log_probs[i]));
     const double ratio = std::clamp(ratio_raw, kRatioMin, kRatioMax);
-    const double adv = (advantages[i] - adv_mean) * adv_scale;
+    const double adv = (advantages[i] - norm.adv_mean) * adv_scale;
     const double ratio_clipped = std::clamp(ratio, clip_low, clip_high);
     const double surr_unclipped = ratio * adv;
     const double surr_clipped = ratio_clipped * adv;
-    policy_sum += std::min(surr_unclipped, surr_clipped);
 
     // Clipped value loss.
     const double v = values[i];
@@ -115,17 +111,24 @@ PpoLossStats ppo_loss_forward_backward(T* d_logits, T* d_values, const T* logits
     const double v_clipped = v_old + std::clamp(dv, -clip_value, clip_value);
     const double loss_original = (v - target) * (v - target);
     const double loss_clipped = (v_clipped - target) * (v_clipped - target);
-    value_sum += std::max(loss_original, loss_clipped);
 
-    entropy_sum += entropy;
-    kl_sum += kl;
-    kl_max = std::max(kl_max, kl);
-    clipped_sum += (ratio < clip_low ? 1.0 : 0.0) + (ratio > clip_high ? 1.0 : 0.0);
-    ratio_dev_sum += std::abs(1.0 - ratio);
-    ratio_min = std::min(ratio_min, ratio);
-    ratio_max = std::max(ratio_max, ratio);
+    sums.policy += std::min(surr_unclipped, surr_clipped);
+    sums.value += std::max(loss_original, loss_clipped);
+    sums.entropy += entropy;
+    sums.kl += kl;
+    sums.clipped += (ratio < clip_low ? 1.0 : 0.0) + (ratio > clip_high ? 1.0 : 0.0);
+    sums.ratio_dev += std::abs(1.0 - ratio);
+    if (sums.num_valid == 0) {
+      sums.kl_max = kl;
+      sums.ratio_min = ratio;
+      sums.ratio_max = ratio;
+    } else {
+      sums.kl_max = std::max(sums.kl_max, kl);
+      sums.ratio_min = std::min(sums.ratio_min, ratio);
+      sums.ratio_max = std::max(sums.ratio_max, ratio);
+    }
+    ++sums.num_valid;
 
-    if (!backward) continue;
     if (d_logits != nullptr) {
       // policy_loss = -1/M sum min(u, c), u = r A, c = clamp(r) A.
       const double share_u = min_share_of_first(surr_unclipped, surr_clipped);
@@ -153,24 +156,53 @@ PpoLossStats ppo_loss_forward_backward(T* d_logits, T* d_values, const T* logits
                          g * (1.0 - share_original) * 2.0 * (v_clipped - target) * in_value_range);
     }
   }
+}
 
-  stats.policy_loss = -policy_sum * inv_m;
-  stats.value_loss = config.value_loss_coeff * value_sum * inv_m;
-  stats.entropy = entropy_sum * inv_m;
+PpoLossStats ppo_loss_stats(const PpoLossSums& sums, const PpoAdvantageNorm& norm,
+                            const PpoLossConfig& config) {
+  SRMT_CHECK_EQ(sums.num_valid, norm.num_valid);
+  PpoLossStats stats;
+  stats.num_valid = norm.num_valid;
+  if (norm.num_valid == 0) return stats;
+  const double inv_m = 1.0 / static_cast<double>(norm.num_valid);
+  stats.adv_mean = norm.adv_mean;
+  stats.adv_std = norm.adv_std;
+  stats.policy_loss = -sums.policy * inv_m;
+  stats.value_loss = config.value_loss_coeff * sums.value * inv_m;
+  stats.entropy = sums.entropy * inv_m;
   stats.exploration_loss = -config.exploration_loss_coeff * stats.entropy;
   stats.loss = stats.policy_loss + stats.exploration_loss + stats.value_loss;
-  stats.kl_divergence = kl_sum * inv_m;
-  stats.kl_divergence_max = kl_max;
-  stats.fraction_clipped = clipped_sum * inv_m;
-  stats.ratio_mean = ratio_dev_sum * inv_m;
-  stats.ratio_min = ratio_min;
-  stats.ratio_max = ratio_max;
+  stats.kl_divergence = sums.kl * inv_m;
+  stats.kl_divergence_max = sums.kl_max;
+  stats.fraction_clipped = sums.clipped * inv_m;
+  stats.ratio_mean = sums.ratio_dev * inv_m;
+  stats.ratio_min = sums.ratio_min;
+  stats.ratio_max = sums.ratio_max;
   return stats;
 }
 
-#define SRMT_INSTANTIATE_PPO_LOSS(T)                                                      \
-  template PpoLossStats ppo_loss_forward_backward<T>(                                     \
-      T*, T*, const T*, const T*, const int32_t*, const T*, const T*, const T*, const T*, \
+template <typename T>
+PpoLossStats ppo_loss_forward_backward(T* d_logits, T* d_values, const T* logits, const T* values,
+                                       const int32_t* actions, const T* old_log_probs,
+                                       const T* old_logits, const T* old_values,
+                                       const T* advantages, const T* returns, const uint8_t* valids,
+                                       const PpoLossConfig& config, int64_t N, int64_t A) {
+  const PpoAdvantageNorm norm = ppo_advantage_norm(advantages, valids, N);
+  PpoLossSums sums;
+  ppo_loss_chunk_forward_backward(sums, d_logits, d_values, logits, values, actions, old_log_probs,
+                                  old_logits, old_values, advantages, returns, valids, norm, config,
+                                  N, A);
+  return ppo_loss_stats(sums, norm, config);
+}
+
+#define SRMT_INSTANTIATE_PPO_LOSS(T)                                                              \
+  template PpoAdvantageNorm ppo_advantage_norm<T>(const T*, const uint8_t*, int64_t);             \
+  template void ppo_loss_chunk_forward_backward<T>(                                               \
+      PpoLossSums&, T*, T*, const T*, const T*, const int32_t*, const T*, const T*, const T*,     \
+      const T*, const T*, const uint8_t*, const PpoAdvantageNorm&, const PpoLossConfig&, int64_t, \
+      int64_t);                                                                                   \
+  template PpoLossStats ppo_loss_forward_backward<T>(                                             \
+      T*, T*, const T*, const T*, const int32_t*, const T*, const T*, const T*, const T*,         \
       const T*, const uint8_t*, const PpoLossConfig&, int64_t, int64_t);
 SRMT_INSTANTIATE_PPO_LOSS(float)
 SRMT_INSTANTIATE_PPO_LOSS(double)

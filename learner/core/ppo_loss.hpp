@@ -52,7 +52,8 @@ struct PpoLossStats {
 // to skip the backward pass. Invalid samples (valids[i] == 0) get no gradient and enter no
 // statistic; their actions and old log-probs are never read. Deviations from SF, where SF
 // would produce NaN: M == 0 gives all-zero stats and no gradient; M == 1 gives std 0.
-// old_logits are the behaviour policy's logits (for KL only).
+// old_logits are the behaviour policy's logits (for KL only). valids may be nullptr (all
+// valid).
 template <typename T>
 PpoLossStats ppo_loss_forward_backward(T* d_logits,             // (N,A) or nullptr
                                        T* d_values,             // (N) or nullptr
@@ -64,7 +65,62 @@ PpoLossStats ppo_loss_forward_backward(T* d_logits,             // (N,A) or null
                                        const T* old_values,     // (N)
                                        const T* advantages,     // (N) unnormalised
                                        const T* returns,        // (N) value targets
-                                       const uint8_t* valids,   // (N) or nullptr = all valid
+                                       const uint8_t* valids,   // (N) or nullptr
                                        const PpoLossConfig& config, int64_t N, int64_t A);
+
+// The same loss over a minibatch whose network outputs arrive in chunks of rows (the
+// model's TrainStep): the advantage normalisation and M are fixed for the whole minibatch
+// first, each chunk then adds its gradient (already scaled by 1/M) and its sums, and the
+// stats are read at the end. Chunked and whole evaluation give the same numbers:
+//   const PpoAdvantageNorm norm = ppo_advantage_norm(advantages, valids, N);
+//   PpoLossSums sums;
+//   per chunk [r0, r0+n): ppo_loss_chunk_forward_backward(sums, d_logits + r0*A, ...,
+//                                                        valids + r0, norm, config, n, A);
+//   const PpoLossStats stats = ppo_loss_stats(sums, norm, config);
+struct PpoAdvantageNorm {
+  double adv_mean = 0.0;
+  double adv_std = 0.0;   // unbiased, before the 1e-7 floor; 0 with fewer than 2 samples
+  int64_t num_valid = 0;  // M
+};
+
+template <typename T>
+PpoAdvantageNorm ppo_advantage_norm(const T* advantages,    // (N)
+                                    const uint8_t* valids,  // (N) or nullptr
+                                    int64_t N);
+
+// Running sums over the chunks of one minibatch.
+struct PpoLossSums {
+  double policy = 0.0;  // sum of min(r A, clip(r) A)
+  double value = 0.0;   // sum of max(...)
+  double entropy = 0.0;
+  double kl = 0.0;
+  double clipped = 0.0;    // count of clipped ratios
+  double ratio_dev = 0.0;  // sum |1 - r|
+  double kl_max = 0.0;
+  double ratio_min = 0.0;
+  double ratio_max = 0.0;
+  int64_t num_valid = 0;  // valid samples seen so far
+};
+
+template <typename T>
+void ppo_loss_chunk_forward_backward(PpoLossSums& sums,
+                                     T* d_logits,             // (n,A) or nullptr
+                                     T* d_values,             // (n) or nullptr
+                                     const T* logits,         // (n,A)
+                                     const T* values,         // (n)
+                                     const int32_t* actions,  // (n)
+                                     const T* old_log_probs,  // (n)
+                                     const T* old_logits,     // (n,A)
+                                     const T* old_values,     // (n)
+                                     const T* advantages,     // (n) unnormalised
+                                     const T* returns,        // (n)
+                                     const uint8_t* valids,   // (n) or nullptr
+                                     const PpoAdvantageNorm& norm, const PpoLossConfig& config,
+                                     int64_t n, int64_t A);
+
+// Checks that the chunks covered every valid sample of the minibatch (sums.num_valid ==
+// norm.num_valid) and turns the sums into means.
+PpoLossStats ppo_loss_stats(const PpoLossSums& sums, const PpoAdvantageNorm& norm,
+                            const PpoLossConfig& config);
 
 }  // namespace srmt::learner

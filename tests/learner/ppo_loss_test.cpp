@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -272,6 +273,44 @@ TEST(PpoLoss, GradientMatchesFiniteDifferences) {
     }
     EXPECT_GT(max_abs_grad, 1e-3);
   }
+}
+
+TEST(PpoLoss, ChunkedEvaluationEqualsWholeMinibatch) {
+  const RandomCase c = MakeRandomCase(11);
+  std::vector<double> d_logits(c.N * kA, 0.0), d_values(c.N, 0.0);
+  const PpoLossStats whole = RunRandom(c, &d_logits, &d_values);
+
+  const PpoAdvantageNorm norm = ppo_advantage_norm(c.advantages.data(), c.valids.data(), c.N);
+  PpoLossSums sums;
+  std::vector<double> c_logits(c.N * kA, 0.0), c_values(c.N, 0.0);
+  for (int64_t r0 = 0, chunk = 1; r0 < c.N; r0 += chunk, chunk = chunk % 5 + 2) {
+    const int64_t n = std::min(chunk, c.N - r0);
+    ppo_loss_chunk_forward_backward<double>(
+        sums, c_logits.data() + r0 * kA, c_values.data() + r0, c.logits.data() + r0 * kA,
+        c.values.data() + r0, c.actions.data() + r0, c.old_log_probs.data() + r0,
+        c.old_logits.data() + r0 * kA, c.old_values.data() + r0, c.advantages.data() + r0,
+        c.returns.data() + r0, c.valids.data() + r0, norm, c.config, n, kA);
+  }
+  const PpoLossStats chunked = ppo_loss_stats(sums, norm, c.config);
+  EXPECT_NEAR(chunked.loss, whole.loss, 1e-12);
+  EXPECT_NEAR(chunked.policy_loss, whole.policy_loss, 1e-12);
+  EXPECT_NEAR(chunked.value_loss, whole.value_loss, 1e-12);
+  EXPECT_NEAR(chunked.kl_divergence, whole.kl_divergence, 1e-12);
+  EXPECT_EQ(chunked.kl_divergence_max, whole.kl_divergence_max);
+  EXPECT_EQ(chunked.ratio_min, whole.ratio_min);
+  EXPECT_EQ(chunked.ratio_max, whole.ratio_max);
+  EXPECT_EQ(chunked.fraction_clipped, whole.fraction_clipped);
+  EXPECT_EQ(chunked.num_valid, whole.num_valid);
+  for (size_t i = 0; i < d_logits.size(); ++i) EXPECT_EQ(c_logits[i], d_logits[i]) << i;
+  for (size_t i = 0; i < d_values.size(); ++i) EXPECT_EQ(c_values[i], d_values[i]) << i;
+
+  // Stats of a minibatch whose chunks did not cover every valid sample are refused.
+  PpoLossSums partial;
+  ppo_loss_chunk_forward_backward<double>(
+      partial, nullptr, nullptr, c.logits.data(), c.values.data(), c.actions.data(),
+      c.old_log_probs.data(), c.old_logits.data(), c.old_values.data(), c.advantages.data(),
+      c.returns.data(), c.valids.data(), norm, c.config, 5, kA);
+  EXPECT_ANY_THROW(ppo_loss_stats(partial, norm, c.config));
 }
 
 TEST(PpoLoss, FloatAgreesWithDouble) {
