@@ -5,6 +5,7 @@ add_executable(test_env
   reward_test.cpp
   config_test.cpp
   pool_test.cpp
+  rng_test.cpp
 )
 target_link_libraries(test_env PRIVATE srmt_env_core GTest::gtest_main srmt_warnings)
 gtest_discover_tests(test_env PROPERTIES LABELS unit)

@@ -130,6 +130,22 @@ TEST(Soft, ContentionLoserCascadesToItsFollower) {
             (P{{1, 1}, {1, 0}, {0, 1}, {2, 0}}));
 }
 
+TEST(Soft, SwapRevertCascadesToTheAgentFollowingIntoTheSwap) {
+  // 0 and 1 swap (both revert); 2 wanted 1's cell and is sent back too.
+  EXPECT_EQ(RunOneStep("....\n....", {{0, 0}, {0, 1}, {0, 2}}, {kRight, kLeft, kLeft},
+                       CollisionSystem::kSoft),
+            (P{{0, 0}, {0, 1}, {0, 2}}));
+}
+
+TEST(BlockBoth, FinishedAgentsDoNotBlock) {
+  Episode ep("....\n....", Config({{0, 0}, {0, 2}}, {{0, 1}, {0, 0}}, CollisionSystem::kBlockBoth,
+                                  OnTarget::kFinish, 1));
+  ep.Step({kRight, kStay});  // agent 0 finishes on (0,1)
+  ASSERT_FALSE(ep.env.is_active(0));
+  ep.Step({kRight, kLeft});  // agent 1 enters the finished agent's cell
+  EXPECT_EQ(ep.env.position(1), (Pos{0, 1}));
+}
+
 // ---- Random cases against transcriptions of POGEMA's move_agents (positions as (r, c) on the
 // padded map, the padding only matters through obstacles).
 
