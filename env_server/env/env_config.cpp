@@ -107,7 +107,19 @@ void EnvConfig::Validate(const Grid& grid) const {
     throw std::invalid_argument(agents_xy.empty() ? "targets_xy is given without agents_xy"
                                                   : "agents_xy is given without targets_xy");
   }
-  if (agents_xy.empty()) return;  // generated at reset
+  if (agents_xy.empty()) {
+    // Generated at reset: each start reserves itself and its goal in one component, so the map
+    // holds sum(floor(size / 2)) pairs whatever the seed.
+    const Components components(grid);
+    int64_t pairs = 0;
+    for (int k = 0; k < components.count(); ++k) pairs += components.Size(k) / 2;
+    if (ResolvedNumAgents() > pairs) {
+      throw std::invalid_argument(
+          fmt::format("num_agents = {}: the {}x{} map holds at most {} start/goal pairs",
+                      ResolvedNumAgents(), grid.rows(), grid.cols(), pairs));
+    }
+    return;
+  }
   if (agents_xy.size() != targets_xy.size()) {
     throw std::invalid_argument(fmt::format("agents_xy has {} agents but targets_xy has {}",
                                             agents_xy.size(), targets_xy.size()));

@@ -114,6 +114,20 @@ TEST(Config, EnvironmentRejectsBadConfigAndBadActions) {
             std::string::npos);
 }
 
+TEST(Config, GeneratedPlacementMustFit) {
+  EnvConfig c;
+  c.num_agents = 3;  // the top-left room holds 3 pairs, the bottom row 2: 5 in all
+  EXPECT_EQ(ErrorOf([&] { c.Validate(kGrid); }), "");
+  c.num_agents = 5;
+  EXPECT_EQ(ErrorOf([&] { c.Validate(kGrid); }), "");
+  c.num_agents = 6;
+  EXPECT_NE(ErrorOf([&] { c.Validate(kGrid); }).find("num_agents = 6"), std::string::npos);
+  c.num_agents = 5;
+  Environment env(kGrid, c);
+  EnvBuffers b(5, c.obs_radius);
+  for (uint64_t seed = 0; seed < 20; ++seed) env.Reset(seed, b.view());  // always fits
+}
+
 TEST(Config, NumAgentsInferenceAndTruncation) {
   EnvConfig c = Good();
   EXPECT_EQ(c.ResolvedNumAgents(), 2);
