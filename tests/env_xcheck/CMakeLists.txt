@@ -1,0 +1,3 @@
+add_executable(test_env_xcheck pogema_crosscheck_test.cpp)
+target_link_libraries(test_env_xcheck PRIVATE srmt_env_cli GTest::gtest_main srmt_warnings)
+gtest_discover_tests(test_env_xcheck PROPERTIES LABELS integration)
