@@ -28,6 +28,9 @@ def measure(sc, seconds):
         max_episode_steps=sc.get("max_episode_steps", 64),
         seed=sc.get("seed", 0),
     )
+    # POGEMA 1.3 checks positions against `size` (as the SRMT code does, use the larger side).
+    rows = [r for r in sc["grid"].split("\n") if r.strip()]
+    kw["size"] = max(len(rows), len(rows[0]))
     if sc.get("agents_xy"):
         kw["agents_xy"] = [tuple(p) for p in sc["agents_xy"]]
         kw["targets_xy"] = [tuple(p) for p in sc["targets_xy"]]
