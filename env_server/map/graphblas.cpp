@@ -61,6 +61,15 @@ void EnsureGraphBlas() {
     // 256x256 map GraphBLAS's own threads made components 10x slower (1.3 s vs 0.12 s) on the
     // 2 shared cores measured here. A user that wants parallel GraphBLAS can raise it later.
     CheckGrB(GxB_Global_Option_set_INT32(GxB_GLOBAL_NTHREADS, 1), "GxB_Global_Option_set");
+#if defined(__SANITIZE_THREAD__)
+    // GraphBLAS recycles small blocks through a free pool guarded by an OpenMP critical section
+    // in the uninstrumented library, which ThreadSanitizer reports as races between the threads
+    // that reuse a block. With the pool off those reports vanish (checked with 4 threads on one
+    // MapGraph), so the tsan preset runs with it off.
+    int64_t no_pool[64] = {};
+    CheckGrB(GxB_Global_Option_set_INT64_ARRAY(GxB_MEMORY_POOL, no_pool),
+             "GxB_Global_Option_set(GxB_MEMORY_POOL)");
+#endif
   });
 }
 
