@@ -64,8 +64,11 @@ struct Workspace {
   std::vector<T> act_buf, dact_buf;
   Acts<T> a, d;
   std::vector<int32_t> rows_a, rows_b, set_a;
-  std::vector<T> kvc, dkvc;  // (G, N, 2H) cross-attention keys and values of the shared memory
+  std::vector<T> dkvc;       // (G, N, 2H) gradient of the shared memory's keys and values
   std::vector<T> tmp;        // backward scratch
+  T* grads = nullptr;        // where this worker adds parameter gradients
+  std::vector<T> own_grads;  // a private gradient buffer for workers other than the first
+  std::mt19937_64 rng;       // this worker's dropout stream
   int64_t n = 0;
   bool dropout = false;
 };
@@ -241,7 +244,7 @@ T Sigmoid(T x) {
 }  // namespace
 
 template <typename T>
-SrmtModel<T>::SrmtModel(const ModelConfig& cfg) : cfg_(cfg), ws_(new Workspace<T>) {
+SrmtModel<T>::SrmtModel(const ModelConfig& cfg) : cfg_(cfg) {
   cfg_.Validate();
   BuildLayout();
 }
@@ -299,22 +302,25 @@ void SrmtModel<T>::InitWeights(uint64_t seed) {
 }
 
 #define P(name) (params_.data() + off_->name)
-#define G(name) (grads_.data() + off_->name)
+#define G(name) (ws.grads + off_->name)
 
 template <typename T>
-void SrmtModel<T>::SharedKvForward(const StepBatch<T>& b, Workspace<T>& ws) {
+void SrmtModel<T>::SharedKvForward(const StepBatch<T>& b) {
   const int64_t H = cfg_.hidden_size, GN = b.num_groups * b.shared_size;
-  ws.kvc.resize(GN * 2 * H);
-  nn::conv1d_forward(ws.kvc.data(), b.shared_memory, P(xc_attn_w), P(xc_attn_b), GN, H, 2 * H);
-  ws.dkvc.assign(GN * 2 * H, T(0));
+  kvc_.resize(GN * 2 * H);
+  nn::conv1d_forward(kvc_.data(), b.shared_memory, params_.data() + off_->xc_attn_w,
+                     params_.data() + off_->xc_attn_b, GN, H, 2 * H);
 }
 
 template <typename T>
-void SrmtModel<T>::SharedKvBackward(const StepBatch<T>& b, Workspace<T>& ws,
-                                    const InputGrads<T>& ig) {
+void SrmtModel<T>::SharedKvBackward(const StepBatch<T>& b, int workers, const InputGrads<T>& ig) {
   const int64_t H = cfg_.hidden_size, GN = b.num_groups * b.shared_size;
-  nn::conv1d_backward(ig.shared_memory, G(xc_attn_w), G(xc_attn_b), ws.dkvc.data(), b.shared_memory,
-                      P(xc_attn_w), GN, H, 2 * H);
+  std::vector<T>& dkvc = ws_[0]->dkvc;
+  for (int w = 1; w < workers; ++w)
+    nn::MapVec<T>(dkvc.data(), GN * 2 * H) += nn::CMapVec<T>(ws_[w]->dkvc.data(), GN * 2 * H);
+  nn::conv1d_backward(ig.shared_memory, grads_.data() + off_->xc_attn_w,
+                      grads_.data() + off_->xc_attn_b, dkvc.data(), b.shared_memory,
+                      params_.data() + off_->xc_attn_w, GN, H, 2 * H);
 }
 
 template <typename T>
@@ -416,7 +422,7 @@ void SrmtModel<T>::ChunkForward(const StepBatch<T>& b, int64_t row0, int64_t n,
                               c.layer_norm_eps);
         nn::conv1d_forward(g.qc, g.lnc, P(xq_w), P(xq_b), R * S, H, H);
         nn::AttentionShape xs{R, S, N, H, NH, H, S * H, 2 * H, N * 2 * H};
-        nn::attention_forward(g.ca, g.catt, g.cattm, g.qc, ws.kvc.data(), ws.kvc.data() + H,
+        nn::attention_forward(g.ca, g.catt, g.cattm, g.qc, kvc_.data(), kvc_.data() + H,
                               ws.set_a.data(), static_cast<const int32_t*>(nullptr), xs, p, rng);
         nn::conv1d_forward(g.cp, g.ca, P(xproj_w), P(xproj_b), R * S, H, H);
         if (drop) nn::dropout_forward(g.cp, g.cpm, g.cp, R * S * H, p, *rng);
@@ -544,7 +550,7 @@ void SrmtModel<T>::ChunkBackward(const StepBatch<T>& b, int64_t row0, int64_t n,
         nn::conv1d_backward(dg.ca, G(xproj_w), G(xproj_b), dg.cp, g.ca, P(xproj_w), R * S, H, H);
         nn::AttentionShape xs{R, S, N, H, NH, H, S * H, 2 * H, N * 2 * H};
         nn::attention_backward(dg.qc, ws.dkvc.data(), ws.dkvc.data() + H, dg.ca, g.catt, g.cattm,
-                               g.qc, ws.kvc.data(), ws.kvc.data() + H, ws.set_a.data(),
+                               g.qc, kvc_.data(), kvc_.data() + H, ws.set_a.data(),
                                static_cast<const int32_t*>(nullptr), xs);
         nn::conv1d_backward(dg.lnc, G(xq_w), G(xq_b), dg.qc, g.lnc, P(xq_w), R * S, H, H);
         nn::layernorm_backward(dg.h1, G(lnx_w), G(lnx_b), dg.lnc, g.h1, P(lnx_w), g.lnc_m, g.lnc_r,
@@ -658,42 +664,131 @@ int64_t SrmtModel<T>::AutoChunkRows() const {
 }
 
 template <typename T>
+void SrmtModel<T>::CheckBatch(const StepBatch<T>& b) const {
+  SRMT_CHECK_GE(b.rows, 0);
+  SRMT_CHECK(b.rows == 0 || b.obs != nullptr, "batch has no obs");
+  if (cfg_.history_len > 0 && cfg_.transformer())
+    SRMT_CHECK(b.rows == 0 || b.history != nullptr, "batch has no history");
+  if (cfg_.has_memory_token() || cfg_.core == CoreKind::kGru)
+    SRMT_CHECK(b.rows == 0 || b.memory != nullptr || b.first_step != nullptr,
+               "batch has no memory");
+  if (!cfg_.uses_shared_memory()) return;
+  SRMT_CHECK(b.shared_memory != nullptr && b.shared_size > 0,
+             "an SRMT batch needs a shared memory (shared_size {})", b.shared_size);
+  if (b.group) {
+    for (int64_t r = 0; r < b.rows; ++r)
+      SRMT_CHECK(b.group[r] >= 0 && b.group[r] < b.num_groups,
+                 "row {}: shared-memory set {} out of range [0, {})", r, b.group[r], b.num_groups);
+  } else {
+    SRMT_CHECK_GE(b.num_groups, b.rows);
+  }
+}
+
+template <typename T>
+int SrmtModel<T>::PrepareWorkers(int64_t rows) {
+  const int workers = int(std::max<int64_t>(1, std::min<int64_t>(nn::NumThreads(), rows)));
+  while (static_cast<int>(ws_.size()) < workers) ws_.push_back(std::make_unique<Workspace<T>>());
+  ws_[0]->grads = grads_.data();
+  return workers;
+}
+
+// Worker w's rows: a contiguous share of [0, rows).
+static std::pair<int64_t, int64_t> Share(int64_t rows, int w, int workers) {
+  return {rows * w / workers, rows * (w + 1) / workers};
+}
+
+template <typename T>
 void SrmtModel<T>::Infer(const StepBatch<T>& b, const StepOutputs<T>& out) {
-  if (cfg_.uses_shared_memory()) SharedKvForward(b, *ws_);
+  CheckBatch(b);
+  if (cfg_.uses_shared_memory()) SharedKvForward(b);
+  const int workers = PrepareWorkers(b.rows);
   const int64_t chunk = AutoChunkRows();
-  for (int64_t r0 = 0; r0 < b.rows; r0 += chunk)
-    ChunkForward(b, r0, std::min(chunk, b.rows - r0), out, *ws_, false, false, nullptr);
+#pragma omp parallel for num_threads(workers) schedule(static, 1)
+  for (int w = 0; w < workers; ++w) {
+    const auto [lo, hi] = Share(b.rows, w, workers);
+    for (int64_t r0 = lo; r0 < hi; r0 += chunk)
+      ChunkForward(b, r0, std::min(chunk, hi - r0), out, *ws_[w], false, false, nullptr);
+  }
 }
 
 template <typename T>
 void SrmtModel<T>::Forward(const StepBatch<T>& b, const StepOutputs<T>& out, bool dropout,
                            std::mt19937_64* rng) {
-  if (cfg_.uses_shared_memory()) SharedKvForward(b, *ws_);
-  ChunkForward(b, 0, b.rows, out, *ws_, true, dropout, rng);
+  CheckBatch(b);
+  if (cfg_.uses_shared_memory()) SharedKvForward(b);
+  const int workers = PrepareWorkers(b.rows);
+  forward_workers_ = workers;
+  for (int w = 0; w < workers; ++w)
+    if (rng) ws_[w]->rng.seed((*rng)());
+#pragma omp parallel for num_threads(workers) schedule(static, 1)
+  for (int w = 0; w < workers; ++w) {
+    const auto [lo, hi] = Share(b.rows, w, workers);
+    ChunkForward(b, lo, hi - lo, out, *ws_[w], true, dropout, &ws_[w]->rng);
+  }
+}
+
+template <typename T>
+void SrmtModel<T>::ReduceGrads(int workers) {
+  const int64_t n = trainable_prefix();
+  for (int w = 1; w < workers; ++w)
+    nn::MapVec<T>(grads_.data(), n) += nn::CMapVec<T>(ws_[w]->own_grads.data(), n);
+}
+
+template <typename T>
+void SrmtModel<T>::StartBackward(const StepBatch<T>& b, int workers) {
+  const int64_t kv = b.num_groups * b.shared_size * 2 * cfg_.hidden_size;
+  for (int w = 0; w < workers; ++w) {
+    Workspace<T>& ws = *ws_[w];
+    if (cfg_.uses_shared_memory()) ws.dkvc.assign(kv, T(0));
+    if (w > 0) {
+      ws.own_grads.assign(grads_.size(), T(0));
+      ws.grads = ws.own_grads.data();
+    }
+  }
 }
 
 template <typename T>
 void SrmtModel<T>::Backward(const StepBatch<T>& b, const StepCotangents<T>& cot,
                             const InputGrads<T>& ig) {
-  ChunkBackward(b, 0, b.rows, cot, *ws_, ig);
-  if (cfg_.uses_shared_memory()) SharedKvBackward(b, *ws_, ig);
+  const int workers = forward_workers_;
+  SRMT_CHECK(workers > 0, "Backward without a preceding Forward");
+  StartBackward(b, workers);
+#pragma omp parallel for num_threads(workers) schedule(static, 1)
+  for (int w = 0; w < workers; ++w) {
+    const auto [lo, hi] = Share(b.rows, w, workers);
+    ChunkBackward(b, lo, hi - lo, cot, *ws_[w], ig);
+  }
+  ReduceGrads(workers);
+  if (cfg_.uses_shared_memory()) SharedKvBackward(b, workers, ig);
+  forward_workers_ = 0;
 }
 
 template <typename T>
 void SrmtModel<T>::TrainStep(const StepBatch<T>& b, const ChunkLoss& loss, bool dropout,
                              std::mt19937_64* rng, int64_t chunk_rows) {
-  if (cfg_.uses_shared_memory()) SharedKvForward(b, *ws_);
+  CheckBatch(b);
+  if (cfg_.uses_shared_memory()) SharedKvForward(b);
   const int64_t A = cfg_.num_actions;
   if (chunk_rows <= 0) chunk_rows = AutoChunkRows();
+  const int workers = PrepareWorkers(b.rows);
+  for (int w = 0; w < workers; ++w)
+    if (rng) ws_[w]->rng.seed((*rng)());
+  StartBackward(b, workers);
   std::vector<T> dl(b.rows * A, T(0)), dv(b.rows, T(0));
-  for (int64_t r0 = 0; r0 < b.rows; r0 += chunk_rows) {
-    const int64_t n = std::min(chunk_rows, b.rows - r0);
-    ChunkForward(b, r0, n, StepOutputs<T>{}, *ws_, true, dropout, rng);
-    loss(r0, n, ws_->a.logits, ws_->a.value, dl.data() + r0 * A, dv.data() + r0);
-    StepCotangents<T> cot{dl.data(), dv.data(), nullptr};
-    ChunkBackward(b, r0, n, cot, *ws_, InputGrads<T>{});
+#pragma omp parallel for num_threads(workers) schedule(static, 1)
+  for (int w = 0; w < workers; ++w) {
+    const auto [lo, hi] = Share(b.rows, w, workers);
+    Workspace<T>& ws = *ws_[w];
+    for (int64_t r0 = lo; r0 < hi; r0 += chunk_rows) {
+      const int64_t n = std::min(chunk_rows, hi - r0);
+      ChunkForward(b, r0, n, StepOutputs<T>{}, ws, true, dropout, &ws.rng);
+      loss(r0, n, ws.a.logits, ws.a.value, dl.data() + r0 * A, dv.data() + r0);
+      StepCotangents<T> cot{dl.data(), dv.data(), nullptr};
+      ChunkBackward(b, r0, n, cot, ws, InputGrads<T>{});
+    }
   }
-  if (cfg_.uses_shared_memory()) SharedKvBackward(b, *ws_, InputGrads<T>{});
+  ReduceGrads(workers);
+  if (cfg_.uses_shared_memory()) SharedKvBackward(b, workers, InputGrads<T>{});
 }
 
 template <typename T>

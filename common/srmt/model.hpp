@@ -93,9 +93,11 @@ class SrmtModel {
   void Backward(const StepBatch<T>& batch, const StepCotangents<T>& cot,
                 const InputGrads<T>& input_grads = {});
 
-  // The learner's step: forward and backward chunk by chunk (bounded memory). `loss` gets
+  // The learner's step: forward and backward chunk by chunk (bounded memory), rows split
+  // over nn::NumThreads() workers with private gradients summed at the end. `loss` gets
   // each chunk's outputs (rows [row0, row0+n)) and writes d_logits (n,A) and d_value (n,1).
-  // chunk_rows <= 0 picks a size that bounds activation memory.
+  // chunk_rows <= 0 picks a size that bounds activation memory. `loss` may be called
+  // concurrently from several threads, for disjoint row ranges.
   using ChunkLoss = std::function<void(int64_t row0, int64_t n, const T* logits, const T* value,
                                        T* d_logits, T* d_value)>;
   void TrainStep(const StepBatch<T>& batch, const ChunkLoss& loss, bool dropout,
@@ -107,8 +109,12 @@ class SrmtModel {
  private:
   void BuildLayout();
   int64_t AutoChunkRows() const;
-  void SharedKvForward(const StepBatch<T>& batch, Workspace<T>& ws);
-  void SharedKvBackward(const StepBatch<T>& batch, Workspace<T>& ws, const InputGrads<T>& ig);
+  void CheckBatch(const StepBatch<T>& batch) const;
+  int PrepareWorkers(int64_t rows);
+  void StartBackward(const StepBatch<T>& batch, int workers);
+  void ReduceGrads(int workers);
+  void SharedKvForward(const StepBatch<T>& batch);
+  void SharedKvBackward(const StepBatch<T>& batch, int workers, const InputGrads<T>& ig);
   void ChunkForward(const StepBatch<T>& batch, int64_t row0, int64_t n, const StepOutputs<T>& out,
                     Workspace<T>& ws, bool keep_for_backward, bool dropout, std::mt19937_64* rng);
   void ChunkBackward(const StepBatch<T>& batch, int64_t row0, int64_t n,
@@ -118,7 +124,9 @@ class SrmtModel {
   nn::ParamLayout layout_;
   std::vector<T> params_, grads_;
   std::unique_ptr<Offsets> off_;
-  std::unique_ptr<Workspace<T>> ws_;
+  std::vector<std::unique_ptr<Workspace<T>>> ws_;  // one per worker thread
+  std::vector<T> kvc_;  // (G, N, 2H) the shared memory's cross-attention keys and values
+  int forward_workers_ = 0;
 };
 
 extern template class SrmtModel<float>;

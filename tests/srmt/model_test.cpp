@@ -6,6 +6,7 @@
 
 #include <random>
 
+#include "common/nn/tensor.hpp"
 #include "tests/nn/gradcheck.hpp"
 
 namespace srmt::model {
@@ -231,6 +232,37 @@ TEST(Layout, ReferenceStateDictNamesAndShapes) {
   EXPECT_EQ(gru.layout().Find("core.wpe.weight"), nullptr);
   SrmtModel<float> empty(Preset("bottleneck", CoreKind::kEmpty));
   for (const auto& t : empty.layout().tensors()) EXPECT_NE(t.name.rfind("core.", 0), 0u);
+}
+
+}  // namespace
+}  // namespace srmt::model
+
+namespace srmt::model {
+namespace {
+
+TEST(Threads, TwoWorkersGiveTheSameOutputsAndGradients) {
+  const ModelConfig cfg = TinyConfig(CoreKind::kSrmt);
+  std::mt19937_64 rng(21);
+  SrmtModel<double> model(cfg);
+  model.InitWeights(3);
+  Perturb(model, rng);
+  Inputs in(cfg, rng);
+  const int64_t R = in.rows, A = cfg.num_actions, H = cfg.hidden_size;
+  V dl = RandomVector(R * A, rng), dm = RandomVector(R * H, rng);
+  V l1(R * A), l2(R * A), gs1(in.shared.size(), 0), gs2(in.shared.size(), 0);
+  auto run = [&](int threads, V& logits, V& gshared) {
+    nn::SetNumThreads(threads);
+    model.Forward(in.Batch(), {logits.data(), nullptr, nullptr, nullptr}, false, nullptr);
+    model.ZeroGrads();
+    model.Backward(in.Batch(), {dl.data(), nullptr, dm.data()}, {nullptr, nullptr, gshared.data()});
+    nn::SetNumThreads(1);
+    return model.grads();
+  };
+  const V g1 = run(1, l1, gs1);
+  const V g2 = run(2, l2, gs2);
+  for (int64_t i = 0; i < R * A; ++i) EXPECT_NEAR(l1[i], l2[i], 1e-12);
+  for (size_t i = 0; i < g1.size(); ++i) EXPECT_NEAR(g1[i], g2[i], 1e-10) << i;
+  for (size_t i = 0; i < gs1.size(); ++i) EXPECT_NEAR(gs1[i], gs2[i], 1e-10) << i;
 }
 
 }  // namespace

@@ -108,14 +108,17 @@ void RunBench(const BenchOptions& o) {
     nn::categorical_backward(dlg, dlp.data(), dent.data(), lg, actions.data() + r0, n, A);
   };
   std::mt19937_64 drop_rng(3);
-  const double train_calls = Rate(
-      [&] {
-        model.ZeroGrads();
-        model.TrainStep(tb, loss, true, &drop_rng);
-        nn::clip_grad_norm(model.grads().data(), model.trainable_prefix(), 4.0);
-        adam.Step(model.params().data(), model.grads().data(), model.trainable_prefix(), acfg);
-      },
-      o.seconds);
+  const double train_calls =
+      !o.train ? 0.0
+               : Rate(
+                     [&] {
+                       model.ZeroGrads();
+                       model.TrainStep(tb, loss, true, &drop_rng);
+                       nn::clip_grad_norm(model.grads().data(), model.trainable_prefix(), 4.0);
+                       adam.Step(model.params().data(), model.grads().data(),
+                                 model.trainable_prefix(), acfg);
+                     },
+                     o.seconds);
   const double train_rate = train_calls * double(mb);
 
   const double peak = MatmulPeak(std::min(1.0, o.seconds));

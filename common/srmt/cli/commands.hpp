@@ -33,6 +33,8 @@ struct BenchOptions {
   int threads = 1;
   double seconds = 2.0;  // minimum measuring time per figure
   bool json = false;
+  bool infer = true;  // measure inference
+  bool train = true;  // measure training
 };
 void RunBench(const BenchOptions& o);
 

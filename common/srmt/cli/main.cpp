@@ -41,8 +41,13 @@ int main(int argc, char** argv) {
   cb->add_option("--threads", bench.threads);
   cb->add_option("--seconds", bench.seconds, "minimum measuring time per figure");
   cb->add_flag("--json", bench.json);
+  bool no_infer = false, no_train = false;
+  cb->add_flag("--no-infer", no_infer, "skip the inference figure");
+  cb->add_flag("--no-train", no_train, "skip the training figure");
 
   CLI11_PARSE(app, argc, argv);
+  bench.infer = !no_infer;
+  bench.train = !no_train;
   try {
     if (*ci) RunInit(init);
     if (*cf) RunForward(fwd);
