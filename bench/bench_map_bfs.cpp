@@ -1,6 +1,7 @@
 // Plain BFS vs GraphBLAS BFS per distance field, and plain vs GraphBLAS components, on a 65x65
 // learn-to-follow maze; prints the GraphBLAS / plain time ratios.
 #include <benchmark/benchmark.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <map>
@@ -87,6 +88,9 @@ BENCHMARK(BM_GraphBlasBuild)->Unit(benchmark::kMicrosecond);
 // Console output plus the per-iteration real time of each benchmark, for the ratios.
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
+  // Colour only on a terminal, so logs stay plain text.
+  RatioReporter() : ConsoleReporter(isatty(fileno(stdout)) ? OO_Defaults : OO_Tabular) {}
+
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& run : runs) {
       if (run.run_type == Run::RT_Iteration && run.iterations > 0) {

@@ -18,7 +18,8 @@ inline constexpr int32_t kNoComponent = -1;
 class Components {
  public:
   Components() = default;
-  // Plain queue flood fill: the fast kernel (see bench/bench_map_bfs.cpp).
+  // Plain queue flood fill: the kernel environments use (~40-60x faster than
+  // MapGraph::ConnectedComponents, see bench/bench_map_bfs.cpp).
   explicit Components(const Grid& grid);
   // Canonicalises any labelling with one label per component (kNoComponent on obstacles).
   static Components FromLabels(const Grid& grid, const std::vector<int64_t>& labels);

@@ -11,10 +11,13 @@
 namespace srmt::env {
 
 // Vertices are the free cells in row-major order; the adjacency matrix is boolean, n x n and
-// symmetric. This is the oracle and the component tool: the per-step hot path uses the plain
-// BFS of distance.hpp (GraphBLAS pays a few calls per BFS level, far slower on grids; see
-// bench/bench_map_bfs.cpp). Immutable after construction; concurrent const calls are safe
-// (SuiteSparse:GraphBLAS is thread-safe on distinct output objects, and each call makes its own).
+// symmetric. This is the oracle and the component tool; the hot paths use the plain kernels,
+// DistanceField (distance.hpp) and Components (components.hpp), because GraphBLAS pays a few
+// calls per BFS level: on a 65x65 learn-to-follow maze (bench/bench_map_bfs.cpp, 2 shared
+// cores) a distance field took ~2-4 ms here vs ~40-60 us plain (~60x), components ~1.4 ms vs
+// ~25-35 us (~40-60x). Tests check both against each other on every map source. Immutable after
+// construction; concurrent const calls are safe (each call makes its own output objects; the
+// adjacency matrix is materialised, so GraphBLAS only reads it).
 class MapGraph {
  public:
   explicit MapGraph(const Grid& grid);
@@ -30,7 +33,8 @@ class MapGraph {
   GrB_Matrix adjacency() const { return adjacency_.get(); }
 
   // Min-label propagation with pointer jumping (f = min(f, A min.second f); f = min(f, f[f]))
-  // until stable, then canonicalised; equal to Components(grid).
+  // until stable, then canonicalised; equal to Components(grid). (FastSV's extra hooking steps
+  // were tried: on these grids they needed as many rounds, so each round only cost more.)
   Components ConnectedComponents() const;
   // Level-synchronous BFS from `goal`: frontier<!visited> = frontier lor.land A. Result per grid
   // cell (row-major) with kUnreachable off the goal's component, like DistanceField::values().
