@@ -29,7 +29,11 @@ if(SRMT_WERROR)
 endif()
 
 if(SRMT_NATIVE)
-  add_compile_options(-march=native)
+  # GCC 12.2 with -march=native on AVX-512 machines miscompiles 512-bit SLP vectorisation of
+  # plain code (a std::vector<double> initializer {1,1,1,1,1,1,0,0} is stored as eight 1.0s;
+  # tests/util/compiler_test.cpp). Preferring 256-bit auto-vectorisation avoids it; Eigen's
+  # explicit AVX-512 kernels are unaffected.
+  add_compile_options(-march=native -mprefer-vector-width=256)
 endif()
 if(SRMT_SANITIZE STREQUAL "address")
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
