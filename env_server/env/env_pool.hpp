@@ -23,8 +23,9 @@ struct PoolConfig {
   int num_envs = 1;
   int num_threads = 1;  // <= 1: stepped in the calling thread
   uint64_t seed = 0;    // env i draws its episode seeds from Rng(DeriveSeed(seed, i))
-  // On the step an episode ends, keep that step's rewards and flags, record its metrics and reset
-  // the env at once, writing the new episode's first observation (Sample Factory's auto-reset).
+  // On the step an episode ends, keep that step's rewards, terminated and truncated flags, record
+  // its metrics and reset the env at once (Sample Factory's auto-reset): observations and active
+  // flags then describe the new episode's first state.
   bool auto_reset = false;
 };
 

@@ -110,7 +110,6 @@ class Environment {
   std::vector<float> occupancy_;                      // padded map: 1 where an active agent stands
   std::vector<float> target_marks_;                   // padded map: 1 where some agent's target is
   std::vector<int16_t> target_counts_;                // padded map: how many agents target the cell
-  std::vector<int32_t> initial_starts_;               // placed starts (padded), per episode
   std::vector<std::vector<int32_t>> goal_sequences_;  // (A) padded goals, per episode
   MetricsTracker metrics_;
 };
