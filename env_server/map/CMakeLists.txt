@@ -20,3 +20,6 @@ add_library(srmt_map STATIC
 target_include_directories(srmt_map PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(srmt_map PUBLIC srmt_util fmt::fmt Threads::Threads GraphBLAS::GraphBLAS
   PRIVATE yaml-cpp srmt_warnings)
+# Generated maps must be identical on every host; with -march=native the compiler could fuse
+# a*b+c into FMAs where the CPU has them and round differently, so contraction stays off.
+target_compile_options(srmt_map PRIVATE -ffp-contract=off)

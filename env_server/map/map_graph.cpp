@@ -22,8 +22,8 @@ MapGraph::MapGraph(const Grid& grid)
     }
   }
   // CSR straight from the grid: a cell's neighbours up, left, right, down have increasing
-  // vertex ids, so each row comes out sorted (importing is ~10x faster than building from
-  // tuples, which sorts them).
+  // vertex ids, so each row comes out sorted (importing was several times faster than building
+  // from tuples, which sorts them).
   const GrB_Index n = num_vertices();
   std::vector<GrB_Index> row_ptr(n + 1, 0), col;
   col.reserve(n * 4);

@@ -178,3 +178,25 @@ TEST(Puzzle, GeneratedAndBenchmarkPuzzlesAreCooperative) {
 
 }  // namespace
 }  // namespace srmt::env
+
+namespace srmt::env {
+namespace {
+
+// Same seed, same map on every host and build: these hashes were produced by the -O3
+// -march=native library and by an -O0 build without -march, and must match on any machine. A
+// deliberate generator change updates them.
+TEST(Generators, PinnedOutputsForSeed123) {
+  EXPECT_EQ(GenerateRandomGrid(32, 32, 0.3, 123).Hash(), 0xa1074fb3a654f989ull);
+  EXPECT_EQ(GenerateRandomMap(RandomMapRangeSettings{}.Sample(123), 123).Hash(),
+            0x1c3a2e2279405181ull);
+  EXPECT_EQ(GenerateMaze(MazeRangeSettings{17, 21, 17, 21, 0.1, 0.4, 4, 8}.Sample(123), 123).Hash(),
+            0xe75ce966d6eb8a88ull);
+  EXPECT_EQ(GeneratePuzzle({}, 123).Hash(), 0x6eb573f56633c961ull);
+  EXPECT_EQ(GenerateWarehouse().Hash(), 0xb20febbb6b312d94ull);
+  const BottleneckTask t = GenerateBottleneck(10, 123);
+  EXPECT_EQ(t.agents_xy, (std::array<Pos, 2>{Pos{1, 7}, Pos{13, 5}}));
+  EXPECT_EQ(t.targets_xy, (std::array<Pos, 2>{Pos{12, 4}, Pos{1, 4}}));
+}
+
+}  // namespace
+}  // namespace srmt::env
