@@ -176,12 +176,6 @@ TEST(Puzzle, GeneratedAndBenchmarkPuzzlesAreCooperative) {
   EXPECT_INVALID_ARGUMENT(GeneratePuzzle({.size = 1}, 0), "size >= 2");
 }
 
-}  // namespace
-}  // namespace srmt::env
-
-namespace srmt::env {
-namespace {
-
 // Same seed, same map on every host and build: these hashes were produced by the -O3
 // -march=native library and by an -O0 build without -march, and must match on any machine. A
 // deliberate generator change updates them.
