@@ -119,11 +119,11 @@ TEST(MapGraph, MatchesPlainOnEveryNamedMapFamily) {
       {"pogema-benchmark/01-random-maps.yaml", 2},
       {"pogema-benchmark/02-mazes-maps.yaml", 2},
       {"pogema-benchmark/03-warehouse-maps.yaml", 4},
-      {"pogema-benchmark/04-movingai-maps.yaml", 1},
+      {"pogema-benchmark/04-movingai-maps.yaml", 2},
       {"pogema-benchmark/05-puzzles-maps.yaml", 3},
       {"pogema-benchmark/06-pathfinding-maps.yaml", 1},
-      {"learn-to-follow/training-maps.yaml", 1},
-      {"learn-to-follow/test-maps.yaml", 1},
+      {"learn-to-follow/training-maps.yaml", 3},
+      {"learn-to-follow/test-maps.yaml", 3},
   };
   for (const auto& [file, goals] : sets) {
     const MapRegistry reg = MapRegistry::FromFile(DataDir() / file);
