@@ -20,7 +20,9 @@ void MetricsTracker::Reset(OnTarget on_target, int num_agents, int max_episode_s
 void MetricsTracker::Record(std::span<const uint8_t> on_goal, bool finished) {
   for (int i = 0; i < num_agents_; ++i) {
     const bool g = on_goal[size_t(i)] != 0;
-    solved_ += g ? 1 : 0;
+    // An arrival: under finish/restart every on-goal step is one (the agent leaves or gets a new
+    // goal); under nothing an agent may stand on its goal for many steps, so count entries.
+    solved_ += (g && (on_target_ != OnTarget::kNothing || !last_on_goal_[size_t(i)])) ? 1 : 0;
     int32_t& t = solve_time_[size_t(i)];
     if (on_target_ == OnTarget::kNothing) {
       // The step from which the agent stays on its goal to the end (SumOfCostsAndMakespanMetric).

@@ -17,9 +17,10 @@ struct EpisodeMetrics {
   // finish), counting the final step for agents that never did; summed (SoC) and maximum.
   int64_t soc = 0;
   int makespan = 0;
-  double ep_length = 0.0;       // POGEMA ep_length: mean of those costs (finish), steps (others)
-  int64_t goals_reached = 0;    // agent-steps on a current goal (POGEMA's was_on_goal count):
-                                // arrivals under finish and restart
+  double ep_length = 0.0;  // POGEMA ep_length: mean of those costs (finish), steps (others)
+  // Arrivals on a current goal: POGEMA's was_on_goal count under finish and restart; under
+  // nothing, steps onto the goal (an agent standing on it counts once until it leaves).
+  int64_t goals_reached = 0;
   double avg_throughput = 0.0;  // goals_reached / max_episode_steps (POGEMA lifelong metric)
   int steps = 0;                // steps taken in the episode
   bool final = false;           // set once the episode has ended

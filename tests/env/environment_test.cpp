@@ -65,6 +65,24 @@ TEST(OnTargetNothing, RewardOnlyWhenAllStandOnGoals) {
   EXPECT_EQ(m.makespan, 3);
 }
 
+TEST(OnTargetNothing, ThroughputCountsArrivalsNotStepsOnGoal) {
+  // Agent 1 stays away from its goal so that the episode runs to truncation.
+  EnvConfig c =
+      Config({{0, 0}, {1, 3}}, {{0, 1}, {1, 0}}, CollisionSystem::kPriority, OnTarget::kNothing, 1);
+  c.max_episode_steps = 6;
+  Episode ep("....\n....", c);
+  ep.Step({kRight, kStay});  // agent 0 arrives
+  ep.Step({kStay, kStay});   // stays: the same arrival
+  ep.Step({kRight, kStay});  // leaves
+  ep.Step({kLeft, kStay});   // arrives again
+  ep.Step({kStay, kStay});
+  ep.Step({kStay, kStay});
+  ASSERT_TRUE(ep.env.done());
+  EXPECT_EQ(ep.env.metrics().goals_reached, 2);
+  EXPECT_DOUBLE_EQ(ep.env.metrics().avg_throughput, 2.0 / 6);
+  EXPECT_DOUBLE_EQ(ep.env.metrics().isr, 0.5);
+}
+
 TEST(OnTargetNothing, TruncationAndPartialSuccess) {
   EnvConfig c =
       Config({{0, 0}, {1, 3}}, {{0, 1}, {1, 0}}, CollisionSystem::kPriority, OnTarget::kNothing, 1);
