@@ -82,6 +82,7 @@ Environment::Environment(Grid grid, EnvConfig config, DistanceCache* cache)
     : grid_(std::move(grid)),
       config_(Validated(grid_, std::move(config))),
       cache_(cache != nullptr ? cache : &DistanceCache::Global()),
+      grid_hash_(grid_.Hash()),
       padded_(grid_, config_.obs_radius),
       components_(grid_),
       resolver_(config_.collision_system, padded_.size(), config_.num_agents),
@@ -123,7 +124,7 @@ std::shared_ptr<const DistanceField> Environment::goal_field(int agent) {
 
 const DistanceField& Environment::Field(int agent) {
   auto& f = fields_[size_t(agent)];
-  if (!f) f = cache_->Get(grid_, padded_.Unpad(targets_[size_t(agent)]));
+  if (!f) f = cache_->Get(grid_, padded_.Unpad(targets_[size_t(agent)]), grid_hash_);
   return *f;
 }
 

@@ -89,6 +89,7 @@ class Environment {
   Grid grid_;
   EnvConfig config_;
   DistanceCache* cache_;
+  uint64_t grid_hash_;  // grid_.Hash(), the distance cache's key
   PaddedMap padded_;
   Components components_;  // of the unpadded map, for goal sampling
   CollisionResolver resolver_;

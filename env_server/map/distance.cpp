@@ -38,8 +38,9 @@ DistanceField::DistanceField(const Grid& grid, Pos goal)
   }
 }
 
-std::shared_ptr<const DistanceField> DistanceCache::Get(const Grid& grid, Pos goal) {
-  const Key key{grid.Hash(), grid.Index(goal)};
+std::shared_ptr<const DistanceField> DistanceCache::Get(const Grid& grid, Pos goal,
+                                                        uint64_t grid_hash) {
+  const Key key{grid_hash, grid.Index(goal)};
   {
     std::lock_guard lock(mu_);
     auto it = fields_.find(key);

@@ -35,7 +35,12 @@ class DistanceField {
 class DistanceCache {
  public:
   explicit DistanceCache(size_t max_fields = 1 << 16) : max_fields_(max_fields) {}
-  std::shared_ptr<const DistanceField> Get(const Grid& grid, Pos goal);
+  std::shared_ptr<const DistanceField> Get(const Grid& grid, Pos goal) {
+    return Get(grid, goal, grid.Hash());
+  }
+  // With the grid's Hash() computed once by the caller (hashing a large map on every lookup
+  // costs more than the lookup).
+  std::shared_ptr<const DistanceField> Get(const Grid& grid, Pos goal, uint64_t grid_hash);
   size_t size() const;
   uint64_t hits() const;
   uint64_t misses() const;
