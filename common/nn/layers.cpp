@@ -1,8 +1,6 @@
 // Dense layers on Eigen maps; explicitly instantiated for float and double.
 #include "common/nn/layers.hpp"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 
@@ -16,7 +14,6 @@ int g_num_threads = 1;
 
 void SetNumThreads(int n) {
   g_num_threads = std::max(1, n);
-  omp_set_num_threads(g_num_threads);
   Eigen::setNbThreads(g_num_threads);
 }
 int NumThreads() { return g_num_threads; }

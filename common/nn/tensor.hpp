@@ -23,7 +23,8 @@ using MapRow = Eigen::Map<Eigen::Matrix<T, 1, Eigen::Dynamic>>;
 template <typename T>
 using CMapRow = Eigen::Map<const Eigen::Matrix<T, 1, Eigen::Dynamic>>;
 
-// Number of threads the layers and Eigen may use (OpenMP); 1 disables threading.
+// Threads the model may use (its row workers, and Eigen's GEMMs outside them); 1, the
+// default, disables threading. Other OpenMP users in the process are not affected.
 void SetNumThreads(int n);
 int NumThreads();
 
