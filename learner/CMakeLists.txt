@@ -1,2 +1,4 @@
-# The learner: PPO learning core (model-independent) and, later, the learner process.
+# The learner: PPO learning core (model-independent), the PPO learner over trajectory chunks
+# with the in-process training loop and srmt_train (trainer/).
 add_subdirectory(core)
+add_subdirectory(trainer)

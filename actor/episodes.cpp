@@ -1,0 +1,72 @@
+// Experiment env settings to env_server configs; Bottleneck training episodes.
+#include "actor/episodes.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "env_server/env/rng.hpp"
+#include "env_server/map/bottleneck.hpp"
+
+namespace srmt::actor {
+
+env::EnvConfig EnvConfigFrom(const config::EnvConfig& c) {
+  env::EnvConfig e;
+  e.obs_radius = int(c.obs_radius);
+  e.collision_system = env::ParseCollisionSystem(c.collision_system, "env.collision_system");
+  e.on_target = env::ParseOnTarget(c.on_target, "env.on_target");
+  e.observation_type = env::ParseObservationType(c.observation_type, "env.observation_type");
+  e.reward_type = env::ParseRewardType(c.reward, "env.reward");
+  e.max_episode_steps = int(c.max_episode_steps);
+  e.num_agents = int(c.num_agents);
+  return e;
+}
+
+std::vector<int> BottleneckTrainingLengths(int min_length, int max_length) {
+  static constexpr int kReference[] = {3, 4, 5, 6, 7, 8, 12, 16, 17, 18, 20, 21, 22, 23, 24, 27};
+  std::vector<int> out;
+  for (int l : kReference)
+    if (l >= min_length && l <= max_length) out.push_back(l);
+  if (out.empty())
+    for (int l = min_length; l <= max_length; ++l) out.push_back(l);
+  return out;
+}
+
+BottleneckEpisodes::BottleneckEpisodes(std::vector<int> lengths, env::EnvConfig base)
+    : lengths_(std::move(lengths)), base_(std::move(base)) {
+  if (lengths_.empty()) throw std::invalid_argument("BottleneckEpisodes: no corridor lengths");
+  for (int l : lengths_)
+    if (l < 1)
+      throw std::invalid_argument(fmt::format("BottleneckEpisodes: corridor length {} < 1", l));
+  base_.collision_system = env::CollisionSystem::kBlockBoth;
+  base_.on_target = env::OnTarget::kFinish;
+  base_.num_agents = 2;
+}
+
+Episode BottleneckEpisodes::Make(uint64_t seed) const {
+  env::Rng rng(env::DeriveSeed(seed, 0));
+  const int length = lengths_[rng.Below(lengths_.size())];
+  env::BottleneckTask task = env::GenerateBottleneck(length, seed);
+  Episode ep{std::move(task.grid), base_};
+  ep.config.seed = seed;
+  ep.config.agents_xy.assign(task.agents_xy.begin(), task.agents_xy.end());
+  ep.config.targets_xy = {{task.targets_xy[0]}, {task.targets_xy[1]}};
+  return ep;
+}
+
+std::unique_ptr<EpisodeSource> EpisodeSourceFrom(const config::EnvConfig& env) {
+  if (env.map_source != "bottleneck") {
+    throw std::invalid_argument(fmt::format(
+        "env.map_source: training on '{}' is not supported yet (only bottleneck)", env.map_source));
+  }
+  if (env.num_agents != 2) {
+    throw std::invalid_argument(
+        fmt::format("env.num_agents: the Bottleneck task has 2 agents, got {}", env.num_agents));
+  }
+  return std::make_unique<BottleneckEpisodes>(
+      BottleneckTrainingLengths(int(env.bottleneck_min_length), int(env.bottleneck_max_length)),
+      EnvConfigFrom(env));
+}
+
+}  // namespace srmt::actor

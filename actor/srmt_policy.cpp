@@ -1,0 +1,65 @@
+// SRMT inference for one evaluation environment at a time.
+#include "actor/srmt_policy.hpp"
+
+#include "actor/action_sampling.hpp"
+#include "common/util/check.hpp"
+
+namespace srmt::actor {
+
+SrmtEpisodePolicy::SrmtEpisodePolicy(const model::ModelConfig& config,
+                                     const std::vector<float>& params, bool greedy, uint64_t seed)
+    : model_(config), greedy_(greedy), seed_(seed) {
+  SRMT_CHECK_EQ(params.size(), model_.params().size());
+  model_.params() = params;
+}
+
+void SrmtEpisodePolicy::BeginEpisode(const env::Environment& env, uint64_t seed) {
+  const model::ModelConfig& m = model_.config();
+  SRMT_CHECK_EQ(env.window(), m.obs_size);
+  if (!memory_ || memory_->num_agents() != env.num_agents()) {
+    memory_ = std::make_unique<AgentMemory>(1, env.num_agents(), m.hidden_size, m.history_len);
+    const size_t rows = size_t(env.num_agents());
+    logits_.assign(rows * m.num_actions, 0.0f);
+    values_.assign(rows, 0.0f);
+    new_memory_.assign(rows * m.hidden_size, 0.0f);
+    encoding_.assign(rows * m.hidden_size, 0.0f);
+  }
+  memory_->StartEpisode(0);
+  rng_.Seed(env::DeriveSeed(seed_, seed));
+}
+
+void SrmtEpisodePolicy::Act(const env::Environment& env, const env::StepOutput& obs,
+                            std::span<int32_t> actions) {
+  const model::ModelConfig& m = model_.config();
+  const int A = env.num_agents();
+  SRMT_CHECK(memory_ != nullptr);
+  SRMT_CHECK_EQ(actions.size(), size_t(A));
+  model::StepBatch<float> b;
+  b.rows = A;
+  b.obs = obs.observations.data();
+  b.memory = memory_->memory().data();
+  b.history = memory_->history().data();
+  b.first_step = memory_->first_step().data();
+  b.shared_memory = memory_->memory().data();
+  b.num_groups = 1;
+  b.shared_size = A;
+  b.group = memory_->group().data();
+  model_.Infer(b, {logits_.data(), values_.data(), new_memory_.data(), encoding_.data()});
+  for (int a = 0; a < A; ++a) {
+    const float* lg = logits_.data() + size_t(a) * m.num_actions;
+    actions[size_t(a)] = greedy_ ? GreedyAction(lg, m.num_actions).action
+                                 : SampleAction(lg, m.num_actions, rng_).action;
+  }
+  memory_->Update(new_memory_, encoding_);
+}
+
+env::EpisodePolicyFactory SrmtPolicyFactory(const model::ModelConfig& config,
+                                            std::shared_ptr<const std::vector<float>> params,
+                                            bool greedy, uint64_t seed) {
+  SRMT_CHECK(params != nullptr);
+  return [config, params, greedy, seed]() -> std::unique_ptr<env::EpisodePolicy> {
+    return std::make_unique<SrmtEpisodePolicy>(config, *params, greedy, seed);
+  };
+}
+
+}  // namespace srmt::actor

@@ -1,0 +1,41 @@
+// The trained SRMT policy as an evaluation EpisodePolicy: memory, history and shared memory
+// kept as the rollout worker keeps them, greedy or sampled actions.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "actor/agent_memory.hpp"
+#include "common/srmt/model.hpp"
+#include "env_server/env/rng.hpp"
+#include "env_server/eval/evaluation.hpp"
+
+namespace srmt::actor {
+
+class SrmtEpisodePolicy : public env::EpisodePolicy {
+ public:
+  // `params` in the model's layout order. greedy: argmax actions, else sampled with an RNG
+  // seeded per episode from (seed, episode seed).
+  SrmtEpisodePolicy(const model::ModelConfig& config, const std::vector<float>& params, bool greedy,
+                    uint64_t seed = 0);
+
+  void BeginEpisode(const env::Environment& env, uint64_t seed) override;
+  void Act(const env::Environment& env, const env::StepOutput& obs,
+           std::span<int32_t> actions) override;
+
+ private:
+  model::SrmtModel<float> model_;
+  bool greedy_;
+  uint64_t seed_;
+  env::Rng rng_;
+  std::unique_ptr<AgentMemory> memory_;  // one env, sized per episode's agent count
+  std::vector<float> logits_, values_, new_memory_, encoding_;
+};
+
+// One SrmtEpisodePolicy per evaluation thread, each with its own copy of the model.
+env::EpisodePolicyFactory SrmtPolicyFactory(const model::ModelConfig& config,
+                                            std::shared_ptr<const std::vector<float>> params,
+                                            bool greedy, uint64_t seed = 0);
+
+}  // namespace srmt::actor

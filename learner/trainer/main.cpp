@@ -1,0 +1,47 @@
+// srmt_train: learner plus N rollout-worker threads in one process, on an experiment config.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+
+#include "common/config/loader.hpp"
+#include "common/nn/tensor.hpp"
+#include "learner/trainer/local_training.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"SRMT training: PPO learner and rollout workers in one process"};
+  std::string config_path, run_dir;
+  std::vector<std::string> overrides;
+  int64_t max_env_steps = 0;
+  double max_seconds = 0.0, stop_at_csr = 2.0;
+  int actors = 0, threads = 0;
+  app.add_option("--config", config_path, "experiment YAML (deploy/configs/...)")->required();
+  app.add_option("--set", overrides, "override key.sub=value (repeatable)");
+  app.add_option("--max-env-steps", max_env_steps,
+                 "agent-step budget (default experiment.train_for_env_steps)");
+  app.add_option("--max-seconds", max_seconds,
+                 "time budget (default experiment.train_for_seconds)");
+  app.add_option("--run-dir", run_dir, "run folder: config.yaml, metrics.jsonl, final weights");
+  app.add_option("--actors", actors, "rollout worker threads (default sampling.num_workers)");
+  app.add_option("--threads", threads, "threads of the model's kernels (default: as built)");
+  app.add_option("--stop-at-csr", stop_at_csr,
+                 "stop once the mean training CSR of the last 200 episodes reaches this");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    srmt::learner::LocalTrainingOptions opt;
+    opt.config = srmt::config::LoadConfigFile(config_path, overrides);
+    opt.max_env_steps = max_env_steps;
+    opt.max_seconds = max_seconds;
+    opt.num_actors = actors;
+    opt.stop_at_csr = stop_at_csr;
+    opt.run_dir = run_dir;
+    opt.progress = &std::cout;
+    if (threads > 0) srmt::nn::SetNumThreads(threads);
+    const auto result = srmt::learner::RunLocalTraining(opt);
+    srmt::learner::PrintThroughputSplit(std::cout, result);
+    if (!run_dir.empty()) std::cout << "run folder: " << run_dir << "\n";
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "srmt_train: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

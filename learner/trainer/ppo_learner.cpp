@@ -1,0 +1,300 @@
+// One PPO update over gathered chunks: layout into trajectories, bootstrap values, GAE,
+// minibatch SGD through the model's chunked TrainStep.
+#include "learner/trainer/ppo_learner.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <mutex>
+#include <stdexcept>
+
+#include "common/util/check.hpp"
+#include "learner/core/from_config.hpp"
+#include "learner/core/minibatches.hpp"
+
+namespace srmt::learner {
+
+PpoLearnerConfig PpoLearnerConfigFrom(const config::Config& c) {
+  PpoLearnerConfig p;
+  p.batch_size = c.sampling.batch_size;
+  p.num_batches_per_epoch = c.sampling.num_batches_per_epoch;
+  p.num_epochs = c.sampling.num_epochs;
+  p.recurrence = c.sampling.recurrence;
+  p.shuffle_minibatches = c.sampling.shuffle_minibatches;
+  p.max_policy_lag = c.sampling.max_policy_lag;
+  p.max_grad_norm = c.optimizer.max_grad_norm;
+  p.adam.eps = c.optimizer.adam_eps;
+  p.adam.beta1 = c.optimizer.adam_beta1;
+  p.adam.beta2 = c.optimizer.adam_beta2;
+  p.adam.lr = c.optimizer.learning_rate;
+  p.loss = PpoLossConfigFrom(c);
+  p.advantages = AdvantagesConfigFrom(c);
+  p.lr = LrSchedulerConfigFrom(c);
+  p.normalize_returns = c.ppo.normalize_returns;
+  p.seed = uint64_t(c.experiment.seed);
+  return p;
+}
+
+PpoLearner::PpoLearner(const model::ModelConfig& model, const PpoLearnerConfig& config)
+    : config_(config),
+      model_(model),
+      adam_(int64_t(model_.params().size())),
+      scheduler_(config.lr),
+      rng_(config.seed) {
+  SRMT_CHECK_GE(config.batch_size, 1);
+  SRMT_CHECK_GE(config.num_batches_per_epoch, 1);
+  SRMT_CHECK_GE(config.num_epochs, 1);
+  SRMT_CHECK_GE(config.max_policy_lag, 1);
+  model_.InitWeights(config.seed);
+}
+
+int64_t PpoLearner::held_samples() const {
+  int64_t n = 0;
+  for (const auto& c : held_) n += c.num_samples();
+  return n;
+}
+
+void PpoLearner::DropStale() {
+  auto stale = [&](const rollout::TrajectoryChunk& c) {
+    // The policy-lag rule of filter_policy_lag: a sample stays only while
+    // version - policy_version < max_policy_lag.
+    return version_ - c.weights_version >= config_.max_policy_lag;
+  };
+  for (const auto& c : held_) {
+    if (stale(c)) {
+      ++dropped_chunks_;
+      dropped_samples_ += c.num_samples();
+    }
+  }
+  std::erase_if(held_, stale);
+}
+
+bool PpoLearner::Add(rollout::TrajectoryChunk chunk) {
+  chunk.CheckSizes();
+  const rollout::ChunkShape& s = chunk.shape;
+  const model::ModelConfig& m = model_.config();
+  if (s.obs_channels != m.obs_channels || s.obs_size != m.obs_size ||
+      s.hidden_size != m.hidden_size || s.history_len != m.history_len ||
+      s.num_actions != m.num_actions) {
+    throw std::invalid_argument("PpoLearner::Add: chunk shape does not match the model");
+  }
+  if (!held_.empty() && !(held_.front().shape == s))
+    throw std::invalid_argument("PpoLearner::Add: chunks of different shapes");
+  if (config_.experience_size() % s.num_samples() != 0) {
+    throw std::invalid_argument(fmt::format(
+        "sampling.batch_size * sampling.num_batches_per_epoch = {} must be a multiple of the "
+        "chunk's rollout * num_agents = {}",
+        config_.experience_size(), s.num_samples()));
+  }
+  if (version_ - chunk.weights_version >= config_.max_policy_lag) {
+    ++dropped_chunks_;
+    dropped_samples_ += chunk.num_samples();
+    return false;
+  }
+  held_.push_back(std::move(chunk));
+  return true;
+}
+
+bool PpoLearner::Ready() const { return held_samples() >= config_.experience_size(); }
+
+TrainStats PpoLearner::Train() {
+  const auto t_begin = std::chrono::steady_clock::now();
+  DropStale();
+  SRMT_CHECK(Ready(), "PpoLearner::Train needs experience_size samples");
+  const rollout::ChunkShape s = held_.front().shape;
+  const int64_t T = s.rollout, A = s.num_agents, H = s.hidden_size, L = s.history_len;
+  const int64_t N = s.num_actions, O = s.obs_floats();
+  const int64_t num_chunks = config_.experience_size() / s.num_samples();
+  const int64_t K = num_chunks * A;  // trajectories (chunk, agent) of T steps
+  const int64_t rows = K * T;        // sample i = k * T + t, k = chunk * A + agent
+
+  // Trajectory-major experience; step T of each trajectory is its bootstrap state.
+  std::vector<float> obs(static_cast<size_t>((K * (T + 1)) * O));        // (K,T+1,C,m,m)
+  std::vector<float> memory(static_cast<size_t>(K * (T + 1) * H));       // (K,T+1,H)
+  std::vector<float> history(static_cast<size_t>(K * (T + 1) * L * H));  // (K,T+1,L,H)
+  std::vector<uint8_t> first(static_cast<size_t>(K * (T + 1)));          // (K,T+1)
+  std::vector<int32_t> group(static_cast<size_t>(K * (T + 1)));          // (K,T+1) -> chunk step
+  std::vector<float> shared(
+      static_cast<size_t>(num_chunks * (T + 1) * A * H));   // (chunks*(T+1),A,H)
+  std::vector<int32_t> actions(static_cast<size_t>(rows));  // (K,T)
+  std::vector<float> old_log_probs(static_cast<size_t>(rows)),
+      rewards(static_cast<size_t>(rows));                        // (K,T)
+  std::vector<float> old_logits(static_cast<size_t>(rows * N));  // (K,T,N)
+  std::vector<float> values(static_cast<size_t>(K * (T + 1)));   // (K,T+1)
+  std::vector<uint8_t> dones(static_cast<size_t>(rows)), time_outs(static_cast<size_t>(rows)),
+      valids(static_cast<size_t>(rows));
+  for (int64_t c = 0; c < num_chunks; ++c) {
+    const rollout::TrajectoryChunk& ch = held_[size_t(c)];
+    std::copy(ch.shared_memory.begin(), ch.shared_memory.end(),
+              shared.begin() + c * (T + 1) * A * H);
+    for (int64_t a = 0; a < A; ++a) {
+      const int64_t k = c * A + a;
+      for (int64_t t = 0; t <= T; ++t) {
+        const int64_t src = t * A + a, dst = k * (T + 1) + t;
+        std::copy_n(ch.obs.begin() + src * O, O, obs.begin() + dst * O);
+        std::copy_n(ch.memory.begin() + src * H, H, memory.begin() + dst * H);
+        std::copy_n(ch.history.begin() + src * L * H, L * H, history.begin() + dst * L * H);
+        first[size_t(dst)] = ch.first_step[size_t(src)];
+        group[size_t(dst)] = int32_t(c * (T + 1) + t);
+        if (t == T) continue;
+        const int64_t i = k * T + t;
+        actions[size_t(i)] = ch.actions[size_t(src)];
+        old_log_probs[size_t(i)] = ch.log_probs[size_t(src)];
+        std::copy_n(ch.logits.begin() + src * N, N, old_logits.begin() + i * N);
+        values[size_t(dst)] = ch.values[size_t(src)];
+        rewards[size_t(i)] = ch.rewards[size_t(src)];
+        dones[size_t(i)] = ch.dones[size_t(src)];
+        time_outs[size_t(i)] = ch.time_outs[size_t(src)];
+        valids[size_t(i)] = ch.valids[size_t(src)];
+      }
+    }
+  }
+  held_.erase(held_.begin(), held_.begin() + num_chunks);
+
+  // Bootstrap values: the current weights on each trajectory's step-T state (SF).
+  {
+    std::vector<float> b_obs(static_cast<size_t>(K * O)), b_mem(static_cast<size_t>(K * H)),
+        b_hist(static_cast<size_t>(K * L * H));
+    std::vector<uint8_t> b_first(static_cast<size_t>(K));
+    std::vector<int32_t> b_group(static_cast<size_t>(K));
+    for (int64_t k = 0; k < K; ++k) {
+      const int64_t src = k * (T + 1) + T;
+      std::copy_n(obs.begin() + src * O, O, b_obs.begin() + k * O);
+      std::copy_n(memory.begin() + src * H, H, b_mem.begin() + k * H);
+      std::copy_n(history.begin() + src * L * H, L * H, b_hist.begin() + k * L * H);
+      b_first[size_t(k)] = first[size_t(src)];
+      b_group[size_t(k)] = group[size_t(src)];
+    }
+    std::vector<float> b_value(static_cast<size_t>(K)), b_logits(static_cast<size_t>(K * N));
+    model::StepBatch<float> b{K,
+                              b_obs.data(),
+                              b_mem.data(),
+                              b_hist.data(),
+                              b_first.data(),
+                              shared.data(),
+                              num_chunks * (T + 1),
+                              A,
+                              b_group.data()};
+    model_.Infer(b, {b_logits.data(), b_value.data(), nullptr, nullptr});
+    for (int64_t k = 0; k < K; ++k) values[size_t(k * (T + 1) + T)] = b_value[size_t(k)];
+  }
+
+  std::vector<float> advantages(static_cast<size_t>(rows)),
+      returns(static_cast<size_t>(rows));  // (K,T)
+  compute_advantages_returns(advantages.data(), returns.data(), rewards.data(), dones.data(),
+                             time_outs.data(), values.data(), valids.data(), config_.advantages,
+                             config_.normalize_returns ? &returns_normalizer_ : nullptr, K, T);
+
+  TrainStats st;
+  st.samples = rows;
+  int64_t num_valid = 0;
+  double vsum = 0.0, asum = 0.0;
+  for (int64_t i = 0; i < rows; ++i) {
+    if (!valids[size_t(i)]) continue;
+    ++num_valid;
+    vsum += values[size_t((i / T) * (T + 1) + i % T)];
+    asum += advantages[size_t(i)];
+  }
+  st.valid_samples = num_valid;
+  st.value_mean = num_valid ? vsum / double(num_valid) : 0.0;
+  st.advantage_mean = num_valid ? asum / double(num_valid) : 0.0;
+
+  // Minibatch buffers.
+  const int64_t B = config_.batch_size;
+  std::vector<float> mb_obs(static_cast<size_t>(B * O)), mb_mem(static_cast<size_t>(B * H)),
+      mb_hist(static_cast<size_t>(B * L * H));
+  std::vector<uint8_t> mb_first(static_cast<size_t>(B)), mb_valid(static_cast<size_t>(B));
+  std::vector<int32_t> mb_group(static_cast<size_t>(B)), mb_actions(static_cast<size_t>(B));
+  std::vector<float> mb_lp(static_cast<size_t>(B)), mb_logits(static_cast<size_t>(B * N)),
+      mb_values(static_cast<size_t>(B));
+  std::vector<float> mb_adv(static_cast<size_t>(B)), mb_ret(static_cast<size_t>(B));
+  const int64_t trainable = model_.trainable_prefix();
+  scheduler_.BeginTrainingIteration();
+  double kl_sum = 0.0;
+  int64_t num_minibatches = 0;
+  for (int64_t epoch = 0; epoch < config_.num_epochs; ++epoch) {
+    const auto minibatches =
+        make_minibatches(rows, B, config_.recurrence, config_.shuffle_minibatches, rng_);
+    for (const auto& idx : minibatches) {
+      SRMT_CHECK_EQ(int64_t(idx.size()), B);
+      for (int64_t j = 0; j < B; ++j) {
+        const int64_t i = idx[size_t(j)], k = i / T, t = i % T, src = k * (T + 1) + t;
+        std::copy_n(obs.begin() + src * O, O, mb_obs.begin() + j * O);
+        std::copy_n(memory.begin() + src * H, H, mb_mem.begin() + j * H);
+        std::copy_n(history.begin() + src * L * H, L * H, mb_hist.begin() + j * L * H);
+        mb_first[size_t(j)] = first[size_t(src)];
+        mb_group[size_t(j)] = group[size_t(src)];
+        mb_actions[size_t(j)] = actions[size_t(i)];
+        mb_lp[size_t(j)] = old_log_probs[size_t(i)];
+        std::copy_n(old_logits.begin() + i * N, N, mb_logits.begin() + j * N);
+        mb_values[size_t(j)] = values[size_t(src)];
+        mb_adv[size_t(j)] = advantages[size_t(i)];
+        mb_ret[size_t(j)] = returns[size_t(i)];
+        mb_valid[size_t(j)] = valids[size_t(i)];
+      }
+      const PpoAdvantageNorm norm = ppo_advantage_norm(mb_adv.data(), mb_valid.data(), B);
+      PpoLossSums sums;
+      std::mutex sums_mu;
+      auto loss = [&](int64_t r0, int64_t n, const float* logits, const float* value,
+                      float* d_logits, float* d_value) {
+        std::fill_n(d_logits, n * N, 0.0f);
+        std::fill_n(d_value, n, 0.0f);
+        PpoLossSums part;
+        ppo_loss_chunk_forward_backward(
+            part, d_logits, d_value, logits, value, mb_actions.data() + r0, mb_lp.data() + r0,
+            mb_logits.data() + r0 * N, mb_values.data() + r0, mb_adv.data() + r0,
+            mb_ret.data() + r0, mb_valid.data() + r0, norm, config_.loss, n, N);
+        std::lock_guard lock(sums_mu);
+        if (part.num_valid == 0) return;
+        if (sums.num_valid == 0) {
+          sums.kl_max = part.kl_max;
+          sums.ratio_min = part.ratio_min;
+          sums.ratio_max = part.ratio_max;
+        } else {
+          sums.kl_max = std::max(sums.kl_max, part.kl_max);
+          sums.ratio_min = std::min(sums.ratio_min, part.ratio_min);
+          sums.ratio_max = std::max(sums.ratio_max, part.ratio_max);
+        }
+        sums.policy += part.policy;
+        sums.value += part.value;
+        sums.entropy += part.entropy;
+        sums.kl += part.kl;
+        sums.clipped += part.clipped;
+        sums.ratio_dev += part.ratio_dev;
+        sums.num_valid += part.num_valid;
+      };
+      model::StepBatch<float> batch{B,
+                                    mb_obs.data(),
+                                    mb_mem.data(),
+                                    mb_hist.data(),
+                                    mb_first.data(),
+                                    shared.data(),
+                                    num_chunks * (T + 1),
+                                    A,
+                                    mb_group.data()};
+      model_.ZeroGrads();
+      model_.TrainStep(batch, loss, config_.dropout, &rng_);
+      st.loss = ppo_loss_stats(sums, norm, config_.loss);
+      st.grad_norm =
+          config_.max_grad_norm > 0
+              ? nn::clip_grad_norm(model_.grads().data(), trainable, config_.max_grad_norm)
+              : 0.0;
+      nn::AdamConfig adam = config_.adam;
+      adam.lr = masked_learning_rate(scheduler_.lr(), rows, rows - num_valid);
+      adam_.Step(model_.params().data(), model_.grads().data(), trainable, adam);
+      scheduler_.AfterMinibatch(st.loss.kl_divergence);
+      kl_sum += st.loss.kl_divergence;
+      ++num_minibatches;
+    }
+    scheduler_.AfterEpoch();
+  }
+  ++version_;
+  st.version = version_;
+  st.kl_mean = num_minibatches ? kl_sum / double(num_minibatches) : 0.0;
+  st.lr = scheduler_.lr();
+  st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+  return st;
+}
+
+}  // namespace srmt::learner

@@ -1,0 +1,94 @@
+// The PPO learner: gathers trajectory chunks into one training iteration's experience, drops
+// chunks past max_policy_lag, computes GAE with the bootstrap value, runs the epochs and
+// minibatches through SrmtModel::TrainStep with the chunked PPO loss, global-norm clipping
+// and Adam, steps the adaptive-KL learning rate, and versions the weights after each update.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "actor/rollout/trajectory.hpp"
+#include "common/config/config.hpp"
+#include "common/nn/params.hpp"
+#include "common/srmt/model.hpp"
+#include "learner/core/gae.hpp"
+#include "learner/core/lr_scheduler.hpp"
+#include "learner/core/ppo_loss.hpp"
+#include "learner/core/running_mean_std.hpp"
+
+namespace srmt::learner {
+
+struct PpoLearnerConfig {
+  int64_t batch_size = 16384;  // samples (agent-steps) per minibatch
+  int64_t num_batches_per_epoch = 16;
+  int64_t num_epochs = 1;
+  int64_t recurrence = 1;
+  bool shuffle_minibatches = false;
+  int64_t max_policy_lag = 1;
+  double max_grad_norm = 4.0;  // 0: no clipping
+  nn::AdamConfig adam;         // lr is taken from the scheduler
+  PpoLossConfig loss;
+  AdvantagesConfig advantages;
+  LrSchedulerConfig lr;
+  bool normalize_returns = false;
+  bool dropout = true;  // GPT-2 dropout in training (ModelConfig::dropout)
+  uint64_t seed = 42;
+  int64_t experience_size() const { return batch_size * num_batches_per_epoch; }
+};
+
+// The learner settings of an experiment config.
+PpoLearnerConfig PpoLearnerConfigFrom(const config::Config& config);
+
+// What one update did.
+struct TrainStats {
+  int64_t version = 0;     // the weights version after the update
+  PpoLossStats loss;       // of the last minibatch
+  double kl_mean = 0.0;    // over all minibatches of the update
+  double grad_norm = 0.0;  // last minibatch, before clipping
+  double lr = 0.0;         // after the update
+  int64_t samples = 0;     // experience size
+  int64_t valid_samples = 0;
+  double value_mean = 0.0;      // behaviour values of the valid samples
+  double advantage_mean = 0.0;  // unnormalised
+  double seconds = 0.0;         // the update's wall time (preparing + SGD)
+};
+
+class PpoLearner {
+ public:
+  // Initialises the model's weights from config.seed (the reference initialisation).
+  PpoLearner(const model::ModelConfig& model, const PpoLearnerConfig& config);
+
+  // Offers a chunk for the next update. A chunk whose weights are max_policy_lag or more
+  // versions old is dropped (counted) and false returned; a chunk of the wrong shape throws.
+  bool Add(rollout::TrajectoryChunk chunk);
+  // Whether enough samples for one update are held.
+  bool Ready() const;
+  // One update on experience_size samples (the oldest chunks held); the version increases.
+  TrainStats Train();
+
+  int64_t version() const { return version_; }
+  int64_t dropped_chunks() const { return dropped_chunks_; }
+  int64_t dropped_samples() const { return dropped_samples_; }
+  int64_t held_samples() const;
+  const model::SrmtModel<float>& model() const { return model_; }
+  model::SrmtModel<float>& model() { return model_; }
+  const LrScheduler& scheduler() const { return scheduler_; }
+  const PpoLearnerConfig& config() const { return config_; }
+
+ private:
+  void DropStale();
+
+  PpoLearnerConfig config_;
+  model::SrmtModel<float> model_;
+  nn::Adam<float> adam_;
+  LrScheduler scheduler_;
+  RunningMeanStd returns_normalizer_;
+  std::mt19937_64 rng_;
+  int64_t version_ = 0;
+  int64_t dropped_chunks_ = 0, dropped_samples_ = 0;
+  std::vector<rollout::TrajectoryChunk> held_;
+};
+
+}  // namespace srmt::learner

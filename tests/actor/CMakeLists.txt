@@ -1,0 +1,4 @@
+add_executable(test_actor agent_memory_test.cpp action_sampling_test.cpp seam_test.cpp
+               rollout_worker_test.cpp srmt_policy_test.cpp)
+target_link_libraries(test_actor PRIVATE srmt_actor GTest::gtest_main srmt_warnings)
+gtest_discover_tests(test_actor PROPERTIES LABELS unit)

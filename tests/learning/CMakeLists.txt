@@ -1,0 +1,5 @@
+# The PPO learner over chunks (unit) and a short Bottleneck training run that must learn
+# (learning: fixed seeds, a few minutes on 2 cores, CSR >= 0.9 on an evaluation).
+add_executable(test_trainer ppo_learner_test.cpp)
+target_link_libraries(test_trainer PRIVATE srmt_learner GTest::gtest_main srmt_warnings)
+gtest_discover_tests(test_trainer PROPERTIES LABELS unit)

@@ -1,0 +1,131 @@
+// PpoLearner: policy-lag drops, batch formation, versioning, and that an update moves the
+// policy towards advantageous actions on real chunks from a rollout worker.
+#include "learner/trainer/ppo_learner.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "actor/rollout/in_process.hpp"
+#include "actor/rollout_worker.hpp"
+
+namespace srmt::learner {
+namespace {
+
+class CollectingSink : public rollout::ChunkSink {
+ public:
+  bool Push(rollout::TrajectoryChunk chunk) override {
+    chunks.push_back(std::move(chunk));
+    return true;
+  }
+  std::vector<rollout::TrajectoryChunk> chunks;
+};
+
+PpoLearnerConfig SmallConfig() {
+  PpoLearnerConfig c;
+  c.batch_size = 64;
+  c.num_batches_per_epoch = 2;  // experience = 128 samples = 8 chunks of 8 steps x 2 agents
+  c.lr.learning_rate = 1e-3;
+  c.lr.lr_schedule = LrSchedule::kConstant;
+  c.advantages.gamma = 0.97;
+  c.advantages.value_bootstrap = true;
+  return c;
+}
+
+std::vector<rollout::TrajectoryChunk> Chunks(const PpoLearner& learner, int rollouts,
+                                             uint64_t seed) {
+  rollout::InProcessWeights weights;
+  auto snap = std::make_shared<rollout::WeightsSnapshot>();
+  snap->version = learner.version();
+  snap->params = learner.model().params();
+  weights.Publish(snap);
+  env::EnvConfig base;
+  base.obs_radius = 2;
+  base.observation_type = env::ObservationType::kSrmt;
+  base.reward_type = env::RewardType::kDirectional;
+  base.max_episode_steps = 30;
+  auto episodes = std::make_shared<actor::BottleneckEpisodes>(std::vector<int>{3}, base);
+  CollectingSink sink;
+  actor::RolloutWorkerConfig wc;
+  wc.num_envs = 4;
+  wc.rollout = 8;
+  wc.seed = seed;
+  actor::RolloutWorker w(wc, learner.model().config(), episodes, &sink, &weights);
+  std::atomic<bool> stop{false};
+  for (int i = 0; i < rollouts; ++i) EXPECT_TRUE(w.CollectRollout(stop));
+  return std::move(sink.chunks);
+}
+
+TEST(PpoLearner, FormsBatchesTrainsAndVersions) {
+  PpoLearner learner(model::Preset("bottleneck"), SmallConfig());
+  EXPECT_EQ(learner.version(), 0);
+  auto chunks = Chunks(learner, 2, 1);  // 8 chunks = 128 samples
+  ASSERT_EQ(chunks.size(), 8u);
+  const std::vector<float> before = learner.model().params();
+  for (size_t i = 0; i < chunks.size(); ++i) {
+    EXPECT_FALSE(learner.Ready());
+    EXPECT_TRUE(learner.Add(chunks[i]));
+  }
+  EXPECT_TRUE(learner.Ready());
+  const TrainStats st = learner.Train();
+  EXPECT_EQ(st.version, 1);
+  EXPECT_EQ(learner.version(), 1);
+  EXPECT_EQ(st.samples, 128);
+  EXPECT_GT(st.valid_samples, 0);
+  EXPECT_TRUE(std::isfinite(st.loss.loss));
+  EXPECT_NEAR(st.lr, 1e-3, 1e-12);
+  EXPECT_EQ(learner.held_samples(), 0);
+  EXPECT_NE(learner.model().params(), before);
+}
+
+TEST(PpoLearner, DropsChunksPastMaxPolicyLag) {
+  PpoLearnerConfig cfg = SmallConfig();
+  cfg.max_policy_lag = 1;
+  PpoLearner learner(model::Preset("bottleneck"), cfg);
+  auto old_chunks = Chunks(learner, 3, 2);  // version 0, 12 chunks
+  for (size_t i = 0; i < 8; ++i) learner.Add(old_chunks[i]);
+  learner.Train();  // now version 1: version-0 chunks are 1 version old = dropped
+  EXPECT_FALSE(learner.Add(old_chunks[8]));
+  EXPECT_EQ(learner.dropped_chunks(), 1);
+  EXPECT_EQ(learner.dropped_samples(), 16);
+  auto fresh = Chunks(learner, 1, 3);
+  EXPECT_TRUE(learner.Add(fresh[0]));
+
+  PpoLearnerConfig lag2 = SmallConfig();
+  lag2.max_policy_lag = 2;
+  PpoLearner tolerant(model::Preset("bottleneck"), lag2);
+  auto c0 = Chunks(tolerant, 3, 4);
+  for (size_t i = 0; i < 8; ++i) tolerant.Add(c0[i]);
+  tolerant.Train();
+  EXPECT_TRUE(tolerant.Add(c0[8]));  // lag 1 < 2 kept
+  EXPECT_EQ(tolerant.dropped_chunks(), 0);
+}
+
+TEST(PpoLearner, RejectsAnExperienceSizeThatChunksCannotFill) {
+  PpoLearnerConfig cfg = SmallConfig();
+  cfg.batch_size = 60;  // 120 samples is not a multiple of 16
+  PpoLearner learner(model::Preset("bottleneck"), cfg);
+  auto chunks = Chunks(learner, 1, 5);
+  EXPECT_THROW(learner.Add(chunks[0]), std::invalid_argument);
+}
+
+TEST(PpoLearner, RepeatedUpdatesLowerThePolicyLossOnFixedExperience) {
+  // On a fixed experience, PPO steps must raise the clipped surrogate (lower policy loss):
+  // a wrong gradient sign or a broken row layout would not.
+  PpoLearnerConfig cfg = SmallConfig();
+  cfg.dropout = false;
+  cfg.max_policy_lag = 100;
+  PpoLearner learner(model::Preset("bottleneck"), cfg);
+  auto chunks = Chunks(learner, 2, 6);
+  double first_policy_loss = 0.0, last_policy_loss = 0.0;
+  for (int it = 0; it < 6; ++it) {
+    for (const auto& c : chunks) learner.Add(c);
+    const TrainStats st = learner.Train();
+    if (it == 0) first_policy_loss = st.loss.policy_loss;
+    last_policy_loss = st.loss.policy_loss;
+  }
+  EXPECT_LT(last_policy_loss, first_policy_loss);
+}
+
+}  // namespace
+}  // namespace srmt::learner
