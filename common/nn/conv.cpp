@@ -67,7 +67,7 @@ void col2im_add(T* dinp, const T* col, int64_t b0, int64_t nb, int64_t H, int64_
 
 template <typename T>
 std::vector<T>& scratch(int which) {
-  thread_local std::vector<T> buffers[3];
+  thread_local std::vector<T> buffers[4];
   return buffers[which];
 }
 
@@ -100,7 +100,9 @@ void conv3x3_backward(T* dinp, T* dweight, T* dbias, const T* dout, const T* inp
   std::vector<T>& wp = scratch<T>(0);
   wp.resize(OC * K);
   permute_weight(wp.data(), weight, C, OC);
-  MatRM<T> dwp = MatRM<T>::Zero(OC, K);
+  std::vector<T>& dwp_buf = scratch<T>(3);
+  dwp_buf.assign(OC * K, T(0));
+  MapMat<T> dwp(dwp_buf.data(), OC, K);
   const int64_t imgs = std::max<int64_t>(1, kBlockRows / HW);
   std::vector<T>& col = scratch<T>(1);
   std::vector<T>& dcol = scratch<T>(2);

@@ -1,6 +1,8 @@
 // Dense layers on Eigen maps; explicitly instantiated for float and double.
 #include "common/nn/layers.hpp"
 
+#include <malloc.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -17,6 +19,11 @@ void SetNumThreads(int n) {
   Eigen::setNbThreads(g_num_threads);
 }
 int NumThreads() { return g_num_threads; }
+
+void TuneAllocator() {
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+}
 
 template <typename T>
 void linear_forward(T* out, const T* inp, const T* weight, const T* bias, int64_t N, int64_t C,

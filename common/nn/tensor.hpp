@@ -28,4 +28,9 @@ using CMapRow = Eigen::Map<const Eigen::Matrix<T, 1, Eigen::Dynamic>>;
 void SetNumThreads(int n);
 int NumThreads();
 
+// Keeps large blocks (GEMM packing buffers, activation arenas) in the heap instead of fresh
+// mmap()s that page-fault on every call: raises glibc's mmap and trim thresholds. Process-
+// wide, so only executables call it (srmt_model, actor, learner), once at start.
+void TuneAllocator();
+
 }  // namespace srmt::nn

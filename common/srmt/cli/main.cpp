@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <exception>
 
+#include "common/nn/tensor.hpp"
 #include "common/srmt/cli/commands.hpp"
 
 int main(int argc, char** argv) {
@@ -46,6 +47,7 @@ int main(int argc, char** argv) {
   cb->add_flag("--no-train", no_train, "skip the training figure");
 
   CLI11_PARSE(app, argc, argv);
+  srmt::nn::TuneAllocator();
   bench.infer = !no_infer;
   bench.train = !no_train;
   try {
