@@ -1,0 +1,113 @@
+// Private to common/transport: a typed writer and reader over one topic, created from named
+// profiles, with their listeners and bounded waits.
+#pragma once
+
+#include <fastrtps/types/TypesBase.h>
+
+#include <chrono>
+#include <fastdds/dds/core/policy/QosPolicies.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <memory>
+#include <string>
+
+#include "common/transport/entity_listeners.hpp"
+#include "common/transport/participant_impl.hpp"
+
+namespace srmt::transport {
+
+inline eprosima::fastrtps::Duration_t ToDuration(std::chrono::nanoseconds d) {
+  const auto ns = d.count() < 0 ? 0 : d.count();
+  return eprosima::fastrtps::Duration_t(static_cast<int32_t>(ns / 1000000000),
+                                        static_cast<uint32_t>(ns % 1000000000));
+}
+
+// PubSubT: a fastddsgen TopicDataType whose sample type is PubSubT::type.
+template <class PubSubT>
+class DdsWriter {
+ public:
+  using Sample = typename PubSubT::type;
+
+  DdsWriter(std::shared_ptr<ParticipantImpl> participant, const std::string& topic,
+            const std::string& profile)
+      : participant_(std::move(participant)),
+        listener_(participant_->events(), topic),
+        topic_(topic) {
+    writer_ = participant_->CreateWriter(participant_->TopicFor(topic, new PubSubT()), profile,
+                                         &listener_);
+  }
+  ~DdsWriter() { participant_->DeleteWriter(writer_); }
+  DdsWriter(const DdsWriter&) = delete;
+  DdsWriter& operator=(const DdsWriter&) = delete;
+
+  // RETCODE_TIMEOUT (or OUT_OF_RESOURCES) when the history stayed full for max_blocking_time.
+  eprosima::fastrtps::types::ReturnCode_t Write(Sample& sample) {
+    return writer_->write(&sample, eprosima::fastdds::dds::HANDLE_NIL);
+  }
+  bool WaitForAcknowledgments(std::chrono::nanoseconds timeout) {
+    return writer_->wait_for_acknowledgments(ToDuration(timeout)) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  }
+  const MatchedCount& matched() const { return listener_.matched(); }
+  TransportEvents& events() { return participant_->events(); }
+  const std::string& topic() const { return topic_; }
+
+ private:
+  std::shared_ptr<ParticipantImpl> participant_;
+  WriterListener listener_;
+  std::string topic_;
+  eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
+};
+
+template <class PubSubT>
+class DdsReader {
+ public:
+  using Sample = typename PubSubT::type;
+
+  // `on_data` (optional) runs on the DDS listener thread when data is available.
+  DdsReader(std::shared_ptr<ParticipantImpl> participant, const std::string& topic,
+            const std::string& profile,
+            std::function<void(eprosima::fastdds::dds::DataReader*)> on_data = nullptr)
+      : participant_(std::move(participant)),
+        listener_(participant_->events(), topic, std::move(on_data)),
+        topic_(topic) {
+    reader_ = participant_->CreateReader(participant_->TopicFor(topic, new PubSubT()), profile,
+                                         &listener_);
+  }
+  ~DdsReader() { participant_->DeleteReader(reader_); }
+  DdsReader(const DdsReader&) = delete;
+  DdsReader& operator=(const DdsReader&) = delete;
+
+  // Takes the next valid sample into `sample`, waiting at most `timeout` for one.
+  bool Take(Sample& sample, std::chrono::nanoseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (true) {
+      if (TakeNow(sample)) return true;
+      const auto left = deadline - std::chrono::steady_clock::now();
+      if (left <= std::chrono::nanoseconds::zero()) return false;
+      reader_->wait_for_unread_message(ToDuration(left));
+    }
+  }
+  // Takes the next valid sample without waiting.
+  bool TakeNow(Sample& sample) { return TakeNowFrom(reader_, sample); }
+  // The same on a reader a listener callback was handed.
+  static bool TakeNowFrom(eprosima::fastdds::dds::DataReader* reader, Sample& sample) {
+    eprosima::fastdds::dds::SampleInfo info;
+    while (reader->take_next_sample(&sample, &info) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) return true;
+    }
+    return false;
+  }
+  eprosima::fastdds::dds::DataReader* raw() const { return reader_; }
+  const ReaderListener& listener() const { return listener_; }
+  TransportEvents& events() { return participant_->events(); }
+  const std::string& topic() const { return topic_; }
+
+ private:
+  std::shared_ptr<ParticipantImpl> participant_;
+  ReaderListener listener_;
+  std::string topic_;
+  eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+};
+
+}  // namespace srmt::transport

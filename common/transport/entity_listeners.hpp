@@ -1,0 +1,89 @@
+// Private to common/transport: listeners that report every writer/reader status to
+// TransportEvents and keep matched counts for bounded waits.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <functional>
+#include <mutex>
+#include <string>
+
+#include "common/transport/transport_events.hpp"
+
+namespace srmt::transport {
+
+// Matched peer count with a bounded wait for it to reach a value.
+class MatchedCount {
+ public:
+  void Set(int count);
+  int Get() const;
+  // True when the count reached at least `n` within `timeout`.
+  bool WaitAtLeast(int n, std::chrono::milliseconds timeout) const;
+
+ private:
+  mutable std::mutex mutex_;
+  mutable std::condition_variable changed_;
+  int count_ = 0;
+};
+
+class WriterListener : public eprosima::fastdds::dds::DataWriterListener {
+ public:
+  WriterListener(TransportEvents& events, std::string topic);
+
+  void on_publication_matched(eprosima::fastdds::dds::DataWriter* writer,
+                              const eprosima::fastdds::dds::PublicationMatchedStatus& s) override;
+  void on_offered_deadline_missed(
+      eprosima::fastdds::dds::DataWriter* writer,
+      const eprosima::fastdds::dds::OfferedDeadlineMissedStatus& s) override;
+  void on_offered_incompatible_qos(
+      eprosima::fastdds::dds::DataWriter* writer,
+      const eprosima::fastdds::dds::OfferedIncompatibleQosStatus& s) override;
+  void on_liveliness_lost(eprosima::fastdds::dds::DataWriter* writer,
+                          const eprosima::fastdds::dds::LivelinessLostStatus& s) override;
+
+  const MatchedCount& matched() const { return matched_; }
+
+ private:
+  TransportEvents& events_;
+  std::string topic_;
+  MatchedCount matched_;
+};
+
+class ReaderListener : public eprosima::fastdds::dds::DataReaderListener {
+ public:
+  // `on_data` (optional) runs on the DDS listener thread for every data-available event.
+  ReaderListener(TransportEvents& events, std::string topic,
+                 std::function<void(eprosima::fastdds::dds::DataReader*)> on_data = nullptr);
+
+  void on_data_available(eprosima::fastdds::dds::DataReader* reader) override;
+  void on_subscription_matched(eprosima::fastdds::dds::DataReader* reader,
+                               const eprosima::fastdds::dds::SubscriptionMatchedStatus& s) override;
+  void on_requested_deadline_missed(
+      eprosima::fastdds::dds::DataReader* reader,
+      const eprosima::fastdds::dds::RequestedDeadlineMissedStatus& s) override;
+  void on_liveliness_changed(eprosima::fastdds::dds::DataReader* reader,
+                             const eprosima::fastdds::dds::LivelinessChangedStatus& s) override;
+  void on_sample_rejected(eprosima::fastdds::dds::DataReader* reader,
+                          const eprosima::fastdds::dds::SampleRejectedStatus& s) override;
+  void on_requested_incompatible_qos(
+      eprosima::fastdds::dds::DataReader* reader,
+      const eprosima::fastdds::dds::RequestedIncompatibleQosStatus& s) override;
+  void on_sample_lost(eprosima::fastdds::dds::DataReader* reader,
+                      const eprosima::fastdds::dds::SampleLostStatus& s) override;
+
+  const MatchedCount& matched() const { return matched_; }
+  // Writers currently alive by their liveliness lease.
+  int alive_writers() const { return alive_writers_.load(); }
+
+ private:
+  TransportEvents& events_;
+  std::string topic_;
+  std::function<void(eprosima::fastdds::dds::DataReader*)> on_data_;
+  MatchedCount matched_;
+  std::atomic<int> alive_writers_{0};
+};
+
+}  // namespace srmt::transport

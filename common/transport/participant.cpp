@@ -1,0 +1,145 @@
+// Participant creation from XML profiles, every entity checked on creation.
+#include "common/transport/participant.hpp"
+
+#include <fmt/format.h>
+
+#include <cstdlib>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <filesystem>
+#include <stdexcept>
+
+#include "common/transport/participant_impl.hpp"
+
+namespace srmt::transport {
+
+namespace dds = eprosima::fastdds::dds;
+
+std::string ResolveProfilesFile(const std::string& profiles_file) {
+  std::string file = profiles_file;
+  for (const char* var : {"SRMT_DDS_PROFILES", "FASTRTPS_DEFAULT_PROFILES_FILE"}) {
+    if (!file.empty()) break;
+    if (const char* value = std::getenv(var); value != nullptr) file = value;
+  }
+  if (file.empty()) {
+    throw std::runtime_error(
+        "dds: no profiles file (set ParticipantConfig::profiles_file, SRMT_DDS_PROFILES or "
+        "FASTRTPS_DEFAULT_PROFILES_FILE to one of deploy/profiles/*.xml)");
+  }
+  if (!std::filesystem::is_regular_file(file)) {
+    throw std::runtime_error(fmt::format("dds: profiles file {} does not exist", file));
+  }
+  return file;
+}
+
+ParticipantImpl::ParticipantImpl(const ParticipantConfig& config)
+    : domain_id_(config.domain_id), events_(config.on_event) {
+  if (config.domain_id < 0 || config.domain_id > 232) {
+    throw std::runtime_error(fmt::format("dds: domain id {} outside 0..232", config.domain_id));
+  }
+  const std::string file = ResolveProfilesFile(config.profiles_file);
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  if (factory->load_XML_profiles_file(file) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error(fmt::format("dds: cannot load profiles file {}", file));
+  }
+  for (const std::string& extra : config.extra_profiles_files) {
+    if (!std::filesystem::is_regular_file(extra) ||
+        factory->load_XML_profiles_file(extra) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error(fmt::format("dds: cannot load profiles file {}", extra));
+    }
+  }
+  dds::DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile(config.participant_profile, qos) !=
+      ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error(fmt::format("dds: profiles file {} has no participant profile {}",
+                                         file, config.participant_profile));
+  }
+  qos.name(config.name);
+  participant_ = factory->create_participant(config.domain_id, qos);
+  if (participant_ == nullptr) {
+    throw std::runtime_error(
+        fmt::format("dds: cannot create participant {} (profile {}, domain {})", config.name,
+                    config.participant_profile, config.domain_id));
+  }
+  publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  if (publisher_ == nullptr || subscriber_ == nullptr) {
+    participant_->delete_contained_entities();
+    factory->delete_participant(participant_);
+    throw std::runtime_error("dds: cannot create publisher/subscriber");
+  }
+}
+
+ParticipantImpl::~ParticipantImpl() {
+  participant_->delete_contained_entities();
+  dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+dds::Topic* ParticipantImpl::TopicFor(const std::string& name, dds::TopicDataType* type) {
+  std::lock_guard lock(mutex_);
+  dds::TypeSupport support(type);  // owns `type` from here on
+  if (auto it = topics_.find(name); it != topics_.end()) return it->second;
+  const std::string type_name = support.get_type_name();
+  if (participant_->find_type(type_name).empty() &&
+      support.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error(fmt::format("dds: cannot register type {}", type_name));
+  }
+  dds::Topic* topic = participant_->create_topic(name, type_name, dds::TOPIC_QOS_DEFAULT);
+  if (topic == nullptr) {
+    throw std::runtime_error(fmt::format("dds: cannot create topic {} ({})", name, type_name));
+  }
+  topics_.emplace(name, topic);
+  return topic;
+}
+
+dds::DataWriter* ParticipantImpl::CreateWriter(dds::Topic* topic, const std::string& profile,
+                                               dds::DataWriterListener* listener) {
+  dds::DataWriterQos qos;
+  if (publisher_->get_datawriter_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error(fmt::format("dds: no data_writer profile {}", profile));
+  }
+  dds::DataWriter* writer =
+      publisher_->create_datawriter(topic, qos, listener, dds::StatusMask::all());
+  if (writer == nullptr) {
+    throw std::runtime_error(
+        fmt::format("dds: cannot create writer on {} with profile {}", topic->get_name(), profile));
+  }
+  return writer;
+}
+
+dds::DataReader* ParticipantImpl::CreateReader(dds::Topic* topic, const std::string& profile,
+                                               dds::DataReaderListener* listener) {
+  dds::DataReaderQos qos;
+  if (subscriber_->get_datareader_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error(fmt::format("dds: no data_reader profile {}", profile));
+  }
+  dds::DataReader* reader =
+      subscriber_->create_datareader(topic, qos, listener, dds::StatusMask::all());
+  if (reader == nullptr) {
+    throw std::runtime_error(
+        fmt::format("dds: cannot create reader on {} with profile {}", topic->get_name(), profile));
+  }
+  return reader;
+}
+
+void ParticipantImpl::DeleteWriter(dds::DataWriter* writer) {
+  if (writer != nullptr) publisher_->delete_datawriter(writer);
+}
+
+void ParticipantImpl::DeleteReader(dds::DataReader* reader) {
+  if (reader != nullptr) subscriber_->delete_datareader(reader);
+}
+
+Participant::Participant(const ParticipantConfig& config)
+    : impl_(std::make_shared<ParticipantImpl>(config)) {}
+
+Participant::~Participant() = default;
+
+int Participant::domain_id() const { return impl_->domain_id(); }
+
+TransportEvents& Participant::events() { return impl_->events(); }
+
+}  // namespace srmt::transport

@@ -1,0 +1,53 @@
+// Private to common/transport: the Fast DDS entities behind Participant.
+#pragma once
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TopicDataType.hpp>
+#include <map>
+#include <mutex>
+#include <string>
+
+#include "common/transport/participant.hpp"
+
+namespace srmt::transport {
+
+class ParticipantImpl {
+ public:
+  explicit ParticipantImpl(const ParticipantConfig& config);
+  ~ParticipantImpl();
+
+  // The topic of `name`, created (and its type registered) on first use. Takes ownership of
+  // `type` (a fastddsgen PubSubType) when it registers it.
+  eprosima::fastdds::dds::Topic* TopicFor(const std::string& name,
+                                          eprosima::fastdds::dds::TopicDataType* type);
+  // Writers and readers with the QoS of a profile of the loaded file; throw on failure.
+  eprosima::fastdds::dds::DataWriter* CreateWriter(eprosima::fastdds::dds::Topic* topic,
+                                                   const std::string& profile,
+                                                   eprosima::fastdds::dds::DataWriterListener* l);
+  eprosima::fastdds::dds::DataReader* CreateReader(eprosima::fastdds::dds::Topic* topic,
+                                                   const std::string& profile,
+                                                   eprosima::fastdds::dds::DataReaderListener* l);
+  void DeleteWriter(eprosima::fastdds::dds::DataWriter* writer);
+  void DeleteReader(eprosima::fastdds::dds::DataReader* reader);
+
+  int domain_id() const { return domain_id_; }
+  TransportEvents& events() { return events_; }
+
+ private:
+  int domain_id_;
+  TransportEvents events_;
+  std::mutex mutex_;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+};
+
+}  // namespace srmt::transport

@@ -1,0 +1,50 @@
+// The status topic: every process's heartbeat; its writers hold a liveliness lease, so a
+// reader learns when a process stops (crashed or hung) within the lease.
+#pragma once
+
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "common/transport/messages.hpp"
+#include "common/transport/participant.hpp"
+
+namespace srmt::transport {
+
+struct StatusChannelOptions {
+  std::string topic = kStatusTopic;
+  std::string writer_profile = kStatusWriterProfile;
+  std::string reader_profile = kStatusReaderProfile;
+};
+
+class StatusWriter {
+ public:
+  explicit StatusWriter(Participant& participant, StatusChannelOptions options = {});
+  ~StatusWriter();
+  // Publishes `status` (type_version and wall_time_s filled in); throws when the write fails.
+  void Publish(const StatusMessage& status);
+  int matched_readers() const;
+  bool WaitForReaders(int n, std::chrono::milliseconds timeout) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+class StatusReader {
+ public:
+  explicit StatusReader(Participant& participant, StatusChannelOptions options = {});
+  ~StatusReader();
+  // The next heartbeat, waiting at most `timeout`.
+  std::optional<StatusMessage> Take(std::chrono::milliseconds timeout);
+  // Status writers alive by their lease (changes are reported as kLivelinessChanged).
+  int alive_writers() const;
+  int matched_writers() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace srmt::transport

@@ -1,0 +1,22 @@
+// Topic names and the XML profile names every deploy/profiles/*.xml file defines.
+#pragma once
+
+namespace srmt::transport {
+
+inline constexpr const char* kWeightsTopic = "srmt/weights";
+inline constexpr const char* kTrajectoryTopic = "srmt/trajectories";
+inline constexpr const char* kMetricsTopic = "srmt/metrics";
+inline constexpr const char* kStatusTopic = "srmt/status";
+
+// Every profiles file defines these names, so choosing a deployment is choosing a file.
+inline constexpr const char* kParticipantProfile = "srmt_participant";
+inline constexpr const char* kWeightsWriterProfile = "srmt_weights_writer";
+inline constexpr const char* kWeightsReaderProfile = "srmt_weights_reader";
+inline constexpr const char* kTrajectoryWriterProfile = "srmt_trajectory_writer";
+inline constexpr const char* kTrajectoryReaderProfile = "srmt_trajectory_reader";
+inline constexpr const char* kMetricsWriterProfile = "srmt_metrics_writer";
+inline constexpr const char* kMetricsReaderProfile = "srmt_metrics_reader";
+inline constexpr const char* kStatusWriterProfile = "srmt_status_writer";
+inline constexpr const char* kStatusReaderProfile = "srmt_status_reader";
+
+}  // namespace srmt::transport

@@ -1,0 +1,68 @@
+// The weights topic: the learner publishes versioned, checksummed parameters; every actor,
+// late joiners included, gets the newest at once (RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1).
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "common/transport/messages.hpp"
+#include "common/transport/participant.hpp"
+
+namespace srmt::transport {
+
+struct WeightsWriterOptions {
+  std::string topic = kWeightsTopic;
+  std::string profile = kWeightsWriterProfile;
+};
+
+class WeightsWriter {
+ public:
+  explicit WeightsWriter(Participant& participant, WeightsWriterOptions options = {});
+  ~WeightsWriter();
+
+  // Publishes experiment, version, model_config and params of `weights` (its type_version,
+  // checksum and publish_time_ns are ignored and filled in here); returns the CRC-32C sent.
+  // Throws std::runtime_error when the write fails.
+  uint32_t Publish(const WeightsMessage& weights);
+  int matched_readers() const;
+  bool WaitForReaders(int n, std::chrono::milliseconds timeout) const;
+  // True once every matched reader acknowledged everything published.
+  bool WaitForAcknowledgments(std::chrono::milliseconds timeout);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+struct WeightsReaderOptions {
+  std::string topic = kWeightsTopic;
+  std::string profile = kWeightsReaderProfile;
+  std::string experiment;  // when not empty, samples of other experiments are refused
+};
+
+// Keeps the newest valid weights. Samples with another type version, another experiment or a
+// wrong checksum are refused and reported (EventKind::kSampleInvalid); older versions than
+// the newest are ignored.
+class WeightsReader {
+ public:
+  explicit WeightsReader(Participant& participant, WeightsReaderOptions options = {});
+  ~WeightsReader();
+
+  // The newest weights, or nullptr before the first; never blocks.
+  std::shared_ptr<const WeightsMessage> Newest() const;
+  // Waits at most `timeout` for weights newer than `version`; returns the newest then
+  // (nullptr or version's own when none came).
+  std::shared_ptr<const WeightsMessage> WaitNewer(int64_t version,
+                                                  std::chrono::milliseconds timeout) const;
+  int matched_writers() const;
+  int64_t accepted() const;  // samples handed out as newest
+  int64_t refused() const;   // samples that failed a check
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace srmt::transport

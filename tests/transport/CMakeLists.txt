@@ -1,0 +1,22 @@
+# Transport integration tests: real processes (transport_peer) over loopback, one DDS domain
+# per test process.
+add_executable(transport_peer transport_peer.cpp)
+target_link_libraries(transport_peer PRIVATE srmt_transport CLI11::CLI11 fmt::fmt srmt_warnings)
+add_library(srmt_test_child_process STATIC child_process.cpp)
+target_include_directories(srmt_test_child_process PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(srmt_test_child_process PRIVATE srmt_warnings)
+
+find_program(SRMT_FASTDDS_TOOL fastdds)
+add_executable(test_transport transport_test.cpp)
+target_link_libraries(test_transport PRIVATE srmt_transport srmt_test_child_process
+                      GTest::gtest_main srmt_warnings)
+add_dependencies(test_transport transport_peer)
+target_compile_definitions(test_transport PRIVATE
+  SRMT_TRANSPORT_PEER="$<TARGET_FILE:transport_peer>"
+  SRMT_DDS_PROFILES_DIR="${SRMT_DDS_PROFILES_DIR}"
+  SRMT_TRANSPORT_TEST_PROFILES="${CMAKE_CURRENT_SOURCE_DIR}/test_profiles.xml"
+  $<$<BOOL:${SRMT_FASTDDS_TOOL}>:SRMT_FASTDDS_TOOL="${SRMT_FASTDDS_TOOL}">)
+gtest_discover_tests(test_transport TEST_FILTER "TransportTest.*"
+                     PROPERTIES LABELS integration TIMEOUT 60)
+gtest_discover_tests(test_transport TEST_FILTER "TransportProfiles.*"
+                     PROPERTIES LABELS unit TIMEOUT 60)

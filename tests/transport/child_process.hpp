@@ -1,0 +1,39 @@
+// A child process for integration tests: spawned with posix_spawn, output captured to a file,
+// every wait bounded, killed on destruction if still running.
+#pragma once
+
+#include <sys/types.h>
+
+#include <chrono>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace srmt::testing {
+
+class ChildProcess {
+ public:
+  // Runs `argv[0]` with `argv`; stdout and stderr go to `output_file`. Throws on failure.
+  ChildProcess(std::vector<std::string> argv, std::string output_file);
+  ~ChildProcess();
+  ChildProcess(const ChildProcess&) = delete;
+  ChildProcess& operator=(const ChildProcess&) = delete;
+
+  // The exit status, or nullopt if it still ran after `timeout` (it is then killed).
+  std::optional<int> Wait(std::chrono::milliseconds timeout);
+  // Sends SIGTERM (the peers stop at once and exit cleanly).
+  void Terminate();
+  std::string Output() const;
+  // True once the output has a line containing `text`, polled for at most `timeout`.
+  bool WaitForOutput(const std::string& text, std::chrono::milliseconds timeout) const;
+  // key=value pairs of the output's last line that contains `key=` ("" when none).
+  std::string Value(const std::string& key) const;
+
+ private:
+  pid_t pid_ = -1;
+  std::string output_file_;
+  std::optional<int> status_;
+};
+
+}  // namespace srmt::testing

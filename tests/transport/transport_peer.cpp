@@ -1,0 +1,322 @@
+// A DDS peer process for the transport integration tests: publishes or receives synthetic
+// weights and trajectory chunks, checks every byte, prints key=value results, and exits
+// within its bounds (every wait has a timeout).
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "common/transport/participant.hpp"
+#include "common/transport/synthetic_payloads.hpp"
+#include "common/transport/trajectory_channel.hpp"
+#include "common/transport/weights_channel.hpp"
+
+namespace {
+
+namespace tr = srmt::transport;
+using std::chrono::milliseconds;
+using Clock = std::chrono::steady_clock;
+
+std::atomic<bool> g_stop{false};
+
+void OnSignal(int) { g_stop.store(true); }
+
+// Sleeps up to `ms`, waking early on a stop signal.
+void SleepFor(int64_t ms) {
+  const auto end = Clock::now() + milliseconds(ms);
+  while (!g_stop.load() && Clock::now() < end) std::this_thread::sleep_for(milliseconds(5));
+}
+
+// Polls `pred` every 5 ms for at most `ms`.
+template <class Pred>
+bool WaitUntil(Pred pred, int64_t ms) {
+  const auto end = Clock::now() + milliseconds(ms);
+  while (!pred()) {
+    if (g_stop.load() || Clock::now() >= end) return false;
+    std::this_thread::sleep_for(milliseconds(5));
+  }
+  return true;
+}
+
+double MsSince(int64_t publish_time_ns) {
+  const int64_t now = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                          std::chrono::system_clock::now().time_since_epoch())
+                          .count();
+  return static_cast<double>(now - publish_time_ns) * 1e-6;
+}
+
+void Print(const std::string& line) {
+  std::fputs((line + "\n").c_str(), stdout);
+  std::fflush(stdout);
+}
+
+struct Common {
+  int domain = 0;
+  std::string profiles;
+  std::vector<std::string> extra_profiles;
+  std::string experiment = "transport_test";
+  std::string profile;  // writer or reader profile override
+
+  tr::ParticipantConfig Config(const std::string& name) const {
+    tr::ParticipantConfig c;
+    c.profiles_file = profiles;
+    c.extra_profiles_files = extra_profiles;
+    c.domain_id = domain;
+    c.name = name;
+    return c;
+  }
+};
+
+void AddCommon(CLI::App* app, Common& c) {
+  app->add_option("--domain", c.domain, "DDS domain id")->required();
+  app->add_option("--profiles", c.profiles, "XML profiles file")->required();
+  app->add_option("--extra-profiles", c.extra_profiles, "further XML profiles files");
+  app->add_option("--experiment", c.experiment);
+  app->add_option("--profile", c.profile, "writer/reader profile instead of the default");
+}
+
+struct WeightsWriterArgs {
+  int64_t floats = 1 << 20;
+  int64_t first_version = 1;
+  int64_t versions = 1;
+  int wait_readers = 0;
+  int64_t timeout_ms = 10000;
+  int64_t hold_ms = 0;
+  bool expect_incompatible = false;
+};
+
+int RunWeightsWriter(const Common& c, const WeightsWriterArgs& a) {
+  tr::Participant participant(c.Config("weights_writer"));
+  tr::WeightsWriterOptions options;
+  if (!c.profile.empty()) options.profile = c.profile;
+  tr::WeightsWriter writer(participant, options);
+  if (a.wait_readers > 0 && !writer.WaitForReaders(a.wait_readers, milliseconds(a.timeout_ms))) {
+    Print(fmt::format("error=readers_not_matched matched={}", writer.matched_readers()));
+    return 2;
+  }
+  for (int64_t v = a.first_version; v < a.first_version + a.versions; ++v) {
+    const uint32_t crc = writer.Publish(tr::SyntheticWeights(c.experiment, v, a.floats));
+    Print(fmt::format("published version={} checksum={:08x}", v, crc));
+  }
+  Print("published_all=1");
+  if (a.expect_incompatible) {
+    const bool reported = WaitUntil(
+        [&] { return participant.events().Count(tr::EventKind::kOfferedIncompatibleQos) > 0; },
+        a.timeout_ms);
+    Print(fmt::format("offered_incompatible_qos={}",
+                      participant.events().Count(tr::EventKind::kOfferedIncompatibleQos)));
+    return reported ? 0 : 1;
+  }
+  bool acked = true;
+  if (a.wait_readers > 0) acked = writer.WaitForAcknowledgments(milliseconds(a.timeout_ms));
+  SleepFor(a.hold_ms);
+  Print(fmt::format("acked={} offered_incompatible_qos={}", acked ? 1 : 0,
+                    participant.events().Count(tr::EventKind::kOfferedIncompatibleQos)));
+  return acked ? 0 : 3;
+}
+
+struct WeightsReaderArgs {
+  int64_t floats = 1 << 20;
+  int64_t expect_version = 1;
+  int64_t timeout_ms = 10000;
+  int64_t linger_ms = 0;
+  bool expect_incompatible = false;
+};
+
+int RunWeightsReader(const Common& c, const WeightsReaderArgs& a) {
+  tr::Participant participant(c.Config("weights_reader"));
+  tr::WeightsReaderOptions options;
+  options.experiment = c.experiment;
+  if (!c.profile.empty()) options.profile = c.profile;
+  tr::WeightsReader reader(participant, options);
+  if (a.expect_incompatible) {
+    const bool reported = WaitUntil(
+        [&] { return participant.events().Count(tr::EventKind::kRequestedIncompatibleQos) > 0; },
+        a.timeout_ms);
+    Print(fmt::format("requested_incompatible_qos={} accepted={}",
+                      participant.events().Count(tr::EventKind::kRequestedIncompatibleQos),
+                      reader.accepted()));
+    return reported && reader.accepted() == 0 ? 0 : 1;
+  }
+  auto first = reader.WaitNewer(0, milliseconds(a.timeout_ms));
+  if (first == nullptr) {
+    Print(fmt::format("error=no_weights matched={}", reader.matched_writers()));
+    return 2;
+  }
+  const double latency_ms = MsSince(first->publish_time_ns);
+  const std::string problem = tr::CheckSyntheticWeights(*first, a.floats);
+  SleepFor(a.linger_ms);  // anything arriving now would be counted in accepted()
+  auto newest = reader.Newest();
+  Print(
+      fmt::format("first_version={} newest_version={} accepted={} refused={} bytes_ok={} "
+                  "latency_ms={:.3f}",
+                  first->version, newest->version, reader.accepted(), reader.refused(),
+                  problem.empty() ? 1 : 0, latency_ms));
+  if (!problem.empty()) Print("problem=" + problem);
+  const bool ok = problem.empty() && first->version == a.expect_version &&
+                  newest->version == a.expect_version && reader.accepted() == 1;
+  return ok ? 0 : 1;
+}
+
+struct TrajWriterArgs {
+  tr::SyntheticChunkShape shape;
+  int64_t chunks = 10;
+  int32_t worker = 7;
+  int32_t env = 3;
+  int64_t push_bound_ms = 10000;
+  int64_t timeout_ms = 10000;
+  int64_t ack_timeout_ms = 10000;
+  int wait_readers = 1;
+  bool allow_drops = false;
+};
+
+int RunTrajWriter(const Common& c, const TrajWriterArgs& a) {
+  tr::Participant participant(c.Config("trajectory_writer"));
+  tr::TrajectoryWriterOptions options;
+  if (!c.profile.empty()) options.profile = c.profile;
+  options.push_bound = milliseconds(a.push_bound_ms);
+  tr::TrajectoryWriter writer(participant, options);
+  if (a.wait_readers > 0 && !writer.WaitForReaders(a.wait_readers, milliseconds(a.timeout_ms))) {
+    Print(fmt::format("error=readers_not_matched matched={}", writer.matched_readers()));
+    return 2;
+  }
+  double max_push_ms = 0.0;
+  int64_t failed = 0;
+  for (int64_t s = 0; s < a.chunks && !g_stop.load(); ++s) {
+    auto chunk = tr::SyntheticChunk(c.experiment, a.worker, a.env, s, a.shape);
+    const auto start = Clock::now();
+    if (!writer.Push(std::move(chunk))) ++failed;
+    max_push_ms = std::max(max_push_ms,
+                           std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+  }
+  const bool acked = writer.WaitForAcknowledgments(milliseconds(a.ack_timeout_ms));
+  const auto st = writer.stats();
+  Print(
+      fmt::format("sent={} dropped={} retries={} failed={} max_push_ms={:.1f} acked={} "
+                  "chunk_dropped_events={}",
+                  st.sent, st.dropped, st.retries, failed, max_push_ms, acked ? 1 : 0,
+                  participant.events().Count(tr::EventKind::kChunkDropped)));
+  if (a.allow_drops) return 0;
+  return failed == 0 && st.sent == a.chunks && acked ? 0 : 1;
+}
+
+struct TrajReaderArgs {
+  tr::SyntheticChunkShape shape;
+  int64_t chunks = 10;
+  int64_t timeout_ms = 10000;
+  int64_t take_delay_ms = 0;
+  int64_t stop_after = -1;  // take this many, then stop taking for hold_ms
+  int64_t hold_ms = 0;
+};
+
+int RunTrajReader(const Common& c, const TrajReaderArgs& a) {
+  tr::Participant participant(c.Config("trajectory_reader"));
+  tr::TrajectoryReaderOptions options;
+  options.experiment = c.experiment;
+  if (!c.profile.empty()) options.profile = c.profile;
+  tr::TrajectoryReader reader(participant, options);
+  Print("reader_ready=1");
+  int64_t received = 0, bad = 0, out_of_order = 0;
+  int64_t expected = 0;
+  double max_latency_ms = 0.0;
+  const int64_t want = a.stop_after >= 0 ? a.stop_after : a.chunks;
+  auto last = Clock::now();
+  while (received < want && !g_stop.load() && Clock::now() - last < milliseconds(a.timeout_ms)) {
+    auto chunk = reader.Take(milliseconds(100));  // short, so a stop signal is seen soon
+    if (!chunk) continue;
+    last = Clock::now();
+    max_latency_ms = std::max(max_latency_ms, MsSince(chunk->publish_time_ns));
+    if (chunk->sequence_number != expected) ++out_of_order;
+    expected = chunk->sequence_number + 1;
+    if (const std::string p = tr::CheckSyntheticChunk(*chunk, a.shape); !p.empty()) {
+      ++bad;
+      Print("problem=" + p);
+    }
+    ++received;
+    SleepFor(a.take_delay_ms);
+  }
+  if (a.stop_after >= 0) SleepFor(a.hold_ms);
+  const auto st = reader.stats();
+  Print(
+      fmt::format("received={} bad={} out_of_order={} missing={} sample_lost={} "
+                  "max_latency_ms={:.3f}",
+                  received, bad, out_of_order, st.missing,
+                  participant.events().Count(tr::EventKind::kSampleLost), max_latency_ms));
+  return received == want && bad == 0 && out_of_order == 0 && st.missing == 0 ? 0 : 1;
+}
+
+void AddShape(CLI::App* app, tr::SyntheticChunkShape& s) {
+  app->add_option("--rollout", s.rollout);
+  app->add_option("--agents", s.num_agents);
+  app->add_option("--hidden", s.hidden_size);
+  app->add_option("--history", s.history_len);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+  CLI::App app{"SRMT transport test peer"};
+  app.require_subcommand(1);
+  Common common;
+  WeightsWriterArgs ww;
+  WeightsReaderArgs wr;
+  TrajWriterArgs tw;
+  TrajReaderArgs trd;
+
+  CLI::App* w = app.add_subcommand("weights-writer", "publish synthetic weights versions");
+  AddCommon(w, common);
+  w->add_option("--floats", ww.floats);
+  w->add_option("--first-version", ww.first_version);
+  w->add_option("--versions", ww.versions);
+  w->add_option("--wait-readers", ww.wait_readers);
+  w->add_option("--timeout-ms", ww.timeout_ms);
+  w->add_option("--hold-ms", ww.hold_ms, "stay alive this long after publishing");
+  w->add_flag("--expect-incompatible", ww.expect_incompatible,
+              "wait for an offered-incompatible-QoS report instead");
+
+  CLI::App* r = app.add_subcommand("weights-reader", "receive and check the newest weights");
+  AddCommon(r, common);
+  r->add_option("--floats", wr.floats);
+  r->add_option("--expect-version", wr.expect_version);
+  r->add_option("--timeout-ms", wr.timeout_ms);
+  r->add_option("--linger-ms", wr.linger_ms, "after the first weights, watch for more");
+  r->add_flag("--expect-incompatible", wr.expect_incompatible);
+
+  CLI::App* t = app.add_subcommand("trajectory-writer", "push synthetic chunks");
+  AddCommon(t, common);
+  AddShape(t, tw.shape);
+  t->add_option("--chunks", tw.chunks);
+  t->add_option("--push-bound-ms", tw.push_bound_ms);
+  t->add_option("--timeout-ms", tw.timeout_ms);
+  t->add_option("--ack-timeout-ms", tw.ack_timeout_ms);
+  t->add_option("--wait-readers", tw.wait_readers, "readers to wait for before pushing");
+  t->add_flag("--allow-drops", tw.allow_drops);
+
+  CLI::App* u = app.add_subcommand("trajectory-reader", "take and check chunks");
+  AddCommon(u, common);
+  AddShape(u, trd.shape);
+  u->add_option("--chunks", trd.chunks);
+  u->add_option("--timeout-ms", trd.timeout_ms);
+  u->add_option("--take-delay-ms", trd.take_delay_ms);
+  u->add_option("--stop-after", trd.stop_after);
+  u->add_option("--hold-ms", trd.hold_ms);
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (w->parsed()) return RunWeightsWriter(common, ww);
+    if (r->parsed()) return RunWeightsReader(common, wr);
+    if (t->parsed()) return RunTrajWriter(common, tw);
+    return RunTrajReader(common, trd);
+  } catch (const std::exception& e) {
+    Print(fmt::format("error={}", e.what()));
+    return 4;
+  }
+}

@@ -1,0 +1,222 @@
+// Transport integration tests: real peer processes over loopback/shared memory, one DDS
+// domain per test process; unit tests of profile loading in process.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "common/transport/participant.hpp"
+#include "common/transport/weights_channel.hpp"
+#include "tests/transport/child_process.hpp"
+
+namespace srmt::transport {
+namespace {
+
+using srmt::testing::ChildProcess;
+using std::chrono::milliseconds;
+
+const std::string kPeer = SRMT_TRANSPORT_PEER;
+const std::string kLocalProfiles = std::string(SRMT_DDS_PROFILES_DIR) + "/local.xml";
+const std::string kMultiHostProfiles = std::string(SRMT_DDS_PROFILES_DIR) + "/multihost.xml";
+const std::string kTestProfiles = SRMT_TRANSPORT_TEST_PROFILES;
+constexpr int64_t kSixteenMegabytes = 4 * 1024 * 1024;  // floats
+
+// A domain of this test process alone (gtest_discover_tests runs every test in its own
+// process), so parallel ctest runs do not see each other.
+int TestDomain() { return 1 + static_cast<int>(getpid() % 230); }
+
+class TransportTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() / ("srmt_transport_" + std::to_string(getpid()));
+    std::filesystem::create_directories(dir_);
+    domain_ = std::to_string(TestDomain());
+  }
+  void TearDown() override {
+    std::filesystem::remove_all(dir_);
+#ifdef SRMT_FASTDDS_TOOL
+    // Removes shared-memory segments and port files left by peers that did not exit cleanly
+    // (only zombies: files no live process holds).
+    const std::string clean = std::string(SRMT_FASTDDS_TOOL) + " shm clean > /dev/null 2>&1";
+    EXPECT_EQ(std::system(clean.c_str()), 0);
+#endif
+  }
+
+  // A peer running `mode` with the common options and `args`.
+  std::unique_ptr<ChildProcess> Peer(const std::string& name, const std::string& mode,
+                                     std::vector<std::string> args) {
+    std::vector<std::string> argv = {
+        kPeer,        mode,           "--domain",         domain_,
+        "--profiles", kLocalProfiles, "--extra-profiles", kTestProfiles};
+    argv.insert(argv.end(), args.begin(), args.end());
+    return std::make_unique<ChildProcess>(argv, (dir_ / (name + ".log")).string());
+  }
+
+  // Waits for `p` and expects exit status `expected`, printing its output otherwise.
+  static void ExpectExit(ChildProcess& p, int expected, milliseconds timeout,
+                         const std::string& what) {
+    const auto status = p.Wait(timeout);
+    ASSERT_TRUE(status.has_value()) << what << " did not finish in time:\n" << p.Output();
+    EXPECT_EQ(*status, expected) << what << " output:\n" << p.Output();
+  }
+
+  std::filesystem::path dir_;
+  std::string domain_;
+};
+
+TEST_F(TransportTest, SixteenMegabyteWeightsArriveByteExact) {
+  auto reader = Peer("reader", "weights-reader",
+                     {"--floats", std::to_string(kSixteenMegabytes), "--expect-version", "1",
+                      "--timeout-ms", "30000"});
+  auto writer = Peer("writer", "weights-writer",
+                     {"--floats", std::to_string(kSixteenMegabytes), "--versions", "1",
+                      "--wait-readers", "1", "--timeout-ms", "30000"});
+  ExpectExit(*reader, 0, milliseconds(40000), "reader");
+  ExpectExit(*writer, 0, milliseconds(40000), "writer");
+  EXPECT_EQ(reader->Value("bytes_ok"), "1");
+  EXPECT_EQ(reader->Value("first_version"), "1");
+  std::cout << "16 MB weights, publish to checked: " << reader->Value("latency_ms") << " ms\n";
+}
+
+TEST_F(TransportTest, LateJoinerGetsOnlyTheNewestWeights) {
+  auto writer = Peer(
+      "writer", "weights-writer",
+      {"--floats", std::to_string(kSixteenMegabytes), "--versions", "5", "--hold-ms", "40000"});
+  ASSERT_TRUE(writer->WaitForOutput("published_all=1", milliseconds(30000))) << writer->Output();
+  // Started only after all five versions were published (with no reader to receive them).
+  auto reader = Peer("reader", "weights-reader",
+                     {"--floats", std::to_string(kSixteenMegabytes), "--expect-version", "5",
+                      "--linger-ms", "1000", "--timeout-ms", "20000"});
+  ExpectExit(*reader, 0, milliseconds(30000), "late reader");
+  EXPECT_EQ(reader->Value("first_version"), "5");
+  EXPECT_EQ(reader->Value("accepted"), "1");
+  EXPECT_EQ(reader->Value("bytes_ok"), "1");
+  writer->Terminate();
+  ExpectExit(*writer, 0, milliseconds(10000), "writer");
+}
+
+TEST_F(TransportTest, TrajectoryChunkStreamArrivesInOrderByteExact) {
+  auto reader = Peer("reader", "trajectory-reader", {"--chunks", "120", "--timeout-ms", "20000"});
+  ASSERT_TRUE(reader->WaitForOutput("reader_ready=1", milliseconds(10000))) << reader->Output();
+  auto writer = Peer("writer", "trajectory-writer", {"--chunks", "120"});
+  ExpectExit(*writer, 0, milliseconds(40000), "writer");
+  ExpectExit(*reader, 0, milliseconds(40000), "reader");
+  EXPECT_EQ(reader->Value("received"), "120");
+  EXPECT_EQ(reader->Value("bad"), "0");
+  EXPECT_EQ(reader->Value("missing"), "0");
+  EXPECT_EQ(writer->Value("dropped"), "0");
+}
+
+TEST_F(TransportTest, BackPressureBlocksTheWriterInsteadOfLosingChunks) {
+  // Histories of 2 chunks each and a reader taking one chunk per 40 ms: the writer must wait.
+  auto reader = Peer("reader", "trajectory-reader",
+                     {"--profile", "test_trajectory_reader_small", "--chunks", "30",
+                      "--take-delay-ms", "40", "--timeout-ms", "20000"});
+  ASSERT_TRUE(reader->WaitForOutput("reader_ready=1", milliseconds(10000))) << reader->Output();
+  auto writer = Peer(
+      "writer", "trajectory-writer",
+      {"--profile", "test_trajectory_writer_small", "--chunks", "30", "--push-bound-ms", "20000"});
+  ExpectExit(*writer, 0, milliseconds(40000), "writer");
+  ExpectExit(*reader, 0, milliseconds(40000), "reader");
+  EXPECT_EQ(writer->Value("sent"), "30");
+  EXPECT_EQ(writer->Value("dropped"), "0");
+  EXPECT_GT(std::stoll(writer->Value("retries")), 0) << writer->Output();
+  EXPECT_GE(std::stod(writer->Value("max_push_ms")), 40.0) << writer->Output();
+  EXPECT_EQ(reader->Value("received"), "30");
+  EXPECT_EQ(reader->Value("missing"), "0");
+  EXPECT_EQ(reader->Value("sample_lost"), "0");
+}
+
+TEST_F(TransportTest, ChunksGivenUpOnAreCountedAndReported) {
+  // The reader takes 3 chunks and then stops taking: with 2-chunk histories and a 300 ms push
+  // bound the writer must give up on some chunks, and say so.
+  auto reader = Peer("reader", "trajectory-reader",
+                     {"--profile", "test_trajectory_reader_small", "--chunks", "12", "--stop-after",
+                      "3", "--hold-ms", "8000", "--timeout-ms", "20000"});
+  ASSERT_TRUE(reader->WaitForOutput("reader_ready=1", milliseconds(10000))) << reader->Output();
+  auto writer = Peer("writer", "trajectory-writer",
+                     {"--profile", "test_trajectory_writer_small", "--chunks", "12",
+                      "--push-bound-ms", "300", "--ack-timeout-ms", "500", "--allow-drops"});
+  ExpectExit(*writer, 0, milliseconds(30000), "writer");
+  const int64_t sent = std::stoll(writer->Value("sent"));
+  const int64_t dropped = std::stoll(writer->Value("dropped"));
+  EXPECT_GT(dropped, 0) << writer->Output();
+  EXPECT_EQ(sent + dropped, 12);
+  EXPECT_EQ(writer->Value("failed"), writer->Value("dropped"));
+  EXPECT_EQ(writer->Value("chunk_dropped_events"), writer->Value("dropped"));
+  EXPECT_NE(writer->Output().find("chunk_dropped"), std::string::npos) << "no warning logged";
+  reader->Terminate();
+  ExpectExit(*reader, 0, milliseconds(10000), "reader");
+  EXPECT_EQ(reader->Value("received"), "3");
+}
+
+TEST_F(TransportTest, IncompatibleDeadlineIsReported) {
+  // The reader asks for a 10 ms deadline the weights writer does not offer. Fast DDS 2.9
+  // reports it on the reader's side every time; the writer's on_offered_incompatible_qos
+  // fires only in some discovery orders, so the writer's count is printed, not required.
+  auto writer = Peer("writer", "weights-writer",
+                     {"--floats", "1024", "--versions", "1", "--hold-ms", "30000"});
+  auto reader = Peer("reader", "weights-reader",
+                     {"--profile", "test_weights_reader_deadline_10ms", "--floats", "1024",
+                      "--expect-incompatible", "--timeout-ms", "20000"});
+  ExpectExit(*reader, 0, milliseconds(30000), "reader");
+  EXPECT_GE(std::stoll(reader->Value("requested_incompatible_qos")), 1);
+  EXPECT_EQ(reader->Value("accepted"), "0");
+  EXPECT_NE(reader->Output().find("requested_incompatible_qos on srmt/weights"), std::string::npos)
+      << "no warning logged:\n"
+      << reader->Output();
+  EXPECT_NE(reader->Output().find("incompatible deadline"), std::string::npos) << reader->Output();
+  writer->Terminate();
+  ExpectExit(*writer, 0, milliseconds(10000), "writer");
+  std::cout << "writer side: offered_incompatible_qos=" << writer->Value("offered_incompatible_qos")
+            << "\n";
+}
+
+TEST_F(TransportTest, BestEffortWeightsWriterIsReportedByTheReader) {
+  // A BEST_EFFORT, VOLATILE writer cannot serve the RELIABLE, TRANSIENT_LOCAL weights reader.
+  auto writer = Peer("writer", "weights-writer",
+                     {"--profile", "test_weights_writer_best_effort_volatile", "--floats", "1024",
+                      "--versions", "1", "--hold-ms", "30000"});
+  auto reader = Peer("reader", "weights-reader",
+                     {"--floats", "1024", "--expect-incompatible", "--timeout-ms", "20000"});
+  ExpectExit(*reader, 0, milliseconds(30000), "reader");
+  EXPECT_GE(std::stoll(reader->Value("requested_incompatible_qos")), 1);
+  EXPECT_EQ(reader->Value("accepted"), "0");
+  EXPECT_NE(reader->Output().find("incompatible reliability"), std::string::npos)
+      << reader->Output();
+  writer->Terminate();
+  ExpectExit(*writer, 0, milliseconds(10000), "writer");
+}
+
+TEST(TransportProfiles, BothDeploymentProfilesCreateAParticipantAndEveryChannel) {
+  for (const std::string& file : {kLocalProfiles, kMultiHostProfiles}) {
+    ParticipantConfig config;
+    config.profiles_file = file;
+    config.domain_id = TestDomain();
+    Participant participant(config);
+    WeightsWriter writer(participant);
+    WeightsReader reader(participant);
+    EXPECT_EQ(reader.Newest(), nullptr) << file;
+  }
+}
+
+TEST(TransportProfiles, MissingFileOrProfileThrows) {
+  ParticipantConfig config;
+  config.domain_id = TestDomain();
+  config.profiles_file = kLocalProfiles + ".missing";
+  EXPECT_THROW(Participant{config}, std::runtime_error);
+  config.profiles_file = kLocalProfiles;
+  config.participant_profile = "no_such_profile";
+  EXPECT_THROW(Participant{config}, std::runtime_error);
+  config.participant_profile = kParticipantProfile;
+  Participant participant(config);
+  EXPECT_THROW(WeightsWriter(participant, {.profile = "no_such_writer_profile"}),
+               std::runtime_error);
+}
+
+}  // namespace
+}  // namespace srmt::transport
