@@ -3,3 +3,11 @@
 add_executable(test_trainer ppo_learner_test.cpp)
 target_link_libraries(test_trainer PRIVATE srmt_learner GTest::gtest_main srmt_warnings)
 gtest_discover_tests(test_trainer PROPERTIES LABELS unit)
+
+add_executable(test_learning bottleneck_learning_test.cpp)
+target_compile_definitions(test_learning PRIVATE
+                           SRMT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/deploy/configs")
+target_link_libraries(test_learning PRIVATE srmt_learner srmt_eval GTest::gtest_main
+                      srmt_warnings)
+gtest_discover_tests(test_learning PROPERTIES LABELS learning TIMEOUT 900
+                     DISCOVERY_TIMEOUT 60)
