@@ -29,6 +29,26 @@ constexpr int64_t kSixteenMegabytes = 4 * 1024 * 1024;  // floats
 // process), so parallel ctest runs do not see each other.
 int TestDomain() { return 1 + static_cast<int>(getpid() % 230); }
 
+// Fast DDS leaves a shared-memory port file (and its mutex) per port it listened on; a
+// domain's ports are 7400 + 250 * domain + 0..249, and this domain is this process's alone.
+void RemoveDomainShmFiles(int domain) {
+  const int first = 7400 + 250 * domain;
+  for (int port = first; port < first + 250; ++port) {
+    const std::string base = "/dev/shm/fastrtps_port" + std::to_string(port);
+    std::error_code ignored;
+    std::filesystem::remove(base, ignored);
+    std::filesystem::remove(base + "_el", ignored);
+    std::filesystem::remove("/dev/shm/sem.fastrtps_port" + std::to_string(port) + "_mutex",
+                            ignored);
+  }
+}
+
+// In-process tests: their participants are gone by TearDown.
+class TransportProfiles : public ::testing::Test {
+ protected:
+  void TearDown() override { RemoveDomainShmFiles(TestDomain()); }
+};
+
 class TransportTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -38,6 +58,7 @@ class TransportTest : public ::testing::Test {
   }
   void TearDown() override {
     std::filesystem::remove_all(dir_);
+    RemoveDomainShmFiles(TestDomain());
 #ifdef SRMT_FASTDDS_TOOL
     // Removes shared-memory segments and port files left by peers that did not exit cleanly
     // (only zombies: files no live process holds).
@@ -192,7 +213,7 @@ TEST_F(TransportTest, BestEffortWeightsWriterIsReportedByTheReader) {
   ExpectExit(*writer, 0, milliseconds(10000), "writer");
 }
 
-TEST(TransportProfiles, BothDeploymentProfilesCreateAParticipantAndEveryChannel) {
+TEST_F(TransportProfiles, BothDeploymentProfilesCreateAParticipantAndEveryChannel) {
   for (const std::string& file : {kLocalProfiles, kMultiHostProfiles}) {
     ParticipantConfig config;
     config.profiles_file = file;
@@ -204,7 +225,7 @@ TEST(TransportProfiles, BothDeploymentProfilesCreateAParticipantAndEveryChannel)
   }
 }
 
-TEST(TransportProfiles, MissingFileOrProfileThrows) {
+TEST_F(TransportProfiles, MissingFileOrProfileThrows) {
   ParticipantConfig config;
   config.domain_id = TestDomain();
   config.profiles_file = kLocalProfiles + ".missing";
