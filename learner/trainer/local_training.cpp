@@ -178,63 +178,74 @@ LocalTrainingResult RunLocalTraining(const LocalTrainingOptions& options) {
     options.progress->flush();
   };
 
-  while (!stop.load()) {
-    auto chunk = queue.Pop(std::chrono::milliseconds(100));
-    if (chunk) learner.Add(std::move(*chunk));
-    for (auto& w : workers)
-      for (const auto& m : w->DrainEpisodes()) window.Add(m);
-    const int64_t steps = collected();
-    const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
-    if (learner.Ready()) {
-      last = learner.Train();
-      have_stats = true;
-      result.learning_seconds += last.seconds;
-      result.trained_samples += last.samples;
-      publish();
-      const double csr = window.Mean(&env::EpisodeMetrics::csr);
-      const double isr = window.Mean(&env::EpisodeMetrics::isr);
-      const double now = std::chrono::duration<double>(Clock::now() - t0).count();
-      result.curve.push_back({steps, now, csr, isr, window.total});
-      if (metrics_file) {
-        nlohmann::json j = {{"version", last.version},
-                            {"agent_steps", steps},
-                            {"seconds", now},
-                            {"agent_steps_per_s", now > 0 ? steps / now : 0.0},
-                            {"loss", last.loss.loss},
-                            {"policy_loss", last.loss.policy_loss},
-                            {"value_loss", last.loss.value_loss},
-                            {"entropy", last.loss.entropy},
-                            {"kl", last.kl_mean},
-                            {"kl_max", last.loss.kl_divergence_max},
-                            {"fraction_clipped", last.loss.fraction_clipped},
-                            {"grad_norm", last.grad_norm},
-                            {"lr", last.lr},
-                            {"valid_samples", last.valid_samples},
-                            {"value_mean", last.value_mean},
-                            {"advantage_mean", last.advantage_mean},
-                            {"update_seconds", last.seconds},
-                            {"csr", csr},
-                            {"isr", isr},
-                            {"soc", window.MeanSoc()},
-                            {"avg_throughput", window.Mean(&env::EpisodeMetrics::avg_throughput)},
-                            {"episodes", window.total},
-                            {"dropped_chunks", learner.dropped_chunks()}};
-        metrics_file << j.dump() << '\n';
-        metrics_file.flush();
+  auto shut_down = [&] {
+    stop.store(true);
+    queue.Close();
+    weights.NotifyAll();
+    for (auto& t : threads)
+      if (t.joinable()) t.join();
+  };
+  try {
+    while (!stop.load()) {
+      auto chunk = queue.Pop(std::chrono::milliseconds(100));
+      if (chunk) learner.Add(std::move(*chunk));
+      for (auto& w : workers)
+        for (const auto& m : w->DrainEpisodes()) window.Add(m);
+      const int64_t steps = collected();
+      const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
+      const bool over_budget = steps >= max_steps || elapsed >= max_seconds;
+      if (!over_budget && learner.Ready()) {
+        last = learner.Train();
+        have_stats = true;
+        result.learning_seconds += last.seconds;
+        result.trained_samples += last.samples;
+        publish();
+        const double csr = window.Mean(&env::EpisodeMetrics::csr);
+        const double isr = window.Mean(&env::EpisodeMetrics::isr);
+        const double now = std::chrono::duration<double>(Clock::now() - t0).count();
+        result.curve.push_back({steps, now, csr, isr, window.total});
+        if (metrics_file) {
+          nlohmann::json j = {{"version", last.version},
+                              {"agent_steps", steps},
+                              {"seconds", now},
+                              {"agent_steps_per_s", now > 0 ? steps / now : 0.0},
+                              {"loss", last.loss.loss},
+                              {"policy_loss", last.loss.policy_loss},
+                              {"value_loss", last.loss.value_loss},
+                              {"entropy", last.loss.entropy},
+                              {"kl", last.kl_mean},
+                              {"kl_max", last.loss.kl_divergence_max},
+                              {"fraction_clipped", last.loss.fraction_clipped},
+                              {"grad_norm", last.grad_norm},
+                              {"lr", last.lr},
+                              {"valid_samples", last.valid_samples},
+                              {"value_mean", last.value_mean},
+                              {"advantage_mean", last.advantage_mean},
+                              {"update_seconds", last.seconds},
+                              {"csr", csr},
+                              {"isr", isr},
+                              {"soc", window.MeanSoc()},
+                              {"avg_throughput", window.Mean(&env::EpisodeMetrics::avg_throughput)},
+                              {"episodes", window.total},
+                              {"dropped_chunks", learner.dropped_chunks()}};
+          metrics_file << j.dump() << '\n';
+          metrics_file.flush();
+        }
+        if (int64_t(window.window.size()) >= options.csr_window && csr >= options.stop_at_csr) {
+          stop.store(true);
+        }
       }
-      if (int64_t(window.window.size()) >= options.csr_window && csr >= options.stop_at_csr) {
-        stop.store(true);
+      if (Clock::now() >= next_progress) {
+        progress_line(elapsed, steps);
+        next_progress += std::chrono::duration<double>(options.progress_every_s);
       }
+      if (over_budget) stop.store(true);
     }
-    if (Clock::now() >= next_progress) {
-      progress_line(elapsed, steps);
-      next_progress += std::chrono::duration<double>(options.progress_every_s);
-    }
-    if (steps >= max_steps || elapsed >= max_seconds) stop.store(true);
+  } catch (...) {
+    shut_down();
+    throw;
   }
-  queue.Close();
-  weights.NotifyAll();
-  for (auto& t : threads) t.join();
+  shut_down();
   if (worker_error) std::rethrow_exception(worker_error);
 
   result.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
