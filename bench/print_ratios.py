@@ -15,3 +15,13 @@ for ours, th in zip(rows[0::2], rows[1::2]):
         ours["preset"], ours["threads"], ours["infer_agent_steps_per_s"], th["infer_agent_steps_per_s"], ri,
         ours["train_samples_per_s"], th["train_samples_per_s"], rt, ours["infer_gflops"], ours["train_gflops"],
         ours["matmul_peak_gflops"], th["matmul_peak_gflops"]))
+
+print("per CPU second of each process (robust to a busy machine; with 2 threads it measures")
+print("efficiency, not speed):")
+print("{:10s} {:>3s} | {:>11s} {:>9s} {:>6s} | {:>10s} {:>9s} {:>6s}".format(*head[:8]))
+for ours, th in zip(rows[0::2], rows[1::2]):
+    ri = ours["infer_agent_steps_per_cpu_s"] / th["infer_agent_steps_per_cpu_s"]
+    rt = ours["train_samples_per_cpu_s"] / th["train_samples_per_cpu_s"]
+    print("{:10s} {:3d} | {:11.0f} {:9.0f} {:5.2f}x | {:10.0f} {:9.0f} {:5.2f}x".format(
+        ours["preset"], ours["threads"], ours["infer_agent_steps_per_cpu_s"], th["infer_agent_steps_per_cpu_s"], ri,
+        ours["train_samples_per_cpu_s"], th["train_samples_per_cpu_s"], rt))

@@ -25,14 +25,15 @@ PRESETS = {
 
 
 def rate(fn, seconds):
+    """(calls per wall second, calls per CPU second of this process)."""
     fn()
-    calls, t0 = 0, time.perf_counter()
+    calls, t0, c0 = 0, time.perf_counter(), time.process_time()
     while True:
         fn()
         calls += 1
         el = time.perf_counter() - t0
         if calls >= 3 and el >= seconds:
-            return calls / el
+            return calls / el, calls / (time.process_time() - c0)
 
 
 def blas_in_use():
@@ -76,7 +77,7 @@ def main():
         with torch.no_grad():
             model(*ib)
 
-    infer_rate = rate(infer, a.seconds) * rows
+    infer_rate, infer_cpu = (r * rows for r in rate(infer, a.seconds))
 
     model.train()
     tb = batch(mb, mb)
@@ -94,15 +95,17 @@ def main():
         torch.nn.utils.clip_grad_norm_(model.parameters(), 4.0)
         opt.step()
 
-    train_rate = rate(train, a.seconds) * mb
+    train_rate, train_cpu = (r * mb for r in rate(train, a.seconds))
 
     n = 1024
     x, y = torch.randn(n, n), torch.randn(n, n)
-    peak = rate(lambda: x @ y, min(1.0, a.seconds)) * 2 * n ** 3 / 1e9
+    peak = rate(lambda: x @ y, min(1.0, a.seconds))[0] * 2 * n ** 3 / 1e9
     print(json.dumps({"preset": a.preset, "core": a.core, "threads": a.threads, "rows": rows,
                       "minibatch": mb, "agents_per_env": agents,
                       "infer_agent_steps_per_s": round(infer_rate, 1),
                       "train_samples_per_s": round(train_rate, 1),
+                      "infer_agent_steps_per_cpu_s": round(infer_cpu, 1),
+                      "train_samples_per_cpu_s": round(train_cpu, 1),
                       "matmul_peak_gflops": round(peak, 2), "torch": torch.__version__,
                       "blas": blas_in_use()}))
 

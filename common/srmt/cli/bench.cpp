@@ -1,5 +1,6 @@
 // srmt_model bench: inference agent-steps/s and training samples/s (forward+backward+Adam).
 #include <fmt/format.h>
+#include <time.h>
 
 #include <chrono>
 #include <random>
@@ -24,26 +25,38 @@ std::vector<float> Random(int64_t n, std::mt19937_64& rng, float scale) {
   return v;
 }
 
-// Runs fn at least 3 times and for at least `seconds`; returns calls per second.
+double CpuSeconds() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+struct Rates {
+  double wall = 0;  // calls per wall-clock second
+  double cpu = 0;   // calls per CPU second of this process (robust on a busy machine)
+};
+
+// Runs fn at least 3 times and for at least `seconds`.
 template <typename F>
-double Rate(F&& fn, double seconds) {
+Rates Rate(F&& fn, double seconds) {
   fn();  // warm-up (allocations, caches)
   int64_t calls = 0;
   const auto t0 = Clock::now();
+  const double c0 = CpuSeconds();
   double el = 0;
   while (calls < 3 || el < seconds) {
     fn();
     ++calls;
     el = std::chrono::duration<double>(Clock::now() - t0).count();
   }
-  return double(calls) / el;
+  return {double(calls) / el, double(calls) / (CpuSeconds() - c0)};
 }
 
 // Single-precision GEMM rate of Eigen on this machine (GFLOP/s), the peak we compare with.
 double MatmulPeak(double seconds) {
   const int64_t n = 1024;
   nn::MatRM<float> a = nn::MatRM<float>::Random(n, n), b = nn::MatRM<float>::Random(n, n), c(n, n);
-  const double r = Rate([&] { c.noalias() = a * b; }, seconds);
+  const double r = Rate([&] { c.noalias() = a * b; }, seconds).wall;
   return r * 2.0 * double(n * n * n) / 1e9;
 }
 
@@ -73,12 +86,14 @@ void RunBench(const BenchOptions& o) {
   StepBatch<float> ib{rows,          obs.data(), mem.data(), hist.data(),  first.data(),
                       shared.data(), envs,       agents,     env_of.data()};
   std::vector<float> logits(rows * A), value(rows), newmem(rows * H), enc(rows * H);
-  const double infer_calls = Rate(
-      [&] {
-        model.Infer(ib, {logits.data(), value.data(), newmem.data(), enc.data()});
-      },
-      o.seconds);
-  const double infer_rate = infer_calls * double(rows);
+  const Rates infer_calls =
+      !o.infer ? Rates{}
+               : Rate(
+                     [&] {
+                       model.Infer(ib, {logits.data(), value.data(), newmem.data(), enc.data()});
+                     },
+                     o.seconds);
+  const double infer_rate = infer_calls.wall * double(rows);
 
   // Training: every stored step carries its own shared memory (no sharing assumed).
   std::vector<float> tobs = Random(mb * obs_n, rng, 1.f), tmem = Random(mb * H, rng, 1.f),
@@ -93,8 +108,9 @@ void RunBench(const BenchOptions& o) {
   nn::Adam<float> adam(model.layout().total());
   nn::AdamConfig acfg;
   acfg.lr = 1e-4;
-  std::vector<float> lp, ent, dlp, dent;
+  // Called concurrently by the model's workers: scratch is per call.
   auto loss = [&](int64_t r0, int64_t n, const float* lg, const float* v, float* dlg, float* dv) {
+    std::vector<float> lp, ent, dlp, dent;
     lp.resize(n);
     ent.resize(n);
     dlp.resize(n);
@@ -108,8 +124,8 @@ void RunBench(const BenchOptions& o) {
     nn::categorical_backward(dlg, dlp.data(), dent.data(), lg, actions.data() + r0, n, A);
   };
   std::mt19937_64 drop_rng(3);
-  const double train_calls =
-      !o.train ? 0.0
+  const Rates train_calls =
+      !o.train ? Rates{}
                : Rate(
                      [&] {
                        model.ZeroGrads();
@@ -119,7 +135,7 @@ void RunBench(const BenchOptions& o) {
                                  model.trainable_prefix(), acfg);
                      },
                      o.seconds);
-  const double train_rate = train_calls * double(mb);
+  const double train_rate = train_calls.wall * double(mb);
 
   const double peak = MatmulPeak(std::min(1.0, o.seconds));
   const double infer_gflops = infer_rate * 2 * model.InferMacsPerRow(agents, double(agents)) / 1e9;
@@ -129,10 +145,11 @@ void RunBench(const BenchOptions& o) {
     fmt::print(
         "{{\"preset\": \"{}\", \"core\": \"{}\", \"threads\": {}, \"rows\": {}, \"minibatch\": {}, "
         "\"agents_per_env\": {}, \"infer_agent_steps_per_s\": {:.1f}, \"train_samples_per_s\": "
-        "{:.1f}, \"infer_gflops\": {:.2f}, \"train_gflops\": {:.2f}, \"matmul_peak_gflops\": "
-        "{:.2f}}}\n",
-        o.preset, o.core, o.threads, rows, mb, agents, infer_rate, train_rate, infer_gflops,
-        train_gflops, peak);
+        "{:.1f}, \"infer_agent_steps_per_cpu_s\": {:.1f}, \"train_samples_per_cpu_s\": {:.1f}, "
+        "\"infer_gflops\": {:.2f}, \"train_gflops\": {:.2f}, \"matmul_peak_gflops\": {:.2f}}}\n",
+        o.preset, o.core, o.threads, rows, mb, agents, infer_rate, train_rate,
+        infer_calls.cpu * double(rows), train_calls.cpu * double(mb), infer_gflops, train_gflops,
+        peak);
   } else {
     fmt::print("preset {} core {} threads {}\n", o.preset, o.core, o.threads);
     fmt::print("  inference ({} rows, {} agents/env): {:.0f} agent-steps/s, {:.1f} GFLOP/s\n", rows,
