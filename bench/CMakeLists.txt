@@ -4,3 +4,10 @@ find_package(benchmark REQUIRED)
 add_executable(bench_map_bfs bench_map_bfs.cpp)
 target_compile_definitions(bench_map_bfs PRIVATE SRMT_DATA_DIR="${SRMT_DATA_DIR}")
 target_link_libraries(bench_map_bfs PRIVATE srmt_map benchmark::benchmark srmt_warnings)
+
+# DDS transport vs memcpy on one host (weights broadcast to N reader processes, trajectory chunks).
+if(TARGET srmt_transport)
+  add_executable(bench_transport bench_transport.cpp)
+  target_link_libraries(bench_transport PRIVATE srmt_transport srmt_checkpoint CLI11::CLI11 fmt::fmt
+                        srmt_warnings)
+endif()

@@ -51,6 +51,11 @@
         </reliability>
         <publishMode><kind>ASYNCHRONOUS</kind></publishMode>
       </qos>
+      <!-- Heartbeats drive acknowledgements and repairs of lost fragments; the default
+           3 s period left a 16 MB's last fragments waiting (measured: bench_transport). -->
+      <times>
+        <heartbeatPeriod><nanosec>20000000</nanosec></heartbeatPeriod>
+      </times>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="srmt_weights_reader">
@@ -87,6 +92,11 @@
         </reliability>
         <publishMode><kind>ASYNCHRONOUS</kind></publishMode>
       </qos>
+      <!-- Heartbeats drive acknowledgements and repairs of lost fragments; the default
+           3 s period left a chunk's last fragments waiting (measured: bench_transport). -->
+      <times>
+        <heartbeatPeriod><nanosec>20000000</nanosec></heartbeatPeriod>
+      </times>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="srmt_trajectory_reader">

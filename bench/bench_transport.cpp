@@ -1,0 +1,329 @@
+// Transport latency and throughput on one host against a plain memcpy of the same bytes:
+// a ~16 MB weights broadcast to N reader processes (publish to checksum-verified copy in
+// every reader) and trajectory chunks (one at a time for latency, back to back for
+// throughput). Reader processes are this executable re-run with `reader`.
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <malloc.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "common/checkpoint/crc32c.hpp"
+#include "common/transport/participant.hpp"
+#include "common/transport/synthetic_payloads.hpp"
+#include "common/transport/trajectory_channel.hpp"
+#include "common/transport/weights_channel.hpp"
+
+extern char** environ;
+
+namespace {
+
+namespace tr = srmt::transport;
+using std::chrono::milliseconds;
+using Clock = std::chrono::steady_clock;
+
+int64_t NowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// Median milliseconds of `f` over `reps` runs.
+template <class F>
+double TimeMs(int reps, F f) {
+  std::vector<double> t;
+  for (int i = 0; i < reps; ++i) {
+    const auto start = Clock::now();
+    f();
+    t.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+  }
+  return Median(t);
+}
+
+double MemcpyMs(size_t bytes) {
+  std::vector<char> src(bytes, 1), dst(bytes, 0);
+  return TimeMs(9, [&] {
+    std::memcpy(dst.data(), src.data(), bytes);
+    asm volatile("" : : "r"(dst.data()) : "memory");
+  });
+}
+
+struct Child {
+  pid_t pid = -1;
+  std::string log;
+};
+
+Child Spawn(const std::vector<std::string>& argv, const std::string& log) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  std::vector<std::string> copy = argv;
+  std::vector<char*> args;
+  for (auto& a : copy) args.push_back(a.data());
+  args.push_back(nullptr);
+  Child c;
+  c.log = log;
+  if (posix_spawn(&c.pid, args[0], &actions, nullptr, args.data(), environ) != 0) {
+    throw std::runtime_error("posix_spawn failed");
+  }
+  posix_spawn_file_actions_destroy(&actions);
+  return c;
+}
+
+// Waits at most `timeout` for the child, then kills it; returns its output.
+std::string Reap(Child& c, milliseconds timeout) {
+  const auto end = Clock::now() + timeout;
+  int status = 0;
+  while (waitpid(c.pid, &status, WNOHANG) != c.pid) {
+    if (Clock::now() >= end) {
+      kill(c.pid, SIGKILL);
+      waitpid(c.pid, &status, 0);
+      break;
+    }
+    std::this_thread::sleep_for(milliseconds(5));
+  }
+  std::ifstream in(c.log);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Every value of `key=` in `text`.
+std::vector<double> Values(const std::string& text, const std::string& key) {
+  std::vector<double> out;
+  std::istringstream words(text);
+  std::string w;
+  while (words >> w) {
+    if (w.rfind(key + "=", 0) == 0) out.push_back(std::stod(w.substr(key.size() + 1)));
+  }
+  return out;
+}
+
+struct Options {
+  std::string profiles;
+  int domain = 0;
+  int64_t floats = 4 * 1024 * 1024;
+  int rounds = 10;
+  std::vector<int> readers = {2, 8};
+  tr::SyntheticChunkShape shape{.rollout = 32,
+                                .num_agents = 64,
+                                .obs_channels = 2,
+                                .obs_size = 11,
+                                .hidden_size = 16,
+                                .history_len = 16,
+                                .num_actions = 5};
+  int chunks = 200;
+  std::string self;
+  std::string kind;  // reader mode: weights or trajectory
+  int count = 0;     // reader mode: samples to receive
+};
+
+tr::ParticipantConfig Config(const Options& o, const std::string& name) {
+  tr::ParticipantConfig c;
+  c.profiles_file = o.profiles;
+  c.domain_id = o.domain;
+  c.name = name;
+  return c;
+}
+
+// Reader process: prints one lat_ms= per sample (publish -> verified copy in this process).
+int RunReader(const Options& o) {
+  tr::Participant participant(Config(o, "bench_reader"));
+  if (o.kind == "weights") {
+    tr::WeightsReader reader(participant);
+    int64_t version = 0;
+    for (int i = 0; i < o.count; ++i) {
+      auto w = reader.WaitNewer(version, milliseconds(30000));
+      if (w == nullptr || w->version <= version) return 2;
+      const double ms = (NowNs() - w->publish_time_ns) * 1e-6;
+      version = w->version;
+      std::printf("lat_ms=%.3f version=%lld\n", ms, static_cast<long long>(version));
+    }
+  } else {
+    tr::TrajectoryReader reader(participant);
+    int64_t first_ns = 0;
+    for (int i = 0; i < o.count; ++i) {
+      auto c = reader.Take(milliseconds(30000));
+      if (!c) return 2;
+      const int64_t now = NowNs();
+      if (i == 0) first_ns = c->publish_time_ns;
+      std::printf("lat_ms=%.3f\n", (now - c->publish_time_ns) * 1e-6);
+      if (i + 1 == o.count) std::printf("span_ms=%.3f\n", (now - first_ns) * 1e-6);
+    }
+  }
+  std::fflush(stdout);
+  return 0;
+}
+
+std::vector<std::string> ReaderArgv(const Options& o, const std::string& kind, int count) {
+  return {o.self,   "--profiles", o.profiles, "--domain", std::to_string(o.domain),
+          "reader", "--kind",     kind,       "--count",  std::to_string(count)};
+}
+
+void BenchWeights(const Options& o, const std::filesystem::path& dir, int n) {
+  tr::Participant participant(Config(o, "bench_weights_writer"));
+  tr::WeightsWriter writer(participant);
+  std::vector<Child> readers;
+  for (int i = 0; i < n; ++i) {
+    readers.push_back(Spawn(ReaderArgv(o, "weights", o.rounds),
+                            (dir / fmt::format("weights_{}_{}.log", n, i)).string()));
+  }
+  if (!writer.WaitForReaders(n, milliseconds(30000))) {
+    throw std::runtime_error(
+        fmt::format("only {} of {} readers matched", writer.matched_readers(), n));
+  }
+  std::this_thread::sleep_for(milliseconds(500));  // let every reader finish discovery
+  std::vector<tr::WeightsMessage> samples;
+  std::vector<double> acked_ms;
+  for (int r = 1; r <= o.rounds; ++r) {
+    auto w = tr::SyntheticWeights("bench", r, o.floats);
+    const auto start = Clock::now();
+    writer.Publish(w);
+    writer.WaitForAcknowledgments(milliseconds(30000));
+    acked_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+    std::this_thread::sleep_for(milliseconds(100));
+  }
+  std::vector<std::vector<double>> lat(n);
+  for (int i = 0; i < n; ++i) lat[i] = Values(Reap(readers[i], milliseconds(30000)), "lat_ms");
+  std::vector<double> broadcast;  // per round: the slowest reader
+  for (int r = 0; r < o.rounds; ++r) {
+    double worst = 0.0;
+    for (int i = 0; i < n; ++i) {
+      if (r < static_cast<int>(lat[i].size())) worst = std::max(worst, lat[i][r]);
+    }
+    broadcast.push_back(worst);
+  }
+  // Drop the first round (allocations, page faults in fresh processes).
+  if (broadcast.size() > 1) broadcast.erase(broadcast.begin());
+  const size_t bytes = static_cast<size_t>(o.floats) * sizeof(float);
+  const double memcpy_ms = MemcpyMs(bytes);
+  const double bcast = Median(broadcast);
+  std::printf(
+      "weights %6.2f MB to %d readers: publish->all verified median %7.2f ms "
+      "(min %7.2f), publish->all acked %7.2f ms | memcpy %5.2f ms, x%d memcpy %6.2f ms | "
+      "ratio %5.1fx one memcpy, %4.1fx %d memcpys\n",
+      bytes / 1e6, n, bcast, *std::min_element(broadcast.begin(), broadcast.end()),
+      Median(acked_ms), memcpy_ms, n, n * memcpy_ms, bcast / memcpy_ms, bcast / (n * memcpy_ms), n);
+}
+
+void BenchTrajectories(const Options& o, const std::filesystem::path& dir) {
+  const auto probe = tr::SyntheticChunk("bench", 0, 0, 0, o.shape);
+  const size_t bytes = static_cast<size_t>(probe.payload_bytes());
+  const double memcpy_ms = MemcpyMs(bytes);
+  tr::TrajectoryWriterOptions options;
+  // Latency: one chunk at a time, each acknowledged before the next.
+  {
+    const int n = 50;
+    tr::Participant participant(Config(o, "bench_traj_writer"));
+    tr::TrajectoryWriter writer(participant, options);
+    Child reader = Spawn(ReaderArgv(o, "trajectory", n), (dir / "traj_latency.log").string());
+    if (!writer.WaitForReaders(1, milliseconds(30000))) throw std::runtime_error("no reader");
+    std::this_thread::sleep_for(milliseconds(300));
+    for (int s = 0; s < n; ++s) {
+      writer.Push(tr::SyntheticChunk("bench", 1, 0, s, o.shape));
+      writer.WaitForAcknowledgments(milliseconds(10000));
+      std::this_thread::sleep_for(milliseconds(10));
+    }
+    auto lat = Values(Reap(reader, milliseconds(30000)), "lat_ms");
+    if (lat.size() > 1) lat.erase(lat.begin());
+    std::printf(
+        "trajectory chunk %5.2f MB: latency median %6.2f ms (min %6.2f) | memcpy %5.3f ms "
+        "| ratio %5.1fx\n",
+        bytes / 1e6, Median(lat), lat.empty() ? 0.0 : *std::min_element(lat.begin(), lat.end()),
+        memcpy_ms, Median(lat) / memcpy_ms);
+  }
+  // Throughput: `chunks` back to back (synthetic chunks made beforehand).
+  {
+    tr::Participant participant(Config(o, "bench_traj_writer"));
+    tr::TrajectoryWriter writer(participant, options);
+    std::vector<tr::TrajectoryMessage> chunks;
+    for (int s = 0; s < o.chunks; ++s)
+      chunks.push_back(tr::SyntheticChunk("bench", 2, 0, s, o.shape));
+    Child reader = Spawn(ReaderArgv(o, "trajectory", o.chunks), (dir / "traj_tput.log").string());
+    if (!writer.WaitForReaders(1, milliseconds(30000))) throw std::runtime_error("no reader");
+    std::this_thread::sleep_for(milliseconds(300));
+    const auto start = Clock::now();
+    for (auto& c : chunks) writer.Push(std::move(c));
+    writer.WaitForAcknowledgments(milliseconds(30000));
+    const double wall_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+    const auto out = Reap(reader, milliseconds(30000));
+    const auto span = Values(out, "span_ms");
+    const double ms = span.empty() ? wall_ms : span.back();
+    const double mb_s = o.chunks * bytes / 1e6 / (ms * 1e-3);
+    const double memcpy_mb_s = bytes / 1e6 / (memcpy_ms * 1e-3);
+    std::printf(
+        "trajectory throughput: %d chunks in %7.1f ms = %7.1f chunks/s, %7.1f MB/s | "
+        "memcpy %7.1f MB/s | ratio %5.1fx (dropped %lld)\n",
+        o.chunks, ms, o.chunks / (ms * 1e-3), mb_s, memcpy_mb_s, memcpy_mb_s / mb_s,
+        static_cast<long long>(writer.stats().dropped));
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // As actor and learner do (srmt::nn::TuneAllocator): large blocks stay in the heap, so a
+  // received sample's arrays do not page-fault fresh mmap()s (4.5 MB: 11 ms vs 2 ms here).
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  Options o;
+  CLI::App app{"SRMT transport benchmark (one host)"};
+  app.add_option("--profiles", o.profiles, "XML profiles file")->required();
+  app.add_option("--domain", o.domain, "DDS domain id (default: from the pid)");
+  app.add_option("--floats", o.floats, "weights size in float32");
+  app.add_option("--rounds", o.rounds, "weights publications per reader count");
+  app.add_option("--readers", o.readers, "reader process counts");
+  app.add_option("--chunks", o.chunks, "chunks for the throughput run");
+  CLI::App* reader = app.add_subcommand("reader", "(internal) a reader process");
+  reader->add_option("--kind", o.kind)->required();
+  reader->add_option("--count", o.count)->required();
+  CLI11_PARSE(app, argc, argv);
+  o.self = std::filesystem::canonical("/proc/self/exe").string();
+  if (reader->parsed()) {
+    try {
+      return RunReader(o);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "bench_transport reader: %s\n", e.what());
+      return 1;
+    }
+  }
+  if (o.domain == 0) o.domain = 1 + static_cast<int>(getpid() % 230);
+  const auto dir =
+      std::filesystem::temp_directory_path() / fmt::format("srmt_bench_transport_{}", getpid());
+  std::filesystem::create_directories(dir);
+  const size_t wbytes = static_cast<size_t>(o.floats) * sizeof(float);
+  std::vector<float> params(static_cast<size_t>(o.floats), 1.0f);
+  std::printf("components: CRC-32C of %.2f MB %.2f ms, memcpy %.2f ms\n", wbytes / 1e6,
+              TimeMs(5, [&] { srmt::checkpoint::Crc32c(params.data(), wbytes); }),
+              MemcpyMs(wbytes));
+  try {
+    for (int n : o.readers) BenchWeights(o, dir, n);
+    BenchTrajectories(o, dir);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_transport: %s\n", e.what());
+    std::filesystem::remove_all(dir);
+    return 1;
+  }
+  std::filesystem::remove_all(dir);
+  return 0;
+}
