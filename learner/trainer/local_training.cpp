@@ -222,6 +222,7 @@ LocalTrainingResult RunLocalTraining(const LocalTrainingOptions& options) {
                               {"value_mean", last.value_mean},
                               {"advantage_mean", last.advantage_mean},
                               {"update_seconds", last.seconds},
+                              {"prepare_seconds", last.prepare_seconds},
                               {"csr", csr},
                               {"isr", isr},
                               {"soc", window.MeanSoc()},

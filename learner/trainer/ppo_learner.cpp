@@ -15,6 +15,31 @@
 
 namespace srmt::learner {
 
+namespace {
+
+// The model projects every shared-memory set of a batch to keys and values, so a batch gets
+// only the sets its rows use: `group` is renumbered in place to indices into `compact`.
+int64_t CompactSharedMemory(std::vector<int32_t>& group, const std::vector<float>& shared,
+                            int64_t set_floats, std::vector<float>& compact,
+                            std::vector<int32_t>& remap) {
+  std::fill(remap.begin(), remap.end(), -1);
+  int64_t used = 0;
+  for (int32_t& g : group) {
+    if (remap[size_t(g)] < 0) {
+      remap[size_t(g)] = int32_t(used);
+      if (int64_t(compact.size()) < (used + 1) * set_floats)
+        compact.resize(size_t((used + 1) * set_floats));
+      std::copy_n(shared.begin() + int64_t(g) * set_floats, set_floats,
+                  compact.begin() + used * set_floats);
+      ++used;
+    }
+    g = remap[size_t(g)];
+  }
+  return used;
+}
+
+}  // namespace
+
 PpoLearnerConfig PpoLearnerConfigFrom(const config::Config& c) {
   PpoLearnerConfig p;
   p.batch_size = c.sampling.batch_size;
@@ -116,7 +141,9 @@ TrainStats PpoLearner::Train() {
   std::vector<uint8_t> first(static_cast<size_t>(K * (T + 1)));          // (K,T+1)
   std::vector<int32_t> group(static_cast<size_t>(K * (T + 1)));          // (K,T+1) -> chunk step
   std::vector<float> shared(
-      static_cast<size_t>(num_chunks * (T + 1) * A * H));   // (chunks*(T+1),A,H)
+      static_cast<size_t>(num_chunks * (T + 1) * A * H));  // (chunks*(T+1),A,H)
+  std::vector<float> b_shared, mb_shared;                  // (sets, A, H) the sets a batch uses
+  std::vector<int32_t> remap(static_cast<size_t>(num_chunks * (T + 1)));
   std::vector<int32_t> actions(static_cast<size_t>(rows));  // (K,T)
   std::vector<float> old_log_probs(static_cast<size_t>(rows)),
       rewards(static_cast<size_t>(rows));                        // (K,T)
@@ -167,15 +194,10 @@ TrainStats PpoLearner::Train() {
       b_group[size_t(k)] = group[size_t(src)];
     }
     std::vector<float> b_value(static_cast<size_t>(K)), b_logits(static_cast<size_t>(K * N));
-    model::StepBatch<float> b{K,
-                              b_obs.data(),
-                              b_mem.data(),
-                              b_hist.data(),
-                              b_first.data(),
-                              shared.data(),
-                              num_chunks * (T + 1),
-                              A,
-                              b_group.data()};
+    const int64_t b_sets = CompactSharedMemory(b_group, shared, A * H, b_shared, remap);
+    model::StepBatch<float> b{
+        K, b_obs.data(),  b_mem.data(), b_hist.data(), b_first.data(), b_shared.data(), b_sets,
+        A, b_group.data()};
     model_.Infer(b, {b_logits.data(), b_value.data(), nullptr, nullptr});
     for (int64_t k = 0; k < K; ++k) values[size_t(k * (T + 1) + T)] = b_value[size_t(k)];
   }
@@ -210,6 +232,8 @@ TrainStats PpoLearner::Train() {
       mb_values(static_cast<size_t>(B));
   std::vector<float> mb_adv(static_cast<size_t>(B)), mb_ret(static_cast<size_t>(B));
   const int64_t trainable = model_.trainable_prefix();
+  st.prepare_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
   scheduler_.BeginTrainingIteration();
   double kl_sum = 0.0;
   int64_t num_minibatches = 0;
@@ -233,6 +257,7 @@ TrainStats PpoLearner::Train() {
         mb_ret[size_t(j)] = returns[size_t(i)];
         mb_valid[size_t(j)] = valids[size_t(i)];
       }
+      const int64_t mb_sets = CompactSharedMemory(mb_group, shared, A * H, mb_shared, remap);
       const PpoAdvantageNorm norm = ppo_advantage_norm(mb_adv.data(), mb_valid.data(), B);
       PpoLossSums sums;
       std::mutex sums_mu;
@@ -269,8 +294,8 @@ TrainStats PpoLearner::Train() {
                                     mb_mem.data(),
                                     mb_hist.data(),
                                     mb_first.data(),
-                                    shared.data(),
-                                    num_chunks * (T + 1),
+                                    mb_shared.data(),
+                                    mb_sets,
                                     A,
                                     mb_group.data()};
       model_.ZeroGrads();

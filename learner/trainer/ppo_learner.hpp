@@ -50,9 +50,10 @@ struct TrainStats {
   double lr = 0.0;         // after the update
   int64_t samples = 0;     // experience size
   int64_t valid_samples = 0;
-  double value_mean = 0.0;      // behaviour values of the valid samples
-  double advantage_mean = 0.0;  // unnormalised
-  double seconds = 0.0;         // the update's wall time (preparing + SGD)
+  double value_mean = 0.0;       // behaviour values of the valid samples
+  double advantage_mean = 0.0;   // unnormalised
+  double seconds = 0.0;          // the update's wall time (preparing + SGD)
+  double prepare_seconds = 0.0;  // layout, bootstrap values, GAE
 };
 
 class PpoLearner {

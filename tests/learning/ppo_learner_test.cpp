@@ -78,6 +78,23 @@ TEST(PpoLearner, FormsBatchesTrainsAndVersions) {
   EXPECT_NE(learner.model().params(), before);
 }
 
+TEST(PpoLearner, FirstMinibatchReproducesTheBehaviourPolicy) {
+  // One minibatch on the behaviour weights without dropout: the learner's layout of obs,
+  // memory, history, first_step and (compacted) shared memory must give back the logits the
+  // actor acted on, so the ratio is 1 and the KL 0.
+  PpoLearnerConfig cfg = SmallConfig();
+  cfg.batch_size = 128;
+  cfg.num_batches_per_epoch = 1;
+  cfg.dropout = false;
+  PpoLearner learner(model::Preset("bottleneck"), cfg);
+  for (const auto& c : Chunks(learner, 2, 8)) learner.Add(c);
+  const TrainStats st = learner.Train();
+  EXPECT_LT(st.loss.kl_divergence_max, 1e-6);
+  EXPECT_NEAR(st.loss.ratio_min, 1.0, 1e-4);
+  EXPECT_NEAR(st.loss.ratio_max, 1.0, 1e-4);
+  EXPECT_EQ(st.loss.fraction_clipped, 0.0);
+}
+
 TEST(PpoLearner, DropsChunksPastMaxPolicyLag) {
   PpoLearnerConfig cfg = SmallConfig();
   cfg.max_policy_lag = 1;
