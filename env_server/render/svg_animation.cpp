@@ -89,70 +89,42 @@ std::string RenderSvg(const EpisodeRecord& record, const SvgOptions& options) {
           "\n",
           pts, color);
     }
+    // Per-frame values of one attribute as a discrete <animate>.
+    auto animate = [&](const char* attribute, auto value_of) {
+      out += fmt::format(R"(<animate attributeName="{}" values="{}" {}/>)", attribute,
+                         Values(frames, value_of), timing);
+    };
+    // A circle that follows `cell_of(t)` and hides while the agent is inactive.
+    auto moving_circle = [&](const std::string& open_tag, auto cell_of) {
+      out += open_tag;
+      animate("cx", [&](size_t t) { return fmt::format("{:.1f}", Cx(cell_of(t))); });
+      animate("cy", [&](size_t t) { return fmt::format("{:.1f}", Cy(cell_of(t))); });
+      animate("visibility", [&](size_t t) {
+        return std::string(record.frames[t].active[a] ? "visible" : "hidden");
+      });
+      out += "</circle>\n";
+    };
+    auto target_of = [&](size_t t) { return record.frames[t].targets[a]; };
+    auto position_of = [&](size_t t) { return record.frames[t].positions[a]; };
     // Goal: a hollow circle following the agent's current target.
-    out += fmt::format(
-        R"(<circle r="3.2" fill="none" stroke="{}" stroke-width="1.5" cx="{:.1f}" cy="{:.1f}">)",
-        color, Cx(record.frames[0].targets[a]), Cy(record.frames[0].targets[a]));
-    out += fmt::format(
-        R"(<animate attributeName="cx" values="{}" {}/>)",
-        Values(frames,
-               [&](size_t t) { return fmt::format("{:.1f}", Cx(record.frames[t].targets[a])); }),
-        timing);
-    out += fmt::format(
-        R"(<animate attributeName="cy" values="{}" {}/>)",
-        Values(frames,
-               [&](size_t t) { return fmt::format("{:.1f}", Cy(record.frames[t].targets[a])); }),
-        timing);
-    out +=
-        fmt::format(R"(<animate attributeName="visibility" values="{}" {}/>)",
-                    Values(frames,
-                           [&](size_t t) {
-                             return std::string(record.frames[t].active[a] ? "visible" : "hidden");
-                           }),
-                    timing);
-    out += "</circle>\n";
+    moving_circle(
+        fmt::format(
+            R"(<circle r="3.2" fill="none" stroke="{}" stroke-width="1.5" cx="{:.1f}" cy="{:.1f}">)",
+            color, Cx(target_of(0)), Cy(target_of(0))),
+        target_of);
     if (options.draw_view && record.obs_radius > 0) {
       const int r = record.obs_radius;
       out += fmt::format(
           R"(<rect width="{}" height="{}" fill="{}" fill-opacity="0.08" stroke="{}" stroke-opacity="0.3">)",
           (2 * r + 1) * kCell, (2 * r + 1) * kCell, color, color);
-      out +=
-          fmt::format(R"(<animate attributeName="x" values="{}" {}/>)",
-                      Values(frames,
-                             [&](size_t t) {
-                               return std::to_string((record.frames[t].positions[a].c - r) * kCell);
-                             }),
-                      timing);
-      out +=
-          fmt::format(R"(<animate attributeName="y" values="{}" {}/>)",
-                      Values(frames,
-                             [&](size_t t) {
-                               return std::to_string((record.frames[t].positions[a].r - r) * kCell);
-                             }),
-                      timing);
+      animate("x", [&](size_t t) { return std::to_string((position_of(t).c - r) * kCell); });
+      animate("y", [&](size_t t) { return std::to_string((position_of(t).r - r) * kCell); });
       out += "</rect>\n";
     }
     // Agent: a solid circle.
-    out += fmt::format(R"(<circle r="3.8" fill="{}" cx="{:.1f}" cy="{:.1f}">)", color,
-                       Cx(record.frames[0].positions[a]), Cy(record.frames[0].positions[a]));
-    out += fmt::format(
-        R"(<animate attributeName="cx" values="{}" {}/>)",
-        Values(frames,
-               [&](size_t t) { return fmt::format("{:.1f}", Cx(record.frames[t].positions[a])); }),
-        timing);
-    out += fmt::format(
-        R"(<animate attributeName="cy" values="{}" {}/>)",
-        Values(frames,
-               [&](size_t t) { return fmt::format("{:.1f}", Cy(record.frames[t].positions[a])); }),
-        timing);
-    out +=
-        fmt::format(R"(<animate attributeName="visibility" values="{}" {}/>)",
-                    Values(frames,
-                           [&](size_t t) {
-                             return std::string(record.frames[t].active[a] ? "visible" : "hidden");
-                           }),
-                    timing);
-    out += "</circle>\n";
+    moving_circle(fmt::format(R"(<circle r="3.8" fill="{}" cx="{:.1f}" cy="{:.1f}">)", color,
+                              Cx(position_of(0)), Cy(position_of(0))),
+                  position_of);
   }
   out += fmt::format(R"(<text x="1" y="{}" font-size="4" fill="#333">{} agents, {} steps</text>)",
                      g.rows() * kCell - 1, num_agents, frames - 1);
