@@ -21,9 +21,10 @@ TEST(BottleneckLearning, ShortCorridorsReachCsr90) {
        "sampling.num_batches_per_epoch=4", "sampling.num_workers=2",
        "sampling.num_envs_per_worker=32", "experiment.seed=1"});
   // A step budget (not time) so a loaded machine trains as far; the time limit is a guard.
-  opt.max_env_steps = 1'500'000;
+  // No early stop: the training CSR is over finished episodes, which favours the short
+  // successful ones, so the whole budget is spent.
+  opt.max_env_steps = 1'200'000;
   opt.max_seconds = 600;
-  opt.stop_at_csr = 0.99;
   opt.csr_window = 1000;
   opt.progress = &std::cout;
   const LocalTrainingResult r = RunLocalTraining(opt);
