@@ -7,6 +7,7 @@ target_include_directories(srmt_test_child_process PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(srmt_test_child_process PRIVATE srmt_warnings)
 
 find_program(SRMT_FASTDDS_TOOL fastdds)
+find_program(SRMT_DISCOVERY_SERVER fast-discovery-server)
 add_executable(test_transport transport_test.cpp)
 target_link_libraries(test_transport PRIVATE srmt_transport srmt_test_child_process
                       GTest::gtest_main srmt_warnings)
@@ -15,7 +16,8 @@ target_compile_definitions(test_transport PRIVATE
   SRMT_TRANSPORT_PEER="$<TARGET_FILE:transport_peer>"
   SRMT_DDS_PROFILES_DIR="${SRMT_DDS_PROFILES_DIR}"
   SRMT_TRANSPORT_TEST_PROFILES="${CMAKE_CURRENT_SOURCE_DIR}/test_profiles.xml"
-  $<$<BOOL:${SRMT_FASTDDS_TOOL}>:SRMT_FASTDDS_TOOL="${SRMT_FASTDDS_TOOL}">)
+  $<$<BOOL:${SRMT_FASTDDS_TOOL}>:SRMT_FASTDDS_TOOL="${SRMT_FASTDDS_TOOL}">
+  $<$<BOOL:${SRMT_DISCOVERY_SERVER}>:SRMT_DISCOVERY_SERVER="${SRMT_DISCOVERY_SERVER}">)
 gtest_discover_tests(test_transport TEST_FILTER "TransportTest.*"
                      PROPERTIES LABELS integration TIMEOUT 60)
 gtest_discover_tests(test_transport TEST_FILTER "TransportProfiles.*"

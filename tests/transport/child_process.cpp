@@ -61,6 +61,14 @@ void ChildProcess::Terminate() {
   if (!status_.has_value() && pid_ > 0) kill(pid_, SIGTERM);
 }
 
+void ChildProcess::Kill() {
+  if (status_.has_value() || pid_ <= 0) return;
+  kill(pid_, SIGKILL);
+  int status = 0;
+  waitpid(pid_, &status, 0);
+  status_ = 128 + SIGKILL;
+}
+
 std::string ChildProcess::Output() const {
   std::ifstream in(output_file_);
   std::stringstream s;

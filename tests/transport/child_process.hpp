@@ -24,6 +24,8 @@ class ChildProcess {
   std::optional<int> Wait(std::chrono::milliseconds timeout);
   // Sends SIGTERM (the peers stop at once and exit cleanly).
   void Terminate();
+  // Sends SIGKILL (a crash: no clean shutdown) and reaps the child.
+  void Kill();
   std::string Output() const;
   // True once the output has a line containing `text`, polled for at most `timeout`.
   bool WaitForOutput(const std::string& text, std::chrono::milliseconds timeout) const;

@@ -12,7 +12,9 @@
 #include <thread>
 #include <vector>
 
+#include "common/transport/metrics_channel.hpp"
 #include "common/transport/participant.hpp"
+#include "common/transport/status_channel.hpp"
 #include "common/transport/synthetic_payloads.hpp"
 #include "common/transport/trajectory_channel.hpp"
 #include "common/transport/weights_channel.hpp"
@@ -251,6 +253,63 @@ int RunTrajReader(const Common& c, const TrajReaderArgs& a) {
   return received == want && bad == 0 && out_of_order == 0 && st.missing == 0 ? 0 : 1;
 }
 
+struct StatusArgs {
+  int64_t period_ms = 200;
+  int64_t beats = 100;
+  int64_t timeout_ms = 10000;
+};
+
+// Heartbeats (status) and a metrics sample every period, `beats` times.
+int RunStatusWriter(const Common& c, const StatusArgs& a) {
+  tr::Participant participant(c.Config("status_writer"));
+  tr::StatusWriter status(participant);
+  tr::MetricsWriter metrics(participant);
+  const tr::ProcessIdentity me = tr::ThisProcess(c.experiment, "actor");
+  for (int64_t beat = 0; beat < a.beats && !g_stop.load(); ++beat) {
+    tr::StatusMessage s;
+    s.from = me;
+    s.state = "running";
+    s.heartbeat = beat;
+    s.counters = {{"chunks_sent", 10 * beat}, {"chunks_dropped", 0}};
+    status.Publish(s);
+    tr::MetricsMessage m;
+    m.from = me;
+    m.step = beat;
+    m.values = {{"env_steps_per_s", 1000.0 + static_cast<double>(beat)}};
+    metrics.Publish(m);
+    Print(fmt::format("beat={}", beat));
+    SleepFor(a.period_ms);
+  }
+  return 0;
+}
+
+// Waits for a live status writer (and its heartbeat and metrics), then for it to stop being
+// alive by its lease; prints what it saw.
+int RunStatusReader(const Common& c, const StatusArgs& a) {
+  tr::Participant participant(c.Config("status_reader"));
+  tr::StatusReader status(participant);
+  tr::MetricsReader metrics(participant);
+  Print("reader_ready=1");
+  auto beat = status.Take(milliseconds(a.timeout_ms));
+  auto metric = metrics.Take(milliseconds(a.timeout_ms));
+  const bool alive = WaitUntil([&] { return status.alive_writers() > 0; }, a.timeout_ms);
+  if (!beat || !metric || !alive) {
+    Print(fmt::format("error=no_heartbeat alive_writers={}", status.alive_writers()));
+    return 2;
+  }
+  Print(fmt::format("alive=1 role={} pid={} state={} counters={} metric={}={}", beat->from.role,
+                    beat->from.pid, beat->state, beat->counters.size(),
+                    metric->values.empty() ? "" : metric->values[0].first,
+                    metric->values.empty() ? 0.0 : metric->values[0].second));
+  const auto lost_since = Clock::now();
+  const bool gone = WaitUntil([&] { return status.alive_writers() == 0; }, a.timeout_ms);
+  const double after_ms =
+      std::chrono::duration<double, std::milli>(Clock::now() - lost_since).count();
+  Print(fmt::format("not_alive_reported={} liveliness_events={} waited_ms={:.0f}", gone ? 1 : 0,
+                    participant.events().Count(tr::EventKind::kLivelinessChanged), after_ms));
+  return gone ? 0 : 1;
+}
+
 void AddShape(CLI::App* app, tr::SyntheticChunkShape& s) {
   app->add_option("--rollout", s.rollout);
   app->add_option("--agents", s.num_agents);
@@ -309,8 +368,19 @@ int main(int argc, char** argv) {
   u->add_option("--stop-after", trd.stop_after);
   u->add_option("--hold-ms", trd.hold_ms);
 
+  StatusArgs sa;
+  CLI::App* sw = app.add_subcommand("status-writer", "publish heartbeats and metrics");
+  AddCommon(sw, common);
+  sw->add_option("--period-ms", sa.period_ms);
+  sw->add_option("--beats", sa.beats);
+  CLI::App* sr = app.add_subcommand("status-reader", "watch a status writer live and die");
+  AddCommon(sr, common);
+  sr->add_option("--timeout-ms", sa.timeout_ms);
+
   CLI11_PARSE(app, argc, argv);
   try {
+    if (sw->parsed()) return RunStatusWriter(common, sa);
+    if (sr->parsed()) return RunStatusReader(common, sa);
     if (w->parsed()) return RunWeightsWriter(common, ww);
     if (r->parsed()) return RunWeightsReader(common, wr);
     if (t->parsed()) return RunTrajWriter(common, tw);

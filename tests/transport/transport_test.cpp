@@ -6,6 +6,8 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -211,6 +213,56 @@ TEST_F(TransportTest, BestEffortWeightsWriterIsReportedByTheReader) {
       << reader->Output();
   writer->Terminate();
   ExpectExit(*writer, 0, milliseconds(10000), "writer");
+}
+
+#ifdef SRMT_DISCOVERY_SERVER
+TEST_F(TransportTest, MultiHostProfileWorksThroughADiscoveryServer) {
+  // multihost.xml with the server's port made unique to this test process.
+  const std::string port = std::to_string(20000 + getpid() % 20000);
+  std::ifstream in(kMultiHostProfiles);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string xml = text.str();
+  const std::string standard = "<port>11811</port>";
+  ASSERT_NE(xml.find(standard), std::string::npos);
+  xml.replace(xml.find(standard), standard.size(), "<port>" + port + "</port>");
+  const std::string profiles = (dir_ / "multihost.xml").string();
+  std::ofstream(profiles) << xml;
+
+  ChildProcess server({SRMT_DISCOVERY_SERVER, "-i", "0", "-l", "127.0.0.1", "-p", port},
+                      (dir_ / "server.log").string());
+  auto peer = [&](const std::string& name, std::vector<std::string> args) {
+    std::vector<std::string> argv = {kPeer, args[0], "--domain", domain_, "--profiles", profiles};
+    argv.insert(argv.end(), args.begin() + 1, args.end());
+    return std::make_unique<ChildProcess>(argv, (dir_ / (name + ".log")).string());
+  };
+  auto reader = peer("reader", {"weights-reader", "--floats", std::to_string(kSixteenMegabytes),
+                                "--expect-version", "1", "--timeout-ms", "30000"});
+  auto writer = peer("writer", {"weights-writer", "--floats", std::to_string(kSixteenMegabytes),
+                                "--versions", "1", "--wait-readers", "1", "--timeout-ms", "30000"});
+  ExpectExit(*reader, 0, milliseconds(40000), "reader");
+  ExpectExit(*writer, 0, milliseconds(40000), "writer");
+  EXPECT_EQ(reader->Value("bytes_ok"), "1");
+  std::cout << "16 MB weights over UDP via the discovery server: " << reader->Value("latency_ms")
+            << " ms\n";
+  server.Terminate();
+  server.Wait(milliseconds(5000));
+}
+#endif
+
+TEST_F(TransportTest, KilledProcessIsNoticedByItsLivelinessLease) {
+  auto reader = Peer("reader", "status-reader", {"--timeout-ms", "15000"});
+  ASSERT_TRUE(reader->WaitForOutput("reader_ready=1", milliseconds(10000))) << reader->Output();
+  auto writer = Peer("writer", "status-writer", {"--period-ms", "200", "--beats", "1000"});
+  ASSERT_TRUE(reader->WaitForOutput("alive=1", milliseconds(15000))) << reader->Output();
+  EXPECT_EQ(reader->Value("state"), "running");
+  EXPECT_EQ(reader->Value("role"), "actor");
+  EXPECT_EQ(reader->Value("counters"), "2");
+  EXPECT_NE(reader->Output().find("metric=env_steps_per_s="), std::string::npos);
+  writer->Kill();  // no goodbye: only the 3 s lease can tell
+  ExpectExit(*reader, 0, milliseconds(20000), "reader");
+  EXPECT_EQ(reader->Value("not_alive_reported"), "1");
+  EXPECT_LT(std::stod(reader->Value("waited_ms")), 10000.0);
 }
 
 TEST_F(TransportProfiles, BothDeploymentProfilesCreateAParticipantAndEveryChannel) {
