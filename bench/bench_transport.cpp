@@ -273,9 +273,10 @@ void BenchTrajectories(const Options& o, const std::filesystem::path& dir) {
     const double memcpy_mb_s = bytes / 1e6 / (memcpy_ms * 1e-3);
     std::printf(
         "trajectory throughput: %d chunks in %7.1f ms = %7.1f chunks/s, %7.1f MB/s | "
-        "memcpy %7.1f MB/s | ratio %5.1fx (dropped %lld)\n",
+        "memcpy %7.1f MB/s | ratio %5.1fx (dropped %lld, full-history retries %lld)\n",
         o.chunks, ms, o.chunks / (ms * 1e-3), mb_s, memcpy_mb_s, memcpy_mb_s / mb_s,
-        static_cast<long long>(writer.stats().dropped));
+        static_cast<long long>(writer.stats().dropped),
+        static_cast<long long>(writer.stats().retries));
   }
 }
 
