@@ -10,6 +10,7 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <filesystem>
+#include <mutex>
 #include <stdexcept>
 
 #include "common/transport/participant_impl.hpp"
@@ -35,12 +36,33 @@ std::string ResolveProfilesFile(const std::string& profiles_file) {
   return file;
 }
 
+namespace {
+
+// Fast DDS keeps loaded profiles in one process-wide registry and every deployment file
+// defines the same names, so a second deployment file would not replace the first: allow one.
+void UseDeploymentFile(const std::string& file) {
+  static std::mutex mutex;
+  static std::string used;
+  const std::string canonical = std::filesystem::canonical(file).string();
+  std::lock_guard lock(mutex);
+  if (used.empty()) used = canonical;
+  if (used != canonical) {
+    throw std::runtime_error(fmt::format(
+        "dds: this process already uses profiles file {}; one deployment profiles file per "
+        "process (profile names repeat across files), not also {}",
+        used, canonical));
+  }
+}
+
+}  // namespace
+
 ParticipantImpl::ParticipantImpl(const ParticipantConfig& config)
     : domain_id_(config.domain_id), events_(config.on_event) {
   if (config.domain_id < 0 || config.domain_id > 232) {
     throw std::runtime_error(fmt::format("dds: domain id {} outside 0..232", config.domain_id));
   }
   const std::string file = ResolveProfilesFile(config.profiles_file);
+  UseDeploymentFile(file);
   auto* factory = dds::DomainParticipantFactory::get_instance();
   if (factory->load_XML_profiles_file(file) != ReturnCode_t::RETCODE_OK) {
     throw std::runtime_error(fmt::format("dds: cannot load profiles file {}", file));

@@ -28,7 +28,9 @@ std::string ResolveProfilesFile(const std::string& profiles_file);
 class ParticipantImpl;
 
 // Owns the DDS participant, one publisher and one subscriber. Throws std::runtime_error when
-// the profiles file does not load, names no such profile, or an entity cannot be created.
+// the profiles file does not load, names no such profile, or an entity cannot be created, and
+// when another participant of this process used a different deployment profiles file (Fast
+// DDS's profile registry is process-wide and every deployment file uses the same names).
 // Writers and readers keep the participant alive until they are gone; destruction deletes
 // every entity it still contains.
 class Participant {

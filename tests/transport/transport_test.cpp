@@ -11,7 +11,10 @@
 #include <string>
 #include <vector>
 
+#include "common/transport/metrics_channel.hpp"
 #include "common/transport/participant.hpp"
+#include "common/transport/status_channel.hpp"
+#include "common/transport/trajectory_channel.hpp"
 #include "common/transport/weights_channel.hpp"
 #include "tests/transport/child_process.hpp"
 
@@ -265,16 +268,24 @@ TEST_F(TransportTest, KilledProcessIsNoticedByItsLivelinessLease) {
   EXPECT_LT(std::stod(reader->Value("waited_ms")), 10000.0);
 }
 
-TEST_F(TransportProfiles, BothDeploymentProfilesCreateAParticipantAndEveryChannel) {
-  for (const std::string& file : {kLocalProfiles, kMultiHostProfiles}) {
-    ParticipantConfig config;
-    config.profiles_file = file;
-    config.domain_id = TestDomain();
-    Participant participant(config);
-    WeightsWriter writer(participant);
-    WeightsReader reader(participant);
-    EXPECT_EQ(reader.Newest(), nullptr) << file;
-  }
+TEST_F(TransportProfiles, LocalProfilesCreateEveryChannelAndASecondDeploymentFileThrows) {
+  ParticipantConfig config;
+  config.profiles_file = kLocalProfiles;
+  config.domain_id = TestDomain();
+  Participant participant(config);
+  WeightsWriter weights_writer(participant);
+  WeightsReader weights_reader(participant);
+  TrajectoryWriter trajectory_writer(participant);
+  TrajectoryReader trajectory_reader(participant);
+  StatusWriter status_writer(participant);
+  StatusReader status_reader(participant);
+  MetricsWriter metrics_writer(participant);
+  MetricsReader metrics_reader(participant);
+  EXPECT_EQ(weights_reader.Newest(), nullptr);
+  // The same process cannot switch to another deployment file (the multi-host profile is
+  // exercised in its own processes by MultiHostProfileWorksThroughADiscoveryServer).
+  config.profiles_file = kMultiHostProfiles;
+  EXPECT_THROW(Participant{config}, std::runtime_error);
 }
 
 TEST_F(TransportProfiles, MissingFileOrProfileThrows) {
