@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <iterator>
 #include <mutex>
 #include <stdexcept>
 
@@ -18,8 +19,10 @@ namespace srmt::learner {
 namespace {
 
 // The model projects every shared-memory set of a batch to keys and values, so a batch gets
-// only the sets its rows use: `group` is renumbered in place to indices into `compact`.
-int64_t CompactSharedMemory(std::vector<int32_t>& group, const std::vector<float>& shared,
+// only the sets its rows use. Set g is step g % (T+1) of chunk g / (T+1); `group` is
+// renumbered in place to indices into `compact` (sets, A, H).
+int64_t CompactSharedMemory(std::vector<int32_t>& group,
+                            const std::vector<rollout::TrajectoryChunk>& chunks, int64_t steps1,
                             int64_t set_floats, std::vector<float>& compact,
                             std::vector<int32_t>& remap) {
   std::fill(remap.begin(), remap.end(), -1);
@@ -29,7 +32,8 @@ int64_t CompactSharedMemory(std::vector<int32_t>& group, const std::vector<float
       remap[size_t(g)] = int32_t(used);
       if (int64_t(compact.size()) < (used + 1) * set_floats)
         compact.resize(size_t((used + 1) * set_floats));
-      std::copy_n(shared.begin() + int64_t(g) * set_floats, set_floats,
+      const rollout::TrajectoryChunk& ch = chunks[size_t(g / steps1)];
+      std::copy_n(ch.shared_memory.begin() + (g % steps1) * set_floats, set_floats,
                   compact.begin() + used * set_floats);
       ++used;
     }
@@ -134,67 +138,62 @@ TrainStats PpoLearner::Train() {
   const int64_t K = num_chunks * A;  // trajectories (chunk, agent) of T steps
   const int64_t rows = K * T;        // sample i = k * T + t, k = chunk * A + agent
 
-  // Trajectory-major experience; step T of each trajectory is its bootstrap state.
-  std::vector<float> obs(static_cast<size_t>((K * (T + 1)) * O));        // (K,T+1,C,m,m)
-  std::vector<float> memory(static_cast<size_t>(K * (T + 1) * H));       // (K,T+1,H)
-  std::vector<float> history(static_cast<size_t>(K * (T + 1) * L * H));  // (K,T+1,L,H)
-  std::vector<uint8_t> first(static_cast<size_t>(K * (T + 1)));          // (K,T+1)
-  std::vector<int32_t> group(static_cast<size_t>(K * (T + 1)));          // (K,T+1) -> chunk step
-  std::vector<float> shared(
-      static_cast<size_t>(num_chunks * (T + 1) * A * H));  // (chunks*(T+1),A,H)
-  std::vector<float> b_shared, mb_shared;                  // (sets, A, H) the sets a batch uses
+  // The update's chunks; model inputs are read from them in place: trajectory k = c*A + a at
+  // step t is element t*A + a of chunk c, its shared-memory set c*(T+1) + t.
+  std::vector<rollout::TrajectoryChunk> chunks(std::make_move_iterator(held_.begin()),
+                                               std::make_move_iterator(held_.begin() + num_chunks));
+  held_.erase(held_.begin(), held_.begin() + num_chunks);
+  auto gather_inputs = [&](int64_t k, int64_t t, int64_t j, float* obs,  // (rows,C,m,m)
+                           float* memory,                                // (rows,H)
+                           float* history,                               // (rows,L,H)
+                           uint8_t* first, int32_t* group) {             // (rows)
+    const int64_t c = k / A, src = t * A + k % A;
+    const rollout::TrajectoryChunk& ch = chunks[size_t(c)];
+    std::copy_n(ch.obs.begin() + src * O, O, obs + j * O);
+    std::copy_n(ch.memory.begin() + src * H, H, memory + j * H);
+    std::copy_n(ch.history.begin() + src * L * H, L * H, history + j * L * H);
+    first[j] = ch.first_step[size_t(src)];
+    group[j] = int32_t(c * (T + 1) + t);
+  };
+  std::vector<float> b_shared, mb_shared;  // (sets,A,H) the sets a batch uses
   std::vector<int32_t> remap(static_cast<size_t>(num_chunks * (T + 1)));
-  std::vector<int32_t> actions(static_cast<size_t>(rows));  // (K,T)
-  std::vector<float> old_log_probs(static_cast<size_t>(rows)),
-      rewards(static_cast<size_t>(rows));                        // (K,T)
+
+  // Per-sample fields, trajectory-major: sample i = k*T + t; values carry the bootstrap
+  // column (K,T+1).
+  std::vector<int32_t> actions(static_cast<size_t>(rows));
+  std::vector<float> old_log_probs(static_cast<size_t>(rows));
+  std::vector<float> rewards(static_cast<size_t>(rows));
   std::vector<float> old_logits(static_cast<size_t>(rows * N));  // (K,T,N)
   std::vector<float> values(static_cast<size_t>(K * (T + 1)));   // (K,T+1)
-  std::vector<uint8_t> dones(static_cast<size_t>(rows)), time_outs(static_cast<size_t>(rows)),
-      valids(static_cast<size_t>(rows));
-  for (int64_t c = 0; c < num_chunks; ++c) {
-    const rollout::TrajectoryChunk& ch = held_[size_t(c)];
-    std::copy(ch.shared_memory.begin(), ch.shared_memory.end(),
-              shared.begin() + c * (T + 1) * A * H);
-    for (int64_t a = 0; a < A; ++a) {
-      const int64_t k = c * A + a;
-      for (int64_t t = 0; t <= T; ++t) {
-        const int64_t src = t * A + a, dst = k * (T + 1) + t;
-        std::copy_n(ch.obs.begin() + src * O, O, obs.begin() + dst * O);
-        std::copy_n(ch.memory.begin() + src * H, H, memory.begin() + dst * H);
-        std::copy_n(ch.history.begin() + src * L * H, L * H, history.begin() + dst * L * H);
-        first[size_t(dst)] = ch.first_step[size_t(src)];
-        group[size_t(dst)] = int32_t(c * (T + 1) + t);
-        if (t == T) continue;
-        const int64_t i = k * T + t;
-        actions[size_t(i)] = ch.actions[size_t(src)];
-        old_log_probs[size_t(i)] = ch.log_probs[size_t(src)];
-        std::copy_n(ch.logits.begin() + src * N, N, old_logits.begin() + i * N);
-        values[size_t(dst)] = ch.values[size_t(src)];
-        rewards[size_t(i)] = ch.rewards[size_t(src)];
-        dones[size_t(i)] = ch.dones[size_t(src)];
-        time_outs[size_t(i)] = ch.time_outs[size_t(src)];
-        valids[size_t(i)] = ch.valids[size_t(src)];
-      }
+  std::vector<uint8_t> dones(static_cast<size_t>(rows));
+  std::vector<uint8_t> time_outs(static_cast<size_t>(rows));
+  std::vector<uint8_t> valids(static_cast<size_t>(rows));
+  for (int64_t k = 0; k < K; ++k) {
+    const rollout::TrajectoryChunk& ch = chunks[size_t(k / A)];
+    for (int64_t t = 0; t < T; ++t) {
+      const int64_t src = t * A + k % A, i = k * T + t;
+      actions[size_t(i)] = ch.actions[size_t(src)];
+      old_log_probs[size_t(i)] = ch.log_probs[size_t(src)];
+      std::copy_n(ch.logits.begin() + src * N, N, old_logits.begin() + i * N);
+      values[size_t(k * (T + 1) + t)] = ch.values[size_t(src)];
+      rewards[size_t(i)] = ch.rewards[size_t(src)];
+      dones[size_t(i)] = ch.dones[size_t(src)];
+      time_outs[size_t(i)] = ch.time_outs[size_t(src)];
+      valids[size_t(i)] = ch.valids[size_t(src)];
     }
   }
-  held_.erase(held_.begin(), held_.begin() + num_chunks);
 
   // Bootstrap values: the current weights on each trajectory's step-T state (SF).
   {
-    std::vector<float> b_obs(static_cast<size_t>(K * O)), b_mem(static_cast<size_t>(K * H)),
-        b_hist(static_cast<size_t>(K * L * H));
+    std::vector<float> b_obs(static_cast<size_t>(K * O)), b_mem(static_cast<size_t>(K * H));
+    std::vector<float> b_hist(static_cast<size_t>(K * L * H));
     std::vector<uint8_t> b_first(static_cast<size_t>(K));
     std::vector<int32_t> b_group(static_cast<size_t>(K));
-    for (int64_t k = 0; k < K; ++k) {
-      const int64_t src = k * (T + 1) + T;
-      std::copy_n(obs.begin() + src * O, O, b_obs.begin() + k * O);
-      std::copy_n(memory.begin() + src * H, H, b_mem.begin() + k * H);
-      std::copy_n(history.begin() + src * L * H, L * H, b_hist.begin() + k * L * H);
-      b_first[size_t(k)] = first[size_t(src)];
-      b_group[size_t(k)] = group[size_t(src)];
-    }
+    for (int64_t k = 0; k < K; ++k)
+      gather_inputs(k, T, k, b_obs.data(), b_mem.data(), b_hist.data(), b_first.data(),
+                    b_group.data());
     std::vector<float> b_value(static_cast<size_t>(K)), b_logits(static_cast<size_t>(K * N));
-    const int64_t b_sets = CompactSharedMemory(b_group, shared, A * H, b_shared, remap);
+    const int64_t b_sets = CompactSharedMemory(b_group, chunks, T + 1, A * H, b_shared, remap);
     model::StepBatch<float> b{
         K, b_obs.data(),  b_mem.data(), b_hist.data(), b_first.data(), b_shared.data(), b_sets,
         A, b_group.data()};
@@ -243,21 +242,18 @@ TrainStats PpoLearner::Train() {
     for (const auto& idx : minibatches) {
       SRMT_CHECK_EQ(int64_t(idx.size()), B);
       for (int64_t j = 0; j < B; ++j) {
-        const int64_t i = idx[size_t(j)], k = i / T, t = i % T, src = k * (T + 1) + t;
-        std::copy_n(obs.begin() + src * O, O, mb_obs.begin() + j * O);
-        std::copy_n(memory.begin() + src * H, H, mb_mem.begin() + j * H);
-        std::copy_n(history.begin() + src * L * H, L * H, mb_hist.begin() + j * L * H);
-        mb_first[size_t(j)] = first[size_t(src)];
-        mb_group[size_t(j)] = group[size_t(src)];
+        const int64_t i = idx[size_t(j)], k = i / T, t = i % T;
+        gather_inputs(k, t, j, mb_obs.data(), mb_mem.data(), mb_hist.data(), mb_first.data(),
+                      mb_group.data());
         mb_actions[size_t(j)] = actions[size_t(i)];
         mb_lp[size_t(j)] = old_log_probs[size_t(i)];
         std::copy_n(old_logits.begin() + i * N, N, mb_logits.begin() + j * N);
-        mb_values[size_t(j)] = values[size_t(src)];
+        mb_values[size_t(j)] = values[size_t(k * (T + 1) + t)];
         mb_adv[size_t(j)] = advantages[size_t(i)];
         mb_ret[size_t(j)] = returns[size_t(i)];
         mb_valid[size_t(j)] = valids[size_t(i)];
       }
-      const int64_t mb_sets = CompactSharedMemory(mb_group, shared, A * H, mb_shared, remap);
+      const int64_t mb_sets = CompactSharedMemory(mb_group, chunks, T + 1, A * H, mb_shared, remap);
       const PpoAdvantageNorm norm = ppo_advantage_norm(mb_adv.data(), mb_valid.data(), B);
       PpoLossSums sums;
       std::mutex sums_mu;
