@@ -40,15 +40,19 @@ TrajectoryWriter::TrajectoryWriter(Participant& participant, TrajectoryWriterOpt
 
 TrajectoryWriter::~TrajectoryWriter() = default;
 
-bool TrajectoryWriter::Push(TrajectoryMessage chunk) {
+bool TrajectoryWriter::Push(TrajectoryMessage chunk, const std::atomic<bool>* stop) {
   std::lock_guard lock(impl_->push_mutex);
-  const auto start = std::chrono::steady_clock::now();
-  const auto deadline = start + impl_->options.push_bound;
+  const auto deadline = std::chrono::steady_clock::now() + impl_->options.push_bound;
+  const auto stopped = [stop] { return stop != nullptr && stop->load(); };
+  constexpr std::chrono::milliseconds kSlice{100};
   if (impl_->writer.matched().Get() == 0) {
     impl_->Count(&TrajectoryWriterStats::no_reader_waits);
-    if (!impl_->writer.matched().WaitAtLeast(1, impl_->options.push_bound)) {
-      return impl_->Drop(
-          chunk, fmt::format("no reader matched within {} ms", impl_->options.push_bound.count()));
+    while (!impl_->writer.matched().WaitAtLeast(1, kSlice)) {
+      if (stopped()) return impl_->Drop(chunk, "stopped while waiting for a reader");
+      if (std::chrono::steady_clock::now() >= deadline) {
+        return impl_->Drop(chunk, fmt::format("no reader matched within {} ms",
+                                              impl_->options.push_bound.count()));
+      }
     }
   }
   chunk.type_version = msg::TRAJECTORY_TYPE_VERSION;
@@ -65,6 +69,7 @@ bool TrajectoryWriter::Push(TrajectoryMessage chunk) {
         rc == ReturnCode_t::RETCODE_TIMEOUT || rc == ReturnCode_t::RETCODE_OUT_OF_RESOURCES;
     if (!full) return impl_->Drop(chunk, fmt::format("write failed (code {})", rc()));
     impl_->Count(&TrajectoryWriterStats::retries);
+    if (stopped()) return impl_->Drop(chunk, "stopped while the histories were full");
     if (std::chrono::steady_clock::now() >= deadline) {
       return impl_->Drop(
           chunk, fmt::format("histories stayed full for {} ms", impl_->options.push_bound.count()));

@@ -2,6 +2,7 @@
 // resource limits, so a slow learner blocks actors (bounded, retried) instead of losing data.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <map>
@@ -37,9 +38,10 @@ class TrajectoryWriter {
   ~TrajectoryWriter();
 
   // Sends `chunk` (type_version and publish_time_ns filled in here); blocks while no reader
-  // is matched or the histories are full, up to push_bound. False: dropped (counted in
-  // stats().dropped and reported as EventKind::kChunkDropped).
-  bool Push(TrajectoryMessage chunk);
+  // is matched or the histories are full, up to push_bound, or until `*stop` is set (seen
+  // within ~100 ms). False: dropped (counted in stats().dropped and reported as
+  // EventKind::kChunkDropped, with the reason). One Push at a time; others wait.
+  bool Push(TrajectoryMessage chunk, const std::atomic<bool>* stop = nullptr);
   TrajectoryWriterStats stats() const;
   int matched_readers() const;
   bool WaitForReaders(int n, std::chrono::milliseconds timeout) const;

@@ -24,6 +24,7 @@ uint32_t ParamsChecksum(const std::vector<float>& params) {
 
 struct WeightsWriter::Impl {
   DdsWriter<msg::WeightsPubSubType> writer;
+  std::mutex mutex;     // one Publish at a time
   msg::Weights sample;  // reused: its params buffer keeps its capacity between publishes
 
   Impl(Participant& p, const WeightsWriterOptions& o) : writer(p.impl(), o.topic, o.profile) {}
@@ -35,6 +36,7 @@ WeightsWriter::WeightsWriter(Participant& participant, WeightsWriterOptions opti
 WeightsWriter::~WeightsWriter() = default;
 
 uint32_t WeightsWriter::Publish(const WeightsMessage& weights) {
+  std::lock_guard lock(impl_->mutex);
   msg::Weights& s = impl_->sample;
   s.type_version(msg::WEIGHTS_TYPE_VERSION);
   s.experiment(weights.experiment);

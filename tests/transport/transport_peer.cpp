@@ -193,7 +193,7 @@ int RunTrajWriter(const Common& c, const TrajWriterArgs& a) {
   for (int64_t s = 0; s < a.chunks && !g_stop.load(); ++s) {
     auto chunk = tr::SyntheticChunk(c.experiment, a.worker, a.env, s, a.shape);
     const auto start = Clock::now();
-    if (!writer.Push(std::move(chunk))) ++failed;
+    if (!writer.Push(std::move(chunk), &g_stop)) ++failed;
     max_push_ms = std::max(max_push_ms,
                            std::chrono::duration<double, std::milli>(Clock::now() - start).count());
   }
