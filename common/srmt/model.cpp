@@ -689,7 +689,9 @@ int SrmtModel<T>::PrepareWorkers(int64_t rows) {
   const int workers = int(std::max<int64_t>(1, std::min<int64_t>(nn::NumThreads(), rows)));
   while (static_cast<int>(ws_.size()) < workers) ws_.push_back(std::make_unique<Workspace<T>>());
   ws_[0]->grads = grads_.data();
-  Eigen::setNbThreads(nn::NumThreads());  // GEMMs inside workers never nest (OpenMP)
+  // Parallelism is by rows only: Eigen's own parallel GEMM busy-waits, which costs whole time
+  // slices on a busy machine.
+  Eigen::setNbThreads(1);
   return workers;
 }
 
