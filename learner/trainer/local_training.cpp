@@ -112,6 +112,12 @@ LocalTrainingResult RunLocalTraining(const LocalTrainingOptions& options) {
   const int agents = int(cfg.env.num_agents);
   const int64_t per_rollout = int64_t(num_envs) * agents * T;
   const int64_t experience = learner_cfg.experience_size();
+  if (experience % (int64_t(agents) * T) != 0) {
+    throw std::invalid_argument(fmt::format(
+        "sampling.batch_size * sampling.num_batches_per_epoch = {} must be a multiple of "
+        "sampling.rollout * env.num_agents = {}",
+        experience, int64_t(agents) * T));
+  }
   actor::RolloutWorkerConfig wc;
   wc.num_envs = num_envs;
   wc.rollout = T;
