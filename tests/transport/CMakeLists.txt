@@ -18,7 +18,14 @@ target_compile_definitions(test_transport PRIVATE
   SRMT_TRANSPORT_TEST_PROFILES="${CMAKE_CURRENT_SOURCE_DIR}/test_profiles.xml"
   $<$<BOOL:${SRMT_FASTDDS_TOOL}>:SRMT_FASTDDS_TOOL="${SRMT_FASTDDS_TOOL}">
   $<$<BOOL:${SRMT_DISCOVERY_SERVER}>:SRMT_DISCOVERY_SERVER="${SRMT_DISCOVERY_SERVER}">)
+set(SRMT_TRANSPORT_TEST_ENV "")
+if(SRMT_SANITIZE STREQUAL "thread")
+  set(SRMT_TRANSPORT_TEST_ENV
+      "TSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/tsan_fastdds.supp")
+endif()
 gtest_discover_tests(test_transport TEST_FILTER "TransportTest.*"
-                     PROPERTIES LABELS integration TIMEOUT 60)
+                     PROPERTIES LABELS integration TIMEOUT 60
+                     ENVIRONMENT "${SRMT_TRANSPORT_TEST_ENV}")
 gtest_discover_tests(test_transport TEST_FILTER "TransportProfiles.*"
-                     PROPERTIES LABELS unit TIMEOUT 60)
+                     PROPERTIES LABELS unit TIMEOUT 60
+                     ENVIRONMENT "${SRMT_TRANSPORT_TEST_ENV}")
