@@ -68,7 +68,10 @@ struct WeightsReader::Impl {
   TransportEvents& events;
   mutable std::mutex mutex;
   mutable std::condition_variable changed;
-  std::shared_ptr<const WeightsMessage> newest;
+  std::shared_ptr<WeightsMessage> newest;  // handed out as const
+  // The params buffer of a retired snapshot nobody held any more: the next sample is
+  // deserialised into it, so a steady stream of versions allocates (and page-faults) nothing.
+  std::vector<float> spare;
   int64_t accepted = 0;
   int64_t refused = 0;
   // Last: destroyed first, so no listener callback outlives the state above.
@@ -84,9 +87,18 @@ struct WeightsReader::Impl {
   void OnData(eprosima::fastdds::dds::DataReader* r) {
     while (true) {
       msg::Weights s;
-      if (!DdsReader<msg::WeightsPubSubType>::TakeNowFrom(r, s)) return;
+      {
+        std::lock_guard lock(mutex);
+        s.params(std::move(spare));
+        spare = {};
+      }
+      if (!DdsReader<msg::WeightsPubSubType>::TakeNowFrom(r, s)) {
+        Recycle(std::move(s.params()));
+        return;
+      }
       std::string problem = Check(s);
       if (!problem.empty()) {
+        Recycle(std::move(s.params()));
         {
           std::lock_guard lock(mutex);
           ++refused;
@@ -104,12 +116,26 @@ struct WeightsReader::Impl {
       w->params = std::move(s.params());
       {
         std::lock_guard lock(mutex);
-        if (newest != nullptr && w->version <= newest->version) continue;
+        if (newest != nullptr && w->version <= newest->version) {
+          if (spare.capacity() == 0) spare = std::move(w->params);
+          continue;
+        }
+        std::shared_ptr<WeightsMessage> old = std::move(newest);
         newest = std::move(w);
         ++accepted;
+        // Only this reader hands out references, under this mutex: a count of 1 means no
+        // caller still holds the old snapshot.
+        if (old != nullptr && old.use_count() == 1 && spare.capacity() == 0) {
+          spare = std::move(old->params);
+        }
       }
       changed.notify_all();
     }
+  }
+
+  void Recycle(std::vector<float> buffer) {
+    std::lock_guard lock(mutex);
+    if (spare.capacity() == 0) spare = std::move(buffer);
   }
 
   std::string Check(const msg::Weights& s) const {

@@ -90,6 +90,7 @@ struct WeightsWriterArgs {
   int wait_readers = 0;
   int64_t timeout_ms = 10000;
   int64_t hold_ms = 0;
+  int64_t period_ms = 0;  // between versions
   bool expect_incompatible = false;
 };
 
@@ -105,6 +106,7 @@ int RunWeightsWriter(const Common& c, const WeightsWriterArgs& a) {
   for (int64_t v = a.first_version; v < a.first_version + a.versions; ++v) {
     const uint32_t crc = writer.Publish(tr::SyntheticWeights(c.experiment, v, a.floats));
     Print(fmt::format("published version={} checksum={:08x}", v, crc));
+    if (v + 1 < a.first_version + a.versions) SleepFor(a.period_ms);
   }
   Print("published_all=1");
   if (a.expect_incompatible) {
@@ -128,6 +130,7 @@ struct WeightsReaderArgs {
   int64_t expect_version = 1;
   int64_t timeout_ms = 10000;
   int64_t linger_ms = 0;
+  int64_t follow_until = 0;  // after the first, check every newer version up to this one
   bool expect_incompatible = false;
 };
 
@@ -153,6 +156,23 @@ int RunWeightsReader(const Common& c, const WeightsReaderArgs& a) {
   }
   const double latency_ms = MsSince(first->publish_time_ns);
   const std::string problem = tr::CheckSyntheticWeights(*first, a.floats);
+  if (a.follow_until > 0) {
+    // Each snapshot is dropped before the next arrives, so the reader recycles its buffer.
+    int64_t version = first->version, followed = 1, bad = problem.empty() ? 0 : 1;
+    first.reset();
+    while (version < a.follow_until && !g_stop.load()) {
+      auto w = reader.WaitNewer(version, milliseconds(a.timeout_ms));
+      if (w == nullptr || w->version <= version) break;
+      version = w->version;
+      ++followed;
+      if (const std::string p = tr::CheckSyntheticWeights(*w, a.floats); !p.empty()) {
+        ++bad;
+        Print("problem=" + p);
+      }
+    }
+    Print(fmt::format("followed={} last_version={} bad={}", followed, version, bad));
+    return version == a.follow_until && bad == 0 ? 0 : 1;
+  }
   SleepFor(a.linger_ms);  // anything arriving now would be counted in accepted()
   auto newest = reader.Newest();
   Print(
@@ -338,6 +358,7 @@ int main(int argc, char** argv) {
   w->add_option("--wait-readers", ww.wait_readers);
   w->add_option("--timeout-ms", ww.timeout_ms);
   w->add_option("--hold-ms", ww.hold_ms, "stay alive this long after publishing");
+  w->add_option("--period-ms", ww.period_ms, "pause between versions");
   w->add_flag("--expect-incompatible", ww.expect_incompatible,
               "wait for an offered-incompatible-QoS report instead");
 
@@ -347,6 +368,7 @@ int main(int argc, char** argv) {
   r->add_option("--expect-version", wr.expect_version);
   r->add_option("--timeout-ms", wr.timeout_ms);
   r->add_option("--linger-ms", wr.linger_ms, "after the first weights, watch for more");
+  r->add_option("--follow-until", wr.follow_until, "check every newer version up to this");
   r->add_flag("--expect-incompatible", wr.expect_incompatible);
 
   CLI::App* t = app.add_subcommand("trajectory-writer", "push synthetic chunks");

@@ -108,6 +108,22 @@ TEST_F(TransportTest, SixteenMegabyteWeightsArriveByteExact) {
   std::cout << "16 MB weights, publish to checked: " << reader->Value("latency_ms") << " ms\n";
 }
 
+TEST_F(TransportTest, SuccessiveWeightsVersionsArriveByteExact) {
+  // 6 versions 400 ms apart: the reader checks each one it sees (its receive buffers are
+  // recycled between versions) and must end on the last.
+  auto reader = Peer("reader", "weights-reader",
+                     {"--floats", std::to_string(kSixteenMegabytes / 4), "--expect-version", "1",
+                      "--follow-until", "6", "--timeout-ms", "20000"});
+  auto writer = Peer("writer", "weights-writer",
+                     {"--floats", std::to_string(kSixteenMegabytes / 4), "--versions", "6",
+                      "--period-ms", "400", "--wait-readers", "1", "--timeout-ms", "20000"});
+  ExpectExit(*reader, 0, milliseconds(40000), "reader");
+  ExpectExit(*writer, 0, milliseconds(40000), "writer");
+  EXPECT_EQ(reader->Value("last_version"), "6");
+  EXPECT_EQ(reader->Value("bad"), "0");
+  EXPECT_GE(std::stoll(reader->Value("followed")), 4) << reader->Output();
+}
+
 TEST_F(TransportTest, LateJoinerGetsOnlyTheNewestWeights) {
   auto writer = Peer(
       "writer", "weights-writer",
