@@ -325,9 +325,8 @@ void SrmtModel<T>::SharedKvBackward(const StepBatch<T>& b, int workers, const In
 
 template <typename T>
 void SrmtModel<T>::ChunkForward(const StepBatch<T>& b, int64_t row0, int64_t n,
-                                const StepOutputs<T>& out, Workspace<T>& ws, bool keep_for_backward,
-                                bool dropout, std::mt19937_64* rng) {
-  (void)keep_for_backward;
+                                const StepOutputs<T>& out, Workspace<T>& ws, bool dropout,
+                                std::mt19937_64* rng) {
   const ModelConfig& c = cfg_;
   const int64_t C0 = c.obs_channels, m = c.obs_size, F = c.num_filters, H = c.hidden_size;
   const int64_t L = c.history_len, A = c.num_actions, NH = c.num_heads, mm = m * m;
@@ -710,7 +709,7 @@ void SrmtModel<T>::Infer(const StepBatch<T>& b, const StepOutputs<T>& out) {
   for (int w = 0; w < workers; ++w) {
     const auto [lo, hi] = Share(b.rows, w, workers);
     for (int64_t r0 = lo; r0 < hi; r0 += chunk)
-      ChunkForward(b, r0, std::min(chunk, hi - r0), out, *ws_[w], false, false, nullptr);
+      ChunkForward(b, r0, std::min(chunk, hi - r0), out, *ws_[w], false, nullptr);
   }
 }
 
@@ -726,7 +725,7 @@ void SrmtModel<T>::Forward(const StepBatch<T>& b, const StepOutputs<T>& out, boo
 #pragma omp parallel for num_threads(workers) schedule(static, 1)
   for (int w = 0; w < workers; ++w) {
     const auto [lo, hi] = Share(b.rows, w, workers);
-    ChunkForward(b, lo, hi - lo, out, *ws_[w], true, dropout, &ws_[w]->rng);
+    ChunkForward(b, lo, hi - lo, out, *ws_[w], dropout, &ws_[w]->rng);
   }
 }
 
@@ -784,7 +783,7 @@ void SrmtModel<T>::TrainStep(const StepBatch<T>& b, const ChunkLoss& loss, bool 
     Workspace<T>& ws = *ws_[w];
     for (int64_t r0 = lo; r0 < hi; r0 += chunk_rows) {
       const int64_t n = std::min(chunk_rows, hi - r0);
-      ChunkForward(b, r0, n, StepOutputs<T>{}, ws, true, dropout, &ws.rng);
+      ChunkForward(b, r0, n, StepOutputs<T>{}, ws, dropout, &ws.rng);
       loss(r0, n, ws.a.logits, ws.a.value, dl.data() + r0 * A, dv.data() + r0);
       StepCotangents<T> cot{dl.data(), dv.data(), nullptr};
       ChunkBackward(b, r0, n, cot, ws, InputGrads<T>{});

@@ -116,7 +116,7 @@ class SrmtModel {
   void SharedKvForward(const StepBatch<T>& batch);
   void SharedKvBackward(const StepBatch<T>& batch, int workers, const InputGrads<T>& ig);
   void ChunkForward(const StepBatch<T>& batch, int64_t row0, int64_t n, const StepOutputs<T>& out,
-                    Workspace<T>& ws, bool keep_for_backward, bool dropout, std::mt19937_64* rng);
+                    Workspace<T>& ws, bool dropout, std::mt19937_64* rng);
   void ChunkBackward(const StepBatch<T>& batch, int64_t row0, int64_t n,
                      const StepCotangents<T>& cot, Workspace<T>& ws, const InputGrads<T>& ig);
 
