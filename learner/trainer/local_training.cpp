@@ -159,7 +159,8 @@ LocalTrainingResult RunLocalTraining(const LocalTrainingOptions& options) {
   EpisodeWindow window(options.csr_window);
   TrainStats last;
   bool have_stats = false;
-  auto next_progress = t0 + std::chrono::duration<double>(options.progress_every_s);
+  auto next_progress = std::chrono::time_point_cast<Clock::duration>(
+      t0 + std::chrono::duration<double>(options.progress_every_s));
   auto collected = [&] {
     int64_t n = 0;
     for (auto& w : workers) n += w->timings().agent_steps;
@@ -244,7 +245,8 @@ LocalTrainingResult RunLocalTraining(const LocalTrainingOptions& options) {
       }
       if (Clock::now() >= next_progress) {
         progress_line(elapsed, steps);
-        next_progress += std::chrono::duration<double>(options.progress_every_s);
+        next_progress = std::chrono::time_point_cast<Clock::duration>(
+            Clock::now() + std::chrono::duration<double>(options.progress_every_s));
       }
       if (over_budget) stop.store(true);
     }
