@@ -45,29 +45,8 @@ void im2col(T* col, const T* inp, int64_t b0, int64_t nb, int64_t H, int64_t W, 
 }
 
 template <typename T>
-void col2im_add(T* dinp, const T* col, int64_t b0, int64_t nb, int64_t H, int64_t W, int64_t C) {
-  const int64_t K = 9 * C;
-  for (int64_t b = 0; b < nb; ++b) {
-    T* img = dinp + (b0 + b) * H * W * C;
-    for (int64_t y = 0; y < H; ++y)
-      for (int64_t x = 0; x < W; ++x) {
-        const T* row = col + ((b * H + y) * W + x) * K;
-        for (int64_t ky = 0; ky < 3; ++ky) {
-          const int64_t yy = y + ky - 1;
-          if (yy < 0 || yy >= H) continue;
-          for (int64_t kx = 0; kx < 3; ++kx) {
-            const int64_t xx = x + kx - 1;
-            if (xx < 0 || xx >= W) continue;
-            MapRow<T>(img + (yy * W + xx) * C, C) += CMapRow<T>(row + (ky * 3 + kx) * C, C);
-          }
-        }
-      }
-  }
-}
-
-template <typename T>
 std::vector<T>& scratch(int which) {
-  thread_local std::vector<T> buffers[4];
+  thread_local std::vector<T> buffers[5];
   return buffers[which];
 }
 
@@ -97,9 +76,6 @@ template <typename T>
 void conv3x3_backward(T* dinp, T* dweight, T* dbias, const T* dout, const T* inp, const T* weight,
                       int64_t B, int64_t H, int64_t W, int64_t C, int64_t OC) {
   const int64_t K = 9 * C, HW = H * W;
-  std::vector<T>& wp = scratch<T>(0);
-  wp.resize(OC * K);
-  permute_weight(wp.data(), weight, C, OC);
   std::vector<T>& dwp_buf = scratch<T>(3);
   dwp_buf.assign(OC * K, T(0));
   MapMat<T> dwp(dwp_buf.data(), OC, K);
@@ -107,8 +83,17 @@ void conv3x3_backward(T* dinp, T* dweight, T* dbias, const T* dout, const T* inp
   std::vector<T>& col = scratch<T>(1);
   std::vector<T>& dcol = scratch<T>(2);
   col.resize(std::min(imgs, B) * HW * K);
-  dcol.resize(std::min(imgs, B) * HW * K);
-  CMapMat<T> wm(wp.data(), OC, K);
+  dcol.resize(std::min(imgs, B) * HW * 9 * OC);
+  // Flipped, transposed filter (C, 9*OC): wf[c][(ky,kx,o)] = w[o][c][2-ky][2-kx].
+  std::vector<T>& wf_buf = scratch<T>(4);
+  if (dinp) {
+    wf_buf.resize(C * 9 * OC);
+    for (int64_t o = 0; o < OC; ++o)
+      for (int64_t c = 0; c < C; ++c)
+        for (int64_t k = 0; k < 9; ++k)
+          wf_buf[c * 9 * OC + (8 - k) * OC + o] = weight[(o * C + c) * 9 + k];
+  }
+  CMapMat<T> wf(wf_buf.data(), C, 9 * OC);
   for (int64_t b0 = 0; b0 < B; b0 += imgs) {
     const int64_t nb = std::min(imgs, B - b0);
     CMapMat<T> g(dout + b0 * HW * OC, nb * HW, OC);
@@ -118,8 +103,11 @@ void conv3x3_backward(T* dinp, T* dweight, T* dbias, const T* dout, const T* inp
     }
     if (dbias) MapRow<T>(dbias, OC) += g.colwise().sum();
     if (dinp) {
-      MapMat<T>(dcol.data(), nb * HW, K).noalias() = g * wm;
-      col2im_add(dinp, dcol.data(), b0, nb, H, W, C);
+      // dinp is dout convolved with the flipped, transposed filter: one more im2col GEMM of
+      // depth 9*OC (GEMM-friendly), instead of a depth-OC GEMM and a 9x scatter-add.
+      im2col(dcol.data(), dout, b0, nb, H, W, OC);
+      MapMat<T>(dinp + b0 * HW * C, nb * HW, C).noalias() +=
+          CMapMat<T>(dcol.data(), nb * HW, 9 * OC) * wf.transpose();
     }
   }
   if (dweight)
