@@ -85,9 +85,11 @@
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
         <resourceLimitsQos>
-          <max_samples>16</max_samples>
+          <!-- 8 chunks in flight per actor: 16 gave 146 chunks/s, 8 about 215, 4 about 225,
+               64 only 73 (the shared-memory segment fills; bench_transport, 4.5 MB chunks). -->
+          <max_samples>8</max_samples>
           <max_instances>1</max_instances>
-          <max_samples_per_instance>16</max_samples_per_instance>
+          <max_samples_per_instance>8</max_samples_per_instance>
           <allocated_samples>4</allocated_samples>
         </resourceLimitsQos>
       </topic>
