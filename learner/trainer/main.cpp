@@ -1,10 +1,13 @@
 // srmt_train: learner plus N rollout-worker threads in one process, on an experiment config.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include "common/config/loader.hpp"
 #include "common/nn/tensor.hpp"
+#include "learner/trainer/bottleneck_eval.hpp"
 #include "learner/trainer/local_training.hpp"
 
 int main(int argc, char** argv) {
@@ -13,7 +16,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> overrides;
   int64_t max_env_steps = 0;
   double max_seconds = 0.0, stop_at_csr = 2.0;
-  int actors = 0, threads = 0;
+  int actors = 0, threads = 0, eval_seeds = 0;
+  bool eval_greedy = false;
   app.add_option("--config", config_path, "experiment YAML (deploy/configs/...)")->required();
   app.add_option("--set", overrides, "override key.sub=value (repeatable)");
   app.add_option("--max-env-steps", max_env_steps,
@@ -25,6 +29,10 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "threads of the model's kernels (default: as built)");
   app.add_option("--stop-at-csr", stop_at_csr,
                  "stop once the mean training CSR of the last 200 episodes reaches this");
+  app.add_option("--eval-seeds", eval_seeds,
+                 "after training, evaluate on the Bottleneck training lengths with this many "
+                 "seeds each (0: no evaluation)");
+  app.add_flag("--eval-greedy", eval_greedy, "evaluate with argmax actions instead of sampled");
   CLI11_PARSE(app, argc, argv);
   try {
     srmt::learner::LocalTrainingOptions opt;
@@ -38,6 +46,19 @@ int main(int argc, char** argv) {
     if (threads > 0) srmt::nn::SetNumThreads(threads);
     const auto result = srmt::learner::RunLocalTraining(opt);
     srmt::learner::PrintThroughputSplit(std::cout, result);
+    if (eval_seeds > 0) {
+      const auto groups =
+          srmt::learner::EvaluateOnBottleneck(result, opt.config, {eval_seeds, eval_greedy, 2});
+      std::cout << "evaluation (" << (eval_greedy ? "greedy" : "sampled") << " actions, "
+                << eval_seeds << " seeds per length):\n";
+      srmt::env::PrintTable(std::cout, groups);
+      if (!run_dir.empty()) {
+        std::ofstream csv(std::filesystem::path(run_dir) / "eval.csv");
+        srmt::env::WriteCsv(csv, groups);
+        std::ofstream(std::filesystem::path(run_dir) / "eval.json")
+            << srmt::env::ToJson(groups) << "\n";
+      }
+    }
     if (!run_dir.empty()) std::cout << "run folder: " << run_dir << "\n";
   } catch (const std::exception& e) {
     std::fprintf(stderr, "srmt_train: %s\n", e.what());

@@ -9,6 +9,7 @@
 #include <iterator>
 #include <mutex>
 #include <stdexcept>
+#include <tuple>
 
 #include "common/util/check.hpp"
 #include "learner/core/from_config.hpp"
@@ -131,6 +132,14 @@ TrainStats PpoLearner::Train() {
   const auto t_begin = std::chrono::steady_clock::now();
   DropStale();
   SRMT_CHECK(Ready(), "PpoLearner::Train needs experience_size samples");
+  // A fixed order of the experience, whatever order the workers' chunks arrived in, so that a
+  // run with fixed seeds is reproducible: rollout by rollout, the workers interleaved, as
+  // they usually arrive (a worker-major order makes each contiguous minibatch one worker's
+  // consecutive steps, which learned markedly worse).
+  std::stable_sort(held_.begin(), held_.end(), [](const auto& a, const auto& b) {
+    return std::tie(a.weights_version, a.sequence, a.worker_id) <
+           std::tie(b.weights_version, b.sequence, b.worker_id);
+  });
   const rollout::ChunkShape s = held_.front().shape;
   const int64_t T = s.rollout, A = s.num_agents, H = s.hidden_size, L = s.history_len;
   const int64_t N = s.num_actions, O = s.obs_floats();
