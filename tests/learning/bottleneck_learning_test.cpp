@@ -15,11 +15,12 @@ namespace {
 
 TEST(BottleneckLearning, ShortCorridorsReachCsr90) {
   LocalTrainingOptions opt;
-  opt.config = config::LoadConfigFile(
-      std::string(SRMT_CONFIG_DIR) + "/bottleneck-directional-srmt.yaml",
-      {"env.bottleneck_min_length=3", "env.bottleneck_max_length=8", "sampling.batch_size=2048",
-       "sampling.num_batches_per_epoch=4", "sampling.num_workers=2",
-       "sampling.num_envs_per_worker=32", "experiment.seed=1"});
+  opt.config =
+      config::LoadConfigFile(std::string(SRMT_CONFIG_DIR) + "/bottleneck-directional-srmt.yaml",
+                             {"env.bottleneck_min_length=3", "env.bottleneck_max_length=8",
+                              "sampling.batch_size=2048", "sampling.num_batches_per_epoch=4",
+                              "sampling.num_workers=2", "sampling.num_envs_per_worker=32",
+                              "sampling.shuffle_minibatches=true", "experiment.seed=1"});
   // A step budget (not time) so a loaded machine trains as far; the time limit is a guard.
   // No early stop: the training CSR is over finished episodes, which favours the short
   // successful ones, so the whole budget is spent.
