@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Installs every Debian package SRMT fleet needs to build, test and run. Idempotent: packages
 # already present are skipped, and apt is not touched at all when nothing is missing.
-# Usage: deploy/install-deps.sh [--with-reference]   (reference: python3-torch for the
-# PyTorch reference tests)
+# Usage: deploy/install-deps.sh [--with-reference]   (reference: python3-torch and OpenBLAS for
+# the PyTorch reference tests and benchmarks; also SRMT_WITH_REFERENCE=1)
 set -euo pipefail
 
 packages=(
@@ -16,7 +16,9 @@ packages=(
   python3 python3-numpy
 )
 if [[ "${1:-}" == "--with-reference" || "${SRMT_WITH_REFERENCE:-0}" == "1" ]]; then
-  packages+=(python3-torch)
+  # python3-torch for the PyTorch reference tests; OpenBLAS so that the model bench compares
+  # against torch on an optimised BLAS (Debian's torch otherwise runs the reference BLAS).
+  packages+=(python3-torch libopenblas0-pthread)
 fi
 
 missing=()
