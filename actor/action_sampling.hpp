@@ -4,7 +4,7 @@
 
 #include <cstdint>
 
-#include "env_server/env/rng.hpp"
+#include "env_server/map/rng.hpp"
 
 namespace srmt::actor {
 

@@ -10,7 +10,7 @@
 #include "actor/episodes.hpp"
 #include "env_server/env/environment.hpp"
 #include "env_server/env/metrics.hpp"
-#include "env_server/env/rng.hpp"
+#include "env_server/map/rng.hpp"
 #include "env_server/map/distance.hpp"
 
 namespace srmt::actor {

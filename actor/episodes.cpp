@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include "env_server/env/rng.hpp"
+#include "env_server/map/rng.hpp"
 #include "env_server/map/bottleneck.hpp"
 
 namespace srmt::actor {

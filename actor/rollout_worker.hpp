@@ -16,7 +16,7 @@
 #include "actor/rollout/trajectory.hpp"
 #include "common/srmt/model.hpp"
 #include "env_server/env/metrics.hpp"
-#include "env_server/env/rng.hpp"
+#include "env_server/map/rng.hpp"
 
 namespace srmt::actor {
 

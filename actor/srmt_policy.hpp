@@ -8,7 +8,7 @@
 
 #include "actor/agent_memory.hpp"
 #include "common/srmt/model.hpp"
-#include "env_server/env/rng.hpp"
+#include "env_server/map/rng.hpp"
 #include "env_server/eval/evaluation.hpp"
 
 namespace srmt::actor {

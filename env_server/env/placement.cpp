@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <utility>
 
-#include "env_server/env/rng.hpp"
+#include "env_server/map/rng.hpp"
 
 namespace srmt::env {
 

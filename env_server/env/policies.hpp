@@ -7,7 +7,7 @@
 #include <string_view>
 #include <vector>
 
-#include "env_server/env/rng.hpp"
+#include "env_server/map/rng.hpp"
 #include "env_server/map/distance.hpp"
 #include "env_server/map/grid.hpp"
 

@@ -5,7 +5,7 @@
 #include <chrono>
 
 #include "env_server/env/env_pool.hpp"
-#include "env_server/env/rng.hpp"
+#include "env_server/map/rng.hpp"
 
 namespace srmt::env {
 

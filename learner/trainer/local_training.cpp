@@ -19,7 +19,7 @@
 #include "actor/rollout_worker.hpp"
 #include "common/config/loader.hpp"
 #include "common/srmt/checkpoint.hpp"
-#include "env_server/env/rng.hpp"
+#include "env_server/map/rng.hpp"
 #include "learner/trainer/ppo_learner.hpp"
 
 namespace srmt::learner {

@@ -8,7 +8,7 @@
 #include <set>
 #include <vector>
 
-#include "env_server/env/rng.hpp"
+#include "env_server/map/rng.hpp"
 #include "env_test_util.hpp"
 
 namespace srmt::env {

@@ -1,6 +1,6 @@
 // The portable PRNG against reference outputs of splitmix64 and xoshiro256** (computed with an
 // independent implementation), so episodes stay identical across hosts and versions.
-#include "env_server/env/rng.hpp"
+#include "env_server/map/rng.hpp"
 
 #include <gtest/gtest.h>
 

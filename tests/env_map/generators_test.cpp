@@ -8,7 +8,7 @@
 #include "env_server/map/components.hpp"
 #include "env_server/map/map_registry.hpp"
 #include "env_server/map/maze.hpp"
-#include "env_server/map/prng.hpp"
+#include "env_server/map/rng.hpp"
 #include "env_server/map/puzzle.hpp"
 #include "env_server/map/random_map.hpp"
 #include "env_server/map/warehouse.hpp"
@@ -23,13 +23,13 @@ int CountObstacles(const Grid& g) {
   return n;
 }
 
-TEST(MapRng, IsFixedAcrossPlatforms) {
+TEST(GeneratorRng, IsFixedAcrossPlatforms) {
   // Pinned to an independent Python implementation of splitmix64 + xoshiro256**: a change here
   // changes every generated map, so it must be deliberate.
-  MapRng rng(42);
+  Rng rng(42);
   EXPECT_EQ(rng.Next(), 0x15780b2e0c2ec716ull);
   EXPECT_EQ(rng.Next(), 0x6104d9866d113a7eull);
-  MapRng b(7);
+  Rng b(7);
   for (int i = 0; i < 1000; ++i) {
     const uint64_t v = b.Below(10);
     EXPECT_LT(v, 10u);

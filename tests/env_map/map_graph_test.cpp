@@ -13,7 +13,7 @@
 #include "env_server/map/map_registry.hpp"
 #include "env_server/map/maze.hpp"
 #include "env_server/map/movingai.hpp"
-#include "env_server/map/prng.hpp"
+#include "env_server/map/rng.hpp"
 #include "env_server/map/puzzle.hpp"
 #include "env_server/map/random_map.hpp"
 #include "env_server/map/warehouse.hpp"
@@ -38,7 +38,7 @@ void ExpectGraphMatchesPlain(const Grid& grid, int goals_per_map, const std::str
   }
   ASSERT_EQ(graph.num_vertices(), free.size());
   if (free.empty()) return;
-  MapRng rng(grid.Hash());
+  Rng rng(grid.Hash());
   for (int k = 0; k < goals_per_map; ++k) {
     const Pos goal = grid.At(free[rng.Below(free.size())]);
     const DistanceField field(grid, goal);
@@ -166,7 +166,7 @@ TEST(MapGraph, ConcurrentQueriesOnOneGraph) {
   std::atomic<int> mismatches{0};
   for (int t = 0; t < 4; ++t) {
     threads.emplace_back([&, t] {
-      MapRng rng{uint64_t(t)};
+      Rng rng{uint64_t(t)};
       for (int k = 0; k < 5; ++k) {
         Pos goal;
         do {

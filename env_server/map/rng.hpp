@@ -1,5 +1,6 @@
-// Fixed, portable pseudo-random numbers (splitmix64 seeding, xoshiro256**), so an episode is
-// identical on every host: std:: distributions are implementation-defined and are never used.
+// Fixed, portable pseudo-random numbers (splitmix64 seeding, xoshiro256**) for maps, tasks,
+// episodes and action sampling, so a seed gives the same result on every run and host:
+// std:: distributions are implementation-defined and are never used.
 #pragma once
 
 #include <cstdint>
@@ -52,6 +53,15 @@ class Rng {
     } while (x >= limit);
     return x % n;
   }
+
+  // Uniform integer in [lo, hi], both inclusive.
+  int64_t Between(int64_t lo, int64_t hi) { return lo + int64_t(Below(uint64_t(hi - lo) + 1)); }
+
+  // Uniform in [0, 1) with 53 random bits.
+  double Uniform() { return double(Next() >> 11) * 0x1.0p-53; }
+  double Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
+
+  bool Bernoulli(double p) { return Uniform() < p; }
 
  private:
   static uint64_t Rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
