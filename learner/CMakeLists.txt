@@ -1,4 +1,5 @@
 # The learner: PPO learning core (model-independent), the PPO learner over trajectory chunks
-# with the in-process training loop and srmt_train (trainer/).
+# with the in-process training loop and srmt_train (trainer/), and srmt_eval (eval/).
 add_subdirectory(core)
 add_subdirectory(trainer)
+add_subdirectory(eval)

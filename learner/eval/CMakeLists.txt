@@ -1,0 +1,9 @@
+# srmt_eval: a checkpoint or a baseline evaluated with tables and plots. (The target is
+# srmt_eval_cmd because env_server's evaluation library owns the name srmt_eval.)
+add_library(srmt_policy_eval STATIC policy_eval.cpp)
+target_include_directories(srmt_policy_eval PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(srmt_policy_eval PUBLIC srmt_actor srmt_model srmt_eval fmt::fmt
+                      PRIVATE srmt_warnings)
+add_executable(srmt_eval_cmd main.cpp)
+set_target_properties(srmt_eval_cmd PROPERTIES OUTPUT_NAME srmt_eval)
+target_link_libraries(srmt_eval_cmd PRIVATE srmt_policy_eval srmt_render CLI11::CLI11 srmt_warnings)

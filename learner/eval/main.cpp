@@ -1,0 +1,71 @@
+// srmt_eval: a trained SRMT checkpoint or a baseline on the Bottleneck lengths or a benchmark
+// set; metrics with 95% confidence intervals as a table, CSV/JSON and SVG plots.
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "env_server/render/metric_plot.hpp"
+#include "learner/eval/policy_eval.hpp"
+
+namespace {
+
+void WriteText(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error(fmt::format("cannot write '{}'", path.string()));
+  out << text;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"srmt_eval: evaluate an SRMT checkpoint (or a baseline policy)"};
+  srmt::learner::PolicyEvalOptions o;
+  std::string csv, json, plot_dir;
+  auto* ckpt = app.add_option("--checkpoint", o.checkpoint, "SRMT weights (safetensors)")
+                   ->check(CLI::ExistingFile);
+  app.add_option("--policy", o.baseline, "a baseline instead: shortest-path or random")
+      ->check(CLI::IsMember({"shortest-path", "random"}))
+      ->excludes(ckpt);
+  app.add_option("--set", o.set, "'bottleneck' or a pogema-benchmark config yaml");
+  app.add_option("--lengths", o.lengths, "Bottleneck corridor lengths (default 3..50, 100..1000)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--seeds", o.num_seeds, "episode seeds per instance")->check(CLI::PositiveNumber);
+  app.add_option("--limit", o.limit, "benchmark sets: at most this many instances per group")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--threads", o.num_threads, "evaluation threads")->check(CLI::PositiveNumber);
+  app.add_flag("--greedy", o.greedy, "argmax actions instead of sampling");
+  app.add_option("--seed", o.seed, "action-sampling seed");
+  app.add_option("--csv", csv, "write the table as CSV");
+  app.add_option("--json", json, "write the table as JSON");
+  app.add_option("--plot", plot_dir, "write ISR, CSR and SoC plots (SVG) into this folder");
+  try {
+    app.parse(argc, argv);
+    const auto groups = srmt::learner::EvaluatePolicy(o);
+    fmt::print("{} on {}: mean and 95% CI over seeds\n",
+               o.checkpoint.empty() ? o.baseline : o.checkpoint, o.set);
+    srmt::env::PrintTable(std::cout, groups);
+    if (!csv.empty()) {
+      std::ofstream out(csv);
+      if (!out) throw std::runtime_error(fmt::format("cannot write '{}'", csv));
+      srmt::env::WriteCsv(out, groups);
+    }
+    if (!json.empty()) WriteText(json, srmt::env::ToJson(groups) + "\n");
+    if (!plot_dir.empty()) {
+      std::filesystem::create_directories(plot_dir);
+      for (const char* metric : {"isr", "csr", "soc"}) {
+        WriteText(
+            std::filesystem::path(plot_dir) / (std::string(metric) + ".svg"),
+            srmt::env::RenderMetricPlot(groups, metric, fmt::format("{} on {}", metric, o.set)));
+      }
+    }
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "srmt_eval: error: {}\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,28 @@
+// srmt_eval's work: a trained SRMT checkpoint (or a baseline policy) evaluated on the Bottleneck
+// lengths or a benchmark set, as tables, CSV/JSON and metric plots.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "env_server/eval/evaluation.hpp"
+
+namespace srmt::learner {
+
+struct PolicyEvalOptions {
+  std::string checkpoint;  // SRMT weights (safetensors); empty: use `baseline`
+  std::string baseline;    // "shortest-path" or "random" when no checkpoint
+  std::string set = "bottleneck";
+  std::vector<int> lengths;  // Bottleneck lengths; empty: the paper's 3..50 and 100..1000
+  int num_seeds = 10;
+  int limit = 0;  // benchmark sets: instances per group (0: all)
+  int num_threads = 2;
+  bool greedy = false;  // argmax actions instead of sampling
+  uint64_t seed = 0;    // action-sampling seed
+};
+
+// Runs the evaluation and returns its groups. The observation window is the model's (a
+// benchmark set's own obs_radius is replaced), the observation type SRMT for checkpoints.
+std::vector<env::GroupResult> EvaluatePolicy(const PolicyEvalOptions& options);
+
+}  // namespace srmt::learner
