@@ -10,8 +10,8 @@
 #include "actor/episodes.hpp"
 #include "env_server/env/environment.hpp"
 #include "env_server/env/metrics.hpp"
-#include "env_server/map/rng.hpp"
 #include "env_server/map/distance.hpp"
+#include "env_server/map/rng.hpp"
 
 namespace srmt::actor {
 

@@ -6,8 +6,8 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include "env_server/map/rng.hpp"
 #include "env_server/map/bottleneck.hpp"
+#include "env_server/map/rng.hpp"
 
 namespace srmt::actor {
 

@@ -8,8 +8,8 @@
 
 #include "actor/agent_memory.hpp"
 #include "common/srmt/model.hpp"
-#include "env_server/map/rng.hpp"
 #include "env_server/eval/evaluation.hpp"
+#include "env_server/map/rng.hpp"
 
 namespace srmt::actor {
 

@@ -12,10 +12,10 @@
 #include "env_server/env/env_config.hpp"
 #include "env_server/env/metrics.hpp"
 #include "env_server/env/padded_map.hpp"
-#include "env_server/map/rng.hpp"
 #include "env_server/map/components.hpp"
 #include "env_server/map/distance.hpp"
 #include "env_server/map/grid.hpp"
+#include "env_server/map/rng.hpp"
 
 namespace srmt::env {
 

@@ -7,9 +7,9 @@
 #include <string_view>
 #include <vector>
 
-#include "env_server/map/rng.hpp"
 #include "env_server/map/distance.hpp"
 #include "env_server/map/grid.hpp"
+#include "env_server/map/rng.hpp"
 
 namespace srmt::env {
 

@@ -8,9 +8,9 @@
 #include "env_server/map/components.hpp"
 #include "env_server/map/map_registry.hpp"
 #include "env_server/map/maze.hpp"
-#include "env_server/map/rng.hpp"
 #include "env_server/map/puzzle.hpp"
 #include "env_server/map/random_map.hpp"
+#include "env_server/map/rng.hpp"
 #include "env_server/map/warehouse.hpp"
 #include "tests/env_map/test_util.hpp"
 

@@ -13,9 +13,9 @@
 #include "env_server/map/map_registry.hpp"
 #include "env_server/map/maze.hpp"
 #include "env_server/map/movingai.hpp"
-#include "env_server/map/rng.hpp"
 #include "env_server/map/puzzle.hpp"
 #include "env_server/map/random_map.hpp"
+#include "env_server/map/rng.hpp"
 #include "env_server/map/warehouse.hpp"
 #include "tests/env_map/test_util.hpp"
 
