@@ -12,26 +12,29 @@
 
 namespace srmt::learner {
 
+std::vector<env::GroupResult> EvaluateSrmt(const model::ModelConfig& config,
+                                           std::shared_ptr<const std::vector<float>> params,
+                                           std::vector<env::EvalInstance> instances, bool greedy,
+                                           uint64_t seed, int num_threads) {
+  if (config.obs_size % 2 != 1) {
+    throw std::invalid_argument(
+        fmt::format("model observation size {} is not odd", config.obs_size));
+  }
+  for (auto& inst : instances) inst.config.obs_radius = config.obs_size / 2;
+  env::EvalOptions eval;
+  eval.num_threads = num_threads;
+  const auto episodes = env::RunEvaluation(
+      instances, actor::SrmtPolicyFactory(config, std::move(params), greedy, seed), eval);
+  return env::Summarize(instances, episodes);
+}
+
 std::vector<env::GroupResult> EvaluatePolicy(const PolicyEvalOptions& options) {
-  env::EnvConfig base;
-  env::EpisodePolicyFactory factory;
-  int obs_radius = 0;
-  if (!options.checkpoint.empty()) {
-    auto model = model::LoadCheckpoint<float>(options.checkpoint);
-    if (model.config().obs_size % 2 != 1) {
-      throw std::invalid_argument(fmt::format("{}: observation size {} is not odd",
-                                              options.checkpoint, model.config().obs_size));
-    }
-    obs_radius = model.config().obs_size / 2;
-    base.observation_type = env::ObservationType::kSrmt;
-    factory = actor::SrmtPolicyFactory(model.config(),
-                                       std::make_shared<const std::vector<float>>(model.params()),
-                                       options.greedy, options.seed);
-  } else if (!options.baseline.empty()) {
-    factory = env::BaselinePolicyFactory(options.baseline);
-  } else {
+  if (options.checkpoint.empty() && options.baseline.empty()) {
     throw std::invalid_argument("give --checkpoint W.safetensors or --policy shortest-path|random");
   }
+  // A checkpoint does not record its training config: its policy sees the SRMT observation.
+  env::EnvConfig base;
+  if (!options.checkpoint.empty()) base.observation_type = env::ObservationType::kSrmt;
   std::vector<env::EvalInstance> instances;
   if (options.set == "bottleneck") {
     instances = env::BottleneckInstances(
@@ -40,13 +43,16 @@ std::vector<env::GroupResult> EvaluatePolicy(const PolicyEvalOptions& options) {
   } else {
     instances = env::InstancesForSet(options.set, options.num_seeds, options.limit, base);
   }
-  if (obs_radius > 0) {
-    for (auto& inst : instances) inst.config.obs_radius = obs_radius;
+  if (!options.checkpoint.empty()) {
+    const auto model = model::LoadCheckpoint<float>(options.checkpoint);
+    return EvaluateSrmt(model.config(), std::make_shared<const std::vector<float>>(model.params()),
+                        std::move(instances), options.greedy, options.seed, options.num_threads);
   }
   env::EvalOptions eval;
   eval.num_seeds = options.num_seeds;
   eval.num_threads = options.num_threads;
-  return env::Summarize(instances, env::RunEvaluation(instances, factory, eval));
+  return env::Summarize(
+      instances, env::RunEvaluation(instances, env::BaselinePolicyFactory(options.baseline), eval));
 }
 
 }  // namespace srmt::learner

@@ -2,9 +2,11 @@
 // lengths or a benchmark set, as tables, CSV/JSON and metric plots.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "common/srmt/config.hpp"
 #include "env_server/eval/evaluation.hpp"
 
 namespace srmt::learner {
@@ -21,8 +23,16 @@ struct PolicyEvalOptions {
   uint64_t seed = 0;    // action-sampling seed
 };
 
-// Runs the evaluation and returns its groups. The observation window is the model's (a
-// benchmark set's own obs_radius is replaced), the observation type SRMT for checkpoints.
+// The SRMT policy with `params` (the model's layout order) on `instances`, grouped. Every
+// instance's observation window is set to the model's (a benchmark set's own obs_radius is
+// replaced); the observation type stays the instance's.
+std::vector<env::GroupResult> EvaluateSrmt(const model::ModelConfig& config,
+                                           std::shared_ptr<const std::vector<float>> params,
+                                           std::vector<env::EvalInstance> instances, bool greedy,
+                                           uint64_t seed, int num_threads);
+
+// Runs the evaluation and returns its groups: a checkpoint through EvaluateSrmt with the SRMT
+// observation, or a baseline.
 std::vector<env::GroupResult> EvaluatePolicy(const PolicyEvalOptions& options);
 
 }  // namespace srmt::learner

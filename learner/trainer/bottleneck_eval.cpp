@@ -4,8 +4,8 @@
 #include <memory>
 
 #include "actor/episodes.hpp"
-#include "actor/srmt_policy.hpp"
 #include "env_server/eval/eval_sets.hpp"
+#include "learner/eval/policy_eval.hpp"
 
 namespace srmt::learner {
 
@@ -15,16 +15,9 @@ std::vector<env::GroupResult> EvaluateOnBottleneck(const LocalTrainingResult& re
   const std::vector<int> lengths = actor::BottleneckTrainingLengths(
       int(config.env.bottleneck_min_length), int(config.env.bottleneck_max_length));
   const env::EnvConfig base = actor::EnvConfigFrom(config.env);
-  const std::vector<env::EvalInstance> instances =
-      env::BottleneckInstances(lengths, options.num_seeds, base);
-  env::EvalOptions eval;
-  eval.num_threads = options.num_threads;
-  const auto episodes = env::RunEvaluation(
-      instances,
-      actor::SrmtPolicyFactory(
-          result.model, std::make_shared<const std::vector<float>>(result.params), options.greedy),
-      eval);
-  return env::Summarize(instances, episodes);
+  return EvaluateSrmt(result.model, std::make_shared<const std::vector<float>>(result.params),
+                      env::BottleneckInstances(lengths, options.num_seeds, base), options.greedy,
+                      /*seed=*/0, options.num_threads);
 }
 
 }  // namespace srmt::learner
