@@ -1,0 +1,99 @@
+// The learner's main loop, shared by srmt_train (in-process actors) and srmt_learner (actors
+// over DDS): take chunks from a ChunkSource, train when a batch is held, publish every new
+// weights version, keep the episode-metrics window, write progress lines, metrics.jsonl,
+// checkpoints and the final weights into the run folder. Where chunks come from and where
+// weights go are the two interfaces below; the loop itself knows no transport.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "actor/rollout/trajectory.hpp"
+#include "common/config/config.hpp"
+#include "common/srmt/config.hpp"
+#include "env_server/env/metrics.hpp"
+
+namespace srmt::learner {
+
+class PpoLearner;
+
+// Where the learner gets trajectory chunks (the in-process queue, the DDS trajectory topic).
+class ChunkSource {
+ public:
+  virtual ~ChunkSource() = default;
+  // The next chunk, waiting at most `timeout`; nullopt when none came.
+  virtual std::optional<rollout::TrajectoryChunk> Pop(std::chrono::milliseconds timeout) = 0;
+};
+
+// Where new weights go: once before training (version 0, or the resumed version) and after
+// every update. Versions increase.
+class WeightsPublisher {
+ public:
+  virtual ~WeightsPublisher() = default;
+  virtual void Publish(int64_t version, const std::vector<float>& params) = 0;
+};
+
+// What the actors report besides chunks: the episodes they finished.
+class EpisodeReports {
+ public:
+  virtual ~EpisodeReports() = default;
+  // The metrics of the episodes finished since the last call.
+  virtual std::vector<env::EpisodeMetrics> DrainEpisodes() = 0;
+};
+
+struct LearnerLoopOptions {
+  config::Config config;
+  // Budgets; <= 0 takes experiment.train_for_env_steps / train_for_seconds. Agent-steps are
+  // counted as the learner receives them (every agent's step of every chunk, dropped ones
+  // included), as Sample Factory counts env_steps.
+  int64_t max_env_steps = 0;
+  double max_seconds = 0.0;
+  // Stop once the mean CSR of the last `csr_window` training episodes reaches this (> 1: never).
+  double stop_at_csr = 2.0;
+  int csr_window = 200;
+  std::string run_dir;               // empty: no files written
+  std::ostream* progress = nullptr;  // live progress lines; nullptr: silent
+  double progress_every_s = 5.0;
+  // Set from outside (a signal handler, a test) to end the run early; the loop then finishes
+  // like at a budget (final weights and summary written).
+  const std::atomic<bool>* stop = nullptr;
+  // Called after every update, before the new weights are published (a hook for in-process
+  // runs and tests); may be empty.
+  std::function<void(const PpoLearner&)> after_update;
+};
+
+// One point of the learning curve (after an update).
+struct CurvePoint {
+  int64_t agent_steps = 0;
+  double seconds = 0.0;
+  double csr = 0.0;  // mean over the last csr_window training episodes
+  double isr = 0.0;
+  int64_t episodes = 0;
+};
+
+struct LearnerLoopResult {
+  model::ModelConfig model;
+  std::vector<float> params;  // final weights, in the model's layout order
+  int64_t version = 0;
+  int64_t received_samples = 0;  // agent-steps in the chunks received
+  int64_t received_chunks = 0;
+  int64_t trained_samples = 0;
+  int64_t dropped_chunks = 0;  // for policy lag
+  int64_t episodes = 0;
+  double seconds = 0.0;
+  double learning_seconds = 0.0;  // in PpoLearner::Train
+  std::vector<CurvePoint> curve;
+};
+
+// Runs until a budget, the CSR goal or `stop`; throws std::invalid_argument /
+// config::ConfigError on a bad configuration. `reports` may be nullptr (no episode metrics).
+LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, ChunkSource& chunks,
+                                 WeightsPublisher& weights, EpisodeReports* reports);
+
+}  // namespace srmt::learner
