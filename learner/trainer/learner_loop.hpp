@@ -91,6 +91,9 @@ struct LearnerLoopResult {
   std::vector<CurvePoint> curve;
 };
 
+// The SRMT model config an experiment config describes.
+model::ModelConfig ModelConfigFrom(const config::Config& config);
+
 // Runs until a budget, the CSR goal or `stop`; throws std::invalid_argument /
 // config::ConfigError on a bad configuration. `reports` may be nullptr (no episode metrics).
 LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, ChunkSource& chunks,

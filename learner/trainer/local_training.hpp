@@ -1,8 +1,9 @@
-// An in-process training run: the PPO learner in the calling thread and N rollout workers
-// in threads of their own, joined by the in-process seam; live progress, a run folder
-// (resolved config, metrics JSONL, final weights) and the split of time.
+// An in-process training run: the learner loop (learner_loop.hpp) in the calling thread and N
+// rollout workers in threads of their own, joined by the in-process seam; live progress, a run
+// folder (resolved config, metrics JSONL, final weights) and the split of time.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <ostream>
 #include <string>
@@ -10,6 +11,7 @@
 
 #include "common/config/config.hpp"
 #include "common/srmt/config.hpp"
+#include "learner/trainer/learner_loop.hpp"
 
 namespace srmt::learner {
 
@@ -26,15 +28,9 @@ struct LocalTrainingOptions {
   std::string run_dir;               // empty: no files written
   std::ostream* progress = nullptr;  // live progress lines; nullptr: silent
   double progress_every_s = 5.0;
-};
-
-// One point of the learning curve (after an update).
-struct CurvePoint {
-  int64_t agent_steps = 0;
-  double seconds = 0.0;
-  double csr = 0.0;  // mean over the last csr_window training episodes
-  double isr = 0.0;
-  int64_t episodes = 0;
+  // Set from outside (a signal handler) to end the run early; the workers and the learner loop
+  // share it (a failing worker sets it too). nullptr: a flag of the run's own.
+  std::atomic<bool>* stop = nullptr;
 };
 
 struct LocalTrainingResult {
@@ -60,8 +56,5 @@ LocalTrainingResult RunLocalTraining(const LocalTrainingOptions& options);
 
 // "throughput: ... agent-steps/s; time: env x%, inference y%, ..." for the end of a run.
 void PrintThroughputSplit(std::ostream& os, const LocalTrainingResult& result);
-
-// The SRMT model config an experiment config describes.
-model::ModelConfig ModelConfigFrom(const config::Config& config);
 
 }  // namespace srmt::learner
