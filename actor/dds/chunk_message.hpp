@@ -1,0 +1,23 @@
+// A trajectory chunk as the actor cuts it (rollout::TrajectoryChunk) and as the trajectory
+// topic carries it (transport::TrajectoryMessage): moved across, arrays never copied.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "actor/rollout/trajectory.hpp"
+#include "common/transport/messages.hpp"
+
+namespace srmt::dds {
+
+// The message of `chunk` for `experiment`; `sequence_number` is the (worker, env) sequence
+// the trajectory reader checks (the chunk's own `sequence` counts per worker).
+transport::TrajectoryMessage ToMessage(rollout::TrajectoryChunk&& chunk,
+                                       const std::string& experiment, int64_t sequence_number);
+
+// The chunk of a message whose header was checked (three-dimensional obs_shape {C, m, m},
+// shared_memory_size == num_agents: learner/dds/chunk_validation.hpp); `sequence` is the
+// message's sequence_number.
+rollout::TrajectoryChunk FromMessage(transport::TrajectoryMessage&& message);
+
+}  // namespace srmt::dds

@@ -1,0 +1,92 @@
+// DdsChunkSink and DdsWeightsSource.
+#include "actor/dds/dds_seam.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+
+#include "actor/dds/chunk_message.hpp"
+
+namespace srmt::dds {
+
+using Clock = std::chrono::steady_clock;
+
+DdsChunkSink::DdsChunkSink(transport::Participant& participant, DdsChunkSinkOptions options,
+                           const std::atomic<bool>* stop)
+    : options_(std::move(options)),
+      stop_(stop),
+      writer_(participant, {.push_bound = options_.push_bound}) {}
+
+bool DdsChunkSink::Push(rollout::TrajectoryChunk chunk) {
+  if (stop_ && stop_->load()) return false;
+  int64_t sequence = 0;
+  {
+    std::lock_guard lock(mu_);
+    sequence = next_sequence_[{chunk.worker_id, chunk.env_index}]++;
+  }
+  const bool sent = writer_.Push(ToMessage(std::move(chunk), options_.experiment, sequence), stop_);
+  return sent || !(stop_ && stop_->load());
+}
+
+DdsWeightsSource::DdsWeightsSource(transport::Participant& participant,
+                                   DdsWeightsSourceOptions options)
+    : options_(std::move(options)), reader_(participant, {.experiment = options_.experiment}) {}
+
+std::shared_ptr<const rollout::WeightsSnapshot> DdsWeightsSource::Convert(
+    const std::shared_ptr<const transport::WeightsMessage>& message) const {
+  std::lock_guard lock(mu_);
+  if (!message || (cached_ && cached_->version >= message->version)) return cached_;
+  if (int64_t(message->params.size()) != options_.num_params) {
+    if (refused_version_ != message->version) {
+      refused_version_ = message->version;
+      refused_.fetch_add(1);
+      spdlog::warn("weights version {} refused: {} parameters, the model has {}", message->version,
+                   message->params.size(), options_.num_params);
+    }
+    return cached_;
+  }
+  auto snap = std::make_shared<rollout::WeightsSnapshot>();
+  snap->version = message->version;
+  snap->params = message->params;
+  cached_ = std::move(snap);
+  return cached_;
+}
+
+std::shared_ptr<const rollout::WeightsSnapshot> DdsWeightsSource::Newest() const {
+  return Convert(reader_.Newest());
+}
+
+std::shared_ptr<const rollout::WeightsSnapshot> DdsWeightsSource::WaitNewer(
+    int64_t version, const std::atomic<bool>& stop) {
+  auto snap = Newest();
+  if (snap && snap->version > version) return snap;
+  // Patience already spent on this version: keep collecting on it until a newer one comes.
+  if (version >= 0 && patience_spent_on_ == version) return snap;
+  // Three times the usual wait, so a slow update is waited for; only waits that ended with
+  // new weights count, so a fleet short of actors does not stretch its own patience.
+  const auto patience = std::max<Clock::duration>(
+      options_.patience, std::chrono::duration_cast<Clock::duration>(3 * usual_wait_));
+  const auto start = Clock::now();
+  const auto deadline = start + patience;
+  auto arrived = [&](std::shared_ptr<const rollout::WeightsSnapshot> s) {
+    const std::chrono::duration<double> waited = Clock::now() - start;
+    if (version >= 0) {  // the wait for the first weights is start-up, not an update
+      usual_wait_ = usual_wait_.count() == 0 ? waited : 0.7 * usual_wait_ + 0.3 * waited;
+    }
+    return s;
+  };
+  while (!stop.load()) {
+    snap = Convert(reader_.WaitNewer(version, std::chrono::milliseconds(100)));
+    if (snap && snap->version > version) return arrived(snap);
+    if (version >= 0 && options_.patience.count() > 0 && Clock::now() >= deadline) {
+      patience_spent_on_ = version;
+      patience_expired_.fetch_add(1);
+      spdlog::info("no weights newer than version {} for {:.1f} s: collecting on it", version,
+                   std::chrono::duration<double>(patience).count());
+      return snap;
+    }
+  }
+  return Newest();
+}
+
+}  // namespace srmt::dds

@@ -1,0 +1,92 @@
+// The actor side of the seam over DDS: a ChunkSink that publishes on the trajectory topic and a
+// WeightsSource that follows the weights topic (actor/rollout/seam.hpp).
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <utility>
+
+#include "actor/rollout/seam.hpp"
+#include "common/transport/participant.hpp"
+#include "common/transport/trajectory_channel.hpp"
+#include "common/transport/weights_channel.hpp"
+
+namespace srmt::dds {
+
+struct DdsChunkSinkOptions {
+  std::string experiment;
+  // How long one chunk may wait for a reader and for room (then it is dropped and counted).
+  std::chrono::milliseconds push_bound{30000};
+};
+
+// Converts chunks to messages (moved, not copied) and pushes them; numbers them per
+// (worker, env), the sequence the learner's reader checks for gaps. The numbering outlives the
+// workers that push through it, so a worker re-created for a new learner continues it.
+class DdsChunkSink : public rollout::ChunkSink {
+ public:
+  // `stop` (may be nullptr) ends a blocked Push within ~100 ms; it must outlive the sink.
+  DdsChunkSink(transport::Participant& participant, DdsChunkSinkOptions options,
+               const std::atomic<bool>* stop);
+
+  // False only when `stop` is set (the chunk was not taken). A chunk given up on after
+  // push_bound is counted in stats().dropped and reported, and Push returns true: the worker
+  // goes on, as it would after a loss it cannot repair.
+  bool Push(rollout::TrajectoryChunk chunk) override;
+  transport::TrajectoryWriterStats stats() const { return writer_.stats(); }
+  int matched_readers() const { return writer_.matched_readers(); }
+
+ private:
+  DdsChunkSinkOptions options_;
+  const std::atomic<bool>* stop_;
+  transport::TrajectoryWriter writer_;
+  std::mutex mu_;
+  std::map<std::pair<int32_t, int32_t>, int64_t> next_sequence_;
+};
+
+struct DdsWeightsSourceOptions {
+  std::string experiment;
+  // Parameters a snapshot must have (the model's ParamLayout size); others are refused.
+  int64_t num_params = 0;
+  // Synchronous sampling waits for a newer version; when none came within
+  // max(patience, 3 x the usual wait for one), WaitNewer returns the current one
+  // and, until a newer one comes, returns at once: the actor keeps collecting on it. So a
+  // learner short of data (an actor died) still gets its batch. Zero: wait without a bound.
+  std::chrono::milliseconds patience{5000};
+};
+
+// The newest weights of the weights topic as WeightsSnapshots (copied out of the message
+// once per version). Thread-safe.
+class DdsWeightsSource : public rollout::WeightsSource {
+ public:
+  DdsWeightsSource(transport::Participant& participant, DdsWeightsSourceOptions options);
+
+  std::shared_ptr<const rollout::WeightsSnapshot> Newest() const override;
+  std::shared_ptr<const rollout::WeightsSnapshot> WaitNewer(int64_t version,
+                                                            const std::atomic<bool>& stop) override;
+
+  int matched_writers() const { return reader_.matched_writers(); }
+  int64_t refused() const { return refused_.load(); }  // wrong parameter count
+  int64_t patience_expired() const { return patience_expired_.load(); }
+
+ private:
+  // The snapshot of the reader's newest message (cached per version); nullptr before one.
+  std::shared_ptr<const rollout::WeightsSnapshot> Convert(
+      const std::shared_ptr<const transport::WeightsMessage>& message) const;
+
+  DdsWeightsSourceOptions options_;
+  transport::WeightsReader reader_;
+  mutable std::mutex mu_;
+  mutable std::shared_ptr<const rollout::WeightsSnapshot> cached_;
+  mutable int64_t refused_version_ = -1;
+  mutable std::atomic<int64_t> refused_{0};
+  int64_t patience_spent_on_ = -1;                 // the version WaitNewer stopped waiting beyond
+  std::chrono::duration<double> usual_wait_{0.0};  // moving average of successful waits
+  std::atomic<int64_t> patience_expired_{0};
+};
+
+}  // namespace srmt::dds

@@ -1,0 +1,261 @@
+// RunActorProcess: the worker loop on the main thread, the learner watch and heartbeat on one
+// more.
+#include "actor/process/actor_process.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
+
+#include "actor/dds/dds_seam.hpp"
+#include "actor/dds/episode_metrics.hpp"
+#include "actor/episodes.hpp"
+#include "actor/rollout_worker.hpp"
+#include "common/srmt/model.hpp"
+#include "common/transport/metrics_channel.hpp"
+#include "common/transport/status_channel.hpp"
+#include "env_server/map/rng.hpp"
+#include "learner/trainer/learner_loop.hpp"
+
+namespace srmt::actor {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+namespace tr = srmt::transport;
+
+double Since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// What the watcher thread knows about the learner, shared with the worker loop.
+struct LearnerWatch {
+  std::mutex mu;
+  std::string learner;             // "host:pid" of the learner served now ("" before one is seen)
+  std::atomic<int> generation{0};  // +1 for every new learner process after the first
+  std::atomic<bool> ended{false};
+  std::string reason;
+  std::atomic<bool> session_stop{false};  // the worker's stop flag: ended or a new learner
+
+  void End(const std::string& why) {
+    std::lock_guard lock(mu);
+    if (!ended.load()) reason = why;
+    ended.store(true);
+    session_stop.store(true);
+  }
+};
+
+}  // namespace
+
+ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
+  const config::Config& cfg = o.config;
+  config::Validate(cfg);
+  const model::ModelConfig model_cfg = learner::ModelConfigFrom(cfg);
+  const std::string experiment = o.experiment.empty() ? cfg.experiment.name : o.experiment;
+  const int num_envs = o.num_envs > 0 ? o.num_envs : int(cfg.sampling.num_envs_per_worker);
+  const int num_actors = o.num_actors > 0 ? o.num_actors : int(cfg.sampling.num_workers);
+  const int T = int(cfg.sampling.rollout);
+  const int64_t experience = cfg.sampling.batch_size * cfg.sampling.num_batches_per_epoch;
+  const int64_t per_rollout = int64_t(num_envs) * cfg.env.num_agents * T;
+  const int64_t num_params = int64_t(model::SrmtModel<float>(model_cfg).params().size());
+  std::shared_ptr<const EpisodeSource> episodes = EpisodeSourceFrom(cfg.env);
+
+  RolloutWorkerConfig wc;
+  wc.worker_id = o.worker_id;
+  wc.num_envs = num_envs;
+  wc.rollout = T;
+  wc.reward_scale = cfg.ppo.reward_scale;
+  wc.reward_clip = cfg.ppo.reward_clip;
+  // Synchronous sampling as srmt_train: the fleet's actors together collect one batch per
+  // version (the weights source stops waiting when the others fall silent).
+  wc.rollouts_per_version = cfg.sampling.async_rl ? 0
+                                                  : (experience + per_rollout * num_actors - 1) /
+                                                        (per_rollout * num_actors);
+
+  tr::ParticipantConfig pc;
+  pc.profiles_file = o.profiles_file;
+  pc.domain_id = o.domain_id;
+  pc.name = fmt::format("srmt-actor-{}", o.worker_id);
+  tr::Participant participant(pc);
+  LearnerWatch watch;
+  dds::DdsChunkSink sink(participant,
+                         {experiment, std::chrono::milliseconds(int64_t(o.push_bound_s * 1000))},
+                         &watch.session_stop);
+  tr::StatusWriter status_writer(participant);
+  tr::StatusReader status_reader(participant);
+  tr::MetricsWriter metrics_writer(participant);
+  const tr::ProcessIdentity me = tr::ThisProcess(experiment, "actor");
+
+  ActorProcessResult result;
+  std::atomic<int64_t> agent_steps{0}, version{-1};
+  const auto t0 = Clock::now();
+
+  std::thread watcher([&] {
+    auto last_learner = Clock::now();
+    auto next_heartbeat = Clock::now();
+    int64_t heartbeat = 0;
+    while (!watch.ended.load()) {
+      if (o.stop && o.stop->load()) {
+        watch.End("stopped");
+        break;
+      }
+      if (auto s = status_reader.Take(std::chrono::milliseconds(100));
+          s && s->from.role == "learner" && s->from.experiment == experiment) {
+        const std::string id = fmt::format("{}:{}", s->from.host, s->from.pid);
+        if (s->state == "finished") {
+          if (o.exit_when_learner_finishes) watch.End("learner finished");
+        } else {
+          std::lock_guard lock(watch.mu);
+          if (!watch.learner.empty() && watch.learner != id) {
+            spdlog::info("actor {}: a new learner ({}, was {}): starting over on its weights",
+                         o.worker_id, id, watch.learner);
+            watch.generation.fetch_add(1);
+            watch.session_stop.store(true);
+          }
+          watch.learner = id;
+        }
+        last_learner = Clock::now();
+      }
+      if (Since(last_learner) > o.learner_timeout_s) {
+        watch.End(fmt::format("learner gone (no status for {:.0f} s)", o.learner_timeout_s));
+      }
+      if (Clock::now() >= next_heartbeat) {
+        next_heartbeat = Clock::now() + std::chrono::seconds(1);
+        tr::StatusMessage st;
+        st.from = me;
+        st.state = version.load() < 0 ? "waiting" : "collecting";
+        st.heartbeat = heartbeat++;
+        st.counters = {{"agent_steps", agent_steps.load()},
+                       {"weights_version", version.load()},
+                       {"worker_id", o.worker_id}};
+        try {
+          status_writer.Publish(st);
+        } catch (const std::exception& e) {
+          spdlog::warn("actor {}: status not published: {}", o.worker_id, e.what());
+        }
+      }
+    }
+    watch.session_stop.store(true);
+  });
+
+  auto publish = [&](const tr::MetricsMessage& m) {
+    try {
+      metrics_writer.Publish(m);
+    } catch (const std::exception& e) {
+      spdlog::warn("actor {}: metrics not published: {}", o.worker_id, e.what());
+    }
+  };
+  int64_t steps_before = 0;  // agent-steps of the sessions before this one
+  RolloutTimings total;      // of the finished sessions
+  auto add = [](RolloutTimings& a, const RolloutTimings& b) {
+    a.env += b.env;
+    a.inference += b.inference;
+    a.assembly += b.assembly;
+    a.waiting += b.waiting;
+    a.pushing += b.pushing;
+    a.agent_steps += b.agent_steps;
+    a.chunks += b.chunks;
+  };
+  auto next_progress = Clock::now() + std::chrono::duration<double>(o.progress_every_s);
+  auto next_metrics = Clock::now() + std::chrono::seconds(2);
+  auto report = [&](const RolloutTimings& now_total, bool progress_line) {
+    const double s = Since(t0);
+    const double rate = s > 0 ? double(now_total.agent_steps) / s : 0.0;
+    const tr::TrajectoryWriterStats ws = sink.stats();
+    tr::MetricsMessage m;
+    m.from = me;
+    m.step = now_total.agent_steps;
+    m.values = {{"worker_id", o.worker_id},         {"agent_steps", double(now_total.agent_steps)},
+                {"agent_steps_per_s", rate},        {"weights_version", double(version.load())},
+                {"chunks_sent", double(ws.sent)},   {"chunks_dropped", double(ws.dropped)},
+                {"env_s", now_total.env},           {"inference_s", now_total.inference},
+                {"assembly_s", now_total.assembly}, {"waiting_s", now_total.waiting},
+                {"pushing_s", now_total.pushing}};
+    publish(m);
+    if (progress_line && o.progress) {
+      fmt::print(*o.progress,
+                 "[actor {} {:>6.0f}s] agent-steps {:>10} | {:>7.0f}/s | weights v{} | chunks "
+                 "{} sent {} dropped | time env {:.0f}s infer {:.0f}s wait {:.0f}s push {:.0f}s\n",
+                 o.worker_id, s, now_total.agent_steps, rate, version.load(), ws.sent, ws.dropped,
+                 now_total.env, now_total.inference, now_total.waiting, now_total.pushing);
+      o.progress->flush();
+    }
+  };
+
+  try {
+    while (!watch.ended.load()) {
+      const int generation = watch.generation.load();
+      watch.session_stop.store(false);
+      if (watch.ended.load()) break;
+      if (watch.generation.load() != generation) continue;
+      dds::DdsWeightsSource weights(
+          participant,
+          {experiment, num_params, std::chrono::milliseconds(int64_t(o.sync_patience_s * 1000))});
+      wc.seed = env::DeriveSeed(uint64_t(cfg.experiment.seed),
+                                uint64_t(1000 + o.worker_id + 100003 * result.sessions));
+      RolloutWorker worker(wc, model_cfg, episodes, &sink, &weights);
+      ++result.sessions;
+      bool first = true;
+      while (!watch.session_stop.load() && worker.CollectRollout(watch.session_stop)) {
+        version.store(worker.weights_version());
+        if (first && o.progress) {
+          std::string learner;
+          {
+            std::lock_guard lock(watch.mu);
+            learner = watch.learner;
+          }
+          fmt::print(*o.progress, "[actor {}] session={} learner={} first_weights={}\n",
+                     o.worker_id, result.sessions, learner.empty() ? "?" : learner,
+                     worker.weights_version());
+          o.progress->flush();
+        }
+        first = false;
+        const std::vector<env::EpisodeMetrics> done = worker.DrainEpisodes();
+        result.episodes += int64_t(done.size());
+        RolloutTimings now_total = total;
+        add(now_total, worker.timings());
+        agent_steps.store(now_total.agent_steps);
+        if (!done.empty()) publish(dds::EpisodesMessage(me, now_total.agent_steps, done));
+        if (Clock::now() >= next_metrics || Clock::now() >= next_progress) {
+          const bool line = Clock::now() >= next_progress;
+          report(now_total, line);
+          next_metrics = Clock::now() + std::chrono::seconds(2);
+          if (line)
+            next_progress = Clock::now() + std::chrono::duration<double>(o.progress_every_s);
+        }
+        if (o.max_env_steps > 0 && now_total.agent_steps >= o.max_env_steps) {
+          watch.End("agent-step budget");
+        } else if (o.max_seconds > 0 && Since(t0) >= o.max_seconds) {
+          watch.End("time budget");
+        }
+      }
+      const std::vector<env::EpisodeMetrics> rest = worker.DrainEpisodes();
+      result.episodes += int64_t(rest.size());
+      add(total, worker.timings());
+      steps_before = total.agent_steps;
+    }
+  } catch (...) {
+    watch.End("error");
+    watcher.join();
+    throw;
+  }
+  watch.End("stopped");
+  watcher.join();
+  report(total, true);
+  const tr::TrajectoryWriterStats ws = sink.stats();
+  result.agent_steps = steps_before;
+  result.chunks_sent = ws.sent;
+  result.chunks_dropped = ws.dropped;
+  result.last_version = version.load();
+  result.seconds = Since(t0);
+  {
+    std::lock_guard lock(watch.mu);
+    result.reason = watch.reason;
+  }
+  return result;
+}
+
+}  // namespace srmt::actor

@@ -1,0 +1,50 @@
+// srmt_actor's run: one rollout worker over the DDS seam (actor/dds), a heartbeat on the status
+// topic, finished episodes and timings on the metrics topic, and the learner watched on the
+// status topic: a new learner process (restart) gets a fresh worker on its weights; none for
+// `learner_timeout_s` ends the run.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <ostream>
+#include <string>
+
+#include "common/config/config.hpp"
+
+namespace srmt::actor {
+
+struct ActorProcessOptions {
+  config::Config config;
+  std::string experiment;  // empty: experiment.name
+  int domain_id = 0;
+  std::string profiles_file;  // empty: $SRMT_DDS_PROFILES
+  int worker_id = 0;
+  int num_envs = 0;  // <= 0: sampling.num_envs_per_worker
+  // Actors of the fleet, for synchronous sampling's share of a batch per version
+  // (<= 0: sampling.num_workers).
+  int num_actors = 0;
+  int64_t max_env_steps = 0;               // this actor's agent-steps; <= 0: no bound
+  double max_seconds = 0.0;                // <= 0: no bound
+  double learner_timeout_s = 60.0;         // no learner status for this long ends the run
+  double sync_patience_s = 5.0;            // DdsWeightsSourceOptions::patience
+  bool exit_when_learner_finishes = true;  // a learner announcing "finished" ends the run
+  double push_bound_s = 30.0;              // DdsChunkSinkOptions::push_bound
+  std::ostream* progress = nullptr;
+  double progress_every_s = 10.0;
+  const std::atomic<bool>* stop = nullptr;  // signal handler's flag
+};
+
+struct ActorProcessResult {
+  int64_t agent_steps = 0;
+  int64_t chunks_sent = 0;
+  int64_t chunks_dropped = 0;
+  int64_t episodes = 0;
+  int sessions = 0;  // learners served (1 + restarts seen)
+  int64_t last_version = -1;
+  double seconds = 0.0;
+  std::string reason;  // why it ended: stopped, budget, learner finished, learner gone
+};
+
+ActorProcessResult RunActorProcess(const ActorProcessOptions& options);
+
+}  // namespace srmt::actor

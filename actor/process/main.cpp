@@ -1,0 +1,83 @@
+// srmt_actor: one rollout worker process of the fleet, sending trajectories to srmt_learner
+// and taking its weights over DDS.
+#include <CLI/CLI.hpp>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "actor/process/actor_process.hpp"
+#include "common/config/loader.hpp"
+#include "common/nn/tensor.hpp"
+
+namespace {
+std::atomic<bool> g_stop{false};
+void OnSignal(int) { g_stop.store(true); }
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"SRMT actor: rollout worker over DDS (trajectories out, weights in)"};
+  std::string config_path;
+  std::vector<std::string> overrides;
+  srmt::actor::ActorProcessOptions o;
+  int threads = 0;
+  bool stay = false;
+  std::string run_dir;
+  app.add_option("--config", config_path, "experiment YAML (deploy/configs/...)")->required();
+  app.add_option("--set", overrides, "override key.sub=value (repeatable)");
+  app.add_option("--experiment", o.experiment, "experiment name (default experiment.name)");
+  app.add_option("--domain", o.domain_id, "DDS domain id (one per experiment, 0..232)");
+  app.add_option("--profile", o.profiles_file,
+                 "Fast DDS XML profiles (deploy/profiles/local.xml; default $SRMT_DDS_PROFILES)");
+  app.add_option("--worker-id", o.worker_id, "this actor's worker id (unique in the fleet)")
+      ->required();
+  app.add_option("--envs", o.num_envs, "environments (default sampling.num_envs_per_worker)");
+  app.add_option("--num-actors", o.num_actors,
+                 "actors of the fleet, for the synchronous share of a batch (default "
+                 "sampling.num_workers)");
+  app.add_option("--max-env-steps", o.max_env_steps, "agent-step budget of this actor (0: none)");
+  app.add_option("--max-seconds", o.max_seconds, "time budget (0: none)");
+  app.add_option("--learner-timeout", o.learner_timeout_s,
+                 "seconds without a learner status before giving up");
+  app.add_option("--sync-patience", o.sync_patience_s,
+                 "seconds to wait for newer weights before collecting on the current ones");
+  app.add_flag("--stay", stay, "keep running when the learner announces it finished");
+  app.add_option("--run-dir", run_dir, "folder for this actor's summary (actor-<id>.json)");
+  app.add_option("--threads", threads, "threads of the model's kernels (default: as built)");
+  app.add_option("--progress-every", o.progress_every_s, "seconds between progress lines");
+  CLI11_PARSE(app, argc, argv);
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+  std::signal(SIGPIPE, SIG_IGN);  // a closed progress pipe must not kill the run
+  try {
+    srmt::nn::TuneAllocator();
+    if (threads > 0) srmt::nn::SetNumThreads(threads);
+    o.config = srmt::config::LoadConfigFile(config_path, overrides);
+    o.exit_when_learner_finishes = !stay;
+    o.progress = &std::cout;
+    o.stop = &g_stop;
+    const auto r = srmt::actor::RunActorProcess(o);
+    std::cout << "actor " << o.worker_id << " done (" << r.reason << "): " << r.agent_steps
+              << " agent-steps in " << r.seconds << " s, " << r.chunks_sent << " chunks sent, "
+              << r.chunks_dropped << " dropped, " << r.episodes << " episodes, last weights v"
+              << r.last_version << ", " << r.sessions << " learner session(s)\n";
+    if (!run_dir.empty()) {
+      std::filesystem::create_directories(run_dir);
+      const nlohmann::json j = {
+          {"worker_id", o.worker_id},     {"reason", r.reason},
+          {"agent_steps", r.agent_steps}, {"seconds", r.seconds},
+          {"chunks_sent", r.chunks_sent}, {"chunks_dropped", r.chunks_dropped},
+          {"episodes", r.episodes},       {"last_version", r.last_version},
+          {"sessions", r.sessions}};
+      std::ofstream(std::filesystem::path(run_dir) /
+                    ("actor-" + std::to_string(o.worker_id) + ".json"))
+          << j.dump(2) << "\n";
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "srmt_actor: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

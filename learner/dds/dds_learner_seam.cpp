@@ -1,0 +1,128 @@
+// DdsChunkSource, DdsWeightsPublisher, DdsEpisodeReports.
+#include "learner/dds/dds_learner_seam.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <utility>
+
+#include "actor/dds/chunk_message.hpp"
+#include "actor/dds/episode_metrics.hpp"
+
+namespace srmt::learner {
+
+using Clock = std::chrono::steady_clock;
+
+DdsChunkSource::DdsChunkSource(transport::Participant& participant, ChunkExpectation expected,
+                               const std::atomic<int64_t>* learner_version)
+    : expected_(std::move(expected)),
+      learner_version_(learner_version),
+      reader_(participant),  // no experiment filter: ValidateChunk counts strangers
+      t0_(Clock::now()) {}
+
+void DdsChunkSource::Refuse(const transport::TrajectoryMessage& c, const ChunkVerdict& v) {
+  std::lock_guard lock(mu_);
+  ++stats_.rejected;
+  ++stats_.rejected_by[size_t(v.fault)];
+  const auto now = Clock::now();
+  if (last_log_ != Clock::time_point{} && now - last_log_ < std::chrono::seconds(1)) {
+    ++unlogged_;
+    return;
+  }
+  spdlog::warn("rejected chunk (worker {} env {} sequence {}): {}: {} [{} rejected in all{}]",
+               c.worker_id, c.env_id, c.sequence_number, ChunkFaultName(v.fault), v.detail,
+               stats_.rejected,
+               unlogged_ > 0 ? fmt::format(", {} not logged since the last line", unlogged_) : "");
+  last_log_ = now;
+  unlogged_ = 0;
+}
+
+std::optional<rollout::TrajectoryChunk> DdsChunkSource::Pop(std::chrono::milliseconds timeout) {
+  const auto deadline = Clock::now() + timeout;
+  while (true) {
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
+    auto message = reader_.Take(std::max(left, std::chrono::milliseconds(0)));
+    if (!message) return std::nullopt;
+    const int64_t version = learner_version_->load();
+    const ChunkVerdict verdict = ValidateChunk(*message, expected_, version);
+    if (!verdict.ok()) {
+      Refuse(*message, verdict);
+      if (Clock::now() >= deadline) return std::nullopt;
+      continue;
+    }
+    {
+      std::lock_guard lock(mu_);
+      ++stats_.accepted;
+      const int64_t lag = version - message->weights_version;
+      stats_.lag_sum += lag;
+      stats_.lag_max = std::max(stats_.lag_max, lag);
+      WorkerTraffic& w = stats_.workers[message->worker_id];
+      ++w.chunks;
+      w.agent_steps += int64_t(message->rollout) * message->num_agents;
+      w.last_chunk_s = std::chrono::duration<double>(Clock::now() - t0_).count();
+    }
+    return dds::FromMessage(std::move(*message));
+  }
+}
+
+ChunkSourceStats DdsChunkSource::stats() const {
+  std::lock_guard lock(mu_);
+  return stats_;
+}
+
+DdsWeightsPublisher::DdsWeightsPublisher(transport::Participant& participant,
+                                         std::string experiment, const model::ModelConfig& model)
+    : writer_(participant) {
+  message_.experiment = std::move(experiment);
+  message_.model_config = model.ToJson();
+}
+
+void DdsWeightsPublisher::Publish(int64_t version, const std::vector<float>& params) {
+  message_.version = version;
+  message_.params.assign(params.begin(), params.end());
+  // Before the write: an actor may answer with chunks of this version at once.
+  version_.store(version);
+  writer_.Publish(message_);
+}
+
+DdsEpisodeReports::DdsEpisodeReports(transport::Participant& participant, std::string experiment)
+    : experiment_(std::move(experiment)), reader_(participant), thread_([this] { Run(); }) {}
+
+DdsEpisodeReports::~DdsEpisodeReports() {
+  stop_.store(true);
+  thread_.join();
+}
+
+void DdsEpisodeReports::Run() {
+  constexpr size_t kMaxQueued = 1 << 20;  // a learner that never drains must not grow forever
+  while (!stop_.load()) {
+    auto m = reader_.Take(std::chrono::milliseconds(100));
+    if (!m || m->from.experiment != experiment_ || m->from.role != "actor") continue;
+    if (!m->values.empty() && m->values[0].first == "episodes") {
+      auto episodes = dds::EpisodesOf(*m);
+      if (!episodes) {
+        malformed_.fetch_add(1);
+        continue;
+      }
+      std::lock_guard lock(mu_);
+      if (episodes_.size() + episodes->size() <= kMaxQueued) {
+        episodes_.insert(episodes_.end(), episodes->begin(), episodes->end());
+      }
+      continue;
+    }
+    std::lock_guard lock(mu_);
+    actor_metrics_[fmt::format("{}:{}", m->from.host, m->from.pid)] = std::move(*m);
+  }
+}
+
+std::vector<env::EpisodeMetrics> DdsEpisodeReports::DrainEpisodes() {
+  std::lock_guard lock(mu_);
+  return std::exchange(episodes_, {});
+}
+
+std::map<std::string, transport::MetricsMessage> DdsEpisodeReports::actor_metrics() const {
+  std::lock_guard lock(mu_);
+  return actor_metrics_;
+}
+
+}  // namespace srmt::learner

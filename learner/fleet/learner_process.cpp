@@ -1,0 +1,178 @@
+// RunLearnerProcess: the loop on the calling thread, heartbeat and fleet metrics on another.
+#include "learner/fleet/learner_process.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "common/transport/metrics_channel.hpp"
+#include "common/transport/status_channel.hpp"
+
+namespace srmt::learner {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+namespace tr = srmt::transport;
+
+nlohmann::json ChunkStatsJson(const ChunkSourceStats& s, const tr::TrajectoryReaderStats& r) {
+  nlohmann::json rejected = nlohmann::json::object();
+  for (size_t f = 1; f < s.rejected_by.size(); ++f) {
+    rejected[ChunkFaultName(ChunkFault(f))] = s.rejected_by[f];
+  }
+  nlohmann::json workers = nlohmann::json::object();
+  for (const auto& [id, w] : s.workers) {
+    workers[std::to_string(id)] = {{"chunks", w.chunks}, {"agent_steps", w.agent_steps}};
+  }
+  return {{"accepted_chunks", s.accepted}, {"rejected_chunks", s.rejected},
+          {"rejected_by", rejected},       {"policy_lag_mean", s.lag_mean()},
+          {"policy_lag_max", s.lag_max},   {"workers", workers},
+          {"reader_refused", r.refused},   {"reader_missing", r.missing}};
+}
+
+}  // namespace
+
+LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
+  const config::Config& cfg = o.config;
+  config::Validate(cfg);
+  const model::ModelConfig model_cfg = ModelConfigFrom(cfg);
+  const std::string experiment = o.experiment.empty() ? cfg.experiment.name : o.experiment;
+
+  tr::ParticipantConfig pc;
+  pc.profiles_file = o.profiles_file;
+  pc.domain_id = o.domain_id;
+  pc.name = "srmt-learner";
+  tr::Participant participant(pc);
+  DdsWeightsPublisher weights(participant, experiment, model_cfg);
+  ChunkExpectation expected;
+  expected.experiment = experiment;
+  expected.shape = {int32_t(cfg.sampling.rollout), int32_t(cfg.env.num_agents),
+                    model_cfg.obs_channels,        model_cfg.obs_size,
+                    model_cfg.hidden_size,         model_cfg.history_len,
+                    model_cfg.num_actions};
+  DdsChunkSource chunks(participant, expected, &weights.version());
+  DdsEpisodeReports reports(participant, experiment);
+  tr::StatusWriter status_writer(participant);
+  tr::MetricsWriter metrics_writer(participant);
+  const tr::ProcessIdentity me = tr::ThisProcess(experiment, "learner");
+
+  auto status = [&](const std::string& state, int64_t heartbeat) {
+    const ChunkSourceStats s = chunks.stats();
+    tr::StatusMessage st;
+    st.from = me;
+    st.state = state;
+    st.heartbeat = heartbeat;
+    st.counters = {{"weights_version", weights.version().load()},
+                   {"accepted_chunks", s.accepted},
+                   {"rejected_chunks", s.rejected}};
+    try {
+      status_writer.Publish(st);
+    } catch (const std::exception& e) {
+      spdlog::warn("learner: status not published: {}", e.what());
+    }
+  };
+
+  std::atomic<bool> done{false};
+  const auto t0 = Clock::now();
+  std::thread fleet([&] {
+    int64_t heartbeat = 0;
+    auto next_heartbeat = Clock::now();
+    auto next_metrics = Clock::now() + std::chrono::duration<double>(o.metrics_every_s);
+    auto next_line = Clock::now() + std::chrono::duration<double>(o.progress_every_s);
+    ChunkSourceStats prev;
+    auto prev_t = Clock::now();
+    while (!done.load()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      const auto now = Clock::now();
+      if (now >= next_heartbeat) {
+        status("training", heartbeat++);
+        next_heartbeat = now + std::chrono::seconds(1);
+      }
+      if (now < next_metrics && now < next_line) continue;
+      const ChunkSourceStats s = chunks.stats();
+      const double dt = std::chrono::duration<double>(now - prev_t).count();
+      const int64_t accepted = s.accepted - prev.accepted;
+      const double lag = accepted > 0 ? double(s.lag_sum - prev.lag_sum) / double(accepted) : 0.0;
+      const double elapsed = std::chrono::duration<double>(now - t0).count();
+      tr::MetricsMessage m;
+      m.from = me;
+      m.step = weights.version().load();
+      m.values = {{"weights_version", double(weights.version().load())},
+                  {"policy_lag_mean", lag},
+                  {"policy_lag_max", double(s.lag_max)},
+                  {"accepted_chunks", double(s.accepted)},
+                  {"rejected_chunks", double(s.rejected)}};
+      std::string per_worker;
+      int alive = 0;
+      for (const auto& [id, w] : s.workers) {
+        const auto p = prev.workers.find(id);
+        const int64_t before = p == prev.workers.end() ? 0 : p->second.agent_steps;
+        const double rate = dt > 0 ? double(w.agent_steps - before) / dt : 0.0;
+        m.values.emplace_back(fmt::format("worker.{}.agent_steps_per_s", id), rate);
+        m.values.emplace_back(fmt::format("worker.{}.agent_steps", id), double(w.agent_steps));
+        const bool recent = elapsed - w.last_chunk_s < 10.0;
+        alive += recent;
+        per_worker += fmt::format(" w{} {:.0f}/s{}", id, rate, recent ? "" : " (silent)");
+      }
+      m.values.emplace_back("workers_sending", double(alive));
+      try {
+        metrics_writer.Publish(m);
+      } catch (const std::exception& e) {
+        spdlog::warn("learner: metrics not published: {}", e.what());
+      }
+      if (now >= next_line && o.progress) {
+        fmt::print(*o.progress,
+                   "[fleet {:>6.0f}s] workers sending {} |{} | policy lag {:.2f} (max {}) | "
+                   "version={} accepted={} rejected={} writers={}\n",
+                   elapsed, alive, per_worker.empty() ? " -" : per_worker, lag, s.lag_max,
+                   weights.version().load(), s.accepted, s.rejected, chunks.matched_writers());
+        o.progress->flush();
+        next_line = now + std::chrono::duration<double>(o.progress_every_s);
+      }
+      next_metrics = now + std::chrono::duration<double>(o.metrics_every_s);
+      prev = s;
+      prev_t = now;
+    }
+  });
+
+  LearnerLoopOptions lo;
+  lo.config = cfg;
+  lo.max_env_steps = o.max_env_steps;
+  lo.max_seconds = o.max_seconds;
+  lo.stop_at_csr = o.stop_at_csr;
+  lo.csr_window = o.csr_window;
+  lo.run_dir = o.run_dir;
+  lo.progress = o.progress;
+  lo.progress_every_s = o.progress_every_s;
+  lo.stop = o.stop;
+  LearnerProcessResult result;
+  try {
+    result.loop = RunLearnerLoop(lo, chunks, weights, &reports);
+  } catch (...) {
+    done.store(true);
+    fleet.join();
+    status("failed", -1);
+    throw;
+  }
+  done.store(true);
+  fleet.join();
+  // Actors that see "finished" end their runs; give the sample a moment to reach them.
+  status("finished", -1);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  result.chunks = chunks.stats();
+  result.reader = chunks.reader_stats();
+  result.malformed_episode_samples = reports.malformed();
+  if (!o.run_dir.empty()) {
+    std::ofstream(std::filesystem::path(o.run_dir) / "fleet.json")
+        << ChunkStatsJson(result.chunks, result.reader).dump(2) << '\n';
+  }
+  return result;
+}
+
+}  // namespace srmt::learner

@@ -1,0 +1,45 @@
+// srmt_learner's run: the learner loop (learner/trainer/learner_loop.hpp) over the DDS seam
+// (learner/dds), a heartbeat on the status topic ("training", then "finished"), and fleet
+// metrics (policy lag, per-worker throughput, rejected chunks) on the metrics topic and the
+// progress stream.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <ostream>
+#include <string>
+
+#include "common/config/config.hpp"
+#include "common/transport/trajectory_channel.hpp"
+#include "learner/dds/dds_learner_seam.hpp"
+#include "learner/trainer/learner_loop.hpp"
+
+namespace srmt::learner {
+
+struct LearnerProcessOptions {
+  config::Config config;
+  std::string experiment;  // empty: experiment.name
+  int domain_id = 0;
+  std::string profiles_file;  // empty: $SRMT_DDS_PROFILES
+  // As LearnerLoopOptions (budgets <= 0 take the config's).
+  int64_t max_env_steps = 0;
+  double max_seconds = 0.0;
+  double stop_at_csr = 2.0;
+  int csr_window = 200;
+  std::string run_dir;  // config.yaml, metrics.jsonl, final.safetensors, summary.json, fleet.json
+  std::ostream* progress = nullptr;
+  double progress_every_s = 5.0;
+  double metrics_every_s = 2.0;             // fleet metrics on the metrics topic
+  const std::atomic<bool>* stop = nullptr;  // signal handler's flag
+};
+
+struct LearnerProcessResult {
+  LearnerLoopResult loop;
+  ChunkSourceStats chunks;
+  transport::TrajectoryReaderStats reader;
+  int64_t malformed_episode_samples = 0;
+};
+
+LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& options);
+
+}  // namespace srmt::learner

@@ -1,0 +1,65 @@
+// srmt_learner: the learner process of the fleet: PPO on the trajectories srmt_actor processes
+// send over DDS, weights published back after every update.
+#include <CLI/CLI.hpp>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+
+#include "common/config/loader.hpp"
+#include "common/nn/tensor.hpp"
+#include "learner/fleet/learner_process.hpp"
+
+namespace {
+std::atomic<bool> g_stop{false};
+void OnSignal(int) { g_stop.store(true); }
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"SRMT learner: PPO over trajectories from srmt_actor processes (DDS)"};
+  std::string config_path;
+  std::vector<std::string> overrides;
+  srmt::learner::LearnerProcessOptions o;
+  int threads = 0;
+  app.add_option("--config", config_path, "experiment YAML (deploy/configs/...)")->required();
+  app.add_option("--set", overrides, "override key.sub=value (repeatable)");
+  app.add_option("--experiment", o.experiment, "experiment name (default experiment.name)");
+  app.add_option("--domain", o.domain_id, "DDS domain id (one per experiment, 0..232)");
+  app.add_option("--profile", o.profiles_file,
+                 "Fast DDS XML profiles (deploy/profiles/local.xml; default $SRMT_DDS_PROFILES)");
+  app.add_option("--max-env-steps", o.max_env_steps,
+                 "agent-step budget, counted as chunks arrive (default "
+                 "experiment.train_for_env_steps)");
+  app.add_option("--max-seconds", o.max_seconds,
+                 "time budget (default experiment.train_for_seconds)");
+  app.add_option("--run-dir", o.run_dir,
+                 "run folder: config.yaml, metrics.jsonl, final.safetensors, summary.json, "
+                 "fleet.json");
+  app.add_option("--stop-at-csr", o.stop_at_csr,
+                 "stop once the mean training CSR of the last 200 episodes reaches this");
+  app.add_option("--threads", threads, "threads of the model's kernels (default: as built)");
+  app.add_option("--progress-every", o.progress_every_s, "seconds between progress lines");
+  CLI11_PARSE(app, argc, argv);
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+  std::signal(SIGPIPE, SIG_IGN);  // a closed progress pipe must not kill the run
+  try {
+    srmt::nn::TuneAllocator();
+    if (threads > 0) srmt::nn::SetNumThreads(threads);
+    o.config = srmt::config::LoadConfigFile(config_path, overrides);
+    o.progress = &std::cout;
+    o.stop = &g_stop;
+    const auto r = srmt::learner::RunLearnerProcess(o);
+    const auto& l = r.loop;
+    std::cout << "learner done" << (g_stop.load() ? " (stopped by signal)" : "") << ": "
+              << l.received_samples << " agent-steps in " << l.seconds << " s ("
+              << (l.seconds > 0 ? double(l.received_samples) / l.seconds : 0.0)
+              << " agent-steps/s), " << l.version << " updates, " << r.chunks.accepted
+              << " chunks accepted, " << r.chunks.rejected << " rejected, " << l.dropped_chunks
+              << " dropped for policy lag, policy lag mean " << r.chunks.lag_mean() << "\n";
+    if (!o.run_dir.empty()) std::cout << "final weights: " << o.run_dir << "/final.safetensors\n";
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "srmt_learner: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,26 @@
+# The fleet: chunk validation, chunk <-> message and episode samples (unit); srmt_learner and
+# srmt_actor as real processes over loopback with a hostile publisher (integration).
+add_executable(test_fleet_unit fleet_unit_test.cpp)
+target_link_libraries(test_fleet_unit PRIVATE srmt_learner_dds srmt_actor_dds GTest::gtest_main
+                      srmt_warnings)
+gtest_discover_tests(test_fleet_unit PROPERTIES LABELS unit)
+
+add_executable(fleet_injector fleet_injector.cpp)
+target_link_libraries(fleet_injector PRIVATE srmt_transport CLI11::CLI11 fmt::fmt srmt_warnings)
+
+find_program(SRMT_FASTDDS_TOOL fastdds)
+add_executable(test_fleet fleet_test.cpp)
+target_link_libraries(test_fleet PRIVATE srmt_policy_eval srmt_actor srmt_model srmt_eval
+                      srmt_test_child_process nlohmann_json::nlohmann_json GTest::gtest_main
+                      srmt_warnings)
+add_dependencies(test_fleet srmt_learner_cmd srmt_actor_cmd fleet_injector)
+target_compile_definitions(test_fleet PRIVATE
+  SRMT_LEARNER_BIN="$<TARGET_FILE:srmt_learner_cmd>"
+  SRMT_ACTOR_BIN="$<TARGET_FILE:srmt_actor_cmd>"
+  SRMT_INJECTOR_BIN="$<TARGET_FILE:fleet_injector>"
+  SRMT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/deploy/configs"
+  SRMT_DDS_PROFILES_DIR="${SRMT_DDS_PROFILES_DIR}"
+  $<$<BOOL:${SRMT_FASTDDS_TOOL}>:SRMT_FASTDDS_TOOL="${SRMT_FASTDDS_TOOL}">)
+# One domain per test process; each test under ~2 minutes on 2 cores.
+gtest_discover_tests(test_fleet PROPERTIES LABELS integration TIMEOUT 400
+                     RUN_SERIAL TRUE DISCOVERY_TIMEOUT 60)

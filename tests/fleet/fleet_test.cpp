@@ -1,0 +1,260 @@
+// The fleet as real processes over loopback (local.xml, a DDS domain of this test process):
+// srmt_learner + 2 srmt_actor train Bottleneck short corridors to CSR >= 0.9 (evaluated on the
+// final weights); a SIGKILLed actor leaves the learner training and a restarted one rejoins on
+// the newest weights; malformed chunks from a hostile publisher are refused and counted while
+// training goes on.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "actor/srmt_policy.hpp"
+#include "common/srmt/checkpoint.hpp"
+#include "env_server/eval/eval_sets.hpp"
+#include "env_server/eval/evaluation.hpp"
+#include "tests/transport/child_process.hpp"
+
+namespace srmt {
+namespace {
+
+using srmt::testing::ChildProcess;
+using std::chrono::milliseconds;
+using std::chrono::seconds;
+
+const std::string kLearner = SRMT_LEARNER_BIN;
+const std::string kActor = SRMT_ACTOR_BIN;
+const std::string kInjector = SRMT_INJECTOR_BIN;
+const std::string kConfig = std::string(SRMT_CONFIG_DIR) + "/bottleneck-directional-srmt.yaml";
+const std::string kProfiles = std::string(SRMT_DDS_PROFILES_DIR) + "/local.xml";
+
+// Each test runs in a process of its own (gtest_discover_tests): a domain from the pid, apart
+// from the transport tests' (1 + pid % 230).
+int TestDomain() { return 1 + static_cast<int>((getpid() + 115) % 230); }
+
+void RemoveDomainShmFiles(int domain) {
+  const int first = 7400 + 250 * domain;
+  for (int port = first; port < first + 250; ++port) {
+    const std::string base = "/dev/shm/fastrtps_port" + std::to_string(port);
+    std::error_code ignored;
+    std::filesystem::remove(base, ignored);
+    std::filesystem::remove(base + "_el", ignored);
+    std::filesystem::remove("/dev/shm/sem.fastrtps_port" + std::to_string(port) + "_mutex",
+                            ignored);
+  }
+}
+
+int64_t Int(const std::string& s, int64_t fallback = -1) {
+  try {
+    return s.empty() ? fallback : std::stoll(s);
+  } catch (...) {
+    return fallback;
+  }
+}
+
+// Polls `f` every 200 ms for at most `timeout`.
+template <class F>
+bool Eventually(F f, std::chrono::milliseconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < end) {
+    if (f()) return true;
+    std::this_thread::sleep_for(milliseconds(200));
+  }
+  return f();
+}
+
+class FleetTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() / ("srmt_fleet_" + std::to_string(getpid()));
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+    domain_ = std::to_string(TestDomain());
+  }
+  void TearDown() override {
+    processes_.clear();  // kills whatever still runs
+    if (HasFailure()) {
+      for (const auto& f : std::filesystem::directory_iterator(dir_)) {
+        if (f.path().extension() != ".log") continue;
+        std::ifstream in(f.path());
+        std::cout << "---- " << f.path().filename() << " (last lines)\n";
+        std::vector<std::string> lines;
+        for (std::string l; std::getline(in, l);) lines.push_back(l);
+        for (size_t i = lines.size() > 40 ? lines.size() - 40 : 0; i < lines.size(); ++i)
+          std::cout << lines[i] << "\n";
+      }
+    }
+    std::filesystem::remove_all(dir_);
+    RemoveDomainShmFiles(TestDomain());
+#ifdef SRMT_FASTDDS_TOOL
+    // Segments and port files of processes that did not exit cleanly (the SIGKILLed actor).
+    const std::string clean = std::string(SRMT_FASTDDS_TOOL) + " shm clean > /dev/null 2>&1";
+    EXPECT_EQ(std::system(clean.c_str()), 0);
+#endif
+  }
+
+  // The tests/learning settings; `workers` actors share each version's batch.
+  std::vector<std::string> Common(int workers) const {
+    return {"--config",     kConfig,
+            "--set",        "env.bottleneck_min_length=3",
+            "--set",        "env.bottleneck_max_length=8",
+            "--set",        "sampling.batch_size=2048",
+            "--set",        "sampling.num_batches_per_epoch=4",
+            "--set",        "sampling.num_workers=" + std::to_string(workers),
+            "--set",        "sampling.num_envs_per_worker=32",
+            "--set",        "sampling.shuffle_minibatches=true",
+            "--set",        "experiment.seed=1",
+            "--experiment", "fleet-test",
+            "--domain",     domain_,
+            "--profile",    kProfiles};
+  }
+  ChildProcess& Start(const std::string& log, std::vector<std::string> argv) {
+    processes_.push_back(
+        std::make_unique<ChildProcess>(std::move(argv), (dir_ / (log + ".log")).string()));
+    return *processes_.back();
+  }
+  ChildProcess& Learner(int workers, std::vector<std::string> extra) {
+    std::vector<std::string> argv = {kLearner};
+    for (auto& a : Common(workers)) argv.push_back(a);
+    argv.insert(argv.end(), {"--run-dir", (dir_ / "learner").string(), "--progress-every", "1"});
+    for (auto& a : extra) argv.push_back(a);
+    return Start("learner", argv);
+  }
+  ChildProcess& Actor(int workers, int id, const std::string& log) {
+    std::vector<std::string> argv = {kActor};
+    for (auto& a : Common(workers)) argv.push_back(a);
+    argv.insert(argv.end(),
+                {"--worker-id", std::to_string(id), "--learner-timeout", "30", "--sync-patience",
+                 "2", "--progress-every", "2", "--run-dir", (dir_ / log).string()});
+    return Start(log, argv);
+  }
+  nlohmann::json Json(const std::string& name) const {
+    std::ifstream in(dir_ / "learner" / name);
+    return nlohmann::json::parse(in);
+  }
+
+  std::filesystem::path dir_;
+  std::string domain_;
+  std::vector<std::unique_ptr<ChildProcess>> processes_;
+};
+
+TEST_F(FleetTest, LearnerAndTwoActorsReachCsr90) {
+  ChildProcess& learner = Learner(2, {"--max-env-steps", "1200000", "--max-seconds", "300"});
+  ChildProcess& a0 = Actor(2, 0, "actor0");
+  ChildProcess& a1 = Actor(2, 1, "actor1");
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(learner.Wait(seconds(330)), 0) << learner.Output();
+  const double seconds_taken =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // Actors end when the learner announces it finished.
+  EXPECT_EQ(a0.Wait(seconds(30)), 0) << a0.Output();
+  EXPECT_EQ(a1.Wait(seconds(30)), 0) << a1.Output();
+  EXPECT_TRUE(a0.WaitForOutput("learner finished", milliseconds(10)));
+  const nlohmann::json summary = Json("summary.json");
+  const nlohmann::json fleet = Json("fleet.json");
+  std::cout << "fleet run: " << summary.dump() << "\nchunks: " << fleet.dump() << "\n("
+            << seconds_taken << " s)\n";
+  EXPECT_GE(summary["agent_steps"].get<int64_t>(), 1'200'000);
+  EXPECT_EQ(fleet["rejected_chunks"].get<int64_t>(), 0);
+  EXPECT_EQ(fleet["workers"].size(), 2u);
+
+  const auto model =
+      model::LoadCheckpoint<float>((dir_ / "learner" / "final.safetensors").string());
+  env::EnvConfig base;
+  base.observation_type = env::ObservationType::kSrmt;
+  base.reward_type = env::RewardType::kDirectional;
+  const auto instances = env::BottleneckInstances({3, 4, 5, 6, 7, 8}, 20, base);
+  env::EvalOptions eval;
+  eval.num_threads = 2;
+  auto params = std::make_shared<const std::vector<float>>(model.params());
+  const auto episodes = env::RunEvaluation(
+      instances, actor::SrmtPolicyFactory(model.config(), params, false, /*seed=*/7), eval);
+  env::PrintTable(std::cout, env::Summarize(instances, episodes));
+  double csr = 0.0;
+  for (const auto& e : episodes) csr += e.metrics.csr;
+  csr /= double(episodes.size());
+  std::cout << "evaluation CSR of the fleet's final weights (sampled, L=3..8, 20 seeds): " << csr
+            << "\n";
+  EXPECT_GE(csr, 0.9);
+}
+
+TEST_F(FleetTest, KilledActorLeavesLearnerTrainingAndRestartedActorRejoins) {
+  ChildProcess& learner = Learner(2, {"--max-env-steps", "100000000", "--max-seconds", "150"});
+  Actor(2, 0, "actor0");
+  ChildProcess* a1 = &Actor(2, 1, "actor1");
+  auto version = [&] { return Int(learner.Value("version")); };
+  ASSERT_TRUE(Eventually([&] { return version() >= 3; }, seconds(60))) << learner.Output();
+  a1->Kill();
+  const int64_t at_kill = version();
+  // The survivor alone: after --sync-patience it collects past its share, updates go on.
+  ASSERT_TRUE(Eventually([&] { return version() >= at_kill + 3; }, seconds(60)))
+      << "learner stalled at v" << version() << " after the kill at v" << at_kill;
+  const int64_t at_restart = version();
+  ChildProcess& again = Actor(2, 1, "actor1-restarted");
+  ASSERT_TRUE(again.WaitForOutput("first_weights=", seconds(30))) << again.Output();
+  const int64_t first = Int(again.Value("first_weights"));
+  EXPECT_GE(first, at_restart) << "a late joiner must start on the newest weights";
+  const int64_t at_rejoin = version();
+  ASSERT_TRUE(Eventually([&] { return version() >= at_rejoin + 3; }, seconds(60)));
+  learner.Terminate();
+  EXPECT_EQ(learner.Wait(seconds(30)), 0) << learner.Output();
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "learner" / "final.safetensors"));
+  EXPECT_TRUE(again.WaitForOutput("done (learner finished)", seconds(30))) << again.Output();
+  EXPECT_EQ(again.Wait(seconds(10)), 0);
+  std::ifstream summary_in(dir_ / "actor1-restarted" / "actor-1.json");
+  const nlohmann::json rejoined = nlohmann::json::parse(summary_in);
+  const nlohmann::json fleet = Json("fleet.json");
+  std::cout << "chunks: " << fleet.dump() << "\nkilled at v" << at_kill << ", restarted at v"
+            << at_restart << " (its first weights v" << first << "), final v"
+            << Json("summary.json")["version"] << "\n";
+  std::cout << "restarted actor: " << rejoined.dump() << "\n";
+  EXPECT_GT(rejoined["chunks_sent"].get<int64_t>(), 0);
+  EXPECT_EQ(rejoined["sessions"].get<int64_t>(), 1);
+  EXPECT_GT(fleet["workers"]["1"]["chunks"].get<int64_t>(),
+            rejoined["chunks_sent"].get<int64_t>() - 1);
+  EXPECT_EQ(fleet["rejected_chunks"].get<int64_t>(), 0);
+}
+
+TEST_F(FleetTest, MalformedChunksAreRejectedCountedAndTrainingContinues) {
+  ChildProcess& learner = Learner(1, {"--max-env-steps", "100000000", "--max-seconds", "120"});
+  Actor(1, 0, "actor0");
+  auto version = [&] { return Int(learner.Value("version")); };
+  ASSERT_TRUE(Eventually([&] { return version() >= 2; }, seconds(60))) << learner.Output();
+  ChildProcess& injector =
+      Start("injector", {kInjector, "--profile", kProfiles, "--domain", domain_, "--experiment",
+                         "fleet-test", "--count", "3"});
+  ASSERT_EQ(injector.Wait(seconds(60)), 0) << injector.Output();
+  const int64_t injected = Int(injector.Value("injected"));
+  EXPECT_EQ(injected, 27);
+  ASSERT_TRUE(
+      Eventually([&] { return Int(learner.Value("rejected"), 0) >= injected; }, seconds(20)))
+      << learner.Output();
+  const int64_t after = version();
+  ASSERT_TRUE(Eventually([&] { return version() >= after + 2; }, seconds(60)))
+      << "training stopped after the injection";
+  learner.Terminate();
+  EXPECT_EQ(learner.Wait(seconds(30)), 0) << learner.Output();
+  const nlohmann::json fleet = Json("fleet.json");
+  std::cout << "chunks: " << fleet.dump() << "\n";
+  EXPECT_EQ(fleet["rejected_chunks"].get<int64_t>(), 27);
+  for (const char* kind : {"experiment", "header", "shape", "size", "non_finite", "action", "flag",
+                           "log_prob", "future_version"}) {
+    EXPECT_EQ(fleet["rejected_by"][kind].get<int64_t>(), 3) << kind;
+  }
+  // One log line at once, then at most one a second: far fewer lines than rejections.
+  int lines = 0;
+  std::istringstream out(learner.Output());
+  for (std::string l; std::getline(out, l);) lines += l.find("rejected chunk") != std::string::npos;
+  EXPECT_GE(lines, 1);
+  EXPECT_LT(lines, 27);
+}
+
+}  // namespace
+}  // namespace srmt
