@@ -20,6 +20,9 @@ option(SRMT_BUILD_BENCH "Build the benchmarks" ON)
 # this compile definition, never through the working directory.
 set(SRMT_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Benchmark maps and scenarios")
 get_filename_component(SRMT_DATA_DIR "${SRMT_DATA_DIR}" ABSOLUTE)
+# Programs resolve relative data paths of configs (env.map_list, env.benchmark) against
+# $SRMT_DATA_DIR at run time, else against this build-time default.
+add_compile_definitions(SRMT_DEFAULT_DATA_DIR="${SRMT_DATA_DIR}")
 
 add_library(srmt_warnings INTERFACE)
 target_compile_options(srmt_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow

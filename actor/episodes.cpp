@@ -4,9 +4,12 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cstdlib>
+#include <regex>
 #include <stdexcept>
 
 #include "env_server/map/bottleneck.hpp"
+#include "env_server/map/map_registry.hpp"
 #include "env_server/map/rng.hpp"
 
 namespace srmt::actor {
@@ -55,10 +58,64 @@ Episode BottleneckEpisodes::Make(uint64_t seed) const {
   return ep;
 }
 
+MapListEpisodes::MapListEpisodes(std::vector<std::pair<std::string, env::Grid>> maps,
+                                 env::EnvConfig base)
+    : maps_(std::move(maps)), base_(std::move(base)) {
+  if (maps_.empty()) throw std::invalid_argument("MapListEpisodes: no maps");
+  base_.agents_xy.clear();
+  base_.targets_xy.clear();
+  for (const auto& [name, grid] : maps_) {
+    const auto free = std::count(grid.obstacles().begin(), grid.obstacles().end(), uint8_t{0});
+    if (free < base_.num_agents) {
+      throw std::invalid_argument(
+          fmt::format("MapListEpisodes: map '{}' has {} free cells for {} agents", name, free,
+                      base_.num_agents));
+    }
+  }
+}
+
+Episode MapListEpisodes::Make(uint64_t seed) const {
+  env::Rng rng(env::DeriveSeed(seed, 0));
+  const auto& [name, grid] = maps_[rng.Below(maps_.size())];
+  Episode ep{grid, base_};
+  ep.config.seed = seed;
+  return ep;
+}
+
+std::filesystem::path DataDir() {
+  if (const char* d = std::getenv("SRMT_DATA_DIR"); d && *d) return d;
+#ifdef SRMT_DEFAULT_DATA_DIR
+  return SRMT_DEFAULT_DATA_DIR;
+#else
+  return "../shared/data";
+#endif
+}
+
 std::unique_ptr<EpisodeSource> EpisodeSourceFrom(const config::EnvConfig& env) {
+  if (env.map_source == "map_list") {
+    std::filesystem::path file(env.map_list);
+    if (file.is_relative()) file = DataDir() / file;
+    env::MapRegistry registry;
+    try {
+      registry.LoadFile(file);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument(fmt::format("env.map_list: {}", e.what()));
+    }
+    const std::regex pattern(env.map_name_pattern);
+    std::vector<std::pair<std::string, env::Grid>> maps;
+    for (const std::string& name : registry.Names())
+      if (std::regex_match(name, pattern)) maps.emplace_back(name, registry.Get(name));
+    if (maps.empty()) {
+      throw std::invalid_argument(
+          fmt::format("env.map_name_pattern: '{}' matches none of the {} maps of {}",
+                      env.map_name_pattern, registry.size(), file.string()));
+    }
+    return std::make_unique<MapListEpisodes>(std::move(maps), EnvConfigFrom(env));
+  }
   if (env.map_source != "bottleneck") {
-    throw std::invalid_argument(fmt::format(
-        "env.map_source: training on '{}' is not supported yet (only bottleneck)", env.map_source));
+    throw std::invalid_argument(
+        fmt::format("env.map_source: training on '{}' is not supported (bottleneck or map_list)",
+                    env.map_source));
   }
   if (env.num_agents != 2) {
     throw std::invalid_argument(

@@ -3,7 +3,10 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <memory>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "common/config/config.hpp"
@@ -47,8 +50,30 @@ class BottleneckEpisodes : public EpisodeSource {
   env::EnvConfig base_;
 };
 
-// The episode source an experiment config names. Only env.map_source bottleneck is built
-// here so far; others throw std::invalid_argument naming env.map_source.
+// Episodes on named maps (the reference's lifelong training on the learn-to-follow mazes): each
+// episode draws one map uniformly, then the environment places the agents and goals from the
+// episode seed (POGEMA's placing); the base config's every other setting.
+class MapListEpisodes : public EpisodeSource {
+ public:
+  // `maps` non-empty; every map must have room for base.num_agents agents.
+  MapListEpisodes(std::vector<std::pair<std::string, env::Grid>> maps, env::EnvConfig base);
+  Episode Make(uint64_t seed) const override;
+  size_t num_maps() const { return maps_.size(); }
+  const std::string& map_name(size_t i) const { return maps_[i].first; }
+
+ private:
+  std::vector<std::pair<std::string, env::Grid>> maps_;
+  env::EnvConfig base_;
+};
+
+// The data folder relative config paths resolve against: $SRMT_DATA_DIR, else the build's
+// default (../shared/data beside the checkout).
+std::filesystem::path DataDir();
+
+// The episode source an experiment config names: env.map_source bottleneck (the corridor
+// task) or map_list (env.map_list's maps whose names match env.map_name_pattern). Throws
+// std::invalid_argument naming the env.* key at fault (unknown source, no matching map, a map
+// file that cannot be read).
 std::unique_ptr<EpisodeSource> EpisodeSourceFrom(const config::EnvConfig& env);
 
 }  // namespace srmt::actor
