@@ -2,6 +2,7 @@
 #include "actor/agent_memory.hpp"
 
 #include <algorithm>
+#include <string>
 
 #include "common/util/check.hpp"
 
@@ -46,6 +47,33 @@ void AgentMemory::Update(std::span<const float> new_memory, std::span<const floa
     }
   }
   std::fill(first_step_.begin(), first_step_.end(), uint8_t{0});
+}
+
+void AgentMemory::SaveState(checkpoint::ByteWriter& out) const {
+  out.PutTag("AMEM");
+  out.Put<int32_t>(num_envs_);
+  out.Put<int32_t>(num_agents_);
+  out.Put<int32_t>(hidden_);
+  out.Put<int32_t>(history_len_);
+  out.PutVector(memory_);
+  out.PutVector(history_);
+  out.PutVector(first_step_);
+}
+
+void AgentMemory::LoadState(checkpoint::ByteReader& in) {
+  in.ExpectTag("AMEM");
+  const int32_t e = in.Get<int32_t>(), a = in.Get<int32_t>(), h = in.Get<int32_t>(),
+                l = in.Get<int32_t>();
+  if (e != num_envs_ || a != num_agents_ || h != hidden_ || l != history_len_) {
+    throw checkpoint::CheckpointError(
+        in.what() + ": agent memory of " + std::to_string(e) + " envs x " + std::to_string(a) +
+        " agents, H " + std::to_string(h) + ", L " + std::to_string(l) + "; this worker has " +
+        std::to_string(num_envs_) + " x " + std::to_string(num_agents_) + ", H " +
+        std::to_string(hidden_) + ", L " + std::to_string(history_len_));
+  }
+  memory_ = in.GetVector<float>(memory_.size(), "memory");
+  history_ = in.GetVector<float>(history_.size(), "history");
+  first_step_ = in.GetVector<uint8_t>(first_step_.size(), "first_step");
 }
 
 }  // namespace srmt::actor

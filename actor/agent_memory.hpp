@@ -6,6 +6,8 @@
 #include <span>
 #include <vector>
 
+#include "common/checkpoint/byte_io.hpp"
+
 namespace srmt::actor {
 
 class AgentMemory {
@@ -33,6 +35,11 @@ class AgentMemory {
   std::span<const float> history() const { return history_; }          // (E,A,L,H) oldest first
   std::span<const uint8_t> first_step() const { return first_step_; }  // (E,A)
   std::span<const int32_t> group() const { return group_; }            // (E*A) row -> env
+
+  // Checkpoints: the sizes, memory, history and first_step flags. LoadState throws
+  // CheckpointError when the saved sizes differ from this object's.
+  void SaveState(checkpoint::ByteWriter& out) const;
+  void LoadState(checkpoint::ByteReader& in);
 
  private:
   int num_envs_, num_agents_, hidden_, history_len_;

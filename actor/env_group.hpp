@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "actor/episodes.hpp"
+#include "common/checkpoint/byte_io.hpp"
 #include "env_server/env/environment.hpp"
 #include "env_server/env/metrics.hpp"
 #include "env_server/map/distance.hpp"
@@ -45,6 +46,20 @@ class EnvGroup {
   std::span<const uint8_t> episode_done() const { return episode_done_; }  // (E)
   std::span<const env::EpisodeMetrics> last_metrics() const { return last_metrics_; }  // (E)
   std::span<const int64_t> episodes() const { return episodes_; }                      // (E)
+  // The seed env i's current episode was made from, and the actions taken in it so far
+  // ((steps, A), step-major).
+  uint64_t episode_seed(int i) const { return episode_seeds_[size_t(i)]; }
+  std::span<const int32_t> action_log(int i) const { return action_logs_[size_t(i)]; }
+
+  // Checkpoints without the environments' internals: the seed generators, each episode's
+  // seed and action log, the episode counters, last metrics, done flags and the output
+  // buffers. LoadState rebuilds each env's episode from its seed and replays its actions
+  // (environments are deterministic), then checks that the replay reproduces the saved
+  // observations and active flags; it throws CheckpointError when the sizes differ or the
+  // state does not replay (another map source or environment version), leaving this group
+  // unchanged.
+  void SaveState(checkpoint::ByteWriter& out) const;
+  void LoadState(checkpoint::ByteReader& in);
 
  private:
   env::StepOutput OutputOf(int i);
@@ -63,6 +78,8 @@ class EnvGroup {
   std::vector<uint8_t> episode_done_;                     // (E)
   std::vector<env::EpisodeMetrics> last_metrics_;         // (E)
   std::vector<int64_t> episodes_;                         // (E)
+  std::vector<uint64_t> episode_seeds_;                   // (E)
+  std::vector<std::vector<int32_t>> action_logs_;         // (E)(steps*A)
 };
 
 }  // namespace srmt::actor

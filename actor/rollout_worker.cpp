@@ -2,7 +2,10 @@
 #include "actor/rollout_worker.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
+#include <stdexcept>
+#include <string>
 
 #include "actor/action_sampling.hpp"
 #include "common/util/check.hpp"
@@ -58,11 +61,15 @@ std::vector<env::EpisodeMetrics> RolloutWorker::DrainEpisodes() {
   return out;
 }
 
-bool RolloutWorker::UpdateWeights(const std::atomic<bool>& stop) {
+bool RolloutWorker::MustWaitForWeights() const {
+  return version_ < 0 || weights_stale_ ||
+         (config_.rollouts_per_version > 0 && rollouts_on_version_ >= config_.rollouts_per_version);
+}
+
+bool RolloutWorker::UpdateWeights(const std::atomic<bool>& stop,
+                                  std::unique_lock<std::mutex>& rollout_lock) {
   std::shared_ptr<const rollout::WeightsSnapshot> snap;
-  const bool must_wait = version_ < 0 || (config_.rollouts_per_version > 0 &&
-                                          rollouts_on_version_ >= config_.rollouts_per_version);
-  if (must_wait) {
+  if (MustWaitForWeights()) {
     const auto t0 = Clock::now();
     snap = weights_->WaitNewer(version_, stop);
     std::lock_guard lock(stats_mu_);
@@ -71,13 +78,16 @@ bool RolloutWorker::UpdateWeights(const std::atomic<bool>& stop) {
     snap = weights_->Newest();
   }
   if (stop.load()) return false;
+  // Waiting happens outside the lock (SaveState may run meanwhile); the rollout starts here.
+  rollout_lock = std::unique_lock(rollout_mu_);
   if (snap && snap->version > version_) {
     SRMT_CHECK_EQ(snap->params.size(), model_.params().size());
     std::copy(snap->params.begin(), snap->params.end(), model_.params().begin());
     version_ = snap->version;
     rollouts_on_version_ = 0;
+    weights_stale_ = false;
   }
-  return version_ >= 0;
+  return version_ >= 0 && !weights_stale_;
 }
 
 void RolloutWorker::RecordInputs(int t) {
@@ -102,7 +112,8 @@ void RolloutWorker::RecordInputs(int t) {
 }
 
 bool RolloutWorker::CollectRollout(const std::atomic<bool>& stop) {
-  if (!UpdateWeights(stop)) return false;
+  std::unique_lock<std::mutex> rollout_lock;
+  if (!UpdateWeights(stop, rollout_lock)) return false;
   const rollout::ChunkShape shape = chunk_shape();
   const int E = envs_.num_envs(), A = envs_.num_agents(), T = config_.rollout;
   const int N = shape.num_actions;
@@ -200,6 +211,71 @@ bool RolloutWorker::CollectRollout(const std::atomic<bool>& stop) {
   timings_.chunks += local.chunks;
   finished_.insert(finished_.end(), finished.begin(), finished.end());
   return open && !stop.load();
+}
+
+void RolloutWorker::SaveState(checkpoint::ByteWriter& out) const {
+  std::lock_guard rollout_lock(rollout_mu_);
+  out.PutTag("RWRK");
+  out.Put<int32_t>(config_.worker_id);
+  out.Put<int32_t>(config_.num_envs);
+  out.Put<int32_t>(config_.rollout);
+  for (uint64_t w : action_rng_.state()) out.Put(w);
+  out.Put(version_);
+  out.Put(rollouts_on_version_);
+  out.Put(sequence_);
+  {
+    std::lock_guard lock(stats_mu_);
+    for (double x :
+         {timings_.env, timings_.inference, timings_.assembly, timings_.waiting, timings_.pushing})
+      out.Put(x);
+    for (int64_t x : {timings_.env_steps, timings_.agent_steps, timings_.chunks}) out.Put(x);
+  }
+  // A worker that will wait for newer weights needs none of its own: that keeps the state
+  // small (the weights are the learner's previous version, which a resumed run replaces).
+  const bool with_weights = !MustWaitForWeights();
+  out.Put<uint8_t>(with_weights ? 1 : 0);
+  if (with_weights) out.PutVector(model_.params());
+  envs_.SaveState(out);
+  memory_.SaveState(out);
+}
+
+void RolloutWorker::LoadState(checkpoint::ByteReader& in) {
+  std::lock_guard rollout_lock(rollout_mu_);
+  in.ExpectTag("RWRK");
+  const int32_t id = in.Get<int32_t>(), e = in.Get<int32_t>(), t = in.Get<int32_t>();
+  if (id != config_.worker_id || e != config_.num_envs || t != config_.rollout) {
+    throw checkpoint::CheckpointError(
+        in.what() + ": the state of worker " + std::to_string(id) + " (" + std::to_string(e) +
+        " envs, rollout " + std::to_string(t) + ") does not fit worker " +
+        std::to_string(config_.worker_id) + " (" + std::to_string(config_.num_envs) +
+        " envs, rollout " + std::to_string(config_.rollout) + ")");
+  }
+  std::array<uint64_t, 4> rng;
+  for (uint64_t& w : rng) w = in.Get<uint64_t>();
+  const int64_t version = in.Get<int64_t>(), on_version = in.Get<int64_t>(),
+                sequence = in.Get<int64_t>();
+  RolloutTimings tm;
+  for (double* x : {&tm.env, &tm.inference, &tm.assembly, &tm.waiting, &tm.pushing})
+    *x = in.Get<double>();
+  for (int64_t* x : {&tm.env_steps, &tm.agent_steps, &tm.chunks}) *x = in.Get<int64_t>();
+  const bool with_weights = in.Get<uint8_t>() != 0;
+  std::vector<float> params;
+  if (with_weights) params = in.GetVector<float>(model_.params().size(), "worker weights");
+  envs_.LoadState(in);
+  memory_.LoadState(in);
+  try {
+    action_rng_.set_state(rng);
+  } catch (const std::invalid_argument& err) {
+    throw checkpoint::CheckpointError(in.what() + ": " + err.what());
+  }
+  version_ = version;
+  rollouts_on_version_ = on_version;
+  sequence_ = sequence;
+  if (with_weights) std::copy(params.begin(), params.end(), model_.params().begin());
+  weights_stale_ = !with_weights && version_ >= 0;
+  std::lock_guard lock(stats_mu_);
+  timings_ = tm;
+  finished_.clear();
 }
 
 void RolloutWorker::Run(const std::atomic<bool>& stop) {

@@ -14,6 +14,7 @@
 #include "actor/episodes.hpp"
 #include "actor/rollout/seam.hpp"
 #include "actor/rollout/trajectory.hpp"
+#include "common/checkpoint/byte_io.hpp"
 #include "common/srmt/model.hpp"
 #include "env_server/env/metrics.hpp"
 #include "env_server/map/rng.hpp"
@@ -68,8 +69,25 @@ class RolloutWorker {
   // Metrics of the episodes finished since the last call (thread-safe).
   std::vector<env::EpisodeMetrics> DrainEpisodes();
 
+  // Checkpoints. SaveState waits until the worker is between rollouts (CollectRollout holds
+  // a lock from after its weights update until its chunks are pushed and its episodes
+  // recorded), so the state is a rollout boundary: in synchronous mode, once a worker has
+  // used up its rollouts on a version it waits for newer weights and the state is exactly
+  // where it stopped. It holds the action generator, weights version, rollout and sequence
+  // counters, timings, the environments (EnvGroup::SaveState), every agent's memory and, only
+  // when the next rollout would run on the current weights, those weights. Episodes not yet
+  // drained are not part of it: drain after SaveState. Thread-safe against CollectRollout;
+  // do not call it from the worker's own thread.
+  void SaveState(checkpoint::ByteWriter& out) const;
+  // Before the worker runs: restores a SaveState of a worker of the same id and sizes; a
+  // state saved without weights makes the next rollout wait for weights newer than the
+  // saved version. Throws CheckpointError on a mismatch or a state that does not replay.
+  void LoadState(checkpoint::ByteReader& in);
+
  private:
-  bool UpdateWeights(const std::atomic<bool>& stop);
+  // Takes the newest weights (waiting when MustWaitForWeights), then locks rollout_lock.
+  bool UpdateWeights(const std::atomic<bool>& stop, std::unique_lock<std::mutex>& rollout_lock);
+  bool MustWaitForWeights() const;
   void RecordInputs(int t);  // the model inputs of step t into every env's chunk
 
   RolloutWorkerConfig config_;
@@ -82,6 +100,9 @@ class RolloutWorker {
   int64_t version_ = -1;
   int64_t rollouts_on_version_ = 0;
   int64_t sequence_ = 0;
+  bool weights_stale_ = false;  // restored without weights: wait for newer ones
+  // Held by CollectRollout from after its weights update until its chunks are pushed.
+  mutable std::mutex rollout_mu_;
   std::vector<rollout::TrajectoryChunk> chunks_;  // (E) the chunks being filled
 
   // Step buffers, row r = env * A + agent.

@@ -101,7 +101,7 @@ void conv3x3_backward(T* dinp, T* dweight, T* dbias, const T* dout, const T* inp
       im2col(col.data(), inp, b0, nb, H, W, C);
       dwp.noalias() += g.transpose() * CMapMat<T>(col.data(), nb * HW, K);
     }
-    if (dbias) MapRow<T>(dbias, OC) += g.colwise().sum();
+    if (dbias) add_column_sums(dbias, dout + b0 * HW * OC, nb * HW, OC);
     if (dinp) {
       // dinp is dout convolved with the flipped, transposed filter: one more im2col GEMM of
       // depth 9*OC (GEMM-friendly), instead of a depth-OC GEMM and a 9x scatter-add.

@@ -39,7 +39,7 @@ void linear_backward(T* dinp, T* dweight, T* dbias, const T* dout, const T* inp,
   CMapMat<T> g(dout, N, OC);
   if (dinp) MapMat<T>(dinp, N, C).noalias() += g * CMapMat<T>(weight, OC, C);
   if (dweight) MapMat<T>(dweight, OC, C).noalias() += g.transpose() * CMapMat<T>(inp, N, C);
-  if (dbias) MapRow<T>(dbias, OC) += g.colwise().sum();
+  if (dbias) add_column_sums(dbias, dout, N, OC);
 }
 
 template <typename T>
@@ -56,7 +56,7 @@ void conv1d_backward(T* dinp, T* dweight, T* dbias, const T* dout, const T* inp,
   CMapMat<T> g(dout, N, OC);
   if (dinp) MapMat<T>(dinp, N, C).noalias() += g * CMapMat<T>(weight, C, OC).transpose();
   if (dweight) MapMat<T>(dweight, C, OC).noalias() += CMapMat<T>(inp, N, C).transpose() * g;
-  if (dbias) MapRow<T>(dbias, OC) += g.colwise().sum();
+  if (dbias) add_column_sums(dbias, dout, N, OC);
 }
 
 template <typename T>

@@ -23,6 +23,18 @@ using MapRow = Eigen::Map<Eigen::Matrix<T, 1, Eigen::Dynamic>>;
 template <typename T>
 using CMapRow = Eigen::Map<const Eigen::Matrix<T, 1, Eigen::Dynamic>>;
 
+// dst(OC) += the column sums of g (N,OC), each column summed in row order. Eigen's
+// `MapRow(dst) += g.colwise().sum()` vectorises from dst's first aligned element, so its
+// rounding depends on where dst lies in memory; parameter gradients must not (a resumed run
+// reproduces an uninterrupted one bitwise).
+template <typename T>
+void add_column_sums(T* dst, const T* g, int64_t N, int64_t OC) {
+  for (int64_t r = 0; r < N; ++r) {
+    const T* row = g + r * OC;
+    for (int64_t c = 0; c < OC; ++c) dst[c] += row[c];
+  }
+}
+
 // Threads the model may use (its row workers, and Eigen's GEMMs outside them); 1, the
 // default, disables threading. Other OpenMP users in the process are not affected.
 void SetNumThreads(int n);

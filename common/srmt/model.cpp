@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 
 #include "common/nn/attention.hpp"
@@ -26,13 +27,31 @@ using nn::MapRow;
 
 namespace {
 
+// Buffers are used from a 64-byte aligned start: Eigen's vectorised reductions (LayerNorm
+// means, attention dot products) peel scalars up to an aligned address, so their rounding
+// would otherwise depend on where the allocator put a buffer, i.e. on the history of calls
+// and allocations; with a fixed alignment a model computes bitwise the same outputs for the
+// same inputs in any process (exact resume from checkpoints relies on it).
+template <typename T>
+constexpr int64_t kAlignPad = 64 / int64_t(sizeof(T));
+
+template <typename T>
+T* Aligned64(std::vector<T>& v) {
+  const auto addr = reinterpret_cast<uintptr_t>(v.data());
+  return v.data() + ((64 - addr % 64) % 64) / sizeof(T);
+}
+template <typename T>
+const T* Aligned64(const std::vector<T>& v) {
+  return Aligned64(const_cast<std::vector<T>&>(v));
+}
+
 // Hands out consecutive slices of one buffer; a measuring pass first sizes it.
 template <typename T>
 struct Arena {
   std::vector<T>* buf = nullptr;
   int64_t used = 0;
   T* Take(int64_t n) {
-    T* p = buf ? buf->data() + used : nullptr;
+    T* p = buf ? Aligned64(*buf) + used : nullptr;
     used += n;
     return p;
   }
@@ -231,7 +250,8 @@ void Plan(std::vector<T>& buf, Acts<T>& a, const ModelConfig& c, int64_t n, int6
           int64_t N, bool dropout) {
   Arena<T> measure;
   PlanActs(measure, a, c, n, na, nb, N, dropout);
-  if (static_cast<int64_t>(buf.size()) < measure.used) buf.resize(measure.used);
+  if (static_cast<int64_t>(buf.size()) < measure.used + kAlignPad<T>)
+    buf.resize(measure.used + kAlignPad<T>);
   Arena<T> real{&buf, 0};
   PlanActs(real, a, c, n, na, nb, N, dropout);
 }
@@ -307,8 +327,8 @@ void SrmtModel<T>::InitWeights(uint64_t seed) {
 template <typename T>
 void SrmtModel<T>::SharedKvForward(const StepBatch<T>& b) {
   const int64_t H = cfg_.hidden_size, GN = b.num_groups * b.shared_size;
-  kvc_.resize(GN * 2 * H);
-  nn::conv1d_forward(kvc_.data(), b.shared_memory, params_.data() + off_->xc_attn_w,
+  kvc_.resize(GN * 2 * H + kAlignPad<T>);
+  nn::conv1d_forward(Aligned64(kvc_), b.shared_memory, params_.data() + off_->xc_attn_w,
                      params_.data() + off_->xc_attn_b, GN, H, 2 * H);
 }
 
@@ -421,7 +441,7 @@ void SrmtModel<T>::ChunkForward(const StepBatch<T>& b, int64_t row0, int64_t n,
                               c.layer_norm_eps);
         nn::conv1d_forward(g.qc, g.lnc, P(xq_w), P(xq_b), R * S, H, H);
         nn::AttentionShape xs{R, S, N, H, NH, H, S * H, 2 * H, N * 2 * H};
-        nn::attention_forward(g.ca, g.catt, g.cattm, g.qc, kvc_.data(), kvc_.data() + H,
+        nn::attention_forward(g.ca, g.catt, g.cattm, g.qc, Aligned64(kvc_), Aligned64(kvc_) + H,
                               ws.set_a.data(), static_cast<const int32_t*>(nullptr), xs, p, rng);
         nn::conv1d_forward(g.cp, g.ca, P(xproj_w), P(xproj_b), R * S, H, H);
         if (drop) nn::dropout_forward(g.cp, g.cpm, g.cp, R * S * H, p, *rng);
@@ -549,7 +569,7 @@ void SrmtModel<T>::ChunkBackward(const StepBatch<T>& b, int64_t row0, int64_t n,
         nn::conv1d_backward(dg.ca, G(xproj_w), G(xproj_b), dg.cp, g.ca, P(xproj_w), R * S, H, H);
         nn::AttentionShape xs{R, S, N, H, NH, H, S * H, 2 * H, N * 2 * H};
         nn::attention_backward(dg.qc, ws.dkvc.data(), ws.dkvc.data() + H, dg.ca, g.catt, g.cattm,
-                               g.qc, kvc_.data(), kvc_.data() + H, ws.set_a.data(),
+                               g.qc, Aligned64(kvc_), Aligned64(kvc_) + H, ws.set_a.data(),
                                static_cast<const int32_t*>(nullptr), xs);
         nn::conv1d_backward(dg.lnc, G(xq_w), G(xq_b), dg.qc, g.lnc, P(xq_w), R * S, H, H);
         nn::layernorm_backward(dg.h1, G(lnx_w), G(lnx_b), dg.lnc, g.h1, P(lnx_w), g.lnc_m, g.lnc_r,
@@ -569,8 +589,8 @@ void SrmtModel<T>::ChunkBackward(const StepBatch<T>& b, int64_t row0, int64_t n,
       CMapMat<T> dq(dg.q, R * S, H), dkv(dg.kv, R * Tk, 2 * H);
       dwc.leftCols(H).noalias() += CMapMat<T>(g.lnsel, R * S, H).transpose() * dq;
       dwc.rightCols(2 * H).noalias() += CMapMat<T>(g.ln1, R * Tk, H).transpose() * dkv;
-      MapRow<T>(G(cattn_b), H) += dq.colwise().sum();
-      MapRow<T>(G(cattn_b) + H, 2 * H) += dkv.colwise().sum();
+      nn::add_column_sums(G(cattn_b), dg.q, R * S, H);
+      nn::add_column_sums(G(cattn_b) + H, dg.kv, R * Tk, 2 * H);
       MapMat<T>(dg.lnsel, R * S, H).noalias() = dq * wc.leftCols(H).transpose();
       MapMat<T>(dg.ln1, R * Tk, H).noalias() = dkv * wc.rightCols(2 * H).transpose();
       for (int64_t i = 0; i < R; ++i)

@@ -3,7 +3,9 @@
 // std:: distributions are implementation-defined and are never used.
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <stdexcept>
 
 namespace srmt::env {
 
@@ -62,6 +64,16 @@ class Rng {
   double Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
 
   bool Bernoulli(double p) { return Uniform() < p; }
+
+  // The four state words, for checkpoints: set_state(state()) continues the same stream.
+  std::array<uint64_t, 4> state() const { return {s_[0], s_[1], s_[2], s_[3]}; }
+  // Throws std::invalid_argument on the all-zero state (xoshiro's one fixed point, which no
+  // seed produces).
+  void set_state(const std::array<uint64_t, 4>& state) {
+    if ((state[0] | state[1] | state[2] | state[3]) == 0)
+      throw std::invalid_argument("Rng::set_state: the all-zero state is not a valid state");
+    for (size_t i = 0; i < 4; ++i) s_[i] = state[i];
+  }
 
  private:
   static uint64_t Rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <iterator>
 #include <mutex>
+#include <sstream>
 #include <stdexcept>
 #include <tuple>
 
@@ -264,8 +265,11 @@ TrainStats PpoLearner::Train() {
       }
       const int64_t mb_sets = CompactSharedMemory(mb_group, chunks, T + 1, A * H, mb_shared, remap);
       const PpoAdvantageNorm norm = ppo_advantage_norm(mb_adv.data(), mb_valid.data(), B);
-      PpoLossSums sums;
-      std::mutex sums_mu;
+      // Each chunk's sums are kept by its first row and added in row order afterwards: the
+      // workers finish in any order, and floating-point sums in arrival order would make the
+      // KL (and so the adaptive lr) differ in the last bits from run to run.
+      std::vector<std::pair<int64_t, PpoLossSums>> parts;
+      std::mutex parts_mu;
       auto loss = [&](int64_t r0, int64_t n, const float* logits, const float* value,
                       float* d_logits, float* d_value) {
         std::fill_n(d_logits, n * N, 0.0f);
@@ -275,8 +279,25 @@ TrainStats PpoLearner::Train() {
             part, d_logits, d_value, logits, value, mb_actions.data() + r0, mb_lp.data() + r0,
             mb_logits.data() + r0 * N, mb_values.data() + r0, mb_adv.data() + r0,
             mb_ret.data() + r0, mb_valid.data() + r0, norm, config_.loss, n, N);
-        std::lock_guard lock(sums_mu);
-        if (part.num_valid == 0) return;
+        std::lock_guard lock(parts_mu);
+        parts.emplace_back(r0, part);
+      };
+      model::StepBatch<float> batch{B,
+                                    mb_obs.data(),
+                                    mb_mem.data(),
+                                    mb_hist.data(),
+                                    mb_first.data(),
+                                    mb_shared.data(),
+                                    mb_sets,
+                                    A,
+                                    mb_group.data()};
+      model_.ZeroGrads();
+      model_.TrainStep(batch, loss, config_.dropout, &rng_);
+      std::sort(parts.begin(), parts.end(),
+                [](const auto& a, const auto& b) { return a.first < b.first; });
+      PpoLossSums sums;
+      for (const auto& [r0, part] : parts) {
+        if (part.num_valid == 0) continue;
         if (sums.num_valid == 0) {
           sums.kl_max = part.kl_max;
           sums.ratio_min = part.ratio_min;
@@ -293,18 +314,7 @@ TrainStats PpoLearner::Train() {
         sums.clipped += part.clipped;
         sums.ratio_dev += part.ratio_dev;
         sums.num_valid += part.num_valid;
-      };
-      model::StepBatch<float> batch{B,
-                                    mb_obs.data(),
-                                    mb_mem.data(),
-                                    mb_hist.data(),
-                                    mb_first.data(),
-                                    mb_shared.data(),
-                                    mb_sets,
-                                    A,
-                                    mb_group.data()};
-      model_.ZeroGrads();
-      model_.TrainStep(batch, loss, config_.dropout, &rng_);
+      }
       st.loss = ppo_loss_stats(sums, norm, config_.loss);
       st.grad_norm =
           config_.max_grad_norm > 0
@@ -325,6 +335,62 @@ TrainStats PpoLearner::Train() {
   st.lr = scheduler_.lr();
   st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
   return st;
+}
+
+PpoLearnerState PpoLearner::ExportState() const {
+  PpoLearnerState s;
+  s.params = model_.params();
+  // nn::Adam offers its moments only through non-const accessors; they are only read here.
+  auto& adam = const_cast<nn::Adam<float>&>(adam_);
+  s.adam_m = adam.m();
+  s.adam_v = adam.v();
+  s.adam_step = adam_.step();
+  s.scheduler = scheduler_.ToJson();
+  s.returns_normalizer = returns_normalizer_.state();
+  std::ostringstream rng;
+  rng << rng_;
+  s.rng = rng.str();
+  s.version = version_;
+  s.dropped_chunks = dropped_chunks_;
+  s.dropped_samples = dropped_samples_;
+  s.held_chunks = int64_t(held_.size());
+  s.held_samples = held_samples();
+  return s;
+}
+
+void PpoLearner::ImportState(const PpoLearnerState& s) {
+  const size_t n = model_.params().size();
+  if (s.params.size() != n || s.adam_m.size() != n || s.adam_v.size() != n) {
+    throw std::invalid_argument(
+        fmt::format("learner state: {} parameters and Adam moments of {} and {}, the model has {}",
+                    s.params.size(), s.adam_m.size(), s.adam_v.size(), n));
+  }
+  if (s.adam_step < 0 || s.version < 0 || s.dropped_chunks < 0 || s.dropped_samples < 0 ||
+      s.held_chunks < 0 || s.held_samples < 0)
+    throw std::invalid_argument("learner state: a negative step, version or counter");
+  LrScheduler scheduler(config_.lr);
+  scheduler.LoadJson(s.scheduler);
+  RunningMeanStd normalizer = returns_normalizer_;
+  normalizer.set_state(s.returns_normalizer);
+  std::mt19937_64 rng;
+  std::istringstream rng_text(s.rng);
+  rng_text >> rng;
+  if (rng_text.fail()) throw std::invalid_argument("learner state: malformed generator state");
+  std::copy(s.params.begin(), s.params.end(), model_.params().begin());
+  adam_.m() = s.adam_m;
+  adam_.v() = s.adam_v;
+  adam_.set_step(s.adam_step);
+  scheduler_ = std::move(scheduler);
+  returns_normalizer_ = normalizer;
+  rng_ = rng;
+  version_ = s.version;
+  // Chunks held after an update were collected with the previous weights: with
+  // max_policy_lag 1 (every shipped config) the next update drops them anyway, so a resumed
+  // learner counts them as dropped instead of saving them. With a larger lag this loses
+  // those samples, which changes nothing but their use in the next update.
+  dropped_chunks_ = s.dropped_chunks + s.held_chunks;
+  dropped_samples_ = s.dropped_samples + s.held_samples;
+  held_.clear();
 }
 
 }  // namespace srmt::learner

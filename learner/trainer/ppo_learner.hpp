@@ -6,7 +6,9 @@
 
 #include <cstdint>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "actor/rollout/trajectory.hpp"
@@ -56,6 +58,21 @@ struct TrainStats {
   double prepare_seconds = 0.0;  // layout, bootstrap values, GAE
 };
 
+// Everything an update depends on besides the chunks, for checkpoints: ImportState of an
+// ExportState continues bitwise as if the learner had never stopped.
+struct PpoLearnerState {
+  std::vector<float> params;  // the model's, in its layout order
+  std::vector<float> adam_m, adam_v;
+  int64_t adam_step = 0;
+  nlohmann::json scheduler;  // LrScheduler::ToJson
+  RunningMeanStdState returns_normalizer;
+  std::string rng;  // the dropout / minibatch-shuffle generator (std::mt19937_64 text form)
+  int64_t version = 0;
+  int64_t dropped_chunks = 0, dropped_samples = 0;
+  // Chunks still held at export (they are not saved).
+  int64_t held_chunks = 0, held_samples = 0;
+};
+
 class PpoLearner {
  public:
   // Initialises the model's weights from config.seed (the reference initialisation).
@@ -77,6 +94,11 @@ class PpoLearner {
   model::SrmtModel<float>& model() { return model_; }
   const LrScheduler& scheduler() const { return scheduler_; }
   const PpoLearnerConfig& config() const { return config_; }
+
+  PpoLearnerState ExportState() const;
+  // Replaces the whole state (the held chunks are discarded); throws std::invalid_argument
+  // when the state does not fit this learner's model or scheduler, leaving it unchanged.
+  void ImportState(const PpoLearnerState& state);
 
  private:
   void DropStale();
