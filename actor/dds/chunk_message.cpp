@@ -38,6 +38,14 @@ transport::TrajectoryMessage ToMessage(rollout::TrajectoryChunk&& c, const std::
   return m;
 }
 
+int64_t ChunkBytes(const rollout::ChunkShape& s) {
+  const int64_t in = int64_t(s.rollout + 1) * s.num_agents, out = s.num_samples();
+  const int64_t floats =
+      in * (s.obs_floats() + 2 * s.hidden_size + int64_t(s.history_len) * s.hidden_size) +
+      out * (3 + s.num_actions);
+  return 4 * floats + 4 * out /* actions */ + in /* first_step */ + 3 * out /* flags */;
+}
+
 rollout::TrajectoryChunk FromMessage(transport::TrajectoryMessage&& m) {
   SRMT_CHECK_EQ(m.obs_shape.size(), size_t(3));
   rollout::TrajectoryChunk c;

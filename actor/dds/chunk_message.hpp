@@ -15,6 +15,9 @@ namespace srmt::dds {
 transport::TrajectoryMessage ToMessage(rollout::TrajectoryChunk&& chunk,
                                        const std::string& experiment, int64_t sequence_number);
 
+// Bytes of a chunk's arrays (what one trajectory sample carries, headers aside).
+int64_t ChunkBytes(const rollout::ChunkShape& shape);
+
 // The chunk of a message whose header was checked (three-dimensional obs_shape {C, m, m},
 // shared_memory_size == num_agents: learner/dds/chunk_validation.hpp); `sequence` is the
 // message's sequence_number.

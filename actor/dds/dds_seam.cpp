@@ -15,7 +15,7 @@ DdsChunkSink::DdsChunkSink(transport::Participant& participant, DdsChunkSinkOpti
                            const std::atomic<bool>* stop)
     : options_(std::move(options)),
       stop_(stop),
-      writer_(participant, {.push_bound = options_.push_bound}) {}
+      writer_(participant, {.profile = options_.profile, .push_bound = options_.push_bound}) {}
 
 bool DdsChunkSink::Push(rollout::TrajectoryChunk chunk) {
   if (stop_ && stop_->load()) return false;

@@ -18,8 +18,14 @@
 
 namespace srmt::dds {
 
+// The trajectory writer profile for chunks of at most kSmallChunkBytes: the same QoS as
+// kTrajectoryWriterProfile with 64 chunks in flight instead of 8 (deploy/profiles/*.xml).
+inline constexpr const char* kTrajectoryWriterSmallProfile = "srmt_trajectory_writer_small";
+inline constexpr int64_t kSmallChunkBytes = int64_t(1) << 20;
+
 struct DdsChunkSinkOptions {
   std::string experiment;
+  std::string profile = transport::kTrajectoryWriterProfile;
   // How long one chunk may wait for a reader and for room (then it is dropped and counted).
   std::chrono::milliseconds push_bound{30000};
 };

@@ -11,6 +11,7 @@
 #include <mutex>
 #include <thread>
 
+#include "actor/dds/chunk_message.hpp"
 #include "actor/dds/dds_seam.hpp"
 #include "actor/dds/episode_metrics.hpp"
 #include "actor/episodes.hpp"
@@ -78,12 +79,25 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
   tr::ParticipantConfig pc;
   pc.profiles_file = o.profiles_file;
   pc.domain_id = o.domain_id;
+  pc.statistics = o.dds_statistics;
   pc.name = fmt::format("srmt-actor-{}", o.worker_id);
   tr::Participant participant(pc);
   LearnerWatch watch;
-  dds::DdsChunkSink sink(participant,
-                         {experiment, std::chrono::milliseconds(int64_t(o.push_bound_s * 1000))},
-                         &watch.session_stop);
+  // Small chunks (the Bottleneck model's are 17 KB) need more of them in flight.
+  const rollout::ChunkShape shape{T,
+                                  int32_t(cfg.env.num_agents),
+                                  model_cfg.obs_channels,
+                                  model_cfg.obs_size,
+                                  model_cfg.hidden_size,
+                                  model_cfg.history_len,
+                                  model_cfg.num_actions};
+  dds::DdsChunkSinkOptions sink_options;
+  sink_options.experiment = experiment;
+  sink_options.push_bound = std::chrono::milliseconds(int64_t(o.push_bound_s * 1000));
+  if (dds::ChunkBytes(shape) <= dds::kSmallChunkBytes) {
+    sink_options.profile = dds::kTrajectoryWriterSmallProfile;
+  }
+  dds::DdsChunkSink sink(participant, sink_options, &watch.session_stop);
   tr::StatusWriter status_writer(participant);
   tr::StatusReader status_reader(participant);
   tr::MetricsWriter metrics_writer(participant);
@@ -130,7 +144,8 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
         st.heartbeat = heartbeat++;
         st.counters = {{"agent_steps", agent_steps.load()},
                        {"weights_version", version.load()},
-                       {"worker_id", o.worker_id}};
+                       {"worker_id", o.worker_id},
+                       {"num_envs", num_envs}};
         try {
           status_writer.Publish(st);
         } catch (const std::exception& e) {

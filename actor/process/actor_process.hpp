@@ -32,6 +32,8 @@ struct ActorProcessOptions {
   std::ostream* progress = nullptr;
   double progress_every_s = 10.0;
   const std::atomic<bool>* stop = nullptr;  // signal handler's flag
+  // Fast DDS statistics topics to publish ("" none, "all", or a ';'-separated list).
+  std::string dds_statistics;
 };
 
 struct ActorProcessResult {

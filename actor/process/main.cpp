@@ -47,6 +47,8 @@ int main(int argc, char** argv) {
   app.add_option("--run-dir", run_dir, "folder for this actor's summary (actor-<id>.json)");
   app.add_option("--threads", threads, "threads of the model's kernels (default: as built)");
   app.add_option("--progress-every", o.progress_every_s, "seconds between progress lines");
+  app.add_option("--dds-statistics", o.dds_statistics,
+                 "publish Fast DDS statistics topics: all, or a ;-separated list (default none)");
   CLI11_PARSE(app, argc, argv);
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);

@@ -101,6 +101,35 @@
       </times>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
+    <data_writer profile_name="srmt_trajectory_writer_small">
+      <topic>
+        <historyQos><kind>KEEP_ALL</kind></historyQos>
+        <resourceLimitsQos>
+          <!-- The same writer for small chunks (srmt_actor picks it below 1 MiB a chunk): 64
+               in flight per actor. Bottleneck chunks (17 KB) with 8 spent 9 of 29 s in Push,
+               with 64 about 1 s (fleet 13.6k -> 19.7-23.9k agent-steps/s; 32 and 128 no
+               better). -->
+          <max_samples>64</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>64</max_samples_per_instance>
+          <allocated_samples>16</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <reliability>
+          <kind>RELIABLE</kind>
+          <max_blocking_time><nanosec>100000000</nanosec></max_blocking_time>
+        </reliability>
+        <publishMode><kind>ASYNCHRONOUS</kind></publishMode>
+      </qos>
+      <!-- Heartbeats drive acknowledgements and repairs of lost fragments; the default
+           3 s period left a chunk's last fragments waiting (measured: bench_transport). -->
+      <times>
+        <heartbeatPeriod><nanosec>20000000</nanosec></heartbeatPeriod>
+      </times>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_writer>
     <data_reader profile_name="srmt_trajectory_reader">
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
@@ -141,7 +170,9 @@
       </qos>
     </data_reader>
 
-    <!-- Status / heartbeat: a writer not heard from for 3 s is reported not alive. -->
+    <!-- Status / heartbeat: a writer whose lease (1.5 s) runs out is reported not alive, so
+         the monitor shows a killed process dead within 2 s. AUTOMATIC liveliness is asserted
+         by the participant every 250 ms (six chances per lease, for lossy links). -->
     <data_writer profile_name="srmt_status_writer">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
       <qos>
@@ -149,8 +180,8 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <liveliness>
           <kind>AUTOMATIC</kind>
-          <lease_duration><sec>3</sec></lease_duration>
-          <announcement_period><sec>1</sec></announcement_period>
+          <lease_duration><sec>1</sec><nanosec>500000000</nanosec></lease_duration>
+          <announcement_period><nanosec>250000000</nanosec></announcement_period>
         </liveliness>
       </qos>
     </data_writer>
@@ -161,7 +192,7 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <liveliness>
           <kind>AUTOMATIC</kind>
-          <lease_duration><sec>3</sec></lease_duration>
+          <lease_duration><sec>1</sec><nanosec>500000000</nanosec></lease_duration>
         </liveliness>
       </qos>
     </data_reader>

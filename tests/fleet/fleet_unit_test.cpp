@@ -142,6 +142,13 @@ TEST(ChunkMessage, RoundTripKeepsEveryFieldAndNumbersPerEnv) {
   EXPECT_NO_THROW(back.CheckSizes());
 }
 
+TEST(ChunkMessage, ChunkBytesIsThePayloadTheTransportCounts) {
+  const transport::TrajectoryMessage m = SoundMessage();
+  // payload_bytes() also counts obs_shape (three int32).
+  EXPECT_EQ(dds::ChunkBytes(Expectation().shape), m.payload_bytes() - 12);
+  EXPECT_LT(dds::ChunkBytes(Expectation().shape), 20'000);  // the Bottleneck's: small profile
+}
+
 TEST(EpisodeMetricsMessage, RoundTripAndMalformedSamples) {
   std::vector<env::EpisodeMetrics> eps(3);
   for (int i = 0; i < 3; ++i) {
