@@ -1,25 +1,37 @@
 #!/usr/bin/env bash
 # The main job on one machine: installs missing packages, builds, trains SRMT on the Bottleneck
-# task in one process (learner + actor threads; the DDS fleet comes with the transport work),
-# then evaluates the trained policy and the shortest-path baseline on the paper's test lengths
-# (3..50, 100..1000) and prints the tables. Everything lands in runs/<name>/.
-# Usage: deploy/launch-local.sh [--name NAME] [--max-env-steps N] [--seeds N] [--paper]
-#   default: corridors 3..8, directional reward, SRMT core, 1.2M agent-steps (about 30 s here)
+# task with a local fleet (srmt_learner + N srmt_actor processes over Fast DDS, local.xml
+# profile: shared memory), then evaluates the final weights and the shortest-path baseline on
+# the paper's test lengths (3..50, 100..1000) and prints the tables. Everything lands in
+# runs/<name>/ (one log per process). Ctrl-C stops the whole fleet cleanly (final weights
+# written, no process left, no stale Fast DDS shared-memory files).
+# Usage: deploy/launch-local.sh [--name NAME] [--actors N] [--max-env-steps N]
+#          [--max-seconds S] [--seeds N] [--domain D] [--paper] [--in-process]
+#   default: corridors 3..8, directional reward, SRMT core, 1.2M agent-steps, 2 actors
 #   --paper: the paper's setup (corridors 3..30, Table 1 batch), 2x10^7 agent-steps by default
+#   --in-process: the learner and actor threads in one srmt_train process instead of the fleet
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 name="bottleneck-$(date +%Y%m%d-%H%M%S)"
 steps=""
+max_seconds=3600
 seeds=10
 paper=0
+in_process=0
+actors=2
+domain=$((100 + $$ % 100))
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --name) name="$2"; shift 2 ;;
+    --actors) actors="$2"; shift 2 ;;
     --max-env-steps) steps="$2"; shift 2 ;;
+    --max-seconds) max_seconds="$2"; shift 2 ;;
     --seeds) seeds="$2"; shift 2 ;;
+    --domain) domain="$2"; shift 2 ;;
     --paper) paper=1; shift ;;
-    -h|--help) sed -n '2,9p' "$0"; exit 0 ;;
+    --in-process) in_process=1; shift ;;
+    -h|--help) sed -n '2,13p' "$0"; exit 0 ;;
     *) echo "launch-local: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
@@ -27,26 +39,113 @@ done
 deploy/install-deps.sh
 build_dir=${SRMT_BUILD_DIR:-build/release}
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build "$build_dir" -j "$(nproc)" --target srmt_env srmt_train srmt_eval_cmd
+cmake --build "$build_dir" -j "$(nproc)" --target srmt_env srmt_train srmt_eval_cmd \
+  srmt_learner_cmd srmt_actor_cmd
 
 run_dir="runs/$name"
 mkdir -p "$run_dir"
 config=deploy/configs/bottleneck-directional-srmt.yaml
+workers=$actors
+[[ $in_process -eq 1 ]] && workers=2
 if [[ $paper -eq 1 ]]; then
-  overrides=()
+  overrides=(--set sampling.num_workers="$workers")
   steps=${steps:-20000000}
 else
   # The short setup the `learning` test checks: it reaches CSR 1.0 in well under a minute.
   overrides=(--set env.bottleneck_min_length=3 --set env.bottleneck_max_length=8
              --set sampling.batch_size=2048 --set sampling.num_batches_per_epoch=4
-             --set sampling.num_workers=2 --set sampling.num_envs_per_worker=32
+             --set sampling.num_workers="$workers" --set sampling.num_envs_per_worker=32
              --set sampling.shuffle_minibatches=true --set experiment.seed=1)
   steps=${steps:-1200000}
 fi
 
-echo "== training: $config ${overrides[*]} for $steps agent-steps =="
-"$build_dir/learner/trainer/srmt_train" --config "$config" "${overrides[@]}" \
-  --max-env-steps "$steps" --run-dir "$run_dir/train"
+shm_files() { ls /dev/shm 2>/dev/null | grep -E '^(sem\.)?fastrtps_' | sort || true; }
+
+if [[ $in_process -eq 1 ]]; then
+  echo "== training in one process: $config ${overrides[*]} for $steps agent-steps =="
+  "$build_dir/learner/trainer/srmt_train" --config "$config" "${overrides[@]}" \
+    --max-env-steps "$steps" --max-seconds "$max_seconds" --run-dir "$run_dir/train" \
+    2>&1 | tee "$run_dir/train.log"
+else
+  experiment="$name"
+  profile="$root/deploy/profiles/local.xml"
+  common=(--config "$config" "${overrides[@]}" --experiment "$experiment" --domain "$domain"
+          --profile "$profile")
+  shm_files > "$run_dir/shm-before.txt"
+  pids=()
+  stopping=0
+  # Ctrl-C reaches every process of the foreground group; the trap makes sure each one ends:
+  # SIGINT to whatever still runs, up to 60 s for the learner's final weights, then SIGKILL.
+  stop_fleet() {
+    local why=$1
+    [[ $stopping -eq 1 ]] && return
+    stopping=1
+    echo
+    echo "== stopping the fleet ($why) =="
+    for p in "${pids[@]}"; do kill -INT "$p" 2>/dev/null || true; done
+    for _ in $(seq 1 600); do
+      local alive=0
+      for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
+      [[ $alive -eq 0 ]] && break
+      sleep 0.1
+    done
+    for p in "${pids[@]}"; do
+      if kill -0 "$p" 2>/dev/null; then
+        echo "launch-local: process $p did not stop in 60 s; killing it" >&2
+        kill -KILL "$p" 2>/dev/null || true
+      fi
+    done
+    for p in "${pids[@]}"; do wait "$p" 2>/dev/null || true; done
+  }
+  interrupted=0
+  trap 'interrupted=1; stop_fleet "interrupted"' INT TERM
+  trap 'stop_fleet "exit"' EXIT
+
+  echo "== fleet: srmt_learner + $actors srmt_actor over DDS (domain $domain, local.xml) =="
+  echo "== $config ${overrides[*]} for $steps agent-steps; logs in $run_dir/ =="
+  # The learner's output goes to the terminal and its log; tee ignores Ctrl-C so that the
+  # learner's last lines (and final weights) are not cut off by a closed pipe.
+  "$build_dir/learner/fleet/srmt_learner" "${common[@]}" --max-env-steps "$steps" \
+    --max-seconds "$max_seconds" --run-dir "$run_dir/train" \
+    > >(trap '' INT TERM; exec tee "$run_dir/learner.log") 2>&1 &
+  learner=$!
+  pids+=("$learner")
+  for ((i = 0; i < actors; i++)); do
+    "$build_dir/actor/process/srmt_actor" "${common[@]}" --worker-id "$i" \
+      --learner-timeout 60 > "$run_dir/actor-$i.log" 2>&1 &
+    pids+=("$!")
+  done
+  set +e
+  while kill -0 "$learner" 2>/dev/null; do
+    wait "$learner"
+    [[ $interrupted -eq 1 ]] && break
+  done
+  set -e
+  # The learner said "finished"; the actors end by themselves. stop_fleet covers stragglers.
+  for _ in $(seq 1 100); do
+    alive=0
+    for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
+    [[ $alive -eq 0 ]] && break
+    sleep 0.1
+  done
+  stop_fleet "run over"
+  trap - INT TERM EXIT
+  for ((i = 0; i < actors; i++)); do tail -n 1 "$run_dir/actor-$i.log"; done
+  # Fast DDS leaves its port files (and the segments of a process that died) in /dev/shm;
+  # the fleet's processes are all gone, so whatever `fastdds shm clean` finds unused goes.
+  if command -v fastdds >/dev/null; then fastdds shm clean >/dev/null 2>&1 || true; fi
+  shm_files > "$run_dir/shm-after.txt"
+  stale=$(comm -13 "$run_dir/shm-before.txt" "$run_dir/shm-after.txt")
+  if [[ -z "$stale" ]]; then
+    echo "shared memory: no Fast DDS file left in /dev/shm by this run"
+  else
+    echo "shared memory: files left in /dev/shm:" $stale >&2
+  fi
+  if [[ $interrupted -eq 1 ]]; then
+    echo "stopped by Ctrl-C; final weights: $run_dir/train/final.safetensors"
+    exit 130
+  fi
+fi
 echo
 echo "== trained SRMT policy on the Bottleneck test lengths ($seeds seeds each) =="
 "$build_dir/learner/eval/srmt_eval" --checkpoint "$run_dir/train/final.safetensors" \
@@ -57,4 +156,5 @@ echo "== shortest-path baseline on the same lengths =="
 "$build_dir/learner/eval/srmt_eval" --policy shortest-path --set bottleneck --seeds "$seeds" \
   --csv "$run_dir/baseline.csv" --json "$run_dir/baseline.json"
 echo
-echo "results in $run_dir/ (train/ holds config.yaml, metrics.jsonl, final.safetensors)"
+echo "results in $run_dir/ (train/ holds config.yaml, metrics.jsonl, final.safetensors;" \
+  "learner.log, actor-*.log)"
