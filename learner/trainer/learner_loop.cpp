@@ -10,9 +10,12 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "common/checkpoint/atomic_file.hpp"
+#include "common/checkpoint/checkpoint_error.hpp"
 #include "common/config/loader.hpp"
 #include "common/srmt/checkpoint.hpp"
 #include "learner/trainer/ppo_learner.hpp"
+#include "learner/trainer/training_checkpoint.hpp"
 
 namespace srmt::learner {
 namespace {
@@ -51,6 +54,47 @@ struct EpisodeWindow {
   int64_t total = 0;
 };
 
+nlohmann::json MetricsToJson(const env::EpisodeMetrics& m) {
+  return {{"isr", m.isr},
+          {"csr", m.csr},
+          {"soc", m.soc},
+          {"makespan", m.makespan},
+          {"ep_length", m.ep_length},
+          {"goals_reached", m.goals_reached},
+          {"avg_throughput", m.avg_throughput},
+          {"steps", m.steps},
+          {"final", m.final}};
+}
+
+env::EpisodeMetrics MetricsFromJson(const nlohmann::json& j) {
+  env::EpisodeMetrics m;
+  m.isr = j.at("isr").get<double>();
+  m.csr = j.at("csr").get<double>();
+  m.soc = j.at("soc").get<int64_t>();
+  m.makespan = j.at("makespan").get<int>();
+  m.ep_length = j.at("ep_length").get<double>();
+  m.goals_reached = j.at("goals_reached").get<int64_t>();
+  m.avg_throughput = j.at("avg_throughput").get<double>();
+  m.steps = j.at("steps").get<int>();
+  m.final = j.at("final").get<bool>();
+  return m;
+}
+
+// A resumed run keeps the lines of metrics.jsonl up to its checkpoint's version: later ones
+// (written after that checkpoint by a run that then died) are written again.
+void TruncateMetrics(const std::filesystem::path& path, int64_t version) {
+  std::ifstream in(path);
+  if (!in) return;
+  std::string kept, line;
+  while (std::getline(in, line)) {
+    const nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
+    if (j.is_discarded() || !j.is_object() || j.value("version", int64_t(-1)) > version) break;
+    kept += line + '\n';
+  }
+  in.close();
+  checkpoint::WriteFileAtomic(path, kept);
+}
+
 }  // namespace
 
 model::ModelConfig ModelConfigFrom(const config::Config& c) {
@@ -86,22 +130,55 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, ChunkSource&
   }
   PpoLearner learner(model_cfg, learner_cfg);
 
-  std::ofstream metrics_file;
-  if (!options.run_dir.empty()) {
-    std::filesystem::create_directories(options.run_dir);
-    std::ofstream(std::filesystem::path(options.run_dir) / "config.yaml") << config::ToYaml(cfg);
-    metrics_file.open(std::filesystem::path(options.run_dir) / "metrics.jsonl");
-    if (!metrics_file) throw std::runtime_error("cannot write metrics.jsonl in " + options.run_dir);
-  }
-
   LearnerLoopResult result;
   result.model = model_cfg;
   EpisodeWindow window(options.csr_window);
+  double elapsed_before = 0.0;  // of the run before its resumption
+  const ResumePoint* resume = options.resume.get();
+  if (resume) {
+    const TrainingCheckpoint& ck = resume->checkpoint;
+    CheckCheckpointModel(ck, model_cfg, resume->checkpoint_dir);
+    try {
+      learner.ImportState(ck.learner);
+    } catch (const std::invalid_argument& e) {
+      throw checkpoint::CheckpointError(resume->checkpoint_dir.string() + ": " + e.what());
+    }
+    try {
+      const nlohmann::json& p = ck.progress;
+      result.received_samples = p.at("received_samples").get<int64_t>();
+      result.received_chunks = p.at("received_chunks").get<int64_t>();
+      result.trained_samples = p.at("trained_samples").get<int64_t>();
+      result.learning_seconds = p.at("learning_seconds").get<double>();
+      elapsed_before = p.at("seconds").get<double>();
+      for (const auto& c : p.at("curve")) {
+        result.curve.push_back({c.at(0).get<int64_t>(), c.at(1).get<double>(),
+                                c.at(2).get<double>(), c.at(3).get<double>(),
+                                c.at(4).get<int64_t>()});
+      }
+      for (const auto& m : p.at("window")) window.Add(MetricsFromJson(m));
+      window.total = p.at("episodes").get<int64_t>();
+    } catch (const nlohmann::json::exception& e) {
+      throw checkpoint::CheckpointError((resume->checkpoint_dir / kCheckpointStateFile).string() +
+                                        ": malformed progress: " + e.what());
+    }
+  }
+
+  std::ofstream metrics_file;
+  if (!options.run_dir.empty()) {
+    const std::filesystem::path dir(options.run_dir);
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir / "config.yaml") << config::ToYaml(cfg);
+    if (resume) TruncateMetrics(dir / "metrics.jsonl", learner.version());
+    metrics_file.open(dir / "metrics.jsonl", resume ? std::ios::app : std::ios::trunc);
+    if (!metrics_file) throw std::runtime_error("cannot write metrics.jsonl in " + options.run_dir);
+  }
+
   TrainStats last;
   bool have_stats = false;
-  const auto t0 = Clock::now();
+  const auto t0 = Clock::now() - std::chrono::duration_cast<Clock::duration>(
+                                     std::chrono::duration<double>(elapsed_before));
   auto next_progress = std::chrono::time_point_cast<Clock::duration>(
-      t0 + std::chrono::duration<double>(options.progress_every_s));
+      Clock::now() + std::chrono::duration<double>(options.progress_every_s));
   auto progress_line = [&](double elapsed, int64_t steps) {
     if (!options.progress) return;
     const double rate = elapsed > 0 ? double(steps) / elapsed : 0.0;
@@ -124,17 +201,61 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, ChunkSource&
     if (!reports) return;
     for (const auto& m : reports->DrainEpisodes()) window.Add(m);
   };
+  auto receive = [&](rollout::TrajectoryChunk chunk) {
+    ++result.received_chunks;
+    result.received_samples += chunk.num_samples();
+    learner.Add(std::move(chunk));
+  };
+
+  // Checkpoints: the state right after an update, before its weights go out.
+  const bool checkpoints = options.checkpoints && !options.run_dir.empty();
+  const double checkpoint_every = options.checkpoint_every_s >= 0
+                                      ? options.checkpoint_every_s
+                                      : double(cfg.experiment.save_every_sec);
+  const std::string config_yaml = config::ToYaml(cfg);
+  struct Snapshot {
+    PpoLearnerState learner;
+    std::optional<std::string> actors;
+    nlohmann::json progress;
+  };
+  std::optional<Snapshot> unsaved;  // the last update's state, when not written yet
+  int64_t written_version = resume ? learner.version() : -1;
+  auto last_write = Clock::now();
+  auto progress_json = [&](double seconds) {
+    nlohmann::json curve = nlohmann::json::array(), episodes = nlohmann::json::array();
+    for (const CurvePoint& c : result.curve)
+      curve.push_back({c.agent_steps, c.seconds, c.csr, c.isr, c.episodes});
+    for (const auto& m : window.window) episodes.push_back(MetricsToJson(m));
+    return nlohmann::json{{"received_samples", result.received_samples},
+                          {"received_chunks", result.received_chunks},
+                          {"trained_samples", result.trained_samples},
+                          {"learning_seconds", result.learning_seconds},
+                          {"seconds", seconds},
+                          {"episodes", window.total},
+                          {"curve", std::move(curve)},
+                          {"window", std::move(episodes)}};
+  };
+  auto write_checkpoint = [&](Snapshot s) {
+    TrainingCheckpoint ck;
+    ck.model = model_cfg;
+    ck.learner = std::move(s.learner);
+    ck.config_yaml = config_yaml;
+    ck.progress = std::move(s.progress);
+    ck.actors = std::move(s.actors);
+    const int64_t version = ck.learner.version;
+    result.last_checkpoint =
+        WriteTrainingCheckpoint(options.run_dir, ck, int(cfg.experiment.keep_checkpoints)).string();
+    ++result.checkpoints_written;
+    written_version = version;
+    last_write = Clock::now();
+  };
 
   weights.Publish(learner.version(), learner.model().params());
   bool stop = false;
   while (!stop) {
     if (options.stop && options.stop->load()) break;
     auto chunk = chunks.Pop(std::chrono::milliseconds(100));
-    if (chunk) {
-      ++result.received_chunks;
-      result.received_samples += chunk->num_samples();
-      learner.Add(std::move(*chunk));
-    }
+    if (chunk) receive(std::move(*chunk));
     drain_reports();
     const int64_t steps = result.received_samples;
     const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -145,7 +266,15 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, ChunkSource&
       result.learning_seconds += last.seconds;
       result.trained_samples += last.samples;
       if (options.after_update) options.after_update(learner);
-      weights.Publish(learner.version(), learner.model().params());
+      std::optional<std::string> actors;
+      if (checkpoints && options.save_actors) {
+        actors = options.save_actors();  // waits until every worker is between rollouts
+        // What the workers sent after the batch was complete (chunks of the previous weights,
+        // which the next update drops anyway) and the episodes they finished are taken now,
+        // so that nothing is in flight at the checkpoint.
+        while (auto extra = chunks.Pop(std::chrono::milliseconds(0))) receive(std::move(*extra));
+        drain_reports();
+      }
       const double csr = window.Mean(&env::EpisodeMetrics::csr);
       const double isr = window.Mean(&env::EpisodeMetrics::isr);
       const double now = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -181,6 +310,27 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, ChunkSource&
       if (int64_t(window.window.size()) >= options.csr_window && csr >= options.stop_at_csr) {
         stop = true;
       }
+      if (checkpoints) {
+        const bool due =
+            std::chrono::duration<double>(Clock::now() - last_write).count() >= checkpoint_every;
+        if (due || options.save_actors) {
+          Snapshot snap{learner.ExportState(), std::move(actors), progress_json(now)};
+          unsaved.reset();
+          if (due) {
+            try {
+              write_checkpoint(std::move(snap));
+            } catch (const checkpoint::CheckpointError& e) {
+              // A failed periodic checkpoint (disk full) does not end the run; the next try
+              // comes save_every_sec later.
+              last_write = Clock::now();
+              if (options.progress) *options.progress << "checkpoint failed: " << e.what() << "\n";
+            }
+          } else {
+            unsaved = std::move(snap);
+          }
+        }
+      }
+      weights.Publish(learner.version(), learner.model().params());
     }
     if (Clock::now() >= next_progress) {
       progress_line(elapsed, steps);
@@ -196,6 +346,21 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, ChunkSource&
   result.dropped_chunks = learner.dropped_chunks();
   result.params = learner.model().params();
   progress_line(result.seconds, result.received_samples);
+  // The run's last checkpoint: of its last update (in-process actors are past it by now), or,
+  // without actor states, of the learner as it is.
+  std::string checkpoint_error;
+  if (checkpoints) {
+    try {
+      if (unsaved) {
+        write_checkpoint(std::move(*unsaved));
+      } else if (!options.save_actors && learner.version() > 0 &&
+                 learner.version() != written_version) {
+        write_checkpoint({learner.ExportState(), std::nullopt, progress_json(result.seconds)});
+      }
+    } catch (const checkpoint::CheckpointError& e) {
+      checkpoint_error = e.what();
+    }
+  }
   if (!options.run_dir.empty()) {
     model::SaveCheckpoint(learner.model(),
                           (std::filesystem::path(options.run_dir) / "final.safetensors").string(),
@@ -214,6 +379,8 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, ChunkSource&
     std::ofstream(std::filesystem::path(options.run_dir) / "summary.json")
         << summary.dump(2) << '\n';
   }
+  if (!checkpoint_error.empty())
+    throw checkpoint::CheckpointError("the run's last checkpoint failed: " + checkpoint_error);
   return result;
 }
 

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -22,6 +23,7 @@
 namespace srmt::learner {
 
 class PpoLearner;
+struct ResumePoint;
 
 // Where the learner gets trajectory chunks (the in-process queue, the DDS trajectory topic).
 class ChunkSource {
@@ -66,6 +68,22 @@ struct LearnerLoopOptions {
   // Called after every update, before the new weights are published (a hook for in-process
   // runs and tests); may be empty.
   std::function<void(const PpoLearner&)> after_update;
+  // Checkpoints (training_checkpoint.hpp) into <run_dir>/checkpoints, always between an update
+  // and the publication of its weights: every this many seconds (< 0: experiment.
+  // save_every_sec; 0: after every update), at the end of the run and when stopped early
+  // (then of the last update). experiment.keep_checkpoints are kept. Needs run_dir.
+  bool checkpoints = true;
+  double checkpoint_every_s = -1.0;
+  // In-process runs: the workers' state, taken after every update before its weights are
+  // published (the workers then wait for them, so the state is exact); the checkpoint of the
+  // run's end, written later, carries the state of its last update. Empty: checkpoints
+  // without actor states (actors over DDS, asynchronous sampling).
+  std::function<std::string()> save_actors;
+  // Continue the run of this checkpoint (FindResumePoint): the learner's state, counters,
+  // learning curve, episode window and elapsed time (budgets count from the original start);
+  // metrics.jsonl keeps its lines up to the checkpoint's version and is appended to. The
+  // caller restores its actors' states itself. nullptr: a new run.
+  std::shared_ptr<const ResumePoint> resume;
 };
 
 // One point of the learning curve (after an update).
@@ -89,6 +107,8 @@ struct LearnerLoopResult {
   double seconds = 0.0;
   double learning_seconds = 0.0;  // in PpoLearner::Train
   std::vector<CurvePoint> curve;
+  std::string last_checkpoint;  // the newest checkpoint folder written; empty: none
+  int checkpoints_written = 0;
 };
 
 // The SRMT model config an experiment config describes.

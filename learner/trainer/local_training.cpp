@@ -16,9 +16,12 @@
 #include "actor/episodes.hpp"
 #include "actor/rollout/in_process.hpp"
 #include "actor/rollout_worker.hpp"
+#include "common/checkpoint/byte_io.hpp"
+#include "common/checkpoint/checkpoint_error.hpp"
 #include "common/config/loader.hpp"
 #include "env_server/map/rng.hpp"
 #include "learner/trainer/ppo_learner.hpp"
+#include "learner/trainer/training_checkpoint.hpp"
 
 namespace srmt::learner {
 namespace {
@@ -64,6 +67,39 @@ class WorkerReports : public EpisodeReports {
   std::vector<std::unique_ptr<actor::RolloutWorker>>& w_;
 };
 
+// The workers' states, one after the other (checkpoints' actors.bin).
+std::string SaveWorkers(const std::vector<std::unique_ptr<actor::RolloutWorker>>& workers) {
+  checkpoint::ByteWriter out;
+  out.PutTag("ACTS");
+  out.Put<uint32_t>(uint32_t(workers.size()));
+  for (const auto& w : workers) {
+    checkpoint::ByteWriter one;
+    w->SaveState(one);
+    out.PutString(one.bytes());
+  }
+  return out.Take();
+}
+
+void RestoreWorkers(std::vector<std::unique_ptr<actor::RolloutWorker>>& workers,
+                    const std::string& state, const std::string& what) {
+  checkpoint::ByteReader in(state, what);
+  in.ExpectTag("ACTS");
+  const uint32_t n = in.Get<uint32_t>();
+  if (n != workers.size()) {
+    throw checkpoint::CheckpointError(
+        fmt::format("{}: the checkpoint holds {} actor states, this run has {} actors (--actors / "
+                    "sampling.num_workers must be as when it was saved)",
+                    what, n, workers.size()));
+  }
+  for (auto& w : workers) {
+    const std::string one = in.GetString();
+    checkpoint::ByteReader r(one, what);
+    w->LoadState(r);
+    r.ExpectEnd();
+  }
+  in.ExpectEnd();
+}
+
 }  // namespace
 
 LocalTrainingResult RunLocalTraining(const LocalTrainingOptions& options) {
@@ -100,6 +136,15 @@ LocalTrainingResult RunLocalTraining(const LocalTrainingOptions& options) {
         std::make_unique<actor::RolloutWorker>(wc, model_cfg, episodes, &queue, &weights));
   }
 
+  if (options.resume)
+    CheckCheckpointModel(options.resume->checkpoint, model_cfg, options.resume->checkpoint_dir);
+  if (options.resume && options.resume->checkpoint.actors) {
+    RestoreWorkers(workers, *options.resume->checkpoint.actors,
+                   (options.resume->checkpoint_dir / kCheckpointActorsFile).string());
+  } else if (options.resume && options.progress) {
+    *options.progress << "note: " << options.resume->checkpoint_dir.string()
+                      << " holds no actor states; the actors start afresh\n";
+  }
   // One flag stops workers and loop: the caller's (a signal handler), set too on a worker error.
   std::atomic<bool> own_stop{false};
   std::atomic<bool>& stop = options.stop ? *options.stop : own_stop;
@@ -131,7 +176,14 @@ LocalTrainingResult RunLocalTraining(const LocalTrainingOptions& options) {
   lo.max_seconds = options.max_seconds;
   lo.stop_at_csr = options.stop_at_csr;
   lo.csr_window = options.csr_window;
-  lo.run_dir = options.run_dir;
+  lo.run_dir = options.run_dir.empty() && options.resume ? options.resume->run_dir.string()
+                                                         : options.run_dir;
+  lo.checkpoints = options.checkpoints;
+  lo.checkpoint_every_s = options.checkpoint_every_s;
+  lo.resume = options.resume;
+  // Synchronous workers wait for weights after each batch, so their state can be taken then;
+  // asynchronous ones may be blocked pushing into the queue the loop is not draining.
+  if (!cfg.sampling.async_rl) lo.save_actors = [&] { return SaveWorkers(workers); };
   lo.progress = options.progress;
   lo.progress_every_s = options.progress_every_s;
   lo.stop = &stop;
@@ -158,6 +210,8 @@ LocalTrainingResult RunLocalTraining(const LocalTrainingOptions& options) {
   result.seconds = loop.seconds;
   result.learning_seconds = loop.learning_seconds;
   result.curve = std::move(loop.curve);
+  result.received_samples = loop.received_samples;
+  result.last_checkpoint = loop.last_checkpoint;
   result.num_actors = num_actors;
   for (auto& w : workers) {
     const actor::RolloutTimings tm = w->timings();
@@ -169,9 +223,9 @@ LocalTrainingResult RunLocalTraining(const LocalTrainingOptions& options) {
     result.waiting_seconds += tm.waiting;
     result.pushing_seconds += tm.pushing;
   }
-  if (!options.run_dir.empty()) {
+  if (!lo.run_dir.empty()) {
     // The loop's summary plus the workers' side of the time split.
-    const auto path = std::filesystem::path(options.run_dir) / "summary.json";
+    const auto path = std::filesystem::path(lo.run_dir) / "summary.json";
     nlohmann::json summary = nlohmann::json::object();
     if (std::ifstream in(path); in) summary = nlohmann::json::parse(in, nullptr, false);
     if (summary.is_discarded()) summary = nlohmann::json::object();

@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -31,6 +32,14 @@ struct LocalTrainingOptions {
   // Set from outside (a signal handler) to end the run early; the workers and the learner loop
   // share it (a failing worker sets it too). nullptr: a flag of the run's own.
   std::atomic<bool>* stop = nullptr;
+  // Checkpoints (LearnerLoopOptions): in synchronous runs (sampling.async_rl false) they hold
+  // the workers' states, so that a resumed run continues exactly as if never stopped.
+  bool checkpoints = true;
+  double checkpoint_every_s = -1.0;  // < 0: experiment.save_every_sec
+  // Continue this checkpoint's run (FindResumePoint) in its run folder (or run_dir when set):
+  // the learner, the workers (when the checkpoint has their states; else fresh workers), the
+  // counters and metrics. The config must describe the same model.
+  std::shared_ptr<const ResumePoint> resume;
 };
 
 struct LocalTrainingResult {
@@ -48,6 +57,8 @@ struct LocalTrainingResult {
   double waiting_seconds = 0.0, pushing_seconds = 0.0, learning_seconds = 0.0;
   int num_actors = 0;
   std::vector<CurvePoint> curve;
+  int64_t received_samples = 0;  // agent-steps the learner received (budgets count these)
+  std::string last_checkpoint;   // the newest checkpoint folder written; empty: none
   double agent_steps_per_second() const { return seconds > 0 ? agent_steps / seconds : 0.0; }
 };
 

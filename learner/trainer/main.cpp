@@ -4,21 +4,24 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 
 #include "common/config/loader.hpp"
 #include "common/nn/tensor.hpp"
 #include "learner/trainer/bottleneck_eval.hpp"
 #include "learner/trainer/local_training.hpp"
+#include "learner/trainer/training_checkpoint.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"SRMT training: PPO learner and rollout workers in one process"};
-  std::string config_path, run_dir;
+  std::string config_path, run_dir, resume;
   std::vector<std::string> overrides;
   int64_t max_env_steps = 0;
-  double max_seconds = 0.0, stop_at_csr = 2.0;
+  double max_seconds = 0.0, stop_at_csr = 2.0, checkpoint_every_s = -1.0;
   int actors = 0, threads = 0, eval_seeds = 0;
   bool eval_greedy = false;
-  app.add_option("--config", config_path, "experiment YAML (deploy/configs/...)")->required();
+  app.add_option("--config", config_path,
+                 "experiment YAML (deploy/configs/...); with --resume: default the run's own");
   app.add_option("--set", overrides, "override key.sub=value (repeatable)");
   app.add_option("--max-env-steps", max_env_steps,
                  "agent-step budget (default experiment.train_for_env_steps)");
@@ -33,10 +36,33 @@ int main(int argc, char** argv) {
                  "after training, evaluate on the Bottleneck training lengths with this many "
                  "seeds each (0: no evaluation)");
   app.add_flag("--eval-greedy", eval_greedy, "evaluate with argmax actions instead of sampled");
+  app.add_option("--resume", resume,
+                 "continue the run in this folder from its newest checkpoint that verifies (or "
+                 "from this checkpoint folder); budgets count from the run's start");
+  app.add_option("--checkpoint-every-s", checkpoint_every_s,
+                 "seconds between checkpoints (default experiment.save_every_sec; 0: every "
+                 "update)");
   CLI11_PARSE(app, argc, argv);
+  if (config_path.empty() && resume.empty()) {
+    std::fprintf(stderr, "srmt_train: --config is required (or --resume RUN_DIR)\n");
+    return 2;
+  }
   try {
     srmt::learner::LocalTrainingOptions opt;
-    opt.config = srmt::config::LoadConfigFile(config_path, overrides);
+    if (!resume.empty()) {
+      auto point = std::make_shared<srmt::learner::ResumePoint>(
+          srmt::learner::FindResumePoint(resume, &std::cerr));
+      std::cout << "resuming " << point->checkpoint_dir.string() << " (weights version "
+                << point->checkpoint.learner.version << ")\n";
+      if (run_dir.empty()) run_dir = point->run_dir.string();
+      opt.config = config_path.empty()
+                       ? srmt::config::LoadConfigString(point->checkpoint.config_yaml, overrides)
+                       : srmt::config::LoadConfigFile(config_path, overrides);
+      opt.resume = std::move(point);
+    } else {
+      opt.config = srmt::config::LoadConfigFile(config_path, overrides);
+    }
+    opt.checkpoint_every_s = checkpoint_every_s;
     opt.max_env_steps = max_env_steps;
     opt.max_seconds = max_seconds;
     opt.num_actors = actors;
