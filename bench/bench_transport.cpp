@@ -1,7 +1,8 @@
 // Transport latency and throughput on one host against a plain memcpy of the same bytes:
 // a ~16 MB weights broadcast to N reader processes (publish to checksum-verified copy in
 // every reader) and trajectory chunks (one at a time for latency, back to back for
-// throughput). Reader processes are this executable re-run with `reader`.
+// throughput). Reader processes are this executable re-run with `reader`. `--preset lifelong`
+// sizes the weights as that model's parameters.
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <malloc.h>
@@ -23,6 +24,7 @@
 #include <vector>
 
 #include "common/checkpoint/crc32c.hpp"
+#include "common/srmt/model.hpp"
 #include "common/transport/participant.hpp"
 #include "common/transport/synthetic_payloads.hpp"
 #include "common/transport/trajectory_channel.hpp"
@@ -292,6 +294,9 @@ int main(int argc, char** argv) {
   app.add_option("--profiles", o.profiles, "XML profiles file")->required();
   app.add_option("--domain", o.domain, "DDS domain id (default: from the pid)");
   app.add_option("--floats", o.floats, "weights size in float32");
+  std::string preset;
+  app.add_option("--preset", preset,
+                 "weights of this model preset (bottleneck, lifelong) instead of --floats");
   app.add_option("--rounds", o.rounds, "weights publications per reader count");
   app.add_option("--readers", o.readers, "reader process counts");
   app.add_option("--chunks", o.chunks, "chunks for the throughput run");
@@ -309,6 +314,12 @@ int main(int argc, char** argv) {
     }
   }
   if (o.domain == 0) o.domain = 1 + static_cast<int>(getpid() % 230);
+  if (!preset.empty()) {
+    o.floats = static_cast<int64_t>(
+        srmt::model::SrmtModel<float>(srmt::model::Preset(preset)).params().size());
+    std::printf("weights: the %s preset's %lld parameters\n", preset.c_str(),
+                static_cast<long long>(o.floats));
+  }
   const auto dir =
       std::filesystem::temp_directory_path() / fmt::format("srmt_bench_transport_{}", getpid());
   std::filesystem::create_directories(dir);
