@@ -1,5 +1,7 @@
 // srmt_train: learner plus N rollout-worker threads in one process, on an experiment config.
 #include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +13,18 @@
 #include "learner/trainer/bottleneck_eval.hpp"
 #include "learner/trainer/local_training.hpp"
 #include "learner/trainer/training_checkpoint.hpp"
+
+namespace {
+
+// SIGINT/SIGTERM end the run like a budget (last checkpoint, final weights, summary); a
+// second signal kills at once.
+std::atomic<bool> g_stop{false};
+void OnSignal(int sig) {
+  g_stop.store(true);
+  std::signal(sig, SIG_DFL);
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"SRMT training: PPO learner and rollout workers in one process"};
@@ -63,6 +77,9 @@ int main(int argc, char** argv) {
       opt.config = srmt::config::LoadConfigFile(config_path, overrides);
     }
     opt.checkpoint_every_s = checkpoint_every_s;
+    opt.stop = &g_stop;
+    std::signal(SIGINT, OnSignal);
+    std::signal(SIGTERM, OnSignal);
     opt.max_env_steps = max_env_steps;
     opt.max_seconds = max_seconds;
     opt.num_actors = actors;
