@@ -4,8 +4,12 @@
 // on from an older one. A checkpoint of another model is refused.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "common/checkpoint/checkpoint_error.hpp"
 #include "common/config/loader.hpp"
@@ -42,8 +46,9 @@ config::Config SmallConfig(std::vector<std::string> extra = {}) {
 
 LocalTrainingResult Train(const fs::path& run_dir, int64_t budget,
                           std::shared_ptr<const ResumePoint> resume = nullptr,
-                          double checkpoint_every_s = -1.0) {
+                          double checkpoint_every_s = -1.0, std::atomic<bool>* stop = nullptr) {
   LocalTrainingOptions opt;
+  opt.stop = stop;
   opt.config = SmallConfig();
   opt.max_env_steps = budget;
   opt.max_seconds = 300;
@@ -140,6 +145,33 @@ TEST(Resume, FromAnOlderCheckpointWhenTheNewestIsDamaged) {
   // metrics.jsonl has a line of the lost version; the resumed run writes it again.
   EXPECT_EQ(int64_t(MetricsLines(split_run).size()), first.version);
   const LocalTrainingResult resumed = Train(split_run, kBudget, point);
+  ExpectSameRun(straight, straight_run, resumed, split_run);
+}
+
+// Stopped from outside at any moment (as srmt_train on SIGINT), between updates or not: the
+// run's last checkpoint is of its last update, and resuming it ends like the straight run.
+TEST(Resume, AfterAStopAtAnyMoment) {
+  TempDir straight_dir, split_dir;
+  const fs::path straight_run = straight_dir.path() / "run", split_run = split_dir.path() / "run";
+  const int64_t budget = 30000;
+  const LocalTrainingResult straight = Train(straight_run, budget);
+  std::atomic<bool> stop{false};
+  std::thread stopper([&] {  // once a few updates are done (their metrics lines written)
+    auto lines = [&] {
+      std::ifstream in(split_run / "metrics.jsonl");
+      return std::count(std::istreambuf_iterator<char>(in), {}, '\n');
+    };
+    while (!stop.load() && lines() < 3) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    stop.store(true);
+  });
+  const LocalTrainingResult first = Train(split_run, budget, nullptr, -1.0, &stop);
+  stop.store(true);
+  stopper.join();
+  ASSERT_GE(first.version, 3);
+  ASSERT_LT(first.version, straight.version);
+  const auto point = std::make_shared<const ResumePoint>(FindResumePoint(split_run, nullptr));
+  EXPECT_EQ(point->checkpoint.learner.version, first.version);
+  const LocalTrainingResult resumed = Train(split_run, budget, point);
   ExpectSameRun(straight, straight_run, resumed, split_run);
 }
 

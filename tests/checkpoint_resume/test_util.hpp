@@ -78,7 +78,7 @@ class TempDir {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     path_ = std::filesystem::temp_directory_path() /
             ("srmt_resume_test_" + std::to_string(::getpid()) + "_" + info->test_suite_name() +
-             "_" + info->name());
+             "_" + info->name() + "_" + std::to_string(counter_++));
     std::filesystem::remove_all(path_);
     std::filesystem::create_directories(path_);
   }
@@ -87,6 +87,7 @@ class TempDir {
 
  private:
   std::filesystem::path path_;
+  static inline int counter_ = 0;  // several folders in one test
 };
 
 }  // namespace srmt::testing
