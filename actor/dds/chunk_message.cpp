@@ -51,7 +51,7 @@ rollout::TrajectoryChunk FromMessage(transport::TrajectoryMessage&& m) {
   rollout::TrajectoryChunk c;
   c.worker_id = m.worker_id;
   c.env_index = m.env_id;
-  c.sequence = m.sequence_number;
+  c.sequence = m.sequence_number * kMaxEnvsPerWorker + m.env_id;
   c.weights_version = m.weights_version;
   c.shape.rollout = m.rollout;
   c.shape.num_agents = m.num_agents;

@@ -18,9 +18,15 @@ transport::TrajectoryMessage ToMessage(rollout::TrajectoryChunk&& chunk,
 // Bytes of a chunk's arrays (what one trajectory sample carries, headers aside).
 int64_t ChunkBytes(const rollout::ChunkShape& shape);
 
+// Environments per worker that the learner's chunk order tells apart.
+inline constexpr int64_t kMaxEnvsPerWorker = 65536;
+
 // The chunk of a message whose header was checked (three-dimensional obs_shape {C, m, m},
-// shared_memory_size == num_agents: learner/dds/chunk_validation.hpp); `sequence` is the
-// message's sequence_number.
+// shared_memory_size == num_agents, env_id below kMaxEnvsPerWorker:
+// learner/dds/chunk_validation.hpp). Its `sequence` is sequence_number * kMaxEnvsPerWorker +
+// env_id: chunk r of env e, like the rollout worker's own per-worker count r * E + e, orders
+// as (r, e), so the learner trains on a batch in the same order as in one process (its order
+// is (version, sequence, worker)) and a fleet run repeats an in-process one.
 rollout::TrajectoryChunk FromMessage(transport::TrajectoryMessage&& message);
 
 }  // namespace srmt::dds

@@ -8,6 +8,8 @@
 #include <span>
 #include <vector>
 
+#include "actor/dds/chunk_message.hpp"
+
 namespace srmt::learner {
 namespace {
 
@@ -61,7 +63,8 @@ ChunkVerdict ValidateChunk(const transport::TrajectoryMessage& c, const ChunkExp
     return Fault(ChunkFault::kExperiment,
                  fmt::format("experiment '{}', expected '{}'", c.experiment, x.experiment));
   }
-  if (c.worker_id < 0 || c.env_id < 0 || c.sequence_number < 0 || c.weights_version < 0) {
+  if (c.worker_id < 0 || c.env_id < 0 || c.env_id >= dds::kMaxEnvsPerWorker ||
+      c.sequence_number < 0 || c.sequence_number > (int64_t(1) << 40) || c.weights_version < 0) {
     return Fault(ChunkFault::kHeader,
                  fmt::format("worker {} env {} sequence {} weights version {}", c.worker_id,
                              c.env_id, c.sequence_number, c.weights_version));

@@ -21,7 +21,7 @@ struct ChunkExpectation {
 enum class ChunkFault {
   kOk,
   kExperiment,     // another experiment's chunk
-  kHeader,         // negative worker, env, sequence or weights version
+  kHeader,         // negative worker, env, sequence or weights version; env or sequence too large
   kShape,          // T, A, obs_shape, H, L, S or N differ from the expectation
   kSize,           // an array's length does not match the shape
   kNonFinite,      // NaN or infinity in a float array

@@ -127,7 +127,10 @@ class FleetTest : public ::testing::Test {
     for (auto& a : extra) argv.push_back(a);
     return Start("learner", argv);
   }
-  ChildProcess& Actor(int workers, int id, const std::string& log) {
+  // `patience`: --sync-patience; long where a run must repeat the in-process one (an actor
+  // that stops waiting collects extra chunks, which changes the batches).
+  ChildProcess& Actor(int workers, int id, const std::string& log,
+                      const std::string& patience = "2") {
     std::vector<std::string> argv = {kActor};
     for (auto& a : Common(workers)) argv.push_back(a);
     argv.insert(argv.end(),
@@ -147,8 +150,10 @@ class FleetTest : public ::testing::Test {
 
 TEST_F(FleetTest, LearnerAndTwoActorsReachCsr90) {
   ChildProcess& learner = Learner(2, {"--max-env-steps", "1200000", "--max-seconds", "300"});
-  ChildProcess& a0 = Actor(2, 0, "actor0");
-  ChildProcess& a1 = Actor(2, 1, "actor1");
+  // With nobody giving up on waiting, the fleet trains on the same batches in the same order
+  // as srmt_train in one process (the `learning` test's run), bit for bit.
+  ChildProcess& a0 = Actor(2, 0, "actor0", "120");
+  ChildProcess& a1 = Actor(2, 1, "actor1", "120");
   const auto t0 = std::chrono::steady_clock::now();
   ASSERT_EQ(learner.Wait(seconds(330)), 0) << learner.Output();
   const double seconds_taken =

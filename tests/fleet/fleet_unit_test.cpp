@@ -61,6 +61,7 @@ TEST(ChunkValidation, EveryFaultIsRefusedWithItsReason) {
       {"empty experiment", ChunkFault::kExperiment, [](auto& m) { m.experiment.clear(); }},
       {"negative worker", ChunkFault::kHeader, [](auto& m) { m.worker_id = -1; }},
       {"negative version", ChunkFault::kHeader, [](auto& m) { m.weights_version = -5; }},
+      {"env too large", ChunkFault::kHeader, [](auto& m) { m.env_id = 1 << 20; }},
       {"rollout", ChunkFault::kShape, [](auto& m) { m.rollout = 16; }},
       {"agents", ChunkFault::kShape, [](auto& m) { m.num_agents = 1 << 30; }},
       {"obs shape rank", ChunkFault::kShape, [](auto& m) { m.obs_shape = {75}; }},
@@ -124,7 +125,7 @@ TEST(ChunkMessage, RoundTripKeepsEveryFieldAndNumbersPerEnv) {
   EXPECT_EQ(back.shape, c.shape);
   EXPECT_EQ(back.worker_id, c.worker_id);
   EXPECT_EQ(back.env_index, c.env_index);
-  EXPECT_EQ(back.sequence, 9);
+  EXPECT_EQ(back.sequence, 9 * dds::kMaxEnvsPerWorker + 1);  // (sequence, env) order
   EXPECT_EQ(back.weights_version, c.weights_version);
   EXPECT_EQ(back.obs, c.obs);
   EXPECT_EQ(back.memory, c.memory);
