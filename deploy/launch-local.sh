@@ -135,11 +135,18 @@ else
   # the fleet's processes are all gone, so whatever `fastdds shm clean` finds unused goes.
   if command -v fastdds >/dev/null; then fastdds shm clean >/dev/null 2>&1 || true; fi
   shm_files > "$run_dir/shm-after.txt"
-  stale=$(comm -13 "$run_dir/shm-before.txt" "$run_dir/shm-after.txt")
+  # New files still mapped by a live process belong to someone else's run (other fleets or
+  # tests on this host): every process of this run has exited.
+  stale=""
+  others=""
+  for f in $(comm -13 "$run_dir/shm-before.txt" "$run_dir/shm-after.txt"); do
+    # X_el is X's lock file (opened, not mapped): in use when X is.
+    if grep -qs "/dev/shm/${f%_el}" /proc/[0-9]*/maps; then others+=" $f"; else stale+=" $f"; fi
+  done
   if [[ -z "$stale" ]]; then
-    echo "shared memory: no Fast DDS file left in /dev/shm by this run"
+    echo "shared memory: no Fast DDS file left in /dev/shm by this run${others:+ (in use by other processes:$others)}"
   else
-    echo "shared memory: files left in /dev/shm:" $stale >&2
+    echo "shared memory: files left in /dev/shm:$stale" >&2
   fi
   if [[ $interrupted -eq 1 ]]; then
     echo "stopped by Ctrl-C; final weights: $run_dir/train/final.safetensors"
