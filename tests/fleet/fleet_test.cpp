@@ -1,8 +1,8 @@
 // The fleet as real processes over loopback (local.xml, a DDS domain of this test process):
 // srmt_learner + 2 srmt_actor train Bottleneck short corridors to CSR >= 0.9 (evaluated on the
 // final weights); a SIGKILLed actor leaves the learner training and a restarted one rejoins on
-// the newest weights; malformed chunks from a hostile publisher are refused and counted while
-// training goes on.
+// the newest weights; an actor goes on serving a learner restarted after SIGKILL; malformed
+// chunks from a hostile publisher are refused and counted while training goes on.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -120,12 +120,13 @@ class FleetTest : public ::testing::Test {
         std::make_unique<ChildProcess>(std::move(argv), (dir_ / (log + ".log")).string()));
     return *processes_.back();
   }
-  ChildProcess& Learner(int workers, std::vector<std::string> extra) {
+  ChildProcess& Learner(int workers, std::vector<std::string> extra,
+                        const std::string& name = "learner") {
     std::vector<std::string> argv = {kLearner};
     for (auto& a : Common(workers)) argv.push_back(a);
-    argv.insert(argv.end(), {"--run-dir", (dir_ / "learner").string(), "--progress-every", "1"});
+    argv.insert(argv.end(), {"--run-dir", (dir_ / name).string(), "--progress-every", "1"});
     for (auto& a : extra) argv.push_back(a);
-    return Start("learner", argv);
+    return Start(name, argv);
   }
   // `patience`: --sync-patience; long where a run must repeat the in-process one (an actor
   // that stops waiting collects extra chunks, which changes the batches).
@@ -225,6 +226,27 @@ TEST_F(FleetTest, KilledActorLeavesLearnerTrainingAndRestartedActorRejoins) {
   EXPECT_GT(fleet["workers"]["1"]["chunks"].get<int64_t>(),
             rejoined["chunks_sent"].get<int64_t>() - 1);
   EXPECT_EQ(fleet["rejected_chunks"].get<int64_t>(), 0);
+}
+
+TEST_F(FleetTest, ActorServesARestartedLearner) {
+  ChildProcess& first = Learner(1, {"--max-seconds", "120"});
+  ChildProcess& actor = Actor(1, 0, "actor0");
+  ASSERT_TRUE(Eventually([&] { return Int(first.Value("version")) >= 2; }, seconds(60)))
+      << first.Output();
+  first.Kill();
+  ChildProcess& second = Learner(1, {"--max-seconds", "120"}, "learner2");
+  // The actor sees a new learner process and starts over on its weights (version 0).
+  ASSERT_TRUE(actor.WaitForOutput("session=2", seconds(20))) << actor.Output();
+  EXPECT_EQ(Int(actor.Value("first_weights")), 0);
+  // Its chunks reach the new learner once Fast DDS drops the killed one's reader (participant
+  // lease, 20 s by default); then training goes on.
+  ASSERT_TRUE(Eventually([&] { return Int(second.Value("version")) >= 2; }, seconds(60)))
+      << second.Output();
+  second.Terminate();
+  EXPECT_EQ(second.Wait(seconds(30)), 0) << second.Output();
+  EXPECT_TRUE(actor.WaitForOutput("done (learner finished)", seconds(20))) << actor.Output();
+  EXPECT_EQ(actor.Wait(seconds(10)), 0);
+  EXPECT_TRUE(actor.WaitForOutput("2 learner session(s)", milliseconds(10))) << actor.Output();
 }
 
 TEST_F(FleetTest, MalformedChunksAreRejectedCountedAndTrainingContinues) {
