@@ -137,7 +137,7 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
         watch.End(fmt::format("learner gone (no status for {:.0f} s)", o.learner_timeout_s));
       }
       if (Clock::now() >= next_heartbeat) {
-        next_heartbeat = Clock::now() + std::chrono::seconds(1);
+        next_heartbeat = Clock::now() + std::chrono::milliseconds(500);
         tr::StatusMessage st;
         st.from = me;
         st.state = version.load() < 0 ? "waiting" : "collecting";

@@ -89,15 +89,24 @@ class DdsReader {
   }
   // Takes the next valid sample without waiting.
   bool TakeNow(Sample& sample) { return TakeNowFrom(reader_, sample); }
+  // The same, with the sample's info (publication_handle: the writer's GUID).
+  bool TakeNow(Sample& sample, eprosima::fastdds::dds::SampleInfo& info) {
+    return TakeNowFrom(reader_, sample, &info);
+  }
   // The same on a reader a listener callback was handed.
-  static bool TakeNowFrom(eprosima::fastdds::dds::DataReader* reader, Sample& sample) {
+  static bool TakeNowFrom(eprosima::fastdds::dds::DataReader* reader, Sample& sample,
+                          eprosima::fastdds::dds::SampleInfo* info_out = nullptr) {
     eprosima::fastdds::dds::SampleInfo info;
     while (reader->take_next_sample(&sample, &info) ==
            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
-      if (info.valid_data) return true;
+      if (info.valid_data) {
+        if (info_out) *info_out = info;
+        return true;
+      }
     }
     return false;
   }
+  ReaderListener& mutable_listener() { return listener_; }
   eprosima::fastdds::dds::DataReader* raw() const { return reader_; }
   const ReaderListener& listener() const { return listener_; }
   TransportEvents& events() { return participant_->events(); }

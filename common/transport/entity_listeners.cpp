@@ -3,6 +3,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <iterator>
+
 namespace srmt::transport {
 
 namespace dds = eprosima::fastdds::dds;
@@ -116,6 +119,21 @@ void ReaderListener::on_liveliness_changed(dds::DataReader*,
   events_.Report(EventKind::kLivelinessChanged, topic_,
                  fmt::format("{} writer(s) alive, {} not alive", s.alive_count, s.not_alive_count),
                  s.not_alive_count_change > 0 ? s.not_alive_count_change : 0);
+  WriterLivelinessHandler handler;
+  {
+    std::lock_guard lock(liveliness_mutex_);
+    handler = on_writer_liveliness_;
+  }
+  if (handler && (s.alive_count_change != 0 || s.not_alive_count_change != 0)) {
+    std::array<uint8_t, 16> guid{};
+    for (size_t i = 0; i < guid.size(); ++i) guid[i] = s.last_publication_handle.value[i];
+    handler(guid, s.alive_count_change > 0);
+  }
+}
+
+void ReaderListener::set_on_writer_liveliness(WriterLivelinessHandler h) {
+  std::lock_guard lock(liveliness_mutex_);
+  on_writer_liveliness_ = std::move(h);
 }
 
 void ReaderListener::on_sample_rejected(dds::DataReader*, const dds::SampleRejectedStatus& s) {

@@ -2,9 +2,11 @@
 // TransportEvents and keep matched counts for bounded waits.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <cstdint>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <functional>
@@ -77,6 +79,10 @@ class ReaderListener : public eprosima::fastdds::dds::DataReaderListener {
   const MatchedCount& matched() const { return matched_; }
   // Writers currently alive by their liveliness lease.
   int alive_writers() const { return alive_writers_.load(); }
+  // Called (on the DDS thread) with the 16 GUID bytes of the writer whose liveliness changed
+  // and whether it is now alive; set it before any writer can match.
+  using WriterLivelinessHandler = std::function<void(const std::array<uint8_t, 16>&, bool)>;
+  void set_on_writer_liveliness(WriterLivelinessHandler h);
 
  private:
   TransportEvents& events_;
@@ -84,6 +90,8 @@ class ReaderListener : public eprosima::fastdds::dds::DataReaderListener {
   std::function<void(eprosima::fastdds::dds::DataReader*)> on_data_;
   MatchedCount matched_;
   std::atomic<int> alive_writers_{0};
+  std::mutex liveliness_mutex_;
+  WriterLivelinessHandler on_writer_liveliness_;
 };
 
 }  // namespace srmt::transport

@@ -80,6 +80,11 @@ ParticipantImpl::ParticipantImpl(const ParticipantConfig& config)
                                          file, config.participant_profile));
   }
   qos.name(config.name);
+  if (!config.statistics.empty()) {
+    const std::string topics =
+        config.statistics == "all" ? std::string(kAllStatisticsTopics) : config.statistics;
+    qos.properties().properties().emplace_back("fastdds.statistics", topics);
+  }
   participant_ = factory->create_participant(config.domain_id, qos);
   if (participant_ == nullptr) {
     throw std::runtime_error(
@@ -163,5 +168,24 @@ Participant::~Participant() = default;
 int Participant::domain_id() const { return impl_->domain_id(); }
 
 TransportEvents& Participant::events() { return impl_->events(); }
+
+int Participant::statistics_topics() const { return impl_->StatisticsTopicCount(); }
+
+int ParticipantImpl::StatisticsTopicCount() const {
+  int n = 0;
+  for (const char* name :
+       {"_fastdds_statistics_history2history_latency", "_fastdds_statistics_network_latency",
+        "_fastdds_statistics_publication_throughput", "_fastdds_statistics_subscription_throughput",
+        "_fastdds_statistics_rtps_sent", "_fastdds_statistics_rtps_lost",
+        "_fastdds_statistics_resent_datas", "_fastdds_statistics_heartbeat_count",
+        "_fastdds_statistics_acknack_count", "_fastdds_statistics_nackfrag_count",
+        "_fastdds_statistics_gap_count", "_fastdds_statistics_data_count",
+        "_fastdds_statistics_pdp_packets", "_fastdds_statistics_edp_packets",
+        "_fastdds_statistics_discovered_entity", "_fastdds_statistics_sample_datas",
+        "_fastdds_statistics_physical_data"}) {
+    n += participant_->lookup_topicdescription(name) != nullptr;
+  }
+  return n;
+}
 
 }  // namespace srmt::transport

@@ -20,7 +20,20 @@ struct ParticipantConfig {
   int domain_id = 0;                  // one domain per experiment, 0..232
   std::string name = "srmt";          // shows in discovery tools
   TransportEvents::Handler on_event;  // optional, see TransportEvents
+  // Fast DDS statistics topics this participant publishes (its `fastdds.statistics`
+  // property): "" = none, "all" = every one (kAllStatisticsTopics), or a ';'-separated list of
+  // names such as "HISTORY_LATENCY_TOPIC;PUBLICATION_THROUGHPUT_TOPIC". The FASTDDS_STATISTICS
+  // environment variable adds to it (Fast DDS reads it itself).
+  std::string statistics;
 };
+
+// Every statistics topic of Fast DDS 2.9 (DDS names "_fastdds_statistics_*").
+inline constexpr const char* kAllStatisticsTopics =
+    "HISTORY_LATENCY_TOPIC;NETWORK_LATENCY_TOPIC;PUBLICATION_THROUGHPUT_TOPIC;"
+    "SUBSCRIPTION_THROUGHPUT_TOPIC;RTPS_SENT_TOPIC;RTPS_LOST_TOPIC;HEARTBEAT_COUNT_TOPIC;"
+    "ACKNACK_COUNT_TOPIC;NACKFRAG_COUNT_TOPIC;GAP_COUNT_TOPIC;DATA_COUNT_TOPIC;"
+    "RESENT_DATAS_TOPIC;SAMPLE_DATAS_TOPIC;PDP_PACKETS_TOPIC;EDP_PACKETS_TOPIC;"
+    "DISCOVERY_TOPIC;PHYSICAL_DATA_TOPIC";
 
 // The profiles file a config names, after the environment fallbacks; throws when none.
 std::string ResolveProfilesFile(const std::string& profiles_file);
@@ -42,6 +55,9 @@ class Participant {
 
   int domain_id() const;
   TransportEvents& events();
+  // Fast DDS statistics topics this participant publishes (0 unless ParticipantConfig::
+  // statistics or FASTDDS_STATISTICS asked for them and the library has statistics built in).
+  int statistics_topics() const;
   const std::shared_ptr<ParticipantImpl>& impl() const { return impl_; }
 
  private:

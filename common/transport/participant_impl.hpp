@@ -39,6 +39,8 @@ class ParticipantImpl {
 
   int domain_id() const { return domain_id_; }
   TransportEvents& events() { return events_; }
+  // How many of Fast DDS's statistics topics this participant has (publishes).
+  int StatisticsTopicCount() const;
 
  private:
   int domain_id_;

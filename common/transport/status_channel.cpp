@@ -3,6 +3,11 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <array>
+#include <iterator>
+#include <map>
+#include <mutex>
 #include <stdexcept>
 
 #include "common/transport/dds_entities.hpp"
@@ -37,11 +42,42 @@ bool StatusWriter::WaitForReaders(int n, std::chrono::milliseconds timeout) cons
   return impl_->writer.matched().WaitAtLeast(n, timeout);
 }
 
+namespace {
+double WallNow() { return static_cast<double>(NowNs()) * 1e-9; }
+}  // namespace
+
 struct StatusReader::Impl {
+  using Guid = std::array<uint8_t, 16>;
   StatusChannelOptions options;
   DdsReader<msg::StatusPubSubType> reader;
+  mutable std::mutex mutex;
+  std::map<Guid, StatusWriterLiveliness> writers;  // by the writer's GUID
+
   Impl(Participant& p, StatusChannelOptions o)
-      : options(std::move(o)), reader(p.impl(), options.topic, options.reader_profile) {}
+      : options(std::move(o)), reader(p.impl(), options.topic, options.reader_profile) {
+    reader.mutable_listener().set_on_writer_liveliness([this](const Guid& guid, bool alive) {
+      std::lock_guard lock(mutex);
+      auto it = writers.find(guid);
+      if (it == writers.end() || it->second.alive == alive) return;
+      it->second.alive = alive;
+      it->second.changed_wall_s = WallNow();
+    });
+  }
+  ~Impl() { reader.mutable_listener().set_on_writer_liveliness(nullptr); }
+
+  void Heard(const eprosima::fastdds::dds::SampleInfo& info, const ProcessIdentity& from) {
+    Guid guid{};
+    for (size_t i = 0; i < guid.size(); ++i) guid[i] = info.publication_handle.value[i];
+    std::lock_guard lock(mutex);
+    // A new writer is alive (it just wrote); later changes come from its lease only, so a
+    // heartbeat still queued from before a crash does not bring a dead process back.
+    auto [it, added] = writers.try_emplace(guid);
+    it->second.from = from;
+    if (added) {
+      it->second.alive = true;
+      it->second.changed_wall_s = WallNow();
+    }
+  }
 };
 
 StatusReader::StatusReader(Participant& participant, StatusChannelOptions options)
@@ -53,8 +89,13 @@ std::optional<StatusMessage> StatusReader::Take(std::chrono::milliseconds timeou
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   while (true) {
     msg::Status s;
-    const auto left = deadline - std::chrono::steady_clock::now();
-    if (!impl_->reader.Take(s, std::max<std::chrono::nanoseconds>(left, {}))) return std::nullopt;
+    eprosima::fastdds::dds::SampleInfo info;
+    if (!impl_->reader.TakeNow(s, info)) {
+      const auto left = deadline - std::chrono::steady_clock::now();
+      if (left <= std::chrono::nanoseconds::zero()) return std::nullopt;
+      impl_->reader.raw()->wait_for_unread_message(ToDuration(left));
+      continue;
+    }
     if (s.type_version() != msg::STATUS_TYPE_VERSION) {
       impl_->reader.events().Report(
           EventKind::kSampleInvalid, impl_->options.topic,
@@ -62,8 +103,18 @@ std::optional<StatusMessage> StatusReader::Take(std::chrono::milliseconds timeou
                       s.type_version(), msg::STATUS_TYPE_VERSION));
       continue;
     }
-    return FromIdl(s);
+    StatusMessage m = FromIdl(s);
+    impl_->Heard(info, m.from);
+    return m;
   }
+}
+
+std::vector<StatusWriterLiveliness> StatusReader::writers() const {
+  std::lock_guard lock(impl_->mutex);
+  std::vector<StatusWriterLiveliness> out;
+  out.reserve(impl_->writers.size());
+  for (const auto& [guid, w] : impl_->writers) out.push_back(w);
+  return out;
 }
 
 int StatusReader::alive_writers() const { return impl_->reader.listener().alive_writers(); }

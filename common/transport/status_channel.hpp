@@ -6,6 +6,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "common/transport/messages.hpp"
 #include "common/transport/participant.hpp"
@@ -32,6 +33,13 @@ class StatusWriter {
   std::unique_ptr<Impl> impl_;
 };
 
+// One status writer (one process) as a reader knows it: who, and whether its lease holds.
+struct StatusWriterLiveliness {
+  ProcessIdentity from;
+  bool alive = false;
+  double changed_wall_s = 0.0;  // when `alive` last changed (seconds since the Unix epoch)
+};
+
 class StatusReader {
  public:
   explicit StatusReader(Participant& participant, StatusChannelOptions options = {});
@@ -41,6 +49,9 @@ class StatusReader {
   // Status writers alive by their lease (changes are reported as kLivelinessChanged).
   int alive_writers() const;
   int matched_writers() const;
+  // Every status writer this reader has had a heartbeat from, alive or not by its lease (a
+  // killed process turns not alive within the lease; one that exits cleanly too).
+  std::vector<StatusWriterLiveliness> writers() const;
 
  private:
   struct Impl;

@@ -177,9 +177,11 @@
       </qos>
     </data_reader>
 
-    <!-- Status / heartbeat: a writer whose lease (1.5 s) runs out is reported not alive, so
+    <!-- Status / heartbeat: a writer whose lease (1 s) runs out is reported not alive, so
          the monitor shows a killed process dead within 2 s. AUTOMATIC liveliness is asserted
-         by the participant every 250 ms (six chances per lease, for lossy links). -->
+         by the participant every 250 ms (four chances per lease, for lossy links). The
+         reader asks for more (2 s): Fast DDS 2.9 never reported a writer alive whose lease
+         equalled the reader's (measured), though equal leases are compatible in DDS. -->
     <data_writer profile_name="srmt_status_writer">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
       <qos>
@@ -187,7 +189,7 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <liveliness>
           <kind>AUTOMATIC</kind>
-          <lease_duration><sec>1</sec><nanosec>500000000</nanosec></lease_duration>
+          <lease_duration><sec>1</sec></lease_duration>
           <announcement_period><nanosec>250000000</nanosec></announcement_period>
         </liveliness>
       </qos>
@@ -199,7 +201,7 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <liveliness>
           <kind>AUTOMATIC</kind>
-          <lease_duration><sec>1</sec><nanosec>500000000</nanosec></lease_duration>
+          <lease_duration><sec>2</sec></lease_duration>
         </liveliness>
       </qos>
     </data_reader>

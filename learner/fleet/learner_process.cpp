@@ -5,12 +5,15 @@
 #include <fmt/ostream.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "common/transport/metrics_channel.hpp"
 #include "common/transport/status_channel.hpp"
@@ -48,6 +51,7 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
   pc.profiles_file = o.profiles_file;
   pc.domain_id = o.domain_id;
   pc.name = "srmt-learner";
+  pc.statistics = o.dds_statistics;
   tr::Participant participant(pc);
   DdsWeightsPublisher weights(participant, experiment, model_cfg);
   ChunkExpectation expected;
@@ -60,8 +64,11 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
   DdsEpisodeReports reports(participant, experiment);
   tr::StatusWriter status_writer(participant);
   tr::MetricsWriter metrics_writer(participant);
+  tr::StatusReader peers(participant);  // the actors' heartbeats: which workers are alive
   const tr::ProcessIdentity me = tr::ThisProcess(experiment, "learner");
 
+  // host:pid -> (worker id, last heartbeat), from the actors' status (fleet thread only).
+  std::map<std::string, std::pair<int64_t, Clock::time_point>> heard;
   auto status = [&](const std::string& state, int64_t heartbeat) {
     const ChunkSourceStats s = chunks.stats();
     tr::StatusMessage st;
@@ -71,6 +78,23 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
     st.counters = {{"weights_version", weights.version().load()},
                    {"accepted_chunks", s.accepted},
                    {"rejected_chunks", s.rejected}};
+    // The live workers: status lease held and a heartbeat (every 0.5 s) in the last 1.5 s
+    // (Fast DDS 2.9 did not always report a SIGKILLed writer's lease lost with several status
+    // writers matched). live_worker.<host>:<pid> = worker id.
+    int64_t live = 0;
+    std::vector<std::pair<std::string, int64_t>> workers;
+    for (const tr::StatusWriterLiveliness& w : peers.writers()) {
+      if (!w.alive || w.from.role != "actor" || w.from.experiment != experiment) continue;
+      const std::string key = fmt::format("{}:{}", w.from.host, w.from.pid);
+      const auto h = heard.find(key);
+      if (h == heard.end() || Clock::now() - h->second.second > std::chrono::milliseconds(1500)) {
+        continue;
+      }
+      ++live;
+      workers.emplace_back("live_worker." + key, h->second.first);
+    }
+    st.counters.emplace_back("live_workers", live);
+    st.counters.insert(st.counters.end(), workers.begin(), workers.end());
     try {
       status_writer.Publish(st);
     } catch (const std::exception& e) {
@@ -89,10 +113,18 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
     auto prev_t = Clock::now();
     while (!done.load()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      while (auto peer = peers.Take(std::chrono::milliseconds(0))) {
+        if (peer->from.role != "actor") continue;
+        auto& [id, at] = heard[fmt::format("{}:{}", peer->from.host, peer->from.pid)];
+        at = Clock::now();
+        for (const auto& [name, value] : peer->counters) {
+          if (name == "worker_id") id = value;
+        }
+      }
       const auto now = Clock::now();
       if (now >= next_heartbeat) {
         status("training", heartbeat++);
-        next_heartbeat = now + std::chrono::seconds(1);
+        next_heartbeat = now + std::chrono::milliseconds(500);
       }
       if (now < next_metrics && now < next_line) continue;
       const ChunkSourceStats s = chunks.stats();
@@ -151,6 +183,26 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
   lo.progress = o.progress;
   lo.progress_every_s = o.progress_every_s;
   lo.stop = o.stop;
+  // Every update's losses, KL, lr and episode window on the metrics topic (for srmt_monitor).
+  const double agents = double(std::max<int64_t>(1, cfg.env.num_agents));
+  lo.on_update_metrics = [&](const std::vector<std::pair<std::string, double>>& values) {
+    tr::MetricsMessage m;
+    m.from = me;
+    m.values.reserve(values.size() + 2);
+    m.values.emplace_back("update", 1.0);
+    for (const auto& [name, value] : values) {
+      if (name == "agent_steps") {
+        m.step = int64_t(value);
+        m.values.emplace_back("env_steps", value / agents);
+      }
+      m.values.emplace_back(name, value);
+    }
+    try {
+      metrics_writer.Publish(m);
+    } catch (const std::exception& e) {
+      spdlog::warn("learner: update metrics not published: {}", e.what());
+    }
+  };
   LearnerProcessResult result;
   try {
     result.loop = RunLearnerLoop(lo, chunks, weights, &reports);

@@ -31,6 +31,9 @@ struct LearnerProcessOptions {
   double progress_every_s = 5.0;
   double metrics_every_s = 2.0;             // fleet metrics on the metrics topic
   const std::atomic<bool>* stop = nullptr;  // signal handler's flag
+  // Fast DDS statistics topics to publish ("" none, "all", or a ';'-separated list; see
+  // transport::ParticipantConfig::statistics).
+  std::string dds_statistics;
 };
 
 struct LearnerProcessResult {

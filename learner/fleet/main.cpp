@@ -38,6 +38,9 @@ int main(int argc, char** argv) {
                  "stop once the mean training CSR of the last 200 episodes reaches this");
   app.add_option("--threads", threads, "threads of the model's kernels (default: as built)");
   app.add_option("--progress-every", o.progress_every_s, "seconds between progress lines");
+  app.add_option("--dds-statistics", o.dds_statistics,
+                 "publish Fast DDS statistics topics: all, or a ;-separated list such as "
+                 "HISTORY_LATENCY_TOPIC;PUBLICATION_THROUGHPUT_TOPIC (default none)");
   CLI11_PARSE(app, argc, argv);
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);

@@ -279,7 +279,7 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, ChunkSource&
       const double isr = window.Mean(&env::EpisodeMetrics::isr);
       const double now = std::chrono::duration<double>(Clock::now() - t0).count();
       result.curve.push_back({steps, now, csr, isr, window.total});
-      if (metrics_file) {
+      if (metrics_file || options.on_update_metrics) {
         nlohmann::json j = {{"version", last.version},
                             {"agent_steps", steps},
                             {"seconds", now},
@@ -304,8 +304,17 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, ChunkSource&
                             {"avg_throughput", window.Mean(&env::EpisodeMetrics::avg_throughput)},
                             {"episodes", window.total},
                             {"dropped_chunks", learner.dropped_chunks()}};
-        metrics_file << j.dump() << '\n';
-        metrics_file.flush();
+        if (metrics_file) {
+          metrics_file << j.dump() << '\n';
+          metrics_file.flush();
+        }
+        if (options.on_update_metrics) {
+          std::vector<std::pair<std::string, double>> values;
+          for (const auto& [name, value] : j.items()) {
+            if (value.is_number()) values.emplace_back(name, value.get<double>());
+          }
+          options.on_update_metrics(values);
+        }
       }
       if (int64_t(window.window.size()) >= options.csr_window && csr >= options.stop_at_csr) {
         stop = true;

@@ -13,6 +13,7 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "actor/rollout/trajectory.hpp"
@@ -84,6 +85,9 @@ struct LearnerLoopOptions {
   // metrics.jsonl keeps its lines up to the checkpoint's version and is appended to. The
   // caller restores its actors' states itself. nullptr: a new run.
   std::shared_ptr<const ResumePoint> resume;
+  // Called after every update with the numbers of its metrics.jsonl line (name, value: loss,
+  // kl, lr, csr, ...), e.g. for the learner's metrics topic; may be empty.
+  std::function<void(const std::vector<std::pair<std::string, double>>&)> on_update_metrics;
 };
 
 // One point of the learning curve (after an update).
