@@ -183,6 +183,7 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
   lo.progress = o.progress;
   lo.progress_every_s = o.progress_every_s;
   lo.stop = o.stop;
+  lo.resume = o.resume;
   // Every update's losses, KL, lr and episode window on the metrics topic (for srmt_monitor).
   const double agents = double(std::max<int64_t>(1, cfg.env.num_agents));
   lo.on_update_metrics = [&](const std::vector<std::pair<std::string, double>>& values) {

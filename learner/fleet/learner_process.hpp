@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <ostream>
 #include <string>
 
@@ -31,6 +32,9 @@ struct LearnerProcessOptions {
   double progress_every_s = 5.0;
   double metrics_every_s = 2.0;             // fleet metrics on the metrics topic
   const std::atomic<bool>* stop = nullptr;  // signal handler's flag
+  // Continue this checkpoint's run (LearnerLoopOptions::resume; no actor states: the actors
+  // start over on the resumed weights). nullptr: a new run.
+  std::shared_ptr<const ResumePoint> resume;
   // Fast DDS statistics topics to publish ("" none, "all", or a ';'-separated list; see
   // transport::ParticipantConfig::statistics).
   std::string dds_statistics;

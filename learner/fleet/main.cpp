@@ -4,10 +4,12 @@
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#include <memory>
 
 #include "common/config/loader.hpp"
 #include "common/nn/tensor.hpp"
 #include "learner/fleet/learner_process.hpp"
+#include "learner/trainer/training_checkpoint.hpp"
 
 namespace {
 std::atomic<bool> g_stop{false};
@@ -20,7 +22,9 @@ int main(int argc, char** argv) {
   std::vector<std::string> overrides;
   srmt::learner::LearnerProcessOptions o;
   int threads = 0;
-  app.add_option("--config", config_path, "experiment YAML (deploy/configs/...)")->required();
+  std::string resume;
+  app.add_option("--config", config_path,
+                 "experiment YAML (deploy/configs/...); with --resume: default the run's own");
   app.add_option("--set", overrides, "override key.sub=value (repeatable)");
   app.add_option("--experiment", o.experiment, "experiment name (default experiment.name)");
   app.add_option("--domain", o.domain_id, "DDS domain id (one per experiment, 0..232)");
@@ -32,8 +36,11 @@ int main(int argc, char** argv) {
   app.add_option("--max-seconds", o.max_seconds,
                  "time budget (default experiment.train_for_seconds)");
   app.add_option("--run-dir", o.run_dir,
-                 "run folder: config.yaml, metrics.jsonl, final.safetensors, summary.json, "
-                 "fleet.json");
+                 "run folder: config.yaml, metrics.jsonl, checkpoints/, final.safetensors, "
+                 "summary.json, fleet.json");
+  app.add_option("--resume", resume,
+                 "continue the run of this run folder (its newest checkpoint that verifies) or "
+                 "checkpoint folder; --run-dir defaults to the run's");
   app.add_option("--stop-at-csr", o.stop_at_csr,
                  "stop once the mean training CSR of the last 200 episodes reaches this");
   app.add_option("--threads", threads, "threads of the model's kernels (default: as built)");
@@ -48,7 +55,23 @@ int main(int argc, char** argv) {
   try {
     srmt::nn::TuneAllocator();
     if (threads > 0) srmt::nn::SetNumThreads(threads);
-    o.config = srmt::config::LoadConfigFile(config_path, overrides);
+    if (config_path.empty() && resume.empty()) {
+      std::fprintf(stderr, "srmt_learner: --config is required (or --resume RUN_DIR)\n");
+      return 2;
+    }
+    if (!resume.empty()) {
+      auto point = std::make_shared<srmt::learner::ResumePoint>(
+          srmt::learner::FindResumePoint(resume, &std::cerr));
+      std::cout << "resuming " << point->checkpoint_dir.string() << " (weights version "
+                << point->checkpoint.learner.version << ")\n";
+      if (o.run_dir.empty()) o.run_dir = point->run_dir.string();
+      o.config = config_path.empty()
+                     ? srmt::config::LoadConfigString(point->checkpoint.config_yaml, overrides)
+                     : srmt::config::LoadConfigFile(config_path, overrides);
+      o.resume = std::move(point);
+    } else {
+      o.config = srmt::config::LoadConfigFile(config_path, overrides);
+    }
     o.progress = &std::cout;
     o.stop = &g_stop;
     const auto r = srmt::learner::RunLearnerProcess(o);
