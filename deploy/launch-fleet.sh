@@ -1,0 +1,208 @@
+#!/usr/bin/env bash
+# A fleet over many hosts: a Fast DDS Discovery Server and srmt_learner on the learner's host,
+# srmt_actor processes on the actor hosts (over ssh), optionally srmt_monitor, all with the
+# multi-host profile (UDP, discovery through the server). One log per process in runs/<name>/;
+# stops every process when the learner ends or on Ctrl-C / SIGTERM.
+#
+# Usage: deploy/launch-fleet.sh HOSTS [--name NAME] [--config YAML] [--set key=value]...
+#          [--domain D] [--port P] [--max-env-steps N] [--max-seconds S] [--monitor]
+#          [--secure] [--learner-arg ARG]... [--actor-arg ARG]...
+# HOSTS: one process group per line, '#' comments:
+#   <host> <role> <processes> <envs per actor> [<address>]
+#   role learner (processes = 1) or actor; address: the IPv4 address the others reach the host
+#   at (default: the host name; the learner's is the Discovery Server's address).
+# Environment:
+#   SRMT_FLEET_RUN_ON  how to run a command on a host: the host and the command are appended
+#                      (default "ssh -o BatchMode=yes"; the namespace test uses "ip netns exec")
+#   SRMT_BUILD_DIR     build folder with the executables, the same path on every host
+#                      (default build/release of this checkout)
+#   SRMT_FLEET_SECURITY_DIR  certificates for --secure (default deploy/security/out)
+# The checkout (and runs/) must be at the same path on every host (a shared file system, as on
+# clusters); the profile is written into the run folder.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
+
+usage() { sed -n '2,22p' "$0"; }
+[[ $# -ge 1 ]] || { usage; exit 2; }
+[[ "$1" == -h || "$1" == --help ]] && { usage; exit 0; }
+hosts_file=$1; shift
+[[ -f "$hosts_file" ]] || { echo "launch-fleet: no hosts file $hosts_file" >&2; exit 2; }
+name="fleet-$(date +%Y%m%d-%H%M%S)"
+config=deploy/configs/bottleneck-directional-srmt.yaml
+sets=()
+domain=$((100 + $$ % 100))
+port=11811
+steps=0
+max_seconds=600
+monitor=0
+secure=0
+learner_args=()
+actor_args=()
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --name) name="$2"; shift 2 ;;
+    --config) config="$2"; shift 2 ;;
+    --set) sets+=(--set "$2"); shift 2 ;;
+    --domain) domain="$2"; shift 2 ;;
+    --port) port="$2"; shift 2 ;;
+    --max-env-steps) steps="$2"; shift 2 ;;
+    --max-seconds) max_seconds="$2"; shift 2 ;;
+    --monitor) monitor=1; shift ;;
+    --secure) secure=1; shift ;;
+    --learner-arg) learner_args+=("$2"); shift 2 ;;
+    --actor-arg) actor_args+=("$2"); shift 2 ;;
+    *) echo "launch-fleet: unknown argument '$1'" >&2; exit 2 ;;
+  esac
+done
+read -r -a run_on <<< "${SRMT_FLEET_RUN_ON:-ssh -o BatchMode=yes}"
+build_dir=$(cd "${SRMT_BUILD_DIR:-build/release}" && pwd)
+[[ "$config" = /* ]] || config="$root/$config"
+
+# ---- the hosts file
+learner_host="" learner_addr=""
+actor_hosts=() actor_counts=() actor_envs=()
+while read -r host role count envs addr _; do
+  [[ -z "${host:-}" || "$host" == \#* ]] && continue
+  case "$role" in
+    learner) learner_host=$host; learner_addr=${addr:-$host} ;;
+    actor) actor_hosts+=("$host"); actor_counts+=("${count:-1}"); actor_envs+=("${envs:-0}") ;;
+    *) echo "launch-fleet: $hosts_file: unknown role '$role' for $host" >&2; exit 2 ;;
+  esac
+done < "$hosts_file"
+[[ -n "$learner_host" ]] || { echo "launch-fleet: $hosts_file names no learner" >&2; exit 2; }
+total=0
+for c in "${actor_counts[@]}"; do total=$((total + c)); done
+[[ $total -gt 0 ]] || { echo "launch-fleet: $hosts_file names no actor" >&2; exit 2; }
+
+run_dir="$root/runs/$name"
+mkdir -p "$run_dir"
+cp "$hosts_file" "$run_dir/hosts"
+# The multi-host profile with this fleet's Discovery Server address and port.
+profile="$run_dir/multihost.xml"
+source_profile=deploy/profiles/multihost.xml
+if [[ $secure -eq 1 ]]; then
+  source_profile=deploy/profiles/secure.xml
+  [[ -f $source_profile ]] || { echo "launch-fleet: --secure needs $source_profile" >&2; exit 2; }
+fi
+sed -e "s|<address>127.0.0.1</address>|<address>$learner_addr</address>|" \
+    -e "s|<port>11811</port>|<port>$port</port>|" "$source_profile" > "$profile"
+security_dir=$(cd "${SRMT_FLEET_SECURITY_DIR:-deploy/security/out}" 2>/dev/null && pwd || true)
+
+common=(--config "$config" "${sets[@]}" --set "sampling.num_workers=$total" --experiment "$name"
+        --domain "$domain")
+# profile_for ROLE: the profile a process of that role uses (--secure: its own certificates).
+profile_for() {
+  local role=$1
+  if [[ $secure -eq 0 ]]; then echo "$profile"; return; fi
+  local p="$run_dir/secure-$role.xml"
+  [[ -f "$p" ]] || sed -e "s|@SECURITY_DIR@|$security_dir|g" -e "s|@ROLE@|$role|g" "$profile" > "$p"
+  echo "$p"
+}
+
+# on_host HOST SCRIPT: runs the sh SCRIPT on HOST (ssh gets it as one quoted string).
+on_host() {
+  local host=$1 script=$2
+  if [[ "$(basename "${run_on[0]}")" == ssh ]]; then
+    "${run_on[@]}" "$host" "sh -c $(printf '%q' "$script")"
+  else
+    "${run_on[@]}" "$host" sh -c "$script"
+  fi
+}
+
+pids=() names=() hosts=()
+# start HOST NAME CMD...: runs CMD on HOST, its output in runs/<name>/NAME.log, its pid (on
+# that host) in runs/<name>/NAME.pid.
+start() {
+  local host=$1 pname=$2; shift 2
+  local cmd
+  cmd=$(printf '%q ' "$@")
+  on_host "$host" "echo \$\$ > '$run_dir/$pname.pid'; exec $cmd" \
+    > "$run_dir/$pname.log" 2>&1 < /dev/null &
+  pids+=($!) names+=("$pname") hosts+=("$host")
+  echo "launch-fleet: $pname on $host (log runs/$name/$pname.log)"
+}
+# signal_remote SIG INDEX: sends SIG to process INDEX on its host.
+signal_remote() {
+  local sig=$1 i=$2 f="$run_dir/${names[$2]}.pid"
+  [[ -f "$f" ]] || return 0
+  on_host "${hosts[$i]}" "kill -$sig \$(cat '$f') 2>/dev/null" < /dev/null || true
+}
+alive() { kill -0 "${pids[$1]}" 2>/dev/null; }
+stopping=0
+stop_all() {
+  [[ $stopping -eq 1 ]] && return
+  stopping=1
+  echo "launch-fleet: stopping ($1)"
+  # The learner first (it writes its final weights and tells the actors), then the rest.
+  for i in "${!names[@]}"; do [[ "${names[$i]}" == learner ]] && signal_remote TERM "$i"; done
+  for _ in $(seq 1 600); do
+    local running=0
+    for i in "${!names[@]}"; do
+      [[ "${names[$i]}" == learner ]] && alive "$i" && running=1
+    done
+    [[ $running -eq 0 ]] && break
+    sleep 0.1
+  done
+  for i in "${!names[@]}"; do
+    [[ "${names[$i]}" == discovery-server ]] && continue
+    alive "$i" && signal_remote TERM "$i"
+  done
+  for _ in $(seq 1 100); do
+    local running=0
+    for i in "${!names[@]}"; do
+      [[ "${names[$i]}" != discovery-server ]] && alive "$i" && running=1
+    done
+    [[ $running -eq 0 ]] && break
+    sleep 0.1
+  done
+  for i in "${!names[@]}"; do
+    if alive "$i" && [[ "${names[$i]}" != discovery-server ]]; then
+      echo "launch-fleet: ${names[$i]} killed"
+      signal_remote KILL "$i"
+    fi
+  done
+  for i in "${!names[@]}"; do
+    [[ "${names[$i]}" == discovery-server ]] || continue
+    signal_remote TERM "$i"
+    sleep 0.5
+    alive "$i" && signal_remote KILL "$i"
+  done
+  wait 2>/dev/null || true
+  rm -f "$run_dir"/*.pid
+}
+trap 'stop_all signal; exit 130' INT TERM
+
+# ---- the fleet
+start "$learner_host" discovery-server fast-discovery-server -i 0 -l "$learner_addr" -p "$port"
+sleep 1
+learner_cmd=("$build_dir/learner/fleet/srmt_learner" "${common[@]}" --profile "$(profile_for learner)"
+             --max-seconds "$max_seconds" --run-dir "$run_dir/learner" --progress-every 5)
+[[ $steps -gt 0 ]] && learner_cmd+=(--max-env-steps "$steps")
+start "$learner_host" learner "${learner_cmd[@]}" "${learner_args[@]}"
+if [[ $monitor -eq 1 ]]; then
+  start "$learner_host" monitor "$build_dir/learner/monitor/srmt_monitor" --domain "$domain" \
+    --profile "$(profile_for monitor)" --experiment "$name" --jsonl "$run_dir/monitor.jsonl" \
+    --plot "$run_dir/plots" --until-finished --refresh 5
+fi
+worker=0
+for h in "${!actor_hosts[@]}"; do
+  for k in $(seq 1 "${actor_counts[$h]}"); do
+    args=("$build_dir/actor/process/srmt_actor" "${common[@]}" --profile "$(profile_for actor)"
+          --worker-id "$worker" --learner-timeout 60 --progress-every 10
+          --run-dir "$run_dir/actors")
+    [[ "${actor_envs[$h]}" -gt 0 ]] && args+=(--envs "${actor_envs[$h]}")
+    start "${actor_hosts[$h]}" "actor-${actor_hosts[$h]}-$k" "${args[@]}" "${actor_args[@]}"
+    worker=$((worker + 1))
+  done
+done
+
+# ---- until the learner ends (budget) or a signal
+learner_index=1
+while alive "$learner_index"; do sleep 1; done
+rc=0
+wait "${pids[$learner_index]}" || rc=$?
+stop_all "learner exited with $rc"
+echo "launch-fleet: logs in runs/$name/"
+grep -h "learner done" "$run_dir/learner.log" || true
+exit "$rc"

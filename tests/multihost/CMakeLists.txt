@@ -1,0 +1,16 @@
+# Fleets over network namespaces as hosts (deploy/launch-fleet.sh with "ip netns exec"): needs
+# root and iproute2; skipped (exit 77) otherwise. Label netns: `ctest -L netns`.
+set(SRMT_NETNS_FLEET ${CMAKE_CURRENT_SOURCE_DIR}/netns_fleet.sh)
+# A learner and two actor namespaces over UDP through the Discovery Server (~60 s).
+add_test(NAME netns_fleet_two_actor_hosts
+         COMMAND ${SRMT_NETNS_FLEET} ${CMAKE_BINARY_DIR} --actors 2 --seconds 40)
+set_tests_properties(netns_fleet_two_actor_hosts PROPERTIES LABELS "integration;netns"
+                     SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
+# Recovery (slow, not in CI): an actor's link down 30 s then up; 10% packet loss on a link.
+add_test(NAME netns_fleet_link_down_30s
+         COMMAND ${SRMT_NETNS_FLEET} ${CMAKE_BINARY_DIR} --actors 2 --seconds 90
+                 --link-down-at 20 --link-down-for 30)
+add_test(NAME netns_fleet_packet_loss_10pct
+         COMMAND ${SRMT_NETNS_FLEET} ${CMAKE_BINARY_DIR} --actors 2 --seconds 60 --loss 10)
+set_tests_properties(netns_fleet_link_down_30s netns_fleet_packet_loss_10pct PROPERTIES
+                     LABELS "netns;slow" SKIP_RETURN_CODE 77 TIMEOUT 400 RUN_SERIAL TRUE)

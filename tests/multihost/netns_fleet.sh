@@ -1,0 +1,166 @@
+#!/usr/bin/env bash
+# A fleet over network namespaces as hosts: a "switch" namespace with a bridge, a learner
+# namespace and N actor namespaces joined to it by veth pairs (created inside the namespaces,
+# nothing in the root namespace), UDP only through a Fast DDS Discovery Server in the
+# learner's namespace, started by deploy/launch-fleet.sh with SRMT_FLEET_RUN_ON="ip netns exec".
+# Checks that training proceeds (weights versions advance, every actor's chunks arrive) and
+# that the traffic crossed the namespaces' links; prints agent-steps/s.
+#
+# Usage: tests/multihost/netns_fleet.sh BUILD_DIR [--actors N] [--seconds S] [--envs E]
+#          [--loss PCT] [--link-down-at T --link-down-for D] [--secure] [--keep]
+#   --loss PCT: tc netem loss on the first actor's link for the whole run
+#   --link-down-at T --link-down-for D: the first actor's link down at T s for D s, then up;
+#     checks that it rejoins (sends chunks again) without a restart
+# Exit 77 (skipped) when not root or without network namespaces.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/../.." && pwd)
+build_dir=${1:?build dir}; shift
+build_dir=$(cd "$build_dir" && pwd)
+actors=2 seconds=60 envs=16 loss=0 down_at=0 down_for=0 secure=() keep=0
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --actors) actors=$2; shift 2 ;;
+    --seconds) seconds=$2; shift 2 ;;
+    --envs) envs=$2; shift 2 ;;
+    --loss) loss=$2; shift 2 ;;
+    --link-down-at) down_at=$2; shift 2 ;;
+    --link-down-for) down_for=$2; shift 2 ;;
+    --secure) secure=(--secure); shift ;;
+    --keep) keep=1; shift ;;
+    *) echo "netns_fleet: unknown argument $1" >&2; exit 2 ;;
+  esac
+done
+skip() { echo "SKIPPED: $*"; exit 77; }
+[[ $(id -u) -eq 0 ]] || skip "needs root (ip netns)"
+command -v ip > /dev/null || skip "no iproute2"
+command -v fast-discovery-server > /dev/null || skip "no fast-discovery-server (fastdds-tools)"
+probe="srmtprobe$$"
+ip netns add "$probe" 2> /dev/null || skip "cannot create network namespaces"
+ip netns del "$probe"
+[[ $loss == 0 ]] || tc qdisc help 2>&1 | grep -q . || skip "no tc"
+
+tag=$$
+subnet="10.$((100 + tag % 100)).$((tag / 100 % 250)).0"
+prefix=${subnet%.0}
+sw="srmt${tag}sw" learner_ns="srmt${tag}l"
+namespaces=("$sw" "$learner_ns")
+cleanup() {
+  for ns in "${namespaces[@]}"; do ip netns del "$ns" 2> /dev/null || true; done
+  [[ $keep -eq 1 ]] || rm -rf "$root/runs/$name"
+}
+name="netns-$tag"
+trap cleanup EXIT
+
+ip netns add "$sw"
+ip -n "$sw" link add br0 type bridge
+ip -n "$sw" link set br0 up
+ip -n "$sw" link set lo up
+# join NS ADDRESS: a namespace with eth0 (ADDRESS/24) on the bridge.
+ports=0
+join() {
+  local ns=$1 addr=$2 port="p$ports"
+  ports=$((ports + 1))
+  [[ "$ns" == "$learner_ns" ]] || { ip netns add "$ns"; namespaces+=("$ns"); }
+  ip -n "$ns" link add eth0 type veth peer name "$port" netns "$sw"
+  ip -n "$sw" link set "$port" master br0 up
+  ip -n "$ns" addr add "$addr/24" dev eth0
+  ip -n "$ns" link set eth0 up
+  ip -n "$ns" link set lo up
+}
+ip netns add "$learner_ns"
+join "$learner_ns" "$prefix.1"
+hosts="$(mktemp)"
+echo "$learner_ns learner 1 0 $prefix.1" > "$hosts"
+for i in $(seq 1 "$actors"); do
+  join "srmt${tag}a$i" "$prefix.$((10 + i))"
+  echo "srmt${tag}a$i actor 1 $envs" >> "$hosts"
+done
+first_actor="srmt${tag}a1"
+# One UDP datagram from the first actor's namespace to the learner's (no ping here).
+ip netns exec "$learner_ns" timeout 5 python3 -c "
+import socket; s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(('$prefix.1', 9))
+s.settimeout(4); s.recvfrom(16)" &
+probe_pid=$!
+sleep 0.5
+ip netns exec "$first_actor" python3 -c "
+import socket; socket.socket(socket.AF_INET, socket.SOCK_DGRAM).sendto(b'x', ('$prefix.1', 9))"
+wait "$probe_pid" || { echo "FAIL: the namespaces cannot reach each other"; exit 1; }
+if [[ $loss != 0 ]]; then
+  ip netns exec "$first_actor" tc qdisc add dev eth0 root netem loss "$loss%"
+  echo "netns_fleet: $loss% packet loss on $first_actor's link"
+fi
+
+# The tests/learning settings, one batch shared by the actors.
+sets=(--set env.bottleneck_min_length=3 --set env.bottleneck_max_length=8
+      --set sampling.batch_size=2048 --set sampling.num_batches_per_epoch=4
+      --set sampling.shuffle_minibatches=true --set experiment.seed=1)
+if [[ $down_for -gt 0 ]]; then
+  (
+    sleep "$down_at"
+    ip -n "$first_actor" link set eth0 down
+    date +%s.%N > "$root/runs/$name/link-down.t"
+    echo "netns_fleet: $first_actor link down"
+    sleep "$down_for"
+    ip -n "$first_actor" link set eth0 up
+    date +%s.%N > "$root/runs/$name/link-up.t"
+    echo "netns_fleet: $first_actor link up"
+  ) &
+fi
+start=$(date +%s.%N)
+SRMT_FLEET_RUN_ON="ip netns exec" SRMT_BUILD_DIR="$build_dir" \
+  "$root/deploy/launch-fleet.sh" "$hosts" --name "$name" --domain $((tag % 200 + 10)) \
+  --port $((20000 + tag % 20000)) --max-seconds "$seconds" "${sets[@]}" --monitor "${secure[@]}" \
+  --actor-arg --sync-patience --actor-arg 2
+wait
+run="$root/runs/$name"
+fail=0
+check() { if eval "$2"; then echo "ok: $1"; else echo "FAIL: $1"; fail=1; fi; }
+done_line=$(grep -h "learner done" "$run/learner.log" || true)
+echo "learner: $done_line"
+updates=$(sed -n 's/.* \([0-9]*\) updates.*/\1/p' <<< "$done_line")
+rate=$(sed -n 's/.*(\([0-9.e+]*\) agent-steps\/s).*/\1/p' <<< "$done_line")
+check "the learner finished its budget" '[[ -n "$done_line" ]]'
+check "weights versions advanced ($updates updates)" '[[ ${updates:-0} -ge 3 ]]'
+for w in $(seq 0 $((actors - 1))); do
+  chunks=$(python3 -c "import json,sys; print(json.load(open('$run/learner/fleet.json'))['workers'].get('$w',{}).get('chunks',0))" 2> /dev/null || echo 0)
+  check "worker $w's chunks reached the learner ($chunks)" '[[ $chunks -gt 0 ]]'
+done
+for ns in "${namespaces[@]:1}"; do
+  read -r rx tx < <(ip -n "$ns" -s -j link show eth0 |
+    python3 -c "import json,sys; s=json.load(sys.stdin)[0]['stats64']; print(s['rx']['bytes'], s['tx']['bytes'])")
+  echo "link of $ns: rx $((rx / 1024)) KiB, tx $((tx / 1024)) KiB"
+  check "$ns sent over its link" '[[ $tx -gt 100000 ]]'
+done
+if [[ $down_for -gt 0 ]]; then
+  # The cut-off actor's progress lines: agent-steps before the cut, at the link-up, at the end.
+  log=$(ls "$run"/actor-"$first_actor"-1.log)
+  up=$(cat "$run/link-up.t" 2> /dev/null || echo 0)
+  final=$(python3 -c "import json; print(json.load(open('$run/actors/actor-0.json'))['chunks_sent'])" 2> /dev/null || echo 0)
+  at_up=$(python3 - "$run/monitor.jsonl" "$up" <<'PY'
+import json, sys
+up = float(sys.argv[2]); best = 0
+for line in open(sys.argv[1]):
+    r = json.loads(line)
+    if r.get("kind") == "status" and r["from"]["role"] == "actor" and r["counters"].get("worker_id") == 0 and r["t"] <= up:
+        best = r["counters"].get("agent_steps", 0)
+print(best)
+PY
+)
+  last=$(python3 - "$run/monitor.jsonl" <<'PY'
+import json, sys
+best = 0
+for line in open(sys.argv[1]):
+    r = json.loads(line)
+    if r.get("kind") == "status" and r["from"]["role"] == "actor" and r["counters"].get("worker_id") == 0:
+        best = r["counters"].get("agent_steps", 0)
+print(best)
+PY
+)
+  sessions=$(python3 -c "import json; print(json.load(open('$run/actors/actor-0.json')).get('sessions', '?'))" 2> /dev/null || echo '?')
+  echo "cut-off actor: agent-steps $at_up at link-up, $last at the end; chunks sent $final; sessions $sessions"
+  check "the cut-off actor rejoined and sent again after the link came back" '[[ $last -gt $at_up ]]'
+  grep -h "learner gone\|new learner" "$log" || true
+fi
+echo "RESULT actors=$actors envs=$envs loss=$loss down_for=$down_for agent_steps_per_s=${rate:-0} updates=${updates:-0}"
+[[ $fail -eq 0 ]] && echo "PASSED" || echo "FAILED (logs: $run, kept with --keep)"
+exit $fail
