@@ -16,14 +16,16 @@
 #                      (default "ssh -o BatchMode=yes"; the namespace test uses "ip netns exec")
 #   SRMT_BUILD_DIR     build folder with the executables, the same path on every host
 #                      (default build/release of this checkout)
-#   SRMT_FLEET_SECURITY_DIR  certificates for --secure (default deploy/security/out)
+#   SRMT_FLEET_SECURITY_DIR  certificates for --secure (deploy/security/make-certs.sh's output,
+#                      default deploy/security/out); secure fleets discover by multicast
+#                      (no Discovery Server: see deploy/profiles/secure.xml)
 # The checkout (and runs/) must be at the same path on every host (a shared file system, as on
 # clusters); the profile is written into the run folder.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 
-usage() { sed -n '2,22p' "$0"; }
+usage() { sed -n '2,/^set -e/{/^#/p}' "$0"; }
 [[ $# -ge 1 ]] || { usage; exit 2; }
 [[ "$1" == -h || "$1" == --help ]] && { usage; exit 0; }
 hosts_file=$1; shift
@@ -174,8 +176,12 @@ stop_all() {
 trap 'stop_all signal; exit 130' INT TERM
 
 # ---- the fleet
-start "$learner_host" discovery-server fast-discovery-server -i 0 -l "$learner_addr" -p "$port"
-sleep 1
+# Secure fleets discover by multicast (deploy/profiles/secure.xml says why), the others
+# through the Discovery Server.
+if [[ $secure -eq 0 ]]; then
+  start "$learner_host" discovery-server fast-discovery-server -i 0 -l "$learner_addr" -p "$port"
+  sleep 1
+fi
 learner_cmd=("$build_dir/learner/fleet/srmt_learner" "${common[@]}" --profile "$(profile_for learner)"
              --max-seconds "$max_seconds" --run-dir "$run_dir/learner" --progress-every 5)
 [[ $steps -gt 0 ]] && learner_cmd+=(--max-env-steps "$steps")
@@ -198,7 +204,7 @@ for h in "${!actor_hosts[@]}"; do
 done
 
 # ---- until the learner ends (budget) or a signal
-learner_index=1
+learner_index=$((1 - secure))
 while alive "$learner_index"; do sleep 1; done
 rc=0
 wait "${pids[$learner_index]}" || rc=$?

@@ -1,0 +1,235 @@
+<?xml version="1.0" encoding="UTF-8" ?>
+<!-- SRMT fleet DDS profiles across hosts with DDS Security: multihost.xml's UDPv4 transport
+     and QoS, SIMPLE discovery (multicast; see below why not the Discovery Server), plus
+     authentication (builtin.PKI-DH), access control (builtin.Access-Permissions: the signed
+     governance and permissions of deploy/security/make-certs.sh) and encryption
+     (builtin.AES-GCM-GMAC). A template: @SECURITY_DIR@ (the make-certs.sh output folder) and
+     @ROLE@ (learner, actor or monitor: whose certificate and key) are filled in per process by
+     deploy/launch-fleet.sh in secure mode. -->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>srmt_udp</transport_id>
+        <type>UDPv4</type>
+        <sendBufferSize>4194304</sendBufferSize>
+        <receiveBufferSize>4194304</receiveBufferSize>
+      </transport_descriptor>
+    </transport_descriptors>
+
+    <participant profile_name="srmt_participant">
+      <rtps>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>srmt_udp</transport_id>
+        </userTransports>
+        <sendSocketBufferSize>4194304</sendSocketBufferSize>
+        <listenSocketBufferSize>4194304</listenSocketBufferSize>
+        <builtin>
+          <discovery_config>
+            <!-- SIMPLE (multicast) discovery, not the Discovery Server: with security on,
+                 Debian's Fast DDS 2.9.1 rewrites the server's GUID prefix from its
+                 certificate, and with the clients pointed at the rewritten prefix EDP still
+                 failed ("Security manager returns an error for writer"); see
+                 docs/operations.md. The hosts need multicast between them. -->
+            <discoveryProtocol>SIMPLE</discoveryProtocol>
+          </discovery_config>
+        </builtin>
+        <propertiesPolicy>
+          <properties>
+            <property><name>dds.sec.auth.plugin</name><value>builtin.PKI-DH</value></property>
+            <property>
+              <name>dds.sec.auth.builtin.PKI-DH.identity_ca</name>
+              <value>file://@SECURITY_DIR@/ca.pem</value>
+            </property>
+            <property>
+              <name>dds.sec.auth.builtin.PKI-DH.identity_certificate</name>
+              <value>file://@SECURITY_DIR@/@ROLE@.pem</value>
+            </property>
+            <property>
+              <name>dds.sec.auth.builtin.PKI-DH.private_key</name>
+              <value>file://@SECURITY_DIR@/@ROLE@-key.pem</value>
+            </property>
+            <property>
+              <name>dds.sec.access.plugin</name><value>builtin.Access-Permissions</value>
+            </property>
+            <property>
+              <name>dds.sec.access.builtin.Access-Permissions.permissions_ca</name>
+              <value>file://@SECURITY_DIR@/ca.pem</value>
+            </property>
+            <property>
+              <name>dds.sec.access.builtin.Access-Permissions.governance</name>
+              <value>file://@SECURITY_DIR@/governance.smime</value>
+            </property>
+            <property>
+              <name>dds.sec.access.builtin.Access-Permissions.permissions</name>
+              <value>file://@SECURITY_DIR@/permissions.smime</value>
+            </property>
+            <property><name>dds.sec.crypto.plugin</name><value>builtin.AES-GCM-GMAC</value></property>
+          </properties>
+        </propertiesPolicy>
+      </rtps>
+    </participant>
+
+    <!-- Weights: late joiners get the newest at once. -->
+    <data_writer profile_name="srmt_weights_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <reliability>
+          <kind>RELIABLE</kind>
+          <max_blocking_time><sec>5</sec></max_blocking_time>
+        </reliability>
+        <publishMode><kind>ASYNCHRONOUS</kind></publishMode>
+      </qos>
+      <!-- Heartbeats drive acknowledgements and repairs of lost fragments; the default
+           3 s period left a 16 MB's last fragments waiting (measured: bench_transport). -->
+      <times>
+        <heartbeatPeriod><nanosec>50000000</nanosec></heartbeatPeriod>
+      </times>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="srmt_weights_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <reliability><kind>RELIABLE</kind></reliability>
+      </qos>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- Trajectories: back-pressure, not loss. A full history blocks write() for
+         max_blocking_time; TrajectoryWriter retries up to its push bound. TRANSIENT_LOCAL so
+         a reader that matches the writer after the writer matched it still gets the chunks
+         written in between (a VOLATILE reader would skip them); acknowledged chunks are
+         removed only when the history needs room. -->
+    <data_writer profile_name="srmt_trajectory_writer">
+      <topic>
+        <historyQos><kind>KEEP_ALL</kind></historyQos>
+        <resourceLimitsQos>
+          <!-- 8 chunks in flight per actor: 16 gave 146 chunks/s, 8 about 215, 4 about 225,
+               64 only 73 (the shared-memory segment fills; bench_transport, 4.5 MB chunks). -->
+          <max_samples>8</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>8</max_samples_per_instance>
+          <allocated_samples>4</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <reliability>
+          <kind>RELIABLE</kind>
+          <max_blocking_time><nanosec>100000000</nanosec></max_blocking_time>
+        </reliability>
+        <publishMode><kind>ASYNCHRONOUS</kind></publishMode>
+      </qos>
+      <!-- Heartbeats drive acknowledgements and repairs of lost fragments; the default
+           3 s period left a chunk's last fragments waiting (measured: bench_transport). -->
+      <times>
+        <heartbeatPeriod><nanosec>50000000</nanosec></heartbeatPeriod>
+      </times>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_writer>
+    <data_writer profile_name="srmt_trajectory_writer_small">
+      <topic>
+        <historyQos><kind>KEEP_ALL</kind></historyQos>
+        <resourceLimitsQos>
+          <!-- The same writer for small chunks (srmt_actor picks it below 1 MiB a chunk): 64
+               in flight per actor. Bottleneck chunks (17 KB) with 8 spent 9 of 29 s in Push,
+               with 64 about 1 s (fleet 13.6k -> 19.7-23.9k agent-steps/s; 32 and 128 no
+               better). -->
+          <max_samples>64</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>64</max_samples_per_instance>
+          <allocated_samples>16</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <reliability>
+          <kind>RELIABLE</kind>
+          <max_blocking_time><nanosec>100000000</nanosec></max_blocking_time>
+        </reliability>
+        <publishMode><kind>ASYNCHRONOUS</kind></publishMode>
+      </qos>
+      <!-- Heartbeats drive acknowledgements and repairs of lost fragments; the default
+           3 s period left a chunk's last fragments waiting (measured: bench_transport). -->
+      <times>
+        <heartbeatPeriod><nanosec>50000000</nanosec></heartbeatPeriod>
+      </times>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="srmt_trajectory_reader">
+      <topic>
+        <historyQos><kind>KEEP_ALL</kind></historyQos>
+        <resourceLimitsQos>
+          <max_samples>64</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>64</max_samples_per_instance>
+          <allocated_samples>8</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <reliability><kind>RELIABLE</kind></reliability>
+      </qos>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- Metrics: reliable, a short history; a slow monitor must not block anyone. -->
+    <data_writer profile_name="srmt_metrics_writer">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos></topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>3</sec></lease_duration>
+          <announcement_period><sec>1</sec></announcement_period>
+        </liveliness>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="srmt_metrics_reader">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos></topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>3</sec></lease_duration>
+        </liveliness>
+      </qos>
+    </data_reader>
+
+    <!-- Status / heartbeat: a writer whose lease (1 s) runs out is reported not alive, so
+         the monitor shows a killed process dead within 2 s. AUTOMATIC liveliness is asserted
+         by the participant every 250 ms (four chances per lease, for lossy links). The
+         reader asks for more (2 s): Fast DDS 2.9 never reported a writer alive whose lease
+         equalled the reader's (measured), though equal leases are compatible in DDS. -->
+    <data_writer profile_name="srmt_status_writer">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+      <qos>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>1</sec></lease_duration>
+          <announcement_period><nanosec>250000000</nanosec></announcement_period>
+        </liveliness>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="srmt_status_reader">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos></topic>
+      <qos>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>2</sec></lease_duration>
+        </liveliness>
+      </qos>
+    </data_reader>
+  </profiles>
+</dds>
