@@ -36,8 +36,12 @@ command -v ip > /dev/null || skip "no iproute2"
 command -v fast-discovery-server > /dev/null || skip "no fast-discovery-server (fastdds-tools)"
 probe="srmtprobe$$"
 ip netns add "$probe" 2> /dev/null || skip "cannot create network namespaces"
+if [[ $loss != 0 ]] &&
+   ! ip netns exec "$probe" tc qdisc add dev lo root netem loss 1% 2> /dev/null; then
+  ip netns del "$probe"
+  skip "tc netem is not available (this kernel has no sch_netem) for --loss"
+fi
 ip netns del "$probe"
-[[ $loss == 0 ]] || tc qdisc help 2>&1 | grep -q . || skip "no tc"
 
 tag=$$
 subnet="10.$((100 + tag % 100)).$((tag / 100 % 250)).0"
