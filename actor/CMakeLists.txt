@@ -9,3 +9,4 @@ target_link_libraries(srmt_actor PUBLIC srmt_rollout srmt_model srmt_env_core sr
 # The seam over DDS (dds/) and the srmt_actor process (process/).
 add_subdirectory(dds)
 add_subdirectory(process)
+add_subdirectory(agent)

@@ -4,7 +4,7 @@ find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
 find_program(FASTDDSGEN_EXECUTABLE fastddsgen REQUIRED)
 
-set(SRMT_IDL_FILES weights trajectory metrics status)
+set(SRMT_IDL_FILES weights trajectory metrics status decentralised)
 set(SRMT_IDL_OUT "${CMAKE_CURRENT_BINARY_DIR}/generated/srmt_idl")
 set(SRMT_IDL_SOURCES)
 foreach(name ${SRMT_IDL_FILES})

@@ -13,6 +13,7 @@ add_library(srmt_transport STATIC
   trajectory_channel.cpp
   status_channel.cpp
   metrics_channel.cpp
+  decentralised_channel.cpp
   synthetic_payloads.cpp)
 target_include_directories(srmt_transport PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(srmt_transport

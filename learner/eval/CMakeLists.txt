@@ -7,3 +7,11 @@ target_link_libraries(srmt_policy_eval PUBLIC srmt_actor srmt_model srmt_eval fm
 add_executable(srmt_eval_cmd main.cpp)
 set_target_properties(srmt_eval_cmd PROPERTIES OUTPUT_NAME srmt_eval)
 target_link_libraries(srmt_eval_cmd PRIVATE srmt_policy_eval srmt_render CLI11::CLI11 srmt_warnings)
+# srmt_eval --decentralised: the env server in process, one srmt_agent process per agent.
+add_library(srmt_decentralised_eval STATIC decentralised_eval.cpp)
+target_include_directories(srmt_decentralised_eval PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(srmt_decentralised_eval PUBLIC srmt_policy_eval srmt_env_dds
+                      PRIVATE srmt_transport fmt::fmt srmt_warnings)
+target_compile_definitions(srmt_decentralised_eval
+                           PRIVATE SRMT_DEFAULT_DDS_PROFILES="${SRMT_DDS_PROFILES_DIR}/local.xml")
+target_link_libraries(srmt_eval_cmd PRIVATE srmt_decentralised_eval)

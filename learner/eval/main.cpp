@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "env_server/render/metric_plot.hpp"
+#include "learner/eval/decentralised_eval.hpp"
 #include "learner/eval/policy_eval.hpp"
 
 namespace {
@@ -41,12 +42,30 @@ int main(int argc, char** argv) {
   app.add_option("--csv", csv, "write the table as CSV");
   app.add_option("--json", json, "write the table as JSON");
   app.add_option("--plot", plot_dir, "write ISR, CSR and SoC plots (SVG) into this folder");
+  srmt::learner::DecentralisedEvalOptions d;
+  bool decentralised = false;
+  app.add_flag("--decentralised", decentralised,
+               "an env server here and one srmt_agent process per agent (DDS)");
+  app.add_option("--deadline-ms", d.deadline_ms, "--decentralised: per-step action deadline")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--agent-binary", d.agent_binary, "--decentralised: the srmt_agent program");
+  app.add_flag("--single-row", d.single_row, "--decentralised: agents infer one row each");
   try {
     app.parse(argc, argv);
-    const auto groups = srmt::learner::EvaluatePolicy(o);
+    std::string served_stats;
+    std::vector<srmt::env::GroupResult> groups;
+    if (decentralised) {
+      d.eval = o;
+      auto r = srmt::learner::RunDecentralisedEvaluation(d);
+      groups = std::move(r.served.groups);
+      served_stats = srmt::env::DescribeStats(r.served.stats);
+    } else {
+      groups = srmt::learner::EvaluatePolicy(o);
+    }
     fmt::print("{} on {}: mean and 95% CI over seeds\n",
                o.checkpoint.empty() ? o.baseline : o.checkpoint, o.set);
     srmt::env::PrintTable(std::cout, groups);
+    if (!served_stats.empty()) fmt::print("decentralised: {}\n", served_stats);
     if (!csv.empty()) {
       std::ofstream out(csv);
       if (!out) throw std::runtime_error(fmt::format("cannot write '{}'", csv));

@@ -1,0 +1,33 @@
+// srmt_agent's loop: one agent's controller over the decentralised-execution topics.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+
+#include "actor/agent/srmt_agent.hpp"
+
+namespace srmt::actor {
+
+struct AgentProcessOptions {
+  std::string weights;  // SRMT checkpoint (safetensors)
+  std::string env_server = "env-server";
+  int domain = 0;
+  std::string profiles;  // DDS profiles XML ("" = $SRMT_DDS_PROFILES)
+  SrmtAgentOptions agent;
+  int snapshot_wait_ms = 2000;  // how long to wait for the step's snapshot
+  int idle_exit_s = 30;         // exit when no observations came for this long (after the first)
+  int64_t max_steps = 0;        // exit after answering this many steps (0: no bound)
+};
+
+struct AgentProcessStats {
+  int64_t steps = 0;        // steps answered
+  int64_t skipped = 0;      // observations skipped for a newer one
+  int64_t no_snapshot = 0;  // steps not answered: the snapshot did not come
+};
+
+// Runs until `stop`, the idle bound or max_steps; returns what it did.
+AgentProcessStats RunAgentProcess(const AgentProcessOptions& options,
+                                  const std::atomic<bool>& stop);
+
+}  // namespace srmt::actor

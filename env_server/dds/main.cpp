@@ -1,0 +1,67 @@
+// srmt_env_server: serves srmt_eval's instances over DDS to one agent process per agent
+// (srmt_agent), prints the evaluation table and the missed steps.
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
+#include <fstream>
+#include <iostream>
+
+#include "common/transport/participant.hpp"
+#include "env_server/dds/serve_eval.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"srmt_env_server: environments served to decentralised agents over DDS"};
+  srmt::env::EvalSetOptions set;
+  srmt::env::RemoteAgentsOptions remote;
+  std::string name = "env-server", profiles, json;
+  int domain = 0, deadline_ms = 2000, wait_s = 60;
+  app.add_option("--name", name, "server name the agents give as --env-server");
+  app.add_option("--domain", domain, "DDS domain")->check(CLI::Range(0, 232));
+  app.add_option("--profiles", profiles, "DDS profiles XML (default $SRMT_DDS_PROFILES)");
+  app.add_option("--set", set.set, "'bottleneck' or a pogema-benchmark config yaml");
+  app.add_option("--lengths", set.lengths, "Bottleneck corridor lengths")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--seeds", set.num_seeds, "episode seeds per instance")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--limit", set.limit, "benchmark sets: instances per group")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--obs-size", set.obs_size, "the agents' model window m")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--hidden-size", remote.hidden_size, "the agents' memory width H")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--deadline-ms", deadline_ms, "per-step deadline for the agents' actions")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--wait-agents-s", wait_s, "how long to wait for every agent's hello")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--json", json, "write the table as JSON");
+  try {
+    app.parse(argc, argv);
+    remote.deadline = std::chrono::milliseconds(deadline_ms);
+    srmt::transport::ParticipantConfig pc;
+    pc.profiles_file = profiles;
+    pc.domain_id = domain;
+    pc.name = name;
+    srmt::transport::Participant participant(pc);
+    srmt::transport::EnvServerChannels channels(participant, name);
+    const auto instances = srmt::env::SrmtEvalInstances(set);
+    fmt::print("{}: {} instances, waiting for {} agents\n", name, instances.size(),
+               srmt::env::MaxAgents(instances));
+    std::fflush(stdout);
+    const auto served =
+        srmt::env::ServeEvaluation(channels, instances, remote, std::chrono::seconds(wait_s));
+    fmt::print("decentralised agents on {}: mean and 95% CI over seeds\n", set.set);
+    srmt::env::PrintTable(std::cout, served.groups);
+    fmt::print("{}\n", srmt::env::DescribeStats(served.stats));
+    if (!json.empty()) {
+      std::ofstream out(json);
+      if (!out) throw std::runtime_error(fmt::format("cannot write '{}'", json));
+      out << srmt::env::ToJson(served.groups) << "\n";
+    }
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "srmt_env_server: error: {}\n", e.what());
+    return 1;
+  }
+  return 0;
+}

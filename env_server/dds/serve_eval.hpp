@@ -1,0 +1,46 @@
+// An evaluation served to agent processes: the instances srmt_eval evaluates a checkpoint on,
+// run by RunEvaluation with RemoteAgentsPolicy, so its episodes are those of the centralised
+// evaluation whenever the agents answer as the centralised policy would.
+#pragma once
+
+#include <chrono>
+#include <string>
+#include <vector>
+
+#include "env_server/dds/remote_agents.hpp"
+#include "env_server/eval/evaluation.hpp"
+
+namespace srmt::env {
+
+struct EvalSetOptions {
+  std::string set = "bottleneck";  // or a pogema-benchmark config yaml
+  std::vector<int> lengths;        // Bottleneck lengths; empty: the paper's test lengths
+  int num_seeds = 10;
+  int limit = 0;     // benchmark sets: instances per group (0: all)
+  int obs_size = 5;  // the model's window: every instance gets obs_radius = obs_size / 2
+};
+
+// The instances of srmt_eval --checkpoint (learner/eval/policy_eval.cpp): the SRMT observation,
+// the set's instances and seeds, the model's window.
+std::vector<EvalInstance> SrmtEvalInstances(const EvalSetOptions& options);
+
+int MaxAgents(const std::vector<EvalInstance>& instances);
+
+struct ServedEvaluation {
+  std::vector<EpisodeResult> episodes;
+  std::vector<GroupResult> groups;
+  RemoteAgentsStats stats;
+};
+
+// Waits for MaxAgents(instances) agents' hello (throws after `wait_agents`), then runs every
+// episode with the agents as the policy (one thread, EvalOptions defaults as srmt_eval uses).
+ServedEvaluation ServeEvaluation(transport::EnvServerChannels& channels,
+                                 const std::vector<EvalInstance>& instances,
+                                 const RemoteAgentsOptions& options,
+                                 std::chrono::milliseconds wait_agents,
+                                 std::function<void(int64_t, int32_t)> on_step = nullptr);
+
+// "missed agent-steps: N of M (agent i: n, ...)" and the step latency's median / p90 / max.
+std::string DescribeStats(const RemoteAgentsStats& stats);
+
+}  // namespace srmt::env

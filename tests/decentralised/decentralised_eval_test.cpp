@@ -1,0 +1,173 @@
+// srmt_eval --decentralised against the centralised evaluation: the env server here, one
+// srmt_agent process per agent; same checkpoint, seeds and greedy actions give the same
+// actions at every step and the same episode metrics. A killed agent stands still and is
+// counted while the episode goes on.
+#include "learner/eval/decentralised_eval.hpp"
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "actor/srmt_policy.hpp"
+#include "common/srmt/checkpoint.hpp"
+
+namespace srmt::learner {
+namespace {
+
+std::string SavedModel(const char* tag) {
+  const auto path = std::filesystem::temp_directory_path() /
+                    fmt::format("srmt_decent_{}_{}.safetensors", tag, ::getpid());
+  model::SrmtModel<float> m(model::Preset("bottleneck", model::CoreKind::kSrmt));
+  m.InitWeights(7);
+  model::SaveCheckpoint(m, path.string());
+  return path.string();
+}
+
+// The centralised policy, recording every step's actions.
+class Recording : public env::EpisodePolicy {
+ public:
+  Recording(std::unique_ptr<env::EpisodePolicy> p, std::vector<int32_t>& log)
+      : p_(std::move(p)), log_(log) {}
+  void BeginEpisode(const env::Environment& e, uint64_t seed) override {
+    p_->BeginEpisode(e, seed);
+  }
+  void Act(const env::Environment& e, const env::StepOutput& o, std::span<int32_t> a) override {
+    p_->Act(e, o, a);
+    log_.insert(log_.end(), a.begin(), a.end());
+  }
+
+ private:
+  std::unique_ptr<env::EpisodePolicy> p_;
+  std::vector<int32_t>& log_;
+};
+
+struct Central {
+  std::vector<env::EpisodeResult> episodes;
+  std::vector<int32_t> actions;
+};
+
+Central RunCentral(const std::string& ckpt, const std::vector<env::EvalInstance>& instances) {
+  const auto m = model::LoadCheckpoint<float>(ckpt);
+  auto params = std::make_shared<const std::vector<float>>(m.params());
+  Central c;
+  auto inner = actor::SrmtPolicyFactory(m.config(), params, /*greedy=*/true, 0);
+  env::EvalOptions eval;
+  eval.num_threads = 1;
+  c.episodes = env::RunEvaluation(
+      instances,
+      [&]() -> std::unique_ptr<env::EpisodePolicy> {
+        return std::make_unique<Recording>(inner(), c.actions);
+      },
+      eval);
+  return c;
+}
+
+DecentralisedEvalOptions Options(const std::string& ckpt) {
+  DecentralisedEvalOptions d;
+  d.eval.checkpoint = ckpt;
+  d.eval.greedy = true;
+  d.agent_binary = SRMT_AGENT_BINARY;
+  d.profiles = std::string(SRMT_DDS_PROFILES_DIR) + "/local.xml";
+  d.deadline_ms = 20000;  // exactness: no agent may miss a step on a loaded machine
+  d.record_actions = true;
+  return d;
+}
+
+void ExpectSameEpisodes(const Central& c, const DecentralisedEvalResult& d) {
+  EXPECT_EQ(d.served.stats.missed, 0);
+  ASSERT_EQ(c.actions.size(), d.served.stats.actions.size());
+  EXPECT_TRUE(c.actions == d.served.stats.actions) << "actions differ";
+  ASSERT_EQ(c.episodes.size(), d.served.episodes.size());
+  for (size_t i = 0; i < c.episodes.size(); ++i) {
+    const auto& a = c.episodes[i].metrics;
+    const auto& b = d.served.episodes[i].metrics;
+    EXPECT_EQ(c.episodes[i].instance, d.served.episodes[i].instance);
+    EXPECT_EQ(c.episodes[i].seed, d.served.episodes[i].seed);
+    EXPECT_EQ(a.isr, b.isr) << i;
+    EXPECT_EQ(a.csr, b.csr) << i;
+    EXPECT_EQ(a.soc, b.soc) << i;
+    EXPECT_EQ(a.makespan, b.makespan) << i;
+    EXPECT_EQ(a.ep_length, b.ep_length) << i;
+    EXPECT_EQ(a.goals_reached, b.goals_reached) << i;
+    EXPECT_EQ(a.steps, b.steps) << i;
+  }
+}
+
+TEST(DecentralisedEval, BottleneckLengthsEqualCentralised) {
+  const std::string ckpt = SavedModel("bn");
+  auto d = Options(ckpt);
+  d.eval.lengths = {3, 5, 8};
+  d.eval.num_seeds = 2;
+  const auto central_groups = EvaluatePolicy(d.eval);  // srmt_eval's own path
+  const auto instances = env::SrmtEvalInstances(
+      {.set = "bottleneck", .lengths = d.eval.lengths, .num_seeds = 2, .obs_size = 5});
+  const Central c = RunCentral(ckpt, instances);
+  const auto r = RunDecentralisedEvaluation(d);
+  std::filesystem::remove(ckpt);
+  ExpectSameEpisodes(c, r);
+  ASSERT_EQ(central_groups.size(), r.served.groups.size());
+  for (size_t g = 0; g < central_groups.size(); ++g) {
+    EXPECT_EQ(central_groups[g].group, r.served.groups[g].group);
+    EXPECT_EQ(central_groups[g].episodes, r.served.groups[g].episodes);
+    EXPECT_EQ(central_groups[g].isr.mean, r.served.groups[g].isr.mean);
+    EXPECT_EQ(central_groups[g].csr.mean, r.served.groups[g].csr.mean);
+    EXPECT_EQ(central_groups[g].soc.mean, r.served.groups[g].soc.mean);
+    EXPECT_EQ(central_groups[g].makespan.mean, r.served.groups[g].makespan.mean);
+  }
+}
+
+TEST(DecentralisedEval, BenchmarkInstanceWith64AgentsEqualsCentralised) {
+  const std::string ckpt = SavedModel("bench");
+  std::vector<env::EvalInstance> instances;
+  for (auto& inst : env::SrmtEvalInstances(
+           {.set = std::string(SRMT_DATA_DIR) + "/pogema-benchmark/01-random-mapf.yaml",
+          .limit = 1,
+          .obs_size = 5})) {
+    if (inst.config.ResolvedNumAgents() == 64) instances.push_back(std::move(inst));
+  }
+  ASSERT_EQ(instances.size(), 1u);
+  auto d = Options(ckpt);
+  d.instances = instances;
+  const Central c = RunCentral(ckpt, instances);
+  const auto r = RunDecentralisedEvaluation(d);
+  std::filesystem::remove(ckpt);
+  EXPECT_EQ(r.agents.size(), 64u);
+  ExpectSameEpisodes(c, r);
+}
+
+TEST(DecentralisedEval, KilledAgentStandsStillAndIsCounted) {
+  const std::string ckpt = SavedModel("kill");
+  auto d = Options(ckpt);
+  d.eval.lengths = {10};
+  d.eval.num_seeds = 1;
+  d.deadline_ms = 100;
+  d.record_actions = true;
+  bool killed = false;
+  d.on_step = [&](int64_t episode, int32_t step, const std::vector<pid_t>& agents) {
+    if (episode == 0 && step == 5 && !killed) {
+      ::kill(agents[1], SIGKILL);
+      killed = true;
+    }
+  };
+  const auto r = RunDecentralisedEvaluation(d);
+  std::filesystem::remove(ckpt);
+  ASSERT_TRUE(killed);
+  const auto& s = r.served.stats;
+  ASSERT_EQ(r.served.episodes.size(), 1u);
+  const int steps = r.served.episodes[0].metrics.steps;
+  EXPECT_GT(steps, 6);  // the episode went on
+  EXPECT_EQ(s.steps, steps);
+  ASSERT_EQ(s.missed_by_agent.size(), 2u);
+  EXPECT_EQ(s.missed_by_agent[0], 0);          // the other agent kept acting
+  EXPECT_EQ(s.missed_by_agent[1], steps - 5);  // every step from the kill on
+  EXPECT_EQ(s.missed, steps - 5);
+  // From the kill on agent 1 stands still (action 0).
+  for (int t = 5; t < steps; ++t) EXPECT_EQ(s.actions[size_t(t) * 2 + 1], 0) << t;
+  EXPECT_NE(env::DescribeStats(s).find("agent 1: "), std::string::npos);
+}
+
+}  // namespace
+}  // namespace srmt::learner
