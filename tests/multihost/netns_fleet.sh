@@ -49,11 +49,21 @@ prefix=${subnet%.0}
 sw="srmt${tag}sw" learner_ns="srmt${tag}l"
 namespaces=("$sw" "$learner_ns")
 cleanup() {
-  for ns in "${namespaces[@]}"; do ip netns del "$ns" 2> /dev/null || true; done
+  # Whatever still runs in the namespaces (a fleet the launcher could not stop) ends with them.
+  local ns p
+  for ns in "${namespaces[@]}"; do
+    for p in $(ip netns pids "$ns" 2> /dev/null); do kill -TERM "$p" 2> /dev/null || true; done
+  done
+  sleep 1
+  for ns in "${namespaces[@]}"; do
+    for p in $(ip netns pids "$ns" 2> /dev/null); do kill -KILL "$p" 2> /dev/null || true; done
+    ip netns del "$ns" 2> /dev/null || true
+  done
   [[ $keep -eq 1 ]] || rm -rf "$root/runs/$name"
 }
 name="netns-$tag"
 trap cleanup EXIT
+trap 'exit 143' TERM INT
 
 ip netns add "$sw"
 ip -n "$sw" link add br0 type bridge
@@ -81,13 +91,15 @@ for i in $(seq 1 "$actors"); do
 done
 first_actor="srmt${tag}a1"
 # One UDP datagram from the first actor's namespace to the learner's (no ping here).
-ip netns exec "$learner_ns" timeout 5 python3 -c "
+ip netns exec "$learner_ns" timeout 10 python3 -c "
 import socket; s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(('$prefix.1', 9))
-s.settimeout(4); s.recvfrom(16)" &
+s.settimeout(8); s.recvfrom(16)" &
 probe_pid=$!
 sleep 0.5
 ip netns exec "$first_actor" python3 -c "
-import socket; socket.socket(socket.AF_INET, socket.SOCK_DGRAM).sendto(b'x', ('$prefix.1', 9))"
+import socket, time
+s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+for _ in range(12): s.sendto(b'x', ('$prefix.1', 9)); time.sleep(0.3)"
 wait "$probe_pid" || { echo "FAIL: the namespaces cannot reach each other"; exit 1; }
 if [[ $loss != 0 ]]; then
   ip netns exec "$first_actor" tc qdisc add dev eth0 root netem loss "$loss%"
@@ -110,7 +122,11 @@ if [[ $down_for -gt 0 ]]; then
     echo "netns_fleet: $first_actor link up"
   ) &
 fi
-start=$(date +%s.%N)
+if [[ ${#secure[@]} -gt 0 ]]; then
+  mkdir -p "$root/runs/$name"
+  "$root/deploy/security/make-certs.sh" "$root/runs/$name/certs" > /dev/null
+  export SRMT_FLEET_SECURITY_DIR="$root/runs/$name/certs"
+fi
 SRMT_FLEET_RUN_ON="ip netns exec" SRMT_BUILD_DIR="$build_dir" \
   "$root/deploy/launch-fleet.sh" "$hosts" --name "$name" --domain $((tag % 200 + 10)) \
   --port $((20000 + tag % 20000)) --max-seconds "$seconds" "${sets[@]}" --monitor "${secure[@]}" \
