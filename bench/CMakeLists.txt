@@ -11,3 +11,10 @@ if(TARGET srmt_transport)
   target_link_libraries(bench_transport PRIVATE srmt_transport srmt_checkpoint srmt_model CLI11::CLI11 fmt::fmt
                         srmt_warnings)
 endif()
+
+# Decentralised execution: step latency with one srmt_agent process per agent.
+if(TARGET srmt_decentralised_eval)
+  add_executable(bench_decentralised bench_decentralised.cpp)
+  target_link_libraries(bench_decentralised PRIVATE srmt_decentralised_eval CLI11::CLI11 fmt::fmt
+                        srmt_warnings)
+endif()

@@ -71,7 +71,11 @@ TEST_P(SrmtAgentExact, MatchesCentralisedBatchBitForBit) {
 
 INSTANTIATE_TEST_SUITE_P(Counts, SrmtAgentExact,
                          ::testing::Values(Case{2, 1}, Case{3, 1}, Case{17, 1}, Case{64, 1},
-                                           Case{2, 2}, Case{17, 2}, Case{64, 2}));
+                                           Case{2, 2}, Case{17, 2}, Case{64, 2}),
+                         [](const ::testing::TestParamInfo<Case>& info) {
+                           return "A" + std::to_string(info.param.agents) + "_threads" +
+                                  std::to_string(info.param.threads);
+                         });
 
 // The reason for the batching: one row alone rounds differently from the same row in a batch.
 TEST(SrmtAgentSingleRow, DiffersFromTheBatchOnlyByRounding) {
