@@ -13,7 +13,7 @@ int main(int argc, char** argv) {
   CLI::App app{"srmt_env_server: environments served to decentralised agents over DDS"};
   srmt::env::EvalSetOptions set;
   srmt::env::RemoteAgentsOptions remote;
-  std::string name = "env-server", profiles, json;
+  std::string name = "env-server", profiles, json, render;
   int domain = 0, deadline_ms = 2000, wait_s = 60;
   app.add_option("--name", name, "server name the agents give as --env-server");
   app.add_option("--domain", domain, "DDS domain")->check(CLI::Range(0, 232));
@@ -34,9 +34,11 @@ int main(int argc, char** argv) {
   app.add_option("--wait-agents-s", wait_s, "how long to wait for every agent's hello")
       ->check(CLI::PositiveNumber);
   app.add_option("--json", json, "write the table as JSON");
+  app.add_option("--render", render, "write every episode as an SVG animation into this folder");
   try {
     app.parse(argc, argv);
     remote.deadline = std::chrono::milliseconds(deadline_ms);
+    remote.record_actions = !render.empty();
     srmt::transport::ParticipantConfig pc;
     pc.profiles_file = profiles;
     pc.domain_id = domain;
@@ -52,6 +54,10 @@ int main(int argc, char** argv) {
     fmt::print("decentralised agents on {}: mean and 95% CI over seeds\n", set.set);
     srmt::env::PrintTable(std::cout, served.groups);
     fmt::print("{}\n", srmt::env::DescribeStats(served.stats));
+    if (!render.empty()) {
+      const auto files = srmt::env::RenderServedEpisodes(instances, served, render);
+      fmt::print("rendered {} episodes into {}\n", files.size(), render);
+    }
     if (!json.empty()) {
       std::ofstream out(json);
       if (!out) throw std::runtime_error(fmt::format("cannot write '{}'", json));

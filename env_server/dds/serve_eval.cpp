@@ -4,9 +4,12 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
 #include <stdexcept>
 
 #include "env_server/eval/eval_sets.hpp"
+#include "env_server/render/svg_animation.hpp"
 
 namespace srmt::env {
 
@@ -50,6 +53,58 @@ ServedEvaluation ServeEvaluation(transport::EnvServerChannels& channels,
   out.groups = Summarize(instances, out.episodes);
   out.stats = policy.stats();
   return out;
+}
+
+namespace {
+
+EpisodeFrame Frame(const Environment& env, const StepOutput& out) {
+  EpisodeFrame f;
+  f.positions = env.positions();
+  f.targets = env.targets();
+  f.active.assign(out.active.begin(), out.active.end());
+  return f;
+}
+
+}  // namespace
+
+std::vector<std::string> RenderServedEpisodes(const std::vector<EvalInstance>& instances,
+                                              const ServedEvaluation& served,
+                                              const std::string& dir) {
+  std::filesystem::create_directories(dir);
+  std::vector<std::string> files;
+  size_t next = 0;  // into stats.actions: episodes were served one after another, in order
+  for (size_t i = 0; i < served.episodes.size(); ++i) {
+    const EpisodeResult& ep = served.episodes[i];
+    const EvalInstance& inst = instances.at(ep.instance);
+    EnvConfig config = inst.config;
+    config.seed = ep.seed;
+    Environment env(inst.grid, config);
+    EnvBuffers buffers(env.num_agents(), env.obs_radius());
+    const StepOutput out = buffers.view();
+    env.Reset(ep.seed, out);
+    EpisodeRecord record{inst.grid, env.obs_radius(), {Frame(env, out)}};
+    const size_t A = size_t(env.num_agents());
+    while (!env.done()) {
+      if (next + A > served.stats.actions.size()) {
+        throw std::runtime_error("render: fewer recorded actions than served steps");
+      }
+      env.Step(std::span<const int32_t>(served.stats.actions.data() + next, A), out);
+      next += A;
+      record.frames.push_back(Frame(env, out));
+    }
+    const EpisodeMetrics m = env.metrics();
+    if (m.soc != ep.metrics.soc || m.steps != ep.metrics.steps || m.isr != ep.metrics.isr) {
+      throw std::runtime_error(fmt::format(
+          "render: episode {} replayed to SoC {} in {} steps, served SoC {} in {} steps", i, m.soc,
+          m.steps, ep.metrics.soc, ep.metrics.steps));
+    }
+    const auto path = std::filesystem::path(dir) / fmt::format("episode-{}.svg", i);
+    std::ofstream f(path);
+    if (!f) throw std::runtime_error(fmt::format("cannot write '{}'", path.string()));
+    f << RenderSvg(record);
+    files.push_back(path.string());
+  }
+  return files;
 }
 
 std::string DescribeStats(const RemoteAgentsStats& s) {

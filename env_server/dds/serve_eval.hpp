@@ -40,6 +40,13 @@ ServedEvaluation ServeEvaluation(transport::EnvServerChannels& channels,
                                  std::chrono::milliseconds wait_agents,
                                  std::function<void(int64_t, int32_t)> on_step = nullptr);
 
+// Replays every served episode from stats.actions (served with record_actions) in a fresh
+// environment, checks that it ends with the served metrics (determinism; throws otherwise) and
+// writes it as an SVG animation into `dir` (episode-<n>.svg). Returns the files written.
+std::vector<std::string> RenderServedEpisodes(const std::vector<EvalInstance>& instances,
+                                              const ServedEvaluation& served,
+                                              const std::string& dir);
+
 // "missed agent-steps: N of M (agent i: n, ...)" and the step latency's median / p90 / max.
 std::string DescribeStats(const RemoteAgentsStats& stats);
 

@@ -108,6 +108,13 @@ TEST(DecentralisedEval, BottleneckLengthsEqualCentralised) {
   const auto r = RunDecentralisedEvaluation(d);
   std::filesystem::remove(ckpt);
   ExpectSameEpisodes(c, r);
+  // The served episodes replayed from their actions end as served, and render.
+  const auto dir =
+      std::filesystem::temp_directory_path() / fmt::format("srmt_decent_svg_{}", ::getpid());
+  const auto files = env::RenderServedEpisodes(instances, r.served, dir.string());
+  EXPECT_EQ(files.size(), c.episodes.size());
+  for (const auto& f : files) EXPECT_GT(std::filesystem::file_size(f), 1000u) << f;
+  std::filesystem::remove_all(dir);
   ASSERT_EQ(central_groups.size(), r.served.groups.size());
   for (size_t g = 0; g < central_groups.size(); ++g) {
     EXPECT_EQ(central_groups[g].group, r.served.groups[g].group);
