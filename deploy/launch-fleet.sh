@@ -6,7 +6,9 @@
 #
 # Usage: deploy/launch-fleet.sh HOSTS [--name NAME] [--config YAML] [--set key=value]...
 #          [--domain D] [--port P] [--max-env-steps N] [--max-seconds S] [--monitor]
-#          [--secure] [--learner-arg ARG]... [--actor-arg ARG]...
+#          [--secure] [--restart-learner] [--learner-arg ARG]... [--actor-arg ARG]...
+#   --restart-learner: a learner that dies by a signal (kill -9, a crash) is started again
+#     with --resume (its newest verified checkpoint); the actors carry on with the new one
 # HOSTS: one process group per line, '#' comments:
 #   <host> <role> <processes> <envs per actor> [<address>]
 #   role learner (processes = 1) or actor; address: the IPv4 address the others reach the host
@@ -39,6 +41,7 @@ steps=0
 max_seconds=600
 monitor=0
 secure=0
+restart_learner=0
 learner_args=()
 actor_args=()
 while [[ $# -gt 0 ]]; do
@@ -52,6 +55,7 @@ while [[ $# -gt 0 ]]; do
     --max-seconds) max_seconds="$2"; shift 2 ;;
     --monitor) monitor=1; shift ;;
     --secure) secure=1; shift ;;
+    --restart-learner) restart_learner=1; shift ;;
     --learner-arg) learner_args+=("$2"); shift 2 ;;
     --actor-arg) actor_args+=("$2"); shift 2 ;;
     *) echo "launch-fleet: unknown argument '$1'" >&2; exit 2 ;;
@@ -137,11 +141,11 @@ stop_all() {
   stopping=1
   echo "launch-fleet: stopping ($1)"
   # The learner first (it writes its final weights and tells the actors), then the rest.
-  for i in "${!names[@]}"; do [[ "${names[$i]}" == learner ]] && signal_remote TERM "$i"; done
+  for i in "${!names[@]}"; do [[ "${names[$i]}" == learner* ]] && signal_remote TERM "$i"; done
   for _ in $(seq 1 600); do
     local running=0
     for i in "${!names[@]}"; do
-      [[ "${names[$i]}" == learner ]] && alive "$i" && running=1
+      [[ "${names[$i]}" == learner* ]] && alive "$i" && running=1
     done
     [[ $running -eq 0 ]] && break
     sleep 0.1
@@ -205,10 +209,19 @@ done
 
 # ---- until the learner ends (budget) or a signal
 learner_index=$((1 - secure))
-while alive "$learner_index"; do sleep 1; done
-rc=0
-wait "${pids[$learner_index]}" || rc=$?
+restarts=0
+while true; do
+  while alive "$learner_index"; do sleep 1; done
+  rc=0
+  wait "${pids[$learner_index]}" || rc=$?
+  [[ $restart_learner -eq 1 && $stopping -eq 0 && $rc -ge 128 ]] || break
+  restarts=$((restarts + 1))
+  echo "launch-fleet: the learner died (status $rc); restarting it with --resume ($restarts)"
+  start "$learner_host" "learner-r$restarts" "${learner_cmd[@]}" "${learner_args[@]}" \
+    --resume "$run_dir/learner"
+  learner_index=$((${#pids[@]} - 1))
+done
 stop_all "learner exited with $rc"
 echo "launch-fleet: logs in runs/$name/"
-grep -h "learner done" "$run_dir/learner.log" || true
+grep -h "learner done" "$run_dir"/learner*.log || true
 exit "$rc"

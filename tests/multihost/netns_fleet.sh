@@ -11,12 +11,14 @@
 #   --loss PCT: tc netem loss on the first actor's link for the whole run
 #   --link-down-at T --link-down-for D: the first actor's link down at T s for D s, then up;
 #     checks that it rejoins (sends chunks again) without a restart
+#   --kill-learner-at T: kill -9 the learner at T s; the launcher (--restart-learner) starts it
+#     again with --resume; checks that versions go on from its checkpoint and the actors follow
 # Exit 77 (skipped) when not root or without network namespaces.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 build_dir=${1:?build dir}; shift
 build_dir=$(cd "$build_dir" && pwd)
-actors=2 seconds=60 envs=16 loss=0 down_at=0 down_for=0 secure=() keep=0
+actors=2 seconds=60 envs=16 loss=0 down_at=0 down_for=0 secure=() keep=0 kill_at=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --actors) actors=$2; shift 2 ;;
@@ -26,6 +28,7 @@ while [[ $# -gt 0 ]]; do
     --link-down-at) down_at=$2; shift 2 ;;
     --link-down-for) down_for=$2; shift 2 ;;
     --secure) secure=(--secure); shift ;;
+    --kill-learner-at) kill_at=$2; shift 2 ;;
     --keep) keep=1; shift ;;
     *) echo "netns_fleet: unknown argument $1" >&2; exit 2 ;;
   esac
@@ -122,6 +125,16 @@ if [[ $down_for -gt 0 ]]; then
     echo "netns_fleet: $first_actor link up"
   ) &
 fi
+extra=()
+if [[ $kill_at -gt 0 ]]; then
+  sets+=(--set experiment.save_every_sec=5)
+  extra+=(--restart-learner)
+  (
+    sleep "$kill_at"
+    kill -9 "$(cat "$root/runs/$name/learner.pid")"
+    echo "netns_fleet: learner killed (kill -9)"
+  ) &
+fi
 if [[ ${#secure[@]} -gt 0 ]]; then
   mkdir -p "$root/runs/$name"
   "$root/deploy/security/make-certs.sh" "$root/runs/$name/certs" > /dev/null
@@ -129,13 +142,13 @@ if [[ ${#secure[@]} -gt 0 ]]; then
 fi
 SRMT_FLEET_RUN_ON="ip netns exec" SRMT_BUILD_DIR="$build_dir" \
   "$root/deploy/launch-fleet.sh" "$hosts" --name "$name" --domain $((tag % 200 + 10)) \
-  --port $((20000 + tag % 20000)) --max-seconds "$seconds" "${sets[@]}" --monitor "${secure[@]}" \
-  --actor-arg --sync-patience --actor-arg 2
+  --port $((20000 + tag % 20000)) --max-seconds "$seconds" "${sets[@]}" --monitor "${secure[@]}" "${extra[@]}" \
+  --actor-arg --sync-patience --actor-arg 2 || echo "netns_fleet: the launcher exited with $?"
 wait
 run="$root/runs/$name"
 fail=0
 check() { if eval "$2"; then echo "ok: $1"; else echo "FAIL: $1"; fail=1; fi; }
-done_line=$(grep -h "learner done" "$run/learner.log" || true)
+done_line=$(grep -h "learner done" "$run"/learner*.log | tail -1 || true)
 echo "learner: $done_line"
 updates=$(sed -n 's/.* \([0-9]*\) updates.*/\1/p' <<< "$done_line")
 rate=$(sed -n 's/.*(\([0-9.e+]*\) agent-steps\/s).*/\1/p' <<< "$done_line")
@@ -180,6 +193,17 @@ PY
   echo "cut-off actor: agent-steps $at_up at link-up, $last at the end; chunks sent $final; sessions $sessions"
   check "the cut-off actor rejoined and sent again after the link came back" '[[ $last -gt $at_up ]]'
   grep -h "learner gone\|new learner" "$log" || true
+fi
+if [[ $kill_at -gt 0 ]]; then
+  resumed=$(sed -n 's/.*weights version \([0-9]*\)).*/\1/p' "$run/learner-r1.log" 2> /dev/null | head -1)
+  final=$(python3 -c "import json; print(json.load(open('$run/learner/summary.json'))['version'])" 2> /dev/null || echo 0)
+  echo "learner killed at ${kill_at}s, resumed from v${resumed:-?}, finished at v$final"
+  check "the learner was restarted with --resume from a checkpoint" '[[ -n "$resumed" ]]'
+  check "versions went on after the resume (v$resumed -> v$final)" '[[ $final -gt ${resumed:-0} ]]'
+  for w in $(seq 0 $((actors - 1))); do
+    s=$(python3 -c "import json; print(json.load(open('$run/actors/actor-$w.json'))['sessions'])" 2> /dev/null || echo 0)
+    check "actor $w followed the new learner without a restart (sessions $s)" '[[ $s -ge 2 ]]'
+  done
 fi
 echo "RESULT actors=$actors envs=$envs loss=$loss down_for=$down_for agent_steps_per_s=${rate:-0} updates=${updates:-0}"
 [[ $fail -eq 0 ]] && echo "PASSED" || echo "FAILED (logs: $run, kept with --keep)"
