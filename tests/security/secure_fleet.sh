@@ -18,7 +18,7 @@ injector=$build/tests/fleet/fleet_injector
 for b in "$learner_bin" "$actor_bin" "$monitor_bin" "$peer" "$injector"; do
   [[ -x "$b" ]] || { echo "secure_fleet: missing $b (build it first)"; exit 1; }
 done
-lib=$(ldconfig -p | awk '/libfastrtps.so.2.9 /{print $NF; exit}')
+lib=$(ldconfig -p | awk '/libfastrtps.so.2.9 /{p = $NF} END {print p}')
 [[ $(strings "$lib" | grep -c builtin.PKI-DH) -gt 0 ]] ||
   { echo "SKIPPED: this Fast DDS ($lib) has no security plugins"; exit 77; }
 work=$(mktemp -d /tmp/srmt_secure_XXXXXX)
