@@ -5,4 +5,4 @@ target_include_directories(srmt_env_dds PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(srmt_env_dds PUBLIC srmt_eval srmt_render srmt_transport srmt_util fmt::fmt
                       PRIVATE srmt_warnings)
 add_executable(srmt_env_server main.cpp)
-target_link_libraries(srmt_env_server PRIVATE srmt_env_dds CLI11::CLI11 srmt_warnings)
+target_link_libraries(srmt_env_server PRIVATE srmt_env_dds srmt_env_cli CLI11::CLI11 srmt_warnings)

@@ -7,13 +7,14 @@
 #include <iostream>
 
 #include "common/transport/participant.hpp"
+#include "env_server/cli/scenario.hpp"
 #include "env_server/dds/serve_eval.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"srmt_env_server: environments served to decentralised agents over DDS"};
   srmt::env::EvalSetOptions set;
   srmt::env::RemoteAgentsOptions remote;
-  std::string name = "env-server", profiles, json, render;
+  std::string name = "env-server", profiles, json, render, scenario;
   int domain = 0, deadline_ms = 2000, wait_s = 60;
   app.add_option("--name", name, "server name the agents give as --env-server");
   app.add_option("--domain", domain, "DDS domain")->check(CLI::Range(0, 232));
@@ -25,6 +26,10 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--limit", set.limit, "benchmark sets: instances per group")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--scenario", scenario,
+                 "serve this environment (srmt_env scenario JSON: map and any env config) "
+                 "instead of --set, for --seeds episodes with seeds config.seed + 0, 1, ...")
+      ->check(CLI::ExistingFile);
   app.add_option("--obs-size", set.obs_size, "the agents' model window m")
       ->check(CLI::PositiveNumber);
   app.add_option("--hidden-size", remote.hidden_size, "the agents' memory width H")
@@ -45,13 +50,28 @@ int main(int argc, char** argv) {
     pc.name = name;
     srmt::transport::Participant participant(pc);
     srmt::transport::EnvServerChannels channels(participant, name);
-    const auto instances = srmt::env::SrmtEvalInstances(set);
+    std::vector<srmt::env::EvalInstance> instances;
+    if (scenario.empty()) {
+      instances = srmt::env::SrmtEvalInstances(set);
+    } else {
+      // The agents' model sees the SRMT observation through its own window.
+      const srmt::env::Scenario sc = srmt::env::LoadScenario(scenario);
+      for (int k = 0; k < set.num_seeds; ++k) {
+        srmt::env::EvalInstance inst{"scenario", double(k), sc.grid, sc.config, true};
+        inst.config.observation_type = srmt::env::ObservationType::kSrmt;
+        inst.config.obs_radius = set.obs_size / 2;
+        inst.config.seed = sc.config.seed + uint64_t(k);
+        inst.config.Validate(inst.grid);
+        instances.push_back(std::move(inst));
+      }
+    }
     fmt::print("{}: {} instances, waiting for {} agents\n", name, instances.size(),
                srmt::env::MaxAgents(instances));
     std::fflush(stdout);
     const auto served =
         srmt::env::ServeEvaluation(channels, instances, remote, std::chrono::seconds(wait_s));
-    fmt::print("decentralised agents on {}: mean and 95% CI over seeds\n", set.set);
+    fmt::print("decentralised agents on {}: mean and 95% CI over seeds\n",
+               scenario.empty() ? set.set : scenario);
     srmt::env::PrintTable(std::cout, served.groups);
     fmt::print("{}\n", srmt::env::DescribeStats(served.stats));
     if (!render.empty()) {
