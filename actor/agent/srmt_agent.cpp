@@ -2,6 +2,8 @@
 #include "actor/agent/srmt_agent.hpp"
 
 #include <algorithm>
+#include <cstring>
+#include <random>
 
 #include "actor/action_sampling.hpp"
 #include "common/nn/tensor.hpp"
@@ -22,7 +24,73 @@ std::pair<int64_t, int64_t> CentralShare(int64_t A, int64_t a, int threads) {
   return {0, A};
 }
 
+constexpr int64_t kCompactRows = 16;
+
 }  // namespace
+
+bool SrmtAgent::CompactMatches(int64_t rows, int64_t num_agents) {
+  for (const auto& [key, ok] : compact_ok_) {
+    if (key.first == rows && key.second == num_agents) return ok;
+  }
+  const model::ModelConfig& m = model_.config();
+  const int64_t H = m.hidden_size, L = m.history_len, N = m.num_actions;
+  const int64_t O = int64_t(m.obs_channels) * m.obs_size * m.obs_size;
+  std::mt19937 gen(uint32_t(rows * 131 + num_agents));
+  std::normal_distribution<float> normal;
+  auto random = [&](int64_t n) {
+    std::vector<float> v(static_cast<size_t>(n));
+    for (auto& x : v) x = normal(gen);
+    return v;
+  };
+  const std::vector<float> obs = random(rows * O), mem = random(rows * H),
+                           hist = random(rows * L * H), shared = random(num_agents * H);
+  const std::vector<int32_t> group(size_t(std::max(rows, kCompactRows)), 0);
+  struct Out {
+    std::vector<float> logits, values, memory, encoding;
+  };
+  auto infer = [&](int64_t n, const float* o, const float* me, const float* hi,
+                   const uint8_t* first) {
+    Out out{std::vector<float>(size_t(n * N)), std::vector<float>(size_t(n)),
+            std::vector<float>(size_t(n * H)), std::vector<float>(size_t(n * H))};
+    model::StepBatch<float> b;
+    b.rows = n;
+    b.obs = o;
+    b.memory = me;
+    b.history = hi;
+    b.first_step = first;
+    b.shared_memory = shared.data();
+    b.num_groups = 1;
+    b.shared_size = num_agents;
+    b.group = group.data();
+    model_.Infer(b, {out.logits.data(), out.values.data(), out.memory.data(), out.encoding.data()});
+    return out;
+  };
+  bool ok = true;
+  for (uint8_t first_step : {uint8_t(0), uint8_t(1)}) {
+    const std::vector<uint8_t> firsts(size_t(std::max(rows, kCompactRows)), first_step);
+    const Out full = infer(rows, obs.data(), mem.data(), hist.data(), firsts.data());
+    const int64_t whole = kCompactRows * (rows / kCompactRows);
+    for (int64_t r : {int64_t(0), whole / 2, whole - 1}) {
+      std::vector<float> o(size_t(kCompactRows * O)), me(size_t(kCompactRows * H)),
+          hi(size_t(kCompactRows * L * H));
+      for (int64_t c = 0; c < kCompactRows; ++c) {
+        std::copy_n(obs.data() + r * O, O, o.data() + c * O);
+        std::copy_n(mem.data() + r * H, H, me.data() + c * H);
+        std::copy_n(hist.data() + r * L * H, L * H, hi.data() + c * L * H);
+      }
+      const Out compact = infer(kCompactRows, o.data(), me.data(), hi.data(), firsts.data());
+      auto same = [](const std::vector<float>& a, const std::vector<float>& b, int64_t at,
+                     int64_t n) {
+        return std::memcmp(a.data() + at * n, b.data(), size_t(n) * sizeof(float)) == 0;
+      };
+      ok = ok && same(full.logits, compact.logits, r, N) &&
+           same(full.values, compact.values, r, 1) && same(full.memory, compact.memory, r, H) &&
+           same(full.encoding, compact.encoding, r, H);
+    }
+  }
+  compact_ok_.push_back({{rows, num_agents}, ok});
+  return ok;
+}
 
 SrmtAgent::SrmtAgent(const model::ModelConfig& config, const std::vector<float>& params,
                      SrmtAgentOptions options)
@@ -51,6 +119,12 @@ int SrmtAgent::Act(std::span<const float> obs, std::span<const float> shared_mem
     const auto [lo, n] = CentralShare(num_agents, options_.agent_id, options_.central_threads);
     rows = n;
     pos = options_.agent_id - lo;
+    nn::SetNumThreads(1);
+    if (n >= kCompactRows && pos < kCompactRows * (n / kCompactRows) &&
+        CompactMatches(n, num_agents)) {
+      rows = kCompactRows;  // copies of this row: the same bits (see the header)
+      pos = 0;
+    }
   }
   obs_.resize(size_t(rows * O));
   mem_.resize(size_t(rows * H));

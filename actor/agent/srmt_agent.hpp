@@ -19,6 +19,10 @@ namespace srmt::actor {
 // size the centralised policy's worker uses (all A agents with one inference thread; its share
 // with more) at the agent's place: the outputs are then bit-identical to the centralised ones.
 // kSingleRow infers one row: cheapest, equal up to float rounding.
+// kCentralised uses 16 copies instead of the whole share where that gives the same bits: for a
+// row inside the share's whole 16-row groups (Eigen's AVX-512 float packets) when a probe on
+// random rows of that geometry, first and later steps, matched bit for bit (checked once per
+// (share, A)); otherwise the whole share.
 enum class AgentBatching { kCentralised, kSingleRow };
 
 struct SrmtAgentOptions {
@@ -54,6 +58,9 @@ class SrmtAgent {
   std::vector<float> obs_, mem_, hist_, logits_, values_, new_memory_, encoding_;
   std::vector<uint8_t> first_;
   std::vector<int32_t> group_;
+  std::vector<std::pair<std::pair<int64_t, int64_t>, bool>> compact_ok_;  // ((rows, A), ok)
+
+  bool CompactMatches(int64_t rows, int64_t num_agents);
 };
 
 }  // namespace srmt::actor
