@@ -113,7 +113,7 @@ void FleetView::OnMetrics(const transport::MetricsMessage& m, double now) {
     p.values[k] = v;
     update |= k == "update";
   }
-  if (m.from.role == "learner" && update) {
+  if (keep_curve_ && m.from.role == "learner" && update) {
     CurveSample c;
     c.wall_s = now;
     for (const auto& [k, v] : m.values) c.values[k] = v;

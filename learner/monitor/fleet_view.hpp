@@ -67,6 +67,8 @@ class FleetView {
   std::vector<ProcessView> Refresh(double now_wall_s);
 
   Snapshot Take(double now_wall_s) const;
+  // The learner's updates are kept for plots only when asked (they grow with the run).
+  void set_keep_curve(bool keep) { keep_curve_ = keep; }
   const std::vector<CurveSample>& curve() const { return curve_; }
   bool Accepts(const transport::ProcessIdentity& from) const;
 
@@ -76,6 +78,7 @@ class FleetView {
   double stale_after_s_;
   std::map<std::string, ProcessView> processes_;  // by host:pid
   std::vector<CurveSample> curve_;
+  bool keep_curve_ = true;
 };
 
 std::string ProcessKey(const transport::ProcessIdentity& from);

@@ -92,6 +92,7 @@ MonitorResult RunMonitor(const MonitorOptions& o) {
   };
 
   FleetView view(o.experiment, o.stale_after_s);
+  view.set_keep_curve(!o.plot_dir.empty());
   MonitorResult result;
   const auto t0 = Clock::now();
   auto next_view = t0 + std::chrono::duration_cast<Clock::duration>(
