@@ -150,11 +150,15 @@ TEST(DecentralisedEval, KilledAgentStandsStillAndIsCounted) {
   auto d = Options(ckpt);
   d.eval.lengths = {10};
   d.eval.num_seeds = 1;
-  d.deadline_ms = 100;
+  // The kill comes late in the (120-step, unsolved by this untrained model) episode, so that
+  // a deadline generous enough for the surviving agent on a loaded 2-core CI machine (ctest
+  // runs tests in parallel) costs only the remaining steps.
+  constexpr int kKillStep = 100;
+  d.deadline_ms = 500;
   d.record_actions = true;
   bool killed = false;
   d.on_step = [&](int64_t episode, int32_t step, const std::vector<pid_t>& agents) {
-    if (episode == 0 && step == 5 && !killed) {
+    if (episode == 0 && step == kKillStep && !killed) {
       ::kill(agents[1], SIGKILL);
       killed = true;
     }
@@ -165,14 +169,14 @@ TEST(DecentralisedEval, KilledAgentStandsStillAndIsCounted) {
   const auto& s = r.served.stats;
   ASSERT_EQ(r.served.episodes.size(), 1u);
   const int steps = r.served.episodes[0].metrics.steps;
-  EXPECT_GT(steps, 6);  // the episode went on
+  EXPECT_GT(steps, kKillStep + 1);  // the episode went on
   EXPECT_EQ(s.steps, steps);
   ASSERT_EQ(s.missed_by_agent.size(), 2u);
-  EXPECT_EQ(s.missed_by_agent[0], 0);          // the other agent kept acting
-  EXPECT_EQ(s.missed_by_agent[1], steps - 5);  // every step from the kill on
-  EXPECT_EQ(s.missed, steps - 5);
+  EXPECT_EQ(s.missed_by_agent[0], 0);                  // the other agent kept acting
+  EXPECT_EQ(s.missed_by_agent[1], steps - kKillStep);  // every step from the kill on
+  EXPECT_EQ(s.missed, steps - kKillStep);
   // From the kill on agent 1 stands still (action 0).
-  for (int t = 5; t < steps; ++t) EXPECT_EQ(s.actions[size_t(t) * 2 + 1], 0) << t;
+  for (int t = kKillStep; t < steps; ++t) EXPECT_EQ(s.actions[size_t(t) * 2 + 1], 0) << t;
   EXPECT_NE(env::DescribeStats(s).find("agent 1: "), std::string::npos);
 }
 
