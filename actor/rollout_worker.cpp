@@ -20,6 +20,19 @@ double Seconds(Clock::time_point a, Clock::time_point b) {
 
 }  // namespace
 
+RolloutWorkerConfig RolloutWorkerConfigFrom(const config::Config& cfg, int num_envs,
+                                            int num_actors) {
+  RolloutWorkerConfig wc;
+  wc.num_envs = num_envs;
+  wc.rollout = int(cfg.sampling.rollout);
+  wc.reward_scale = cfg.ppo.reward_scale;
+  wc.reward_clip = cfg.ppo.reward_clip;
+  const int64_t experience = cfg.sampling.batch_size * cfg.sampling.num_batches_per_epoch;
+  const int64_t per_round = int64_t(num_envs) * cfg.env.num_agents * wc.rollout * num_actors;
+  wc.rollouts_per_version = cfg.sampling.async_rl ? 0 : (experience + per_round - 1) / per_round;
+  return wc;
+}
+
 RolloutWorker::RolloutWorker(const RolloutWorkerConfig& config, const model::ModelConfig& model,
                              std::shared_ptr<const EpisodeSource> episodes,
                              rollout::ChunkSink* sink, rollout::WeightsSource* weights)

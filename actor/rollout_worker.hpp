@@ -15,6 +15,7 @@
 #include "actor/rollout/seam.hpp"
 #include "actor/rollout/trajectory.hpp"
 #include "common/checkpoint/byte_io.hpp"
+#include "common/config/config.hpp"
 #include "common/srmt/model.hpp"
 #include "env_server/env/metrics.hpp"
 #include "env_server/map/rng.hpp"
@@ -32,6 +33,15 @@ struct RolloutWorkerConfig {
   // weights version the worker waits for newer weights. 0: never waits (async).
   int64_t rollouts_per_version = 0;
 };
+
+// A worker's config from an experiment config, shared by srmt_train's threads and srmt_actor
+// processes (a fleet repeats an in-process run only if both use the same rules): rollout,
+// reward scale and clip, and synchronous sampling (sampling.async_rl false) as
+// rollouts_per_version = ceil(experience / (num_actors * num_envs * agents * rollout)), so that
+// together the actors collect one experience batch per weights version. worker_id and seed are
+// left to the caller.
+RolloutWorkerConfig RolloutWorkerConfigFrom(const config::Config& config, int num_envs,
+                                            int num_actors);
 
 // Where a worker's time went (seconds) and how much it did.
 struct RolloutTimings {

@@ -59,22 +59,13 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
   const int num_envs = o.num_envs > 0 ? o.num_envs : int(cfg.sampling.num_envs_per_worker);
   const int num_actors = o.num_actors > 0 ? o.num_actors : int(cfg.sampling.num_workers);
   const int T = int(cfg.sampling.rollout);
-  const int64_t experience = cfg.sampling.batch_size * cfg.sampling.num_batches_per_epoch;
-  const int64_t per_rollout = int64_t(num_envs) * cfg.env.num_agents * T;
   const int64_t num_params = int64_t(model::SrmtModel<float>(model_cfg).params().size());
   std::shared_ptr<const EpisodeSource> episodes = EpisodeSourceFrom(cfg.env);
 
-  RolloutWorkerConfig wc;
-  wc.worker_id = o.worker_id;
-  wc.num_envs = num_envs;
-  wc.rollout = T;
-  wc.reward_scale = cfg.ppo.reward_scale;
-  wc.reward_clip = cfg.ppo.reward_clip;
   // Synchronous sampling as srmt_train: the fleet's actors together collect one batch per
   // version (the weights source stops waiting when the others fall silent).
-  wc.rollouts_per_version = cfg.sampling.async_rl ? 0
-                                                  : (experience + per_rollout * num_actors - 1) /
-                                                        (per_rollout * num_actors);
+  RolloutWorkerConfig wc = RolloutWorkerConfigFrom(cfg, num_envs, num_actors);
+  wc.worker_id = o.worker_id;
 
   tr::ParticipantConfig pc;
   pc.profiles_file = o.profiles_file;

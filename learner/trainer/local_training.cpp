@@ -109,25 +109,12 @@ LocalTrainingResult RunLocalTraining(const LocalTrainingOptions& options) {
   const int num_actors =
       options.num_actors > 0 ? options.num_actors : int(cfg.sampling.num_workers);
   const int num_envs = int(cfg.sampling.num_envs_per_worker);
-  const int T = int(cfg.sampling.rollout);
 
   std::shared_ptr<const actor::EpisodeSource> episodes = actor::EpisodeSourceFrom(cfg.env);
-  const PpoLearnerConfig learner_cfg = PpoLearnerConfigFrom(cfg);
   rollout::ChunkQueue queue(size_t(std::max(4, 2 * num_actors * num_envs)));
   rollout::InProcessWeights weights;
 
-  const int agents = int(cfg.env.num_agents);
-  const int64_t per_rollout = int64_t(num_envs) * agents * T;
-  const int64_t experience = learner_cfg.experience_size();
-  actor::RolloutWorkerConfig wc;
-  wc.num_envs = num_envs;
-  wc.rollout = T;
-  wc.reward_scale = cfg.ppo.reward_scale;
-  wc.reward_clip = cfg.ppo.reward_clip;
-  // Synchronous sampling: together the workers collect one experience batch per version.
-  wc.rollouts_per_version = cfg.sampling.async_rl ? 0
-                                                  : (experience + per_rollout * num_actors - 1) /
-                                                        (per_rollout * num_actors);
+  actor::RolloutWorkerConfig wc = actor::RolloutWorkerConfigFrom(cfg, num_envs, num_actors);
   std::vector<std::unique_ptr<actor::RolloutWorker>> workers;
   for (int i = 0; i < num_actors; ++i) {
     wc.worker_id = i;
