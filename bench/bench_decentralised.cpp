@@ -18,10 +18,13 @@ int main(int argc, char** argv) {
   std::string agent_binary, profiles;
   bool single_row = false;
   int lengths = 30;
+  int repeat = 1;
   app.add_option("--agents", counts, "agent process counts (2, 8, 16, 24, 32, 48, 64)");
   app.add_option("--agent-binary", agent_binary, "srmt_agent")->required();
   app.add_option("--profiles", profiles, "DDS profiles XML")->required();
   app.add_option("--length", lengths, "Bottleneck corridor length for the 2-agent case");
+  app.add_option("--repeat", repeat, "episodes per agent count (the same instance again)")
+      ->check(CLI::PositiveNumber);
   app.add_flag("--single-row", single_row, "agents infer one row (not bit-exact batching)");
   CLI11_PARSE(app, argc, argv);
   const auto ckpt = std::filesystem::temp_directory_path() /
@@ -29,7 +32,9 @@ int main(int argc, char** argv) {
   srmt::model::SrmtModel<float> m(srmt::model::Preset("bottleneck"));
   m.InitWeights(7);
   srmt::model::SaveCheckpoint(m, ckpt.string());
-  fmt::print("agents | instance | steps | median us | p90 us | max us | missed | batching\n");
+  fmt::print(
+      "agents | instance | steps | median us | p90 us | max us | first step us | missed | resent | "
+      "batching\n");
   for (int n : counts) {
     srmt::learner::DecentralisedEvalOptions d;
     d.eval.checkpoint = ckpt.string();
@@ -45,21 +50,30 @@ int main(int argc, char** argv) {
     } else {
       for (auto& inst : srmt::env::SrmtEvalInstances(
                {.set = std::string(SRMT_DEFAULT_DATA_DIR) + "/pogema-benchmark/01-random-mapf.yaml",
+              .lengths = {},
+              .num_seeds = 1,
               .limit = 1})) {
         if (inst.config.ResolvedNumAgents() == n) d.instances.push_back(std::move(inst));
       }
       what = "01-random-mapf map 0";
     }
+    const auto one = d.instances;
+    for (int r = 1; r < repeat; ++r) d.instances.insert(d.instances.end(), one.begin(), one.end());
     if (d.instances.empty()) {
       fmt::print("{} agents: no instance\n", n);
       continue;
     }
     const auto r = srmt::learner::RunDecentralisedEvaluation(d);
     auto v = r.served.stats.step_latency_us;
+    // Step 0 also waits for the last discovery matches (and the agents' first-step probe);
+    // it is reported on its own, the figures are over the steps after it.
+    const double first = v.empty() ? 0 : v.front();
+    if (!v.empty()) v.erase(v.begin());
     std::sort(v.begin(), v.end());
     if (v.empty()) v.push_back(0);
-    fmt::print("{} | {} | {} | {:.0f} | {:.0f} | {:.0f} | {} | {}\n", n, what, r.served.stats.steps,
-               v[v.size() / 2], v[v.size() * 9 / 10], v.back(), r.served.stats.missed,
+    fmt::print("{} | {} | {} | {:.0f} | {:.0f} | {:.0f} | {:.0f} | {} | {} | {}\n", n, what,
+               r.served.stats.steps, v[v.size() / 2], v[v.size() * 9 / 10], v.back(), first,
+               r.served.stats.missed, r.served.stats.resent,
                single_row ? "single row" : "centralised batch");
     std::fflush(stdout);
   }

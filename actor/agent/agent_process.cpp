@@ -1,12 +1,16 @@
-// One agent process: hello until the first observations, then per step snapshot + observation
-// in, memory + action out.
+// One agent process: hello until the first step input, then, per step on the DDS thread that
+// delivers it, snapshot + observation in, memory + action out.
 #include "actor/agent/agent_process.hpp"
 
 #include <fmt/format.h>
 
 #include <chrono>
+#include <condition_variable>
+#include <exception>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
+#include <thread>
 
 #include "common/srmt/checkpoint.hpp"
 #include "common/transport/decentralised_channel.hpp"
@@ -18,10 +22,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using std::chrono::milliseconds;
 
-bool Older(int64_t episode, int32_t step, int64_t e2, int32_t s2) {
-  return episode < e2 || (episode == e2 && step < s2);
-}
-
 }  // namespace
 
 AgentProcessStats RunAgentProcess(const AgentProcessOptions& o, const std::atomic<bool>& stop) {
@@ -29,84 +29,107 @@ AgentProcessStats RunAgentProcess(const AgentProcessOptions& o, const std::atomi
   SrmtAgent agent(loaded.config(), loaded.params(), o.agent);
   const model::ModelConfig& m = agent.config();
   const int64_t O = int64_t(m.obs_channels) * m.obs_size * m.obs_size;
+  const int a = o.agent.agent_id;
 
-  transport::ParticipantConfig pc;
-  pc.profiles_file = o.profiles;
-  pc.domain_id = o.domain;
-  pc.name = fmt::format("agent-{}", o.agent.agent_id);
-  transport::Participant participant(pc);
-  transport::AgentChannels channels(participant, o.env_server);
+  transport::Participant participant(
+      transport::DecentralisedParticipant(o.profiles, o.domain, fmt::format("agent-{}", a)));
 
+  // Shared between the DDS thread (the step handler) and this one.
+  std::mutex mutex;
+  std::condition_variable changed;
   AgentProcessStats stats;
-  std::optional<transport::MemorySnapshotMessage> pending;
+  bool started = false, done = false;
+  std::exception_ptr error;
+  Clock::time_point last_step = Clock::now();
   int64_t episode = -1;
-  bool started = false;
-  auto last_obs = Clock::now();
-  while (!stop.load()) {
+  transport::AgentChannels* answer_to = nullptr;
+  // The last answer: a step input that comes again (the server resends while answers are
+  // missing) is answered from it, not inferred again (the memory would advance twice).
+  std::optional<transport::AgentOutputMessage> last;
+
+  auto on_step = [&](transport::StepInputMessage& in) {
+    {
+      std::lock_guard lock(mutex);
+      started = true;
+      last_step = Clock::now();
+      if (done || !answer_to) return;
+    }
+    try {
+      if (a >= in.num_agents) return;  // this episode has fewer agents
+      if (last && last->episode == in.episode && last->step == in.step &&
+          last->env_id == in.env_id) {
+        transport::AgentOutputMessage again = *last;
+        answer_to->PublishAnswer(again);
+        std::lock_guard lock(mutex);
+        ++stats.repeated;
+        return;
+      }
+      if (in.obs_channels != m.obs_channels || in.obs_size != m.obs_size ||
+          in.hidden_size != m.hidden_size) {
+        throw std::runtime_error(fmt::format(
+            "agent {}: step input has observations {}x{}x{} and memory {}, the model wants "
+            "{}x{}x{} and {}",
+            a, in.obs_channels, in.obs_size, in.obs_size, in.hidden_size, m.obs_channels,
+            m.obs_size, m.obs_size, m.hidden_size));
+      }
+      if (int64_t(in.observations.size()) != int64_t(in.num_agents) * O ||
+          int64_t(in.memory.size()) != int64_t(in.num_agents) * m.hidden_size) {
+        throw std::runtime_error(fmt::format(
+            "agent {}: step input of {} agents carries {} observation and {} memory values", a,
+            in.num_agents, in.observations.size(), in.memory.size()));
+      }
+      if (in.episode != episode) {
+        episode = in.episode;
+        agent.BeginEpisode(uint64_t(episode));
+      }
+      const int action =
+          agent.Act(std::span<const float>(in.observations.data() + int64_t(a) * O, size_t(O)),
+                    in.memory, in.num_agents);
+      transport::AgentOutputMessage out;
+      out.agent_id = a;
+      out.env_id = in.env_id;
+      out.episode = in.episode;
+      out.step = in.step;
+      out.action = action;
+      out.memory.assign(agent.memory().begin(), agent.memory().end());
+      last = out;
+      answer_to->PublishAnswer(out);
+      std::lock_guard lock(mutex);
+      ++stats.steps;
+      if (o.max_steps > 0 && stats.steps >= o.max_steps) done = true;
+    } catch (...) {
+      std::lock_guard lock(mutex);
+      error = std::current_exception();
+      done = true;
+    }
+    changed.notify_one();
+  };
+  transport::AgentChannels channels(participant, o.env_server, on_step);
+  {
+    std::lock_guard lock(mutex);
+    answer_to = &channels;
+  }
+
+  std::unique_lock lock(mutex);
+  while (!stop.load() && !done) {
     if (!started) {
-      transport::AgentActionMessage hello;
-      hello.env_id = 0;
-      hello.agent_id = o.agent.agent_id;
+      lock.unlock();
+      transport::AgentOutputMessage hello;
+      hello.agent_id = a;
       hello.episode = -1;
       hello.step = -1;
-      channels.PublishAction(hello);
-    }
-    auto obs = channels.TakeObservations(milliseconds(started ? 100 : 200));
-    if (!obs) {
-      if (started && Clock::now() - last_obs > std::chrono::seconds(o.idle_exit_s)) break;
+      channels.PublishAnswer(hello);
+      lock.lock();
+      changed.wait_for(lock, milliseconds(200));
       continue;
     }
-    // Behind (this agent missed a deadline): answer only the newest step.
-    while (auto newer = channels.TakeObservations(std::chrono::nanoseconds(0))) {
-      obs = std::move(newer);
-      ++stats.skipped;
-    }
-    started = true;
-    last_obs = Clock::now();
-    const int a = o.agent.agent_id;
-    if (a >= obs->num_agents) continue;  // this episode has fewer agents
-    if (obs->obs_channels != m.obs_channels || obs->obs_size != m.obs_size) {
-      throw std::runtime_error(fmt::format("agent {}: observation {}x{}x{}, model wants {}x{}x{}",
-                                           a, obs->obs_channels, obs->obs_size, obs->obs_size,
-                                           m.obs_channels, m.obs_size, m.obs_size));
-    }
-    if (obs->episode != episode) {
-      episode = obs->episode;
-      agent.BeginEpisode(uint64_t(episode));
-    }
-    // The snapshot of this step, written just before its observations.
-    const auto deadline = Clock::now() + milliseconds(o.snapshot_wait_ms);
-    while (!(pending && pending->episode == obs->episode && pending->step == obs->step)) {
-      if (pending && !Older(pending->episode, pending->step, obs->episode, obs->step)) break;
-      const auto left = deadline - Clock::now();
-      if (left <= Clock::duration::zero()) break;
-      pending = channels.TakeSnapshot(left);
-    }
-    if (!pending || pending->episode != obs->episode || pending->step != obs->step ||
-        pending->num_agents != obs->num_agents || pending->hidden_size != m.hidden_size) {
-      ++stats.no_snapshot;
-      continue;
-    }
-    const int action =
-        agent.Act(std::span<const float>(obs->observations.data() + int64_t(a) * O, size_t(O)),
-                  pending->memory, obs->num_agents);
-    transport::AgentMemoryMessage mem;
-    mem.agent_id = a;
-    mem.env_id = obs->env_id;
-    mem.episode = obs->episode;
-    mem.step = obs->step;
-    mem.memory.assign(agent.memory().begin(), agent.memory().end());
-    channels.PublishMemory(mem);
-    transport::AgentActionMessage act;
-    act.agent_id = a;
-    act.env_id = obs->env_id;
-    act.episode = obs->episode;
-    act.step = obs->step;
-    act.action = action;
-    channels.PublishAction(act);
-    ++stats.steps;
-    if (o.max_steps > 0 && stats.steps >= o.max_steps) break;
+    if (Clock::now() - last_step > std::chrono::seconds(o.idle_exit_s)) break;
+    changed.wait_for(lock, milliseconds(100));
   }
+  done = true;  // the handler answers no more steps
+  answer_to = nullptr;
+  stats.skipped = channels.skipped();
+  if (error) std::rethrow_exception(error);
   return stats;
 }
 

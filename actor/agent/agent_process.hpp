@@ -15,15 +15,14 @@ struct AgentProcessOptions {
   int domain = 0;
   std::string profiles;  // DDS profiles XML ("" = $SRMT_DDS_PROFILES)
   SrmtAgentOptions agent;
-  int snapshot_wait_ms = 2000;  // how long to wait for the step's snapshot
-  int idle_exit_s = 30;         // exit when no observations came for this long (after the first)
-  int64_t max_steps = 0;        // exit after answering this many steps (0: no bound)
+  int idle_exit_s = 30;   // exit when no observations came for this long (after the first)
+  int64_t max_steps = 0;  // exit after answering this many steps (0: no bound)
 };
 
 struct AgentProcessStats {
-  int64_t steps = 0;        // steps answered
-  int64_t skipped = 0;      // observations skipped for a newer one
-  int64_t no_snapshot = 0;  // steps not answered: the snapshot did not come
+  int64_t steps = 0;     // steps answered
+  int64_t skipped = 0;   // step inputs skipped for a newer one (this agent was behind)
+  int64_t repeated = 0;  // step inputs that came again, answered from the cached answer
 };
 
 // Runs until `stop`, the idle bound or max_steps; returns what it did.

@@ -32,8 +32,6 @@ int main(int argc, char** argv) {
   app.add_option("--central-threads", o.agent.central_threads,
                  "inference threads of the centralised run to reproduce bit for bit")
       ->check(CLI::PositiveNumber);
-  app.add_option("--snapshot-wait-ms", o.snapshot_wait_ms, "wait for a step's snapshot")
-      ->check(CLI::PositiveNumber);
   app.add_option("--idle-exit-s", o.idle_exit_s, "exit after this long without observations")
       ->check(CLI::PositiveNumber);
   app.add_option("--max-steps", o.max_steps, "exit after this many steps (0: no bound)")
@@ -47,8 +45,8 @@ int main(int argc, char** argv) {
     std::signal(SIGINT, OnSignal);
     std::signal(SIGTERM, OnSignal);
     const auto s = srmt::actor::RunAgentProcess(o, g_stop);
-    fmt::print(stderr, "srmt_agent {}: {} steps answered, {} skipped, {} without snapshot\n",
-               o.agent.agent_id, s.steps, s.skipped, s.no_snapshot);
+    fmt::print(stderr, "srmt_agent {}: {} steps answered, {} skipped, {} answered again\n",
+               o.agent.agent_id, s.steps, s.skipped, s.repeated);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   } catch (const std::exception& e) {

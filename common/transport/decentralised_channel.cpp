@@ -3,6 +3,9 @@
 
 #include <fmt/format.h>
 
+#include <condition_variable>
+#include <deque>
+#include <mutex>
 #include <stdexcept>
 
 #include "common/transport/dds_entities.hpp"
@@ -21,38 +24,65 @@ void WriteOrThrow(W& writer, S& sample, const char* what) {
   }
 }
 
-// Takes the next sample of `server` with the current type version; others are reported.
-template <class R, class S>
-bool TakeMine(R& reader, S& s, const std::string& server, std::chrono::nanoseconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (true) {
-    const auto left = deadline - std::chrono::steady_clock::now();
-    if (!reader.Take(s, std::max<std::chrono::nanoseconds>(left, {}))) return false;
-    if (s.server() != server) continue;
-    if (s.type_version() != msg::DECENTRALISED_TYPE_VERSION) {
-      reader.events().Report(EventKind::kSampleInvalid, reader.topic(),
-                             fmt::format("type version {}, expected {}", s.type_version(),
-                                         msg::DECENTRALISED_TYPE_VERSION));
-      continue;
-    }
-    return true;
+// Whether a taken sample is this server's and of the current type version; a wrong version is
+// reported (another server's samples share the domain legitimately and are dropped silently).
+template <class S>
+bool Mine(const S& s, const std::string& server, TransportEvents& events,
+          const std::string& topic) {
+  if (s.server() != server) return false;
+  if (s.type_version() != msg::DECENTRALISED_TYPE_VERSION) {
+    events.Report(EventKind::kSampleInvalid, topic,
+                  fmt::format("type version {}, expected {}", s.type_version(),
+                              msg::DECENTRALISED_TYPE_VERSION));
+    return false;
   }
+  return true;
 }
 
 }  // namespace
 
+ParticipantConfig DecentralisedParticipant(std::string profiles_file, int domain_id,
+                                           std::string name) {
+  ParticipantConfig pc;
+  pc.profiles_file = std::move(profiles_file);
+  pc.domain_id = domain_id;
+  pc.name = std::move(name);
+  pc.participant_profile = kSmallParticipantProfile;
+  pc.participant_profile_fallback = kParticipantProfile;
+  return pc;
+}
+
 struct EnvServerChannels::Impl {
   std::string server;
-  DdsWriter<msg::MemorySnapshotPubSubType> snapshot;
-  DdsWriter<msg::EnvObservationsPubSubType> observations;
-  DdsReader<msg::AgentActionPubSubType> actions;
-  DdsReader<msg::AgentMemoryPubSubType> memory;
+  // Declared before the reader: its callback uses them until the reader is deleted.
+  std::mutex mutex;
+  std::condition_variable answered;
+  std::deque<AgentOutputMessage> queue;
+  size_t wake_at = 1;
+  TransportEvents* events = nullptr;
+  DdsWriter<msg::StepInputPubSubType> steps;
+  DdsReader<msg::AgentOutputPubSubType> answers;
+
   Impl(Participant& p, std::string name, const DecentralisedChannelOptions& o)
       : server(std::move(name)),
-        snapshot(p.impl(), kMemorySnapshotTopic, o.writer_profile),
-        observations(p.impl(), kEnvObservationsTopic, o.writer_profile),
-        actions(p.impl(), kAgentActionTopic, o.reader_profile),
-        memory(p.impl(), kAgentMemoryTopic, o.reader_profile) {}
+        events(&p.impl()->events()),
+        steps(p.impl(), kStepInputTopic, o.writer_profile),
+        answers(p.impl(), kAgentOutputTopic, o.reader_profile,
+                [this](eprosima::fastdds::dds::DataReader* r) { OnData(r); }) {}
+
+  void OnData(eprosima::fastdds::dds::DataReader* reader) {
+    msg::AgentOutput s;
+    bool notify = false;
+    while (DdsReader<msg::AgentOutputPubSubType>::TakeNowFrom(reader, s)) {
+      if (!Mine(s, server, *events, kAgentOutputTopic)) continue;
+      std::lock_guard lock(mutex);
+      queue.push_back(AgentOutputMessage{s.server(), s.env_id(), s.agent_id(), s.episode(),
+                                         s.step(), s.action(), std::move(s.memory()),
+                                         s.publish_time_ns()});
+      notify = queue.size() >= wake_at;
+    }
+    if (notify) answered.notify_one();
+  }
 };
 
 EnvServerChannels::EnvServerChannels(Participant& participant, std::string server,
@@ -60,24 +90,8 @@ EnvServerChannels::EnvServerChannels(Participant& participant, std::string serve
     : impl_(std::make_unique<Impl>(participant, std::move(server), options)) {}
 EnvServerChannels::~EnvServerChannels() = default;
 
-void EnvServerChannels::PublishSnapshot(MemorySnapshotMessage& m) {
-  msg::MemorySnapshot s;
-  s.type_version(msg::DECENTRALISED_TYPE_VERSION);
-  s.server(impl_->server);
-  s.env_id(m.env_id);
-  s.episode(m.episode);
-  s.step(m.step);
-  s.num_agents(m.num_agents);
-  s.hidden_size(m.hidden_size);
-  s.memory(std::move(m.memory));
-  s.fresh(std::move(m.fresh));
-  WriteOrThrow(impl_->snapshot, s, "memory snapshot");
-  m.memory = std::move(s.memory());
-  m.fresh = std::move(s.fresh());
-}
-
-void EnvServerChannels::PublishObservations(EnvObservationsMessage& m) {
-  msg::EnvObservations s;
+void EnvServerChannels::PublishStep(StepInputMessage& m) {
+  msg::StepInput s;
   s.type_version(msg::DECENTRALISED_TYPE_VERSION);
   s.server(impl_->server);
   s.env_id(m.env_id);
@@ -86,95 +100,87 @@ void EnvServerChannels::PublishObservations(EnvObservationsMessage& m) {
   s.num_agents(m.num_agents);
   s.obs_channels(m.obs_channels);
   s.obs_size(m.obs_size);
+  s.hidden_size(m.hidden_size);
   s.observations(std::move(m.observations));
+  s.memory(std::move(m.memory));
+  s.fresh(std::move(m.fresh));
   m.publish_time_ns = NowNs();
   s.publish_time_ns(m.publish_time_ns);
-  WriteOrThrow(impl_->observations, s, "observations");
+  WriteOrThrow(impl_->steps, s, "step input");
   m.observations = std::move(s.observations());
+  m.memory = std::move(s.memory());
+  m.fresh = std::move(s.fresh());
 }
 
-std::optional<AgentActionMessage> EnvServerChannels::TakeAction(std::chrono::nanoseconds timeout) {
-  msg::AgentAction s;
-  if (!TakeMine(impl_->actions, s, impl_->server, timeout)) return std::nullopt;
-  return AgentActionMessage{s.server(), s.env_id(), s.agent_id(),       s.episode(),
-                            s.step(),   s.action(), s.publish_time_ns()};
+std::vector<AgentOutputMessage> EnvServerChannels::TakeAnswers(
+    size_t want, std::chrono::steady_clock::time_point deadline) {
+  std::unique_lock lock(impl_->mutex);
+  impl_->wake_at = std::max<size_t>(want, 1);
+  impl_->answered.wait_until(lock, deadline, [&] { return impl_->queue.size() >= impl_->wake_at; });
+  impl_->wake_at = 1;
+  std::vector<AgentOutputMessage> out(std::make_move_iterator(impl_->queue.begin()),
+                                      std::make_move_iterator(impl_->queue.end()));
+  impl_->queue.clear();
+  return out;
 }
 
-std::optional<AgentMemoryMessage> EnvServerChannels::TakeMemory(std::chrono::nanoseconds timeout) {
-  msg::AgentMemory s;
-  if (!TakeMine(impl_->memory, s, impl_->server, timeout)) return std::nullopt;
-  return AgentMemoryMessage{s.server(),  s.env_id(), s.agent_id(),
-                            s.episode(), s.step(),   std::move(s.memory())};
-}
-
-int EnvServerChannels::matched_agents() const { return impl_->actions.listener().matched().Get(); }
+int EnvServerChannels::matched_agents() const { return impl_->answers.listener().matched().Get(); }
 
 struct AgentChannels::Impl {
   std::string server;
-  DdsReader<msg::EnvObservationsPubSubType> observations;
-  DdsReader<msg::MemorySnapshotPubSubType> snapshot;
-  DdsWriter<msg::AgentMemoryPubSubType> memory;
-  DdsWriter<msg::AgentActionPubSubType> actions;
-  Impl(Participant& p, std::string name, const DecentralisedChannelOptions& o)
+  StepHandler on_step;
+  TransportEvents* events = nullptr;
+  std::mutex handling;  // one step at a time, whichever DDS thread delivers it
+  std::atomic<int64_t> skipped{0};
+  // The writer before the reader: the reader's callback answers through it.
+  DdsWriter<msg::AgentOutputPubSubType> answers;
+  DdsReader<msg::StepInputPubSubType> steps;
+
+  Impl(Participant& p, std::string name, StepHandler handler, const DecentralisedChannelOptions& o)
       : server(std::move(name)),
-        observations(p.impl(), kEnvObservationsTopic, o.reader_profile),
-        snapshot(p.impl(), kMemorySnapshotTopic, o.reader_profile),
-        memory(p.impl(), kAgentMemoryTopic, o.writer_profile),
-        actions(p.impl(), kAgentActionTopic, o.writer_profile) {}
+        on_step(std::move(handler)),
+        events(&p.impl()->events()),
+        answers(p.impl(), kAgentOutputTopic, o.writer_profile),
+        steps(p.impl(), kStepInputTopic, o.reader_profile,
+              [this](eprosima::fastdds::dds::DataReader* r) { OnData(r); }) {}
+
+  void OnData(eprosima::fastdds::dds::DataReader* reader) {
+    std::lock_guard lock(handling);
+    msg::StepInput s, newest;
+    bool have = false;
+    while (DdsReader<msg::StepInputPubSubType>::TakeNowFrom(reader, s)) {
+      if (!Mine(s, server, *events, kStepInputTopic)) continue;
+      if (have) skipped.fetch_add(1);
+      newest = std::move(s);
+      have = true;
+    }
+    if (!have) return;
+    StepInputMessage m;
+    m.server = newest.server();
+    m.env_id = newest.env_id();
+    m.episode = newest.episode();
+    m.step = newest.step();
+    m.num_agents = newest.num_agents();
+    m.obs_channels = newest.obs_channels();
+    m.obs_size = newest.obs_size();
+    m.hidden_size = newest.hidden_size();
+    m.observations = std::move(newest.observations());
+    m.memory = std::move(newest.memory());
+    m.fresh = std::move(newest.fresh());
+    m.publish_time_ns = newest.publish_time_ns();
+    on_step(m);
+  }
 };
 
-AgentChannels::AgentChannels(Participant& participant, std::string server,
+AgentChannels::AgentChannels(Participant& participant, std::string server, StepHandler on_step,
                              DecentralisedChannelOptions options)
-    : impl_(std::make_unique<Impl>(participant, std::move(server), options)) {}
+    : impl_(std::make_unique<Impl>(participant, std::move(server), std::move(on_step), options)) {}
 AgentChannels::~AgentChannels() = default;
 
-std::optional<EnvObservationsMessage> AgentChannels::TakeObservations(
-    std::chrono::nanoseconds timeout) {
-  msg::EnvObservations s;
-  if (!TakeMine(impl_->observations, s, impl_->server, timeout)) return std::nullopt;
-  EnvObservationsMessage m;
-  m.server = s.server();
-  m.env_id = s.env_id();
-  m.episode = s.episode();
-  m.step = s.step();
-  m.num_agents = s.num_agents();
-  m.obs_channels = s.obs_channels();
-  m.obs_size = s.obs_size();
-  m.observations = std::move(s.observations());
-  m.publish_time_ns = s.publish_time_ns();
-  return m;
-}
+int64_t AgentChannels::skipped() const { return impl_->skipped.load(); }
 
-std::optional<MemorySnapshotMessage> AgentChannels::TakeSnapshot(std::chrono::nanoseconds timeout) {
-  msg::MemorySnapshot s;
-  if (!TakeMine(impl_->snapshot, s, impl_->server, timeout)) return std::nullopt;
-  MemorySnapshotMessage m;
-  m.server = s.server();
-  m.env_id = s.env_id();
-  m.episode = s.episode();
-  m.step = s.step();
-  m.num_agents = s.num_agents();
-  m.hidden_size = s.hidden_size();
-  m.memory = std::move(s.memory());
-  m.fresh = std::move(s.fresh());
-  return m;
-}
-
-void AgentChannels::PublishMemory(AgentMemoryMessage& m) {
-  msg::AgentMemory s;
-  s.type_version(msg::DECENTRALISED_TYPE_VERSION);
-  s.server(impl_->server);
-  s.env_id(m.env_id);
-  s.agent_id(m.agent_id);
-  s.episode(m.episode);
-  s.step(m.step);
-  s.memory(std::move(m.memory));
-  WriteOrThrow(impl_->memory, s, "agent memory");
-  m.memory = std::move(s.memory());
-}
-
-void AgentChannels::PublishAction(AgentActionMessage& m) {
-  msg::AgentAction s;
+void AgentChannels::PublishAnswer(AgentOutputMessage& m) {
+  msg::AgentOutput s;
   s.type_version(msg::DECENTRALISED_TYPE_VERSION);
   s.server(impl_->server);
   s.env_id(m.env_id);
@@ -182,9 +188,11 @@ void AgentChannels::PublishAction(AgentActionMessage& m) {
   s.episode(m.episode);
   s.step(m.step);
   s.action(m.action);
+  s.memory(std::move(m.memory));
   m.publish_time_ns = NowNs();
   s.publish_time_ns(m.publish_time_ns);
-  WriteOrThrow(impl_->actions, s, "agent action");
+  WriteOrThrow(impl_->answers, s, "agent output");
+  m.memory = std::move(s.memory());
 }
 
 }  // namespace srmt::transport

@@ -1,96 +1,90 @@
-// The decentralised-execution topics (idl/decentralised.idl): an env server publishes each
-// step's shared-memory snapshot and observations; each agent process answers with its memory
-// and action. Plain structs here; docs/decentralised.md has the protocol and QoS.
+// The decentralised-execution topics (idl/decentralised.idl): per env step an env server
+// publishes one StepInput (shared-memory snapshot + observations) and each agent process answers
+// with one AgentOutput (memory + action). Plain structs here; docs/decentralised.md has the
+// protocol and QoS.
 #pragma once
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "common/transport/participant.hpp"
+#include "common/transport/topics.hpp"
 
 namespace srmt::transport {
 
-inline constexpr const char* kEnvObservationsTopic = "srmt/decent/observations";
-inline constexpr const char* kMemorySnapshotTopic = "srmt/decent/snapshot";
-inline constexpr const char* kAgentActionTopic = "srmt/decent/actions";
-inline constexpr const char* kAgentMemoryTopic = "srmt/decent/memory";
+inline constexpr const char* kStepInputTopic = "srmt/decent/step_input";
+inline constexpr const char* kAgentOutputTopic = "srmt/decent/agent_output";
 
-struct EnvObservationsMessage {
+struct StepInputMessage {
   std::string server;
   int32_t env_id = 0;
   int64_t episode = 0;
   int32_t step = 0;
-  int32_t num_agents = 0, obs_channels = 0, obs_size = 0;
+  int32_t num_agents = 0, obs_channels = 0, obs_size = 0, hidden_size = 0;
   std::vector<float> observations;  // (A, C, m, m)
+  std::vector<float> memory;        // (A, H): the shared-memory snapshot
+  std::vector<uint8_t> fresh;       // (A)
   int64_t publish_time_ns = 0;
 };
 
-struct MemorySnapshotMessage {
-  std::string server;
-  int32_t env_id = 0;
-  int64_t episode = 0;
-  int32_t step = 0;
-  int32_t num_agents = 0, hidden_size = 0;
-  std::vector<float> memory;   // (A, H)
-  std::vector<uint8_t> fresh;  // (A)
-};
-
-struct AgentActionMessage {
+struct AgentOutputMessage {
   std::string server;
   int32_t env_id = 0, agent_id = 0;
   int64_t episode = 0;
   int32_t step = 0;  // -1: hello
   int32_t action = 0;
+  std::vector<float> memory;  // (H); empty in a hello
   int64_t publish_time_ns = 0;
 };
 
-struct AgentMemoryMessage {
-  std::string server;
-  int32_t env_id = 0, agent_id = 0;
-  int64_t episode = 0;
-  int32_t step = 0;
-  std::vector<float> memory;  // (H)
-};
-
-// Every topic uses the metrics profiles (RELIABLE, VOLATILE, KEEP_LAST 16 writer / 64 reader):
-// a step's samples are small and each is needed once; an agent that falls behind skips to the
-// newest step by itself.
+// Both topics use the decentralised profiles of deploy/profiles/*.xml (RELIABLE, VOLATILE,
+// KEEP_LAST 4 writer / 256 reader): a step's samples are small and each is needed once; an
+// agent that falls behind skips to the newest step by itself.
 struct DecentralisedChannelOptions {
-  std::string writer_profile = "srmt_metrics_writer";
-  std::string reader_profile = "srmt_metrics_reader";
+  std::string writer_profile = kDecentWriterProfile;
+  std::string reader_profile = kDecentReaderProfile;
 };
 
-// The env server's side. Readers drop samples of another server name or type version.
+// The participant of an env server or agent: the small-segment profile where the file has one.
+ParticipantConfig DecentralisedParticipant(std::string profiles_file, int domain_id,
+                                           std::string name);
+
+// The env server's side. Answers are taken on the DDS thread as they come (samples of another
+// server name or type version are dropped and reported) and queued; the server's thread wakes
+// once enough of them are there, not once per answer.
 class EnvServerChannels {
  public:
   EnvServerChannels(Participant& participant, std::string server,
                     DecentralisedChannelOptions options = {});
   ~EnvServerChannels();
-  void PublishSnapshot(MemorySnapshotMessage& snapshot);           // server name filled in
-  void PublishObservations(EnvObservationsMessage& observations);  // server, time filled in
-  std::optional<AgentActionMessage> TakeAction(std::chrono::nanoseconds timeout);
-  std::optional<AgentMemoryMessage> TakeMemory(std::chrono::nanoseconds timeout);
-  int matched_agents() const;  // agent processes whose action writer matched
+  void PublishStep(StepInputMessage& step);  // server name and time filled in
+  // Waits until at least `want` answers are queued or `deadline`, then returns all queued
+  // answers (empty: none came before the deadline).
+  std::vector<AgentOutputMessage> TakeAnswers(size_t want,
+                                              std::chrono::steady_clock::time_point deadline);
+  int matched_agents() const;  // agent processes whose answer writer matched
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 
-// One agent process's side.
+// One agent process's side. `on_step` runs on the DDS thread for the newest step input of this
+// server (older ones queued behind it are counted in skipped() and dropped): the agent infers
+// and answers from there, so a step costs no hand-off to another thread.
 class AgentChannels {
  public:
-  AgentChannels(Participant& participant, std::string server,
+  using StepHandler = std::function<void(StepInputMessage& step)>;
+  AgentChannels(Participant& participant, std::string server, StepHandler on_step,
                 DecentralisedChannelOptions options = {});
   ~AgentChannels();
-  std::optional<EnvObservationsMessage> TakeObservations(std::chrono::nanoseconds timeout);
-  std::optional<MemorySnapshotMessage> TakeSnapshot(std::chrono::nanoseconds timeout);
-  void PublishMemory(AgentMemoryMessage& memory);
-  void PublishAction(AgentActionMessage& action);
+  void PublishAnswer(AgentOutputMessage& answer);  // server name and time filled in
+  int64_t skipped() const;
 
  private:
   struct Impl;

@@ -74,10 +74,14 @@ ParticipantImpl::ParticipantImpl(const ParticipantConfig& config)
     }
   }
   dds::DomainParticipantQos qos;
-  if (factory->get_participant_qos_from_profile(config.participant_profile, qos) !=
-      ReturnCode_t::RETCODE_OK) {
-    throw std::runtime_error(fmt::format("dds: profiles file {} has no participant profile {}",
-                                         file, config.participant_profile));
+  std::string profile = config.participant_profile;
+  if (factory->get_participant_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK &&
+      !config.participant_profile_fallback.empty()) {
+    profile = config.participant_profile_fallback;
+  }
+  if (factory->get_participant_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error(
+        fmt::format("dds: profiles file {} has no participant profile {}", file, profile));
   }
   qos.name(config.name);
   if (!config.statistics.empty()) {
@@ -89,7 +93,7 @@ ParticipantImpl::ParticipantImpl(const ParticipantConfig& config)
   if (participant_ == nullptr) {
     throw std::runtime_error(
         fmt::format("dds: cannot create participant {} (profile {}, domain {})", config.name,
-                    config.participant_profile, config.domain_id));
+                    profile, config.domain_id));
   }
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);

@@ -17,6 +17,9 @@ struct ParticipantConfig {
   // Further profiles files loaded after it (e.g. test-only writer/reader profiles).
   std::vector<std::string> extra_profiles_files;
   std::string participant_profile = kParticipantProfile;
+  // Used when the file has no `participant_profile` (e.g. kSmallParticipantProfile, which only
+  // files with a shared-memory transport define); empty: that is an error.
+  std::string participant_profile_fallback;
   int domain_id = 0;                  // one domain per experiment, 0..232
   std::string name = "srmt";          // shows in discovery tools
   TransportEvents::Handler on_event;  // optional, see TransportEvents

@@ -18,5 +18,13 @@ inline constexpr const char* kMetricsWriterProfile = "srmt_metrics_writer";
 inline constexpr const char* kMetricsReaderProfile = "srmt_metrics_reader";
 inline constexpr const char* kStatusWriterProfile = "srmt_status_writer";
 inline constexpr const char* kStatusReaderProfile = "srmt_status_reader";
+inline constexpr const char* kDecentWriterProfile = "srmt_decent_writer";
+inline constexpr const char* kDecentReaderProfile = "srmt_decent_reader";
+
+// Only files with a shared-memory transport define this one: a participant of a process whose
+// samples are small (a decentralised agent or env server) with a small segment, where 64 of
+// them must fit in memory; elsewhere such a process asks for it with kParticipantProfile as
+// ParticipantConfig::participant_profile_fallback.
+inline constexpr const char* kSmallParticipantProfile = "srmt_small_participant";
 
 }  // namespace srmt::transport

@@ -15,6 +15,17 @@
         <port_queue_capacity>1024</port_queue_capacity>
         <maxMessageSize>4194304</maxMessageSize>
       </transport_descriptor>
+      <!-- For processes with small samples (srmt_small_participant, shared memory only): 64
+           decentralised agents with a 128 MiB segment each would touch 8 GiB at start. 8 MiB
+           holds the server's step inputs in flight (KEEP_LAST 4; 64 agents of the lifelong
+           model: 225 KB each). Without the UDP transport a step costs less (64 agents: 7.0 ->
+           4.3 ms, bench_decentralised); discovery runs over shared memory too. -->
+      <transport_descriptor>
+        <transport_id>srmt_shm_small</transport_id>
+        <type>SHM</type>
+        <segment_size>8388608</segment_size>
+        <port_queue_capacity>1024</port_queue_capacity>
+      </transport_descriptor>
       <transport_descriptor>
         <transport_id>srmt_udp_loopback</transport_id>
         <type>UDPv4</type>
@@ -35,6 +46,14 @@
         </userTransports>
         <sendSocketBufferSize>4194304</sendSocketBufferSize>
         <listenSocketBufferSize>4194304</listenSocketBufferSize>
+      </rtps>
+    </participant>
+    <participant profile_name="srmt_small_participant">
+      <rtps>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>srmt_shm_small</transport_id>
+        </userTransports>
       </rtps>
     </participant>
 
@@ -167,6 +186,27 @@
           <kind>AUTOMATIC</kind>
           <lease_duration><sec>3</sec></lease_duration>
         </liveliness>
+      </qos>
+    </data_reader>
+
+    <!-- Decentralised execution (srmt_env_server <-> srmt_agent, docs/decentralised.md): one
+         small sample per step and direction, each needed once. BEST_EFFORT: the reliable
+         protocol's heartbeats, acknowledgements and timers cost more than the step itself at
+         64 agents (bench_decentralised, 64 agents: 8.6 ms per step reliable, 4.3 ms best
+         effort); the env server sends a step input again while answers are missing
+         (--resend-ms) and agents answer a repeated step from their cached answer, so a lost
+         sample costs a resend, not a step. The reader's 256 holds an answer from each of 64+
+         agents (and their hellos) between two takes. -->
+    <data_writer profile_name="srmt_decent_writer">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos></topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="srmt_decent_reader">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>256</depth></historyQos></topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
       </qos>
     </data_reader>
 

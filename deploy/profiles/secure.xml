@@ -203,6 +203,27 @@
       </qos>
     </data_reader>
 
+    <!-- Decentralised execution (srmt_env_server <-> srmt_agent, docs/decentralised.md): one
+         small sample per step and direction, each needed once. BEST_EFFORT: the reliable
+         protocol's heartbeats, acknowledgements and timers cost more than the step itself at
+         64 agents (bench_decentralised, 64 agents: 8.6 ms per step reliable, 4.3 ms best
+         effort); the env server sends a step input again while answers are missing
+         (--resend-ms) and agents answer a repeated step from their cached answer, so a lost
+         sample costs a resend, not a step. The reader's 256 holds an answer from each of 64+
+         agents (and their hellos) between two takes. -->
+    <data_writer profile_name="srmt_decent_writer">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos></topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="srmt_decent_reader">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>256</depth></historyQos></topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+      </qos>
+    </data_reader>
+
     <!-- Status / heartbeat: a writer whose lease (1 s) runs out is reported not alive, so
          the monitor shows a killed process dead within 2 s. AUTOMATIC liveliness is asserted
          by the participant every 250 ms (four chances per lease, for lossy links). The

@@ -15,7 +15,7 @@ int main(int argc, char** argv) {
   srmt::env::EvalSetOptions set;
   srmt::env::RemoteAgentsOptions remote;
   std::string name = "env-server", profiles, json, render, scenario;
-  int domain = 0, deadline_ms = 2000, wait_s = 60;
+  int domain = 0, deadline_ms = 2000, resend_ms = 20, wait_s = 60;
   app.add_option("--name", name, "server name the agents give as --env-server");
   app.add_option("--domain", domain, "DDS domain")->check(CLI::Range(0, 232));
   app.add_option("--profiles", profiles, "DDS profiles XML (default $SRMT_DDS_PROFILES)");
@@ -36,6 +36,10 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--deadline-ms", deadline_ms, "per-step deadline for the agents' actions")
       ->check(CLI::PositiveNumber);
+  app.add_option("--resend-ms", resend_ms,
+                 "send a step input again after this long while answers are missing, then "
+                 "after twice as long, ... (0: never)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--wait-agents-s", wait_s, "how long to wait for every agent's hello")
       ->check(CLI::PositiveNumber);
   app.add_option("--json", json, "write the table as JSON");
@@ -43,12 +47,10 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
     remote.deadline = std::chrono::milliseconds(deadline_ms);
+    remote.resend = std::chrono::milliseconds(resend_ms);
     remote.record_actions = !render.empty();
-    srmt::transport::ParticipantConfig pc;
-    pc.profiles_file = profiles;
-    pc.domain_id = domain;
-    pc.name = name;
-    srmt::transport::Participant participant(pc);
+    srmt::transport::Participant participant(
+        srmt::transport::DecentralisedParticipant(profiles, domain, name));
     srmt::transport::EnvServerChannels channels(participant, name);
     std::vector<srmt::env::EvalInstance> instances;
     if (scenario.empty()) {

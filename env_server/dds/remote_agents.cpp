@@ -40,8 +40,7 @@ bool RemoteAgentsPolicy::WaitForAgents(int num_agents, std::chrono::milliseconds
   int count = 0;
   const auto deadline = Clock::now() + timeout;
   while (count < num_agents) {
-    const auto left = deadline - Clock::now();
-    if (left <= Clock::duration::zero()) {
+    if (Clock::now() >= deadline) {
       std::string missing;
       for (int i = 0; i < num_agents && missing.size() < 200; ++i) {
         if (!seen[size_t(i)]) missing += fmt::format(" {}", i);
@@ -50,11 +49,12 @@ bool RemoteAgentsPolicy::WaitForAgents(int num_agents, std::chrono::milliseconds
                  missing);
       return false;
     }
-    auto a = channels_.TakeAction(left);
-    if (!a || a->env_id != options_.env_id || a->step != -1) continue;  // stale answers too
-    if (a->agent_id >= 0 && a->agent_id < num_agents && !seen[size_t(a->agent_id)]) {
-      seen[size_t(a->agent_id)] = 1;
-      ++count;
+    for (const auto& a : channels_.TakeAnswers(1, deadline)) {
+      if (a.env_id != options_.env_id || a.step != -1) continue;  // stale answers too
+      if (a.agent_id >= 0 && a.agent_id < num_agents && !seen[size_t(a.agent_id)]) {
+        seen[size_t(a.agent_id)] = 1;
+        ++count;
+      }
     }
   }
   return true;
@@ -77,62 +77,56 @@ void RemoteAgentsPolicy::Act(const Environment& env, const StepOutput& obs,
   SRMT_CHECK_EQ(memory_.size(), size_t(A) * size_t(H));
   if (on_step) on_step(episode_, step_);
 
-  transport::MemorySnapshotMessage snap;
-  snap.env_id = options_.env_id;
-  snap.episode = episode_;
-  snap.step = step_;
-  snap.num_agents = A;
-  snap.hidden_size = H;
-  snap.memory = memory_;
-  snap.fresh = fresh_;
-  channels_.PublishSnapshot(snap);
-  transport::EnvObservationsMessage om;
-  om.env_id = options_.env_id;
-  om.episode = episode_;
-  om.step = step_;
-  om.num_agents = A;
-  om.obs_channels = 3;
-  om.obs_size = env.window();
-  om.observations.assign(obs.observations.begin(), obs.observations.end());
+  transport::StepInputMessage in;
+  in.env_id = options_.env_id;
+  in.episode = episode_;
+  in.step = step_;
+  in.num_agents = A;
+  in.obs_channels = 3;
+  in.obs_size = env.window();
+  in.hidden_size = H;
+  in.observations.assign(obs.observations.begin(), obs.observations.end());
+  in.memory = memory_;
+  in.fresh = fresh_;
   const auto t0 = Clock::now();
   const auto deadline = t0 + options_.deadline;
-  channels_.PublishObservations(om);
+  const bool resends = options_.resend.count() > 0;
+  auto interval = std::chrono::duration_cast<Clock::duration>(options_.resend);
+  auto resend_at = t0 + interval;
+  channels_.PublishStep(in);
 
-  std::vector<uint8_t> acted(size_t(A), 0), remembered(size_t(A), 0);
+  // Each answer carries the agent's action and its new memory.
+  std::vector<uint8_t> acted(size_t(A), 0);
   std::fill(actions.begin(), actions.end(), 0);
   int n_acted = 0;
   while (n_acted < A) {
-    const auto left = deadline - Clock::now();
-    if (left <= Clock::duration::zero()) break;
-    auto a = channels_.TakeAction(left);
-    if (!a || a->env_id != options_.env_id || a->episode != episode_ || a->step != step_) continue;
-    if (a->agent_id < 0 || a->agent_id >= A || acted[size_t(a->agent_id)]) continue;
-    acted[size_t(a->agent_id)] = 1;
-    actions[size_t(a->agent_id)] = (a->action >= 0 && a->action < 5) ? a->action : 0;
-    ++n_acted;
+    const auto now = Clock::now();
+    if (now >= deadline) break;
+    if (resends && now >= resend_at) {  // a step input or some answers were lost
+      channels_.PublishStep(in);
+      ++stats_.resent;
+      interval *= 2;
+      resend_at = now + interval;
+    }
+    const auto until = resends ? std::min(deadline, resend_at) : deadline;
+    for (auto& a : channels_.TakeAnswers(size_t(A - n_acted), until)) {
+      if (a.env_id != options_.env_id || a.episode != episode_ || a.step != step_) continue;
+      if (a.agent_id < 0 || a.agent_id >= A || acted[size_t(a.agent_id)]) continue;
+      if (a.memory.size() != size_t(H)) continue;
+      acted[size_t(a.agent_id)] = 1;
+      actions[size_t(a.agent_id)] = (a.action >= 0 && a.action < 5) ? a.action : 0;
+      std::copy(a.memory.begin(), a.memory.end(), memory_.begin() + ptrdiff_t(a.agent_id) * H);
+      ++n_acted;
+    }
   }
   if (n_acted == A) {
     stats_.step_latency_us.push_back(
         std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
   }
-  // An agent writes its memory before its action, so the memories of those that acted are
-  // (almost always) here already; wait for them within the same deadline.
-  int n_remembered = 0;
-  while (n_remembered < n_acted) {
-    const auto left = deadline - Clock::now();
-    auto m = channels_.TakeMemory(std::max<std::chrono::nanoseconds>(left, {}));
-    if (!m) break;
-    if (m->env_id != options_.env_id || m->episode != episode_ || m->step != step_) continue;
-    if (m->agent_id < 0 || m->agent_id >= A || remembered[size_t(m->agent_id)]) continue;
-    if (m->memory.size() != size_t(H)) continue;
-    remembered[size_t(m->agent_id)] = 1;
-    std::copy(m->memory.begin(), m->memory.end(), memory_.begin() + ptrdiff_t(m->agent_id) * H);
-    if (acted[size_t(m->agent_id)]) ++n_remembered;
-  }
   for (int i = 0; i < A; ++i) {
-    fresh_[size_t(i)] = remembered[size_t(i)];
+    fresh_[size_t(i)] = acted[size_t(i)];
     if (!acted[size_t(i)]) {
-      actions[size_t(i)] = 0;  // stays in place
+      actions[size_t(i)] = 0;  // stays in place; its last memory stays in the snapshot
       ++stats_.missed;
       ++stats_.missed_by_agent[size_t(i)];
     }

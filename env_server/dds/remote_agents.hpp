@@ -1,8 +1,9 @@
 // The env server's side of decentralised execution: an EpisodePolicy whose actions come from
-// agent processes over DDS. Per step it publishes the shared-memory snapshot (every agent's
-// memory after the previous step) and the observations, then collects each agent's memory and
-// action until a deadline; an agent that did not answer in time stays in place for the step,
-// keeps its last memory in the next snapshot and is counted as missed.
+// agent processes over DDS. Per step it publishes one step input (the shared-memory snapshot:
+// every agent's memory after the previous step, and the observations), then collects each
+// agent's answer (memory and action) until a deadline, sending the step input again while
+// answers are missing; an agent that did not answer in time stays in place for the step, keeps
+// its last memory in the next snapshot and is counted as missed.
 #pragma once
 
 #include <chrono>
@@ -20,6 +21,10 @@ namespace srmt::env {
 struct RemoteAgentsOptions {
   int hidden_size = 16;                      // H of the agents' model (memory vector width)
   std::chrono::milliseconds deadline{2000};  // per step, from observations out
+  // The step topics are best effort (docs/decentralised.md): while answers are missing the
+  // step input goes out again after `resend`, then after twice as long, ... (0: never). Agents
+  // answer a step they have answered from their cached answer.
+  std::chrono::milliseconds resend{20};
   int32_t env_id = 0;
   bool record_actions = false;  // keep every step's actions in stats().actions (tests)
 };
@@ -27,6 +32,7 @@ struct RemoteAgentsOptions {
 struct RemoteAgentsStats {
   int64_t steps = 0;   // env steps served
   int64_t missed = 0;  // agent-steps without an action in time
+  int64_t resent = 0;  // step inputs sent again (answers were missing after `resend`)
   std::vector<int64_t> missed_by_agent;
   std::vector<double> step_latency_us;  // observations out -> all actions in (complete steps)
   std::vector<int32_t> actions;         // with record_actions: each step's A actions, in order

@@ -108,7 +108,8 @@ std::vector<std::string> RenderServedEpisodes(const std::vector<EvalInstance>& i
 }
 
 std::string DescribeStats(const RemoteAgentsStats& s) {
-  std::string text = fmt::format("steps served: {}; missed agent-steps: {}", s.steps, s.missed);
+  std::string text = fmt::format("steps served: {}; missed agent-steps: {}; step inputs resent: {}",
+                                 s.steps, s.missed, s.resent);
   std::string by;
   for (size_t i = 0; i < s.missed_by_agent.size(); ++i) {
     if (s.missed_by_agent[i] > 0)

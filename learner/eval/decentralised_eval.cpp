@@ -89,11 +89,7 @@ DecentralisedEvalResult RunDecentralisedEvaluation(const DecentralisedEvalOption
   const std::string name =
       o.server_name.empty() ? fmt::format("env-server-{}", ::getpid()) : o.server_name;
 
-  transport::ParticipantConfig pc;
-  pc.profiles_file = profiles;
-  pc.domain_id = domain;
-  pc.name = name;
-  transport::Participant participant(pc);
+  transport::Participant participant(transport::DecentralisedParticipant(profiles, domain, name));
   transport::EnvServerChannels channels(participant, name);
 
   DecentralisedEvalResult result;
@@ -121,6 +117,7 @@ DecentralisedEvalResult RunDecentralisedEvaluation(const DecentralisedEvalOption
     env::RemoteAgentsOptions remote;
     remote.hidden_size = config.hidden_size;
     remote.deadline = std::chrono::milliseconds(o.deadline_ms);
+    remote.resend = std::chrono::milliseconds(o.resend_ms);
     remote.record_actions = o.record_actions;
     std::function<void(int64_t, int32_t)> hook;
     if (o.on_step) {

@@ -48,6 +48,10 @@ int main(int argc, char** argv) {
                "an env server here and one srmt_agent process per agent (DDS)");
   app.add_option("--deadline-ms", d.deadline_ms, "--decentralised: per-step action deadline")
       ->check(CLI::PositiveNumber);
+  app.add_option("--resend-ms", d.resend_ms,
+                 "--decentralised: send a step input again after this long while answers are "
+                 "missing (doubling; 0: never)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--agent-binary", d.agent_binary, "--decentralised: the srmt_agent program");
   app.add_flag("--single-row", d.single_row, "--decentralised: agents infer one row each");
   try {

@@ -14,3 +14,11 @@ target_compile_definitions(test_decentralised PRIVATE
 add_dependencies(test_decentralised srmt_agent)
 gtest_discover_tests(test_decentralised PROPERTIES LABELS integration TIMEOUT 300
                      DISCOVERY_TIMEOUT 60)
+
+add_executable(test_decentralised_resend resend_test.cpp)
+target_link_libraries(test_decentralised_resend PRIVATE srmt_agent_lib srmt_env_dds fmt::fmt
+                      GTest::gtest_main srmt_warnings)
+target_compile_definitions(test_decentralised_resend PRIVATE
+  SRMT_DDS_PROFILES_DIR="${SRMT_DDS_PROFILES_DIR}")
+gtest_discover_tests(test_decentralised_resend PROPERTIES LABELS integration TIMEOUT 120
+                     DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,167 @@
+// The best-effort step protocol's recovery, in one process over shared memory: the env server
+// sends a step input again while answers are missing, and an agent answers a step input that
+// comes again from its cached answer (its memory does not advance twice).
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <filesystem>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include "actor/agent/agent_process.hpp"
+#include "common/srmt/checkpoint.hpp"
+#include "common/transport/decentralised_channel.hpp"
+#include "env_server/dds/serve_eval.hpp"
+
+namespace srmt {
+namespace {
+
+using std::chrono::milliseconds;
+
+std::string Profiles() { return std::string(SRMT_DDS_PROFILES_DIR) + "/local.xml"; }
+int Domain(int k) { return 10 + int((::getpid() * 3 + k) % 200); }
+
+// Two stand-in agents behind one channel. The first copy of every third step's input is
+// "lost" for agent 1 (no answer), so the server must resend; every answer is "stay".
+TEST(DecentralisedResend, LostStepInputsAreResentAndNoStepIsMissed) {
+  const std::string name = fmt::format("resend-{}", ::getpid());
+  transport::Participant server_p(transport::DecentralisedParticipant(Profiles(), Domain(0), name));
+  transport::Participant agent_p(
+      transport::DecentralisedParticipant(Profiles(), Domain(0), "agents"));
+  transport::EnvServerChannels server(server_p, name);
+  std::mutex mutex;
+  std::set<std::pair<int64_t, int32_t>> seen;  // (episode, step) agent 1 got once already
+  int64_t dropped = 0;
+  std::atomic<bool> started{false};
+  transport::AgentChannels* out = nullptr;
+  transport::AgentChannels agents(agent_p, name, [&](transport::StepInputMessage& in) {
+    started = true;
+    std::lock_guard lock(mutex);
+    if (!out) return;
+    for (int a = 0; a < in.num_agents; ++a) {
+      if (a == 1 && in.step % 3 == 1 && seen.insert({in.episode, in.step}).second) {
+        ++dropped;
+        continue;
+      }
+      transport::AgentOutputMessage m;
+      m.agent_id = a;
+      m.env_id = in.env_id;
+      m.episode = in.episode;
+      m.step = in.step;
+      m.action = 0;
+      m.memory.assign(size_t(in.hidden_size), float(a));
+      out->PublishAnswer(m);
+    }
+  });
+  {
+    std::lock_guard lock(mutex);
+    out = &agents;
+  }
+  std::thread hello([&] {
+    while (!started) {
+      for (int a = 0; a < 2; ++a) {
+        transport::AgentOutputMessage h;
+        h.agent_id = a;
+        h.episode = -1;
+        h.step = -1;
+        agents.PublishAnswer(h);
+      }
+      std::this_thread::sleep_for(milliseconds(50));
+    }
+  });
+  env::RemoteAgentsOptions remote;
+  remote.hidden_size = 16;
+  remote.deadline = milliseconds(5000);
+  remote.resend = milliseconds(20);
+  const auto served = env::ServeEvaluation(
+      server, env::SrmtEvalInstances({.set = "bottleneck", .lengths = {4}, .num_seeds = 1}), remote,
+      std::chrono::seconds(30));
+  hello.join();
+  {
+    std::lock_guard lock(mutex);
+    out = nullptr;
+  }
+  ASSERT_GT(served.stats.steps, 3);
+  EXPECT_EQ(served.stats.missed, 0);
+  EXPECT_GT(dropped, 0);
+  EXPECT_GE(served.stats.resent, dropped);
+  // Everyone stayed: nobody reached a goal on a corridor of length 4.
+  ASSERT_EQ(served.episodes.size(), 1u);
+  EXPECT_EQ(served.episodes[0].metrics.goals_reached, 0);
+}
+
+// A real agent loop (RunAgentProcess) answering step inputs of a server driven by hand: the
+// same step input twice gives the same answer once inferred (answered again from the cache),
+// and the next step's memory follows from one update, as with no repeat.
+TEST(DecentralisedResend, RepeatedStepInputIsAnsweredFromTheCache) {
+  const auto ckpt = std::filesystem::temp_directory_path() /
+                    fmt::format("srmt_resend_{}.safetensors", ::getpid());
+  model::SrmtModel<float> model(model::Preset("bottleneck"));
+  model.InitWeights(7);
+  model::SaveCheckpoint(model, ckpt.string());
+  const model::ModelConfig& c = model.config();
+  const std::string name = fmt::format("cache-{}", ::getpid());
+  transport::Participant server_p(transport::DecentralisedParticipant(Profiles(), Domain(1), name));
+  transport::EnvServerChannels server(server_p, name);
+
+  actor::AgentProcessOptions o;
+  o.weights = ckpt.string();
+  o.env_server = name;
+  o.domain = Domain(1);
+  o.profiles = Profiles();
+  o.agent.agent_id = 0;
+  o.agent.greedy = true;
+  o.agent.batching = actor::AgentBatching::kSingleRow;
+  std::atomic<bool> stop{false};
+  actor::AgentProcessStats stats;
+  std::thread agent([&] { stats = actor::RunAgentProcess(o, stop); });
+
+  auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  bool hello = false;
+  while (!hello && std::chrono::steady_clock::now() < deadline) {
+    for (const auto& a : server.TakeAnswers(1, deadline)) hello = hello || a.step == -1;
+  }
+  ASSERT_TRUE(hello);
+  const int A = 2;
+  const int64_t O = int64_t(c.obs_channels) * c.obs_size * c.obs_size;
+  transport::StepInputMessage in;
+  in.episode = 0;
+  in.num_agents = A;
+  in.obs_channels = c.obs_channels;
+  in.obs_size = c.obs_size;
+  in.hidden_size = c.hidden_size;
+  for (int64_t i = 0; i < A * O; ++i) in.observations.push_back(float(i % 7) * 0.25f);
+  in.memory.assign(size_t(A * c.hidden_size), 0.5f);
+  in.fresh.assign(size_t(A), 1);
+  // Step 0 until answered (the agent's reader may match after the first write), then again.
+  auto answer = [&](int32_t step) {
+    in.step = step;
+    std::optional<transport::AgentOutputMessage> got;
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (!got && std::chrono::steady_clock::now() < until) {
+      server.PublishStep(in);
+      for (auto& a : server.TakeAnswers(1, std::chrono::steady_clock::now() + milliseconds(200))) {
+        if (a.step == step && a.episode == 0) got = std::move(a);
+      }
+    }
+    return got;
+  };
+  const auto first = answer(0);
+  const auto again = answer(0);
+  const auto next = answer(1);
+  stop = true;
+  agent.join();
+  std::filesystem::remove(ckpt);
+  ASSERT_TRUE(first && again && next);
+  EXPECT_EQ(first->action, again->action);
+  EXPECT_TRUE(first->memory == again->memory) << "a repeated step was inferred again";
+  EXPECT_EQ(stats.steps, 2) << "steps 0 and 1 each inferred once";
+  EXPECT_GE(stats.repeated, 1);
+  EXPECT_FALSE(next->memory == first->memory);
+}
+
+}  // namespace
+}  // namespace srmt
