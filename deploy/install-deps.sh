@@ -14,6 +14,7 @@ packages=(
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev libzstd-dev
   libssl-dev openssl
   python3 python3-numpy
+  iproute2 nftables
 )
 if [[ "${1:-}" == "--with-reference" || "${SRMT_WITH_REFERENCE:-0}" == "1" ]]; then
   # python3-torch for the PyTorch reference tests; OpenBLAS so that the model bench compares

@@ -6,9 +6,14 @@
 #
 # Usage: deploy/launch-fleet.sh HOSTS [--name NAME] [--config YAML] [--set key=value]...
 #          [--domain D] [--port P] [--max-env-steps N] [--max-seconds S] [--monitor]
-#          [--secure] [--restart-learner] [--learner-arg ARG]... [--actor-arg ARG]...
+#          [--secure] [--restart-learner] [--max-message-size BYTES]
+#          [--learner-arg ARG]... [--actor-arg ARG]...
 #   --restart-learner: a learner that dies by a signal (kill -9, a crash) is started again
 #     with --resume (its newest verified checkpoint); the actors carry on with the new one
+#   --max-message-size BYTES: UDP datagrams of at most BYTES (default 64 KB). On lossy links
+#     use the link's MTU less 28 (1472 for 1500): a 64 KB datagram is ~45 IP fragments and is
+#     lost when any one is, so 10% frame loss loses ~99% of them (measured: the lossy actor
+#     delivered nothing); costs CPU on clean links (docs/operations.md has both figures)
 # HOSTS: one process group per line, '#' comments:
 #   <host> <role> <processes> <envs per actor> [<address>]
 #   role learner (processes = 1) or actor; address: the IPv4 address the others reach the host
@@ -42,6 +47,7 @@ max_seconds=600
 monitor=0
 secure=0
 restart_learner=0
+max_message_size=0
 learner_args=()
 actor_args=()
 while [[ $# -gt 0 ]]; do
@@ -56,6 +62,7 @@ while [[ $# -gt 0 ]]; do
     --monitor) monitor=1; shift ;;
     --secure) secure=1; shift ;;
     --restart-learner) restart_learner=1; shift ;;
+    --max-message-size) max_message_size="$2"; shift 2 ;;
     --learner-arg) learner_args+=("$2"); shift 2 ;;
     --actor-arg) actor_args+=("$2"); shift 2 ;;
     *) echo "launch-fleet: unknown argument '$1'" >&2; exit 2 ;;
@@ -91,8 +98,16 @@ if [[ $secure -eq 1 ]]; then
   source_profile=deploy/profiles/secure.xml
   [[ -f $source_profile ]] || { echo "launch-fleet: --secure needs $source_profile" >&2; exit 2; }
 fi
+[[ $max_message_size =~ ^[0-9]+$ ]] && { [[ $max_message_size -eq 0 ]] ||
+  [[ $max_message_size -ge 576 && $max_message_size -le 65500 ]]; } ||
+  { echo "launch-fleet: --max-message-size must be 576..65500 bytes, not '$max_message_size'" >&2; exit 2; }
+size_rule=()
+if [[ $max_message_size -gt 0 ]]; then
+  # Into the UDP transport descriptor (the only receiveBufferSize element of the file).
+  size_rule=(-e "s|</receiveBufferSize>|&<maxMessageSize>$max_message_size</maxMessageSize>|")
+fi
 sed -e "s|<address>127.0.0.1</address>|<address>$learner_addr</address>|" \
-    -e "s|<port>11811</port>|<port>$port</port>|" "$source_profile" > "$profile"
+    -e "s|<port>11811</port>|<port>$port</port>|" "${size_rule[@]}" "$source_profile" > "$profile"
 security_dir=$(cd "${SRMT_FLEET_SECURITY_DIR:-deploy/security/out}" 2>/dev/null && pwd || true)
 
 common=(--config "$config" "${sets[@]}" --set "sampling.num_workers=$total" --experiment "$name"

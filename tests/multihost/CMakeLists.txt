@@ -6,17 +6,22 @@ add_test(NAME netns_fleet_two_actor_hosts
          COMMAND ${SRMT_NETNS_FLEET} ${CMAKE_BINARY_DIR} --actors 2 --seconds 40)
 set_tests_properties(netns_fleet_two_actor_hosts PROPERTIES LABELS "integration;netns"
                      SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
-# Recovery (slow, not in CI): an actor's link down 30 s then up; 10% packet loss on a link;
-# the learner killed and resumed.
+# 10% frame loss on the first actor's link (tc netem, or nftables where the kernel has no
+# netem), with datagrams of one frame (--max-message-size 1472: with 64 KB datagrams, ~45
+# fragments each, the lossy actor delivers nothing). In CI (~90 s).
+add_test(NAME netns_fleet_packet_loss_10pct
+         COMMAND ${SRMT_NETNS_FLEET} ${CMAKE_BINARY_DIR} --actors 2 --seconds 60 --loss 10
+                 --max-message-size 1472)
+set_tests_properties(netns_fleet_packet_loss_10pct PROPERTIES LABELS "integration;netns"
+                     SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
+# Recovery (slow, not in CI): an actor's link down 30 s then up; the learner killed and
+# resumed.
 add_test(NAME netns_fleet_link_down_30s
          COMMAND ${SRMT_NETNS_FLEET} ${CMAKE_BINARY_DIR} --actors 2 --seconds 90
                  --link-down-at 20 --link-down-for 30)
-add_test(NAME netns_fleet_packet_loss_10pct
-         COMMAND ${SRMT_NETNS_FLEET} ${CMAKE_BINARY_DIR} --actors 2 --seconds 60 --loss 10)
 # The learner killed with kill -9 at 25 s and restarted with --resume by the launcher.
 add_test(NAME netns_fleet_learner_kill_resume
          COMMAND ${SRMT_NETNS_FLEET} ${CMAKE_BINARY_DIR} --actors 2 --seconds 50
                  --kill-learner-at 25)
-set_tests_properties(netns_fleet_link_down_30s netns_fleet_packet_loss_10pct
-                     netns_fleet_learner_kill_resume PROPERTIES
+set_tests_properties(netns_fleet_link_down_30s netns_fleet_learner_kill_resume PROPERTIES
                      LABELS "netns;slow" SKIP_RETURN_CODE 77 TIMEOUT 400 RUN_SERIAL TRUE)

@@ -8,9 +8,11 @@
 #
 # Usage: tests/multihost/netns_fleet.sh BUILD_DIR [--actors N] [--seconds S] [--envs E]
 #          [--loss PCT] [--link-down-at T --link-down-for D] [--secure] [--keep]
-#   --loss PCT: tc netem loss on the first actor's link for the whole run
+#   --loss PCT: packet loss on the first actor's link, outgoing frames, for the whole run (tc
+#     netem; where the kernel has no netem, nftables' netdev egress hook with numgen)
 #   --link-down-at T --link-down-for D: the first actor's link down at T s for D s, then up;
 #     checks that it rejoins (sends chunks again) without a restart
+#   --max-message-size B: passed to launch-fleet.sh (UDP datagrams of at most B bytes)
 #   --kill-learner-at T: kill -9 the learner at T s; the launcher (--restart-learner) starts it
 #     again with --resume; checks that versions go on from its checkpoint and the actors follow
 # Exit 77 (skipped) when not root or without network namespaces.
@@ -18,7 +20,7 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 build_dir=${1:?build dir}; shift
 build_dir=$(cd "$build_dir" && pwd)
-actors=2 seconds=60 envs=16 loss=0 down_at=0 down_for=0 secure=() keep=0 kill_at=0
+actors=2 seconds=60 envs=16 loss=0 down_at=0 down_for=0 secure=() keep=0 kill_at=0 mms=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --actors) actors=$2; shift 2 ;;
@@ -29,6 +31,7 @@ while [[ $# -gt 0 ]]; do
     --link-down-for) down_for=$2; shift 2 ;;
     --secure) secure=(--secure); shift ;;
     --kill-learner-at) kill_at=$2; shift 2 ;;
+    --max-message-size) mms=(--max-message-size "$2"); shift 2 ;;
     --keep) keep=1; shift ;;
     *) echo "netns_fleet: unknown argument $1" >&2; exit 2 ;;
   esac
@@ -39,10 +42,23 @@ command -v ip > /dev/null || skip "no iproute2"
 command -v fast-discovery-server > /dev/null || skip "no fast-discovery-server (fastdds-tools)"
 probe="srmtprobe$$"
 ip netns add "$probe" 2> /dev/null || skip "cannot create network namespaces"
-if [[ $loss != 0 ]] &&
-   ! ip netns exec "$probe" tc qdisc add dev lo root netem loss 1% 2> /dev/null; then
-  ip netns del "$probe"
-  skip "tc netem is not available (this kernel has no sch_netem) for --loss"
+# --loss: tc netem where the kernel has sch_netem, else nftables' random drop (numgen), which
+# kernels without netem (this project's CI machine) usually have.
+loss_with=""
+if [[ $loss != 0 ]]; then
+  if ip netns exec "$probe" tc qdisc add dev lo root netem loss 1% 2> /dev/null; then
+    loss_with=netem
+  elif command -v nft > /dev/null &&
+       ip netns exec "$probe" nft add table netdev srmtprobe 2> /dev/null &&
+       ip netns exec "$probe" nft add chain netdev srmtprobe out \
+         '{ type filter hook egress device "lo" priority 0; }' 2> /dev/null &&
+       ip netns exec "$probe" nft add rule netdev srmtprobe out numgen random mod 100 lt 1 drop \
+         2> /dev/null; then
+    loss_with=nft
+  else
+    ip netns del "$probe"
+    skip "neither tc netem (sch_netem) nor nftables numgen is available for --loss"
+  fi
 fi
 ip netns del "$probe"
 
@@ -104,9 +120,22 @@ import socket, time
 s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
 for _ in range(12): s.sendto(b'x', ('$prefix.1', 9)); time.sleep(0.3)"
 wait "$probe_pid" || { echo "FAIL: the namespaces cannot reach each other"; exit 1; }
-if [[ $loss != 0 ]]; then
+if [[ $loss_with == netem ]]; then
   ip netns exec "$first_actor" tc qdisc add dev eth0 root netem loss "$loss%"
-  echo "netns_fleet: $loss% packet loss on $first_actor's link"
+  echo "netns_fleet: $loss% packet loss (tc netem) on $first_actor's link, outgoing"
+elif [[ $loss_with == nft ]]; then
+  # As netem would: each frame leaving the actor's link (after IP fragmentation: the netdev
+  # egress hook) is dropped with probability loss%; a second rule counts the frames passed.
+  ip netns exec "$first_actor" nft -f - << NFT
+table netdev srmtloss {
+  chain egress {
+    type filter hook egress device "eth0" priority 0;
+    numgen random mod 100 lt $loss counter drop
+    counter accept
+  }
+}
+NFT
+  echo "netns_fleet: $loss% packet loss (nftables netdev egress) on $first_actor's link, outgoing"
 fi
 
 # The tests/learning settings, one batch shared by the actors.
@@ -142,7 +171,7 @@ if [[ ${#secure[@]} -gt 0 ]]; then
 fi
 SRMT_FLEET_RUN_ON="ip netns exec" SRMT_BUILD_DIR="$build_dir" \
   "$root/deploy/launch-fleet.sh" "$hosts" --name "$name" --domain $((tag % 200 + 10)) \
-  --port $((20000 + tag % 20000)) --max-seconds "$seconds" "${sets[@]}" --monitor "${secure[@]}" "${extra[@]}" \
+  --port $((20000 + tag % 20000)) --max-seconds "$seconds" "${sets[@]}" --monitor "${secure[@]}" "${mms[@]}" "${extra[@]}" \
   --actor-arg --sync-patience --actor-arg 2 || echo "netns_fleet: the launcher exited with $?"
 wait
 run="$root/runs/$name"
@@ -164,6 +193,20 @@ for ns in "${namespaces[@]:1}"; do
   echo "link of $ns: rx $((rx / 1024)) KiB, tx $((tx / 1024)) KiB"
   check "$ns sent over its link" '[[ $tx -gt 100000 ]]'
 done
+if [[ $loss_with == nft ]]; then
+  # Dropped frames against those that passed: the loss really happened, at the rate asked.
+  read -r dropped passed < <(ip netns exec "$first_actor" nft list table netdev srmtloss |
+    sed -n 's/.*counter packets \([0-9]*\).*/\1/p' | paste -sd' ')
+  echo "lossy link: $dropped of $((dropped + passed)) outgoing frames dropped" \
+    "($(awk -v d="$dropped" -v p="$passed" 'BEGIN {printf "%.1f", 100 * d / (d + p + 1)}')%)"
+  check "packets were dropped on the lossy link ($dropped)" '[[ ${dropped:-0} -gt 0 ]]'
+fi
+if [[ $loss != 0 ]]; then
+  # The lossy actor still delivered chunks (checked per worker above) and trained along.
+  chunks0=$(python3 -c "import json; print(json.load(open('$run/learner/fleet.json'))['workers'].get('0',{}).get('chunks',0))" 2> /dev/null || echo 0)
+  chunks1=$(python3 -c "import json; print(json.load(open('$run/learner/fleet.json'))['workers'].get('1',{}).get('chunks',0))" 2> /dev/null || echo 0)
+  echo "chunks from the lossy actor (worker 0): $chunks0; from worker 1: $chunks1"
+fi
 if [[ $down_for -gt 0 ]]; then
   # The cut-off actor's progress lines: agent-steps before the cut, at the link-up, at the end.
   log=$(ls "$run"/actor-"$first_actor"-1.log)
@@ -205,6 +248,6 @@ if [[ $kill_at -gt 0 ]]; then
     check "actor $w followed the new learner without a restart (sessions $s)" '[[ $s -ge 2 ]]'
   done
 fi
-echo "RESULT actors=$actors envs=$envs loss=$loss down_for=$down_for agent_steps_per_s=${rate:-0} updates=${updates:-0}"
+echo "RESULT actors=$actors envs=$envs loss=$loss max_message_size=${mms[1]:-default} down_for=$down_for agent_steps_per_s=${rate:-0} updates=${updates:-0}"
 [[ $fail -eq 0 ]] && echo "PASSED" || echo "FAILED (logs: $run, kept with --keep)"
 exit $fail
