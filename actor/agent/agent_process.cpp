@@ -104,7 +104,7 @@ AgentProcessStats RunAgentProcess(const AgentProcessOptions& o, const std::atomi
     }
     changed.notify_one();
   };
-  transport::AgentChannels channels(participant, o.env_server, on_step);
+  transport::AgentChannels channels(participant, o.env_server, o.env_id, on_step);
   {
     std::lock_guard lock(mutex);
     answer_to = &channels;
@@ -116,6 +116,7 @@ AgentProcessStats RunAgentProcess(const AgentProcessOptions& o, const std::atomi
       lock.unlock();
       transport::AgentOutputMessage hello;
       hello.agent_id = a;
+      hello.env_id = o.env_id;
       hello.episode = -1;
       hello.step = -1;
       channels.PublishAnswer(hello);

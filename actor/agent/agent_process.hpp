@@ -12,6 +12,7 @@ namespace srmt::actor {
 struct AgentProcessOptions {
   std::string weights;  // SRMT checkpoint (safetensors)
   std::string env_server = "env-server";
+  int env_id = 0;  // which of the server's environments this agent acts in
   int domain = 0;
   std::string profiles;  // DDS profiles XML ("" = $SRMT_DDS_PROFILES)
   SrmtAgentOptions agent;

@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingFile);
   app.add_option("--env-server", o.env_server, "the env server's --name");
+  app.add_option("--env-id", o.env_id, "which of the server's environments (--envs) to act in")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--agent-id", o.agent.agent_id, "this agent's index")
       ->required()
       ->check(CLI::NonNegativeNumber);

@@ -5,6 +5,7 @@
 
 #include <condition_variable>
 #include <deque>
+#include <map>
 #include <mutex>
 #include <stdexcept>
 
@@ -57,8 +58,11 @@ struct EnvServerChannels::Impl {
   // Declared before the reader: its callback uses them until the reader is deleted.
   std::mutex mutex;
   std::condition_variable answered;
-  std::deque<AgentOutputMessage> queue;
-  size_t wake_at = 1;
+  struct Queue {
+    std::deque<AgentOutputMessage> answers;
+    size_t wake_at = 1;
+  };
+  std::map<int32_t, Queue> queues;  // by env_id
   TransportEvents* events = nullptr;
   DdsWriter<msg::StepInputPubSubType> steps;
   DdsReader<msg::AgentOutputPubSubType> answers;
@@ -76,12 +80,13 @@ struct EnvServerChannels::Impl {
     while (DdsReader<msg::AgentOutputPubSubType>::TakeNowFrom(reader, s)) {
       if (!Mine(s, server, *events, kAgentOutputTopic)) continue;
       std::lock_guard lock(mutex);
-      queue.push_back(AgentOutputMessage{s.server(), s.env_id(), s.agent_id(), s.episode(),
-                                         s.step(), s.action(), std::move(s.memory()),
-                                         s.publish_time_ns()});
-      notify = queue.size() >= wake_at;
+      Queue& q = queues[s.env_id()];
+      q.answers.push_back(AgentOutputMessage{s.server(), s.env_id(), s.agent_id(), s.episode(),
+                                             s.step(), s.action(), std::move(s.memory()),
+                                             s.publish_time_ns()});
+      notify = notify || q.answers.size() >= q.wake_at;
     }
-    if (notify) answered.notify_one();
+    if (notify) answered.notify_all();
   }
 };
 
@@ -113,14 +118,15 @@ void EnvServerChannels::PublishStep(StepInputMessage& m) {
 }
 
 std::vector<AgentOutputMessage> EnvServerChannels::TakeAnswers(
-    size_t want, std::chrono::steady_clock::time_point deadline) {
+    int32_t env_id, size_t want, std::chrono::steady_clock::time_point deadline) {
   std::unique_lock lock(impl_->mutex);
-  impl_->wake_at = std::max<size_t>(want, 1);
-  impl_->answered.wait_until(lock, deadline, [&] { return impl_->queue.size() >= impl_->wake_at; });
-  impl_->wake_at = 1;
-  std::vector<AgentOutputMessage> out(std::make_move_iterator(impl_->queue.begin()),
-                                      std::make_move_iterator(impl_->queue.end()));
-  impl_->queue.clear();
+  Impl::Queue& q = impl_->queues[env_id];  // std::map: stays put while others are added
+  q.wake_at = std::max<size_t>(want, 1);
+  impl_->answered.wait_until(lock, deadline, [&] { return q.answers.size() >= q.wake_at; });
+  q.wake_at = 1;
+  std::vector<AgentOutputMessage> out(std::make_move_iterator(q.answers.begin()),
+                                      std::make_move_iterator(q.answers.end()));
+  q.answers.clear();
   return out;
 }
 
@@ -128,6 +134,7 @@ int EnvServerChannels::matched_agents() const { return impl_->answers.listener()
 
 struct AgentChannels::Impl {
   std::string server;
+  int32_t env_id = 0;
   StepHandler on_step;
   TransportEvents* events = nullptr;
   std::mutex handling;  // one step at a time, whichever DDS thread delivers it
@@ -136,8 +143,10 @@ struct AgentChannels::Impl {
   DdsWriter<msg::AgentOutputPubSubType> answers;
   DdsReader<msg::StepInputPubSubType> steps;
 
-  Impl(Participant& p, std::string name, StepHandler handler, const DecentralisedChannelOptions& o)
+  Impl(Participant& p, std::string name, int32_t env, StepHandler handler,
+       const DecentralisedChannelOptions& o)
       : server(std::move(name)),
+        env_id(env),
         on_step(std::move(handler)),
         events(&p.impl()->events()),
         answers(p.impl(), kAgentOutputTopic, o.writer_profile),
@@ -149,7 +158,7 @@ struct AgentChannels::Impl {
     msg::StepInput s, newest;
     bool have = false;
     while (DdsReader<msg::StepInputPubSubType>::TakeNowFrom(reader, s)) {
-      if (!Mine(s, server, *events, kStepInputTopic)) continue;
+      if (!Mine(s, server, *events, kStepInputTopic) || s.env_id() != env_id) continue;
       if (have) skipped.fetch_add(1);
       newest = std::move(s);
       have = true;
@@ -172,9 +181,10 @@ struct AgentChannels::Impl {
   }
 };
 
-AgentChannels::AgentChannels(Participant& participant, std::string server, StepHandler on_step,
-                             DecentralisedChannelOptions options)
-    : impl_(std::make_unique<Impl>(participant, std::move(server), std::move(on_step), options)) {}
+AgentChannels::AgentChannels(Participant& participant, std::string server, int32_t env_id,
+                             StepHandler on_step, DecentralisedChannelOptions options)
+    : impl_(std::make_unique<Impl>(participant, std::move(server), env_id, std::move(on_step),
+                                   options)) {}
 AgentChannels::~AgentChannels() = default;
 
 int64_t AgentChannels::skipped() const { return impl_->skipped.load(); }

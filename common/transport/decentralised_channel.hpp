@@ -63,9 +63,10 @@ class EnvServerChannels {
                     DecentralisedChannelOptions options = {});
   ~EnvServerChannels();
   void PublishStep(StepInputMessage& step);  // server name and time filled in
-  // Waits until at least `want` answers are queued or `deadline`, then returns all queued
-  // answers (empty: none came before the deadline).
-  std::vector<AgentOutputMessage> TakeAnswers(size_t want,
+  // Waits until at least `want` answers of environment `env_id` are queued or `deadline`,
+  // then returns all its queued answers (empty: none came before the deadline). Several
+  // threads may wait, one per environment.
+  std::vector<AgentOutputMessage> TakeAnswers(int32_t env_id, size_t want,
                                               std::chrono::steady_clock::time_point deadline);
   int matched_agents() const;  // agent processes whose answer writer matched
 
@@ -75,12 +76,13 @@ class EnvServerChannels {
 };
 
 // One agent process's side. `on_step` runs on the DDS thread for the newest step input of this
-// server (older ones queued behind it are counted in skipped() and dropped): the agent infers
-// and answers from there, so a step costs no hand-off to another thread.
+// server's environment `env_id` (older ones queued behind it are counted in skipped() and
+// dropped; other environments' are ignored): the agent infers and answers from there, so a
+// step costs no hand-off to another thread.
 class AgentChannels {
  public:
   using StepHandler = std::function<void(StepInputMessage& step)>;
-  AgentChannels(Participant& participant, std::string server, StepHandler on_step,
+  AgentChannels(Participant& participant, std::string server, int32_t env_id, StepHandler on_step,
                 DecentralisedChannelOptions options = {});
   ~AgentChannels();
   void PublishAnswer(AgentOutputMessage& answer);  // server name and time filled in

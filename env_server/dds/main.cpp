@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <fstream>
 #include <iostream>
 
@@ -15,7 +16,7 @@ int main(int argc, char** argv) {
   srmt::env::EvalSetOptions set;
   srmt::env::RemoteAgentsOptions remote;
   std::string name = "env-server", profiles, json, render, scenario;
-  int domain = 0, deadline_ms = 2000, resend_ms = 20, wait_s = 60;
+  int domain = 0, deadline_ms = 2000, resend_ms = 20, wait_s = 60, num_envs = 1;
   app.add_option("--name", name, "server name the agents give as --env-server");
   app.add_option("--domain", domain, "DDS domain")->check(CLI::Range(0, 232));
   app.add_option("--profiles", profiles, "DDS profiles XML (default $SRMT_DDS_PROFILES)");
@@ -40,6 +41,10 @@ int main(int argc, char** argv) {
                  "send a step input again after this long while answers are missing, then "
                  "after twice as long, ... (0: never)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--envs", num_envs,
+                 "environments served at once (env_id 0..N-1; instance i in environment i % N), "
+                 "each with its own agents (srmt_agent --env-id)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--wait-agents-s", wait_s, "how long to wait for every agent's hello")
       ->check(CLI::PositiveNumber);
   app.add_option("--json", json, "write the table as JSON");
@@ -67,11 +72,12 @@ int main(int argc, char** argv) {
         instances.push_back(std::move(inst));
       }
     }
-    fmt::print("{}: {} instances, waiting for {} agents\n", name, instances.size(),
+    fmt::print("{}: {} instances in {} environment(s), waiting for {} agents in each\n", name,
+               instances.size(), std::max(1, std::min<int>(num_envs, int(instances.size()))),
                srmt::env::MaxAgents(instances));
     std::fflush(stdout);
-    const auto served =
-        srmt::env::ServeEvaluation(channels, instances, remote, std::chrono::seconds(wait_s));
+    const auto served = srmt::env::ServeEvaluation(channels, instances, remote,
+                                                   std::chrono::seconds(wait_s), num_envs);
     fmt::print("decentralised agents on {}: mean and 95% CI over seeds\n",
                scenario.empty() ? set.set : scenario);
     srmt::env::PrintTable(std::cout, served.groups);

@@ -49,7 +49,7 @@ bool RemoteAgentsPolicy::WaitForAgents(int num_agents, std::chrono::milliseconds
                  missing);
       return false;
     }
-    for (const auto& a : channels_.TakeAnswers(1, deadline)) {
+    for (const auto& a : channels_.TakeAnswers(options_.env_id, 1, deadline)) {
       if (a.env_id != options_.env_id || a.step != -1) continue;  // stale answers too
       if (a.agent_id >= 0 && a.agent_id < num_agents && !seen[size_t(a.agent_id)]) {
         seen[size_t(a.agent_id)] = 1;
@@ -109,7 +109,7 @@ void RemoteAgentsPolicy::Act(const Environment& env, const StepOutput& obs,
       resend_at = now + interval;
     }
     const auto until = resends ? std::min(deadline, resend_at) : deadline;
-    for (auto& a : channels_.TakeAnswers(size_t(A - n_acted), until)) {
+    for (auto& a : channels_.TakeAnswers(options_.env_id, size_t(A - n_acted), until)) {
       if (a.env_id != options_.env_id || a.episode != episode_ || a.step != step_) continue;
       if (a.agent_id < 0 || a.agent_id >= A || acted[size_t(a.agent_id)]) continue;
       if (a.memory.size() != size_t(H)) continue;

@@ -6,7 +6,9 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <stdexcept>
+#include <thread>
 
 #include "env_server/eval/eval_sets.hpp"
 #include "env_server/render/svg_animation.hpp"
@@ -37,21 +39,90 @@ int MaxAgents(const std::vector<EvalInstance>& instances) {
 ServedEvaluation ServeEvaluation(transport::EnvServerChannels& channels,
                                  const std::vector<EvalInstance>& instances,
                                  const RemoteAgentsOptions& options,
-                                 std::chrono::milliseconds wait_agents,
+                                 std::chrono::milliseconds wait_agents, int num_envs,
                                  std::function<void(int64_t, int32_t)> on_step) {
-  RemoteAgentsPolicy policy(channels, options);
-  policy.on_step = std::move(on_step);
-  const int n = MaxAgents(instances);
-  if (!policy.WaitForAgents(n, wait_agents)) {
-    throw std::runtime_error(fmt::format("env server: not all of {} agents said hello within {} ms",
-                                         n, wait_agents.count()));
+  const int E = std::max(1, std::min(num_envs, int(std::max<size_t>(1, instances.size()))));
+  std::vector<std::vector<EvalInstance>> share(static_cast<size_t>(E));
+  std::vector<std::vector<size_t>> global(static_cast<size_t>(E));  // share index -> instance index
+  for (size_t i = 0; i < instances.size(); ++i) {
+    share[i % size_t(E)].push_back(instances[i]);
+    global[i % size_t(E)].push_back(i);
   }
-  EvalOptions eval;  // srmt_eval's defaults (learner::EvaluateSrmt), on one thread
+  std::vector<std::unique_ptr<RemoteAgentsPolicy>> policies;
+  const auto wait_until = std::chrono::steady_clock::now() + wait_agents;
+  for (int e = 0; e < E; ++e) {
+    RemoteAgentsOptions o = options;
+    o.env_id = e;
+    policies.push_back(std::make_unique<RemoteAgentsPolicy>(channels, o));
+    if (e == 0) policies.back()->on_step = on_step;
+  }
+  for (int e = 0; e < E; ++e) {
+    const int n = MaxAgents(share[size_t(e)]);
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+        wait_until - std::chrono::steady_clock::now());
+    if (!policies[size_t(e)]->WaitForAgents(n, std::max(left, std::chrono::milliseconds(1)))) {
+      throw std::runtime_error(
+          fmt::format("env server: not all of {} agents of environment {} said hello within {} ms",
+                      n, e, wait_agents.count()));
+    }
+  }
+  EvalOptions eval;  // srmt_eval's defaults (learner::EvaluateSrmt), one thread per environment
   eval.num_threads = 1;
+  std::vector<std::vector<EpisodeResult>> served(static_cast<size_t>(E));
+  std::vector<std::exception_ptr> errors(static_cast<size_t>(E));
+  auto serve = [&](int e) {
+    try {
+      served[size_t(e)] =
+          RunEvaluation(share[size_t(e)], SharedPolicyFactory(*policies[size_t(e)]), eval);
+    } catch (...) {
+      errors[size_t(e)] = std::current_exception();
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int e = 1; e < E; ++e) threads.emplace_back(serve, e);
+  serve(0);
+  for (auto& t : threads) t.join();
+  for (const auto& err : errors) {
+    if (err) std::rethrow_exception(err);
+  }
+  // Back into the centralised order: instance-major, each instance's seeds in order (each
+  // environment served its instances in that order).
   ServedEvaluation out;
-  out.episodes = RunEvaluation(instances, SharedPolicyFactory(policy), eval);
+  for (int e = 0; e < E; ++e) {
+    for (EpisodeResult ep : served[size_t(e)]) {
+      ep.instance = global[size_t(e)][ep.instance];
+      out.episodes.push_back(ep);
+      out.episode_env.push_back(e);
+    }
+  }
+  std::vector<size_t> order(out.episodes.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return out.episodes[a].instance < out.episodes[b].instance;
+  });
+  std::vector<EpisodeResult> episodes;
+  std::vector<int32_t> episode_env;
+  for (size_t i : order) {
+    episodes.push_back(out.episodes[i]);
+    episode_env.push_back(out.episode_env[i]);
+  }
+  out.episodes = std::move(episodes);
+  out.episode_env = std::move(episode_env);
   out.groups = Summarize(instances, out.episodes);
-  out.stats = policy.stats();
+  for (const auto& p : policies) {
+    const RemoteAgentsStats& s = p->stats();
+    out.env_stats.push_back(s);
+    out.stats.steps += s.steps;
+    out.stats.missed += s.missed;
+    out.stats.resent += s.resent;
+    if (out.stats.missed_by_agent.size() < s.missed_by_agent.size())
+      out.stats.missed_by_agent.resize(s.missed_by_agent.size(), 0);
+    for (size_t i = 0; i < s.missed_by_agent.size(); ++i)
+      out.stats.missed_by_agent[i] += s.missed_by_agent[i];
+    out.stats.step_latency_us.insert(out.stats.step_latency_us.end(), s.step_latency_us.begin(),
+                                     s.step_latency_us.end());
+  }
+  if (E == 1) out.stats.actions = out.env_stats[0].actions;
   return out;
 }
 
@@ -72,9 +143,13 @@ std::vector<std::string> RenderServedEpisodes(const std::vector<EvalInstance>& i
                                               const std::string& dir) {
   std::filesystem::create_directories(dir);
   std::vector<std::string> files;
-  size_t next = 0;  // into stats.actions: episodes were served one after another, in order
+  // Into each environment's actions: its episodes were served one after another, in order.
+  std::vector<size_t> cursor(served.env_stats.size(), 0);
   for (size_t i = 0; i < served.episodes.size(); ++i) {
     const EpisodeResult& ep = served.episodes[i];
+    const size_t e = size_t(served.episode_env.at(i));
+    const std::vector<int32_t>& actions = served.env_stats.at(e).actions;
+    size_t& next = cursor[e];
     const EvalInstance& inst = instances.at(ep.instance);
     EnvConfig config = inst.config;
     config.seed = ep.seed;
@@ -85,10 +160,10 @@ std::vector<std::string> RenderServedEpisodes(const std::vector<EvalInstance>& i
     EpisodeRecord record{inst.grid, env.obs_radius(), {Frame(env, out)}};
     const size_t A = size_t(env.num_agents());
     while (!env.done()) {
-      if (next + A > served.stats.actions.size()) {
+      if (next + A > actions.size()) {
         throw std::runtime_error("render: fewer recorded actions than served steps");
       }
-      env.Step(std::span<const int32_t>(served.stats.actions.data() + next, A), out);
+      env.Step(std::span<const int32_t>(actions.data() + next, A), out);
       next += A;
       record.frames.push_back(Frame(env, out));
     }

@@ -27,17 +27,22 @@ std::vector<EvalInstance> SrmtEvalInstances(const EvalSetOptions& options);
 int MaxAgents(const std::vector<EvalInstance>& instances);
 
 struct ServedEvaluation {
-  std::vector<EpisodeResult> episodes;
+  std::vector<EpisodeResult> episodes;  // in the instance order of the centralised evaluation
   std::vector<GroupResult> groups;
-  RemoteAgentsStats stats;
+  RemoteAgentsStats stats;                   // all environments together (actions: none)
+  std::vector<RemoteAgentsStats> env_stats;  // per environment (env_id), actions in its order
+  std::vector<int32_t> episode_env;          // the environment each episode was served in
 };
 
-// Waits for MaxAgents(instances) agents' hello (throws after `wait_agents`), then runs every
-// episode with the agents as the policy (one thread, EvalOptions defaults as srmt_eval uses).
+// Serves the instances in `num_envs` environments at once (env_id 0..num_envs-1, instance i
+// in environment i % num_envs, each environment on its own thread with its own agents): waits
+// for MaxAgents(its instances) agents' hello in every environment (throws after
+// `wait_agents`), then runs every episode with the agents as the policy (EvalOptions defaults
+// as srmt_eval uses). The episodes, seeds and table are those of the centralised evaluation.
 ServedEvaluation ServeEvaluation(transport::EnvServerChannels& channels,
                                  const std::vector<EvalInstance>& instances,
                                  const RemoteAgentsOptions& options,
-                                 std::chrono::milliseconds wait_agents,
+                                 std::chrono::milliseconds wait_agents, int num_envs = 1,
                                  std::function<void(int64_t, int32_t)> on_step = nullptr);
 
 // Replays every served episode from stats.actions (served with record_actions) in a fresh

@@ -94,12 +94,16 @@ DecentralisedEvalResult RunDecentralisedEvaluation(const DecentralisedEvalOption
 
   DecentralisedEvalResult result;
   try {
-    for (int i = 0; i < num_agents; ++i) {
+    const int E = std::max(1, std::min(o.num_envs, int(std::max<size_t>(1, instances.size()))));
+    for (int k = 0; k < E * num_agents; ++k) {
+      const int e = k / num_agents, i = k % num_agents;
       std::vector<std::string> args = {agent,
                                        "--weights",
                                        o.eval.checkpoint,
                                        "--env-server",
                                        name,
+                                       "--env-id",
+                                       std::to_string(e),
                                        "--agent-id",
                                        std::to_string(i),
                                        "--domain",
@@ -124,7 +128,7 @@ DecentralisedEvalResult RunDecentralisedEvaluation(const DecentralisedEvalOption
       hook = [&](int64_t e, int32_t s) { o.on_step(e, s, result.agents); };
     }
     result.served = env::ServeEvaluation(channels, instances, remote,
-                                         std::chrono::seconds(o.wait_agents_s), hook);
+                                         std::chrono::seconds(o.wait_agents_s), E, hook);
   } catch (...) {
     StopAgents(result.agents);
     throw;

@@ -21,11 +21,13 @@ struct DecentralisedEvalOptions {
   std::string server_name;   // "": "env-server-<pid>"
   int deadline_ms = 2000;    // per step, for every agent's action
   int resend_ms = 20;        // RemoteAgentsOptions::resend
+  int num_envs = 1;          // environments served at once (agents: num_envs x max agents)
   int wait_agents_s = 120;   // for every agent's hello
   bool single_row = false;   // agents infer one row (see actor/agent/srmt_agent.hpp)
   bool record_actions = false;
   std::vector<env::EvalInstance> instances;  // non-empty: these instead of eval's set
-  // Called before each step's observations go out, with the agents' pids (tests kill one).
+  // Called before each step of environment 0 goes out, with the agents' pids (environment e's
+  // agent i is agents[e * max agents + i]; tests kill one).
   std::function<void(int64_t episode, int32_t step, const std::vector<pid_t>& agents)> on_step;
 };
 

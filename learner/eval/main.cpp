@@ -52,6 +52,9 @@ int main(int argc, char** argv) {
                  "--decentralised: send a step input again after this long while answers are "
                  "missing (doubling; 0: never)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--envs", d.num_envs,
+                 "--decentralised: environments served at once, each with its own agents")
+      ->check(CLI::PositiveNumber);
   app.add_option("--agent-binary", d.agent_binary, "--decentralised: the srmt_agent program");
   app.add_flag("--single-row", d.single_row, "--decentralised: agents infer one row each");
   try {

@@ -126,6 +126,57 @@ TEST(DecentralisedEval, BottleneckLengthsEqualCentralised) {
   }
 }
 
+// Two environments served at once (instance i in environment i % 2, each with its own two
+// agent processes): every episode's actions and metrics and the table equal the centralised
+// evaluation's, and every episode replays from its environment's actions.
+TEST(DecentralisedEval, TwoEnvironmentsAtOnceEqualCentralised) {
+  const std::string ckpt = SavedModel("envs");
+  auto d = Options(ckpt);
+  d.eval.lengths = {3, 5, 8};
+  d.eval.num_seeds = 2;
+  d.num_envs = 2;
+  const auto instances = env::SrmtEvalInstances(
+      {.set = "bottleneck", .lengths = d.eval.lengths, .num_seeds = 2, .obs_size = 5});
+  const Central c = RunCentral(ckpt, instances);
+  const auto r = RunDecentralisedEvaluation(d);
+  std::filesystem::remove(ckpt);
+  EXPECT_EQ(r.agents.size(), 4u);
+  EXPECT_EQ(r.served.stats.missed, 0);
+  ASSERT_EQ(r.served.env_stats.size(), 2u);
+  ASSERT_EQ(c.episodes.size(), r.served.episodes.size());
+  size_t central_at = 0;
+  std::vector<size_t> served_at(2, 0);
+  std::vector<int> per_env(2, 0);
+  for (size_t i = 0; i < c.episodes.size(); ++i) {
+    const auto& ep = r.served.episodes[i];
+    EXPECT_EQ(c.episodes[i].instance, ep.instance);
+    EXPECT_EQ(c.episodes[i].seed, ep.seed);
+    EXPECT_EQ(c.episodes[i].metrics.soc, ep.metrics.soc) << i;
+    EXPECT_EQ(c.episodes[i].metrics.csr, ep.metrics.csr) << i;
+    EXPECT_EQ(c.episodes[i].metrics.steps, ep.metrics.steps) << i;
+    const int e = r.served.episode_env.at(i);
+    EXPECT_EQ(size_t(e), ep.instance % 2);
+    ++per_env[size_t(e)];
+    const size_t n =
+        size_t(ep.metrics.steps) * size_t(instances[ep.instance].config.ResolvedNumAgents());
+    const auto& served = r.served.env_stats[size_t(e)].actions;
+    ASSERT_LE(central_at + n, c.actions.size());
+    ASSERT_LE(served_at[size_t(e)] + n, served.size());
+    EXPECT_TRUE(std::equal(c.actions.begin() + ptrdiff_t(central_at),
+                           c.actions.begin() + ptrdiff_t(central_at + n),
+                           served.begin() + ptrdiff_t(served_at[size_t(e)])))
+        << "episode " << i << " actions differ";
+    central_at += n;
+    served_at[size_t(e)] += n;
+  }
+  EXPECT_EQ(per_env[0], 3);
+  EXPECT_EQ(per_env[1], 3);
+  const auto dir =
+      std::filesystem::temp_directory_path() / fmt::format("srmt_decent_envs_{}", ::getpid());
+  EXPECT_EQ(env::RenderServedEpisodes(instances, r.served, dir.string()).size(), 6u);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(DecentralisedEval, BenchmarkInstanceWith64AgentsEqualsCentralised) {
   const std::string ckpt = SavedModel("bench");
   std::vector<env::EvalInstance> instances;

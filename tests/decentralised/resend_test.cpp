@@ -37,7 +37,7 @@ TEST(DecentralisedResend, LostStepInputsAreResentAndNoStepIsMissed) {
   int64_t dropped = 0;
   std::atomic<bool> started{false};
   transport::AgentChannels* out = nullptr;
-  transport::AgentChannels agents(agent_p, name, [&](transport::StepInputMessage& in) {
+  transport::AgentChannels agents(agent_p, name, 0, [&](transport::StepInputMessage& in) {
     started = true;
     std::lock_guard lock(mutex);
     if (!out) return;
@@ -122,7 +122,7 @@ TEST(DecentralisedResend, RepeatedStepInputIsAnsweredFromTheCache) {
   auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
   bool hello = false;
   while (!hello && std::chrono::steady_clock::now() < deadline) {
-    for (const auto& a : server.TakeAnswers(1, deadline)) hello = hello || a.step == -1;
+    for (const auto& a : server.TakeAnswers(0, 1, deadline)) hello = hello || a.step == -1;
   }
   ASSERT_TRUE(hello);
   const int A = 2;
@@ -143,7 +143,8 @@ TEST(DecentralisedResend, RepeatedStepInputIsAnsweredFromTheCache) {
     const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
     while (!got && std::chrono::steady_clock::now() < until) {
       server.PublishStep(in);
-      for (auto& a : server.TakeAnswers(1, std::chrono::steady_clock::now() + milliseconds(200))) {
+      for (auto& a :
+           server.TakeAnswers(0, 1, std::chrono::steady_clock::now() + milliseconds(200))) {
         if (a.step == step && a.episode == 0) got = std::move(a);
       }
     }
