@@ -16,7 +16,7 @@ int main(int argc, char** argv) {
   srmt::env::EvalSetOptions set;
   srmt::env::RemoteAgentsOptions remote;
   std::string name = "env-server", profiles, json, render, scenario;
-  int domain = 0, deadline_ms = 2000, resend_ms = 20, wait_s = 60, num_envs = 1;
+  int domain = 0, deadline_ms = 2000, resend_ms = 50, wait_s = 60, num_envs = 1;
   app.add_option("--name", name, "server name the agents give as --env-server");
   app.add_option("--domain", domain, "DDS domain")->check(CLI::Range(0, 232));
   app.add_option("--profiles", profiles, "DDS profiles XML (default $SRMT_DDS_PROFILES)");

@@ -24,7 +24,7 @@ struct RemoteAgentsOptions {
   // The step topics are best effort (docs/decentralised.md): while answers are missing the
   // step input goes out again after `resend`, then after twice as long, ... (0: never). Agents
   // answer a step they have answered from their cached answer.
-  std::chrono::milliseconds resend{20};
+  std::chrono::milliseconds resend{50};
   int32_t env_id = 0;
   bool record_actions = false;  // keep every step's actions in stats().actions (tests)
 };

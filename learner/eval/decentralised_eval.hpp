@@ -20,7 +20,7 @@ struct DecentralisedEvalOptions {
   int domain = -1;           // -1: derived from the pid (parallel runs do not meet)
   std::string server_name;   // "": "env-server-<pid>"
   int deadline_ms = 2000;    // per step, for every agent's action
-  int resend_ms = 20;        // RemoteAgentsOptions::resend
+  int resend_ms = 50;        // RemoteAgentsOptions::resend
   int num_envs = 1;          // environments served at once (agents: num_envs x max agents)
   int wait_agents_s = 120;   // for every agent's hello
   bool single_row = false;   // agents infer one row (see actor/agent/srmt_agent.hpp)
