@@ -8,6 +8,7 @@
 #include <map>
 #include <mutex>
 #include <stdexcept>
+#include <thread>
 
 #include "common/transport/dds_entities.hpp"
 #include "common/transport/idl_conversions.hpp"
@@ -203,6 +204,113 @@ void AgentChannels::PublishAnswer(AgentOutputMessage& m) {
   s.publish_time_ns(m.publish_time_ns);
   WriteOrThrow(impl_->answers, s, "agent output");
   m.memory = std::move(s.memory());
+}
+
+struct EnvServerQueries::Impl {
+  std::string server;
+  Handler handler;
+  std::deque<std::pair<std::pair<std::string, uint64_t>, ServerReplyMessage>> recent;
+  TransportEvents* events = nullptr;
+  DdsWriter<msg::ServerReplyPubSubType> replies;
+  DdsReader<msg::ServerRequestPubSubType> requests;
+
+  Impl(Participant& p, std::string name, Handler h)
+      : server(std::move(name)),
+        handler(std::move(h)),
+        events(&p.impl()->events()),
+        replies(p.impl(), kServerReplyTopic, kMetricsWriterProfile),
+        requests(p.impl(), kServerRequestTopic, kMetricsReaderProfile,
+                 [this](eprosima::fastdds::dds::DataReader* r) { OnData(r); }) {}
+
+  void OnData(eprosima::fastdds::dds::DataReader* reader) {
+    msg::ServerRequest s;
+    while (DdsReader<msg::ServerRequestPubSubType>::TakeNowFrom(reader, s)) {
+      if (!Mine(s, server, *events, kServerRequestTopic)) continue;
+      // A client sends a request again until it has a reply: a repeat gets the first reply
+      // (a reset is done once).
+      ServerReplyMessage r;
+      bool repeat = false;
+      for (const auto& [key, reply] : recent) {
+        if (key.first == s.client() && key.second == s.request_id()) {
+          r = reply;
+          repeat = true;
+        }
+      }
+      if (!repeat) {
+        try {
+          r = handler(
+              ServerRequestMessage{s.client(), s.request_id(), s.kind(), s.env_id(), s.episode()});
+        } catch (const std::exception& e) {
+          r.ok = false;
+          r.error = e.what();
+        }
+        recent.push_back({{s.client(), s.request_id()}, r});
+        if (recent.size() > 16) recent.pop_front();
+      }
+      msg::ServerReply out;
+      out.type_version(msg::DECENTRALISED_TYPE_VERSION);
+      out.server(server);
+      out.client(s.client());
+      out.request_id(s.request_id());
+      out.ok(r.ok);
+      out.error(r.error);
+      out.body(r.body);
+      if (replies.Write(out) != ReturnCode_t::RETCODE_OK) {
+        events->Report(EventKind::kSampleInvalid, kServerReplyTopic, "reply not written");
+      }
+    }
+  }
+};
+
+EnvServerQueries::EnvServerQueries(Participant& participant, std::string server, Handler handler)
+    : impl_(std::make_unique<Impl>(participant, std::move(server), std::move(handler))) {}
+EnvServerQueries::~EnvServerQueries() = default;
+
+struct EnvServerClient::Impl {
+  std::string server, client;
+  uint64_t next_id = 1;
+  DdsWriter<msg::ServerRequestPubSubType> requests;
+  DdsReader<msg::ServerReplyPubSubType> replies;
+  Impl(Participant& p, std::string s, std::string c)
+      : server(std::move(s)),
+        client(std::move(c)),
+        requests(p.impl(), kServerRequestTopic, kMetricsWriterProfile),
+        replies(p.impl(), kServerReplyTopic, kMetricsReaderProfile) {}
+};
+
+EnvServerClient::EnvServerClient(Participant& participant, std::string server, std::string client)
+    : impl_(std::make_unique<Impl>(participant, std::move(server), std::move(client))) {}
+EnvServerClient::~EnvServerClient() = default;
+
+std::optional<ServerReplyMessage> EnvServerClient::Ask(ServerRequestMessage request,
+                                                       std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  msg::ServerRequest s;
+  s.type_version(msg::DECENTRALISED_TYPE_VERSION);
+  s.server(impl_->server);
+  s.client(impl_->client);
+  s.request_id(impl_->next_id++);
+  s.kind(request.kind);
+  s.env_id(request.env_id);
+  s.episode(request.episode);
+  // A VOLATILE request written before the server's reader matched is not delivered (and other
+  // servers' readers may match first): send it every 500 ms, the same id, until the reply.
+  msg::ServerReply r;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (impl_->requests.matched().Get() > 0) WriteOrThrow(impl_->requests, s, "server request");
+    const auto until =
+        std::min(deadline, std::chrono::steady_clock::now() + std::chrono::milliseconds(500));
+    while (std::chrono::steady_clock::now() < until) {
+      const auto left = until - std::chrono::steady_clock::now();
+      if (!impl_->replies.Take(r, std::chrono::duration_cast<std::chrono::nanoseconds>(left)))
+        break;
+      if (r.server() != impl_->server || r.client() != impl_->client ||
+          r.request_id() != s.request_id())
+        continue;
+      return ServerReplyMessage{r.client(), r.request_id(), r.ok(), r.error(), r.body()};
+    }
+  }
+  return std::nullopt;
 }
 
 }  // namespace srmt::transport

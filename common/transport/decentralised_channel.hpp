@@ -19,6 +19,8 @@ namespace srmt::transport {
 
 inline constexpr const char* kStepInputTopic = "srmt/decent/step_input";
 inline constexpr const char* kAgentOutputTopic = "srmt/decent/agent_output";
+inline constexpr const char* kServerRequestTopic = "srmt/decent/request";
+inline constexpr const char* kServerReplyTopic = "srmt/decent/reply";
 
 struct StepInputMessage {
   std::string server;
@@ -42,7 +44,23 @@ struct AgentOutputMessage {
   int64_t publish_time_ns = 0;
 };
 
-// Both topics use the decentralised profiles of deploy/profiles/*.xml (RELIABLE, VOLATILE,
+struct ServerRequestMessage {
+  std::string client;
+  uint64_t request_id = 0;
+  std::string kind;  // "metrics" | "render" | "reset"
+  int32_t env_id = 0;
+  int64_t episode = -1;
+};
+
+struct ServerReplyMessage {
+  std::string client;
+  uint64_t request_id = 0;
+  bool ok = false;
+  std::string error;
+  std::string body;
+};
+
+// Both step topics use the decentralised profiles of deploy/profiles/*.xml (RELIABLE, VOLATILE,
 // KEEP_LAST 4 writer / 256 reader): a step's samples are small and each is needed once; an
 // agent that falls behind skips to the newest step by itself.
 struct DecentralisedChannelOptions {
@@ -87,6 +105,35 @@ class AgentChannels {
   ~AgentChannels();
   void PublishAnswer(AgentOutputMessage& answer);  // server name and time filled in
   int64_t skipped() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// The env server's query service: `handler` runs on the DDS thread for each request of this
+// server and its reply goes back to the asker (request and reply topics: the metrics profiles,
+// RELIABLE).
+class EnvServerQueries {
+ public:
+  using Handler = std::function<ServerReplyMessage(const ServerRequestMessage&)>;
+  EnvServerQueries(Participant& participant, std::string server, Handler handler);
+  ~EnvServerQueries();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// A client of an env server's query service (srmt_env_client).
+class EnvServerClient {
+ public:
+  EnvServerClient(Participant& participant, std::string server, std::string client);
+  ~EnvServerClient();
+  // Sends the request (client and request_id filled in) until the server has matched and
+  // replied, or `timeout`; nullopt: no reply.
+  std::optional<ServerReplyMessage> Ask(ServerRequestMessage request,
+                                        std::chrono::milliseconds timeout);
 
  private:
   struct Impl;

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <fstream>
 #include <iostream>
+#include <thread>
 
 #include "common/transport/participant.hpp"
 #include "env_server/cli/scenario.hpp"
@@ -16,7 +17,7 @@ int main(int argc, char** argv) {
   srmt::env::EvalSetOptions set;
   srmt::env::RemoteAgentsOptions remote;
   std::string name = "env-server", profiles, json, render, scenario;
-  int domain = 0, deadline_ms = 2000, resend_ms = 50, wait_s = 60, num_envs = 1;
+  int domain = 0, deadline_ms = 2000, resend_ms = 50, wait_s = 60, num_envs = 1, linger_s = 0;
   app.add_option("--name", name, "server name the agents give as --env-server");
   app.add_option("--domain", domain, "DDS domain")->check(CLI::Range(0, 232));
   app.add_option("--profiles", profiles, "DDS profiles XML (default $SRMT_DDS_PROFILES)");
@@ -45,6 +46,9 @@ int main(int argc, char** argv) {
                  "environments served at once (env_id 0..N-1; instance i in environment i % N), "
                  "each with its own agents (srmt_agent --env-id)")
       ->check(CLI::PositiveNumber);
+  app.add_option("--linger-s", linger_s,
+                 "after the last episode, answer srmt_env_client requests this long")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--wait-agents-s", wait_s, "how long to wait for every agent's hello")
       ->check(CLI::PositiveNumber);
   app.add_option("--json", json, "write the table as JSON");
@@ -57,6 +61,12 @@ int main(int argc, char** argv) {
     srmt::transport::Participant participant(
         srmt::transport::DecentralisedParticipant(profiles, domain, name));
     srmt::transport::EnvServerChannels channels(participant, name);
+    // Client requests (srmt_env_client: metrics, render, reset) are answered from the log.
+    srmt::env::ServingLog log;
+    remote.log = &log;
+    srmt::transport::EnvServerQueries queries(
+        participant, name,
+        [&log](const srmt::transport::ServerRequestMessage& q) { return AnswerQuery(log, q); });
     std::vector<srmt::env::EvalInstance> instances;
     if (scenario.empty()) {
       instances = srmt::env::SrmtEvalInstances(set);
@@ -90,6 +100,11 @@ int main(int argc, char** argv) {
       std::ofstream out(json);
       if (!out) throw std::runtime_error(fmt::format("cannot write '{}'", json));
       out << srmt::env::ToJson(served.groups) << "\n";
+    }
+    if (linger_s > 0) {
+      fmt::print("answering requests for {} s\n", linger_s);
+      std::fflush(stdout);
+      std::this_thread::sleep_for(std::chrono::seconds(linger_s));
     }
   } catch (const CLI::ParseError& e) {
     return app.exit(e);

@@ -22,12 +22,60 @@ class PolicyRef : public EpisodePolicy {
   void Act(const Environment& env, const StepOutput& obs, std::span<int32_t> actions) override {
     p_.Act(env, obs, actions);
   }
+  bool RestartEpisode() override { return p_.RestartEpisode(); }
 
  private:
   EpisodePolicy& p_;
 };
 
 }  // namespace
+
+void ServingLog::Begin(int32_t env_id, int64_t episode, const Environment& env, uint64_t seed) {
+  std::lock_guard lock(mutex_);
+  current_[env_id] = episodes_.size();
+  episodes_.push_back(
+      Episode{env_id, episode, env.grid(), env.config(), seed, env.num_agents(), {}, false});
+}
+
+void ServingLog::Step(int32_t env_id, std::span<const int32_t> actions) {
+  std::lock_guard lock(mutex_);
+  const auto it = current_.find(env_id);
+  if (it == current_.end()) return;
+  auto& a = episodes_[it->second].actions;
+  a.insert(a.end(), actions.begin(), actions.end());
+}
+
+void ServingLog::RequestReset(int32_t env_id) {
+  std::lock_guard lock(mutex_);
+  if (env_id < 0 || env_id >= num_envs_) {
+    throw std::invalid_argument(
+        fmt::format("reset: no environment {} (this server has {})", env_id, num_envs_));
+  }
+  resets_.insert(env_id);
+}
+
+bool ServingLog::TakeReset(int32_t env_id) {
+  std::lock_guard lock(mutex_);
+  if (!resets_.erase(env_id)) return false;
+  const auto it = current_.find(env_id);
+  if (it != current_.end()) episodes_[it->second].restarted = true;
+  return true;
+}
+
+std::vector<ServingLog::Episode> ServingLog::Episodes() const {
+  std::lock_guard lock(mutex_);
+  return episodes_;
+}
+
+void ServingLog::SetNumEnvs(int n) {
+  std::lock_guard lock(mutex_);
+  num_envs_ = n;
+}
+
+int ServingLog::num_envs() const {
+  std::lock_guard lock(mutex_);
+  return num_envs_;
+}
 
 RemoteAgentsPolicy::RemoteAgentsPolicy(transport::EnvServerChannels& channels,
                                        RemoteAgentsOptions options)
@@ -60,9 +108,11 @@ bool RemoteAgentsPolicy::WaitForAgents(int num_agents, std::chrono::milliseconds
   return true;
 }
 
-void RemoteAgentsPolicy::BeginEpisode(const Environment& env, uint64_t) {
+void RemoteAgentsPolicy::BeginEpisode(const Environment& env, uint64_t seed) {
   ++episode_;
   step_ = 0;
+  episode_actions_at_ = stats_.actions.size();
+  if (options_.log) options_.log->Begin(options_.env_id, episode_, env, seed);
   const size_t A = size_t(env.num_agents());
   memory_.assign(A * size_t(options_.hidden_size), 0.0f);
   fresh_.assign(A, 1);
@@ -133,8 +183,17 @@ void RemoteAgentsPolicy::Act(const Environment& env, const StepOutput& obs,
   }
   if (options_.record_actions)
     stats_.actions.insert(stats_.actions.end(), actions.begin(), actions.end());
+  if (options_.log) options_.log->Step(options_.env_id, actions);
   ++stats_.steps;
   ++step_;
+}
+
+bool RemoteAgentsPolicy::RestartEpisode() {
+  if (!options_.log || !options_.log->TakeReset(options_.env_id)) return false;
+  // The dropped episode's actions leave the record (it replays episode by episode).
+  stats_.actions.resize(episode_actions_at_);
+  ++stats_.restarts;
+  return true;
 }
 
 EpisodePolicyFactory SharedPolicyFactory(RemoteAgentsPolicy& policy) {

@@ -9,7 +9,10 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
+#include <mutex>
+#include <set>
 #include <span>
 #include <vector>
 
@@ -17,6 +20,37 @@
 #include "env_server/eval/evaluation.hpp"
 
 namespace srmt::env {
+
+// What an env server has served, for queries while it serves (srmt_env_client): every
+// episode's map, config, seed and actions so far, per environment, and pending resets.
+// Thread-safe: the environments' threads write, the query thread reads.
+class ServingLog {
+ public:
+  struct Episode {
+    int32_t env_id = 0;
+    int64_t episode = 0;  // the environment's episode counter (the agents' `episode`)
+    Grid grid;
+    EnvConfig config;
+    uint64_t seed = 0;
+    int num_agents = 0;
+    std::vector<int32_t> actions;  // steps x num_agents, so far
+    bool restarted = false;        // dropped by a reset (the episode started again)
+  };
+  void Begin(int32_t env_id, int64_t episode, const Environment& env, uint64_t seed);
+  void Step(int32_t env_id, std::span<const int32_t> actions);
+  void RequestReset(int32_t env_id);
+  bool TakeReset(int32_t env_id);  // true once per request; marks the running episode restarted
+  std::vector<Episode> Episodes() const;
+  void SetNumEnvs(int n);
+  int num_envs() const;
+
+ private:
+  mutable std::mutex mutex_;
+  std::vector<Episode> episodes_;
+  std::map<int32_t, size_t> current_;  // env_id -> its running episode in episodes_
+  std::set<int32_t> resets_;
+  int num_envs_ = 1;
+};
 
 struct RemoteAgentsOptions {
   int hidden_size = 16;                      // H of the agents' model (memory vector width)
@@ -27,12 +61,14 @@ struct RemoteAgentsOptions {
   std::chrono::milliseconds resend{50};
   int32_t env_id = 0;
   bool record_actions = false;  // keep every step's actions in stats().actions (tests)
+  ServingLog* log = nullptr;    // optional: every step logged, resets taken from it
 };
 
 struct RemoteAgentsStats {
-  int64_t steps = 0;   // env steps served
-  int64_t missed = 0;  // agent-steps without an action in time
-  int64_t resent = 0;  // step inputs sent again (answers were missing after `resend`)
+  int64_t steps = 0;     // env steps served
+  int64_t missed = 0;    // agent-steps without an action in time
+  int64_t resent = 0;    // step inputs sent again (answers were missing after `resend`)
+  int64_t restarts = 0;  // episodes started again by a reset request
   std::vector<int64_t> missed_by_agent;
   std::vector<double> step_latency_us;  // observations out -> all actions in (complete steps)
   std::vector<int32_t> actions;         // with record_actions: each step's A actions, in order
@@ -47,6 +83,7 @@ class RemoteAgentsPolicy : public EpisodePolicy {
 
   void BeginEpisode(const Environment& env, uint64_t seed) override;
   void Act(const Environment& env, const StepOutput& obs, std::span<int32_t> actions) override;
+  bool RestartEpisode() override;
 
   const RemoteAgentsStats& stats() const { return stats_; }
   int64_t episode() const { return episode_; }
@@ -60,8 +97,9 @@ class RemoteAgentsPolicy : public EpisodePolicy {
   RemoteAgentsStats stats_;
   int64_t episode_ = -1;
   int32_t step_ = 0;
-  std::vector<float> memory_;   // (A, H): every agent's latest memory
-  std::vector<uint8_t> fresh_;  // (A)
+  std::vector<float> memory_;      // (A, H): every agent's latest memory
+  std::vector<uint8_t> fresh_;     // (A)
+  size_t episode_actions_at_ = 0;  // where this episode's actions start in stats_.actions
 };
 
 // An EpisodePolicyFactory for RunEvaluation with num_threads = 1 that hands out `policy`.

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <thread>
 
@@ -48,6 +49,7 @@ ServedEvaluation ServeEvaluation(transport::EnvServerChannels& channels,
     share[i % size_t(E)].push_back(instances[i]);
     global[i % size_t(E)].push_back(i);
   }
+  if (options.log) options.log->SetNumEnvs(E);
   std::vector<std::unique_ptr<RemoteAgentsPolicy>> policies;
   const auto wait_until = std::chrono::steady_clock::now() + wait_agents;
   for (int e = 0; e < E; ++e) {
@@ -115,6 +117,7 @@ ServedEvaluation ServeEvaluation(transport::EnvServerChannels& channels,
     out.stats.steps += s.steps;
     out.stats.missed += s.missed;
     out.stats.resent += s.resent;
+    out.stats.restarts += s.restarts;
     if (out.stats.missed_by_agent.size() < s.missed_by_agent.size())
       out.stats.missed_by_agent.resize(s.missed_by_agent.size(), 0);
     for (size_t i = 0; i < s.missed_by_agent.size(); ++i)
@@ -138,6 +141,24 @@ EpisodeFrame Frame(const Environment& env, const StepOutput& out) {
 
 }  // namespace
 
+Replayed ReplayEpisode(const Grid& grid, const EnvConfig& base, uint64_t seed,
+                       std::span<const int32_t> actions) {
+  EnvConfig config = base;
+  config.seed = seed;
+  Environment env(grid, config);
+  EnvBuffers buffers(env.num_agents(), env.obs_radius());
+  const StepOutput out = buffers.view();
+  env.Reset(seed, out);
+  Replayed r{EpisodeRecord{grid, env.obs_radius(), {Frame(env, out)}}, {}};
+  const size_t A = size_t(env.num_agents());
+  for (size_t at = 0; at + A <= actions.size() && !env.done(); at += A) {
+    env.Step(actions.subspan(at, A), out);
+    r.record.frames.push_back(Frame(env, out));
+  }
+  r.metrics = env.metrics();
+  return r;
+}
+
 std::vector<std::string> RenderServedEpisodes(const std::vector<EvalInstance>& instances,
                                               const ServedEvaluation& served,
                                               const std::string& dir) {
@@ -149,25 +170,15 @@ std::vector<std::string> RenderServedEpisodes(const std::vector<EvalInstance>& i
     const EpisodeResult& ep = served.episodes[i];
     const size_t e = size_t(served.episode_env.at(i));
     const std::vector<int32_t>& actions = served.env_stats.at(e).actions;
-    size_t& next = cursor[e];
     const EvalInstance& inst = instances.at(ep.instance);
-    EnvConfig config = inst.config;
-    config.seed = ep.seed;
-    Environment env(inst.grid, config);
-    EnvBuffers buffers(env.num_agents(), env.obs_radius());
-    const StepOutput out = buffers.view();
-    env.Reset(ep.seed, out);
-    EpisodeRecord record{inst.grid, env.obs_radius(), {Frame(env, out)}};
-    const size_t A = size_t(env.num_agents());
-    while (!env.done()) {
-      if (next + A > actions.size()) {
-        throw std::runtime_error("render: fewer recorded actions than served steps");
-      }
-      env.Step(std::span<const int32_t>(actions.data() + next, A), out);
-      next += A;
-      record.frames.push_back(Frame(env, out));
+    const size_t n = size_t(ep.metrics.steps) * size_t(inst.config.ResolvedNumAgents());
+    if (cursor[e] + n > actions.size()) {
+      throw std::runtime_error("render: fewer recorded actions than served steps");
     }
-    const EpisodeMetrics m = env.metrics();
+    const Replayed r = ReplayEpisode(inst.grid, inst.config, ep.seed,
+                                     std::span<const int32_t>(actions.data() + cursor[e], n));
+    cursor[e] += n;
+    const EpisodeMetrics& m = r.metrics;
     if (m.soc != ep.metrics.soc || m.steps != ep.metrics.steps || m.isr != ep.metrics.isr) {
       throw std::runtime_error(fmt::format(
           "render: episode {} replayed to SoC {} in {} steps, served SoC {} in {} steps", i, m.soc,
@@ -176,15 +187,69 @@ std::vector<std::string> RenderServedEpisodes(const std::vector<EvalInstance>& i
     const auto path = std::filesystem::path(dir) / fmt::format("episode-{}.svg", i);
     std::ofstream f(path);
     if (!f) throw std::runtime_error(fmt::format("cannot write '{}'", path.string()));
-    f << RenderSvg(record);
+    f << RenderSvg(r.record);
     files.push_back(path.string());
   }
   return files;
 }
 
+transport::ServerReplyMessage AnswerQuery(ServingLog& log,
+                                          const transport::ServerRequestMessage& q) {
+  transport::ServerReplyMessage r;
+  r.client = q.client;
+  r.request_id = q.request_id;
+  if (q.kind == "reset") {
+    log.RequestReset(q.env_id);
+    r.ok = true;
+    r.body =
+        fmt::format("environment {}: its running episode starts again after this step", q.env_id);
+    return r;
+  }
+  const auto episodes = log.Episodes();
+  if (q.kind == "metrics") {
+    nlohmann::json j;
+    j["environments"] = log.num_envs();
+    j["episodes"] = nlohmann::json::array();
+    for (size_t i = 0; i < episodes.size(); ++i) {
+      const auto& e = episodes[i];
+      const EpisodeMetrics m = ReplayEpisode(e.grid, e.config, e.seed, e.actions).metrics;
+      j["episodes"].push_back({{"index", i},
+                               {"env_id", e.env_id},
+                               {"episode", e.episode},
+                               {"seed", e.seed},
+                               {"agents", e.num_agents},
+                               {"steps", m.steps},
+                               {"finished", m.final},
+                               {"restarted", e.restarted},
+                               {"isr", m.isr},
+                               {"csr", m.csr},
+                               {"soc", m.soc},
+                               {"makespan", m.makespan},
+                               {"goals_reached", m.goals_reached}});
+    }
+    r.ok = true;
+    r.body = j.dump();
+    return r;
+  }
+  if (q.kind == "render") {
+    if (episodes.empty()) throw std::runtime_error("render: no episode served yet");
+    const int64_t i = q.episode < 0 ? int64_t(episodes.size()) - 1 : q.episode;
+    if (i >= int64_t(episodes.size())) {
+      throw std::runtime_error(
+          fmt::format("render: no episode {} (served so far: {})", i, episodes.size()));
+    }
+    const auto& e = episodes[size_t(i)];
+    r.ok = true;
+    r.body = RenderSvg(ReplayEpisode(e.grid, e.config, e.seed, e.actions).record);
+    return r;
+  }
+  throw std::runtime_error(fmt::format("unknown request '{}' (metrics, render, reset)", q.kind));
+}
+
 std::string DescribeStats(const RemoteAgentsStats& s) {
   std::string text = fmt::format("steps served: {}; missed agent-steps: {}; step inputs resent: {}",
                                  s.steps, s.missed, s.resent);
+  if (s.restarts > 0) text += fmt::format("; episodes reset by a client: {}", s.restarts);
   std::string by;
   for (size_t i = 0; i < s.missed_by_agent.size(); ++i) {
     if (s.missed_by_agent[i] > 0)

@@ -9,6 +9,7 @@
 
 #include "env_server/dds/remote_agents.hpp"
 #include "env_server/eval/evaluation.hpp"
+#include "env_server/render/episode_record.hpp"
 
 namespace srmt::env {
 
@@ -53,6 +54,22 @@ std::vector<std::string> RenderServedEpisodes(const std::vector<EvalInstance>& i
                                               const std::string& dir);
 
 // "missed agent-steps: N of M (agent i: n, ...)" and the step latency's median / p90 / max.
+// A replay of served actions in a fresh environment (deterministic for the seed): the frames
+// for rendering and the metrics (final when the actions finished the episode).
+struct Replayed {
+  EpisodeRecord record;
+  EpisodeMetrics metrics;
+};
+Replayed ReplayEpisode(const Grid& grid, const EnvConfig& config, uint64_t seed,
+                       std::span<const int32_t> actions);
+
+// The env server's answer to a client request (srmt_env_client) from its log: "metrics" (JSON:
+// every episode so far with its metrics from a replay, and the serving counters), "render"
+// (SVG of episode `episode`, -1 the newest, running ones up to their last step) or "reset"
+// (environment env_id's running episode starts again from its seed).
+transport::ServerReplyMessage AnswerQuery(ServingLog& log,
+                                          const transport::ServerRequestMessage& r);
+
 std::string DescribeStats(const RemoteAgentsStats& stats);
 
 }  // namespace srmt::env

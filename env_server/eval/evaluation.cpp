@@ -96,6 +96,10 @@ std::vector<EpisodeResult> RunEvaluation(std::span<const EvalInstance> instances
         while (!env.done()) {
           policy->Act(env, out, actions);
           env.Step(actions, out);
+          if (policy->RestartEpisode()) {
+            env.Reset(seed, out);
+            policy->BeginEpisode(env, seed);
+          }
         }
         results[job] = EpisodeResult{inst, seed, env.metrics()};
       }

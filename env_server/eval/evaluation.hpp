@@ -38,6 +38,9 @@ class EpisodePolicy {
   virtual void BeginEpisode(const Environment& env, uint64_t seed) = 0;
   // `obs`: the buffers the last Reset/Step wrote. Writes one action per agent.
   virtual void Act(const Environment& env, const StepOutput& obs, std::span<int32_t> actions) = 0;
+  // Asked after every step: true starts the episode again from its seed (the partial episode
+  // is dropped; BeginEpisode is called again). A served environment's "reset" request.
+  virtual bool RestartEpisode() { return false; }
 };
 
 // Creates one policy per evaluation thread.

@@ -17,7 +17,7 @@ gtest_discover_tests(test_decentralised PROPERTIES LABELS integration TIMEOUT 30
 
 add_executable(test_decentralised_resend resend_test.cpp)
 target_link_libraries(test_decentralised_resend PRIVATE srmt_agent_lib srmt_env_dds fmt::fmt
-                      GTest::gtest_main srmt_warnings)
+                      nlohmann_json::nlohmann_json GTest::gtest_main srmt_warnings)
 target_compile_definitions(test_decentralised_resend PRIVATE
   SRMT_DDS_PROFILES_DIR="${SRMT_DDS_PROFILES_DIR}")
 gtest_discover_tests(test_decentralised_resend PROPERTIES LABELS integration TIMEOUT 120

@@ -8,6 +8,7 @@
 #include <atomic>
 #include <filesystem>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <thread>
 
@@ -91,6 +92,104 @@ TEST(DecentralisedResend, LostStepInputsAreResentAndNoStepIsMissed) {
   // Everyone stayed: nobody reached a goal on a corridor of length 4.
   ASSERT_EQ(served.episodes.size(), 1u);
   EXPECT_EQ(served.episodes[0].metrics.goals_reached, 0);
+}
+
+// srmt_env_client's requests against a serving env server: a reset asked before the first step
+// restarts the episode once (the served result is the whole episode again), metrics list both
+// the dropped and the finished episode, render returns the newest as SVG, and bad requests get
+// a reason.
+TEST(DecentralisedQueries, ResetMetricsAndRenderOverDds) {
+  const std::string name = fmt::format("queries-{}", ::getpid());
+  transport::Participant server_p(transport::DecentralisedParticipant(Profiles(), Domain(2), name));
+  transport::Participant other_p(
+      transport::DecentralisedParticipant(Profiles(), Domain(2), "other"));
+  transport::EnvServerChannels server(server_p, name);
+  env::ServingLog log;
+  transport::EnvServerQueries queries(
+      server_p, name,
+      [&log](const transport::ServerRequestMessage& q) { return AnswerQuery(log, q); });
+  transport::EnvServerClient client(other_p, name, "test-client");
+  std::atomic<bool> started{false};
+  std::mutex mutex;
+  transport::AgentChannels* out = nullptr;
+  transport::AgentChannels agents(other_p, name, 0, [&](transport::StepInputMessage& in) {
+    started = true;
+    std::lock_guard lock(mutex);
+    if (!out) return;
+    for (int a = 0; a < in.num_agents; ++a) {
+      transport::AgentOutputMessage m;
+      m.agent_id = a;
+      m.episode = in.episode;
+      m.step = in.step;
+      m.action = 4;  // right: towards the far side
+      m.memory.assign(size_t(in.hidden_size), 0.0f);
+      out->PublishAnswer(m);
+    }
+  });
+  {
+    std::lock_guard lock(mutex);
+    out = &agents;
+  }
+  std::thread hello([&] {
+    while (!started) {
+      for (int a = 0; a < 2; ++a) {
+        transport::AgentOutputMessage h;
+        h.agent_id = a;
+        h.episode = -1;
+        h.step = -1;
+        agents.PublishAnswer(h);
+      }
+      std::this_thread::sleep_for(milliseconds(50));
+    }
+  });
+  transport::ServerRequestMessage reset;
+  reset.kind = "reset";
+  reset.env_id = 0;
+  const auto r0 = client.Ask(reset, milliseconds(20000));
+  ASSERT_TRUE(r0 && r0->ok) << (r0 ? r0->error : "no reply");
+  env::RemoteAgentsOptions remote;
+  remote.hidden_size = 16;
+  remote.log = &log;
+  const auto served = env::ServeEvaluation(
+      server, env::SrmtEvalInstances({.set = "bottleneck", .lengths = {4}, .num_seeds = 1}), remote,
+      std::chrono::seconds(30));
+  hello.join();
+  {
+    std::lock_guard lock(mutex);
+    out = nullptr;
+  }
+  EXPECT_EQ(served.stats.restarts, 1);
+  ASSERT_EQ(served.episodes.size(), 1u);
+  // The served episode is a whole one: its steps are the steps served less the dropped one.
+  EXPECT_EQ(served.stats.steps, served.episodes[0].metrics.steps + 1);
+
+  transport::ServerRequestMessage q;
+  q.kind = "metrics";
+  const auto m = client.Ask(q, milliseconds(20000));
+  ASSERT_TRUE(m && m->ok);
+  const auto j = nlohmann::json::parse(m->body);
+  ASSERT_EQ(j["episodes"].size(), 2u);
+  EXPECT_TRUE(j["episodes"][0]["restarted"].get<bool>());
+  EXPECT_EQ(j["episodes"][0]["steps"].get<int>(), 1);
+  EXPECT_TRUE(j["episodes"][1]["finished"].get<bool>());
+  EXPECT_EQ(j["episodes"][1]["soc"].get<int64_t>(), served.episodes[0].metrics.soc);
+  EXPECT_EQ(j["episodes"][1]["isr"].get<double>(), served.episodes[0].metrics.isr);
+
+  q.kind = "render";
+  q.episode = -1;
+  const auto svg = client.Ask(q, milliseconds(20000));
+  ASSERT_TRUE(svg && svg->ok);
+  EXPECT_NE(svg->body.find("<svg"), std::string::npos);
+  q.episode = 5;
+  const auto none = client.Ask(q, milliseconds(20000));
+  ASSERT_TRUE(none);
+  EXPECT_FALSE(none->ok);
+  EXPECT_NE(none->error.find("no episode 5"), std::string::npos) << none->error;
+  reset.env_id = 3;
+  const auto bad = client.Ask(reset, milliseconds(20000));
+  ASSERT_TRUE(bad);
+  EXPECT_FALSE(bad->ok);
+  EXPECT_NE(bad->error.find("no environment 3"), std::string::npos) << bad->error;
 }
 
 // A real agent loop (RunAgentProcess) answering step inputs of a server driven by hand: the
