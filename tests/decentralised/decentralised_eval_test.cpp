@@ -182,6 +182,8 @@ TEST(DecentralisedEval, BenchmarkInstanceWith64AgentsEqualsCentralised) {
   std::vector<env::EvalInstance> instances;
   for (auto& inst : env::SrmtEvalInstances(
            {.set = std::string(SRMT_DATA_DIR) + "/pogema-benchmark/01-random-mapf.yaml",
+          .lengths = {},
+          .num_seeds = 10,
           .limit = 1,
           .obs_size = 5})) {
     if (inst.config.ResolvedNumAgents() == 64) instances.push_back(std::move(inst));
