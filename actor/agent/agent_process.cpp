@@ -22,6 +22,10 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using std::chrono::milliseconds;
 
+bool Older(int64_t episode, int32_t step, int64_t e2, int32_t s2) {
+  return episode < e2 || (episode == e2 && step < s2);
+}
+
 }  // namespace
 
 AgentProcessStats RunAgentProcess(const AgentProcessOptions& o, const std::atomic<bool>& stop) {
@@ -42,28 +46,40 @@ AgentProcessStats RunAgentProcess(const AgentProcessOptions& o, const std::atomi
   std::exception_ptr error;
   Clock::time_point last_step = Clock::now();
   int64_t episode = -1;
+  uint64_t session = 0;  // the server run of `episode` and `last`
   transport::AgentChannels* answer_to = nullptr;
   // The last answer: a step input that comes again (the server resends while answers are
   // missing) is answered from it, not inferred again (the memory would advance twice).
   std::optional<transport::AgentOutputMessage> last;
 
   auto on_step = [&](transport::StepInputMessage& in) {
+    transport::AgentChannels* to = nullptr;
+    bool finished = false;
     {
       std::lock_guard lock(mutex);
       started = true;
       last_step = Clock::now();
-      if (done || !answer_to) return;
+      to = answer_to;
+      finished = done;
     }
+    if (!to) return;
     try {
       if (a >= in.num_agents) return;  // this episode has fewer agents
-      if (last && last->episode == in.episode && last->step == in.step &&
-          last->env_id == in.env_id) {
+      // Older than the step last answered: a late copy (a resend overtaken by the next step,
+      // or reordered on UDP); inferring it would restart or rewind this agent's memory.
+      if (last && session == in.session && Older(in.episode, in.step, last->episode, last->step)) {
+        std::lock_guard lock(mutex);
+        ++stats.stale;
+        return;
+      }
+      if (last && session == in.session && last->episode == in.episode && last->step == in.step) {
         transport::AgentOutputMessage again = *last;
-        answer_to->PublishAnswer(again);
+        to->PublishAnswer(again);
         std::lock_guard lock(mutex);
         ++stats.repeated;
         return;
       }
+      if (finished) return;  // max_steps reached or failed: only repeats are answered
       if (in.obs_channels != m.obs_channels || in.obs_size != m.obs_size ||
           in.hidden_size != m.hidden_size) {
         throw std::runtime_error(fmt::format(
@@ -78,8 +94,9 @@ AgentProcessStats RunAgentProcess(const AgentProcessOptions& o, const std::atomi
             "agent {}: step input of {} agents carries {} observation and {} memory values", a,
             in.num_agents, in.observations.size(), in.memory.size()));
       }
-      if (in.episode != episode) {
+      if (in.episode != episode || in.session != session) {  // a new episode or server run
         episode = in.episode;
+        session = in.session;
         agent.BeginEpisode(uint64_t(episode));
       }
       const int action =
@@ -93,7 +110,7 @@ AgentProcessStats RunAgentProcess(const AgentProcessOptions& o, const std::atomi
       out.action = action;
       out.memory.assign(agent.memory().begin(), agent.memory().end());
       last = out;
-      answer_to->PublishAnswer(out);
+      to->PublishAnswer(out);
       std::lock_guard lock(mutex);
       ++stats.steps;
       if (o.max_steps > 0 && stats.steps >= o.max_steps) done = true;
@@ -127,8 +144,7 @@ AgentProcessStats RunAgentProcess(const AgentProcessOptions& o, const std::atomi
     if (Clock::now() - last_step > std::chrono::seconds(o.idle_exit_s)) break;
     changed.wait_for(lock, milliseconds(100));
   }
-  done = true;  // the handler answers no more steps
-  answer_to = nullptr;
+  done = true;  // the handler answers no new steps (repeats of the last one still)
   stats.skipped = channels.skipped();
   if (error) std::rethrow_exception(error);
   return stats;

@@ -24,6 +24,7 @@ struct AgentProcessStats {
   int64_t steps = 0;     // steps answered
   int64_t skipped = 0;   // step inputs skipped for a newer one (this agent was behind)
   int64_t repeated = 0;  // step inputs that came again, answered from the cached answer
+  int64_t stale = 0;     // step inputs older than the last answered one, ignored
 };
 
 // Runs until `stop`, the idle bound or max_steps; returns what it did.

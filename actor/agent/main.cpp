@@ -47,8 +47,9 @@ int main(int argc, char** argv) {
     std::signal(SIGINT, OnSignal);
     std::signal(SIGTERM, OnSignal);
     const auto s = srmt::actor::RunAgentProcess(o, g_stop);
-    fmt::print(stderr, "srmt_agent {}: {} steps answered, {} skipped, {} answered again\n",
-               o.agent.agent_id, s.steps, s.skipped, s.repeated);
+    fmt::print(stderr,
+               "srmt_agent {}: {} steps answered, {} skipped, {} answered again, {} stale\n",
+               o.agent.agent_id, s.steps, s.skipped, s.repeated, s.stale);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   } catch (const std::exception& e) {

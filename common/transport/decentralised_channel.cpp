@@ -7,8 +7,10 @@
 #include <deque>
 #include <map>
 #include <mutex>
+#include <random>
 #include <stdexcept>
 #include <thread>
+#include <tuple>
 
 #include "common/transport/dds_entities.hpp"
 #include "common/transport/idl_conversions.hpp"
@@ -56,6 +58,7 @@ ParticipantConfig DecentralisedParticipant(std::string profiles_file, int domain
 
 struct EnvServerChannels::Impl {
   std::string server;
+  uint64_t session = std::random_device{}() * 0x9E3779B97F4A7C15ull ^ uint64_t(NowNs());
   // Declared before the reader: its callback uses them until the reader is deleted.
   std::mutex mutex;
   std::condition_variable answered;
@@ -100,6 +103,8 @@ void EnvServerChannels::PublishStep(StepInputMessage& m) {
   msg::StepInput s;
   s.type_version(msg::DECENTRALISED_TYPE_VERSION);
   s.server(impl_->server);
+  m.session = impl_->session;
+  s.session(m.session);
   s.env_id(m.env_id);
   s.episode(m.episode);
   s.step(m.step);
@@ -167,6 +172,7 @@ struct AgentChannels::Impl {
     if (!have) return;
     StepInputMessage m;
     m.server = newest.server();
+    m.session = newest.session();
     m.env_id = newest.env_id();
     m.episode = newest.episode();
     m.step = newest.step();
@@ -209,10 +215,19 @@ void AgentChannels::PublishAnswer(AgentOutputMessage& m) {
 struct EnvServerQueries::Impl {
   std::string server;
   Handler handler;
-  std::deque<std::pair<std::pair<std::string, uint64_t>, ServerReplyMessage>> recent;
   TransportEvents* events = nullptr;
+  // Requests are answered on a thread of their own: a metrics replay or a rendering on the DDS
+  // thread would hold up the agents' answers that share it.
+  std::mutex mutex;
+  std::condition_variable queued;
+  std::deque<msg::ServerRequest> requests_in;
+  bool stopping = false;
+  // A client sends a request again until it has a reply: a repeat gets the first reply (a reset
+  // is done once). Only the worker thread touches it.
+  std::deque<std::pair<std::tuple<std::string, uint64_t, std::string>, ServerReplyMessage>> recent;
   DdsWriter<msg::ServerReplyPubSubType> replies;
   DdsReader<msg::ServerRequestPubSubType> requests;
+  std::thread worker;
 
   Impl(Participant& p, std::string name, Handler h)
       : server(std::move(name)),
@@ -220,18 +235,44 @@ struct EnvServerQueries::Impl {
         events(&p.impl()->events()),
         replies(p.impl(), kServerReplyTopic, kMetricsWriterProfile),
         requests(p.impl(), kServerRequestTopic, kMetricsReaderProfile,
-                 [this](eprosima::fastdds::dds::DataReader* r) { OnData(r); }) {}
+                 [this](eprosima::fastdds::dds::DataReader* r) { OnData(r); }),
+        worker([this] { Serve(); }) {}
+  ~Impl() {
+    {
+      std::lock_guard lock(mutex);
+      stopping = true;
+    }
+    queued.notify_all();
+    worker.join();
+  }
 
   void OnData(eprosima::fastdds::dds::DataReader* reader) {
     msg::ServerRequest s;
     while (DdsReader<msg::ServerRequestPubSubType>::TakeNowFrom(reader, s)) {
       if (!Mine(s, server, *events, kServerRequestTopic)) continue;
-      // A client sends a request again until it has a reply: a repeat gets the first reply
-      // (a reset is done once).
+      {
+        std::lock_guard lock(mutex);
+        requests_in.push_back(s);
+      }
+      queued.notify_one();
+    }
+  }
+
+  void Serve() {
+    while (true) {
+      msg::ServerRequest s;
+      {
+        std::unique_lock lock(mutex);
+        queued.wait(lock, [&] { return stopping || !requests_in.empty(); });
+        if (stopping) return;
+        s = std::move(requests_in.front());
+        requests_in.pop_front();
+      }
+      const auto key = std::make_tuple(s.client(), s.request_id(), s.kind());
       ServerReplyMessage r;
       bool repeat = false;
-      for (const auto& [key, reply] : recent) {
-        if (key.first == s.client() && key.second == s.request_id()) {
+      for (const auto& [k, reply] : recent) {
+        if (k == key) {
           r = reply;
           repeat = true;
         }
@@ -244,8 +285,8 @@ struct EnvServerQueries::Impl {
           r.ok = false;
           r.error = e.what();
         }
-        recent.push_back({{s.client(), s.request_id()}, r});
-        if (recent.size() > 16) recent.pop_front();
+        recent.push_back({key, r});
+        if (recent.size() > 64) recent.pop_front();
       }
       msg::ServerReply out;
       out.type_version(msg::DECENTRALISED_TYPE_VERSION);
@@ -268,7 +309,10 @@ EnvServerQueries::~EnvServerQueries() = default;
 
 struct EnvServerClient::Impl {
   std::string server, client;
-  uint64_t next_id = 1;
+  // Random start: a client of the same name (a reused pid, a container's pid 1) does not get
+  // the replies the server remembers for an earlier one.
+  uint64_t next_id =
+      (uint64_t(std::random_device{}()) << 32 | std::random_device{}()) ^ uint64_t(NowNs());
   DdsWriter<msg::ServerRequestPubSubType> requests;
   DdsReader<msg::ServerReplyPubSubType> replies;
   Impl(Participant& p, std::string s, std::string c)

@@ -24,6 +24,7 @@ inline constexpr const char* kServerReplyTopic = "srmt/decent/reply";
 
 struct StepInputMessage {
   std::string server;
+  uint64_t session = 0;  // filled in by PublishStep: the server channel's random run id
   int32_t env_id = 0;
   int64_t episode = 0;
   int32_t step = 0;
@@ -60,9 +61,10 @@ struct ServerReplyMessage {
   std::string body;
 };
 
-// Both step topics use the decentralised profiles of deploy/profiles/*.xml (RELIABLE, VOLATILE,
-// KEEP_LAST 4 writer / 256 reader): a step's samples are small and each is needed once; an
-// agent that falls behind skips to the newest step by itself.
+// Both step topics use the decentralised profiles of deploy/profiles/*.xml (BEST_EFFORT,
+// VOLATILE, KEEP_LAST 4 writer / 256 reader, up to 1024 env_id instances): a step's samples
+// are small and each is needed once; the server resends a step input while answers are
+// missing, and an agent that falls behind skips to the newest step by itself.
 struct DecentralisedChannelOptions {
   std::string writer_profile = kDecentWriterProfile;
   std::string reader_profile = kDecentReaderProfile;

@@ -182,17 +182,33 @@
          protocol's heartbeats, acknowledgements and timers cost more than the step itself at
          64 agents (bench_decentralised, 64 agents: 8.6 ms per step reliable, 4.3 ms best
          effort); the env server sends a step input again while answers are missing
-         (--resend-ms) and agents answer a repeated step from their cached answer, so a lost
+         (its resend-ms option) and agents answer a repeated step from their cached answer, so a lost
          sample costs a resend, not a step. The reader's 256 holds an answer from each of 64+
          agents (and their hellos) between two takes. -->
     <data_writer profile_name="srmt_decent_writer">
-      <topic><historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos></topic>
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
+        <!-- Step inputs are keyed by env_id: room for srmt_env_server with up to 1024 environments (the
+             default of 10 instances refused an 11th environment). -->
+        <resourceLimitsQos>
+          <max_samples>8192</max_samples>
+          <max_instances>1024</max_instances>
+          <max_samples_per_instance>8</max_samples_per_instance>
+        </resourceLimitsQos>
+      </topic>
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
       </qos>
     </data_writer>
     <data_reader profile_name="srmt_decent_reader">
-      <topic><historyQos><kind>KEEP_LAST</kind><depth>256</depth></historyQos></topic>
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>256</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>262144</max_samples>
+          <max_instances>1024</max_instances>
+          <max_samples_per_instance>256</max_samples_per_instance>
+        </resourceLimitsQos>
+      </topic>
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
       </qos>

@@ -33,6 +33,7 @@ class PolicyRef : public EpisodePolicy {
 void ServingLog::Begin(int32_t env_id, int64_t episode, const Environment& env, uint64_t seed) {
   std::lock_guard lock(mutex_);
   current_[env_id] = episodes_.size();
+  running_.insert(env_id);
   episodes_.push_back(
       Episode{env_id, episode, env.grid(), env.config(), seed, env.num_agents(), {}, false});
 }
@@ -51,7 +52,18 @@ void ServingLog::RequestReset(int32_t env_id) {
     throw std::invalid_argument(
         fmt::format("reset: no environment {} (this server has {})", env_id, num_envs_));
   }
+  if (!running_.count(env_id)) {
+    throw std::invalid_argument(fmt::format(
+        "reset: environment {} has no episode running (not started yet, or served to the end)",
+        env_id));
+  }
   resets_.insert(env_id);
+}
+
+void ServingLog::EndServing() {
+  std::lock_guard lock(mutex_);
+  running_.clear();
+  resets_.clear();
 }
 
 bool ServingLog::TakeReset(int32_t env_id) {

@@ -38,8 +38,9 @@ class ServingLog {
   };
   void Begin(int32_t env_id, int64_t episode, const Environment& env, uint64_t seed);
   void Step(int32_t env_id, std::span<const int32_t> actions);
-  void RequestReset(int32_t env_id);
-  bool TakeReset(int32_t env_id);  // true once per request; marks the running episode restarted
+  void RequestReset(int32_t env_id);  // throws when env_id has no episode running
+  void EndServing();                  // every environment's episodes are over
+  bool TakeReset(int32_t env_id);     // true once per request; marks the running episode restarted
   std::vector<Episode> Episodes() const;
   void SetNumEnvs(int n);
   int num_envs() const;
@@ -49,6 +50,7 @@ class ServingLog {
   std::vector<Episode> episodes_;
   std::map<int32_t, size_t> current_;  // env_id -> its running episode in episodes_
   std::set<int32_t> resets_;
+  std::set<int32_t> running_;  // environments serving an episode
   int num_envs_ = 1;
 };
 

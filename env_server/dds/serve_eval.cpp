@@ -84,6 +84,7 @@ ServedEvaluation ServeEvaluation(transport::EnvServerChannels& channels,
   for (int e = 1; e < E; ++e) threads.emplace_back(serve, e);
   serve(0);
   for (auto& t : threads) t.join();
+  if (options.log) options.log->EndServing();
   for (const auto& err : errors) {
     if (err) std::rethrow_exception(err);
   }

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <thread>
 
@@ -94,10 +95,10 @@ TEST(DecentralisedResend, LostStepInputsAreResentAndNoStepIsMissed) {
   EXPECT_EQ(served.episodes[0].metrics.goals_reached, 0);
 }
 
-// srmt_env_client's requests against a serving env server: a reset asked before the first step
-// restarts the episode once (the served result is the whole episode again), metrics list both
-// the dropped and the finished episode, render returns the newest as SVG, and bad requests get
-// a reason.
+// srmt_env_client's requests against a serving env server: a reset before any episode runs is
+// refused, one asked at step 2 restarts the episode once (the served result is the whole
+// episode again), metrics list both the dropped and the finished episode, render returns the
+// newest as SVG, and bad requests get a reason.
 TEST(DecentralisedQueries, ResetMetricsAndRenderOverDds) {
   const std::string name = fmt::format("queries-{}", ::getpid());
   transport::Participant server_p(transport::DecentralisedParticipant(Profiles(), Domain(2), name));
@@ -110,10 +111,13 @@ TEST(DecentralisedQueries, ResetMetricsAndRenderOverDds) {
       [&log](const transport::ServerRequestMessage& q) { return AnswerQuery(log, q); });
   transport::EnvServerClient client(other_p, name, "test-client");
   std::atomic<bool> started{false};
+  std::atomic<int> at_step{-1};
   std::mutex mutex;
   transport::AgentChannels* out = nullptr;
   transport::AgentChannels agents(other_p, name, 0, [&](transport::StepInputMessage& in) {
     started = true;
+    at_step = in.episode == 0 ? in.step : -1;
+    std::this_thread::sleep_for(milliseconds(5));  // slow agents: the reset lands mid-episode
     std::lock_guard lock(mutex);
     if (!out) return;
     for (int a = 0; a < in.num_agents; ++a) {
@@ -121,7 +125,7 @@ TEST(DecentralisedQueries, ResetMetricsAndRenderOverDds) {
       m.agent_id = a;
       m.episode = in.episode;
       m.step = in.step;
-      m.action = 4;  // right: towards the far side
+      m.action = 0;  // stay: the episode runs to its step limit
       m.memory.assign(size_t(in.hidden_size), 0.0f);
       out->PublishAnswer(m);
     }
@@ -145,8 +149,17 @@ TEST(DecentralisedQueries, ResetMetricsAndRenderOverDds) {
   transport::ServerRequestMessage reset;
   reset.kind = "reset";
   reset.env_id = 0;
-  const auto r0 = client.Ask(reset, milliseconds(20000));
-  ASSERT_TRUE(r0 && r0->ok) << (r0 ? r0->error : "no reply");
+  const auto early = client.Ask(reset, milliseconds(20000));
+  ASSERT_TRUE(early);
+  EXPECT_FALSE(early->ok);
+  EXPECT_NE(early->error.find("no episode running"), std::string::npos) << early->error;
+  // Reset once the first episode is at step 2 (the agents answer every step at once, so the
+  // reply may land a few steps later).
+  std::optional<transport::ServerReplyMessage> r0;
+  std::thread resetter([&] {
+    while (at_step.load() < 2) std::this_thread::sleep_for(milliseconds(1));
+    r0 = client.Ask(reset, milliseconds(20000));
+  });
   env::RemoteAgentsOptions remote;
   remote.hidden_size = 16;
   remote.log = &log;
@@ -154,14 +167,14 @@ TEST(DecentralisedQueries, ResetMetricsAndRenderOverDds) {
       server, env::SrmtEvalInstances({.set = "bottleneck", .lengths = {4}, .num_seeds = 1}), remote,
       std::chrono::seconds(30));
   hello.join();
+  resetter.join();
   {
     std::lock_guard lock(mutex);
     out = nullptr;
   }
+  ASSERT_TRUE(r0 && r0->ok) << (r0 ? r0->error : "no reply");
   EXPECT_EQ(served.stats.restarts, 1);
   ASSERT_EQ(served.episodes.size(), 1u);
-  // The served episode is a whole one: its steps are the steps served less the dropped one.
-  EXPECT_EQ(served.stats.steps, served.episodes[0].metrics.steps + 1);
 
   transport::ServerRequestMessage q;
   q.kind = "metrics";
@@ -170,7 +183,10 @@ TEST(DecentralisedQueries, ResetMetricsAndRenderOverDds) {
   const auto j = nlohmann::json::parse(m->body);
   ASSERT_EQ(j["episodes"].size(), 2u);
   EXPECT_TRUE(j["episodes"][0]["restarted"].get<bool>());
-  EXPECT_EQ(j["episodes"][0]["steps"].get<int>(), 1);
+  const int dropped = j["episodes"][0]["steps"].get<int>();
+  EXPECT_GE(dropped, 2);
+  // The served episode is a whole one: the steps served are it and the dropped part.
+  EXPECT_EQ(served.stats.steps, served.episodes[0].metrics.steps + dropped);
   EXPECT_TRUE(j["episodes"][1]["finished"].get<bool>());
   EXPECT_EQ(j["episodes"][1]["soc"].get<int64_t>(), served.episodes[0].metrics.soc);
   EXPECT_EQ(j["episodes"][1]["isr"].get<double>(), served.episodes[0].metrics.isr);
@@ -190,6 +206,10 @@ TEST(DecentralisedQueries, ResetMetricsAndRenderOverDds) {
   ASSERT_TRUE(bad);
   EXPECT_FALSE(bad->ok);
   EXPECT_NE(bad->error.find("no environment 3"), std::string::npos) << bad->error;
+  reset.env_id = 0;  // served to the end: nothing to reset
+  const auto late = client.Ask(reset, milliseconds(20000));
+  ASSERT_TRUE(late);
+  EXPECT_FALSE(late->ok);
 }
 
 // A real agent loop (RunAgentProcess) answering step inputs of a server driven by hand: the

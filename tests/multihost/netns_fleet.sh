@@ -48,6 +48,9 @@ loss_with=""
 if [[ $loss != 0 ]]; then
   if ip netns exec "$probe" tc qdisc add dev lo root netem loss 1% 2> /dev/null; then
     loss_with=netem
+  elif [[ ! $loss =~ ^[0-9]+$ ]]; then
+    ip netns del "$probe"
+    skip "--loss $loss: without tc netem (sch_netem) only whole percentages work (nftables numgen)"
   elif command -v nft > /dev/null &&
        ip netns exec "$probe" nft add table netdev srmtprobe 2> /dev/null &&
        ip netns exec "$probe" nft add chain netdev srmtprobe out \
