@@ -335,12 +335,18 @@ void SrmtModel<T>::SharedKvForward(const StepBatch<T>& b) {
 template <typename T>
 void SrmtModel<T>::SharedKvBackward(const StepBatch<T>& b, int workers, const InputGrads<T>& ig) {
   const int64_t H = cfg_.hidden_size, GN = b.num_groups * b.shared_size;
-  std::vector<T>& dkvc = ws_[0]->dkvc;
+  T* dkvc = Aligned64(ws_[0]->dkvc);
   for (int w = 1; w < workers; ++w)
-    nn::MapVec<T>(dkvc.data(), GN * 2 * H) += nn::CMapVec<T>(ws_[w]->dkvc.data(), GN * 2 * H);
-  nn::conv1d_backward(ig.shared_memory, grads_.data() + off_->xc_attn_w,
-                      grads_.data() + off_->xc_attn_b, dkvc.data(), b.shared_memory,
-                      params_.data() + off_->xc_attn_w, GN, H, 2 * H);
+    nn::MapVec<T>(dkvc, GN * 2 * H) += nn::CMapVec<T>(Aligned64(ws_[w]->dkvc), GN * 2 * H);
+  // Into an aligned scratch, then added to grads_ (as the workers' buffers are).
+  std::vector<T>& scratch = ws_[0]->own_grads;
+  std::fill(scratch.begin(), scratch.end(), T(0));
+  T* g = Aligned64(scratch);
+  nn::conv1d_backward(ig.shared_memory, g + off_->xc_attn_w, g + off_->xc_attn_b, dkvc,
+                      b.shared_memory, params_.data() + off_->xc_attn_w, GN, H, 2 * H);
+  const int64_t nw = int64_t(H) * 2 * H, nb = 2 * H;
+  nn::MapVec<T>(grads_.data() + off_->xc_attn_w, nw) += nn::CMapVec<T>(g + off_->xc_attn_w, nw);
+  nn::MapVec<T>(grads_.data() + off_->xc_attn_b, nb) += nn::CMapVec<T>(g + off_->xc_attn_b, nb);
 }
 
 template <typename T>
@@ -568,8 +574,8 @@ void SrmtModel<T>::ChunkBackward(const StepBatch<T>& b, int64_t row0, int64_t n,
           std::copy_n(dg.h2, R * S * H, dg.cp);
         nn::conv1d_backward(dg.ca, G(xproj_w), G(xproj_b), dg.cp, g.ca, P(xproj_w), R * S, H, H);
         nn::AttentionShape xs{R, S, N, H, NH, H, S * H, 2 * H, N * 2 * H};
-        nn::attention_backward(dg.qc, ws.dkvc.data(), ws.dkvc.data() + H, dg.ca, g.catt, g.cattm,
-                               g.qc, Aligned64(kvc_), Aligned64(kvc_) + H, ws.set_a.data(),
+        nn::attention_backward(dg.qc, Aligned64(ws.dkvc), Aligned64(ws.dkvc) + H, dg.ca, g.catt,
+                               g.cattm, g.qc, Aligned64(kvc_), Aligned64(kvc_) + H, ws.set_a.data(),
                                static_cast<const int32_t*>(nullptr), xs);
         nn::conv1d_backward(dg.lnc, G(xq_w), G(xq_b), dg.qc, g.lnc, P(xq_w), R * S, H, H);
         nn::layernorm_backward(dg.h1, G(lnx_w), G(lnx_b), dg.lnc, g.h1, P(lnx_w), g.lnc_m, g.lnc_r,
@@ -707,7 +713,6 @@ template <typename T>
 int SrmtModel<T>::PrepareWorkers(int64_t rows) {
   const int workers = int(std::max<int64_t>(1, std::min<int64_t>(nn::NumThreads(), rows)));
   while (static_cast<int>(ws_.size()) < workers) ws_.push_back(std::make_unique<Workspace<T>>());
-  ws_[0]->grads = grads_.data();
   // Parallelism is by rows only: Eigen's own parallel GEMM busy-waits, which costs whole time
   // slices on a busy machine.
   Eigen::setNbThreads(1);
@@ -752,8 +757,8 @@ void SrmtModel<T>::Forward(const StepBatch<T>& b, const StepOutputs<T>& out, boo
 template <typename T>
 void SrmtModel<T>::ReduceGrads(int workers) {
   const int64_t n = trainable_prefix();
-  for (int w = 1; w < workers; ++w)
-    nn::MapVec<T>(grads_.data(), n) += nn::CMapVec<T>(ws_[w]->own_grads.data(), n);
+  for (int w = 0; w < workers; ++w)
+    nn::MapVec<T>(grads_.data(), n) += nn::CMapVec<T>(ws_[w]->grads, n);
 }
 
 template <typename T>
@@ -761,11 +766,12 @@ void SrmtModel<T>::StartBackward(const StepBatch<T>& b, int workers) {
   const int64_t kv = b.num_groups * b.shared_size * 2 * cfg_.hidden_size;
   for (int w = 0; w < workers; ++w) {
     Workspace<T>& ws = *ws_[w];
-    if (cfg_.uses_shared_memory()) ws.dkvc.assign(kv, T(0));
-    if (w > 0) {
-      ws.own_grads.assign(grads_.size(), T(0));
-      ws.grads = ws.own_grads.data();
-    }
+    if (cfg_.uses_shared_memory()) ws.dkvc.assign(kv + kAlignPad<T>, T(0));
+    // Every worker, the first too, adds into a zeroed buffer of its own from a 64-byte aligned
+    // start (see Aligned64; grads_ is a plain vector at whatever address the allocator chose),
+    // and ReduceGrads adds them into grads_ in worker order.
+    ws.own_grads.assign(grads_.size() + kAlignPad<T>, T(0));
+    ws.grads = Aligned64(ws.own_grads);
   }
 }
 
