@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <filesystem>
+#include <functional>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -26,6 +27,72 @@ using std::chrono::milliseconds;
 std::string Profiles() { return std::string(SRMT_DDS_PROFILES_DIR) + "/local.xml"; }
 int Domain(int k) { return 10 + int((::getpid() * 3 + k) % 200); }
 
+// Two stand-in agents of environment 0 behind one channel: they say hello until the first step
+// input, then answer "stay" with memory (a, a, ...) for every agent a that `drop` does not
+// hold back, after `delay` (slow agents).
+class StandInAgents {
+ public:
+  using Drop = std::function<bool(const transport::StepInputMessage&, int agent)>;
+  StandInAgents(transport::Participant& p, const std::string& server, Drop drop = nullptr,
+                milliseconds delay = milliseconds(0))
+      : drop_(std::move(drop)),
+        delay_(delay),
+        channel_(p, server, 0, [this](auto& in) { OnStep(in); }) {
+    {
+      std::lock_guard lock(mutex_);
+      out_ = &channel_;
+    }
+    hello_ = std::thread([this] {
+      while (!started_ && !stopping_) {
+        for (int a = 0; a < 2; ++a) {
+          transport::AgentOutputMessage h;
+          h.agent_id = a;
+          h.episode = -1;
+          h.step = -1;
+          channel_.PublishAnswer(h);
+        }
+        std::this_thread::sleep_for(milliseconds(50));
+      }
+    });
+  }
+  ~StandInAgents() { Stop(); }
+  void Stop() {
+    stopping_ = true;
+    if (hello_.joinable()) hello_.join();
+    std::lock_guard lock(mutex_);
+    out_ = nullptr;
+  }
+  int at_step() const { return at_step_.load(); }  // episode 0's newest step, else -1
+
+ private:
+  void OnStep(transport::StepInputMessage& in) {
+    started_ = true;
+    at_step_ = in.episode == 0 ? in.step : -1;
+    std::this_thread::sleep_for(delay_);
+    std::lock_guard lock(mutex_);
+    if (!out_) return;
+    for (int a = 0; a < in.num_agents; ++a) {
+      if (drop_ && drop_(in, a)) continue;
+      transport::AgentOutputMessage m;
+      m.agent_id = a;
+      m.env_id = in.env_id;
+      m.episode = in.episode;
+      m.step = in.step;
+      m.action = 0;
+      m.memory.assign(size_t(in.hidden_size), float(a));
+      out_->PublishAnswer(m);
+    }
+  }
+  Drop drop_;
+  milliseconds delay_;
+  std::mutex mutex_;
+  std::atomic<bool> started_{false}, stopping_{false};
+  std::atomic<int> at_step_{-1};
+  transport::AgentChannels* out_ = nullptr;
+  transport::AgentChannels channel_;
+  std::thread hello_;
+};
+
 // Two stand-in agents behind one channel. The first copy of every third step's input is
 // "lost" for agent 1 (no answer), so the server must resend; every answer is "stay".
 TEST(DecentralisedResend, LostStepInputsAreResentAndNoStepIsMissed) {
@@ -34,45 +101,14 @@ TEST(DecentralisedResend, LostStepInputsAreResentAndNoStepIsMissed) {
   transport::Participant agent_p(
       transport::DecentralisedParticipant(Profiles(), Domain(0), "agents"));
   transport::EnvServerChannels server(server_p, name);
-  std::mutex mutex;
   std::set<std::pair<int64_t, int32_t>> seen;  // (episode, step) agent 1 got once already
-  int64_t dropped = 0;
-  std::atomic<bool> started{false};
-  transport::AgentChannels* out = nullptr;
-  transport::AgentChannels agents(agent_p, name, 0, [&](transport::StepInputMessage& in) {
-    started = true;
-    std::lock_guard lock(mutex);
-    if (!out) return;
-    for (int a = 0; a < in.num_agents; ++a) {
-      if (a == 1 && in.step % 3 == 1 && seen.insert({in.episode, in.step}).second) {
-        ++dropped;
-        continue;
-      }
-      transport::AgentOutputMessage m;
-      m.agent_id = a;
-      m.env_id = in.env_id;
-      m.episode = in.episode;
-      m.step = in.step;
-      m.action = 0;
-      m.memory.assign(size_t(in.hidden_size), float(a));
-      out->PublishAnswer(m);
+  int64_t dropped = 0;                         // written on the DDS thread, read after Stop()
+  StandInAgents agents(agent_p, name, [&](const transport::StepInputMessage& in, int a) {
+    if (a == 1 && in.step % 3 == 1 && seen.insert({in.episode, in.step}).second) {
+      ++dropped;
+      return true;
     }
-  });
-  {
-    std::lock_guard lock(mutex);
-    out = &agents;
-  }
-  std::thread hello([&] {
-    while (!started) {
-      for (int a = 0; a < 2; ++a) {
-        transport::AgentOutputMessage h;
-        h.agent_id = a;
-        h.episode = -1;
-        h.step = -1;
-        agents.PublishAnswer(h);
-      }
-      std::this_thread::sleep_for(milliseconds(50));
-    }
+    return false;
   });
   env::RemoteAgentsOptions remote;
   remote.hidden_size = 16;
@@ -81,11 +117,7 @@ TEST(DecentralisedResend, LostStepInputsAreResentAndNoStepIsMissed) {
   const auto served = env::ServeEvaluation(
       server, env::SrmtEvalInstances({.set = "bottleneck", .lengths = {4}, .num_seeds = 1}), remote,
       std::chrono::seconds(30));
-  hello.join();
-  {
-    std::lock_guard lock(mutex);
-    out = nullptr;
-  }
+  agents.Stop();
   ASSERT_GT(served.stats.steps, 3);
   EXPECT_EQ(served.stats.missed, 0);
   EXPECT_GT(dropped, 0);
@@ -110,42 +142,8 @@ TEST(DecentralisedQueries, ResetMetricsAndRenderOverDds) {
       server_p, name,
       [&log](const transport::ServerRequestMessage& q) { return AnswerQuery(log, q); });
   transport::EnvServerClient client(other_p, name, "test-client");
-  std::atomic<bool> started{false};
-  std::atomic<int> at_step{-1};
-  std::mutex mutex;
-  transport::AgentChannels* out = nullptr;
-  transport::AgentChannels agents(other_p, name, 0, [&](transport::StepInputMessage& in) {
-    started = true;
-    at_step = in.episode == 0 ? in.step : -1;
-    std::this_thread::sleep_for(milliseconds(5));  // slow agents: the reset lands mid-episode
-    std::lock_guard lock(mutex);
-    if (!out) return;
-    for (int a = 0; a < in.num_agents; ++a) {
-      transport::AgentOutputMessage m;
-      m.agent_id = a;
-      m.episode = in.episode;
-      m.step = in.step;
-      m.action = 0;  // stay: the episode runs to its step limit
-      m.memory.assign(size_t(in.hidden_size), 0.0f);
-      out->PublishAnswer(m);
-    }
-  });
-  {
-    std::lock_guard lock(mutex);
-    out = &agents;
-  }
-  std::thread hello([&] {
-    while (!started) {
-      for (int a = 0; a < 2; ++a) {
-        transport::AgentOutputMessage h;
-        h.agent_id = a;
-        h.episode = -1;
-        h.step = -1;
-        agents.PublishAnswer(h);
-      }
-      std::this_thread::sleep_for(milliseconds(50));
-    }
-  });
+  // Slow agents: a reset asked at step 2 lands mid-episode.
+  StandInAgents agents(other_p, name, nullptr, milliseconds(5));
   transport::ServerRequestMessage reset;
   reset.kind = "reset";
   reset.env_id = 0;
@@ -157,7 +155,7 @@ TEST(DecentralisedQueries, ResetMetricsAndRenderOverDds) {
   // reply may land a few steps later).
   std::optional<transport::ServerReplyMessage> r0;
   std::thread resetter([&] {
-    while (at_step.load() < 2) std::this_thread::sleep_for(milliseconds(1));
+    while (agents.at_step() < 2) std::this_thread::sleep_for(milliseconds(1));
     r0 = client.Ask(reset, milliseconds(20000));
   });
   env::RemoteAgentsOptions remote;
@@ -166,12 +164,8 @@ TEST(DecentralisedQueries, ResetMetricsAndRenderOverDds) {
   const auto served = env::ServeEvaluation(
       server, env::SrmtEvalInstances({.set = "bottleneck", .lengths = {4}, .num_seeds = 1}), remote,
       std::chrono::seconds(30));
-  hello.join();
   resetter.join();
-  {
-    std::lock_guard lock(mutex);
-    out = nullptr;
-  }
+  agents.Stop();
   ASSERT_TRUE(r0 && r0->ok) << (r0 ? r0->error : "no reply");
   EXPECT_EQ(served.stats.restarts, 1);
   ASSERT_EQ(served.episodes.size(), 1u);
