@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "common/checkpoint/byte_io.hpp"
+#include "common/srmt/model.hpp"
 
 namespace srmt::actor {
 
@@ -35,6 +36,13 @@ class AgentMemory {
   std::span<const float> history() const { return history_; }          // (E,A,L,H) oldest first
   std::span<const uint8_t> first_step() const { return first_step_; }  // (E,A)
   std::span<const int32_t> group() const { return group_; }            // (E*A) row -> env
+
+  // The model's step inputs for every row: `obs` (E*A, C, m, m) with this memory, history,
+  // first-step flags, and each env's memories as its shared-memory set.
+  model::StepBatch<float> Batch(const float* obs) const {
+    return {rows(),         obs,       memory_.data(), history_.data(), first_step_.data(),
+            memory_.data(), num_envs_, num_agents_,    group_.data()};
+  }
 
   // Checkpoints: the sizes, memory, history and first_step flags. LoadState throws
   // CheckpointError when the saved sizes differ from this object's.

@@ -137,16 +137,7 @@ bool RolloutWorker::CollectRollout(const std::atomic<bool>& stop) {
     c.env_index = e;
     c.weights_version = version_;
   }
-  model::StepBatch<float> batch;
-  batch.rows = memory_.rows();
-  batch.obs = envs_.observations().data();
-  batch.memory = memory_.memory().data();
-  batch.history = memory_.history().data();
-  batch.first_step = memory_.first_step().data();
-  batch.shared_memory = memory_.memory().data();
-  batch.num_groups = E;
-  batch.shared_size = A;
-  batch.group = memory_.group().data();
+  const model::StepBatch<float> batch = memory_.Batch(envs_.observations().data());
   const model::StepOutputs<float> out{logits_.data(), values_.data(), new_memory_.data(),
                                       encoding_.data()};
   RolloutTimings local;

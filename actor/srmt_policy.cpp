@@ -34,17 +34,8 @@ void SrmtEpisodePolicy::Act(const env::Environment& env, const env::StepOutput& 
   const int A = env.num_agents();
   SRMT_CHECK(memory_ != nullptr);
   SRMT_CHECK_EQ(actions.size(), size_t(A));
-  model::StepBatch<float> b;
-  b.rows = A;
-  b.obs = obs.observations.data();
-  b.memory = memory_->memory().data();
-  b.history = memory_->history().data();
-  b.first_step = memory_->first_step().data();
-  b.shared_memory = memory_->memory().data();
-  b.num_groups = 1;
-  b.shared_size = A;
-  b.group = memory_->group().data();
-  model_.Infer(b, {logits_.data(), values_.data(), new_memory_.data(), encoding_.data()});
+  model_.Infer(memory_->Batch(obs.observations.data()),
+               {logits_.data(), values_.data(), new_memory_.data(), encoding_.data()});
   for (int a = 0; a < A; ++a) {
     const float* lg = logits_.data() + size_t(a) * m.num_actions;
     actions[size_t(a)] = greedy_ ? GreedyAction(lg, m.num_actions).action

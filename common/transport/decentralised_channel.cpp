@@ -275,6 +275,7 @@ struct EnvServerQueries::Impl {
         if (k == key) {
           r = reply;
           repeat = true;
+          break;
         }
       }
       if (!repeat) {

@@ -139,7 +139,7 @@ void RemoteAgentsPolicy::Act(const Environment& env, const StepOutput& obs,
   SRMT_CHECK_EQ(memory_.size(), size_t(A) * size_t(H));
   if (on_step) on_step(episode_, step_);
 
-  transport::StepInputMessage in;
+  transport::StepInputMessage& in = step_input_;  // reused: its vectors keep their capacity
   in.env_id = options_.env_id;
   in.episode = episode_;
   in.step = step_;
@@ -148,8 +148,8 @@ void RemoteAgentsPolicy::Act(const Environment& env, const StepOutput& obs,
   in.obs_size = env.window();
   in.hidden_size = H;
   in.observations.assign(obs.observations.begin(), obs.observations.end());
-  in.memory = memory_;
-  in.fresh = fresh_;
+  in.memory.assign(memory_.begin(), memory_.end());
+  in.fresh.assign(fresh_.begin(), fresh_.end());
   const auto t0 = Clock::now();
   const auto deadline = t0 + options_.deadline;
   const bool resends = options_.resend.count() > 0;

@@ -99,9 +99,10 @@ class RemoteAgentsPolicy : public EpisodePolicy {
   RemoteAgentsStats stats_;
   int64_t episode_ = -1;
   int32_t step_ = 0;
-  std::vector<float> memory_;      // (A, H): every agent's latest memory
-  std::vector<uint8_t> fresh_;     // (A)
-  size_t episode_actions_at_ = 0;  // where this episode's actions start in stats_.actions
+  std::vector<float> memory_;               // (A, H): every agent's latest memory
+  std::vector<uint8_t> fresh_;              // (A)
+  size_t episode_actions_at_ = 0;           // where this episode's actions start in stats_.actions
+  transport::StepInputMessage step_input_;  // the step's message, kept for resends
 };
 
 // An EpisodePolicyFactory for RunEvaluation with num_threads = 1 that hands out `policy`.

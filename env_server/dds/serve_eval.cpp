@@ -90,27 +90,21 @@ ServedEvaluation ServeEvaluation(transport::EnvServerChannels& channels,
   }
   // Back into the centralised order: instance-major, each instance's seeds in order (each
   // environment served its instances in that order).
-  ServedEvaluation out;
+  std::vector<std::pair<EpisodeResult, int32_t>> tagged;  // (episode, its environment)
   for (int e = 0; e < E; ++e) {
     for (EpisodeResult ep : served[size_t(e)]) {
       ep.instance = global[size_t(e)][ep.instance];
-      out.episodes.push_back(ep);
-      out.episode_env.push_back(e);
+      tagged.push_back({ep, e});
     }
   }
-  std::vector<size_t> order(out.episodes.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-    return out.episodes[a].instance < out.episodes[b].instance;
+  std::stable_sort(tagged.begin(), tagged.end(), [](const auto& a, const auto& b) {
+    return a.first.instance < b.first.instance;
   });
-  std::vector<EpisodeResult> episodes;
-  std::vector<int32_t> episode_env;
-  for (size_t i : order) {
-    episodes.push_back(out.episodes[i]);
-    episode_env.push_back(out.episode_env[i]);
+  ServedEvaluation out;
+  for (const auto& [ep, e] : tagged) {
+    out.episodes.push_back(ep);
+    out.episode_env.push_back(e);
   }
-  out.episodes = std::move(episodes);
-  out.episode_env = std::move(episode_env);
   out.groups = Summarize(instances, out.episodes);
   for (const auto& p : policies) {
     const RemoteAgentsStats& s = p->stats();

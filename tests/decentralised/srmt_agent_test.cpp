@@ -39,16 +39,7 @@ TEST_P(SrmtAgentExact, MatchesCentralisedBatchBitForBit) {
   for (int step = 0; step < 4; ++step) {
     for (auto& x : obs) x = normal(gen);
     const std::vector<float> shared(memory.memory().begin(), memory.memory().end());
-    model::StepBatch<float> b;
-    b.rows = A;
-    b.obs = obs.data();
-    b.memory = memory.memory().data();
-    b.history = memory.history().data();
-    b.first_step = memory.first_step().data();
-    b.shared_memory = memory.memory().data();
-    b.num_groups = 1;
-    b.shared_size = A;
-    b.group = memory.group().data();
+    const model::StepBatch<float> b = memory.Batch(obs.data());
     nn::SetNumThreads(threads);
     central.Infer(b, {logits.data(), values.data(), new_memory.data(), encoding.data()});
     int differing = 0;
@@ -87,16 +78,7 @@ TEST(SrmtAgentSingleRow, DiffersFromTheBatchOnlyByRounding) {
   AgentMemory memory(1, A, cfg.hidden_size, cfg.history_len);
   std::vector<float> obs(size_t(A * O), 0.5f), logits(size_t(A) * 5),
       values(static_cast<size_t>(A)), new_memory(size_t(A * H)), encoding(size_t(A * H));
-  model::StepBatch<float> b;
-  b.rows = A;
-  b.obs = obs.data();
-  b.memory = memory.memory().data();
-  b.history = memory.history().data();
-  b.first_step = memory.first_step().data();
-  b.shared_memory = memory.memory().data();
-  b.num_groups = 1;
-  b.shared_size = A;
-  b.group = memory.group().data();
+  const model::StepBatch<float> b = memory.Batch(obs.data());
   central.Infer(b, {logits.data(), values.data(), new_memory.data(), encoding.data()});
   SrmtAgent single(cfg, central.params(),
                    SrmtAgentOptions{.agent_id = 3, .batching = AgentBatching::kSingleRow});
