@@ -16,9 +16,9 @@ option(SRMT_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
 option(SRMT_BUILD_TESTS "Build the tests" ON)
 option(SRMT_BUILD_BENCH "Build the benchmarks" ON)
 
-# Data shipped beside the checkout (../shared/data); tests and benchmarks find it through
+# Data shipped in the repository (data/); tests and benchmarks find it through
 # this compile definition, never through the working directory.
-set(SRMT_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Benchmark maps and scenarios")
+set(SRMT_DATA_DIR "${CMAKE_SOURCE_DIR}/data" CACHE PATH "Benchmark maps and scenarios")
 get_filename_component(SRMT_DATA_DIR "${SRMT_DATA_DIR}" ABSOLUTE)
 # Programs resolve relative data paths of configs (env.map_list, env.benchmark) against
 # $SRMT_DATA_DIR at run time, else against this build-time default.

@@ -87,7 +87,7 @@ std::filesystem::path DataDir() {
 #ifdef SRMT_DEFAULT_DATA_DIR
   return SRMT_DEFAULT_DATA_DIR;
 #else
-  return "../shared/data";
+  return "data";
 #endif
 }
 

@@ -67,7 +67,7 @@ class MapListEpisodes : public EpisodeSource {
 };
 
 // The data folder relative config paths resolve against: $SRMT_DATA_DIR, else the build's
-// default (../shared/data beside the checkout).
+// default (the repository's data/ folder).
 std::filesystem::path DataDir();
 
 // The episode source an experiment config names: env.map_source bottleneck (the corridor

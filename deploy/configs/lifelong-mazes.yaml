@@ -1,6 +1,6 @@
 # Lifelong MAPF on the 40 training mazes of learn-to-follow (paper Sec. 4.2; Table 1 "SRMT
 # LMAPF"; reference Aloriosa/srmt srmt/training_config.py Experiment/EnvironmentMazes).
-# env.map_list is relative to the data folder (shared/data).
+# env.map_list is relative to the data folder (data/ in the repository).
 experiment:
   name: lifelong-mazes-srmt
   seed: 42
