@@ -8,6 +8,7 @@
 #include <regex>
 #include <stdexcept>
 
+#include "common/util/data_dir.hpp"
 #include "env_server/map/bottleneck.hpp"
 #include "env_server/map/map_registry.hpp"
 #include "env_server/map/rng.hpp"
@@ -82,19 +83,10 @@ Episode MapListEpisodes::Make(uint64_t seed) const {
   return ep;
 }
 
-std::filesystem::path DataDir() {
-  if (const char* d = std::getenv("SRMT_DATA_DIR"); d && *d) return d;
-#ifdef SRMT_DEFAULT_DATA_DIR
-  return SRMT_DEFAULT_DATA_DIR;
-#else
-  return "data";
-#endif
-}
-
 std::unique_ptr<EpisodeSource> EpisodeSourceFrom(const config::EnvConfig& env) {
   if (env.map_source == "map_list") {
     std::filesystem::path file(env.map_list);
-    if (file.is_relative()) file = DataDir() / file;
+    if (file.is_relative()) file = util::DataDir() / file;
     env::MapRegistry registry;
     try {
       registry.LoadFile(file);

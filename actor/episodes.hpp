@@ -66,10 +66,6 @@ class MapListEpisodes : public EpisodeSource {
   env::EnvConfig base_;
 };
 
-// The data folder relative config paths resolve against: $SRMT_DATA_DIR, else the build's
-// default (the repository's data/ folder).
-std::filesystem::path DataDir();
-
 // The episode source an experiment config names: env.map_source bottleneck (the corridor
 // task) or map_list (env.map_list's maps whose names match env.map_name_pattern). Throws
 // std::invalid_argument naming the env.* key at fault (unknown source, no matching map, a map

@@ -4,10 +4,11 @@ add_library(srmt_env_cli STATIC
   replay.cpp
   bench_command.cpp
   eval_command.cpp
+  lmapf_command.cpp
 )
 target_include_directories(srmt_env_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(srmt_env_cli PRIVATE SRMT_DATA_DIR="${SRMT_DATA_DIR}")
-target_link_libraries(srmt_env_cli PUBLIC srmt_env_core srmt_eval srmt_render CLI11::CLI11
+target_link_libraries(srmt_env_cli PUBLIC srmt_env_core srmt_eval srmt_render srmt_benchmark CLI11::CLI11
   nlohmann_json::nlohmann_json PRIVATE srmt_warnings)
 
 add_executable(srmt_env main.cpp)

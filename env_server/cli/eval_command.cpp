@@ -104,15 +104,10 @@ void RunRender(const RenderArgs& args) {
   };
   capture();
   std::vector<int32_t> step_actions(size_t(env.num_agents()), 0);
-  std::vector<Pos> positions, targets;
-  std::vector<uint8_t> active;
+  PolicyView view;
   for (size_t t = 0; !env.done(); ++t) {
     if (policy) {
-      positions = env.positions();
-      targets = env.targets();
-      active.clear();
-      for (int i = 0; i < env.num_agents(); ++i) active.push_back(env.is_active(i) ? 1 : 0);
-      policy->Act(PolicyInput{env.grid(), positions, targets, active}, step_actions);
+      policy->Act(view.Read(env), step_actions);
     } else {
       if (t >= actions.size()) break;
       step_actions = actions[t];
@@ -133,8 +128,8 @@ void AddEvalCommand(CLI::App& app) {
   auto args = std::make_shared<EvalArgs>();
   CLI::App* cmd = app.add_subcommand(
       "eval", "baseline policy metrics (ISR, CSR, SoC, makespan, throughput) with 95% CIs");
-  cmd->add_option("--policy", args->policy, "shortest-path or random")
-      ->check(CLI::IsMember({"shortest-path", "random"}));
+  cmd->add_option("--policy", args->policy, "a baseline: shortest-path, random, pibt or follower-planner")
+      ->check(CLI::IsMember(BaselinePolicyNames()));
   cmd->add_option("--set", args->set, "'bottleneck' or a pogema-benchmark config yaml");
   cmd->add_option("--seeds", args->seeds, "episode seeds per instance (instances without a seed)")
       ->check(CLI::PositiveNumber);
@@ -154,8 +149,8 @@ void AddRenderCommand(CLI::App& app) {
   cmd->add_option("--bottleneck", args->bottleneck, "a Bottleneck episode of this corridor length")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--seed", args->seed, "episode seed (Bottleneck starts, random policy)");
-  cmd->add_option("--policy", args->policy, "act with shortest-path or random instead")
-      ->check(CLI::IsMember({"shortest-path", "random"}));
+  cmd->add_option("--policy", args->policy, "act with a baseline instead (shortest-path, random, pibt, follower-planner)")
+      ->check(CLI::IsMember(BaselinePolicyNames()));
   cmd->add_option("--out", args->out, "output SVG file");
   cmd->add_flag("--view", args->view, "draw each agent's observation window");
   cmd->callback([args]() { RunRender(*args); });

@@ -6,6 +6,7 @@
 
 #include "env_server/cli/bench_command.hpp"
 #include "env_server/cli/eval_command.hpp"
+#include "env_server/cli/lmapf_command.hpp"
 #include "env_server/cli/replay.hpp"
 
 int main(int argc, char** argv) {
@@ -15,6 +16,7 @@ int main(int argc, char** argv) {
   srmt::env::AddBenchCommand(app);
   srmt::env::AddEvalCommand(app);
   srmt::env::AddRenderCommand(app);
+  srmt::env::AddLmapfCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -9,6 +9,8 @@ add_library(srmt_env_core STATIC
   environment.cpp
   env_pool.cpp
   policies.cpp
+  pibt.cpp
+  follower_planner.cpp
 )
 target_include_directories(srmt_env_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(srmt_env_core PUBLIC srmt_map srmt_util fmt::fmt Threads::Threads

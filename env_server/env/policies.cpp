@@ -2,12 +2,30 @@
 #include "env_server/env/policies.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <stdexcept>
 
+#include "env_server/env/environment.hpp"
+#include "env_server/env/follower_planner.hpp"
 #include "env_server/env/path.hpp"
+#include "env_server/env/pibt.hpp"
 
 namespace srmt::env {
+
+PolicyInput PolicyView::Read(const Environment& env) {
+  const int n = env.num_agents();
+  positions_.resize(size_t(n));
+  targets_.resize(size_t(n));
+  active_.resize(size_t(n));
+  for (int i = 0; i < n; ++i) {
+    positions_[size_t(i)] = env.position(i);
+    targets_[size_t(i)] = env.target(i);
+    active_[size_t(i)] = env.is_active(i) ? 1 : 0;
+  }
+  return PolicyInput{env.grid(), positions_, targets_, active_, env.config().collision_system,
+                     env.obs_radius()};
+}
 
 ShortestPathPolicy::ShortestPathPolicy(DistanceCache* cache)
     : cache_(cache != nullptr ? cache : &DistanceCache::Global()) {}
@@ -52,11 +70,19 @@ void RandomPolicy::Act(const PolicyInput& in, std::span<int32_t> actions) {
   }
 }
 
+const std::vector<std::string>& BaselinePolicyNames() {
+  static const std::vector<std::string> names = {"shortest-path", "random", "pibt",
+                                                 "follower-planner"};
+  return names;
+}
+
 std::unique_ptr<Policy> MakePolicy(std::string_view name, uint64_t seed, DistanceCache* cache) {
   if (name == "shortest-path") return std::make_unique<ShortestPathPolicy>(cache);
   if (name == "random") return std::make_unique<RandomPolicy>(seed);
-  throw std::invalid_argument(
-      fmt::format("unknown policy '{}' (expected shortest-path|random)", name));
+  if (name == "pibt") return std::make_unique<PibtPolicy>(seed, cache);
+  if (name == "follower-planner") return std::make_unique<FollowerPlannerPolicy>(seed, cache);
+  throw std::invalid_argument(fmt::format("unknown policy '{}' (expected {})", name,
+                                          fmt::join(BaselinePolicyNames(), "|")));
 }
 
 }  // namespace srmt::env

@@ -4,9 +4,11 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <string>
 #include <string_view>
 #include <vector>
 
+#include "env_server/env/env_config.hpp"
 #include "env_server/map/distance.hpp"
 #include "env_server/map/grid.hpp"
 #include "env_server/map/rng.hpp"
@@ -18,6 +20,21 @@ struct PolicyInput {
   std::span<const Pos> positions;   // (A)
   std::span<const Pos> targets;     // (A)
   std::span<const uint8_t> active;  // (A) inactive agents get action 0
+  // What a planner must respect (PIBT) and how far an agent sees (the Follower planner).
+  CollisionSystem collision_system = CollisionSystem::kSoft;
+  int obs_radius = 5;
+};
+
+class Environment;
+
+// The PolicyInput of an environment's current state, read into buffers reused across steps.
+class PolicyView {
+ public:
+  PolicyInput Read(const Environment& env);
+
+ private:
+  std::vector<Pos> positions_, targets_;
+  std::vector<uint8_t> active_;
 };
 
 class Policy {
@@ -54,7 +71,11 @@ class RandomPolicy : public Policy {
   Rng rng_;
 };
 
-// "shortest-path" or "random"; throws std::invalid_argument naming the value otherwise.
+// The baselines by name, for command lines: "shortest-path", "random", "pibt",
+// "follower-planner".
+const std::vector<std::string>& BaselinePolicyNames();
+
+// One of BaselinePolicyNames(); throws std::invalid_argument naming the value otherwise.
 std::unique_ptr<Policy> MakePolicy(std::string_view name, uint64_t seed = 0,
                                    DistanceCache* cache = nullptr);
 

@@ -6,6 +6,7 @@
 #include <map>
 #include <stdexcept>
 
+#include "common/util/data_dir.hpp"
 #include "env_server/map/benchmark_set.hpp"
 #include "env_server/map/bottleneck.hpp"
 #include "env_server/map/map_registry.hpp"
@@ -56,6 +57,12 @@ std::vector<EvalInstance> BenchmarkInstances(const std::filesystem::path& config
       config.parent_path() / (stem.substr(0, dash) + "-maps.yaml");
   const MapRegistry maps = MapRegistry::FromFile(maps_file);
   const BenchmarkSet set = BenchmarkSet::Load(config, maps);
+  std::vector<std::string> grid_search;
+  for (const EnvironmentParam& p : set.environment()) {
+    if (p.grid_search && (p.key == "map_name" || p.key == "num_agents" || p.key == "seed")) {
+      grid_search.push_back(p.key);
+    }
+  }
   std::vector<EvalInstance> out;
   std::map<int, int> per_group;
   for (size_t i = 0; i < set.size(); ++i) {
@@ -66,6 +73,8 @@ std::vector<EvalInstance> BenchmarkInstances(const std::filesystem::path& config
     inst.group = fmt::format("agents={}", bi.num_agents);
     inst.x = bi.num_agents;
     inst.grid = std::move(bi.grid);
+    inst.map_name = bi.map_name;
+    inst.grid_search = grid_search;
     inst.config = base;
     inst.config.collision_system = ParseCollisionSystem(bi.collision_system);
     inst.config.on_target = ParseOnTarget(bi.on_target);
@@ -86,10 +95,18 @@ std::vector<EvalInstance> BenchmarkInstances(const std::filesystem::path& config
 std::vector<EvalInstance> InstancesForSet(const std::string& set, int num_seeds, int limit,
                                           const EnvConfig& base) {
   if (set == "bottleneck") return BottleneckInstances(BottleneckTestLengths(), num_seeds, base);
-  const std::filesystem::path path(set);
+  // A file, else a path or a bare name in the data folder ("02-mazes-lmapf" ->
+  // <data>/pogema-benchmark/02-mazes-lmapf.yaml).
+  std::filesystem::path path = util::ResolveDataPath(set);
+  if (!std::filesystem::exists(path)) {
+    const auto named = util::DataDir() / "pogema-benchmark" /
+                       (path.has_extension() ? set : set + ".yaml");
+    if (std::filesystem::exists(named)) path = named;
+  }
   if (!std::filesystem::exists(path)) {
     throw std::invalid_argument(fmt::format(
-        "--set: '{}' is neither 'bottleneck' nor an existing benchmark config file", set));
+        "--set: '{}' is neither 'bottleneck' nor a benchmark config (a file, or a name in {})",
+        set, (util::DataDir() / "pogema-benchmark").string()));
   }
   return BenchmarkInstances(path, limit, base);
 }

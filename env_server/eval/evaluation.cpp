@@ -4,7 +4,9 @@
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <exception>
 #include <map>
 #include <mutex>
@@ -20,29 +22,89 @@ class BaselineEpisodePolicy : public EpisodePolicy {
   explicit BaselineEpisodePolicy(std::unique_ptr<Policy> policy) : policy_(std::move(policy)) {}
   void BeginEpisode(const Environment&, uint64_t seed) override { policy_->Reset(seed); }
   void Act(const Environment& env, const StepOutput&, std::span<int32_t> actions) override {
-    const int n = env.num_agents();
-    positions_.resize(n);
-    targets_.resize(n);
-    active_.resize(n);
-    for (int i = 0; i < n; ++i) {
-      positions_[i] = env.position(i);
-      targets_[i] = env.target(i);
-      active_[i] = env.is_active(i) ? 1 : 0;
-    }
-    policy_->Act(PolicyInput{env.grid(), positions_, targets_, active_}, actions);
+    policy_->Act(view_.Read(env), actions);
   }
 
  private:
   std::unique_ptr<Policy> policy_;
-  std::vector<Pos> positions_, targets_;
-  std::vector<uint8_t> active_;
+  PolicyView view_;
 };
 
 std::string Cell(const MeanCi& m, int precision) {
   return fmt::format("{:.{}f} ± {:.{}f}", m.mean, precision, m.ci95, precision);
 }
 
+// POGEMA's padded map seen from the unpadded one: the map's obstacles inside, a ring of
+// obstacles one cell outside it, free cells beyond (empty_outside).
+bool PogemaObstacle(const Grid& grid, Pos p) {
+  if (grid.InBounds(p)) return grid.IsObstacle(p);
+  return p.r >= -1 && p.r <= grid.rows() && p.c >= -1 && p.c <= grid.cols();
+}
+
 }  // namespace
+
+void WrapperMetricsTracker::Begin(const Environment& env) {
+  previous_ = env.positions();
+  a_collisions_ = o_collisions_ = 0;
+  density_sum_ = 0.0;
+  density_steps_ = 0;
+  AddDensity(env);
+}
+
+void WrapperMetricsTracker::Record(const Environment& env, std::span<const int32_t> actions) {
+  const int n = env.num_agents();
+  for (int i = 0; i < n; ++i) {
+    const Pos now = env.position(i);
+    // An agent that finished this step moved; one finished before acts no more.
+    if (actions[size_t(i)] != 0 && now == previous_[size_t(i)]) {
+      if (PogemaObstacle(env.grid(), Move(now, actions[size_t(i)]))) {
+        ++o_collisions_;
+      } else {
+        ++a_collisions_;
+      }
+    }
+    previous_[size_t(i)] = now;
+  }
+  AddDensity(env);
+}
+
+void WrapperMetricsTracker::AddDensity(const Environment& env) {
+  const Grid& grid = env.grid();
+  const int n = env.num_agents(), r = env.obs_radius();
+  occupancy_.assign(size_t(grid.size()), 0);
+  for (int i = 0; i < n; ++i) {
+    if (env.is_active(i)) ++occupancy_[size_t(grid.Index(env.position(i)))];
+  }
+  double sum = 0.0;
+  int counted = 0;
+  for (int i = 0; i < n; ++i) {
+    if (!env.is_active(i)) continue;
+    const Pos p = env.position(i);
+    int agents = 0, free = 0;
+    for (int dr = -r; dr <= r; ++dr) {
+      for (int dc = -r; dc <= r; ++dc) {
+        const Pos q{p.r + dr, p.c + dc};
+        if (PogemaObstacle(grid, q)) continue;
+        ++free;
+        if (grid.InBounds(q)) agents += occupancy_[size_t(grid.Index(q))];
+      }
+    }
+    sum += double(agents) / double(std::max(1, free));
+    ++counted;
+  }
+  if (counted > 0) {
+    density_sum_ += sum / counted;
+    ++density_steps_;
+  }
+}
+
+WrapperMetrics WrapperMetricsTracker::result() const {
+  WrapperMetrics m;
+  m.a_collisions = a_collisions_;
+  m.o_collisions = o_collisions_;
+  m.avg_agents_density = density_steps_ > 0 ? density_sum_ / double(density_steps_) : 0.0;
+  return m;
+}
 
 EpisodePolicyFactory BaselinePolicyFactory(const std::string& name) {
   MakePolicy(name);  // validates the name now, not inside a worker thread
@@ -90,18 +152,28 @@ std::vector<EpisodeResult> RunEvaluation(std::span<const EvalInstance> instances
         Environment env(instance.grid, config);
         EnvBuffers buffers(env.num_agents(), env.obs_radius());
         const StepOutput out = buffers.view();
-        env.Reset(seed, out);
-        policy->BeginEpisode(env, seed);
+        using Clock = std::chrono::steady_clock;
+        WrapperMetricsTracker wrapper;
+        double runtime = 0.0;
+        auto begin = [&]() {
+          env.Reset(seed, out);
+          const auto t0 = Clock::now();
+          policy->BeginEpisode(env, seed);
+          runtime = std::chrono::duration<double>(Clock::now() - t0).count();
+          wrapper.Begin(env);
+        };
+        begin();
         actions.assign(size_t(env.num_agents()), 0);
         while (!env.done()) {
+          const auto t0 = Clock::now();
           policy->Act(env, out, actions);
+          runtime += std::chrono::duration<double>(Clock::now() - t0).count();
           env.Step(actions, out);
-          if (policy->RestartEpisode()) {
-            env.Reset(seed, out);
-            policy->BeginEpisode(env, seed);
-          }
+          wrapper.Record(env, actions);
+          if (policy->RestartEpisode()) begin();
         }
-        results[job] = EpisodeResult{inst, seed, env.metrics()};
+        results[job] = EpisodeResult{inst, seed, env.metrics(), wrapper.result()};
+        results[job].wrapper.runtime = runtime;
       }
     } catch (...) {
       std::lock_guard lock(error_mu);
@@ -139,8 +211,9 @@ std::vector<GroupResult> Summarize(std::span<const EvalInstance> instances,
   std::vector<GroupResult> out;
   for (const auto& name : order) {
     const auto& eps = by_group[name];
-    std::vector<double> isr, csr, soc, makespan, tp;
+    std::vector<double> isr, csr, soc, makespan, tp, runtime;
     for (const EpisodeResult* e : eps) {
+      runtime.push_back(e->wrapper.runtime);
       isr.push_back(e->metrics.isr);
       csr.push_back(e->metrics.csr);
       soc.push_back(double(e->metrics.soc));
@@ -148,7 +221,8 @@ std::vector<GroupResult> Summarize(std::span<const EvalInstance> instances,
       tp.push_back(e->metrics.avg_throughput);
     }
     out.push_back(GroupResult{name, x_of[name], int(eps.size()), MeanWithCi(isr), MeanWithCi(csr),
-                              MeanWithCi(soc), MeanWithCi(makespan), MeanWithCi(tp)});
+                              MeanWithCi(soc), MeanWithCi(makespan), MeanWithCi(tp),
+                              MeanWithCi(runtime)});
   }
   return out;
 }

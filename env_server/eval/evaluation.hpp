@@ -28,6 +28,10 @@ struct EvalInstance {
   // Run once with config.seed (instances whose starts were drawn for that seed) instead of once
   // per evaluation seed.
   bool fixed_seed = false;
+  // Benchmark instances: the map's name and the config's grid_search keys in file order (of
+  // "map_name", "num_agents", "seed"), the instance's key in the published results.
+  std::string map_name;
+  std::vector<std::string> grid_search;
 };
 
 // Acts in one environment, one episode at a time. Implementations: the baseline policies here,
@@ -49,10 +53,45 @@ using EpisodePolicyFactory = std::function<std::unique_ptr<EpisodePolicy>()>;
 // A baseline of env/policies.hpp ("shortest-path", "random") as an EpisodePolicy factory.
 EpisodePolicyFactory BaselinePolicyFactory(const std::string& name);
 
+// What pogema-benchmark's wrappers add to an episode's metrics (pogema-benchmark
+// algorithms/create_env.py CollisionsMetricWrapper, POGEMA 1.3 AgentsDensityWrapper and
+// RuntimeMetricWrapper).
+struct WrapperMetrics {
+  // Move actions (not 0) after which the agent stood where it was: into an obstacle (the map's
+  // edge included) or, otherwise, blocked by agents. Episode totals over agents and steps.
+  int64_t a_collisions = 0;
+  int64_t o_collisions = 0;
+  // Per step, the mean over agents of (agents in its window, itself included) / (cells of its
+  // window that are not obstacles), averaged over the reset and every step.
+  double avg_agents_density = 0.0;
+  // Seconds spent choosing actions (BeginEpisode and every Act) in the episode.
+  double runtime = 0.0;
+};
+
 struct EpisodeResult {
   size_t instance = 0;  // index into the instance list
   uint64_t seed = 0;
   EpisodeMetrics metrics;
+  WrapperMetrics wrapper;
+};
+
+// Counts POGEMA's wrapper metrics step by step (collisions and density; runtime is timed by
+// RunEvaluation).
+class WrapperMetricsTracker {
+ public:
+  // After Reset: the starting positions.
+  void Begin(const Environment& env);
+  // After Step(actions).
+  void Record(const Environment& env, std::span<const int32_t> actions);
+  WrapperMetrics result() const;
+
+ private:
+  void AddDensity(const Environment& env);
+  std::vector<Pos> previous_;
+  std::vector<int32_t> occupancy_;  // (cells) agents standing there, active ones
+  int64_t a_collisions_ = 0, o_collisions_ = 0;
+  double density_sum_ = 0.0;
+  int64_t density_steps_ = 0;
 };
 
 struct GroupResult {
@@ -60,6 +99,7 @@ struct GroupResult {
   double x = 0.0;
   int episodes = 0;
   MeanCi isr, csr, soc, makespan, throughput;
+  MeanCi runtime;  // seconds of action choice per episode
 };
 
 struct EvalOptions {

@@ -2,6 +2,7 @@
 add_library(srmt_map STATIC
   grid.cpp
   distance.cpp
+  penalty_map.cpp
   text_file.cpp
   movingai.cpp
   yaml_doc.cpp

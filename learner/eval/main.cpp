@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "env_server/env/policies.hpp"
 #include "env_server/render/metric_plot.hpp"
 #include "learner/eval/decentralised_eval.hpp"
 #include "learner/eval/policy_eval.hpp"
@@ -27,8 +28,8 @@ int main(int argc, char** argv) {
   std::string csv, json, plot_dir;
   auto* ckpt = app.add_option("--checkpoint", o.checkpoint, "SRMT weights (safetensors)")
                    ->check(CLI::ExistingFile);
-  app.add_option("--policy", o.baseline, "a baseline instead: shortest-path or random")
-      ->check(CLI::IsMember({"shortest-path", "random"}))
+  app.add_option("--policy", o.baseline, "a baseline instead: shortest-path, random, pibt or follower-planner")
+      ->check(CLI::IsMember(srmt::env::BaselinePolicyNames()))
       ->excludes(ckpt);
   app.add_option("--set", o.set, "'bottleneck' or a pogema-benchmark config yaml");
   app.add_option("--lengths", o.lengths, "Bottleneck corridor lengths (default 3..50, 100..1000)")

@@ -6,6 +6,8 @@ add_executable(test_env
   config_test.cpp
   pool_test.cpp
   rng_test.cpp
+  pibt_test.cpp
+  follower_planner_test.cpp
 )
 target_link_libraries(test_env PRIVATE srmt_env_core GTest::gtest_main srmt_warnings)
 gtest_discover_tests(test_env PROPERTIES LABELS unit)

@@ -1,0 +1,237 @@
+// The LMAPF suite runner and its reports.
+#include "env_server/benchmark/lmapf_suite.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <array>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+#include "env_server/eval/eval_sets.hpp"
+#include "env_server/eval/stats.hpp"
+#include "env_server/render/radar_chart.hpp"
+
+namespace srmt::env {
+namespace {
+
+// The methods the benchmark publishes, in build_web_plot.py's order.
+const std::vector<std::string> kPublished = {"RHCR", "Follower", "MATS-LP", "IQL",       "VDN",
+                                             "QMIX", "QPLEX",    "MAMBA",   "ASwitcher", "LSwitcher"};
+
+void WriteFile(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error(fmt::format("cannot write '{}'", path.string()));
+  out << text;
+  if (!out) throw std::runtime_error(fmt::format("write to '{}' failed", path.string()));
+}
+
+std::filesystem::path PublishedFolder(const std::filesystem::path& data_dir, const LmapfSet& set) {
+  return data_dir / "pogema-benchmark" / "results-lmapf" / set.id;
+}
+
+// Published and ours, every set that has any.
+SuiteResults LoadSuite(const std::filesystem::path& data_dir, const std::filesystem::path& out_dir,
+                       std::vector<std::string>& ours) {
+  SuiteResults suite;
+  ours.clear();
+  for (const LmapfSet& set : LmapfSets()) {
+    const auto published = PublishedFolder(data_dir, set);
+    if (std::filesystem::is_directory(published)) suite[set.id] = LoadSetResults(published);
+    const auto mine = out_dir / set.id;
+    if (!std::filesystem::is_directory(mine)) continue;
+    for (auto& [method, results] : LoadSetResults(mine)) {
+      if (std::find(kPublished.begin(), kPublished.end(), method) != kPublished.end()) continue;
+      if (std::find(ours.begin(), ours.end(), method) == ours.end()) ours.push_back(method);
+      suite[set.id][method] = std::move(results);
+    }
+  }
+  std::sort(ours.begin(), ours.end());
+  return suite;
+}
+
+std::string SixMetricsJson(const SixMetrics& m) {
+  nlohmann::ordered_json doc;
+  for (const auto& name : SixMetricNames()) {
+    nlohmann::ordered_json e;
+    e["compared"] = m.compared.count(name) ? m.compared.at(name) : std::vector<std::string>{};
+    e["instances"] = m.instances.count(name) ? m.instances.at(name) : 0;
+    e["value"] = nlohmann::ordered_json::object();
+    if (m.value.count(name)) {
+      for (const auto& [method, v] : m.value.at(name)) e["value"][method] = v;
+    }
+    doc[name] = std::move(e);
+  }
+  return doc.dump(2) + "\n";
+}
+
+SixMetrics Summarize(const std::filesystem::path& data_dir, const std::filesystem::path& out_dir,
+                     std::ostream& os) {
+  std::vector<std::string> ours;
+  const SuiteResults suite = LoadSuite(data_dir, out_dir, ours);
+  std::vector<std::string> methods = ours;
+  methods.insert(methods.end(), kPublished.begin(), kPublished.end());
+  const SixMetrics metrics = ComputeSixMetrics(suite, methods);
+  std::ostringstream table;
+  fmt::print(table, "Six metrics (x100; pogema-benchmark raw_data_LMAPF/build_web_plot.py rules)\n");
+  PrintSixMetrics(table, metrics, methods);
+  os << table.str();
+  std::filesystem::create_directories(out_dir);
+  WriteFile(out_dir / "six-metrics.txt", table.str());
+  WriteFile(out_dir / "six-metrics.json", SixMetricsJson(metrics));
+  const std::vector<std::string> dashed = {"RHCR"};
+  WriteFile(out_dir / "six-metrics.svg",
+            RenderRadarChart(SixMetricNames(), methods, metrics.value,
+                             "POGEMA benchmark, LMAPF: six metrics (x100)", dashed));
+  return metrics;
+}
+
+// Per agent count: our mean with its CI over instances and each published method's mean on the
+// same instances; then the same for runtime per episode.
+std::string SetTables(const LmapfSet& set, const std::string& method,
+                      const std::vector<InstanceResult>& mine, const SetResults& published) {
+  std::vector<std::string> methods = {method};
+  for (const auto& p : kPublished) {
+    if (published.count(p)) methods.push_back(p);
+  }
+  SetResults all = published;
+  all[method] = mine;
+  // Methods missing some of our instances (MATS-LP on part of Warehouse and MovingAI) are
+  // compared on the instances they have: each column is joined with ours alone.
+  const char* metric = set.one_shot ? "ep_length" : "avg_throughput";
+  std::string out;
+  for (const char* what : {metric, "runtime"}) {
+    out += fmt::format("\n{} ({}), {} per episode: {} mean ± 95% CI over instances; others: mean "
+                       "on the same instances\n",
+                       set.title, set.config, what, method);
+    out += fmt::format("{:>6} {:>5}", "agents", "n");
+    for (const auto& m : methods) out += fmt::format(" {:>15}", m);
+    out += "\n";
+    std::map<int64_t, std::vector<double>> ours;
+    std::vector<int64_t> counts;
+    for (const auto& r : mine) {
+      const int64_t n = r.num_agents.value_or(1);
+      if (!ours.count(n)) counts.push_back(n);
+      ours[n].push_back(r.Metric(what));
+    }
+    for (int64_t n : counts) {
+      const MeanCi m = MeanWithCi(ours[n]);
+      out += fmt::format("{:>6} {:>5} {:>15}", n, m.n,
+                         m.n >= 2 ? fmt::format("{:.3f} ± {:.3f}", m.mean, m.ci95)
+                                  : fmt::format("{:.3f}", m.mean));
+      for (size_t k = 1; k < methods.size(); ++k) {
+        const std::vector<std::string> pair = {method, methods[k]};
+        double sum = 0.0;
+        int used = 0;
+        for (const auto& row : JoinInstances(all, pair)) {
+          if (row[0]->num_agents.value_or(1) != n) continue;
+          sum += row[1]->Metric(what);
+          ++used;
+        }
+        out += used > 0 ? fmt::format(" {:>15.3f}", sum / used) : fmt::format(" {:>15}", "-");
+      }
+      out += "\n";
+    }
+  }
+  // Ours only: collisions and density as POGEMA's wrappers count them.
+  out += fmt::format("{}: {} per episode, mean over instances\n{:>6} {:>12} {:>12} {:>14}\n", set.title,
+                     method, "agents", "a_collisions", "o_collisions", "agents_density");
+  std::map<int64_t, std::array<double, 4>> sums;
+  std::vector<int64_t> counts;
+  for (const auto& r : mine) {
+    const int64_t n = r.num_agents.value_or(1);
+    if (!sums.count(n)) counts.push_back(n);
+    auto& s = sums[n];
+    s[0] += r.Metric("a_collisions");
+    s[1] += r.Metric("o_collisions");
+    s[2] += r.Metric("avg_agents_density");
+    s[3] += 1;
+  }
+  for (int64_t n : counts) {
+    const auto& s = sums[n];
+    out += fmt::format("{:>6} {:>12.1f} {:>12.1f} {:>14.4f}\n", n, s[0] / s[3], s[1] / s[3],
+                       s[2] / s[3]);
+  }
+  return out;
+}
+
+}  // namespace
+
+const std::vector<LmapfSet>& LmapfSets() {
+  static const std::vector<LmapfSet> sets = {
+      {"01-random", "01-random-lmapf.yaml", "Random", false},
+      {"02-mazes", "02-mazes-lmapf.yaml", "Mazes", false},
+      {"03-warehouse", "03-warehouse-lmapf.yaml", "Warehouse", false},
+      {"04-movingai", "04-movingai-lmapf.yaml", "MovingAI", false},
+      {"05-puzzles", "05-puzzles-lmapf.yaml", "Puzzles", false},
+      {"06-pathfinding", "06-pathfinding-mapf.yaml", "Pathfinding", true},
+  };
+  return sets;
+}
+
+const LmapfSet& FindLmapfSet(const std::string& name) {
+  std::string lower;
+  for (char c : name) lower.push_back(char(std::tolower(static_cast<unsigned char>(c))));
+  for (const LmapfSet& s : LmapfSets()) {
+    std::string title;
+    for (char c : s.title) title.push_back(char(std::tolower(static_cast<unsigned char>(c))));
+    if (name == s.id || lower == title || lower == s.id.substr(3)) return s;
+  }
+  std::vector<std::string> names;
+  for (const LmapfSet& s : LmapfSets()) names.push_back(s.id.substr(3));
+  throw std::invalid_argument(
+      fmt::format("unknown LMAPF set '{}' (expected one of {})", name, fmt::join(names, ", ")));
+}
+
+SixMetrics RunLmapfSuite(const LmapfSuiteOptions& options, const EpisodePolicyFactory& factory,
+                         const std::function<void(EvalInstance&)>& adjust, std::ostream& os) {
+  if (options.method.empty()) throw std::invalid_argument("the suite needs a method name");
+  if (std::find(kPublished.begin(), kPublished.end(), options.method) != kPublished.end()) {
+    throw std::invalid_argument(fmt::format(
+        "method name '{}' is one of the published methods; choose another", options.method));
+  }
+  std::vector<const LmapfSet*> sets;
+  if (options.sets.empty()) {
+    for (const LmapfSet& s : LmapfSets()) sets.push_back(&s);
+  } else {
+    for (const auto& name : options.sets) sets.push_back(&FindLmapfSet(name));
+  }
+  std::string tables;
+  for (const LmapfSet* set : sets) {
+    const auto config = options.data_dir / "pogema-benchmark" / set->config;
+    std::vector<EvalInstance> instances = BenchmarkInstances(config, options.limit);
+    if (adjust) {
+      for (auto& inst : instances) adjust(inst);
+    }
+    EvalOptions eval;
+    eval.num_seeds = 1;
+    eval.num_threads = options.num_threads;
+    const auto episodes = RunEvaluation(instances, factory, eval);
+    const auto mine = ToInstanceResults(instances, episodes, options.method, set->one_shot);
+    const auto folder = options.out_dir / set->id;
+    std::filesystem::create_directories(folder);
+    WriteFile(folder / (options.method + ".json"), ResultsToJson(mine) + "\n");
+    SetResults published;
+    if (std::filesystem::is_directory(PublishedFolder(options.data_dir, *set))) {
+      published = LoadSetResults(PublishedFolder(options.data_dir, *set));
+    }
+    const std::string t = SetTables(*set, options.method, mine, published);
+    os << t << std::flush;
+    tables += t;
+  }
+  WriteFile(options.out_dir / fmt::format("tables-{}.txt", options.method), tables);
+  os << "\n";
+  return Summarize(options.data_dir, options.out_dir, os);
+}
+
+SixMetrics SummarizeLmapfResults(const std::filesystem::path& data_dir,
+                                 const std::filesystem::path& out_dir, std::ostream& os) {
+  return Summarize(data_dir, out_dir, os);
+}
+
+}  // namespace srmt::env

@@ -1,0 +1,3 @@
+add_executable(test_benchmark six_metrics_test.cpp)
+target_link_libraries(test_benchmark PRIVATE srmt_benchmark GTest::gtest_main srmt_warnings)
+gtest_discover_tests(test_benchmark PROPERTIES LABELS unit)
