@@ -24,6 +24,10 @@ env::EnvConfig EnvConfigFrom(const config::EnvConfig& c) {
   e.reward_type = env::ParseRewardType(c.reward, "env.reward");
   e.max_episode_steps = int(c.max_episode_steps);
   e.num_agents = int(c.num_agents);
+  e.path_planner = env::ParsePathPlanner(c.path_planner, "env.path_planner");
+  e.follower.static_cost = c.follower_static_cost;
+  e.follower.dynamic_cost = c.follower_dynamic_cost;
+  e.follower.reset_dynamic_cost = c.follower_reset_dynamic_cost;
   return e;
 }
 

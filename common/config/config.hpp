@@ -92,6 +92,12 @@ struct EnvConfig {
   // sparse | dense | directional | directional_negative | moving_negative | lifelong_path
   std::string reward = "sparse";
   int64_t max_episode_steps = 512;
+  // The path channel and path rewards: shortest (BFS) or follower (SRMT-FlwrPlan: Follower's
+  // planner with its three switches).
+  std::string path_planner = "shortest";
+  bool follower_static_cost = true;
+  bool follower_dynamic_cost = true;
+  bool follower_reset_dynamic_cost = true;
 
   friend bool operator==(const EnvConfig&, const EnvConfig&) = default;
 };

@@ -134,6 +134,10 @@ void VisitFields(EnvConfig& c, V&& v) {
     OneOf({"sparse", "dense", "directional", "directional_negative", "moving_negative",
            "lifelong_path"}));
   v("max_episode_steps", c.max_episode_steps, Positive<int64_t>());
+  v("path_planner", c.path_planner, OneOf({"shortest", "follower"}));
+  v("follower_static_cost", c.follower_static_cost, AnyValue<bool>());
+  v("follower_dynamic_cost", c.follower_dynamic_cost, AnyValue<bool>());
+  v("follower_reset_dynamic_cost", c.follower_reset_dynamic_cost, AnyValue<bool>());
 }
 
 template <typename V>

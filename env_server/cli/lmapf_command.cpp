@@ -13,12 +13,6 @@ void AddLmapfSuiteOptions(CLI::App& cmd, LmapfSuiteOptions& o) {
   cmd.add_option("--sets", o.sets,
                  "sets to run: random, mazes, warehouse, movingai, puzzles, pathfinding (default all)")
       ->delimiter(',');
-  cmd.add_option("--limit", o.limit, "at most this many instances per agent count (0: all)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  cmd.add_option("--threads", o.num_threads, "evaluation threads")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
   cmd.add_option("--out", o.out_dir,
                  "results folder: <set>/<name>.json per set (the published layout), tables, "
                  "six-metrics.{txt,json,svg} over every method in it")
@@ -42,6 +36,12 @@ void AddLmapfCommand(CLI::App& app) {
   cmd->add_flag("--summarize", args->summarize,
                 "run nothing: the six metrics of the results already in --out");
   AddLmapfSuiteOptions(*cmd, args->suite);
+  cmd->add_option("--limit", args->suite.limit, "at most this many instances per agent count (0: all)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--threads", args->suite.num_threads, "evaluation threads")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   cmd->callback([args]() {
     LmapfSuiteOptions o = args->suite;
     o.data_dir = util::DataDir();

@@ -8,7 +8,7 @@
 
 namespace srmt::env {
 
-// The suite's flags (--sets, --limit, --threads, --out, --name), shared with srmt_eval.
+// The suite's own flags (--sets, --out, --name), shared with srmt_eval.
 void AddLmapfSuiteOptions(CLI::App& cmd, LmapfSuiteOptions& options);
 
 void AddLmapfCommand(CLI::App& app);

@@ -49,6 +49,11 @@ constexpr std::array<std::pair<std::string_view, RewardType>, 6> kRewardNames{{
     {"lifelong_path", RewardType::kLifelongPath},
 }};
 
+constexpr std::array<std::pair<std::string_view, PathPlanner>, 2> kPlannerNames{{
+    {"shortest", PathPlanner::kShortest},
+    {"follower", PathPlanner::kFollower},
+}};
+
 template <typename E, size_t N>
 std::string_view NameOf(E v, const std::array<std::pair<std::string_view, E>, N>& names) {
   for (const auto& [name, e] : names) {
@@ -86,6 +91,10 @@ std::string_view ToString(CollisionSystem v) { return NameOf(v, kCollisionNames)
 std::string_view ToString(OnTarget v) { return NameOf(v, kOnTargetNames); }
 std::string_view ToString(ObservationType v) { return NameOf(v, kObservationNames); }
 std::string_view ToString(RewardType v) { return NameOf(v, kRewardNames); }
+PathPlanner ParsePathPlanner(std::string_view value, std::string_view key) {
+  return ParseEnum(value, key, kPlannerNames);
+}
+std::string_view ToString(PathPlanner v) { return NameOf(v, kPlannerNames); }
 
 int EnvConfig::ResolvedNumAgents() const {
   if (num_agents > 0) return num_agents;

@@ -27,6 +27,18 @@ enum class RewardType {
   kLifelongPath
 };
 
+// Which planner draws the SRMT observation's path channel and judges the path rewards:
+// shortest paths (BFS, the reference) or Follower's planner (SRMT-FlwrPlan).
+enum class PathPlanner { kShortest, kFollower };
+
+// Follower's planner switches (all on in Follower; learn-to-follow's ablations turn them off).
+struct FollowerPlannerOptions {
+  bool static_cost = true;         // step cost = the cell's PenaltyMap value (else 1)
+  bool dynamic_cost = true;        // plus the count of agents seen in the cell
+  bool reset_dynamic_cost = true;  // counts start again from 0 on a new goal
+  friend bool operator==(const FollowerPlannerOptions&, const FollowerPlannerOptions&) = default;
+};
+
 // Parse POGEMA's spellings ("priority", "block_both", "soft", ...); throw std::invalid_argument
 // naming `key` and the bad value.
 CollisionSystem ParseCollisionSystem(std::string_view value,
@@ -35,10 +47,12 @@ OnTarget ParseOnTarget(std::string_view value, std::string_view key = "on_target
 ObservationType ParseObservationType(std::string_view value,
                                      std::string_view key = "observation_type");
 RewardType ParseRewardType(std::string_view value, std::string_view key = "reward_type");
+PathPlanner ParsePathPlanner(std::string_view value, std::string_view key = "path_planner");
 std::string_view ToString(CollisionSystem v);
 std::string_view ToString(OnTarget v);
 std::string_view ToString(ObservationType v);
 std::string_view ToString(RewardType v);
+std::string_view ToString(PathPlanner v);
 
 struct EnvConfig {
   int obs_radius = 5;
@@ -57,6 +71,10 @@ struct EnvConfig {
   std::vector<std::vector<Pos>> targets_xy;
   ObservationType observation_type = ObservationType::kDefault;
   RewardType reward_type = RewardType::kSparse;
+  // kFollower: the path channel is Follower's planned path (from the agent's own cell until it
+  // leaves the window) and a path reward is paid for reaching the previous step's next path cell.
+  PathPlanner path_planner = PathPlanner::kShortest;
+  FollowerPlannerOptions follower;
 
   int window() const { return 2 * obs_radius + 1; }
   // Agents after inference (see num_agents).

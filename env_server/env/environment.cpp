@@ -87,8 +87,9 @@ Environment::Environment(Grid grid, EnvConfig config, DistanceCache* cache)
       components_(grid_),
       resolver_(config_.collision_system, padded_.size(), config_.num_agents),
       num_agents_(config_.num_agents),
-      needs_fields_(config_.observation_type == ObservationType::kSrmt ||
-                    RewardNeedsPath(config_.reward_type)) {
+      needs_fields_(config_.path_planner == PathPlanner::kShortest &&
+                    (config_.observation_type == ObservationType::kSrmt ||
+                     RewardNeedsPath(config_.reward_type))) {
   const size_t n = size_t(num_agents_);
   positions_.assign(n, 0);
   targets_.assign(n, -1);
@@ -102,6 +103,9 @@ Environment::Environment(Grid grid, EnvConfig config, DistanceCache* cache)
   target_marks_.assign(size_t(padded_.size()), 0.0f);
   target_counts_.assign(size_t(padded_.size()), 0);
   goal_sequences_.assign(n, {});
+  if (config_.path_planner == PathPlanner::kFollower && config_.follower.static_cost) {
+    penalties_ = PenaltyMapCache::Global().Get(grid_);
+  }
 }
 
 std::vector<Pos> Environment::positions() const {
@@ -194,6 +198,29 @@ void Environment::PlaceAgents() {
     targets_[i] = -1;
     SetTarget(int(i), goal_sequences_[i][0]);
   }
+  if (config_.path_planner == PathPlanner::kFollower) {
+    planners_.clear();
+    planners_.reserve(n);
+    for (size_t i = 0; i < n; ++i) planners_.emplace_back(grid_, penalties_, config_.follower);
+    planned_next_.assign(n, -1);
+    UpdatePlanners();
+  }
+}
+
+void Environment::UpdatePlanners() {
+  occupant_.assign(size_t(grid_.size()), -1);
+  for (int i = 0; i < num_agents_; ++i) {
+    if (active_[size_t(i)]) occupant_[size_t(padded_.inner(positions_[size_t(i)]))] = i;
+  }
+  for (int i = 0; i < num_agents_; ++i) {
+    const size_t k = size_t(i);
+    if (!active_[k]) continue;
+    const Pos p = position(i), g = target(i);
+    if (p == g) continue;  // Follower leaves an agent on its goal alone
+    SeenAgents(grid_, occupant_, p, i, config_.obs_radius, seen_);
+    planners_[k].Update(grid_, p, g, seen_);
+    planned_next_[k] = planners_[k].next_cell();
+  }
 }
 
 void Environment::Reset(const StepOutput& out) { Reset(config_.seed, out); }
@@ -243,13 +270,17 @@ void Environment::Step(std::span<const int32_t> actions, const StepOutput& out) 
 
   // Shaping, judged against the goal the agent had when it chose its action.
   const bool path_reward = RewardNeedsPath(config_.reward_type);
+  const bool follower = config_.path_planner == PathPlanner::kFollower;
   for (size_t i = 0; i < n; ++i) {
     if (!active_[i]) {
       out.rewards[i] = 0.0f;
       continue;
     }
     bool followed = false;
-    if (path_reward) {
+    if (path_reward && follower) {
+      // Follower's subgoal: the next cell of the path planned at the previous step.
+      followed = planned_next_[i] >= 0 && padded_.inner(positions_[i]) == planned_next_[i];
+    } else if (path_reward) {
       const DistanceField& f = Field(int(i));
       const int32_t before = f.AtIndex(padded_.inner(prev_positions_[i]));
       const int32_t after = f.AtIndex(padded_.inner(positions_[i]));
@@ -287,6 +318,8 @@ void Environment::Step(std::span<const int32_t> actions, const StepOutput& out) 
       }
       break;
   }
+
+  if (follower) UpdatePlanners();
 
   const bool truncated = elapsed_steps_ >= config_.max_episode_steps;
   bool all_terminated = true;
@@ -335,6 +368,18 @@ void Environment::WriteObservations(const StepOutput& out) {
     // The planned path, start to goal, drawn +1 until it leaves the window; nothing on the goal
     // itself (the Follower planner returns an empty path there).
     if (pos == target) continue;
+    if (config_.path_planner == PathPlanner::kFollower) {
+      // Follower's path from the own cell on, until it leaves the window.
+      const int pr = pos / cols, pc = pos % cols;
+      for (int32_t cell : planners_[size_t(i)].path()) {
+        const Pos q = grid_.At(cell);
+        // padded (q.r + r, q.c + r) in the window whose corner is padded (pr - r, pc - r)
+        const int wr = q.r + r - (pr - r), wc = q.c + r - (pc - r);
+        if (wr < 0 || wr >= m || wc < 0 || wc >= m) break;
+        ch_obstacles[size_t(wr) * m + size_t(wc)] = 1.0f;
+      }
+      continue;
+    }
     const DistanceField& f = Field(i);
     const int32_t* dist = f.values().data();
     int cur = pos;

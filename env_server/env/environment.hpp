@@ -10,6 +10,7 @@
 
 #include "env_server/env/collision.hpp"
 #include "env_server/env/env_config.hpp"
+#include "env_server/env/follower_planner.hpp"
 #include "env_server/env/metrics.hpp"
 #include "env_server/env/padded_map.hpp"
 #include "env_server/map/components.hpp"
@@ -75,6 +76,8 @@ class Environment {
   std::vector<Pos> targets() const;
   // Distance-to-current-goal field of an agent (fetched from the cache on demand).
   std::shared_ptr<const DistanceField> goal_field(int agent);
+  // SRMT-FlwrPlan: agent's Follower planner (path_planner follower only).
+  const FollowerPlanner& follower_planner(int agent) const { return planners_[size_t(agent)]; }
   // Episode metrics; final once done().
   const EpisodeMetrics& metrics() const { return metrics_.result(); }
 
@@ -84,6 +87,7 @@ class Environment {
   int NextTarget(int agent);
   const DistanceField& Field(int agent);
   void WriteObservations(const StepOutput& out);
+  void UpdatePlanners();
   void CheckOutput(const StepOutput& out) const;
 
   Grid grid_;
@@ -113,6 +117,12 @@ class Environment {
   std::vector<int16_t> target_counts_;                // padded map: how many agents target the cell
   std::vector<std::vector<int32_t>> goal_sequences_;  // (A) padded goals, per episode
   MetricsTracker metrics_;
+  // path_planner follower
+  std::shared_ptr<const PenaltyMap> penalties_;
+  std::vector<FollowerPlanner> planners_;  // (A)
+  std::vector<int32_t> planned_next_;      // (A) unpadded cell of the path's next step, or -1
+  std::vector<int32_t> occupant_;          // unpadded map: active agent standing there, or -1
+  std::vector<int32_t> seen_;
 };
 
 }  // namespace srmt::env

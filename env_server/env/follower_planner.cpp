@@ -31,16 +31,15 @@ struct Greater {
 
 }  // namespace
 
-FollowerPlanner::FollowerPlanner(const Grid* grid, std::shared_ptr<const PenaltyMap> penalties,
+FollowerPlanner::FollowerPlanner(const Grid& grid, std::shared_ptr<const PenaltyMap> penalties,
                                  FollowerPlannerOptions options)
-    : grid_(grid),
-      penalties_(std::move(penalties)),
+    : penalties_(std::move(penalties)),
       options_(options),
-      occupations_(size_t(grid->size()), 0.0f),
-      h_(size_t(grid->size()), kInf),
-      g_(size_t(grid->size()), kInf),
-      parent_(size_t(grid->size()), -1),
-      stamp_(size_t(grid->size()), 0) {
+      occupations_(size_t(grid.size()), 0.0f),
+      h_(size_t(grid.size()), kInf),
+      g_(size_t(grid.size()), kInf),
+      parent_(size_t(grid.size()), -1),
+      stamp_(size_t(grid.size()), 0) {
   SRMT_CHECK(!options_.static_cost || penalties_ != nullptr);
 }
 
@@ -50,8 +49,7 @@ float FollowerPlanner::StepCost(int32_t cell) const {
   return cost;
 }
 
-void FollowerPlanner::ComputeHeuristic(int32_t goal) {
-  const Grid& grid = *grid_;
+void FollowerPlanner::ComputeHeuristic(const Grid& grid, int32_t goal) {
   const int cols = grid.cols();
   std::fill(h_.begin(), h_.end(), kInf);
   using Item = std::pair<float, int32_t>;
@@ -76,8 +74,7 @@ void FollowerPlanner::ComputeHeuristic(int32_t goal) {
   }
 }
 
-void FollowerPlanner::Plan(int32_t start, int32_t goal) {
-  const Grid& grid = *grid_;
+void FollowerPlanner::Plan(const Grid& grid, int32_t start, int32_t goal) {
   const int cols = grid.cols();
   path_.clear();
   if (start == goal || h_[size_t(start)] == kInf) return;
@@ -119,16 +116,18 @@ void FollowerPlanner::Plan(int32_t start, int32_t goal) {
   std::reverse(path_.begin(), path_.end());
 }
 
-void FollowerPlanner::Update(Pos position, Pos goal, std::span<const int32_t> seen_agents) {
-  const int32_t here = grid_->Index(position), target = grid_->Index(goal);
+void FollowerPlanner::Update(const Grid& grid, Pos position, Pos goal,
+                             std::span<const int32_t> seen_agents) {
+  SRMT_CHECK_EQ(size_t(grid.size()), occupations_.size());
+  const int32_t here = grid.Index(position), target = grid.Index(goal);
   if (here == target) return;
   if (target != goal_) {
     if (options_.reset_dynamic_cost) std::fill(occupations_.begin(), occupations_.end(), 0.0f);
     goal_ = target;
-    ComputeHeuristic(target);
+    ComputeHeuristic(grid, target);
   }
   for (int32_t c : seen_agents) occupations_[size_t(c)] += 1.0f;
-  Plan(here, target);
+  Plan(grid, here, target);
 }
 
 void SeenAgents(const Grid& grid, std::span<const int32_t> occupant, Pos position, int self,
@@ -160,19 +159,16 @@ FollowerPlannerPolicy::FollowerPlannerPolicy(uint64_t seed, DistanceCache* /*cac
 void FollowerPlannerPolicy::Reset(uint64_t seed) {
   rng_.Seed(DeriveSeed(seed, 0x666c7772));  // "flwr"
   planners_.clear();
-  grid_ = nullptr;
 }
 
 void FollowerPlannerPolicy::Act(const PolicyInput& in, std::span<int32_t> actions) {
   const Grid& grid = in.grid;
   const size_t n = in.positions.size();
-  if (grid_ != &grid || planners_.size() != n || grid_hash_ != grid.Hash()) {
-    grid_ = &grid;
-    grid_hash_ = grid.Hash();
+  if (planners_.size() != n) {  // a new episode (Reset cleared them)
     auto penalties = options_.static_cost ? PenaltyMapCache::Global().Get(grid) : nullptr;
     planners_.clear();
     planners_.reserve(n);
-    for (size_t i = 0; i < n; ++i) planners_.emplace_back(grid_, penalties, options_);
+    for (size_t i = 0; i < n; ++i) planners_.emplace_back(grid, penalties, options_);
   }
   occupant_.assign(size_t(grid.size()), -1);
   for (size_t i = 0; i < n; ++i) {
@@ -184,7 +180,7 @@ void FollowerPlannerPolicy::Act(const PolicyInput& in, std::span<int32_t> action
     if (!in.active[i] || in.positions[i] == in.targets[i]) continue;
     SeenAgents(grid, occupant_, in.positions[i], int(i), in.obs_radius, seen_);
     FollowerPlanner& planner = planners_[i];
-    planner.Update(in.positions[i], in.targets[i], seen_);
+    planner.Update(grid, in.positions[i], in.targets[i], seen_);
     const int32_t next = planner.next_cell();
     actions[i] = next >= 0 ? ActionTowards(grid, in.positions[i], next) : random;
   }

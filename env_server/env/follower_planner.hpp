@@ -8,6 +8,7 @@
 #include <span>
 #include <vector>
 
+#include "env_server/env/env_config.hpp"
 #include "env_server/env/policies.hpp"
 #include "env_server/map/grid.hpp"
 #include "env_server/map/penalty_map.hpp"
@@ -15,25 +16,19 @@
 
 namespace srmt::env {
 
-// The planner's switches (all on in Follower).
-struct FollowerPlannerOptions {
-  bool static_cost = true;         // step cost = the cell's PenaltyMap value (else 1)
-  bool dynamic_cost = true;        // plus the count of agents seen in the cell
-  bool reset_dynamic_cost = true;  // counts start again from 0 on a new goal
-};
-
 // One agent's planner. Cells are row-major indices of the unpadded grid.
 class FollowerPlanner {
  public:
-  // `penalties` may be null when options.static_cost is off.
-  FollowerPlanner(const Grid* grid, std::shared_ptr<const PenaltyMap> penalties,
+  // For maps of `grid`'s size; `penalties` (of that map) may be null when options.static_cost is
+  // off. The map itself is passed to every Update, so the planner holds no reference to it.
+  FollowerPlanner(const Grid& grid, std::shared_ptr<const PenaltyMap> penalties,
                   FollowerPlannerOptions options);
 
   // One step as Follower's wrapper does it: a new goal resets the counts (reset_dynamic_cost)
   // and recomputes the heuristic; every cell in `seen_agents` (cells where the agent sees another
   // agent this step, itself excluded) gains 1; then the path is planned again from scratch.
   // An agent standing on its goal keeps its previous path and counts (Follower skips it).
-  void Update(Pos position, Pos goal, std::span<const int32_t> seen_agents);
+  void Update(const Grid& grid, Pos position, Pos goal, std::span<const int32_t> seen_agents);
 
   // Cells from the agent's own cell to the goal, both included; empty on the goal or when the
   // goal is unreachable.
@@ -50,10 +45,9 @@ class FollowerPlanner {
   float StepCost(int32_t cell) const;
 
  private:
-  void ComputeHeuristic(int32_t goal);
-  void Plan(int32_t start, int32_t goal);
+  void ComputeHeuristic(const Grid& grid, int32_t goal);
+  void Plan(const Grid& grid, int32_t start, int32_t goal);
 
-  const Grid* grid_;
   std::shared_ptr<const PenaltyMap> penalties_;
   FollowerPlannerOptions options_;
   int32_t goal_ = -1;
@@ -81,8 +75,6 @@ class FollowerPlannerPolicy : public Policy {
  private:
   FollowerPlannerOptions options_;
   Rng rng_;
-  const Grid* grid_ = nullptr;
-  uint64_t grid_hash_ = 0;
   std::vector<FollowerPlanner> planners_;
   std::vector<int32_t> occupant_;  // (cells) agent index or -1
   std::vector<int32_t> seen_;

@@ -2,11 +2,11 @@
 # srmt_eval_cmd because env_server's evaluation library owns the name srmt_eval.)
 add_library(srmt_policy_eval STATIC policy_eval.cpp)
 target_include_directories(srmt_policy_eval PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(srmt_policy_eval PUBLIC srmt_actor srmt_model srmt_eval fmt::fmt
+target_link_libraries(srmt_policy_eval PUBLIC srmt_actor srmt_model srmt_eval srmt_benchmark fmt::fmt
                       PRIVATE srmt_warnings)
 add_executable(srmt_eval_cmd main.cpp)
 set_target_properties(srmt_eval_cmd PROPERTIES OUTPUT_NAME srmt_eval)
-target_link_libraries(srmt_eval_cmd PRIVATE srmt_policy_eval srmt_render CLI11::CLI11 srmt_warnings)
+target_link_libraries(srmt_eval_cmd PRIVATE srmt_policy_eval srmt_render srmt_env_cli CLI11::CLI11 srmt_warnings)
 # srmt_eval --decentralised: the env server in process, one srmt_agent process per agent.
 add_library(srmt_decentralised_eval STATIC decentralised_eval.cpp)
 target_include_directories(srmt_decentralised_eval PUBLIC ${PROJECT_SOURCE_DIR})

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <iostream>
 
+#include "common/util/data_dir.hpp"
+#include "env_server/cli/lmapf_command.hpp"
 #include "env_server/env/policies.hpp"
 #include "env_server/render/metric_plot.hpp"
 #include "learner/eval/decentralised_eval.hpp"
@@ -39,6 +41,10 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--threads", o.num_threads, "evaluation threads")->check(CLI::PositiveNumber);
   app.add_flag("--greedy", o.greedy, "argmax actions instead of sampling");
+  app.add_option("--path-planner", o.path_planner,
+                 "checkpoints: the path channel's planner, shortest or follower (SRMT-FlwrPlan)")
+      ->check(CLI::IsMember({"shortest", "follower"}))
+      ->capture_default_str();
   app.add_option("--seed", o.seed, "action-sampling seed");
   app.add_option("--csv", csv, "write the table as CSV");
   app.add_option("--json", json, "write the table as JSON");
@@ -58,8 +64,24 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--agent-binary", d.agent_binary, "--decentralised: the srmt_agent program");
   app.add_flag("--single-row", d.single_row, "--decentralised: agents infer one row each");
+  std::string suite;
+  srmt::env::LmapfSuiteOptions suite_options;
+  suite_options.out_dir = "runs/lmapf";
+  auto* suite_opt =
+      app.add_option("--suite", suite, "'lmapf': the POGEMA benchmark's LMAPF suite instead of --set")
+          ->check(CLI::IsMember({"lmapf"}));
+  auto* suite_group = app.add_option_group("LMAPF suite", "with --suite lmapf");
+  srmt::env::AddLmapfSuiteOptions(*suite_group, suite_options);
+  (void)suite_opt;
   try {
     app.parse(argc, argv);
+    if (!suite.empty()) {
+      if (decentralised) throw std::invalid_argument("--suite runs centralised only");
+      suite_options.data_dir = srmt::util::DataDir();
+      srmt::learner::EvaluateLmapfSuite(o, suite_options, std::cout);
+      fmt::print("wrote {}\n", suite_options.out_dir.string());
+      return 0;
+    }
     std::string served_stats;
     std::vector<srmt::env::GroupResult> groups;
     if (decentralised) {

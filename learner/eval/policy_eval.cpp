@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <filesystem>
 #include <memory>
 #include <stdexcept>
 
@@ -28,13 +29,47 @@ std::vector<env::GroupResult> EvaluateSrmt(const model::ModelConfig& config,
   return env::Summarize(instances, episodes);
 }
 
+env::SixMetrics EvaluateLmapfSuite(const PolicyEvalOptions& options, env::LmapfSuiteOptions suite,
+                                   std::ostream& os) {
+  if (options.checkpoint.empty() && options.baseline.empty()) {
+    throw std::invalid_argument("give --checkpoint W.safetensors or --policy NAME");
+  }
+  suite.num_threads = options.num_threads;
+  suite.limit = options.limit;
+  if (options.checkpoint.empty()) {
+    if (suite.method.empty()) suite.method = options.baseline;
+    return env::RunLmapfSuite(suite, env::BaselinePolicyFactory(options.baseline), {}, os);
+  }
+  if (suite.method.empty()) suite.method = std::filesystem::path(options.checkpoint).stem().string();
+  const auto model = model::LoadCheckpoint<float>(options.checkpoint);
+  const model::ModelConfig config = model.config();
+  if (config.obs_size % 2 != 1) {
+    throw std::invalid_argument(
+        fmt::format("model observation size {} is not odd", config.obs_size));
+  }
+  const env::PathPlanner planner = env::ParsePathPlanner(options.path_planner, "--path-planner");
+  const auto adjust = [&](env::EvalInstance& inst) {
+    inst.config.obs_radius = config.obs_size / 2;
+    inst.config.observation_type = env::ObservationType::kSrmt;
+    inst.config.path_planner = planner;
+  };
+  return env::RunLmapfSuite(
+      suite,
+      actor::SrmtPolicyFactory(config, std::make_shared<const std::vector<float>>(model.params()),
+                               options.greedy, options.seed),
+      adjust, os);
+}
+
 std::vector<env::GroupResult> EvaluatePolicy(const PolicyEvalOptions& options) {
   if (options.checkpoint.empty() && options.baseline.empty()) {
     throw std::invalid_argument("give --checkpoint W.safetensors or --policy shortest-path|random");
   }
   // A checkpoint does not record its training config: its policy sees the SRMT observation.
   env::EnvConfig base;
-  if (!options.checkpoint.empty()) base.observation_type = env::ObservationType::kSrmt;
+  if (!options.checkpoint.empty()) {
+    base.observation_type = env::ObservationType::kSrmt;
+    base.path_planner = env::ParsePathPlanner(options.path_planner, "--path-planner");
+  }
   std::vector<env::EvalInstance> instances;
   if (options.set == "bottleneck") {
     instances = env::BottleneckInstances(

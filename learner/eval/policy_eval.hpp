@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "common/srmt/config.hpp"
+#include "env_server/benchmark/lmapf_suite.hpp"
 #include "env_server/eval/evaluation.hpp"
 
 namespace srmt::learner {
@@ -21,6 +22,9 @@ struct PolicyEvalOptions {
   int num_threads = 2;
   bool greedy = false;  // argmax actions instead of sampling
   uint64_t seed = 0;    // action-sampling seed
+  // Checkpoints: the planner of the SRMT observation's path channel the policy was trained with
+  // ("follower" for SRMT-FlwrPlan; a checkpoint does not record it).
+  std::string path_planner = "shortest";
 };
 
 // The SRMT policy with `params` (the model's layout order) on `instances`, grouped. Every
@@ -30,6 +34,12 @@ std::vector<env::GroupResult> EvaluateSrmt(const model::ModelConfig& config,
                                            std::shared_ptr<const std::vector<float>> params,
                                            std::vector<env::EvalInstance> instances, bool greedy,
                                            uint64_t seed, int num_threads);
+
+// The POGEMA benchmark's LMAPF suite (RunLmapfSuite) with the checkpoint (its observation
+// window, the SRMT observation) or the baseline of `options`; the method is named
+// `suite.method`, else the checkpoint's file stem or the baseline's name.
+env::SixMetrics EvaluateLmapfSuite(const PolicyEvalOptions& options, env::LmapfSuiteOptions suite,
+                                   std::ostream& os);
 
 // Runs the evaluation and returns its groups: a checkpoint through EvaluateSrmt with the SRMT
 // observation, or a baseline.
