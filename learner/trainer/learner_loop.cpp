@@ -129,6 +129,18 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, ChunkSource&
         learner_cfg.experience_size(), per_chunk));
   }
   PpoLearner learner(model_cfg, learner_cfg);
+  if (!options.init_weights.empty() && !options.resume) {
+    const auto init = model::LoadCheckpoint<float>(options.init_weights);
+    const nlohmann::json have = nlohmann::json::parse(init.config().ToJson());
+    const nlohmann::json want = nlohmann::json::parse(model_cfg.ToJson());
+    if (have != want) {
+      throw std::invalid_argument(fmt::format(
+          "--init-weights {}: its model {} is not the config's model {}", options.init_weights,
+          have.dump(), want.dump()));
+    }
+    learner.model().params() = init.params();
+    if (options.progress) *options.progress << "initial weights: " << options.init_weights << "\n";
+  }
 
   LearnerLoopResult result;
   result.model = model_cfg;
@@ -189,11 +201,17 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, ChunkSource&
                            last.loss.loss, last.loss.policy_loss, last.loss.value_loss,
                            last.loss.entropy, last.kl_mean, last.lr);
     }
+    // Lifelong episodes never end with every agent done: their measure is the throughput.
+    const std::string quality =
+        cfg.env.on_target == "restart"
+            ? fmt::format("throughput {:.3f} goals/step",
+                          window.Mean(&env::EpisodeMetrics::avg_throughput))
+            : fmt::format("CSR {:.3f} ISR {:.3f}", window.Mean(&env::EpisodeMetrics::csr),
+                          window.Mean(&env::EpisodeMetrics::isr));
     fmt::print(*options.progress,
-               "[{:>7}] steps {:>11} | {:>8.0f} agent-steps/s | ETA {:>7} | v{} | {} | CSR {:.3f} "
-               "ISR {:.3f} ({} ep) | dropped {}\n",
-               Duration(elapsed), steps, rate, Duration(eta), learner.version(), losses,
-               window.Mean(&env::EpisodeMetrics::csr), window.Mean(&env::EpisodeMetrics::isr),
+               "[{:>7}] steps {:>11} | {:>8.0f} agent-steps/s | ETA {:>7} | v{} | {} | {} ({} ep) "
+               "| dropped {}\n",
+               Duration(elapsed), steps, rate, Duration(eta), learner.version(), losses, quality,
                window.total, learner.dropped_chunks());
     options.progress->flush();
   };

@@ -63,6 +63,9 @@ struct LearnerLoopOptions {
   std::string run_dir;               // empty: no files written
   std::ostream* progress = nullptr;  // live progress lines; nullptr: silent
   double progress_every_s = 5.0;
+  // A fresh run starts from these weights (safetensors of the same model, e.g. srmt_bc's
+  // behaviour cloning) instead of the reference initialisation; ignored on resume.
+  std::string init_weights;
   // Set from outside (a signal handler, a test) to end the run early; the loop then finishes
   // like at a budget (final weights and summary written).
   const std::atomic<bool>* stop = nullptr;

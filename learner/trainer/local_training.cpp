@@ -168,6 +168,7 @@ LocalTrainingResult RunLocalTraining(const LocalTrainingOptions& options) {
   lo.checkpoints = options.checkpoints;
   lo.checkpoint_every_s = options.checkpoint_every_s;
   lo.resume = options.resume;
+  lo.init_weights = options.init_weights;
   // Synchronous workers wait for weights after each batch, so their state can be taken then;
   // asynchronous ones may be blocked pushing into the queue the loop is not draining.
   if (!cfg.sampling.async_rl) lo.save_actors = [&] { return SaveWorkers(workers); };

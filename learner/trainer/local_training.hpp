@@ -40,6 +40,7 @@ struct LocalTrainingOptions {
   // the learner, the workers (when the checkpoint has their states; else fresh workers), the
   // counters and metrics. The config must describe the same model.
   std::shared_ptr<const ResumePoint> resume;
+  std::string init_weights;  // LearnerLoopOptions::init_weights
 };
 
 struct LocalTrainingResult {

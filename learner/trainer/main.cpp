@@ -56,6 +56,10 @@ int main(int argc, char** argv) {
   app.add_option("--checkpoint-every-s", checkpoint_every_s,
                  "seconds between checkpoints (default experiment.save_every_sec; 0: every "
                  "update)");
+  std::string init_weights;
+  app.add_option("--init-weights", init_weights,
+                 "start a new run from these weights (e.g. srmt_bc's behaviour cloning)")
+      ->check(CLI::ExistingFile);
   CLI11_PARSE(app, argc, argv);
   if (config_path.empty() && resume.empty()) {
     std::fprintf(stderr, "srmt_train: --config is required (or --resume RUN_DIR)\n");
@@ -77,6 +81,7 @@ int main(int argc, char** argv) {
       opt.config = srmt::config::LoadConfigFile(config_path, overrides);
     }
     opt.checkpoint_every_s = checkpoint_every_s;
+    opt.init_weights = init_weights;
     opt.stop = &g_stop;
     std::signal(SIGINT, OnSignal);
     std::signal(SIGTERM, OnSignal);

@@ -11,3 +11,12 @@ target_link_libraries(test_learning PRIVATE srmt_learner srmt_eval GTest::gtest_
                       srmt_warnings)
 gtest_discover_tests(test_learning PROPERTIES LABELS learning TIMEOUT 900
                      DISCOVERY_TIMEOUT 60)
+
+# Lifelong MAPF: behaviour cloning of PIBT, then PPO, must beat shortest-path on held-out seeds.
+add_executable(test_lmapf_learning lmapf_learning_test.cpp)
+target_compile_definitions(test_lmapf_learning PRIVATE
+                           SRMT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/deploy/configs")
+target_link_libraries(test_lmapf_learning PRIVATE srmt_learner srmt_eval GTest::gtest_main
+                      srmt_warnings)
+gtest_discover_tests(test_lmapf_learning PROPERTIES LABELS learning TIMEOUT 900
+                     DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# Lifelong MAPF training in two stages, in the background at low priority, resumable:
+#   1. behaviour cloning of PIBT (srmt_bc) into RUN_DIR/bc.safetensors (skipped when present);
+#   2. PPO from those weights (srmt_train --init-weights), continued from its newest checkpoint
+#      when RUN_DIR already has one.
+# Usage: deploy/train-lmapf.sh CONFIG RUN_DIR [BC_STEPS [PPO_STEPS]]
+#   e.g. deploy/train-lmapf.sh deploy/configs/lifelong-mazes-lite.yaml runs/lmapf-lite-bc
+# Logs: RUN_DIR/bc.log, RUN_DIR/train.log. Programs are copied to RUN_DIR/bin first.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+if [[ $# -lt 2 ]]; then
+  echo "usage: $0 CONFIG RUN_DIR [BC_STEPS [PPO_STEPS]]" >&2
+  exit 2
+fi
+config=$1 run=$2 bc_steps=${3:-4000000} ppo_steps=${4:-}
+build=${SRMT_BUILD_DIR:-$root/build/release}
+if [[ ! -x "$build/learner/trainer/srmt_bc" || ! -x "$build/learner/trainer/srmt_train" ]]; then
+  SRMT_WITH_REFERENCE=0 "$root/deploy/install-deps.sh"
+  cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release
+  cmake --build "$build" --target srmt_bc srmt_train
+fi
+mkdir -p "$run/bin"
+for p in srmt_bc srmt_train; do
+  [[ -x "$run/bin/$p" ]] || cp "$build/learner/trainer/$p" "$run/bin/"
+done
+(
+  cd "$root"
+  if [[ ! -f "$run/bc.safetensors" ]]; then
+    nice -n 19 "$run/bin/srmt_bc" --config "$config" --expert pibt --max-env-steps "$bc_steps" \
+      --out "$run/bc.safetensors" >> "$run/bc.log" 2>&1
+  fi
+  budget=()
+  [[ -n "$ppo_steps" ]] && budget=(--max-env-steps "$ppo_steps")
+  if compgen -G "$run/checkpoints/ckpt-*" > /dev/null; then
+    nice -n 19 "$run/bin/srmt_train" --resume "$run" "${budget[@]}" --checkpoint-every-s 120 \
+      >> "$run/train.log" 2>&1
+  else
+    nice -n 19 "$run/bin/srmt_train" --config "$config" --run-dir "$run" \
+      --init-weights "$run/bc.safetensors" "${budget[@]}" --checkpoint-every-s 120 \
+      >> "$run/train.log" 2>&1
+  fi
+) &
+echo "pid $! (logs $run/bc.log, $run/train.log)"

@@ -1,0 +1,58 @@
+// srmt_bc: behaviour cloning of a planner into the SRMT policy of an experiment config, the warm
+// start of `srmt_train --init-weights`.
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "common/config/loader.hpp"
+#include "common/nn/tensor.hpp"
+#include "env_server/env/policies.hpp"
+#include "learner/trainer/behaviour_cloning.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"srmt_bc: behaviour cloning of a planner (PIBT, Follower's planner) into SRMT"};
+  srmt::learner::BehaviourCloningOptions o;
+  std::string config_path;
+  std::vector<std::string> overrides;
+  int threads = 0;
+  app.add_option("--config", config_path, "experiment YAML (deploy/configs/...)")->required();
+  app.add_option("--set", overrides, "override key.sub=value (repeatable)");
+  app.add_option("--expert", o.expert, "the planner to imitate")
+      ->check(CLI::IsMember(srmt::env::BaselinePolicyNames()))
+      ->capture_default_str();
+  app.add_option("--max-env-steps", o.max_env_steps, "agent-steps of expert experience")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--max-seconds", o.max_seconds, "time budget (0: none)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--envs", o.num_envs, "environments stepped together")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--rollout", o.rollout, "steps collected per update")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--epochs", o.epochs, "gradient steps per collection")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--lr", o.learning_rate, "Adam learning rate")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--threads", threads, "threads of the model's kernels (default: as built)");
+  app.add_option("--out", o.out, "the cloned weights (safetensors)")->required();
+  CLI11_PARSE(app, argc, argv);
+  try {
+    o.config = srmt::config::LoadConfigFile(config_path, overrides);
+    o.progress = &std::cout;
+    if (threads > 0) srmt::nn::SetNumThreads(threads);
+    const auto r = srmt::learner::RunBehaviourCloning(o);
+    fmt::print("cloned {} on {} agent-steps in {:.0f} s ({} updates): last cross-entropy {:.3f}, "
+               "expert actions matched {:.3f}; expert throughput {:.3f}\nwrote {}\n",
+               o.expert, r.samples, r.seconds, r.updates, r.loss, r.accuracy,
+               r.expert_throughput, o.out);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "srmt_bc: error: {}\n", e.what());
+    return 1;
+  }
+  return 0;
+}

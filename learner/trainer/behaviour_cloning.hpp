@@ -1,0 +1,45 @@
+// Behaviour cloning of a planner (PIBT or Follower's planner) into the SRMT policy, as a warm
+// start for PPO (MAPF-GPT learns from LaCAM the same way): the expert acts in the experiment's
+// environments while the model runs alongside to carry its memory, history and shared memory;
+// the policy head learns the expert's actions (cross-entropy) and the value head the n-step
+// returns of the experiment's reward under the expert.
+#pragma once
+
+#include <cstdint>
+#include <ostream>
+#include <string>
+
+#include "common/config/config.hpp"
+
+namespace srmt::learner {
+
+struct BehaviourCloningOptions {
+  config::Config config;        // env (maps, agents, observation), model, ppo.gamma, seed
+  std::string expert = "pibt";  // a baseline of env/policies.hpp
+  int64_t max_env_steps = 2'000'000;  // agent-steps of expert experience
+  double max_seconds = 0.0;           // > 0: stop after this long as well
+  int num_envs = 4;                   // environments stepped together
+  int rollout = 16;                   // steps collected per update
+  int epochs = 2;                     // gradient steps on each collection
+  double learning_rate = 1e-3;
+  double value_loss_coeff = 0.5;
+  double max_grad_norm = 4.0;
+  std::string out;                   // the weights (safetensors); empty: not written
+  std::ostream* progress = nullptr;  // progress lines every progress_every_s
+  double progress_every_s = 5.0;
+};
+
+struct BehaviourCloningResult {
+  int64_t samples = 0;     // agent-steps of expert experience trained on
+  int64_t updates = 0;     // gradient steps
+  double loss = 0.0;       // cross-entropy of the last collection (before its updates)
+  double accuracy = 0.0;   // share of the last collection's expert actions the policy's argmax
+                           // matched (before its updates)
+  double seconds = 0.0;
+  double expert_throughput = 0.0;  // goals per step of the finished expert episodes, averaged
+};
+
+// Throws std::invalid_argument naming the option or key at fault.
+BehaviourCloningResult RunBehaviourCloning(const BehaviourCloningOptions& options);
+
+}  // namespace srmt::learner

@@ -1,0 +1,89 @@
+// Learning on lifelong MAPF: behaviour cloning of PIBT then a short PPO run from those weights,
+// on three training mazes with 16 agents (a few minutes on 2 cores), must give a policy whose
+// throughput on held-out seeds beats the shortest-path baseline's on the same episodes.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <iostream>
+
+#include "actor/episodes.hpp"
+#include "actor/srmt_policy.hpp"
+#include "common/config/loader.hpp"
+#include "common/srmt/checkpoint.hpp"
+#include "env_server/eval/evaluation.hpp"
+#include "learner/trainer/behaviour_cloning.hpp"
+#include "learner/trainer/learner_loop.hpp"
+#include "learner/trainer/local_training.hpp"
+
+namespace srmt::learner {
+namespace {
+
+double MeanThroughput(std::span<const env::EpisodeResult> episodes) {
+  double s = 0.0;
+  for (const auto& e : episodes) s += e.metrics.avg_throughput;
+  return s / double(episodes.size());
+}
+
+TEST(LmapfLearning, ClonedAndTunedPolicyBeatsShortestPath) {
+  const std::vector<std::string> overrides = {
+      "env.map_name_pattern=mazes-s[0-2]_.*", "env.num_agents=16", "env.max_episode_steps=128",
+      "sampling.batch_size=2048",             "sampling.num_batches_per_epoch=2",
+      "experiment.seed=3"};
+  const config::Config cfg = config::LoadConfigFile(
+      std::string(SRMT_CONFIG_DIR) + "/lifelong-mazes-lite.yaml", overrides);
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("srmt_lmapf_learning_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+
+  BehaviourCloningOptions bc;
+  bc.config = cfg;
+  bc.expert = "pibt";
+  bc.max_env_steps = 400'000;  // a step budget, so a loaded machine trains as far
+  bc.out = (dir / "bc.safetensors").string();
+  bc.progress = &std::cout;
+  bc.progress_every_s = 20;
+  const BehaviourCloningResult cloned = RunBehaviourCloning(bc);
+  std::cout << "bc: " << cloned.samples << " samples, expert actions matched " << cloned.accuracy
+            << ", expert throughput " << cloned.expert_throughput << "\n";
+  EXPECT_GT(cloned.accuracy, 0.6);
+
+  LocalTrainingOptions ppo;
+  ppo.config = cfg;
+  ppo.max_env_steps = 200'000;
+  ppo.max_seconds = 600;
+  ppo.init_weights = bc.out;
+  ppo.run_dir = (dir / "ppo").string();
+  ppo.progress = &std::cout;
+  const LocalTrainingResult tuned = RunLocalTraining(ppo);
+
+  // Held-out episodes: the same mazes, seeds the training never drew.
+  const auto source = actor::EpisodeSourceFrom(cfg.env);
+  std::vector<env::EvalInstance> instances;
+  for (uint64_t s = 0; s < 24; ++s) {
+    actor::Episode ep = source->Make(1'000'000 + s);
+    env::EvalInstance inst;
+    inst.group = "held-out";
+    inst.grid = ep.grid;
+    inst.config = ep.config;
+    inst.config.obs_radius = int(cfg.env.obs_radius);
+    inst.fixed_seed = true;
+    instances.push_back(std::move(inst));
+  }
+  env::EvalOptions eval;
+  eval.num_threads = 2;
+  const model::ModelConfig mc = ModelConfigFrom(cfg);
+  const auto srmt = env::RunEvaluation(
+      instances,
+      actor::SrmtPolicyFactory(mc, std::make_shared<const std::vector<float>>(tuned.params),
+                               /*greedy=*/false, 7),
+      eval);
+  const auto shortest = env::RunEvaluation(instances, env::BaselinePolicyFactory("shortest-path"), eval);
+  const double ours = MeanThroughput(srmt), baseline = MeanThroughput(shortest);
+  std::cout << "held-out throughput: SRMT (BC + PPO) " << ours << ", shortest-path " << baseline
+            << "\n";
+  EXPECT_GT(ours, baseline * 1.5);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace srmt::learner
