@@ -74,7 +74,7 @@ int main(int argc, char** argv) {
       // The agents' model sees the SRMT observation through its own window.
       const srmt::env::Scenario sc = srmt::env::LoadScenario(scenario);
       for (int k = 0; k < set.num_seeds; ++k) {
-        srmt::env::EvalInstance inst{"scenario", double(k), sc.grid, sc.config, true};
+        srmt::env::EvalInstance inst{"scenario", double(k), sc.grid, sc.config, true, "", {}};
         inst.config.observation_type = srmt::env::ObservationType::kSrmt;
         inst.config.obs_radius = set.obs_size / 2;
         inst.config.seed = sc.config.seed + uint64_t(k);

@@ -105,6 +105,7 @@ BehaviourCloningResult RunBehaviourCloning(const BehaviourCloningOptions& o) {
   while (result.samples < o.max_env_steps) {
     const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
     if (o.max_seconds > 0 && elapsed >= o.max_seconds) break;
+    if (o.stop && o.stop->load()) break;
     for (int t = 0; t < R; ++t) {
       for (int e = 0; e < E; ++e) {
         const auto& src = envs[size_t(e)].buffers->observations;

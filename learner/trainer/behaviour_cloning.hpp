@@ -5,6 +5,7 @@
 // returns of the experiment's reward under the expert.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <ostream>
 #include <string>
@@ -27,6 +28,8 @@ struct BehaviourCloningOptions {
   std::string out;                   // the weights (safetensors); empty: not written
   std::ostream* progress = nullptr;  // progress lines every progress_every_s
   double progress_every_s = 5.0;
+  // Set from outside (a signal handler) to stop early; the weights so far are still written.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 struct BehaviourCloningResult {

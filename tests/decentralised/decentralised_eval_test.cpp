@@ -198,6 +198,32 @@ TEST(DecentralisedEval, BenchmarkInstanceWith64AgentsEqualsCentralised) {
   ExpectSameEpisodes(c, r);
 }
 
+// Lifelong MAPF: a Mazes instance of the LMAPF benchmark (8 agents, goal sequences, soft
+// collisions, 128 steps) served to one srmt_agent per agent equals the centralised run.
+TEST(DecentralisedEval, LifelongMazeInstanceEqualsCentralised) {
+  const std::string ckpt = SavedModel("lmapf");
+  std::vector<env::EvalInstance> instances;
+  for (auto& inst : env::SrmtEvalInstances(
+           {.set = std::string(SRMT_DATA_DIR) + "/pogema-benchmark/02-mazes-lmapf.yaml",
+            .lengths = {},
+            .num_seeds = 1,
+            .limit = 1,
+            .obs_size = 5})) {
+    if (inst.config.ResolvedNumAgents() == 8) instances.push_back(std::move(inst));
+  }
+  ASSERT_EQ(instances.size(), 1u);
+  ASSERT_EQ(instances[0].config.on_target, env::OnTarget::kRestart);
+  auto d = Options(ckpt);
+  d.instances = instances;
+  const Central c = RunCentral(ckpt, instances);
+  const auto r = RunDecentralisedEvaluation(d);
+  std::filesystem::remove(ckpt);
+  EXPECT_EQ(r.agents.size(), 8u);
+  ExpectSameEpisodes(c, r);
+  ASSERT_EQ(r.served.episodes.size(), 1u);
+  EXPECT_EQ(r.served.episodes[0].metrics.steps, 128);
+}
+
 TEST(DecentralisedEval, KilledAgentStandsStillAndIsCounted) {
   const std::string ckpt = SavedModel("kill");
   auto d = Options(ckpt);
