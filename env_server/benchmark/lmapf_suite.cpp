@@ -78,6 +78,38 @@ SixMetrics Summarize(const std::filesystem::path& data_dir, const std::filesyste
   methods.insert(methods.end(), kPublished.begin(), kPublished.end());
   const SixMetrics metrics = ComputeSixMetrics(suite, methods);
   std::ostringstream table;
+  // Mean throughput (ep_length on Pathfinding) per set: each method on the instances it shares
+  // with all of ours there.
+  fmt::print(table, "Average throughput per set (Pathfinding: episode length), each method on "
+                    "the instances it shares with {}\n{:<16}",
+             fmt::join(ours, ", "), "method");
+  for (const LmapfSet& set : LmapfSets()) fmt::print(table, " {:>12}", set.title);
+  fmt::print(table, "\n");
+  for (const std::string& m : methods) {
+    fmt::print(table, "{:<16}", m);
+    for (const LmapfSet& set : LmapfSets()) {
+      auto it = suite.find(set.id);
+      std::vector<std::string> join;
+      bool have = it != suite.end() && it->second.count(m);
+      for (const std::string& o : ours) {
+        if (it == suite.end() || !it->second.count(o)) continue;
+        if (o != m) join.push_back(o);
+      }
+      join.insert(join.begin(), m);
+      if (!have || (join.size() == 1 && std::find(ours.begin(), ours.end(), m) == ours.end())) {
+        fmt::print(table, " {:>12}", "-");
+        continue;
+      }
+      const auto rows = JoinInstances(it->second, join);
+      double sum = 0.0;
+      for (const auto& row : rows) {
+        sum += row[0]->Metric(set.one_shot ? "ep_length" : "avg_throughput");
+      }
+      fmt::print(table, " {:>12}", rows.empty() ? "-" : fmt::format("{:.3f}", sum / double(rows.size())));
+    }
+    fmt::print(table, "\n");
+  }
+  fmt::print(table, "\n");
   fmt::print(table, "Six metrics (x100; pogema-benchmark raw_data_LMAPF/build_web_plot.py rules)\n");
   PrintSixMetrics(table, metrics, methods);
   os << table.str();
