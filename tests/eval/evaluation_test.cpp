@@ -98,3 +98,45 @@ TEST(Evaluation, UnknownSetAndPolicyAreRejected) {
 
 }  // namespace
 }  // namespace srmt::env
+
+namespace srmt::env {
+namespace {
+
+// POGEMA's wrapper counts: a move that leaves the agent in place is an obstacle collision when
+// the target cell is an obstacle or off the map (POGEMA's padding ring), else an agent one.
+TEST(WrapperMetrics, CollisionsAndDensityAsPogemaCountsThem) {
+  const Grid grid = Grid::FromString("..#\n...\n");
+  EnvConfig config;
+  config.agents_xy = {{0, 0}, {0, 1}};
+  config.targets_xy = {{{1, 2}}, {{1, 0}}};
+  config.collision_system = CollisionSystem::kSoft;
+  config.on_target = OnTarget::kNothing;
+  config.obs_radius = 1;
+  config.max_episode_steps = 8;
+  Environment env(grid, config);
+  EnvBuffers buffers(2, 1);
+  env.Reset(buffers.view());
+  WrapperMetricsTracker tracker;
+  tracker.Begin(env);
+  // Agent 0 up (off the map), agent 1 right (into '#'): two obstacle collisions.
+  env.Step(std::vector<int32_t>{1, 4}, buffers.view());
+  tracker.Record(env, std::vector<int32_t>{1, 4});
+  // A swap, reverted under soft: two agent collisions.
+  env.Step(std::vector<int32_t>{4, 3}, buffers.view());
+  tracker.Record(env, std::vector<int32_t>{4, 3});
+  // A real move is no collision.
+  env.Step(std::vector<int32_t>{2, 0}, buffers.view());
+  tracker.Record(env, std::vector<int32_t>{2, 0});
+  const WrapperMetrics m = tracker.result();
+  EXPECT_EQ(m.o_collisions, 2);
+  EXPECT_EQ(m.a_collisions, 2);
+  EXPECT_GT(m.avg_agents_density, 0.0);
+  WrapperMetricsTracker start_only;
+  start_only.Begin(env);  // agents now at (1,0) and (0,1)
+  // (1,0): window rows 0..2 x cols -1..1: ring column (3 cells) and ring row below (2 more
+  // inside cols 0..1): free (0,0),(0,1),(1,0),(1,1) -> 2 agents / 4. (0,1): as above, 2/5.
+  EXPECT_DOUBLE_EQ(start_only.result().avg_agents_density, (0.5 + 0.4) / 2);
+}
+
+}  // namespace
+}  // namespace srmt::env
