@@ -6,6 +6,8 @@
 # Usage: deploy/train-lmapf.sh CONFIG RUN_DIR [BC_STEPS [PPO_STEPS]]
 #   e.g. deploy/train-lmapf.sh deploy/configs/lifelong-mazes-lite.yaml runs/lmapf-lite-bc
 # Logs: RUN_DIR/bc.log, RUN_DIR/train.log. Programs are copied to RUN_DIR/bin first.
+# Environment: SRMT_SET="key=value ..." config overrides for both stages (e.g.
+# "env.num_agents=256"); SRMT_BC_INIT=W.safetensors starts the cloning from earlier weights.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 if [[ $# -lt 2 ]]; then
@@ -19,6 +21,10 @@ if [[ ! -x "$build/learner/trainer/srmt_bc" || ! -x "$build/learner/trainer/srmt
   cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release
   cmake --build "$build" --target srmt_bc srmt_train
 fi
+sets=()
+for kv in ${SRMT_SET:-}; do sets+=(--set "$kv"); done
+init=()
+[[ -n "${SRMT_BC_INIT:-}" ]] && init=(--init-weights "$SRMT_BC_INIT")
 mkdir -p "$run/bin"
 for p in srmt_bc srmt_train; do
   [[ -x "$run/bin/$p" ]] || cp "$build/learner/trainer/$p" "$run/bin/"
@@ -26,8 +32,8 @@ done
 (
   cd "$root"
   if [[ ! -f "$run/bc.safetensors" ]]; then
-    nice -n 19 "$run/bin/srmt_bc" --config "$config" --expert pibt --max-env-steps "$bc_steps" \
-      --out "$run/bc.safetensors" >> "$run/bc.log" 2>&1
+    nice -n 19 "$run/bin/srmt_bc" --config "$config" "${sets[@]}" "${init[@]}" --expert pibt \
+      --max-env-steps "$bc_steps" --rollout 8 --out "$run/bc.safetensors" >> "$run/bc.log" 2>&1
   fi
   budget=()
   [[ -n "$ppo_steps" ]] && budget=(--max-env-steps "$ppo_steps")
@@ -35,7 +41,7 @@ done
     nice -n 19 "$run/bin/srmt_train" --resume "$run" "${budget[@]}" --checkpoint-every-s 120 \
       >> "$run/train.log" 2>&1
   else
-    nice -n 19 "$run/bin/srmt_train" --config "$config" --run-dir "$run" \
+    nice -n 19 "$run/bin/srmt_train" --config "$config" "${sets[@]}" --run-dir "$run" \
       --init-weights "$run/bc.safetensors" "${budget[@]}" --checkpoint-every-s 120 \
       >> "$run/train.log" 2>&1
   fi

@@ -52,6 +52,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--threads", threads, "threads of the model's kernels (default: as built)");
   app.add_option("--out", o.out, "the cloned weights (safetensors)")->required();
+  app.add_option("--init-weights", o.init_weights, "start from these weights (same model)")
+      ->check(CLI::ExistingFile);
   CLI11_PARSE(app, argc, argv);
   try {
     o.config = srmt::config::LoadConfigFile(config_path, overrides);

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <memory>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <stdexcept>
 #include <vector>
@@ -51,6 +52,15 @@ BehaviourCloningResult RunBehaviourCloning(const BehaviourCloningOptions& o) {
   model::SrmtModel<float> model(mc);
   const uint64_t seed = uint64_t(cfg.experiment.seed);
   model.InitWeights(seed);
+  if (!o.init_weights.empty()) {
+    const auto init = model::LoadCheckpoint<float>(o.init_weights);
+    if (nlohmann::json::parse(init.config().ToJson()) != nlohmann::json::parse(mc.ToJson())) {
+      throw std::invalid_argument(fmt::format("bc: --init-weights {}: its model {} is not the "
+                                              "config's model {}",
+                                              o.init_weights, init.config().ToJson(), mc.ToJson()));
+    }
+    model.params() = init.params();
+  }
   nn::Adam<float> adam(int64_t(model.params().size()));
   nn::AdamConfig adam_cfg;
   adam_cfg.lr = o.learning_rate;

@@ -25,6 +25,8 @@ struct BehaviourCloningOptions {
   double learning_rate = 1e-3;
   double value_loss_coeff = 0.5;
   double max_grad_norm = 4.0;
+  std::string init_weights;          // start from these weights (same model), e.g. an earlier
+                                     // cloning with fewer agents
   std::string out;                   // the weights (safetensors); empty: not written
   std::ostream* progress = nullptr;  // progress lines every progress_every_s
   double progress_every_s = 5.0;
