@@ -1,7 +1,11 @@
 // Checkpoint save/load with name, shape and dtype checks.
 #include "common/srmt/checkpoint.hpp"
 
+#include <fmt/format.h>
+
+#include <nlohmann/json.hpp>
 #include <set>
+#include <stdexcept>
 
 #include "common/util/check.hpp"
 
@@ -74,6 +78,20 @@ SrmtModel<T> LoadCheckpoint(const std::string& path) {
   return model;
 }
 
+template <typename T>
+std::vector<T> LoadParamsFor(const std::string& path, const ModelConfig& expected,
+                             const std::string& what) {
+  SrmtModel<T> model = LoadCheckpoint<T>(path);
+  // Compared as parsed JSON: the same keys and values whatever their order.
+  const nlohmann::json have = nlohmann::json::parse(model.config().ToJson());
+  const nlohmann::json want = nlohmann::json::parse(expected.ToJson());
+  if (have != want) {
+    throw std::invalid_argument(fmt::format("{} {}: its model {} is not the config's model {}",
+                                            what, path, have.dump(), want.dump()));
+  }
+  return std::move(model.params());
+}
+
 template void SaveCheckpoint<float>(const SrmtModel<float>&, const std::string&,
                                     const std::map<std::string, std::string>&);
 template void SaveCheckpoint<double>(const SrmtModel<double>&, const std::string&,
@@ -82,5 +100,9 @@ template void LoadParams<float>(const safetensors::File&, const std::string&, Sr
 template void LoadParams<double>(const safetensors::File&, const std::string&, SrmtModel<double>&);
 template SrmtModel<float> LoadCheckpoint<float>(const std::string&);
 template SrmtModel<double> LoadCheckpoint<double>(const std::string&);
+template std::vector<float> LoadParamsFor<float>(const std::string&, const ModelConfig&,
+                                                 const std::string&);
+template std::vector<double> LoadParamsFor<double>(const std::string&, const ModelConfig&,
+                                                   const std::string&);
 
 }  // namespace srmt::model

@@ -29,4 +29,10 @@ void LoadParams(const safetensors::File& file, const std::string& what, SrmtMode
 template <typename T>
 SrmtModel<T> LoadCheckpoint(const std::string& path);
 
+// The parameters of the checkpoint at `path` for a model of config `expected` (a warm start);
+// throws std::invalid_argument naming `what`, the file and both configs when its model differs.
+template <typename T>
+std::vector<T> LoadParamsFor(const std::string& path, const ModelConfig& expected,
+                             const std::string& what);
+
 }  // namespace srmt::model

@@ -103,9 +103,6 @@ Environment::Environment(Grid grid, EnvConfig config, DistanceCache* cache)
   target_marks_.assign(size_t(padded_.size()), 0.0f);
   target_counts_.assign(size_t(padded_.size()), 0);
   goal_sequences_.assign(n, {});
-  if (config_.path_planner == PathPlanner::kFollower && config_.follower.static_cost) {
-    penalties_ = PenaltyMapCache::Global().Get(grid_);
-  }
 }
 
 std::vector<Pos> Environment::positions() const {
@@ -199,28 +196,19 @@ void Environment::PlaceAgents() {
     SetTarget(int(i), goal_sequences_[i][0]);
   }
   if (config_.path_planner == PathPlanner::kFollower) {
-    planners_.clear();
-    planners_.reserve(n);
-    for (size_t i = 0; i < n; ++i) planners_.emplace_back(grid_, penalties_, config_.follower);
-    planned_next_.assign(n, -1);
+    planners_.Reset(grid_, num_agents_, config_.follower);
     UpdatePlanners();
   }
 }
 
 void Environment::UpdatePlanners() {
-  occupant_.assign(size_t(grid_.size()), -1);
+  unpadded_positions_.resize(size_t(num_agents_));
+  unpadded_targets_.resize(size_t(num_agents_));
   for (int i = 0; i < num_agents_; ++i) {
-    if (active_[size_t(i)]) occupant_[size_t(padded_.inner(positions_[size_t(i)]))] = i;
+    unpadded_positions_[size_t(i)] = position(i);
+    unpadded_targets_[size_t(i)] = target(i);
   }
-  for (int i = 0; i < num_agents_; ++i) {
-    const size_t k = size_t(i);
-    if (!active_[k]) continue;
-    const Pos p = position(i), g = target(i);
-    if (p == g) continue;  // Follower leaves an agent on its goal alone
-    SeenAgents(grid_, occupant_, p, i, config_.obs_radius, seen_);
-    planners_[k].Update(grid_, p, g, seen_);
-    planned_next_[k] = planners_[k].next_cell();
-  }
+  planners_.Update(grid_, unpadded_positions_, unpadded_targets_, active_, config_.obs_radius);
 }
 
 void Environment::Reset(const StepOutput& out) { Reset(config_.seed, out); }
@@ -279,7 +267,9 @@ void Environment::Step(std::span<const int32_t> actions, const StepOutput& out) 
     bool followed = false;
     if (path_reward && follower) {
       // Follower's subgoal: the next cell of the path planned at the previous step.
-      followed = planned_next_[i] >= 0 && padded_.inner(positions_[i]) == planned_next_[i];
+      // (next_cell is still the previous step's plan: the planners update after the moves.)
+      const int32_t next = planners_[int(i)].next_cell();
+      followed = next >= 0 && padded_.inner(positions_[i]) == next;
     } else if (path_reward) {
       const DistanceField& f = Field(int(i));
       const int32_t before = f.AtIndex(padded_.inner(prev_positions_[i]));
@@ -371,7 +361,7 @@ void Environment::WriteObservations(const StepOutput& out) {
     if (config_.path_planner == PathPlanner::kFollower) {
       // Follower's path from the own cell on, until it leaves the window.
       const int pr = pos / cols, pc = pos % cols;
-      for (int32_t cell : planners_[size_t(i)].path()) {
+      for (int32_t cell : planners_[i].path()) {
         const Pos q = grid_.At(cell);
         // padded (q.r + r, q.c + r) in the window whose corner is padded (pr - r, pc - r)
         const int wr = q.r + r - (pr - r), wc = q.c + r - (pc - r);

@@ -77,7 +77,7 @@ class Environment {
   // Distance-to-current-goal field of an agent (fetched from the cache on demand).
   std::shared_ptr<const DistanceField> goal_field(int agent);
   // SRMT-FlwrPlan: agent's Follower planner (path_planner follower only).
-  const FollowerPlanner& follower_planner(int agent) const { return planners_[size_t(agent)]; }
+  const FollowerPlanner& follower_planner(int agent) const { return planners_[agent]; }
   // Episode metrics; final once done().
   const EpisodeMetrics& metrics() const { return metrics_.result(); }
 
@@ -118,11 +118,8 @@ class Environment {
   std::vector<std::vector<int32_t>> goal_sequences_;  // (A) padded goals, per episode
   MetricsTracker metrics_;
   // path_planner follower
-  std::shared_ptr<const PenaltyMap> penalties_;
-  std::vector<FollowerPlanner> planners_;  // (A)
-  std::vector<int32_t> planned_next_;      // (A) unpadded cell of the path's next step, or -1
-  std::vector<int32_t> occupant_;          // unpadded map: active agent standing there, or -1
-  std::vector<int32_t> seen_;
+  FollowerPlannerSet planners_;
+  std::vector<Pos> unpadded_positions_, unpadded_targets_;  // (A) their input
 };
 
 }  // namespace srmt::env

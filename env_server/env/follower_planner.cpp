@@ -144,45 +144,47 @@ void SeenAgents(const Grid& grid, std::span<const int32_t> occupant, Pos positio
   }
 }
 
-int ActionTowards(const Grid& grid, Pos from, int32_t to) {
-  const Pos t = grid.At(to);
-  for (int a = 1; a < kNumActions; ++a) {
-    if (Move(from, a) == t) return a;
-  }
-  return 0;
+void FollowerPlannerSet::Reset(const Grid& grid, int num_agents, FollowerPlannerOptions options) {
+  auto penalties = options.static_cost ? PenaltyMapCache::Global().Get(grid) : nullptr;
+  planners_.clear();
+  planners_.reserve(size_t(num_agents));
+  for (int i = 0; i < num_agents; ++i) planners_.emplace_back(grid, penalties, options);
 }
 
-FollowerPlannerPolicy::FollowerPlannerPolicy(uint64_t seed, DistanceCache* /*cache*/,
-                                             FollowerPlannerOptions options)
+void FollowerPlannerSet::Update(const Grid& grid, std::span<const Pos> positions,
+                                std::span<const Pos> targets, std::span<const uint8_t> active,
+                                int radius) {
+  const size_t n = planners_.size();
+  SRMT_CHECK_EQ(positions.size(), n);
+  occupant_.assign(size_t(grid.size()), -1);
+  for (size_t i = 0; i < n; ++i) {
+    if (active[i]) occupant_[size_t(grid.Index(positions[i]))] = int32_t(i);
+  }
+  for (size_t i = 0; i < n; ++i) {
+    if (!active[i] || positions[i] == targets[i]) continue;  // Follower leaves these alone
+    SeenAgents(grid, occupant_, positions[i], int(i), radius, seen_);
+    planners_[i].Update(grid, positions[i], targets[i], seen_);
+  }
+}
+
+FollowerPlannerPolicy::FollowerPlannerPolicy(uint64_t seed, FollowerPlannerOptions options)
     : options_(options), rng_(seed) {}
 
 void FollowerPlannerPolicy::Reset(uint64_t seed) {
   rng_.Seed(DeriveSeed(seed, 0x666c7772));  // "flwr"
-  planners_.clear();
+  planners_ = {};
 }
 
 void FollowerPlannerPolicy::Act(const PolicyInput& in, std::span<int32_t> actions) {
-  const Grid& grid = in.grid;
   const size_t n = in.positions.size();
-  if (planners_.size() != n) {  // a new episode (Reset cleared them)
-    auto penalties = options_.static_cost ? PenaltyMapCache::Global().Get(grid) : nullptr;
-    planners_.clear();
-    planners_.reserve(n);
-    for (size_t i = 0; i < n; ++i) planners_.emplace_back(grid, penalties, options_);
-  }
-  occupant_.assign(size_t(grid.size()), -1);
-  for (size_t i = 0; i < n; ++i) {
-    if (in.active[i]) occupant_[size_t(grid.Index(in.positions[i]))] = int32_t(i);
-  }
+  if (planners_.size() != n) planners_.Reset(in.grid, int(n), options_);  // a new episode
+  planners_.Update(in.grid, in.positions, in.targets, in.active, in.obs_radius);
   for (size_t i = 0; i < n; ++i) {
     const int32_t random = int32_t(rng_.Below(kNumActions));  // drawn for every agent: stable
     actions[i] = 0;
     if (!in.active[i] || in.positions[i] == in.targets[i]) continue;
-    SeenAgents(grid, occupant_, in.positions[i], int(i), in.obs_radius, seen_);
-    FollowerPlanner& planner = planners_[i];
-    planner.Update(grid, in.positions[i], in.targets[i], seen_);
-    const int32_t next = planner.next_cell();
-    actions[i] = next >= 0 ? ActionTowards(grid, in.positions[i], next) : random;
+    const int32_t next = planners_[int(i)].next_cell();
+    actions[i] = next >= 0 ? ActionBetween(in.positions[i], in.grid.At(next)) : random;
   }
 }
 

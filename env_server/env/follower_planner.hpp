@@ -61,23 +61,39 @@ class FollowerPlanner {
   uint32_t search_ = 0;
 };
 
+// One planner per agent of an episode, stepped together as Follower's wrapper does it; the
+// shared mechanism of the follower-planner baseline and of SRMT-FlwrPlan's observations.
+class FollowerPlannerSet {
+ public:
+  // A new episode of `num_agents` agents on `grid` (penalties from PenaltyMapCache::Global()).
+  void Reset(const Grid& grid, int num_agents, FollowerPlannerOptions options);
+  // One step: every active agent not on its goal counts the other active agents within
+  // Chebyshev distance `radius` and plans again (Update). Positions, targets: unpadded (A).
+  void Update(const Grid& grid, std::span<const Pos> positions, std::span<const Pos> targets,
+              std::span<const uint8_t> active, int radius);
+  const FollowerPlanner& operator[](int agent) const { return planners_[size_t(agent)]; }
+  size_t size() const { return planners_.size(); }
+
+ private:
+  std::vector<FollowerPlanner> planners_;  // (A)
+  std::vector<int32_t> occupant_;          // (cells) active agent standing there, or -1
+  std::vector<int32_t> seen_;
+};
+
 // Follower's planner alone as a decentralised baseline: every agent plans from its own view
 // (the global obstacles, the agents within its observation radius) and steps to the next cell of
 // its path; a uniformly random action when it has no path; stay on its goal.
 class FollowerPlannerPolicy : public Policy {
  public:
-  explicit FollowerPlannerPolicy(uint64_t seed = 0, DistanceCache* cache = nullptr,
-                                 FollowerPlannerOptions options = {});
+  explicit FollowerPlannerPolicy(uint64_t seed = 0, FollowerPlannerOptions options = {});
   void Reset(uint64_t seed) override;
   void Act(const PolicyInput& in, std::span<int32_t> actions) override;
-  const FollowerPlanner& planner(int agent) const { return planners_[size_t(agent)]; }
+  const FollowerPlanner& planner(int agent) const { return planners_[agent]; }
 
  private:
   FollowerPlannerOptions options_;
   Rng rng_;
-  std::vector<FollowerPlanner> planners_;
-  std::vector<int32_t> occupant_;  // (cells) agent index or -1
-  std::vector<int32_t> seen_;
+  FollowerPlannerSet planners_;
 };
 
 // The cells within Chebyshev distance `radius` of `position` where `occupant` (cells -> agent
@@ -85,7 +101,5 @@ class FollowerPlannerPolicy : public Policy {
 void SeenAgents(const Grid& grid, std::span<const int32_t> occupant, Pos position, int self,
                 int radius, std::vector<int32_t>& out);
 
-// The action that moves from `from` to the neighbouring cell `to` (0 when `to` is no neighbour).
-int ActionTowards(const Grid& grid, Pos from, int32_t to);
 
 }  // namespace srmt::env

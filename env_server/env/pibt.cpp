@@ -10,10 +10,9 @@
 namespace srmt::env {
 
 PibtPolicy::PibtPolicy(uint64_t seed, DistanceCache* cache)
-    : cache_(cache != nullptr ? cache : &DistanceCache::Global()), rng_(seed), seed_(seed) {}
+    : cache_(cache != nullptr ? cache : &DistanceCache::Global()), rng_(seed) {}
 
 void PibtPolicy::Reset(uint64_t seed) {
-  seed_ = seed;
   rng_.Seed(DeriveSeed(seed, 0x70696274));  // "pibt"
   priority_.clear();
   last_target_.clear();
@@ -124,10 +123,7 @@ void PibtPolicy::Act(const PolicyInput& in, std::span<int32_t> actions) {
   for (size_t i = 0; i < n; ++i) {
     actions[i] = 0;
     if (!in.active[i]) continue;
-    const Pos from = in.positions[i], to = grid.At(next_[i]);
-    for (int a = 1; a < kNumActions; ++a) {
-      if (Move(from, a) == to) actions[i] = a;
-    }
+    actions[i] = ActionBetween(in.positions[i], grid.At(next_[i]));
   }
 }
 

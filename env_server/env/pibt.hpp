@@ -39,7 +39,6 @@ class PibtPolicy : public Policy {
 
   DistanceCache* cache_;
   Rng rng_;
-  uint64_t seed_;
   // Per episode
   std::vector<double> priority_;                              // (A)
   std::vector<Pos> last_target_;                              // (A)

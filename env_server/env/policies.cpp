@@ -80,7 +80,7 @@ std::unique_ptr<Policy> MakePolicy(std::string_view name, uint64_t seed, Distanc
   if (name == "shortest-path") return std::make_unique<ShortestPathPolicy>(cache);
   if (name == "random") return std::make_unique<RandomPolicy>(seed);
   if (name == "pibt") return std::make_unique<PibtPolicy>(seed, cache);
-  if (name == "follower-planner") return std::make_unique<FollowerPlannerPolicy>(seed, cache);
+  if (name == "follower-planner") return std::make_unique<FollowerPlannerPolicy>(seed);
   throw std::invalid_argument(fmt::format("unknown policy '{}' (expected {})", name,
                                           fmt::join(BaselinePolicyNames(), "|")));
 }

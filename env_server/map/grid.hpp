@@ -65,5 +65,12 @@ inline constexpr int kNumActions = 5;
 inline constexpr int kActionDr[kNumActions] = {0, -1, 1, 0, 0};
 inline constexpr int kActionDc[kNumActions] = {0, 0, 0, -1, 1};
 inline Pos Move(Pos p, int action) { return {p.r + kActionDr[action], p.c + kActionDc[action]}; }
+// The action that moves from `from` to `to`: 0 when `to` is `from` or not a neighbour.
+inline int ActionBetween(Pos from, Pos to) {
+  for (int a = 1; a < kNumActions; ++a) {
+    if (Move(from, a) == to) return a;
+  }
+  return 0;
+}
 
 }  // namespace srmt::env

@@ -3,24 +3,13 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
-#include <atomic>
-#include <csignal>
 #include <iostream>
 
 #include "common/config/loader.hpp"
+#include "common/util/stop_signal.hpp"
 #include "common/nn/tensor.hpp"
 #include "env_server/env/policies.hpp"
 #include "learner/trainer/behaviour_cloning.hpp"
-
-namespace {
-// SIGINT/SIGTERM stop the cloning like a budget (the weights so far are written); a second
-// signal kills at once.
-std::atomic<bool> g_stop{false};
-void OnSignal(int sig) {
-  g_stop.store(true);
-  std::signal(sig, SIG_DFL);
-}
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"srmt_bc: behaviour cloning of a planner (PIBT, Follower's planner) into SRMT"};
@@ -58,9 +47,8 @@ int main(int argc, char** argv) {
   try {
     o.config = srmt::config::LoadConfigFile(config_path, overrides);
     o.progress = &std::cout;
-    o.stop = &g_stop;
-    std::signal(SIGINT, OnSignal);
-    std::signal(SIGTERM, OnSignal);
+    // SIGINT/SIGTERM end the run like a budget (what was trained so far is written).
+    o.stop = &srmt::util::InstallStopSignals();
     if (threads > 0) srmt::nn::SetNumThreads(threads);
     const auto r = srmt::learner::RunBehaviourCloning(o);
     fmt::print("cloned {} on {} agent-steps in {:.0f} s ({} updates): last cross-entropy {:.3f}, "

@@ -9,7 +9,6 @@
 #include <cmath>
 #include <memory>
 #include <mutex>
-#include <nlohmann/json.hpp>
 #include <random>
 #include <stdexcept>
 #include <vector>
@@ -53,13 +52,7 @@ BehaviourCloningResult RunBehaviourCloning(const BehaviourCloningOptions& o) {
   const uint64_t seed = uint64_t(cfg.experiment.seed);
   model.InitWeights(seed);
   if (!o.init_weights.empty()) {
-    const auto init = model::LoadCheckpoint<float>(o.init_weights);
-    if (nlohmann::json::parse(init.config().ToJson()) != nlohmann::json::parse(mc.ToJson())) {
-      throw std::invalid_argument(fmt::format("bc: --init-weights {}: its model {} is not the "
-                                              "config's model {}",
-                                              o.init_weights, init.config().ToJson(), mc.ToJson()));
-    }
-    model.params() = init.params();
+    model.params() = model::LoadParamsFor<float>(o.init_weights, mc, "bc: --init-weights");
   }
   nn::Adam<float> adam(int64_t(model.params().size()));
   nn::AdamConfig adam_cfg;
@@ -103,8 +96,7 @@ BehaviourCloningResult RunBehaviourCloning(const BehaviourCloningOptions& o) {
   for (int64_t t = 0; t < R; ++t) {
     for (int64_t r = 0; r < rows; ++r) group[size_t(t * rows + r)] = int32_t(t * E + r / A);
   }
-  std::vector<float> step_obs(static_cast<size_t>(rows) * per_obs), logits(static_cast<size_t>(rows) * K), v(static_cast<size_t>(rows)),
-      new_mem(static_cast<size_t>(rows) * H), enc(static_cast<size_t>(rows) * H);
+  std::vector<float> new_mem(static_cast<size_t>(rows) * H), enc(static_cast<size_t>(rows) * H);
   std::vector<int32_t> acts(static_cast<size_t>(A));
 
   BehaviourCloningResult result;
@@ -117,18 +109,18 @@ BehaviourCloningResult RunBehaviourCloning(const BehaviourCloningOptions& o) {
     if (o.max_seconds > 0 && elapsed >= o.max_seconds) break;
     if (o.stop && o.stop->load()) break;
     for (int t = 0; t < R; ++t) {
+      // This step's rows of the collection are the model's inference batch as well.
+      const size_t base = size_t(t) * size_t(rows);
+      float* step_obs = obs.data() + base * per_obs;
       for (int e = 0; e < E; ++e) {
         const auto& src = envs[size_t(e)].buffers->observations;
-        std::copy(src.begin(), src.end(), step_obs.begin() + long(size_t(e) * A * per_obs));
+        std::copy(src.begin(), src.end(), step_obs + size_t(e) * A * per_obs);
       }
-      const size_t base = size_t(t) * size_t(rows);
-      std::copy(step_obs.begin(), step_obs.end(), obs.begin() + long(base * per_obs));
       std::copy(memory.memory().begin(), memory.memory().end(), mem.begin() + long(base * H));
       std::copy(memory.history().begin(), memory.history().end(),
                 hist.begin() + long(base * L * H));
       std::copy(memory.first_step().begin(), memory.first_step().end(), first.begin() + long(base));
-      model.Infer(memory.Batch(step_obs.data()), {logits.data(), v.data(), new_mem.data(), enc.data()});
-      std::copy(v.begin(), v.end(), value.begin() + long(base));
+      model.Infer(memory.Batch(step_obs), {nullptr, value.data() + base, new_mem.data(), enc.data()});
       for (int e = 0; e < E; ++e) {
         ExpertEnv& x = envs[size_t(e)];
         x.expert->Act(x.view.Read(*x.env), acts);
@@ -200,17 +192,12 @@ BehaviourCloningResult RunBehaviourCloning(const BehaviourCloningOptions& o) {
         result.loss = ce_sum / double(n);
         result.accuracy = double(correct) / double(n);
       }
-      auto& grads = model.grads();
       const int64_t active = model.trainable_prefix();
-      double norm2 = 0.0;
-      for (int64_t i = 0; i < active; ++i) norm2 += double(grads[size_t(i)]) * grads[size_t(i)];
-      const double norm = std::sqrt(norm2);
+      const double norm = o.max_grad_norm > 0
+                              ? nn::clip_grad_norm(model.grads().data(), active, o.max_grad_norm)
+                              : 0.0;
       if (!std::isfinite(norm)) throw std::runtime_error("bc: gradient is not finite");
-      if (o.max_grad_norm > 0 && norm > o.max_grad_norm) {
-        const float scale = float(o.max_grad_norm / norm);
-        for (int64_t i = 0; i < active; ++i) grads[size_t(i)] *= scale;
-      }
-      adam.Step(model.params().data(), grads.data(), active, adam_cfg);
+      adam.Step(model.params().data(), model.grads().data(), active, adam_cfg);
       ++result.updates;
     }
     result.samples += n;

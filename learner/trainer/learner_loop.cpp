@@ -130,15 +130,8 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, ChunkSource&
   }
   PpoLearner learner(model_cfg, learner_cfg);
   if (!options.init_weights.empty() && !options.resume) {
-    const auto init = model::LoadCheckpoint<float>(options.init_weights);
-    const nlohmann::json have = nlohmann::json::parse(init.config().ToJson());
-    const nlohmann::json want = nlohmann::json::parse(model_cfg.ToJson());
-    if (have != want) {
-      throw std::invalid_argument(fmt::format(
-          "--init-weights {}: its model {} is not the config's model {}", options.init_weights,
-          have.dump(), want.dump()));
-    }
-    learner.model().params() = init.params();
+    learner.model().params() =
+        model::LoadParamsFor<float>(options.init_weights, model_cfg, "--init-weights");
     if (options.progress) *options.progress << "initial weights: " << options.init_weights << "\n";
   }
 

@@ -1,7 +1,5 @@
 // srmt_train: learner plus N rollout-worker threads in one process, on an experiment config.
 #include <CLI/CLI.hpp>
-#include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -10,21 +8,10 @@
 
 #include "common/config/loader.hpp"
 #include "common/nn/tensor.hpp"
+#include "common/util/stop_signal.hpp"
 #include "learner/trainer/bottleneck_eval.hpp"
 #include "learner/trainer/local_training.hpp"
 #include "learner/trainer/training_checkpoint.hpp"
-
-namespace {
-
-// SIGINT/SIGTERM end the run like a budget (last checkpoint, final weights, summary); a
-// second signal kills at once.
-std::atomic<bool> g_stop{false};
-void OnSignal(int sig) {
-  g_stop.store(true);
-  std::signal(sig, SIG_DFL);
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"SRMT training: PPO learner and rollout workers in one process"};
@@ -82,9 +69,8 @@ int main(int argc, char** argv) {
     }
     opt.checkpoint_every_s = checkpoint_every_s;
     opt.init_weights = init_weights;
-    opt.stop = &g_stop;
-    std::signal(SIGINT, OnSignal);
-    std::signal(SIGTERM, OnSignal);
+    // SIGINT/SIGTERM end the run like a budget (what was trained so far is written).
+    opt.stop = &srmt::util::InstallStopSignals();
     opt.max_env_steps = max_env_steps;
     opt.max_seconds = max_seconds;
     opt.num_actors = actors;

@@ -180,7 +180,7 @@ TEST(FlwrPlan, PathChannelAndRewardFollowThePlanner) {
   }
   EXPECT_EQ(drawn, int(path.size()));  // the whole path lies within the window here
   // Stepping onto the next cell pays the path reward; agent 1 stays.
-  std::vector<int32_t> actions = {ActionTowards(grid, {0, 0}, path[1]), 0};
+  std::vector<int32_t> actions = {ActionBetween({0, 0}, grid.At(path[1])), 0};
   env.Step(actions, buffers.view());
   EXPECT_FLOAT_EQ(buffers.rewards[0], 0.01f);
   EXPECT_FLOAT_EQ(buffers.rewards[1], 0.0f);
