@@ -6,7 +6,6 @@
 #include <fmt/ranges.h>
 
 #include <algorithm>
-#include <array>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -89,22 +88,17 @@ SixMetrics Summarize(const std::filesystem::path& data_dir, const std::filesyste
     fmt::print(table, "{:<16}", m);
     for (const LmapfSet& set : LmapfSets()) {
       auto it = suite.find(set.id);
-      std::vector<std::string> join;
-      bool have = it != suite.end() && it->second.count(m);
+      std::vector<std::string> join = {m};
       for (const std::string& o : ours) {
-        if (it == suite.end() || !it->second.count(o)) continue;
-        if (o != m) join.push_back(o);
+        if (o != m && it != suite.end() && it->second.count(o)) join.push_back(o);
       }
-      join.insert(join.begin(), m);
-      if (!have || (join.size() == 1 && std::find(ours.begin(), ours.end(), m) == ours.end())) {
-        fmt::print(table, " {:>12}", "-");
-        continue;
-      }
-      const auto rows = JoinInstances(it->second, join);
+      // Nothing of ours on this set (or not this method's): nothing to compare with.
+      const bool ours_here = join.size() > 1 || std::find(ours.begin(), ours.end(), m) != ours.end();
+      const auto rows = it != suite.end() && it->second.count(m) && ours_here
+                            ? JoinInstances(it->second, join)
+                            : std::vector<std::vector<const InstanceResult*>>{};
       double sum = 0.0;
-      for (const auto& row : rows) {
-        sum += row[0]->Metric(set.one_shot ? "ep_length" : "avg_throughput");
-      }
+      for (const auto& row : rows) sum += row[0]->Metric(set.one_shot ? "ep_length" : "avg_throughput");
       fmt::print(table, " {:>12}", rows.empty() ? "-" : fmt::format("{:.3f}", sum / double(rows.size())));
     }
     fmt::print(table, "\n");
@@ -125,42 +119,55 @@ SixMetrics Summarize(const std::filesystem::path& data_dir, const std::filesyste
 
 // Per agent count: our mean with its CI over instances and each published method's mean on the
 // same instances; then the same for runtime per episode.
+// Our results by agent count, in order of first appearance.
+std::vector<std::pair<int64_t, std::vector<const InstanceResult*>>> ByAgentCount(
+    const std::vector<InstanceResult>& results) {
+  std::vector<std::pair<int64_t, std::vector<const InstanceResult*>>> groups;
+  for (const auto& r : results) {
+    const int64_t n = r.num_agents.value_or(1);
+    auto it = std::find_if(groups.begin(), groups.end(), [&](const auto& g) { return g.first == n; });
+    if (it == groups.end()) it = groups.insert(groups.end(), {n, {}});
+    it->second.push_back(&r);
+  }
+  return groups;
+}
+
+// Per agent count: our mean with its CI over instances and each published method's mean on the
+// same instances; then the same for runtime per episode.
 std::string SetTables(const LmapfSet& set, const std::string& method,
                       const std::vector<InstanceResult>& mine, const SetResults& published) {
-  std::vector<std::string> methods = {method};
-  for (const auto& p : kPublished) {
-    if (published.count(p)) methods.push_back(p);
-  }
+  // Methods missing some of our instances (MATS-LP on part of Warehouse and MovingAI) are
+  // compared on the instances they have: each published method is joined with ours alone.
   SetResults all = published;
   all[method] = mine;
-  // Methods missing some of our instances (MATS-LP on part of Warehouse and MovingAI) are
-  // compared on the instances they have: each column is joined with ours alone.
+  std::vector<std::string> others;
+  std::vector<std::vector<std::vector<const InstanceResult*>>> joined;
+  for (const auto& p : kPublished) {
+    if (!published.count(p)) continue;
+    others.push_back(p);
+    const std::vector<std::string> pair = {method, p};
+    joined.push_back(JoinInstances(all, pair));
+  }
+  const auto groups = ByAgentCount(mine);
   const char* metric = set.one_shot ? "ep_length" : "avg_throughput";
   std::string out;
   for (const char* what : {metric, "runtime"}) {
     out += fmt::format("\n{} ({}), {} per episode: {} mean ± 95% CI over instances; others: mean "
-                       "on the same instances\n",
-                       set.title, set.config, what, method);
-    out += fmt::format("{:>6} {:>5}", "agents", "n");
-    for (const auto& m : methods) out += fmt::format(" {:>15}", m);
+                       "on the same instances\n{:>6} {:>5} {:>15}",
+                       set.title, set.config, what, method, "agents", "n", method);
+    for (const auto& m : others) out += fmt::format(" {:>15}", m);
     out += "\n";
-    std::map<int64_t, std::vector<double>> ours;
-    std::vector<int64_t> counts;
-    for (const auto& r : mine) {
-      const int64_t n = r.num_agents.value_or(1);
-      if (!ours.count(n)) counts.push_back(n);
-      ours[n].push_back(r.Metric(what));
-    }
-    for (int64_t n : counts) {
-      const MeanCi m = MeanWithCi(ours[n]);
+    for (const auto& [n, rs] : groups) {
+      std::vector<double> values;
+      for (const InstanceResult* r : rs) values.push_back(r->Metric(what));
+      const MeanCi m = MeanWithCi(values);
       out += fmt::format("{:>6} {:>5} {:>15}", n, m.n,
                          m.n >= 2 ? fmt::format("{:.3f} ± {:.3f}", m.mean, m.ci95)
                                   : fmt::format("{:.3f}", m.mean));
-      for (size_t k = 1; k < methods.size(); ++k) {
-        const std::vector<std::string> pair = {method, methods[k]};
+      for (const auto& rows : joined) {
         double sum = 0.0;
         int used = 0;
-        for (const auto& row : JoinInstances(all, pair)) {
+        for (const auto& row : rows) {
           if (row[0]->num_agents.value_or(1) != n) continue;
           sum += row[1]->Metric(what);
           ++used;
@@ -171,23 +178,17 @@ std::string SetTables(const LmapfSet& set, const std::string& method,
     }
   }
   // Ours only: collisions and density as POGEMA's wrappers count them.
-  out += fmt::format("{}: {} per episode, mean over instances\n{:>6} {:>12} {:>12} {:>14}\n", set.title,
-                     method, "agents", "a_collisions", "o_collisions", "agents_density");
-  std::map<int64_t, std::array<double, 4>> sums;
-  std::vector<int64_t> counts;
-  for (const auto& r : mine) {
-    const int64_t n = r.num_agents.value_or(1);
-    if (!sums.count(n)) counts.push_back(n);
-    auto& s = sums[n];
-    s[0] += r.Metric("a_collisions");
-    s[1] += r.Metric("o_collisions");
-    s[2] += r.Metric("avg_agents_density");
-    s[3] += 1;
-  }
-  for (int64_t n : counts) {
-    const auto& s = sums[n];
-    out += fmt::format("{:>6} {:>12.1f} {:>12.1f} {:>14.4f}\n", n, s[0] / s[3], s[1] / s[3],
-                       s[2] / s[3]);
+  out += fmt::format("{}: {} per episode, mean over instances\n{:>6} {:>12} {:>12} {:>14}\n",
+                     set.title, method, "agents", "a_collisions", "o_collisions", "agents_density");
+  for (const auto& [n, rs] : groups) {
+    double a = 0.0, o = 0.0, d = 0.0;
+    for (const InstanceResult* r : rs) {
+      a += r->Metric("a_collisions");
+      o += r->Metric("o_collisions");
+      d += r->Metric("avg_agents_density");
+    }
+    const double k = double(rs.size());
+    out += fmt::format("{:>6} {:>12.1f} {:>12.1f} {:>14.4f}\n", n, a / k, o / k, d / k);
   }
   return out;
 }

@@ -67,12 +67,10 @@ int main(int argc, char** argv) {
   std::string suite;
   srmt::env::LmapfSuiteOptions suite_options;
   suite_options.out_dir = "runs/lmapf";
-  auto* suite_opt =
-      app.add_option("--suite", suite, "'lmapf': the POGEMA benchmark's LMAPF suite instead of --set")
-          ->check(CLI::IsMember({"lmapf"}));
+  app.add_option("--suite", suite, "'lmapf': the POGEMA benchmark's LMAPF suite instead of --set")
+      ->check(CLI::IsMember({"lmapf"}));
   auto* suite_group = app.add_option_group("LMAPF suite", "with --suite lmapf");
   srmt::env::AddLmapfSuiteOptions(*suite_group, suite_options);
-  (void)suite_opt;
   try {
     app.parse(argc, argv);
     if (!suite.empty()) {
