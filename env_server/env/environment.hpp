@@ -76,6 +76,10 @@ class Environment {
   std::vector<Pos> targets() const;
   // Distance-to-current-goal field of an agent (fetched from the cache on demand).
   std::shared_ptr<const DistanceField> goal_field(int agent);
+  // POGEMA's padded map (its ring of obstacles around the grid) and where active agents stand
+  // on it (1.0): what the observation windows are cut from.
+  const PaddedMap& padded_map() const { return padded_; }
+  const std::vector<float>& occupancy() const { return occupancy_; }
   // SRMT-FlwrPlan: agent's Follower planner (path_planner follower only).
   const FollowerPlanner& follower_planner(int agent) const { return planners_[agent]; }
   // Episode metrics; final once done().

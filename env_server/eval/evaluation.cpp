@@ -34,13 +34,6 @@ std::string Cell(const MeanCi& m, int precision) {
   return fmt::format("{:.{}f} ± {:.{}f}", m.mean, precision, m.ci95, precision);
 }
 
-// POGEMA's padded map seen from the unpadded one: the map's obstacles inside, a ring of
-// obstacles one cell outside it, free cells beyond (empty_outside).
-bool PogemaObstacle(const Grid& grid, Pos p) {
-  if (grid.InBounds(p)) return grid.IsObstacle(p);
-  return p.r >= -1 && p.r <= grid.rows() && p.c >= -1 && p.c <= grid.cols();
-}
-
 }  // namespace
 
 void WrapperMetricsTracker::Begin(const Environment& env) {
@@ -57,7 +50,9 @@ void WrapperMetricsTracker::Record(const Environment& env, std::span<const int32
     const Pos now = env.position(i);
     // An agent that finished this step moved; one finished before acts no more.
     if (actions[size_t(i)] != 0 && now == previous_[size_t(i)]) {
-      if (PogemaObstacle(env.grid(), Move(now, actions[size_t(i)]))) {
+      // The agent's own view decides, as in the wrapper: the padded map (edge ring included).
+      const PaddedMap& padded = env.padded_map();
+      if (padded.IsObstacle(padded.Pad(Move(now, actions[size_t(i)])))) {
         ++o_collisions_;
       } else {
         ++a_collisions_;
@@ -69,24 +64,23 @@ void WrapperMetricsTracker::Record(const Environment& env, std::span<const int32
 }
 
 void WrapperMetricsTracker::AddDensity(const Environment& env) {
-  const Grid& grid = env.grid();
-  const int n = env.num_agents(), r = env.obs_radius();
-  occupancy_.assign(size_t(grid.size()), 0);
-  for (int i = 0; i < n; ++i) {
-    if (env.is_active(i)) ++occupancy_[size_t(grid.Index(env.position(i)))];
-  }
+  // Per agent: the agents channel of its window over the window's non-obstacle cells, both
+  // read from the padded map the observations are cut from.
+  const PaddedMap& padded = env.padded_map();
+  const std::vector<float>& occupancy = env.occupancy();
+  const int n = env.num_agents(), r = env.obs_radius(), cols = padded.cols();
   double sum = 0.0;
   int counted = 0;
   for (int i = 0; i < n; ++i) {
     if (!env.is_active(i)) continue;
-    const Pos p = env.position(i);
+    const int corner = padded.Pad(env.position(i)) - r * cols - r;
     int agents = 0, free = 0;
-    for (int dr = -r; dr <= r; ++dr) {
-      for (int dc = -r; dc <= r; ++dc) {
-        const Pos q{p.r + dr, p.c + dc};
-        if (PogemaObstacle(grid, q)) continue;
+    for (int dr = 0; dr <= 2 * r; ++dr) {
+      for (int dc = 0; dc <= 2 * r; ++dc) {
+        const int cell = corner + dr * cols + dc;
+        if (padded.IsObstacle(cell)) continue;
         ++free;
-        if (grid.InBounds(q)) agents += occupancy_[size_t(grid.Index(q))];
+        agents += occupancy[size_t(cell)] != 0.0f;
       }
     }
     sum += double(agents) / double(std::max(1, free));

@@ -88,7 +88,6 @@ class WrapperMetricsTracker {
  private:
   void AddDensity(const Environment& env);
   std::vector<Pos> previous_;
-  std::vector<int32_t> occupancy_;  // (cells) agents standing there, active ones
   int64_t a_collisions_ = 0, o_collisions_ = 0;
   double density_sum_ = 0.0;
   int64_t density_steps_ = 0;
