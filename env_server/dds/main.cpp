@@ -16,7 +16,7 @@ int main(int argc, char** argv) {
   CLI::App app{"srmt_env_server: environments served to decentralised agents over DDS"};
   srmt::env::EvalSetOptions set;
   srmt::env::RemoteAgentsOptions remote;
-  std::string name = "env-server", profiles, json, render, scenario;
+  std::string name = "env-server", profiles, json, render, scenario, path_planner = "shortest";
   int domain = 0, deadline_ms = 2000, resend_ms = 50, wait_s = 60, num_envs = 1, linger_s = 0;
   app.add_option("--name", name, "server name the agents give as --env-server");
   app.add_option("--domain", domain, "DDS domain")->check(CLI::Range(0, 232));
@@ -34,6 +34,12 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_option("--obs-size", set.obs_size, "the agents' model window m")
       ->check(CLI::PositiveNumber);
+  auto* planner_option =
+      app.add_option("--path-planner", path_planner,
+                     "the path channel's planner, shortest or follower (SRMT-FlwrPlan); with "
+                     "--scenario the default is the scenario's own")
+      ->check(CLI::IsMember({"shortest", "follower"}))
+      ->capture_default_str();
   app.add_option("--hidden-size", remote.hidden_size, "the agents' memory width H")
       ->check(CLI::PositiveNumber);
   app.add_option("--deadline-ms", deadline_ms, "per-step deadline for the agents' actions")
@@ -56,6 +62,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
     remote.deadline = std::chrono::milliseconds(deadline_ms);
+    set.path_planner = srmt::env::ParsePathPlanner(path_planner, "--path-planner");
     remote.resend = std::chrono::milliseconds(resend_ms);
     remote.record_actions = !render.empty();
     srmt::transport::Participant participant(
@@ -77,6 +84,7 @@ int main(int argc, char** argv) {
         srmt::env::EvalInstance inst{"scenario", double(k), sc.grid, sc.config, true, "", {}};
         inst.config.observation_type = srmt::env::ObservationType::kSrmt;
         inst.config.obs_radius = set.obs_size / 2;
+        if (planner_option->count() > 0) inst.config.path_planner = set.path_planner;
         inst.config.seed = sc.config.seed + uint64_t(k);
         inst.config.Validate(inst.grid);
         instances.push_back(std::move(inst));

@@ -22,6 +22,7 @@ std::vector<EvalInstance> SrmtEvalInstances(const EvalSetOptions& o) {
   }
   EnvConfig base;
   base.observation_type = ObservationType::kSrmt;
+  base.path_planner = o.path_planner;
   std::vector<EvalInstance> instances =
       o.set == "bottleneck"
           ? BottleneckInstances(o.lengths.empty() ? BottleneckTestLengths() : o.lengths,

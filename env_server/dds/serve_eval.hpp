@@ -19,6 +19,8 @@ struct EvalSetOptions {
   int num_seeds = 10;
   int limit = 0;     // benchmark sets: instances per group (0: all)
   int obs_size = 5;  // the model's window: every instance gets obs_radius = obs_size / 2
+  // The observation's path channel: shortest paths, or Follower's planner (SRMT-FlwrPlan).
+  PathPlanner path_planner = PathPlanner::kShortest;
 };
 
 // The instances of srmt_eval --checkpoint (learner/eval/policy_eval.cpp): the SRMT observation,

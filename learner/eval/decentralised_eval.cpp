@@ -80,6 +80,7 @@ DecentralisedEvalResult RunDecentralisedEvaluation(const DecentralisedEvalOption
   set.num_seeds = o.eval.num_seeds;
   set.limit = o.eval.limit;
   set.obs_size = config.obs_size;
+  set.path_planner = env::ParsePathPlanner(o.eval.path_planner, "--path-planner");
   const auto instances = o.instances.empty() ? env::SrmtEvalInstances(set) : o.instances;
   const int num_agents = env::MaxAgents(instances);
 

@@ -224,6 +224,38 @@ TEST(DecentralisedEval, LifelongMazeInstanceEqualsCentralised) {
   EXPECT_EQ(r.served.episodes[0].metrics.steps, 128);
 }
 
+// SRMT-FlwrPlan: the server's environments run Follower's planner for the path channel, so a
+// Mazes LMAPF instance served with --path-planner follower equals the centralised run with it
+// (and differs from the shortest-path one: the channel reaches the agents).
+TEST(DecentralisedEval, FollowerPlannerLifelongInstanceEqualsCentralised) {
+  const std::string ckpt = SavedModel("flwrplan");
+  const auto one = [](env::PathPlanner planner) {
+    std::vector<env::EvalInstance> instances;
+    for (auto& inst : env::SrmtEvalInstances(
+             {.set = std::string(SRMT_DATA_DIR) + "/pogema-benchmark/02-mazes-lmapf.yaml",
+              .lengths = {},
+              .num_seeds = 1,
+              .limit = 1,
+              .obs_size = 5,
+              .path_planner = planner})) {
+      if (inst.config.ResolvedNumAgents() == 16) instances.push_back(std::move(inst));
+    }
+    return instances;
+  };
+  const auto instances = one(env::PathPlanner::kFollower);
+  ASSERT_EQ(instances.size(), 1u);
+  ASSERT_EQ(instances[0].config.path_planner, env::PathPlanner::kFollower);
+  auto d = Options(ckpt);
+  d.instances = instances;
+  const Central c = RunCentral(ckpt, instances);
+  const Central shortest = RunCentral(ckpt, one(env::PathPlanner::kShortest));
+  const auto r = RunDecentralisedEvaluation(d);
+  std::filesystem::remove(ckpt);
+  EXPECT_EQ(r.agents.size(), 16u);
+  ExpectSameEpisodes(c, r);
+  EXPECT_FALSE(c.actions == shortest.actions) << "the path planner changed nothing";
+}
+
 TEST(DecentralisedEval, KilledAgentStandsStillAndIsCounted) {
   const std::string ckpt = SavedModel("kill");
   auto d = Options(ckpt);
