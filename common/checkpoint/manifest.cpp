@@ -1,4 +1,5 @@
 // A checkpoint folder's manifest: each file's size and CRC-32C, verified before loading.
+#include "common/util/json_input.hpp"
 #include "common/checkpoint/manifest.hpp"
 
 #include <fmt/format.h>
@@ -61,7 +62,7 @@ std::vector<FileDigest> ReadManifest(const std::filesystem::path& path) {
   const std::string text = ReadChecksummedFile(path);
   std::vector<FileDigest> files;
   try {
-    const nlohmann::json j = nlohmann::json::parse(text);
+    const nlohmann::json j = util::ParseJson(text, path.string());
     for (const auto& f : j.at("files")) {
       FileDigest d;
       d.name = f.at("name").get<std::string>();
@@ -73,7 +74,9 @@ std::vector<FileDigest> ReadManifest(const std::filesystem::path& path) {
       }
       files.push_back(std::move(d));
     }
-  } catch (const nlohmann::json::exception& e) {
+  } catch (const CheckpointError&) {
+    throw;
+  } catch (const std::exception& e) {
     throw CheckpointError(fmt::format("{}: malformed manifest: {}", path.string(), e.what()));
   }
   return files;

@@ -12,6 +12,8 @@
 #include <nlohmann/json.hpp>
 
 #include "common/util/check.hpp"
+#include "common/util/checked.hpp"
+#include "common/util/json_input.hpp"
 
 namespace srmt::safetensors {
 
@@ -47,11 +49,29 @@ std::size_t DtypeSize(Dtype dtype) {
   return 0;
 }
 
+namespace {
+
+// Why `name` is not a dtype this reader takes: the format's other dtypes (safetensors' Dtype
+// enum) are valid files of types we do not read; anything else is not a dtype at all.
+std::string DtypeProblem(const std::string& name) {
+  for (const char* other : {"BOOL", "I8", "I16", "U16", "F16", "BF16", "U32", "U64", "F8_E4M3",
+                            "F8_E5M2"}) {
+    if (name == other) {
+      return fmt::format(
+          "dtype {} is not supported here (F32, F64, U8, I32 and I64 are): convert it to F32",
+          name);
+    }
+  }
+  return fmt::format("unknown safetensors dtype '{}'", name);
+}
+
+}  // namespace
+
 Dtype ParseDtype(const std::string& name) {
   for (Dtype d : {Dtype::kF32, Dtype::kF64, Dtype::kU8, Dtype::kI32, Dtype::kI64}) {
     if (name == DtypeName(d)) return d;
   }
-  SRMT_CHECK(false, "unknown safetensors dtype '{}'", name);
+  SRMT_CHECK(false, "{}", DtypeProblem(name));
   return Dtype::kF32;
 }
 
@@ -121,8 +141,8 @@ File File::Parse(std::vector<std::byte> bytes, const std::string& what) {
   const char* hp = reinterpret_cast<const char*>(f.bytes_.data() + 8);
   nlohmann::json header;
   try {
-    header = nlohmann::json::parse(hp, hp + header_len);
-  } catch (const nlohmann::json::exception& e) {
+    header = util::ParseJson(std::string_view(hp, header_len), "header");
+  } catch (const std::invalid_argument& e) {
     SRMT_CHECK(false, "'{}' has an invalid JSON header: {}", what, e.what());
   }
   SRMT_CHECK(header.is_object(), "'{}': header is not a JSON object", what);
@@ -153,8 +173,8 @@ File File::Parse(std::vector<std::byte> bytes, const std::string& what) {
     try {
       t.dtype = ParseDtype(e["dtype"].get<std::string>());
     } catch (const CheckError&) {
-      SRMT_CHECK(false, "'{}': tensor '{}' has unknown dtype '{}'", what, name,
-                 e["dtype"].get<std::string>());
+      SRMT_CHECK(false, "'{}': tensor '{}' has {}", what, name,
+                 DtypeProblem(e["dtype"].get<std::string>()));
     }
     SRMT_CHECK(e["shape"].is_array(), "'{}': tensor '{}' shape is not an array", what, name);
     for (const auto& s : e["shape"]) {
@@ -172,7 +192,13 @@ File File::Parse(std::vector<std::byte> bytes, const std::string& what) {
     SRMT_CHECK(en <= data_size,
                "'{}' is truncated: tensor '{}' ends at byte {} of the data but only {} are there",
                what, name, en, data_size);
-    const uint64_t expect = static_cast<uint64_t>(t.numel()) * DtypeSize(t.dtype);
+    uint64_t expect = 0;
+    try {
+      expect = util::CheckedProduct(t.shape, DtypeSize(t.dtype), "shape");
+    } catch (const std::invalid_argument&) {
+      SRMT_CHECK(false, "'{}': tensor '{}' has a shape whose byte count does not fit in 64 bits",
+                 what, name);
+    }
     SRMT_CHECK(en - b == expect, "'{}': tensor '{}' has {} bytes, its shape and dtype need {}",
                what, name, en - b, expect);
     t.data = std::span<const std::byte>(data + b, en - b);
@@ -180,7 +206,9 @@ File File::Parse(std::vector<std::byte> bytes, const std::string& what) {
     f.tensors_[name] = std::move(t);
   }
   std::sort(spans.begin(), spans.end(),
-            [](const Span& a, const Span& b) { return a.begin < b.begin; });
+            [](const Span& a, const Span& b) {
+              return a.begin != b.begin ? a.begin < b.begin : a.end < b.end;  // empty ones first
+            });
   uint64_t pos = 0;
   for (const Span& s : spans) {
     SRMT_CHECK(s.begin >= pos, "'{}': tensor '{}' overlaps the previous tensor's data", what,

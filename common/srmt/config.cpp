@@ -1,4 +1,5 @@
 // ModelConfig validation, presets and JSON form.
+#include "common/util/json_input.hpp"
 #include "common/srmt/config.hpp"
 
 #include <nlohmann/json.hpp>
@@ -68,9 +69,9 @@ std::string ModelConfig::ToJson() const {
 ModelConfig ModelConfig::FromJson(const std::string& text) {
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    SRMT_CHECK(false, "model config is not valid JSON: {}", e.what());
+    j = util::ParseJson(text, "model config");
+  } catch (const std::invalid_argument& e) {
+    SRMT_CHECK(false, "{}", e.what());
   }
   SRMT_CHECK(j.is_object(), "model config must be a JSON object");
   ModelConfig c;

@@ -1,4 +1,5 @@
 // Reading and writing the published per-instance result files.
+#include "common/util/json_input.hpp"
 #include "env_server/benchmark/results.hpp"
 
 #include <fmt/format.h>
@@ -26,11 +27,7 @@ double InstanceResult::Metric(const std::string& metric) const {
 
 std::vector<InstanceResult> ParseResults(const std::string& text, const std::string& source) {
   nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw std::invalid_argument(fmt::format("{}: not JSON: {}", source, e.what()));
-  }
+  doc = util::ParseJson(text, source);
   if (!doc.is_array()) throw std::invalid_argument(fmt::format("{}: expected a JSON array", source));
   std::vector<InstanceResult> out;
   out.reserve(doc.size());

@@ -6,7 +6,11 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <limits>
 #include <stdexcept>
+
+#include "common/util/json_input.hpp"
+#include "env_server/map/text_file.hpp"
 
 namespace srmt::env {
 namespace {
@@ -15,23 +19,38 @@ namespace {
   throw std::invalid_argument(fmt::format("{}: {}", source, what));
 }
 
+// An integer that fits an int, or an error that names the key (no silent wrap).
+int AsInt(const nlohmann::json& v, const std::string& key, const std::string& source) {
+  if (!v.is_number_integer()) {
+    Fail(source, fmt::format("{}: expected an integer, got {}", key, util::JsonExcerpt(v)));
+  }
+  const bool fits = v.is_number_unsigned()
+                        ? v.get<uint64_t>() <= uint64_t(std::numeric_limits<int>::max())
+                        : v.get<int64_t>() >= std::numeric_limits<int>::min() &&
+                              v.get<int64_t>() <= std::numeric_limits<int>::max();
+  if (!fits) {
+    Fail(source, fmt::format("{}: {} is out of range (at most {})", key, util::JsonExcerpt(v),
+                             std::numeric_limits<int>::max()));
+  }
+  return v.get<int>();
+}
+
 Pos ParsePos(const nlohmann::json& j, const std::string& source, const std::string& key) {
   if (!j.is_array() || j.size() != 2 || !j[0].is_number_integer() || !j[1].is_number_integer()) {
-    Fail(source, fmt::format("{}: expected [row, col], got {}", key, j.dump()));
+    Fail(source, fmt::format("{}: expected [row, col], got {}", key, util::JsonExcerpt(j)));
   }
-  return {j[0].get<int>(), j[1].get<int>()};
+  return {AsInt(j[0], key, source), AsInt(j[1], key, source)};
 }
 
 int GetInt(const nlohmann::json& j, const char* key, const std::string& source) {
-  const auto& v = j.at(key);
-  if (!v.is_number_integer())
-    Fail(source, fmt::format("{}: expected an integer, got {}", key, v.dump()));
-  return v.get<int>();
+  return AsInt(j.at(key), key, source);
 }
 
 std::string GetString(const nlohmann::json& j, const char* key, const std::string& source) {
   const auto& v = j.at(key);
-  if (!v.is_string()) Fail(source, fmt::format("{}: expected a string, got {}", key, v.dump()));
+  if (!v.is_string()) {
+    Fail(source, fmt::format("{}: expected a string, got {}", key, util::JsonExcerpt(v)));
+  }
   return v.get<std::string>();
 }
 
@@ -73,7 +92,7 @@ Scenario ParseScenario(const nlohmann::json& j, const std::string& source) {
   if (j.contains("seed")) {
     const auto& v = j.at("seed");
     if (!v.is_number_unsigned() && !(v.is_number_integer() && v.get<int64_t>() >= 0)) {
-      Fail(source, fmt::format("seed: expected a non-negative integer, got {}", v.dump()));
+      Fail(source, fmt::format("seed: expected a non-negative integer, got {}", util::JsonExcerpt(v)));
     }
     c.seed = v.get<uint64_t>();
   }
@@ -111,7 +130,7 @@ Scenario ParseScenario(const nlohmann::json& j, const std::string& source) {
         const auto& a = rows[t][i];
         if (!a.is_number_integer() || a.get<int64_t>() < 0 || a.get<int64_t>() >= kNumActions) {
           Fail(source,
-               fmt::format("actions[{}][{}]: expected an action 0..4, got {}", t, i, a.dump()));
+               fmt::format("actions[{}][{}]: expected an action 0..4, got {}", t, i, util::JsonExcerpt(a)));
         }
         row.push_back(a.get<int32_t>());
       }
@@ -134,15 +153,8 @@ Scenario ParseScenario(const nlohmann::json& j, const std::string& source) {
 }
 
 Scenario LoadScenario(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw std::invalid_argument(fmt::format("cannot open scenario '{}'", path.string()));
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const nlohmann::json::parse_error& e) {
-    throw std::invalid_argument(fmt::format("{}: not valid JSON: {}", path.string(), e.what()));
-  }
-  return ParseScenario(j, path.string());
+  const std::string text = ReadTextFile(path);
+  return ParseScenario(util::ParseJson(text, path.string()), path.string());
 }
 
 nlohmann::json ScenarioToJson(const Grid& grid, const EnvConfig& config) {

@@ -1,5 +1,6 @@
 // Training checkpoint folders: write (temp folder, manifest last, rename, fsync), prune,
 // verify, read, and the choice of the checkpoint a resumed run continues from.
+#include "common/util/json_input.hpp"
 #include "learner/trainer/training_checkpoint.hpp"
 
 #include <fcntl.h>
@@ -231,7 +232,7 @@ TrainingCheckpoint ReadTrainingCheckpoint(const fs::path& dir) {
   const fs::path state_path = dir / kCheckpointStateFile;
   nlohmann::json state;
   try {
-    state = nlohmann::json::parse(checkpoint::ReadFile(state_path));
+    state = util::ParseJson(checkpoint::ReadFile(state_path), state_path.string());
     if (state.at("format").get<std::string>() != kStateFormat) {
       throw CheckpointError(fmt::format("{}: format '{}', this build reads '{}'",
                                         state_path.string(), state.at("format").get<std::string>(),

@@ -2,6 +2,7 @@
 // expected lines derived by hand from POGEMA's code) and every class of bad scenario.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -145,11 +146,34 @@ INSTANTIATE_TEST_SUITE_P(
                       BadCase{"goal_count_mismatch.json", "targets_xy has 1"},
                       BadCase{"obs_radius_zero.json", "obs_radius"},
                       BadCase{"not_json.json", "not valid JSON"},
+                      BadCase{"duplicate_key.json", "duplicate JSON key 'seed'"},
+                      BadCase{"trailing_garbage.json", "not valid JSON"},
+                      BadCase{"int_out_of_range.json",
+                              "max_episode_steps: 3000000000 is out of range"},
+                      BadCase{"position_out_of_range.json", "3000000000 is out of range"},
                       BadCase{"missing_file.json", "missing_file.json"}),
     [](const ::testing::TestParamInfo<BadCase>& param_info) {
       std::string name = param_info.param.file;
       return name.substr(0, name.find('.'));
     });
+
+// JSON nested 100k levels deep (which once overflowed the stack) is refused with a short
+// message, by replay and by bench --scenario alike.
+TEST(Replay, DeeplyNestedJsonIsRefusedBriefly) {
+  const fs::path path = fs::temp_directory_path() / ("srmt_deep_" + std::to_string(::getpid()) + ".json");
+  {
+    std::ofstream out(path);
+    out << "{\"grid\": \"...\", \"agents_xy\": " << std::string(100000, '[')
+        << std::string(100000, ']') << "}";
+  }
+  for (const std::string cmd : {"replay --scenario ", "bench --steps 10 --scenario "}) {
+    const Result r = RunSrmtEnv(cmd + path.string(), true);
+    EXPECT_EQ(r.exit_code, 1) << cmd << r.output;
+    EXPECT_NE(r.output.find("nested deeper than 64 levels"), std::string::npos) << r.output;
+    EXPECT_LT(r.output.size(), 400u) << r.output;
+  }
+  fs::remove(path);
+}
 
 TEST(Replay, UnknownOptionIsAUsageError) {
   const Result r = RunSrmtEnv("replay --scenario x.json --bogus", true);

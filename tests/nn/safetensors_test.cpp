@@ -81,7 +81,22 @@ TEST(Safetensors, InconsistentHeadersAreRefused) {
       EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
     }
   };
-  refuse(R"({"a":{"dtype":"BF16","shape":[1],"data_offsets":[0,2]}})", 2, "unknown dtype");
+  refuse(R"({"a":{"dtype":"BF16","shape":[1],"data_offsets":[0,2]}})", 2,
+         "dtype BF16 is not supported here");
+  refuse(R"({"a":{"dtype":"F16","shape":[1],"data_offsets":[0,2]}})", 2,
+         "dtype F16 is not supported here");
+  refuse(R"({"a":{"dtype":"Q4","shape":[1],"data_offsets":[0,2]}})", 2,
+         "unknown safetensors dtype 'Q4'");
+  // 2^40 x 2^40 x 2^40 x 4 bytes wraps to 0 in 64 bits: refused, never "need 0 bytes".
+  refuse(R"({"a":{"dtype":"F32","shape":[1099511627776,1099511627776,1099511627776],)"
+         R"("data_offsets":[0,0]}})",
+         0, "does not fit in 64 bits");
+  refuse(R"({"a":{"dtype":"F32","shape":[4611686018427387904],"data_offsets":[0,0]}})", 0,
+         "does not fit in 64 bits");
+  refuse(R"({"a":{"dtype":"F32","shape":[1],"data_offsets":[0,4]},)"
+         R"("a":{"dtype":"F32","shape":[1],"data_offsets":[0,4]}})",
+         4, "duplicate JSON key 'a'");
+  refuse(std::string(100000, '[') + std::string(100000, ']'), 0, "nested deeper than 64");
   refuse(R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[0,4]}})", 4, "need 8");
   refuse(R"({"a":{"dtype":"F32","shape":[1],"data_offsets":[0,4]},)"
          R"("b":{"dtype":"F32","shape":[1],"data_offsets":[2,6]}})",
@@ -91,6 +106,18 @@ TEST(Safetensors, InconsistentHeadersAreRefused) {
   refuse(R"({"a":{"dtype":"F32","shape":[1],"data_offsets":[4,0]}})", 8, "out of order");
   refuse(R"({"a":)", 0, "invalid JSON");
   refuse(R"({"a":{"dtype":"F32","shape":[1]}})", 0, "lacks");
+}
+
+// A zero-length tensor is valid anywhere, also between others at the offset where the next
+// one starts.
+TEST(Safetensors, ZeroLengthTensorBetweenOthersIsAccepted) {
+  const std::string header = R"({"a":{"dtype":"F32","shape":[1],"data_offsets":[0,4]},)"
+                             R"("z":{"dtype":"F32","shape":[0,3],"data_offsets":[4,4]},)"
+                             R"("b":{"dtype":"F32","shape":[1],"data_offsets":[4,8]}})";
+  const File f = File::Parse(WithHeader(header, 8), "zero");
+  EXPECT_EQ(f.Get("z").numel(), 0);
+  EXPECT_TRUE(f.Get("z").ToVector<float>().empty());
+  EXPECT_EQ(f.Get("b").ToVector<float>().size(), 1u);
 }
 
 }  // namespace
