@@ -4,8 +4,11 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
 
 #include "actor/dds/chunk_message.hpp"
+#include "common/util/json_input.hpp"
 
 namespace srmt::dds {
 
@@ -36,12 +39,41 @@ std::shared_ptr<const rollout::WeightsSnapshot> DdsWeightsSource::Convert(
     const std::shared_ptr<const transport::WeightsMessage>& message) const {
   std::lock_guard lock(mu_);
   if (!message || (cached_ && cached_->version >= message->version)) return cached_;
+  std::string problem;
   if (int64_t(message->params.size()) != options_.num_params) {
+    problem = fmt::format("{} parameters, the model has {}", message->params.size(),
+                          options_.num_params);
+  } else if (!options_.model_config.empty()) {
+    try {
+      const nlohmann::json theirs = util::ParseJson(message->model_config, "model_config");
+      const nlohmann::json ours = util::ParseJson(options_.model_config, "model_config");
+      if (theirs != ours) {
+        std::string diff;
+        for (const auto& [key, value] : ours.items()) {
+          if (!theirs.contains(key) || theirs[key] != value) {
+            diff += fmt::format("{}{} {} (ours {})", diff.empty() ? "" : ", ", key,
+                                theirs.contains(key) ? util::JsonExcerpt(theirs[key]) : "missing",
+                                util::JsonExcerpt(value));
+          }
+        }
+        problem = fmt::format("another model: {}", diff.empty() ? "extra keys" : diff);
+      }
+    } catch (const std::invalid_argument& e) {
+      problem = e.what();
+    }
+  }
+  if (problem.empty()) {
+    const auto bad = std::find_if(message->params.begin(), message->params.end(),
+                                  [](float w) { return !std::isfinite(w); });
+    if (bad != message->params.end()) {
+      problem = fmt::format("parameter {} is {}", bad - message->params.begin(), *bad);
+    }
+  }
+  if (!problem.empty()) {
     if (refused_version_ != message->version) {
       refused_version_ = message->version;
       refused_.fetch_add(1);
-      spdlog::warn("weights version {} refused: {} parameters, the model has {}", message->version,
-                   message->params.size(), options_.num_params);
+      spdlog::warn("weights version {} refused: {}", message->version, problem);
     }
     return cached_;
   }

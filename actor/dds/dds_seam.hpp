@@ -63,6 +63,9 @@ struct DdsWeightsSourceOptions {
   // and, until a newer one comes, returns at once: the actor keeps collecting on it. So a
   // learner short of data (an actor died) still gets its batch. Zero: wait without a bound.
   std::chrono::milliseconds patience{5000};
+  // The actor's model config (ModelConfig::ToJson); weights of another model (another core or
+  // head count with the same parameter count) are refused. Empty: not checked.
+  std::string model_config;
 };
 
 // The newest weights of the weights topic as WeightsSnapshots (copied out of the message
@@ -76,7 +79,8 @@ class DdsWeightsSource : public rollout::WeightsSource {
                                                             const std::atomic<bool>& stop) override;
 
   int matched_writers() const { return reader_.matched_writers(); }
-  int64_t refused() const { return refused_.load(); }  // wrong parameter count
+  // Versions refused: wrong parameter count, another model config, or weights not finite.
+  int64_t refused() const { return refused_.load(); }
   int64_t patience_expired() const { return patience_expired_.load(); }
 
  private:

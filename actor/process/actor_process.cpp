@@ -199,7 +199,8 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
       if (watch.generation.load() != generation) continue;
       dds::DdsWeightsSource weights(
           participant,
-          {experiment, num_params, std::chrono::milliseconds(int64_t(o.sync_patience_s * 1000))});
+          {experiment, num_params, std::chrono::milliseconds(int64_t(o.sync_patience_s * 1000)),
+           model_cfg.ToJson()});
       wc.seed = env::DeriveSeed(uint64_t(cfg.experiment.seed),
                                 uint64_t(1000 + o.worker_id + 100003 * result.sessions));
       RolloutWorker worker(wc, model_cfg, episodes, &sink, &weights);

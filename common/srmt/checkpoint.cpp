@@ -4,6 +4,8 @@
 #include <fmt/format.h>
 
 #include <nlohmann/json.hpp>
+#include <algorithm>
+#include <cmath>
 #include <set>
 #include <stdexcept>
 
@@ -57,6 +59,11 @@ void LoadParams(const safetensors::File& file, const std::string& what, SrmtMode
     SRMT_CHECK(x.shape == t.shape, "checkpoint '{}': tensor '{}' has shape {}, expected {}", what,
                t.name, ShapeStr(x.shape), ShapeStr(t.shape));
     const std::vector<float> v = x.ToVector<float>();
+    const auto bad = std::find_if(v.begin(), v.end(), [](float w) { return !std::isfinite(w); });
+    SRMT_CHECK(bad == v.end(),
+               "checkpoint '{}': tensor '{}' element {} is {}: weights must be finite (a run "
+               "that diverged? load an earlier checkpoint)",
+               what, t.name, bad - v.begin(), *bad);
     std::copy(v.begin(), v.end(), model.params().begin() + t.offset);
   }
   for (const auto& [name, t] : file.tensors()) {

@@ -4,11 +4,14 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <algorithm>
 #include <cmath>
+#include <string_view>
 #include <span>
 #include <vector>
 
 #include "actor/dds/chunk_message.hpp"
+#include "learner/core/value_ranges.hpp"
 
 namespace srmt::learner {
 namespace {
@@ -43,6 +46,8 @@ const char* ChunkFaultName(ChunkFault f) {
       return "size";
     case ChunkFault::kNonFinite:
       return "non_finite";
+    case ChunkFault::kRange:
+      return "range";
     case ChunkFault::kAction:
       return "action";
     case ChunkFault::kFlag:
@@ -148,6 +153,9 @@ ChunkVerdict ValidateChunk(const transport::TrajectoryMessage& c, const ChunkExp
     if (c.log_probs[i] > 1e-4f) {
       return Fault(ChunkFault::kLogProb, fmt::format("log_probs[{}] = {}", i, c.log_probs[i]));
     }
+  }
+  for (const auto& [name, v] : floats) {
+    if (auto bad = OutOfRange(name, *v)) return Fault(ChunkFault::kRange, std::move(*bad));
   }
   if (c.weights_version > learner_version) {
     return Fault(ChunkFault::kFutureVersion,

@@ -25,6 +25,7 @@ enum class ChunkFault {
   kShape,          // T, A, obs_shape, H, L, S or N differ from the expectation
   kSize,           // an array's length does not match the shape
   kNonFinite,      // NaN or infinity in a float array
+  kRange,          // a finite float outside its field's range (learner/core/value_ranges.hpp)
   kAction,         // an action outside [0, N)
   kFlag,           // a first_step/done/time_out/valid byte other than 0 or 1
   kLogProb,        // a log-probability above 0
@@ -34,6 +35,7 @@ enum class ChunkFault {
 
 const char* ChunkFaultName(ChunkFault fault);
 
+
 struct ChunkVerdict {
   ChunkFault fault = ChunkFault::kOk;
   std::string detail;  // what exactly was wrong (field, index, value)
@@ -41,7 +43,7 @@ struct ChunkVerdict {
 };
 
 // Checks, in this order: experiment, header, shape, every array's size, flags, actions,
-// finite floats, log-probabilities, and that weights_version <= learner_version. Reads
+// finite floats, log-probabilities, value ranges, and that weights_version <= learner_version. Reads
 // nothing out of bounds whatever the message holds.
 ChunkVerdict ValidateChunk(const transport::TrajectoryMessage& chunk,
                            const ChunkExpectation& expected, int64_t learner_version);

@@ -212,10 +212,18 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, ChunkSource&
     if (!reports) return;
     for (const auto& m : reports->DrainEpisodes()) window.Add(m);
   };
+  auto next_refusal_log = std::chrono::steady_clock::now();
   auto receive = [&](rollout::TrajectoryChunk chunk) {
     ++result.received_chunks;
     result.received_samples += chunk.num_samples();
+    const int64_t refused = learner.refused_chunks();
     learner.Add(std::move(chunk));
+    if (learner.refused_chunks() > refused && options.progress &&
+        (refused == 0 || std::chrono::steady_clock::now() >= next_refusal_log)) {
+      *options.progress << fmt::format("warning: chunk refused ({} so far): {}\n",
+                                       learner.refused_chunks(), learner.last_refusal());
+      next_refusal_log = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    }
   };
 
   // Checkpoints: the state right after an update, before its weights go out.
@@ -274,6 +282,17 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, ChunkSource&
     if (!over_budget && learner.Ready()) {
       last = learner.Train();
       have_stats = true;
+      if (last.refused || last.skipped_minibatches > 0) {
+        result.refused_updates += last.refused ? 1 : 0;
+        result.skipped_minibatches += last.skipped_minibatches;
+        if (options.progress) {
+          *options.progress << fmt::format(
+              "warning: {} not applied, {} not finite; the weights keep their last good values "
+              "(refused updates {}, skipped minibatches {})\n",
+              last.refused ? "update" : fmt::format("{} minibatch step(s)", last.skipped_minibatches),
+              last.refusal, result.refused_updates, result.skipped_minibatches);
+        }
+      }
       result.learning_seconds += last.seconds;
       result.trained_samples += last.samples;
       if (options.after_update) options.after_update(learner);
@@ -314,7 +333,10 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, ChunkSource&
                             {"soc", window.MeanSoc()},
                             {"avg_throughput", window.Mean(&env::EpisodeMetrics::avg_throughput)},
                             {"episodes", window.total},
-                            {"dropped_chunks", learner.dropped_chunks()}};
+                            {"dropped_chunks", learner.dropped_chunks()},
+                            {"refused_chunks", learner.refused_chunks()},
+                            {"refused_updates", result.refused_updates},
+                            {"skipped_minibatches", result.skipped_minibatches}};
         if (metrics_file) {
           metrics_file << j.dump() << '\n';
           metrics_file.flush();
@@ -395,6 +417,8 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, ChunkSource&
         {"received_chunks", result.received_chunks},
         {"trained_samples", result.trained_samples},
         {"dropped_chunks", result.dropped_chunks},
+        {"refused_updates", result.refused_updates},
+        {"skipped_minibatches", result.skipped_minibatches},
         {"learning_seconds", result.learning_seconds}};
     std::ofstream(std::filesystem::path(options.run_dir) / "summary.json")
         << summary.dump(2) << '\n';

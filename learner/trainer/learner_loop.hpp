@@ -110,6 +110,10 @@ struct LearnerLoopResult {
   int64_t received_chunks = 0;
   int64_t trained_samples = 0;
   int64_t dropped_chunks = 0;  // for policy lag
+  // Updates refused whole, and minibatch steps skipped, for inputs, a loss or gradients that
+  // were not finite (PpoLearner::Train); the weights kept their last good values.
+  int64_t refused_updates = 0;
+  int64_t skipped_minibatches = 0;
   int64_t episodes = 0;
   double seconds = 0.0;
   double learning_seconds = 0.0;  // in PpoLearner::Train

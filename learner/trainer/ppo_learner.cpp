@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <iterator>
 #include <mutex>
 #include <sstream>
@@ -15,6 +16,7 @@
 #include "common/util/check.hpp"
 #include "learner/core/from_config.hpp"
 #include "learner/core/minibatches.hpp"
+#include "learner/core/value_ranges.hpp"
 
 namespace srmt::learner {
 
@@ -123,11 +125,35 @@ bool PpoLearner::Add(rollout::TrajectoryChunk chunk) {
     dropped_samples_ += chunk.num_samples();
     return false;
   }
+  for (const auto& [name, v] : {std::pair<const char*, const std::vector<float>*>{"observations", &chunk.obs},
+                                {"memory", &chunk.memory},
+                                {"history", &chunk.history},
+                                {"shared_memory", &chunk.shared_memory},
+                                {"log_probs", &chunk.log_probs},
+                                {"logits", &chunk.logits},
+                                {"values", &chunk.values},
+                                {"rewards", &chunk.rewards}}) {
+    if (auto bad = OutOfRange(name, *v)) {
+      ++refused_chunks_;
+      last_refusal_ = std::move(*bad);
+      return false;
+    }
+  }
   held_.push_back(std::move(chunk));
   return true;
 }
 
 bool PpoLearner::Ready() const { return held_samples() >= config_.experience_size(); }
+
+namespace {
+
+double GradNorm(const float* g, int64_t n) {
+  double s = 0.0;
+  for (int64_t i = 0; i < n; ++i) s += double(g[i]) * double(g[i]);
+  return std::sqrt(s);
+}
+
+}  // namespace
 
 TrainStats PpoLearner::Train() {
   const auto t_begin = std::chrono::steady_clock::now();
@@ -213,12 +239,30 @@ TrainStats PpoLearner::Train() {
 
   std::vector<float> advantages(static_cast<size_t>(rows)),
       returns(static_cast<size_t>(rows));  // (K,T)
+  const RunningMeanStd normalizer_before = returns_normalizer_;
   compute_advantages_returns(advantages.data(), returns.data(), rewards.data(), dones.data(),
                              time_outs.data(), values.data(), valids.data(), config_.advantages,
                              config_.normalize_returns ? &returns_normalizer_ : nullptr, K, T);
 
   TrainStats st;
   st.samples = rows;
+  // Finite but extreme inputs (a hostile or broken actor) can overflow here; such an update
+  // is refused as a whole and changes nothing.
+  for (const auto& [name, v] : {std::pair<const char*, const std::vector<float>*>{"values", &values},
+                                {"advantages", &advantages},
+                                {"returns", &returns}}) {
+    const auto bad = std::find_if(v->begin(), v->end(), [](float x) { return !std::isfinite(x); });
+    if (bad != v->end()) {
+      returns_normalizer_ = normalizer_before;
+      st.refused = true;
+      st.refusal = fmt::format("{}[{}] = {}", name, bad - v->begin(), *bad);
+      st.version = version_;
+      st.lr = scheduler_.lr();
+      st.seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+      return st;
+    }
+  }
   int64_t num_valid = 0;
   double vsum = 0.0, asum = 0.0;
   for (int64_t i = 0; i < rows; ++i) {
@@ -319,7 +363,14 @@ TrainStats PpoLearner::Train() {
       st.grad_norm =
           config_.max_grad_norm > 0
               ? nn::clip_grad_norm(model_.grads().data(), trainable, config_.max_grad_norm)
-              : 0.0;
+              : GradNorm(model_.grads().data(), trainable);
+      if (!std::isfinite(st.loss.loss) || !std::isfinite(st.grad_norm)) {
+        // Not applied: the weights keep their last good values.
+        if (st.skipped_minibatches++ == 0) {
+          st.refusal = fmt::format("loss {} gradient norm {}", st.loss.loss, st.grad_norm);
+        }
+        continue;
+      }
       nn::AdamConfig adam = config_.adam;
       adam.lr = masked_learning_rate(scheduler_.lr(), rows, rows - num_valid);
       adam_.Step(model_.params().data(), model_.grads().data(), trainable, adam);
@@ -328,6 +379,15 @@ TrainStats PpoLearner::Train() {
       ++num_minibatches;
     }
     scheduler_.AfterEpoch();
+  }
+  if (num_minibatches == 0) {
+    // Every step skipped: nothing changed, so no new version (and no new returns statistics).
+    returns_normalizer_ = normalizer_before;
+    st.refused = true;
+    st.version = version_;
+    st.lr = scheduler_.lr();
+    st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+    return st;
   }
   ++version_;
   st.version = version_;

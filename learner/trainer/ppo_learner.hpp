@@ -56,6 +56,13 @@ struct TrainStats {
   double advantage_mean = 0.0;   // unnormalised
   double seconds = 0.0;          // the update's wall time (preparing + SGD)
   double prepare_seconds = 0.0;  // layout, bootstrap values, GAE
+  // Not finite, so not applied: the whole update when its advantages, returns or bootstrap
+  // values are not finite, or when every minibatch was skipped (weights, Adam, the version and
+  // the returns normaliser stay as they were); skipped: the minibatches whose loss or gradient
+  // norm was not finite (their step is not applied).
+  bool refused = false;
+  int64_t skipped_minibatches = 0;
+  std::string refusal;  // what was not finite, for the log
 };
 
 // Everything an update depends on besides the chunks, for checkpoints: ImportState of an
@@ -79,7 +86,8 @@ class PpoLearner {
   PpoLearner(const model::ModelConfig& model, const PpoLearnerConfig& config);
 
   // Offers a chunk for the next update. A chunk whose weights are max_policy_lag or more
-  // versions old is dropped (counted) and false returned; a chunk of the wrong shape throws.
+  // versions old is dropped (counted) and false returned, as is one holding a value outside its
+  // range (refused_chunks); a chunk of the wrong shape throws.
   bool Add(rollout::TrajectoryChunk chunk);
   // Whether enough samples for one update are held.
   bool Ready() const;
@@ -88,6 +96,10 @@ class PpoLearner {
 
   int64_t version() const { return version_; }
   int64_t dropped_chunks() const { return dropped_chunks_; }
+  // Chunks Add refused for a value outside its range (learner/core/value_ranges.hpp), and why
+  // the last one was.
+  int64_t refused_chunks() const { return refused_chunks_; }
+  const std::string& last_refusal() const { return last_refusal_; }
   int64_t dropped_samples() const { return dropped_samples_; }
   int64_t held_samples() const;
   const model::SrmtModel<float>& model() const { return model_; }
@@ -111,6 +123,8 @@ class PpoLearner {
   std::mt19937_64 rng_;
   int64_t version_ = 0;
   int64_t dropped_chunks_ = 0, dropped_samples_ = 0;
+  int64_t refused_chunks_ = 0;
+  std::string last_refusal_;
   std::vector<rollout::TrajectoryChunk> held_;
 };
 

@@ -74,6 +74,11 @@ int main(int argc, char** argv) {
       {"flag", [](auto& m) { m.dones[0] = 9; }},
       {"log_prob", [](auto& m) { m.log_probs[0] = 3.0f; }},
       {"future_version", [](auto& m) { m.weights_version = 1'000'000; }},
+      // Finite but extreme (once they overflowed an update into NaN weights): "range".
+      {"range", [](auto& m) { m.rewards.assign(m.rewards.size(), 3e38f); }},
+      {"range", [](auto& m) { m.values.assign(m.values.size(), -3e38f); }},
+      {"range", [](auto& m) { m.log_probs.assign(m.log_probs.size(), -3e38f); }},
+      {"range", [](auto& m) { m.observations.assign(m.observations.size(), 3e38f); }},
   };
   int sent = 0;
   for (int i = 0; i < count; ++i) {

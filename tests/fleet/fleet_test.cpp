@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -259,7 +260,7 @@ TEST_F(FleetTest, MalformedChunksAreRejectedCountedAndTrainingContinues) {
                          "fleet-test", "--count", "3"});
   ASSERT_EQ(injector.Wait(seconds(60)), 0) << injector.Output();
   const int64_t injected = Int(injector.Value("injected"));
-  EXPECT_EQ(injected, 27);
+  EXPECT_EQ(injected, 39);
   ASSERT_TRUE(
       Eventually([&] { return Int(learner.Value("rejected"), 0) >= injected; }, seconds(20)))
       << learner.Output();
@@ -270,17 +271,22 @@ TEST_F(FleetTest, MalformedChunksAreRejectedCountedAndTrainingContinues) {
   EXPECT_EQ(learner.Wait(seconds(30)), 0) << learner.Output();
   const nlohmann::json fleet = Json("fleet.json");
   std::cout << "chunks: " << fleet.dump() << "\n";
-  EXPECT_EQ(fleet["rejected_chunks"].get<int64_t>(), 27);
+  EXPECT_EQ(fleet["rejected_chunks"].get<int64_t>(), 39);
   for (const char* kind : {"experiment", "header", "shape", "size", "non_finite", "action", "flag",
                            "log_prob", "future_version"}) {
     EXPECT_EQ(fleet["rejected_by"][kind].get<int64_t>(), 3) << kind;
   }
+  EXPECT_EQ(fleet["rejected_by"]["range"].get<int64_t>(), 12);
+  // The extreme chunks poisoned nothing: the final weights are finite.
+  const auto final_model =
+      model::LoadCheckpoint<float>((dir_ / "learner" / "final.safetensors").string());
+  for (float w : final_model.params()) ASSERT_TRUE(std::isfinite(w));
   // One log line at once, then at most one a second: far fewer lines than rejections.
   int lines = 0;
   std::istringstream out(learner.Output());
   for (std::string l; std::getline(out, l);) lines += l.find("rejected chunk") != std::string::npos;
   EXPECT_GE(lines, 1);
-  EXPECT_LT(lines, 27);
+  EXPECT_LT(lines, 39);
 }
 
 }  // namespace

@@ -94,6 +94,12 @@ TEST(ChunkValidation, EveryFaultIsRefusedWithItsReason) {
       {"NaN logit", ChunkFault::kNonFinite, [](auto& m) { m.logits[9] = kNan; }},
       {"NaN log-prob", ChunkFault::kNonFinite, [](auto& m) { m.log_probs[1] = kNan; }},
       {"positive log-prob", ChunkFault::kLogProb, [](auto& m) { m.log_probs[4] = 0.5f; }},
+      {"reward 3e38", ChunkFault::kRange, [](auto& m) { m.rewards[2] = 3e38f; }},
+      {"value -3e38", ChunkFault::kRange, [](auto& m) { m.values[1] = -3e38f; }},
+      {"log-prob -3e38", ChunkFault::kRange, [](auto& m) { m.log_probs[3] = -3e38f; }},
+      {"observation 3e38", ChunkFault::kRange, [](auto& m) { m.observations[7] = 3e38f; }},
+      {"memory 1e30", ChunkFault::kRange, [](auto& m) { m.memory[0] = 1e30f; }},
+      {"logit -1e20", ChunkFault::kRange, [](auto& m) { m.logits[2] = -1e20f; }},
       {"future weights", ChunkFault::kFutureVersion, [](auto& m) { m.weights_version = 5; }},
   };
   for (const Case& k : cases) {

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "actor/rollout/in_process.hpp"
@@ -142,6 +143,67 @@ TEST(PpoLearner, RepeatedUpdatesLowerThePolicyLossOnFixedExperience) {
     last_policy_loss = st.loss.policy_loss;
   }
   EXPECT_LT(last_policy_loss, first_policy_loss);
+}
+
+}  // namespace
+}  // namespace srmt::learner
+
+namespace srmt::learner {
+namespace {
+
+bool AllFinite(const std::vector<float>& v) {
+  return std::all_of(v.begin(), v.end(), [](float x) { return std::isfinite(x); });
+}
+
+// Finite but extreme chunks (an actor gone wrong: rewards 3e38, observations 3e38) are refused
+// by Add and counted; they never reach an update.
+TEST(PpoLearner, RefusesChunksWithValuesOutOfRange) {
+  PpoLearner learner(model::Preset("bottleneck"), SmallConfig());
+  const auto honest = Chunks(learner, 2, 1);
+  int64_t refused = 0;
+  const auto poisoned = [&](auto corrupt) {
+    auto c = honest[0];
+    corrupt(c);
+    EXPECT_FALSE(learner.Add(std::move(c)));
+    EXPECT_EQ(learner.refused_chunks(), ++refused);
+    EXPECT_EQ(learner.held_samples(), 0);
+  };
+  poisoned([](auto& c) { c.rewards[3] = 3e38f; });
+  EXPECT_NE(learner.last_refusal().find("rewards[3] = 3e+38"), std::string::npos)
+      << learner.last_refusal();
+  poisoned([](auto& c) { c.obs[0] = 3e38f; });
+  poisoned([](auto& c) { c.values[1] = -3e38f; });
+  poisoned([](auto& c) { c.log_probs[2] = -3e38f; });
+  poisoned([](auto& c) { c.memory[5] = std::nanf(""); });
+  EXPECT_EQ(learner.dropped_chunks(), 0);
+}
+
+// An update whose loss or gradients are not finite (here: weights that overflow the forward
+// pass) is refused whole: weights, version and returns statistics stay, and the learner says
+// what was not finite.
+TEST(PpoLearner, RefusesAnUpdateThatIsNotFinite) {
+  PpoLearner learner(model::Preset("bottleneck"), SmallConfig());
+  const auto honest = Chunks(learner, 2, 1);
+  PpoLearnerState state = learner.ExportState();
+  std::fill(state.params.begin(), state.params.end(), 1e30f);  // finite, but x * 1e30 ... overflows
+  learner.ImportState(state);
+  const std::vector<float> before = learner.model().params();
+  for (auto c : honest) ASSERT_TRUE(learner.Add(std::move(c)));
+  const TrainStats st = learner.Train();
+  EXPECT_TRUE(st.refused);
+  EXPECT_FALSE(st.refusal.empty());
+  EXPECT_EQ(st.version, 0);
+  EXPECT_EQ(learner.version(), 0);
+  EXPECT_EQ(learner.model().params(), before);  // bit for bit
+  EXPECT_EQ(learner.held_samples(), 0);
+  // An honest learner on the same chunks trains.
+  PpoLearner good(model::Preset("bottleneck"), SmallConfig());
+  for (auto c : honest) ASSERT_TRUE(good.Add(std::move(c)));
+  const TrainStats ok = good.Train();
+  EXPECT_FALSE(ok.refused);
+  EXPECT_EQ(ok.skipped_minibatches, 0);
+  EXPECT_EQ(ok.version, 1);
+  EXPECT_TRUE(AllFinite(good.model().params()));
 }
 
 }  // namespace

@@ -3,7 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 
@@ -58,6 +60,27 @@ TEST(Checkpoint, TruncatedFileIsRefused) {
   std::filesystem::resize_file(p, std::filesystem::file_size(p) - 100);
   EXPECT_NE(ErrorOf([&] { LoadCheckpoint<float>(p); }).find("truncated"), std::string::npos);
   std::filesystem::remove(p);
+}
+
+// Weights that are NaN or infinite (a run that diverged) are refused where they load, naming
+// the tensor, not used without a word.
+TEST(Checkpoint, NonFiniteWeightsAreRefused) {
+  for (float bad : {std::nanf(""), std::numeric_limits<float>::infinity()}) {
+    SrmtModel<float> m(Preset("bottleneck", CoreKind::kSrmt));
+    m.InitWeights(3);
+    m.params()[m.params().size() / 2] = bad;
+    const std::string p = TempPath("ckpt_nan");
+    SaveCheckpoint(m, p);
+    try {
+      LoadCheckpoint<float>(p);
+      ADD_FAILURE() << "loaded weights holding " << bad;
+    } catch (const CheckError& e) {
+      EXPECT_NE(std::string(e.what()).find("weights must be finite"), std::string::npos)
+          << e.what();
+      EXPECT_NE(std::string(e.what()).find("tensor '"), std::string::npos) << e.what();
+    }
+    std::filesystem::remove(p);
+  }
 }
 
 TEST(Checkpoint, MismatchedNamesShapesDtypesAndConfigAreRefused) {
