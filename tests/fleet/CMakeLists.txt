@@ -24,3 +24,10 @@ target_compile_definitions(test_fleet PRIVATE
 # One domain per test process; each test under ~2 minutes on 2 cores.
 gtest_discover_tests(test_fleet PROPERTIES LABELS integration TIMEOUT 400
                      RUN_SERIAL TRUE DISCOVERY_TIMEOUT 60)
+
+add_executable(test_weights_source weights_source_test.cpp)
+target_link_libraries(test_weights_source PRIVATE srmt_actor_dds srmt_model GTest::gtest_main
+                      srmt_warnings)
+target_compile_definitions(test_weights_source PRIVATE
+  SRMT_DDS_PROFILES_DIR="${SRMT_DDS_PROFILES_DIR}")
+gtest_discover_tests(test_weights_source PROPERTIES LABELS integration TIMEOUT 120)

@@ -1,0 +1,76 @@
+// The actor's weights reader over DDS refuses weights it must not run: another model config
+// with the same parameter count (another head count), weights that are not finite, a wrong
+// parameter count; it takes sound weights after them.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "actor/dds/dds_seam.hpp"
+#include "common/srmt/model.hpp"
+#include "common/transport/participant.hpp"
+#include "common/transport/weights_channel.hpp"
+
+namespace srmt {
+namespace {
+
+namespace tr = srmt::transport;
+using std::chrono::milliseconds;
+
+TEST(DdsWeightsSource, RefusesAnotherModelNonFiniteWeightsAndWrongCounts) {
+  model::ModelConfig ours = model::Preset("bottleneck");
+  model::ModelConfig other = ours;
+  other.num_heads = ours.num_heads == 2 ? 4 : 2;  // same parameters, another attention
+  const std::vector<float> params = model::SrmtModel<float>(ours).params();
+  ASSERT_EQ(model::SrmtModel<float>(other).params().size(), params.size());
+
+  tr::ParticipantConfig pc;
+  pc.profiles_file = std::string(SRMT_DDS_PROFILES_DIR) + "/local.xml";
+  pc.domain_id = 100 + int(::getpid() % 120);
+  pc.name = "weights-source-test";
+  tr::Participant participant(pc);
+  tr::WeightsWriter writer(participant);
+  dds::DdsWeightsSource source(participant,
+                               {.experiment = "ws-test",
+                                .num_params = int64_t(params.size()),
+                                .patience = milliseconds(0),
+                                .model_config = ours.ToJson()});
+  ASSERT_TRUE(writer.WaitForReaders(1, std::chrono::seconds(20)));
+  const auto publish = [&](int64_t version, const model::ModelConfig& cfg,
+                           std::vector<float> p) {
+    tr::WeightsMessage m;
+    m.experiment = "ws-test";
+    m.version = version;
+    m.model_config = cfg.ToJson();
+    m.params = std::move(p);
+    writer.Publish(m);
+    writer.WaitForAcknowledgments(std::chrono::seconds(10));
+  };
+  // Polls until the reader has seen `version` (accepted or refused).
+  const auto settle = [&](int64_t refused, int64_t accepted_version) {
+    for (int i = 0; i < 200; ++i) {
+      const auto snap = source.Newest();
+      const int64_t have = snap ? snap->version : -1;
+      if (source.refused() >= refused && have == accepted_version) return true;
+      std::this_thread::sleep_for(milliseconds(25));
+    }
+    return false;
+  };
+  publish(1, other, params);
+  EXPECT_TRUE(settle(1, -1)) << "weights of another model config accepted";
+  std::vector<float> nan = params;
+  nan[7] = std::nanf("");
+  publish(2, ours, nan);
+  EXPECT_TRUE(settle(2, -1)) << "NaN weights accepted";
+  publish(3, ours, std::vector<float>(params.size() + 1, 0.0f));
+  EXPECT_TRUE(settle(3, -1)) << "a wrong parameter count accepted";
+  publish(4, ours, params);
+  EXPECT_TRUE(settle(3, 4)) << "sound weights refused";
+  EXPECT_EQ(source.refused(), 3);
+  EXPECT_EQ(source.Newest()->params, params);
+}
+
+}  // namespace
+}  // namespace srmt
