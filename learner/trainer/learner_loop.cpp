@@ -7,11 +7,13 @@
 #include <deque>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
 #include "common/checkpoint/atomic_file.hpp"
 #include "common/checkpoint/checkpoint_error.hpp"
+#include "common/checkpoint/run_lock.hpp"
 #include "common/config/loader.hpp"
 #include "common/srmt/checkpoint.hpp"
 #include "learner/trainer/ppo_learner.hpp"
@@ -128,6 +130,9 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, ChunkSource&
         "sampling.rollout * env.num_agents = {}",
         learner_cfg.experience_size(), per_chunk));
   }
+  // One trainer per run folder, for the whole run (a second one would interleave checkpoints).
+  std::optional<checkpoint::RunFolderLock> run_lock;
+  if (!options.run_dir.empty()) run_lock.emplace(options.run_dir);
   PpoLearner learner(model_cfg, learner_cfg);
   if (!options.init_weights.empty() && !options.resume) {
     learner.model().params() =
@@ -166,6 +171,23 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, ChunkSource&
       throw checkpoint::CheckpointError((resume->checkpoint_dir / kCheckpointStateFile).string() +
                                         ": malformed progress: " + e.what());
     }
+  }
+
+  if (resume && (result.received_samples >= max_steps || elapsed_before >= max_seconds)) {
+    result.budget_already_reached = true;
+    result.version = learner.version();
+    result.seconds = elapsed_before;
+    result.episodes = window.total;
+    result.params = learner.model().params();
+    if (options.progress) {
+      *options.progress << fmt::format(
+          "nothing to train: the run ({}) already has {} agent-steps in {:.0f} s, and its budget "
+          "is {} agent-steps or {:.0f} s; give a larger --max-env-steps or --max-seconds to go "
+          "on (summary.json and final.safetensors are left as they are)\n",
+          resume->checkpoint_dir.string(), result.received_samples, elapsed_before, max_steps,
+          max_seconds);
+    }
+    return result;
   }
 
   std::ofstream metrics_file;
@@ -420,8 +442,8 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, ChunkSource&
         {"refused_updates", result.refused_updates},
         {"skipped_minibatches", result.skipped_minibatches},
         {"learning_seconds", result.learning_seconds}};
-    std::ofstream(std::filesystem::path(options.run_dir) / "summary.json")
-        << summary.dump(2) << '\n';
+    checkpoint::WriteFileAtomic(std::filesystem::path(options.run_dir) / "summary.json",
+                                summary.dump(2) + "\n");
   }
   if (!checkpoint_error.empty())
     throw checkpoint::CheckpointError("the run's last checkpoint failed: " + checkpoint_error);

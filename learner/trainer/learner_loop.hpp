@@ -120,6 +120,9 @@ struct LearnerLoopResult {
   std::vector<CurvePoint> curve;
   std::string last_checkpoint;  // the newest checkpoint folder written; empty: none
   int checkpoints_written = 0;
+  // A resumed run already at its budget: nothing was trained and nothing in the run folder
+  // was rewritten (summary.json, final.safetensors, metrics.jsonl stay as they were).
+  bool budget_already_reached = false;
 };
 
 // The SRMT model config an experiment config describes.

@@ -16,6 +16,7 @@
 #include "actor/episodes.hpp"
 #include "actor/rollout/in_process.hpp"
 #include "actor/rollout_worker.hpp"
+#include "common/checkpoint/atomic_file.hpp"
 #include "common/checkpoint/byte_io.hpp"
 #include "common/checkpoint/checkpoint_error.hpp"
 #include "common/config/loader.hpp"
@@ -200,6 +201,7 @@ LocalTrainingResult RunLocalTraining(const LocalTrainingOptions& options) {
   result.curve = std::move(loop.curve);
   result.received_samples = loop.received_samples;
   result.last_checkpoint = loop.last_checkpoint;
+  result.budget_already_reached = loop.budget_already_reached;
   result.num_actors = num_actors;
   for (auto& w : workers) {
     const actor::RolloutTimings tm = w->timings();
@@ -211,7 +213,7 @@ LocalTrainingResult RunLocalTraining(const LocalTrainingOptions& options) {
     result.waiting_seconds += tm.waiting;
     result.pushing_seconds += tm.pushing;
   }
-  if (!lo.run_dir.empty()) {
+  if (!lo.run_dir.empty() && !loop.budget_already_reached) {
     // The loop's summary plus the workers' side of the time split.
     const auto path = std::filesystem::path(lo.run_dir) / "summary.json";
     nlohmann::json summary = nlohmann::json::object();
@@ -225,7 +227,7 @@ LocalTrainingResult RunLocalTraining(const LocalTrainingOptions& options) {
     summary["assembly_seconds"] = result.assembly_seconds;
     summary["waiting_seconds"] = result.waiting_seconds;
     summary["pushing_seconds"] = result.pushing_seconds;
-    std::ofstream(path) << summary.dump(2) << '\n';
+    checkpoint::WriteFileAtomic(path, summary.dump(2) + "\n");
   }
   return result;
 }

@@ -60,6 +60,7 @@ struct LocalTrainingResult {
   std::vector<CurvePoint> curve;
   int64_t received_samples = 0;  // agent-steps the learner received (budgets count these)
   std::string last_checkpoint;   // the newest checkpoint folder written; empty: none
+  bool budget_already_reached = false;  // a resumed run at its budget: nothing done or rewritten
   double agent_steps_per_second() const { return seconds > 0 ? agent_steps / seconds : 0.0; }
 };
 

@@ -79,6 +79,7 @@ int main(int argc, char** argv) {
     opt.progress = &std::cout;
     if (threads > 0) srmt::nn::SetNumThreads(threads);
     const auto result = srmt::learner::RunLocalTraining(opt);
+    if (result.budget_already_reached) return 0;  // said so; nothing to report or evaluate
     srmt::learner::PrintThroughputSplit(std::cout, result);
     if (eval_seeds > 0) {
       const auto groups =

@@ -205,10 +205,23 @@ fs::path WriteTrainingCheckpoint(const fs::path& run_dir, const TrainingCheckpoi
   }
   // Only now that the new checkpoint is complete: drop the ones beyond `keep` and any of a
   // higher version (history abandoned by a resume from an older checkpoint).
+  // Only checkpoints that verify count as kept: a damaged one is set aside as
+  // "damaged-ckpt-N" (never resumed from, never counted, not deleted).
   int kept = 0;
   for (const fs::path& p : ListCheckpoints(run_dir)) {
     const int64_t v = *CheckpointVersion(p);
-    if (v == version || (v < version && ++kept < std::max(1, keep))) continue;
+    if (v == version) continue;
+    if (v < version && kept + 1 < std::max(1, keep)) {
+      try {
+        checkpoint::VerifyManifest(p / kCheckpointManifestFile);
+        ++kept;
+        continue;
+      } catch (const CheckpointError&) {
+        std::error_code rename_ec;
+        fs::rename(p, parent / ("damaged-" + p.filename().string()), rename_ec);
+        if (!rename_ec) continue;
+      }
+    }
     RemoveTree(p);
   }
   return final_dir;
@@ -296,6 +309,13 @@ ResumePoint FindResumePoint(const fs::path& path, std::ostream* log) {
     return rp;
   }
   const std::vector<fs::path> all = ListCheckpoints(path);
+  if (log) {
+    for (const auto& e : fs::directory_iterator(CheckpointsDir(path), ec)) {
+      if (CheckpointVersion(e.path()) && !e.is_directory(ec)) {
+        *log << "ignoring " << e.path().string() << ": not a checkpoint folder\n";
+      }
+    }
+  }
   if (all.empty())
     throw CheckpointError(CheckpointsDir(path).string() + ": no checkpoints to resume from");
   for (const fs::path& dir : all) {

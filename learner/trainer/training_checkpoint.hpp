@@ -49,9 +49,10 @@ std::vector<std::filesystem::path> ListCheckpoints(const std::filesystem::path& 
 // Writes <run_dir>/checkpoints/ckpt-<version>/: the files into a temp folder (each fsynced),
 // the manifest of their sizes and CRC-32Cs last, then one rename into place (an existing
 // folder of the same version is swapped out atomically) and an fsync of the parent. Then
-// keeps the newest `keep` checkpoints (at least this one), deleting older ones, and any
-// with a higher version (a continuation abandoned by resuming from an older checkpoint),
-// and leftover temp folders. Returns the new folder. Throws CheckpointError on I/O errors.
+// keeps the newest `keep` checkpoints that verify (at least this one), deleting older ones,
+// and any with a higher version (a continuation abandoned by resuming from an older
+// checkpoint), and leftover temp folders; a damaged one within the kept range does not count
+// and is renamed "damaged-ckpt-N". Returns the new folder. Throws CheckpointError on I/O errors.
 std::filesystem::path WriteTrainingCheckpoint(const std::filesystem::path& run_dir,
                                               const TrainingCheckpoint& checkpoint, int keep);
 

@@ -267,6 +267,32 @@ TEST(TrainingCheckpoint, KeepsTheNewestAndReplacesTheSameVersion) {
   EXPECT_EQ(names(), (std::vector<std::string>{"ckpt-000000002"}));
 }
 
+// Retention counts only checkpoints that verify: with keep 2, after a resume from ckpt-2 that
+// skipped a damaged ckpt-3, writing ckpt-4 (the resumed run's next) keeps ckpt-4 and the good
+// ckpt-2, and sets the damaged one aside instead of deleting ckpt-2. A ckpt-* that is a file
+// is named when resuming.
+TEST(TrainingCheckpoint, RetentionCountsOnlyVerifiedCheckpoints) {
+  TempDir dir;
+  for (int64_t v : {1, 2}) WriteTrainingCheckpoint(dir.path(), MakeCheckpoint(v), 3);
+  const fs::path third = WriteTrainingCheckpoint(dir.path(), MakeCheckpoint(3), 3);
+  std::string w = Slurp(third / "weights.safetensors");
+  w[w.size() / 2] ^= 0x01;
+  Spit(third / "weights.safetensors", w);
+  std::ofstream(dir.path() / "checkpoints" / "ckpt-000000009") << "a file, not a folder";
+  std::ostringstream log;
+  EXPECT_EQ(FindResumePoint(dir.path(), &log).checkpoint.learner.version, 2);
+  EXPECT_NE(log.str().find("ckpt-000000009: not a checkpoint folder"), std::string::npos)
+      << log.str();
+  // The resumed run goes on past version 2; its next checkpoint is a higher version than the
+  // damaged one, which is within the kept range.
+  WriteTrainingCheckpoint(dir.path(), MakeCheckpoint(4), 2);
+  std::vector<std::string> names;
+  for (const auto& p : ListCheckpoints(dir.path())) names.push_back(p.filename().string());
+  EXPECT_EQ(names, (std::vector<std::string>{"ckpt-000000004", "ckpt-000000002"}));
+  EXPECT_TRUE(fs::is_directory(dir.path() / "checkpoints" / "damaged-ckpt-000000003"));
+  EXPECT_EQ(FindResumePoint(dir.path(), nullptr).checkpoint.learner.version, 4);
+}
+
 TEST(TrainingCheckpoint, AnotherModelConfigIsRefused) {
   const TrainingCheckpoint ck = MakeCheckpoint(1);
   EXPECT_NO_THROW(CheckCheckpointModel(ck, ck.model, "ckpt"));

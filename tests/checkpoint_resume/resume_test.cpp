@@ -8,10 +8,12 @@
 #include <atomic>
 #include <chrono>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <thread>
 
 #include "common/checkpoint/checkpoint_error.hpp"
+#include "common/checkpoint/run_lock.hpp"
 #include "common/config/loader.hpp"
 #include "learner/trainer/local_training.hpp"
 #include "learner/trainer/training_checkpoint.hpp"
@@ -123,6 +125,53 @@ TEST(Resume, ContinuesBitwiseAsIfNeverStopped) {
   EXPECT_TRUE(point->checkpoint.actors.has_value());
   const LocalTrainingResult resumed = Train(split_run, kBudget, point);
   ExpectSameRun(straight, straight_run, resumed, split_run);
+}
+
+// A resume whose budget the run already reached trains nothing, says so, and rewrites nothing:
+// summary.json and final.safetensors keep their bytes.
+TEST(Resume, WithABudgetAlreadyReachedChangesNothing) {
+  TempDir dir;
+  const fs::path run = dir.path() / "run";
+  const LocalTrainingResult first = Train(run, kFirstBudget);
+  ASSERT_GE(first.version, 2);
+  const auto read = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string summary = read(run / "summary.json"), final = read(run / "final.safetensors");
+  const std::string metrics = read(run / "metrics.jsonl");
+  auto point = std::make_shared<const ResumePoint>(FindResumePoint(run, nullptr));
+  std::ostringstream progress;
+  LocalTrainingOptions opt;
+  opt.config = SmallConfig();
+  opt.max_env_steps = kFirstBudget / 2;
+  opt.max_seconds = 300;
+  opt.run_dir = run.string();
+  opt.resume = point;
+  opt.progress = &progress;
+  const LocalTrainingResult again = RunLocalTraining(opt);
+  EXPECT_TRUE(again.budget_already_reached);
+  EXPECT_EQ(again.version, first.version);
+  EXPECT_NE(progress.str().find("nothing to train"), std::string::npos) << progress.str();
+  EXPECT_EQ(read(run / "summary.json"), summary);
+  EXPECT_EQ(read(run / "final.safetensors"), final);
+  EXPECT_EQ(read(run / "metrics.jsonl"), metrics);
+}
+
+// A second trainer on a run folder in use is refused before it writes anything there.
+TEST(Resume, ARunFolderInUseIsRefused) {
+  TempDir dir;
+  const fs::path run = dir.path() / "run";
+  checkpoint::RunFolderLock held(run);
+  try {
+    Train(run, kFirstBudget);
+    ADD_FAILURE() << "trained in a run folder held by another trainer";
+  } catch (const checkpoint::CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find("in use by another trainer"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(fs::exists(run / "metrics.jsonl"));
+  EXPECT_FALSE(fs::exists(run / "checkpoints"));
 }
 
 TEST(Resume, FromAnOlderCheckpointWhenTheNewestIsDamaged) {
