@@ -8,6 +8,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "common/util/cli_checks.hpp"
 #include "actor/process/actor_process.hpp"
 #include "common/config/loader.hpp"
 #include "common/nn/tensor.hpp"
@@ -25,27 +26,35 @@ int main(int argc, char** argv) {
   int threads = 0;
   bool stay = false;
   std::string run_dir;
-  app.add_option("--config", config_path, "experiment YAML (deploy/configs/...)")->required();
+  app.add_option("--config", config_path, "experiment YAML (deploy/configs/...)")
+      ->required()
+      ->check(CLI::ExistingFile);
   app.add_option("--set", overrides, "override key.sub=value (repeatable)");
   app.add_option("--experiment", o.experiment, "experiment name (default experiment.name)");
   app.add_option("--domain", o.domain_id, "DDS domain id (one per experiment, 0..232)");
   app.add_option("--profile", o.profiles_file,
                  "Fast DDS XML profiles (deploy/profiles/local.xml; default $SRMT_DDS_PROFILES)");
   app.add_option("--worker-id", o.worker_id, "this actor's worker id (unique in the fleet)")
-      ->required();
-  app.add_option("--envs", o.num_envs, "environments (default sampling.num_envs_per_worker)");
+      ->required()
+      ->check(CLI::Range(0, 1 << 20));
+  app.add_option("--envs", o.num_envs, "environments (default sampling.num_envs_per_worker)")
+      ->check(srmt::util::CountUpTo(65536));
   app.add_option("--num-actors", o.num_actors,
                  "actors of the fleet, for the synchronous share of a batch (default "
-                 "sampling.num_workers)");
-  app.add_option("--max-env-steps", o.max_env_steps, "agent-step budget of this actor (0: none)");
-  app.add_option("--max-seconds", o.max_seconds, "time budget (0: none)");
+                 "sampling.num_workers)")
+      ->check(srmt::util::CountUpTo(4096));
+  app.add_option("--max-env-steps", o.max_env_steps, "agent-step budget of this actor (0: none)")
+      ->check(CLI::Range(0LL, 1000000000000000LL));
+  app.add_option("--max-seconds", o.max_seconds, "time budget (0: none)")
+      ->check(srmt::util::kNonNegativeFinite);
   app.add_option("--learner-timeout", o.learner_timeout_s,
                  "seconds without a learner status before giving up");
   app.add_option("--sync-patience", o.sync_patience_s,
                  "seconds to wait for newer weights before collecting on the current ones");
   app.add_flag("--stay", stay, "keep running when the learner announces it finished");
   app.add_option("--run-dir", run_dir, "folder for this actor's summary (actor-<id>.json)");
-  app.add_option("--threads", threads, "threads of the model's kernels (default: as built)");
+  app.add_option("--threads", threads, "threads of the model's kernels (default: as built)")
+      ->check(srmt::util::CountUpTo(1024));
   app.add_option("--progress-every", o.progress_every_s, "seconds between progress lines");
   app.add_option("--dds-statistics", o.dds_statistics,
                  "publish Fast DDS statistics topics: all, or a ;-separated list (default none)");

@@ -40,6 +40,15 @@ Rule<T> AtLeast(T lo) {
   };
 }
 
+// 1..hi, for counts and sizes: the upper limit keeps a typo (1e9) from a bare bad_alloc.
+template <typename T>
+Rule<T> CountUpTo(T hi) {
+  return [=](const T& x) {
+    if (x >= T(1) && x <= hi) return std::string();
+    return fmt::format("must be in [1, {}], got {}", hi, x);
+  };
+}
+
 template <typename T>
 Rule<T> Positive() {
   return
@@ -104,36 +113,36 @@ void VisitFields(OptimizerConfig& c, V&& v) {
 
 template <typename V>
 void VisitFields(SamplingConfig& c, V&& v) {
-  v("rollout", c.rollout, Positive<int64_t>());
-  v("recurrence", c.recurrence, Positive<int64_t>());
-  v("batch_size", c.batch_size, Positive<int64_t>());
-  v("num_batches_per_epoch", c.num_batches_per_epoch, Positive<int64_t>());
-  v("num_epochs", c.num_epochs, Positive<int64_t>());
+  v("rollout", c.rollout, CountUpTo<int64_t>(100000));
+  v("recurrence", c.recurrence, CountUpTo<int64_t>(100000));
+  v("batch_size", c.batch_size, CountUpTo<int64_t>(int64_t(1) << 26));
+  v("num_batches_per_epoch", c.num_batches_per_epoch, CountUpTo<int64_t>(100000));
+  v("num_epochs", c.num_epochs, CountUpTo<int64_t>(10000));
   v("shuffle_minibatches", c.shuffle_minibatches, AnyValue<bool>());
   v("max_policy_lag", c.max_policy_lag, Positive<int64_t>());
   v("async_rl", c.async_rl, AnyValue<bool>());
-  v("num_workers", c.num_workers, Positive<int64_t>());
-  v("num_envs_per_worker", c.num_envs_per_worker, Positive<int64_t>());
+  v("num_workers", c.num_workers, CountUpTo<int64_t>(4096));
+  v("num_envs_per_worker", c.num_envs_per_worker, CountUpTo<int64_t>(65536));
   v("normalize_input", c.normalize_input, AnyValue<bool>());
 }
 
 template <typename V>
 void VisitFields(EnvConfig& c, V&& v) {
   v("map_source", c.map_source, OneOf({"bottleneck", "benchmark", "map_list"}));
-  v("bottleneck_min_length", c.bottleneck_min_length, Positive<int64_t>());
-  v("bottleneck_max_length", c.bottleneck_max_length, Positive<int64_t>());
+  v("bottleneck_min_length", c.bottleneck_min_length, CountUpTo<int64_t>(100000));
+  v("bottleneck_max_length", c.bottleneck_max_length, CountUpTo<int64_t>(100000));
   v("benchmark", c.benchmark, AnyValue<std::string>());
   v("map_list", c.map_list, AnyValue<std::string>());
   v("map_name_pattern", c.map_name_pattern, AnyValue<std::string>());
-  v("num_agents", c.num_agents, Positive<int64_t>());
-  v("obs_radius", c.obs_radius, Positive<int64_t>());
+  v("num_agents", c.num_agents, CountUpTo<int64_t>(1 << 20));
+  v("obs_radius", c.obs_radius, CountUpTo<int64_t>(128));
   v("collision_system", c.collision_system, OneOf({"priority", "block_both", "soft"}));
   v("on_target", c.on_target, OneOf({"finish", "nothing", "restart"}));
   v("observation_type", c.observation_type, OneOf({"srmt", "default"}));
   v("reward", c.reward,
     OneOf({"sparse", "dense", "directional", "directional_negative", "moving_negative",
            "lifelong_path"}));
-  v("max_episode_steps", c.max_episode_steps, Positive<int64_t>());
+  v("max_episode_steps", c.max_episode_steps, CountUpTo<int64_t>(100000000));
   v("path_planner", c.path_planner, OneOf({"shortest", "follower"}));
   v("follower_static_cost", c.follower_static_cost, AnyValue<bool>());
   v("follower_dynamic_cost", c.follower_dynamic_cost, AnyValue<bool>());
@@ -144,12 +153,12 @@ template <typename V>
 void VisitFields(ModelConfig& c, V&& v) {
   v("preset", c.preset, OneOf({"bottleneck", "lifelong"}));
   v("core", c.core, OneOf({"srmt", "rmt", "attention", "empty", "gru"}));
-  v("num_filters", c.num_filters, Positive<int64_t>());
-  v("num_res_blocks", c.num_res_blocks, AtLeast<int64_t>(0));
-  v("hidden_size", c.hidden_size, Positive<int64_t>());
-  v("num_heads", c.num_heads, Positive<int64_t>());
-  v("history_len", c.history_len, AtLeast<int64_t>(0));
-  v("max_position_embeddings", c.max_position_embeddings, Positive<int64_t>());
+  v("num_filters", c.num_filters, CountUpTo<int64_t>(4096));
+  v("num_res_blocks", c.num_res_blocks, InRange<int64_t>(0, 256, false, false));
+  v("hidden_size", c.hidden_size, CountUpTo<int64_t>(16384));
+  v("num_heads", c.num_heads, CountUpTo<int64_t>(1024));
+  v("history_len", c.history_len, InRange<int64_t>(0, 65536, false, false));
+  v("max_position_embeddings", c.max_position_embeddings, CountUpTo<int64_t>(1 << 20));
   v("dropout", c.dropout, InRange(0.0, 1.0, false, true));
 }
 

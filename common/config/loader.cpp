@@ -21,9 +21,30 @@ namespace fs = std::filesystem;
   throw ConfigError(key + ": " + what);
 }
 
+// yaml-cpp keeps both entries of a repeated key; a config must say each key once.
+void RefuseDuplicateKeys(const YAML::Node& node, const std::string& origin,
+                         const std::string& path) {
+  if (node.IsMap()) {
+    std::set<std::string> seen;
+    for (const auto& item : node) {
+      const std::string key = item.first.IsScalar() ? item.first.Scalar() : "?";
+      const std::string where = path.empty() ? key : path + "." + key;
+      if (!seen.insert(key).second) {
+        throw ConfigError(fmt::format("{}: duplicate key '{}' (line {}): say each key once",
+                                      origin, where, item.first.Mark().line + 1));
+      }
+      RefuseDuplicateKeys(item.second, origin, where);
+    }
+  } else if (node.IsSequence()) {
+    for (const auto& item : node) RefuseDuplicateKeys(item, origin, path);
+  }
+}
+
 YAML::Node ParseYaml(std::string_view text, const std::string& origin) {
   try {
-    return YAML::Load(std::string(text));
+    YAML::Node doc = YAML::Load(std::string(text));
+    RefuseDuplicateKeys(doc, origin, "");
+    return doc;
   } catch (const YAML::Exception& e) {
     throw ConfigError(fmt::format("{}: YAML error at line {}, column {}: {}", origin,
                                   e.mark.line + 1, e.mark.column + 1, e.msg));
@@ -54,6 +75,10 @@ YAML::Node ResolveFile(const fs::path& path, std::vector<fs::path>& chain) {
       for (const auto& q : chain) cycle += q.string() + " -> ";
       Fail("base", "include cycle " + cycle + canonical.string());
     }
+  }
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) {
+    throw ConfigError(fmt::format("{}: is a folder, not a config file", path.string()));
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(fmt::format("{}: cannot open config file", path.string()));

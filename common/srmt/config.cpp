@@ -47,6 +47,18 @@ void ModelConfig::Validate() const {
              max_position_embeddings, history_len + 2);
   SRMT_CHECK(dropout >= 0 && dropout < 1, "dropout must be in [0, 1), got {}", dropout);
   SRMT_CHECK(layer_norm_eps > 0, "layer_norm_eps must be > 0, got {}", layer_norm_eps);
+  // Upper limits (the experiment config's too): a typo or a hostile checkpoint must not end in
+  // a bare bad_alloc after allocating gigabytes.
+  const std::pair<const char*, int64_t> limits[] = {
+      {"obs_channels", obs_channels}, {"obs_size", obs_size},   {"num_filters", num_filters},
+      {"num_res_blocks", num_res_blocks}, {"hidden_size", hidden_size},
+      {"num_heads", num_heads}, {"history_len", history_len}, {"num_actions", num_actions},
+      {"max_position_embeddings", max_position_embeddings}};
+  const int64_t caps[] = {64, 257, 4096, 256, 16384, 1024, 65536, 64, 1 << 20};
+  for (size_t i = 0; i < std::size(limits); ++i) {
+    SRMT_CHECK(limits[i].second <= caps[i], "{} must be at most {}, got {}", limits[i].first,
+               caps[i], limits[i].second);
+  }
 }
 
 std::string ModelConfig::ToJson() const {
@@ -77,6 +89,13 @@ ModelConfig ModelConfig::FromJson(const std::string& text) {
   ModelConfig c;
   for (auto it = j.begin(); it != j.end(); ++it) {
     const std::string& k = it.key();
+    const bool int_key = k != "core" && k != "dropout" && k != "layer_norm_eps";
+    if (int_key && it->is_number_integer()) {
+      const bool fits = it->is_number_unsigned() ? it->get<uint64_t>() <= uint64_t(INT32_MAX)
+                                                 : it->get<int64_t>() >= INT32_MIN &&
+                                                       it->get<int64_t>() <= INT32_MAX;
+      SRMT_CHECK(fits, "model config key '{}': {} is out of range", k, it->dump());
+    }
     try {
       if (k == "core")
         c.core = ParseCore(it->get<std::string>());

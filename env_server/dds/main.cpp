@@ -8,6 +8,7 @@
 #include <iostream>
 #include <thread>
 
+#include "common/util/cli_checks.hpp"
 #include "common/transport/participant.hpp"
 #include "env_server/cli/scenario.hpp"
 #include "env_server/dds/serve_eval.hpp"
@@ -23,7 +24,7 @@ int main(int argc, char** argv) {
   app.add_option("--profiles", profiles, "DDS profiles XML (default $SRMT_DDS_PROFILES)");
   app.add_option("--set", set.set, "'bottleneck' or a pogema-benchmark config yaml");
   app.add_option("--lengths", set.lengths, "Bottleneck corridor lengths")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, 100000));
   app.add_option("--seeds", set.num_seeds, "episode seeds per instance")
       ->check(CLI::PositiveNumber);
   app.add_option("--limit", set.limit, "benchmark sets: instances per group")

@@ -88,6 +88,13 @@ class TreeBuilder : public YAML::EventHandler {
         throw std::invalid_argument(
             fmt::format("{}:{}: YAML map keys must be scalars", source_, node.line));
       }
+      for (const auto& [key, value] : parent.entries) {
+        if (key == scalar) {
+          throw std::invalid_argument(fmt::format(
+              "{}:{}: duplicate YAML key '{}' (line {} has it already)", source_, node.line,
+              scalar, value.line));
+        }
+      }
       parent.entries.emplace_back(scalar, YamlNode());
       key_pending_ = true;
       return nullptr;

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "common/util/cli_checks.hpp"
 #include "common/util/data_dir.hpp"
 #include "env_server/cli/lmapf_command.hpp"
 #include "env_server/env/policies.hpp"
@@ -35,7 +36,7 @@ int main(int argc, char** argv) {
       ->excludes(ckpt);
   app.add_option("--set", o.set, "'bottleneck' or a pogema-benchmark config yaml");
   app.add_option("--lengths", o.lengths, "Bottleneck corridor lengths (default 3..50, 100..1000)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, 100000));
   app.add_option("--seeds", o.num_seeds, "episode seeds per instance")->check(CLI::PositiveNumber);
   app.add_option("--limit", o.limit, "benchmark sets: at most this many instances per group")
       ->check(CLI::NonNegativeNumber);

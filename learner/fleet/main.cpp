@@ -6,6 +6,7 @@
 #include <iostream>
 #include <memory>
 
+#include "common/util/cli_checks.hpp"
 #include "common/config/loader.hpp"
 #include "common/nn/tensor.hpp"
 #include "learner/fleet/learner_process.hpp"
@@ -24,7 +25,8 @@ int main(int argc, char** argv) {
   int threads = 0;
   std::string resume;
   app.add_option("--config", config_path,
-                 "experiment YAML (deploy/configs/...); with --resume: default the run's own");
+                 "experiment YAML (deploy/configs/...); with --resume: default the run's own")
+      ->check(CLI::ExistingFile);
   app.add_option("--set", overrides, "override key.sub=value (repeatable)");
   app.add_option("--experiment", o.experiment, "experiment name (default experiment.name)");
   app.add_option("--domain", o.domain_id, "DDS domain id (one per experiment, 0..232)");
@@ -32,9 +34,11 @@ int main(int argc, char** argv) {
                  "Fast DDS XML profiles (deploy/profiles/local.xml; default $SRMT_DDS_PROFILES)");
   app.add_option("--max-env-steps", o.max_env_steps,
                  "agent-step budget, counted as chunks arrive (default "
-                 "experiment.train_for_env_steps)");
+                 "experiment.train_for_env_steps)")
+      ->check(srmt::util::CountUpTo(1000000000000000LL));
   app.add_option("--max-seconds", o.max_seconds,
-                 "time budget (default experiment.train_for_seconds)");
+                 "time budget (default experiment.train_for_seconds)")
+      ->check(srmt::util::kPositiveFinite);
   app.add_option("--run-dir", o.run_dir,
                  "run folder: config.yaml, metrics.jsonl, checkpoints/, final.safetensors, "
                  "summary.json, fleet.json");
@@ -43,7 +47,8 @@ int main(int argc, char** argv) {
                  "checkpoint folder; --run-dir defaults to the run's");
   app.add_option("--stop-at-csr", o.stop_at_csr,
                  "stop once the mean training CSR of the last 200 episodes reaches this");
-  app.add_option("--threads", threads, "threads of the model's kernels (default: as built)");
+  app.add_option("--threads", threads, "threads of the model's kernels (default: as built)")
+      ->check(srmt::util::CountUpTo(1024));
   app.add_option("--progress-every", o.progress_every_s, "seconds between progress lines");
   app.add_option("--dds-statistics", o.dds_statistics,
                  "publish Fast DDS statistics topics: all, or a ;-separated list such as "

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "common/util/cli_checks.hpp"
 #include "common/config/loader.hpp"
 #include "common/util/stop_signal.hpp"
 #include "common/nn/tensor.hpp"
@@ -17,7 +18,9 @@ int main(int argc, char** argv) {
   std::string config_path;
   std::vector<std::string> overrides;
   int threads = 0;
-  app.add_option("--config", config_path, "experiment YAML (deploy/configs/...)")->required();
+  app.add_option("--config", config_path, "experiment YAML (deploy/configs/...)")
+      ->required()
+      ->check(CLI::ExistingFile);
   app.add_option("--set", overrides, "override key.sub=value (repeatable)");
   app.add_option("--expert", o.expert, "the planner to imitate")
       ->check(CLI::IsMember(srmt::env::BaselinePolicyNames()))
@@ -26,9 +29,9 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_option("--max-seconds", o.max_seconds, "time budget (0: none)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(srmt::util::kNonNegativeFinite);
   app.add_option("--envs", o.num_envs, "environments stepped together")
-      ->check(CLI::PositiveNumber)
+      ->check(srmt::util::CountUpTo(65536))
       ->capture_default_str();
   app.add_option("--rollout", o.rollout, "steps collected per update")
       ->check(CLI::PositiveNumber)

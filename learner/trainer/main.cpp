@@ -6,6 +6,7 @@
 #include <iostream>
 #include <memory>
 
+#include "common/util/cli_checks.hpp"
 #include "common/config/loader.hpp"
 #include "common/nn/tensor.hpp"
 #include "common/util/stop_signal.hpp"
@@ -22,20 +23,26 @@ int main(int argc, char** argv) {
   int actors = 0, threads = 0, eval_seeds = 0;
   bool eval_greedy = false;
   app.add_option("--config", config_path,
-                 "experiment YAML (deploy/configs/...); with --resume: default the run's own");
+                 "experiment YAML (deploy/configs/...); with --resume: default the run's own")
+      ->check(CLI::ExistingFile);
   app.add_option("--set", overrides, "override key.sub=value (repeatable)");
   app.add_option("--max-env-steps", max_env_steps,
-                 "agent-step budget (default experiment.train_for_env_steps)");
+                 "agent-step budget (default experiment.train_for_env_steps)")
+      ->check(srmt::util::CountUpTo(1000000000000000LL));
   app.add_option("--max-seconds", max_seconds,
-                 "time budget (default experiment.train_for_seconds)");
+                 "time budget (default experiment.train_for_seconds)")
+      ->check(srmt::util::kPositiveFinite);
   app.add_option("--run-dir", run_dir, "run folder: config.yaml, metrics.jsonl, final weights");
-  app.add_option("--actors", actors, "rollout worker threads (default sampling.num_workers)");
-  app.add_option("--threads", threads, "threads of the model's kernels (default: as built)");
+  app.add_option("--actors", actors, "rollout worker threads (default sampling.num_workers)")
+      ->check(srmt::util::CountUpTo(4096));
+  app.add_option("--threads", threads, "threads of the model's kernels (default: as built)")
+      ->check(srmt::util::CountUpTo(1024));
   app.add_option("--stop-at-csr", stop_at_csr,
                  "stop once the mean training CSR of the last 200 episodes reaches this");
   app.add_option("--eval-seeds", eval_seeds,
                  "after training, evaluate on the Bottleneck training lengths with this many "
-                 "seeds each (0: no evaluation)");
+                 "seeds each (0: no evaluation)")
+      ->check(CLI::Range(0, 10000));
   app.add_flag("--eval-greedy", eval_greedy, "evaluate with argmax actions instead of sampled");
   app.add_option("--resume", resume,
                  "continue the run in this folder from its newest checkpoint that verifies (or "

@@ -146,7 +146,8 @@ TEST(Config, ErrorsNameTheFullKey) {
   EXPECT_EQ(ErrorOfYaml("ppo:\n  gamma: .inf\n"), "ppo.gamma: must be finite, got '.inf'");
   EXPECT_EQ(ErrorOfYaml("sampling:\n  rollout: 8.5\n"),
             "sampling.rollout: expected an integer, got '8.5'");
-  EXPECT_EQ(ErrorOfYaml("sampling:\n  rollout: 0\n"), "sampling.rollout: must be > 0, got 0");
+  EXPECT_EQ(ErrorOfYaml("sampling:\n  rollout: 0\n"),
+            "sampling.rollout: must be in [1, 100000], got 0");
   EXPECT_EQ(ErrorOfYaml("ppo:\n  normalize_returns: maybe\n"),
             "ppo.normalize_returns: expected true or false, got 'maybe'");
   EXPECT_EQ(ErrorOfYaml("env:\n  reward: shiny\n"),
@@ -159,6 +160,29 @@ TEST(Config, ErrorsNameTheFullKey) {
   EXPECT_EQ(ErrorOfYaml("optimizer:\n  adam_beta1: 1.0\n"),
             "optimizer.adam_beta1: must be in [0, 1), got 1");
   EXPECT_EQ(ErrorOfYaml("experiment:\n  name: ''\n"), "experiment.name: must not be empty");
+}
+
+// Sizes a typo or a hostile file makes huge are refused naming the key and the limit, before
+// anything is allocated; so are a repeated key and a folder given as a config file.
+TEST(Config, SizesHaveLimitsAndKeysAreSaidOnce) {
+  EXPECT_EQ(ErrorOfYaml("sampling:\n  num_envs_per_worker: 100000000\n"),
+            "sampling.num_envs_per_worker: must be in [1, 65536], got 100000000");
+  EXPECT_EQ(ErrorOfYaml("model:\n  max_position_embeddings: 1000000000\n"),
+            "model.max_position_embeddings: must be in [1, 1048576], got 1000000000");
+  EXPECT_EQ(ErrorOfYaml("env:\n  obs_radius: 1000000000\n"),
+            "env.obs_radius: must be in [1, 128], got 1000000000");
+  EXPECT_EQ(ErrorOfYaml("env:\n  bottleneck_max_length: 1000000000\n"),
+            "env.bottleneck_max_length: must be in [1, 100000], got 1000000000");
+  EXPECT_EQ(ErrorOfYaml("model:\n  hidden_size: 3000000000\n").find("-1294967296"),
+            std::string::npos);
+  EXPECT_NE(ErrorOfYaml("ppo:\n  gamma: 0.9\n  gamma: 0.99\n").find("duplicate key 'ppo.gamma'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOfYaml("ppo:\n  gamma: 0.9\nppo:\n  gae_lambda: 0.9\n").find("duplicate key 'ppo'"),
+            std::string::npos);
+  const auto dir = std::filesystem::temp_directory_path();
+  EXPECT_NE(ErrorOf([&] { LoadConfigFile(dir.string(), {}); }).find("is a folder"),
+            std::string::npos);
+  EXPECT_NE(ErrorOfYaml("base: " + dir.string() + "\n").find("is a folder"), std::string::npos);
 }
 
 TEST(Config, RelationsBetweenKeysNameTheKey) {

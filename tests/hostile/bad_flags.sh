@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# Careless command lines: every bad budget, count or config path is refused with a non-zero exit
+# and a message that names the flag (none means "no budget" or "the default" silently).
+# Usage: bad_flags.sh BUILD_DIR SOURCE_DIR
+set -u
+B=$1
+S=$2
+C=$S/deploy/configs/bottleneck-directional-srmt.yaml
+fails=0
+expect() {  # expect "<substring>" program args...
+  local want=$1
+  shift
+  local out rc
+  out=$("$@" 2>&1)
+  rc=$?
+  if [[ $rc -eq 0 || $rc -ge 128 ]] || [[ "$out" != *"$want"* ]]; then
+    echo "FAIL ($rc): $* -> $(echo "$out" | head -3)"
+    fails=$((fails + 1))
+  else
+    echo "ok: ${*:2} -> $(echo "$out" | grep -m1 -F -- "$want")"
+  fi
+}
+T=$B/learner/trainer/srmt_train
+L=$B/learner/fleet/srmt_learner
+A=$B/actor/process/srmt_actor
+E=$B/learner/eval/srmt_eval
+expect "is actually a directory" "$T" --config /tmp --max-env-steps 10
+expect "--actors" "$T" --config "$C" --actors 0
+expect "--actors" "$T" --config "$C" --actors -3
+expect "--max-env-steps" "$T" --config "$C" --max-env-steps 0
+expect "--max-env-steps" "$T" --config "$C" --max-env-steps -5
+expect "--max-seconds: must be a finite number > 0, got nan" "$T" --config "$C" --max-seconds nan
+expect "--max-seconds" "$T" --config "$C" --max-seconds -1
+expect "--max-seconds" "$T" --config "$C" --max-seconds 0
+expect "--max-env-steps" "$L" --config "$C" --max-env-steps 0
+expect "--max-seconds" "$L" --config "$C" --max-seconds nan
+expect "--envs: Value 100000000 not in range 1 to 65536" "$A" --config "$C" --worker-id 0 --envs 100000000
+expect "--max-seconds" "$A" --config "$C" --worker-id 0 --max-seconds -1
+expect "--lengths: Value 1000000000 not in range" "$E" --policy shortest-path --lengths 1000000000
+expect "sampling.num_envs_per_worker: must be in [1, 65536]" "$T" --config "$C" \
+  --set sampling.num_envs_per_worker=100000000 --max-env-steps 10
+expect "env.bottleneck_max_length: must be in [1, 100000]" "$T" --config "$C" \
+  --set env.bottleneck_max_length=1000000000 --max-env-steps 10
+echo "$fails failure(s)"
+[[ $fails -eq 0 ]]
