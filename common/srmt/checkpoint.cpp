@@ -80,7 +80,18 @@ SrmtModel<T> LoadCheckpoint(const std::string& path) {
   auto it = file.metadata().find(kConfigKey);
   SRMT_CHECK(it != file.metadata().end(), "checkpoint '{}' has no '{}' in its metadata", path,
              kConfigKey);
-  SrmtModel<T> model(ModelConfig::FromJson(it->second));
+  const ModelConfig config = ModelConfig::FromJson(it->second);
+  // Before allocating the model: a metadata that claims a model far larger than the file's data
+  // is refused at once, not after gigabytes of zeros (the tensors are checked one by one below,
+  // with the exact messages; this only bounds the allocation).
+  const nn::ParamLayout layout = LayoutOf(config);
+  uint64_t data_bytes = 0;
+  for (const auto& [name, t] : file.tensors()) data_bytes += t.data.size();
+  SRMT_CHECK(uint64_t(layout.total()) * sizeof(float) <= 2 * data_bytes + (uint64_t(1) << 20),
+             "checkpoint '{}': its metadata's model has {} parameters ({} bytes as F32), the "
+             "file holds {} bytes of tensors",
+             path, layout.total(), uint64_t(layout.total()) * sizeof(float), data_bytes);
+  SrmtModel<T> model(config);
   LoadParams(file, path, model);
   return model;
 }

@@ -263,6 +263,13 @@ T Sigmoid(T x) {
 
 }  // namespace
 
+nn::ParamLayout LayoutOf(const ModelConfig& config) {
+  config.Validate();
+  nn::ParamLayout layout;
+  ComputeOffsets(config, layout);
+  return layout;
+}
+
 template <typename T>
 SrmtModel<T>::SrmtModel(const ModelConfig& cfg) : cfg_(cfg) {
   cfg_.Validate();

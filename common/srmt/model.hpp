@@ -60,6 +60,10 @@ template <typename T>
 struct Workspace;  // activations and their gradients, one contiguous buffer each
 struct Offsets;    // where each parameter lives in the contiguous buffer
 
+// The parameter layout a config gives (names, shapes, offsets), without allocating them: a
+// checkpoint's tensors are checked against it before the model is built.
+nn::ParamLayout LayoutOf(const ModelConfig& config);
+
 template <typename T>
 class SrmtModel {
  public:

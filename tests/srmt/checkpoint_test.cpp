@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -81,6 +82,30 @@ TEST(Checkpoint, NonFiniteWeightsAreRefused) {
     }
     std::filesystem::remove(p);
   }
+}
+
+// A checkpoint whose metadata claims a huge model (hidden_size 4096 over a Bottleneck model's
+// tensors) is refused before the model is allocated, at once.
+TEST(Checkpoint, MetadataClaimingAHugeModelIsRefusedBeforeAllocating) {
+  SrmtModel<float> m(Preset("bottleneck", CoreKind::kSrmt));
+  m.InitWeights(1);
+  const std::string p = TempPath("ckpt_huge");
+  SaveCheckpoint(m, p);
+  st::File f = st::File::Read(p);
+  std::vector<st::TensorRef> refs;
+  for (const auto& [name, t] : f.tensors()) {
+    refs.push_back({name, t.dtype, t.shape, t.data.data()});
+  }
+  ModelConfig huge = m.config();
+  huge.hidden_size = 4096;
+  huge.num_filters = 512;
+  st::Write(p + ".huge", refs, {{kConfigKey, huge.ToJson()}});
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string e = ErrorOf([&] { LoadCheckpoint<float>(p + ".huge"); });
+  EXPECT_NE(e.find("its metadata's model has"), std::string::npos) << e;
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
+  std::filesystem::remove(p);
+  std::filesystem::remove(p + ".huge");
 }
 
 TEST(Checkpoint, MismatchedNamesShapesDtypesAndConfigAreRefused) {
