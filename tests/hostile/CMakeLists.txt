@@ -2,3 +2,28 @@
 add_test(NAME hostile_bad_flags
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_flags.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(hostile_bad_flags PROPERTIES LABELS unit TIMEOUT 60)
+
+# Seeded mutation fuzzing of every input format, a few seconds each (longer: run srmt_fuzz by
+# hand, or under the asan preset: cmake --preset asan && cmake --build --preset asan --target
+# srmt_fuzz && ctest --preset asan -L fuzz).
+add_executable(srmt_fuzz fuzz_inputs.cpp)
+target_link_libraries(srmt_fuzz PRIVATE srmt_learner_dds srmt_actor_dds srmt_transport srmt_idl
+                      srmt_config srmt_model srmt_env_cli CLI11::CLI11 fmt::fmt srmt_warnings)
+set(SRMT_FUZZ_SECONDS 3 CACHE STRING "seconds per format in the fuzz tests")
+set(A ${PROJECT_SOURCE_DIR}/tests/assets)
+set(srmt_fuzz_cases
+    "safetensors"
+    "scenario|${A}/replay/issue1_block_both.json|${A}/replay/lifelong_goal_sequence.json|${A}/replay/custom_positions_num_agents.json"
+    "config|${PROJECT_SOURCE_DIR}/deploy/configs/bottleneck-base.yaml|${PROJECT_SOURCE_DIR}/deploy/configs/lifelong-mazes.yaml"
+    "benchmark|--maps|${A}/env_map/mini-maps.yaml|${A}/env_map/mini-lmapf.yaml|${A}/env_map/mini-mapf.yaml"
+    "maps|${A}/env_map/mini-maps.yaml"
+    "movingai|${A}/env_map/tiny.map"
+    "chunk")
+foreach(case ${srmt_fuzz_cases})
+  string(REPLACE "|" ";" args "${case}")
+  list(GET args 0 format)
+  add_test(NAME fuzz_${format}
+           COMMAND srmt_fuzz ${args} --seconds ${SRMT_FUZZ_SECONDS}
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(fuzz_${format} PROPERTIES LABELS "unit;fuzz" TIMEOUT 120)
+endforeach()
