@@ -93,6 +93,24 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
   tr::StatusReader status_reader(participant);
   tr::MetricsWriter metrics_writer(participant);
   const tr::ProcessIdentity me = tr::ThisProcess(experiment, "actor");
+  if (o.rival_probe_s > 0) {
+    const auto rival = tr::FindRival(
+        status_reader, me,
+        [&](const tr::StatusMessage& st) {
+          if (st.from.role != "actor" || st.from.experiment != experiment) return false;
+          for (const auto& [name, value] : st.counters) {
+            if (name == "worker_id") return value == o.worker_id;
+          }
+          return false;
+        },
+        std::chrono::milliseconds(int64_t(o.rival_probe_s * 1000)));
+    if (rival) {
+      throw std::runtime_error(fmt::format(
+          "another actor ({}:{}) already runs as worker {} of experiment '{}': their seeds and "
+          "chunk sequence numbers would collide; give this one another --worker-id",
+          rival->from.host, rival->from.pid, o.worker_id, experiment));
+    }
+  }
 
   ActorProcessResult result;
   std::atomic<int64_t> agent_steps{0}, version{-1};

@@ -29,6 +29,10 @@ struct ActorProcessOptions {
   double sync_patience_s = 5.0;            // DdsWeightsSourceOptions::patience
   bool exit_when_learner_finishes = true;  // a learner announcing "finished" ends the run
   double push_bound_s = 30.0;              // DdsChunkSinkOptions::push_bound
+  // Before joining: listen this long for another live actor of the experiment with this
+  // worker id (their seeds and chunk sequence numbers would collide): if one is heard, refuse
+  // to start. 0: do not look.
+  double rival_probe_s = 2.0;
   std::ostream* progress = nullptr;
   double progress_every_s = 10.0;
   const std::atomic<bool>* stop = nullptr;  // signal handler's flag

@@ -86,6 +86,14 @@ int main(int argc, char** argv) {
                     ("actor-" + std::to_string(o.worker_id) + ".json"))
           << j.dump(2) << "\n";
     }
+    if (r.last_version < 0 && r.reason != "stopped") {
+      // It never ran a policy: no learner answered, or every weights message was refused.
+      std::fprintf(stderr,
+                   "srmt_actor: no weights it could run were received (%s); see the warnings "
+                   "above\n",
+                   r.reason.c_str());
+      return 3;
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "srmt_actor: %s\n", e.what());
     return 1;

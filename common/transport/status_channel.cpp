@@ -121,4 +121,17 @@ int StatusReader::alive_writers() const { return impl_->reader.listener().alive_
 
 int StatusReader::matched_writers() const { return impl_->reader.listener().matched().Get(); }
 
+std::optional<StatusMessage> FindRival(StatusReader& reader, const ProcessIdentity& self,
+                                       const std::function<bool(const StatusMessage&)>& match,
+                                       std::chrono::milliseconds window) {
+  const auto end = std::chrono::steady_clock::now() + window;
+  while (true) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+        end - std::chrono::steady_clock::now());
+    if (left.count() <= 0) return std::nullopt;
+    auto s = reader.Take(left);
+    if (s && (s->from.host != self.host || s->from.pid != self.pid) && match(*s)) return s;
+  }
+}
+
 }  // namespace srmt::transport

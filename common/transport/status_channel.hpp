@@ -3,6 +3,7 @@
 #pragma once
 
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -57,5 +58,12 @@ class StatusReader {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// Reads heartbeats for `window` and returns the first from another process (host or pid not
+// this one's) that `match` accepts: a process looks for a rival (a second learner of its
+// experiment, an actor with its worker id) before it joins.
+std::optional<StatusMessage> FindRival(StatusReader& reader, const ProcessIdentity& self,
+                                       const std::function<bool(const StatusMessage&)>& match,
+                                       std::chrono::milliseconds window);
 
 }  // namespace srmt::transport

@@ -66,6 +66,22 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
   tr::MetricsWriter metrics_writer(participant);
   tr::StatusReader peers(participant);  // the actors' heartbeats: which workers are alive
   const tr::ProcessIdentity me = tr::ThisProcess(experiment, "learner");
+  if (o.rival_probe_s > 0) {
+    const auto rival = tr::FindRival(
+        peers, me,
+        [&](const tr::StatusMessage& st) {
+          return st.from.role == "learner" && st.from.experiment == experiment &&
+                 st.state != "finished";
+        },
+        std::chrono::milliseconds(int64_t(o.rival_probe_s * 1000)));
+    if (rival) {
+      throw std::runtime_error(fmt::format(
+          "another learner ({}:{}) already trains experiment '{}' on DDS domain {}: two learners "
+          "would take the same chunks and the actors would switch between them; stop it, or give "
+          "this one another --experiment or --domain",
+          rival->from.host, rival->from.pid, experiment, o.domain_id));
+    }
+  }
 
   // host:pid -> (worker id, last heartbeat), from the actors' status (fleet thread only).
   std::map<std::string, std::pair<int64_t, Clock::time_point>> heard;

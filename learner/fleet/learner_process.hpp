@@ -31,6 +31,10 @@ struct LearnerProcessOptions {
   std::ostream* progress = nullptr;
   double progress_every_s = 5.0;
   double metrics_every_s = 2.0;             // fleet metrics on the metrics topic
+  // Before training: listen this long for another learner of the experiment on the domain
+  // (both would take the same chunks and the actors would switch between them): if one is
+  // heard, refuse to start. 0: do not look.
+  double rival_probe_s = 2.0;
   const std::atomic<bool>* stop = nullptr;  // signal handler's flag
   // Continue this checkpoint's run (LearnerLoopOptions::resume; no actor states: the actors
   // start over on the resumed weights). nullptr: a new run.
