@@ -291,3 +291,30 @@ TEST_F(FleetTest, MalformedChunksAreRejectedCountedAndTrainingContinues) {
 
 }  // namespace
 }  // namespace srmt
+
+namespace srmt {
+namespace {
+
+// A second learner of the experiment on the domain, and a second actor with a worker id in
+// use, refuse to start, naming the one already there; the fleet goes on training.
+TEST_F(FleetTest, SecondLearnerAndDuplicateWorkerIdAreRefused) {
+  ChildProcess& learner = Learner(1, {"--max-env-steps", "100000000", "--max-seconds", "120"});
+  Actor(1, 0, "actor0");
+  auto version = [&] { return Int(learner.Value("version")); };
+  ASSERT_TRUE(Eventually([&] { return version() >= 1; }, seconds(60))) << learner.Output();
+  ChildProcess& second = Learner(1, {"--max-seconds", "60"}, "learner2");
+  EXPECT_EQ(second.Wait(seconds(30)), 1) << second.Output();
+  EXPECT_NE(second.Output().find("another learner"), std::string::npos) << second.Output();
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "learner2" / "final.safetensors"));
+  ChildProcess& twin = Actor(1, 0, "actor0-twin");
+  EXPECT_EQ(twin.Wait(seconds(30)), 1) << twin.Output();
+  EXPECT_NE(twin.Output().find("already runs as worker 0"), std::string::npos) << twin.Output();
+  const int64_t after = version();
+  ASSERT_TRUE(Eventually([&] { return version() >= after + 1; }, seconds(60)))
+      << "training stopped";
+  learner.Terminate();
+  EXPECT_EQ(learner.Wait(seconds(30)), 0) << learner.Output();
+}
+
+}  // namespace
+}  // namespace srmt
