@@ -127,8 +127,15 @@ AgentProcessStats RunAgentProcess(const AgentProcessOptions& o, const std::atomi
     answer_to = &channels;
   }
 
+  const auto t_start = Clock::now();
   std::unique_lock lock(mutex);
   while (!stop.load() && !done) {
+    if (!started && Clock::now() - t_start > std::chrono::seconds(o.idle_exit_s)) {
+      throw std::runtime_error(fmt::format(
+          "no observations from env server '{}' (env {}) on DDS domain {} in {} s: is the server "
+          "running, and are --env-server and --domain its own?",
+          o.env_server, o.env_id, o.domain, o.idle_exit_s));
+    }
     if (!started) {
       lock.unlock();
       transport::AgentOutputMessage hello;

@@ -34,7 +34,8 @@ int main(int argc, char** argv) {
   app.add_option("--central-threads", o.agent.central_threads,
                  "inference threads of the centralised run to reproduce bit for bit")
       ->check(CLI::PositiveNumber);
-  app.add_option("--idle-exit-s", o.idle_exit_s, "exit after this long without observations")
+  app.add_option("--idle-exit-s", o.idle_exit_s,
+                 "exit after this long without observations (an error when none came at all)")
       ->check(CLI::PositiveNumber);
   app.add_option("--max-steps", o.max_steps, "exit after this many steps (0: no bound)")
       ->check(CLI::NonNegativeNumber);

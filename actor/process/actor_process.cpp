@@ -10,6 +10,7 @@
 #include <condition_variable>
 #include <mutex>
 #include <thread>
+#include <tuple>
 
 #include "actor/dds/chunk_message.hpp"
 #include "actor/dds/dds_seam.hpp"
@@ -116,6 +117,10 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
   std::atomic<int64_t> agent_steps{0}, version{-1};
   const auto t0 = Clock::now();
 
+  const int64_t started_at_ms = std::chrono::duration_cast<std::chrono::milliseconds>(
+                                    std::chrono::system_clock::now().time_since_epoch())
+                                    .count();
+  std::string duplicate;  // set by the watcher (read after it is joined)
   std::thread watcher([&] {
     auto last_learner = Clock::now();
     auto next_heartbeat = Clock::now();
@@ -125,8 +130,24 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
         watch.End("stopped");
         break;
       }
-      if (auto s = status_reader.Take(std::chrono::milliseconds(100));
-          s && s->from.role == "learner" && s->from.experiment == experiment) {
+      auto s = status_reader.Take(std::chrono::milliseconds(100));
+      if (s && s->from.role == "actor" && s->from.experiment == experiment &&
+          (s->from.host != me.host || s->from.pid != me.pid)) {
+        // Another live actor with this worker id (started at the same time as this one, so
+        // the probe missed it): the one started later leaves.
+        int64_t id = -1, started = 0;
+        for (const auto& [name, value] : s->counters) {
+          if (name == "worker_id") id = value;
+          if (name == "started_at_ms") started = value;
+        }
+        if (id == o.worker_id &&
+            std::tie(started, s->from.host, s->from.pid) < std::tie(started_at_ms, me.host, me.pid)) {
+          duplicate = fmt::format("another actor ({}:{}) runs as worker {} of experiment '{}', "
+                                  "started before this one: give this one another --worker-id",
+                                  s->from.host, s->from.pid, o.worker_id, experiment);
+          watch.End("duplicate worker id");
+        }
+      } else if (s && s->from.role == "learner" && s->from.experiment == experiment) {
         const std::string id = fmt::format("{}:{}", s->from.host, s->from.pid);
         if (s->state == "finished") {
           if (o.exit_when_learner_finishes) watch.End("learner finished");
@@ -154,7 +175,8 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
         st.counters = {{"agent_steps", agent_steps.load()},
                        {"weights_version", version.load()},
                        {"worker_id", o.worker_id},
-                       {"num_envs", num_envs}};
+                       {"num_envs", num_envs},
+                       {"started_at_ms", started_at_ms}};
         try {
           status_writer.Publish(st);
         } catch (const std::exception& e) {
@@ -269,6 +291,7 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
   }
   watch.End("stopped");
   watcher.join();
+  if (!duplicate.empty()) throw std::runtime_error(duplicate);
   report(total, true);
   const tr::TrajectoryWriterStats ws = sink.stats();
   result.agent_steps = steps_before;

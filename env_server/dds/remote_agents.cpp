@@ -109,7 +109,15 @@ bool RemoteAgentsPolicy::WaitForAgents(int num_agents, std::chrono::milliseconds
                  missing);
       return false;
     }
-    for (const auto& a : channels_.TakeAnswers(options_.env_id, 1, deadline)) {
+    if (options_.agents_gone) {
+      if (const std::string gone = options_.agents_gone(); !gone.empty()) {
+        throw std::runtime_error(fmt::format(
+            "env server: {} of {} agents of environment {} said hello, and {}", count, num_agents,
+            options_.env_id, gone));
+      }
+    }
+    const auto until = std::min(deadline, Clock::now() + std::chrono::milliseconds(200));
+    for (const auto& a : channels_.TakeAnswers(options_.env_id, 1, until)) {
       if (a.env_id != options_.env_id || a.step != -1) continue;  // stale answers too
       if (a.agent_id >= 0 && a.agent_id < num_agents && !seen[size_t(a.agent_id)]) {
         seen[size_t(a.agent_id)] = 1;

@@ -64,6 +64,9 @@ struct RemoteAgentsOptions {
   int32_t env_id = 0;
   bool record_actions = false;  // keep every step's actions in stats().actions (tests)
   ServingLog* log = nullptr;    // optional: every step logged, resets taken from it
+  // Optional: why the agents cannot answer any more (an agent process exited), or "" while
+  // they may; WaitForAgents stops waiting as soon as it says so.
+  std::function<std::string()> agents_gone;
 };
 
 struct RemoteAgentsStats {

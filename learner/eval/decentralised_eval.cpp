@@ -120,6 +120,20 @@ DecentralisedEvalResult RunDecentralisedEvaluation(const DecentralisedEvalOption
       result.agents.push_back(Spawn(args));
     }
     env::RemoteAgentsOptions remote;
+    remote.agents_gone = [&result, num_agents]() -> std::string {
+      for (size_t k = 0; k < result.agents.size(); ++k) {
+        int status = 0;
+        if (::waitpid(result.agents[k], &status, WNOHANG) == result.agents[k]) {
+          return fmt::format(
+              "agent process {} (environment {}, agent {}) has exited ({} {}) before it said "
+              "hello: see its output above",
+              result.agents[k], int(k) / num_agents, int(k) % num_agents,
+              WIFEXITED(status) ? "status" : "signal",
+              WIFEXITED(status) ? WEXITSTATUS(status) : WTERMSIG(status));
+        }
+      }
+      return "";
+    };
     remote.hidden_size = config.hidden_size;
     remote.deadline = std::chrono::milliseconds(o.deadline_ms);
     remote.resend = std::chrono::milliseconds(o.resend_ms);

@@ -12,6 +12,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <thread>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -83,6 +84,13 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
     }
   }
 
+  const int64_t started_at_ms = std::chrono::duration_cast<std::chrono::milliseconds>(
+                                    std::chrono::system_clock::now().time_since_epoch())
+                                    .count();
+  // Set by the fleet thread: a learner of the experiment that started before this one (the
+  // probe above missed it), or the signal handler's stop; ends the loop.
+  std::atomic<bool> stop_all{false};
+  std::string rival_learner;
   // host:pid -> (worker id, last heartbeat), from the actors' status (fleet thread only).
   std::map<std::string, std::pair<int64_t, Clock::time_point>> heard;
   auto status = [&](const std::string& state, int64_t heartbeat) {
@@ -93,7 +101,8 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
     st.heartbeat = heartbeat;
     st.counters = {{"weights_version", weights.version().load()},
                    {"accepted_chunks", s.accepted},
-                   {"rejected_chunks", s.rejected}};
+                   {"rejected_chunks", s.rejected},
+                   {"started_at_ms", started_at_ms}};
     // The live workers: status lease held and a heartbeat (every 0.5 s) in the last 1.5 s
     // (Fast DDS 2.9 did not always report a SIGKILLed writer's lease lost with several status
     // writers matched). live_worker.<host>:<pid> = worker id.
@@ -129,7 +138,25 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
     auto prev_t = Clock::now();
     while (!done.load()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      if (o.stop && o.stop->load()) stop_all.store(true);
       while (auto peer = peers.Take(std::chrono::milliseconds(0))) {
+        if (peer->from.role == "learner" && peer->from.experiment == experiment &&
+            peer->state != "finished" && (peer->from.host != me.host || peer->from.pid != me.pid)) {
+          int64_t started = 0;
+          for (const auto& [name, value] : peer->counters) {
+            if (name == "started_at_ms") started = value;
+          }
+          if (rival_learner.empty() && std::tie(started, peer->from.host, peer->from.pid) <
+                                           std::tie(started_at_ms, me.host, me.pid)) {
+            rival_learner = fmt::format(
+                "another learner ({}:{}), started before this one, trains experiment '{}' on DDS "
+                "domain {}: this one stops (two learners would take the same chunks)",
+                peer->from.host, peer->from.pid, experiment, o.domain_id);
+            spdlog::error("{}", rival_learner);
+            stop_all.store(true);
+          }
+          continue;
+        }
         if (peer->from.role != "actor") continue;
         auto& [id, at] = heard[fmt::format("{}:{}", peer->from.host, peer->from.pid)];
         at = Clock::now();
@@ -198,7 +225,7 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
   lo.run_dir = o.run_dir;
   lo.progress = o.progress;
   lo.progress_every_s = o.progress_every_s;
-  lo.stop = o.stop;
+  lo.stop = &stop_all;
   lo.resume = o.resume;
   // Every update's losses, KL, lr and episode window on the metrics topic (for srmt_monitor).
   const double agents = double(std::max<int64_t>(1, cfg.env.num_agents));
@@ -231,6 +258,10 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
   }
   done.store(true);
   fleet.join();
+  if (!rival_learner.empty()) {
+    status("failed", -1);
+    throw std::runtime_error(rival_learner);
+  }
   // Actors that see "finished" end their runs; give the sample a moment to reach them.
   status("finished", -1);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));

@@ -9,6 +9,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 
 #include "actor/srmt_policy.hpp"
@@ -254,6 +255,27 @@ TEST(DecentralisedEval, FollowerPlannerLifelongInstanceEqualsCentralised) {
   EXPECT_EQ(r.agents.size(), 16u);
   ExpectSameEpisodes(c, r);
   EXPECT_FALSE(c.actions == shortest.actions) << "the path planner changed nothing";
+}
+
+// Agents that die at once (here: a program that exits) end the evaluation with an error that
+// names the agent, within a second or so, not after the 120 s wait for their hello.
+TEST(DecentralisedEval, AgentsThatDieBeforeTheirHelloEndItAtOnce) {
+  const std::string ckpt = SavedModel("dead");
+  auto d = Options(ckpt);
+  d.eval.lengths = {3};
+  d.eval.num_seeds = 1;
+  d.agent_binary = "/bin/false";
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    RunDecentralisedEvaluation(d);
+    ADD_FAILURE() << "an evaluation without agents succeeded";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("has exited (status 1) before it said hello"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 20.0);
+  std::filesystem::remove(ckpt);
 }
 
 TEST(DecentralisedEval, KilledAgentStandsStillAndIsCounted) {

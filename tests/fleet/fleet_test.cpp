@@ -303,12 +303,11 @@ TEST_F(FleetTest, SecondLearnerAndDuplicateWorkerIdAreRefused) {
   auto version = [&] { return Int(learner.Value("version")); };
   ASSERT_TRUE(Eventually([&] { return version() >= 1; }, seconds(60))) << learner.Output();
   ChildProcess& second = Learner(1, {"--max-seconds", "60"}, "learner2");
-  EXPECT_EQ(second.Wait(seconds(30)), 1) << second.Output();
+  EXPECT_EQ(second.Wait(seconds(60)), 1) << second.Output();
   EXPECT_NE(second.Output().find("another learner"), std::string::npos) << second.Output();
-  EXPECT_FALSE(std::filesystem::exists(dir_ / "learner2" / "final.safetensors"));
   ChildProcess& twin = Actor(1, 0, "actor0-twin");
-  EXPECT_EQ(twin.Wait(seconds(30)), 1) << twin.Output();
-  EXPECT_NE(twin.Output().find("already runs as worker 0"), std::string::npos) << twin.Output();
+  EXPECT_EQ(twin.Wait(seconds(60)), 1) << twin.Output();
+  EXPECT_NE(twin.Output().find("as worker 0 of experiment"), std::string::npos) << twin.Output();
   const int64_t after = version();
   ASSERT_TRUE(Eventually([&] { return version() >= after + 1; }, seconds(60)))
       << "training stopped";

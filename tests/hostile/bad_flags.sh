@@ -41,5 +41,12 @@ expect "sampling.num_envs_per_worker: must be in [1, 65536]" "$T" --config "$C" 
   --set sampling.num_envs_per_worker=100000000 --max-env-steps 10
 expect "env.bottleneck_max_length: must be in [1, 100000]" "$T" --config "$C" \
   --set env.bottleneck_max_length=1000000000 --max-env-steps 10
+# An agent pointed at an env server that does not exist ends with an error after its idle
+# bound (it used to wait forever).
+start=$(date +%s)
+expect "no observations from env server 'nobody'" "$B/actor/agent/srmt_agent" \
+  --weights "$S/data/weights/srmt-lmapf-lite-bc/weights.safetensors" --env-server nobody \
+  --agent-id 0 --domain 231 --profiles "$S/deploy/profiles/local.xml" --idle-exit-s 2
+if (( $(date +%s) - start > 20 )); then echo "FAIL: the agent took $(( $(date +%s) - start )) s"; fails=$((fails + 1)); fi
 echo "$fails failure(s)"
 [[ $fails -eq 0 ]]
