@@ -48,7 +48,16 @@ int main(int argc, char** argv) {
       std::cerr << "monitor: " << r.plots_written << " plot(s) in " << o.plot_dir << " ("
                 << r.curve_points << " updates)\n";
     }
-    return r.processes_seen > 0 ? 0 : 2;
+    if (r.processes_seen == 0) {
+      // Exit status 2: nothing was heard (scripts test it); say why it may be.
+      std::fprintf(stderr,
+                   "srmt_monitor: no fleet process heard on DDS domain %d (is a fleet running on "
+                   "this domain, with the same --profile? %s)\n",
+                   o.domain_id,
+                   o.once ? "--once-wait gives discovery more time" : "");
+      return 2;
+    }
+    return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "srmt_monitor: %s\n", e.what());
     return 1;
