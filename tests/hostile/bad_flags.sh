@@ -41,8 +41,9 @@ expect "sampling.num_envs_per_worker: must be in [1, 65536]" "$T" --config "$C" 
   --set sampling.num_envs_per_worker=100000000 --max-env-steps 10
 expect "env.bottleneck_max_length: must be in [1, 100000]" "$T" --config "$C" \
   --set env.bottleneck_max_length=1000000000 --max-env-steps 10
-expect "no fleet process heard on DDS domain 230" "$B/learner/monitor/srmt_monitor" --once \
-  --once-wait 1 --domain 230 --profile "$S/deploy/profiles/local.xml"
+expect "no fleet process heard on DDS domain 232" "$B/learner/monitor/srmt_monitor" --once \
+  --once-wait 1 --domain 232 --profile "$S/deploy/profiles/local.xml"
+# (domains 231 and 232: outside the 1..230 that the transport, fleet and monitor tests draw from)
 # An agent pointed at an env server that does not exist ends with an error after its idle
 # bound (it used to wait forever).
 start=$(date +%s)
