@@ -113,7 +113,7 @@ Bytes Mutate(const Bytes& in, const std::vector<Bytes>& pool, std::mt19937_64& r
 // Every reader: accept or throw; whatever it accepts is used a little, as a user would.
 void FeedSafetensors(const Bytes& b) {
   std::vector<std::byte> bytes(b.size());
-  std::memcpy(bytes.data(), b.data(), b.size());
+  if (!b.empty()) std::memcpy(bytes.data(), b.data(), b.size());
   const srmt::safetensors::File f = srmt::safetensors::File::Parse(std::move(bytes), "fuzz");
   for (const auto& [name, t] : f.tensors()) {
     if (t.dtype == srmt::safetensors::Dtype::kF32) (void)t.ToVector<float>();
