@@ -16,7 +16,7 @@ struct AgentProcessOptions {
   int domain = 0;
   std::string profiles;  // DDS profiles XML ("" = $SRMT_DDS_PROFILES)
   SrmtAgentOptions agent;
-  int idle_exit_s = 30;   // exit when no observations came for this long (an error before the first)
+  int idle_exit_s = 30;  // exit when no observations came for this long (an error before the first)
   int64_t max_steps = 0;  // exit after answering this many steps (0: no bound)
 };
 

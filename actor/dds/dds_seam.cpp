@@ -41,8 +41,8 @@ std::shared_ptr<const rollout::WeightsSnapshot> DdsWeightsSource::Convert(
   if (!message || (cached_ && cached_->version >= message->version)) return cached_;
   std::string problem;
   if (int64_t(message->params.size()) != options_.num_params) {
-    problem = fmt::format("{} parameters, the model has {}", message->params.size(),
-                          options_.num_params);
+    problem =
+        fmt::format("{} parameters, the model has {}", message->params.size(), options_.num_params);
   } else if (!options_.model_config.empty()) {
     try {
       const nlohmann::json theirs = util::ParseJson(message->model_config, "model_config");

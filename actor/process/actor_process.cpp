@@ -98,11 +98,8 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
     const auto rival = tr::FindRival(
         status_reader, me,
         [&](const tr::StatusMessage& st) {
-          if (st.from.role != "actor" || st.from.experiment != experiment) return false;
-          for (const auto& [name, value] : st.counters) {
-            if (name == "worker_id") return value == o.worker_id;
-          }
-          return false;
+          return st.from.role == "actor" && st.from.experiment == experiment &&
+                 tr::Counter(st, "worker_id") == o.worker_id;
         },
         std::chrono::milliseconds(int64_t(o.rival_probe_s * 1000)));
     if (rival) {
@@ -135,16 +132,14 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
           (s->from.host != me.host || s->from.pid != me.pid)) {
         // Another live actor with this worker id (started at the same time as this one, so
         // the probe missed it): the one started later leaves.
-        int64_t id = -1, started = 0;
-        for (const auto& [name, value] : s->counters) {
-          if (name == "worker_id") id = value;
-          if (name == "started_at_ms") started = value;
-        }
-        if (id == o.worker_id &&
-            std::tie(started, s->from.host, s->from.pid) < std::tie(started_at_ms, me.host, me.pid)) {
-          duplicate = fmt::format("another actor ({}:{}) runs as worker {} of experiment '{}', "
-                                  "started before this one: give this one another --worker-id",
-                                  s->from.host, s->from.pid, o.worker_id, experiment);
+        const int64_t started = tr::Counter(*s, "started_at_ms").value_or(0);
+        if (tr::Counter(*s, "worker_id") == o.worker_id &&
+            std::tie(started, s->from.host, s->from.pid) <
+                std::tie(started_at_ms, me.host, me.pid)) {
+          duplicate = fmt::format(
+              "another actor ({}:{}) runs as worker {} of experiment '{}', "
+              "started before this one: give this one another --worker-id",
+              s->from.host, s->from.pid, o.worker_id, experiment);
           watch.End("duplicate worker id");
         }
       } else if (s && s->from.role == "learner" && s->from.experiment == experiment) {

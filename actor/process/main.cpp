@@ -8,10 +8,10 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "common/util/cli_checks.hpp"
 #include "actor/process/actor_process.hpp"
 #include "common/config/loader.hpp"
 #include "common/nn/tensor.hpp"
+#include "common/util/cli_checks.hpp"
 
 namespace {
 std::atomic<bool> g_stop{false};

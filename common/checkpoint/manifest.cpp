@@ -1,5 +1,4 @@
 // A checkpoint folder's manifest: each file's size and CRC-32C, verified before loading.
-#include "common/util/json_input.hpp"
 #include "common/checkpoint/manifest.hpp"
 
 #include <fmt/format.h>
@@ -11,6 +10,7 @@
 #include "common/checkpoint/checkpoint_error.hpp"
 #include "common/checkpoint/checksummed_file.hpp"
 #include "common/checkpoint/crc32c.hpp"
+#include "common/util/json_input.hpp"
 
 namespace srmt::checkpoint {
 

@@ -20,8 +20,8 @@ RunFolderLock::RunFolderLock(const std::filesystem::path& run_dir) {
   const std::filesystem::path path = run_dir / ".lock";
   fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd_ < 0) {
-    throw CheckpointError(
-        fmt::format("{}: cannot open the run folder's lock: {}", path.string(), std::strerror(errno)));
+    throw CheckpointError(fmt::format("{}: cannot open the run folder's lock: {}", path.string(),
+                                      std::strerror(errno)));
   }
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     const int err = errno;

@@ -30,8 +30,8 @@ void RefuseDuplicateKeys(const YAML::Node& node, const std::string& origin,
       const std::string key = item.first.IsScalar() ? item.first.Scalar() : "?";
       const std::string where = path.empty() ? key : path + "." + key;
       if (!seen.insert(key).second) {
-        throw ConfigError(fmt::format("{}: duplicate key '{}' (line {}): say each key once",
-                                      origin, where, item.first.Mark().line + 1));
+        throw ConfigError(fmt::format("{}: duplicate key '{}' (line {}): say each key once", origin,
+                                      where, item.first.Mark().line + 1));
       }
       RefuseDuplicateKeys(item.second, origin, where);
     }

@@ -54,8 +54,8 @@ namespace {
 // Why `name` is not a dtype this reader takes: the format's other dtypes (safetensors' Dtype
 // enum) are valid files of types we do not read; anything else is not a dtype at all.
 std::string DtypeProblem(const std::string& name) {
-  for (const char* other : {"BOOL", "I8", "I16", "U16", "F16", "BF16", "U32", "U64", "F8_E4M3",
-                            "F8_E5M2"}) {
+  for (const char* other :
+       {"BOOL", "I8", "I16", "U16", "F16", "BF16", "U32", "U64", "F8_E4M3", "F8_E5M2"}) {
     if (name == other) {
       return fmt::format(
           "dtype {} is not supported here (F32, F64, U8, I32 and I64 are): convert it to F32",
@@ -205,10 +205,9 @@ File File::Parse(std::vector<std::byte> bytes, const std::string& what) {
     spans.push_back({b, en, name});
     f.tensors_[name] = std::move(t);
   }
-  std::sort(spans.begin(), spans.end(),
-            [](const Span& a, const Span& b) {
-              return a.begin != b.begin ? a.begin < b.begin : a.end < b.end;  // empty ones first
-            });
+  std::sort(spans.begin(), spans.end(), [](const Span& a, const Span& b) {
+    return a.begin != b.begin ? a.begin < b.begin : a.end < b.end;  // empty ones first
+  });
   uint64_t pos = 0;
   for (const Span& s : spans) {
     SRMT_CHECK(s.begin >= pos, "'{}': tensor '{}' overlaps the previous tensor's data", what,

@@ -1,10 +1,10 @@
 // ModelConfig validation, presets and JSON form.
-#include "common/util/json_input.hpp"
 #include "common/srmt/config.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include "common/util/check.hpp"
+#include "common/util/json_input.hpp"
 
 namespace srmt::model {
 
@@ -49,15 +49,17 @@ void ModelConfig::Validate() const {
   SRMT_CHECK(layer_norm_eps > 0, "layer_norm_eps must be > 0, got {}", layer_norm_eps);
   // Upper limits (the experiment config's too): a typo or a hostile checkpoint must not end in
   // a bare bad_alloc after allocating gigabytes.
-  const std::pair<const char*, int64_t> limits[] = {
-      {"obs_channels", obs_channels}, {"obs_size", obs_size},   {"num_filters", num_filters},
-      {"num_res_blocks", num_res_blocks}, {"hidden_size", hidden_size},
-      {"num_heads", num_heads}, {"history_len", history_len}, {"num_actions", num_actions},
-      {"max_position_embeddings", max_position_embeddings}};
-  const int64_t caps[] = {64, 257, 4096, 256, 16384, 1024, 65536, 64, 1 << 20};
-  for (size_t i = 0; i < std::size(limits); ++i) {
-    SRMT_CHECK(limits[i].second <= caps[i], "{} must be at most {}, got {}", limits[i].first,
-               caps[i], limits[i].second);
+  struct Limit {
+    const char* key;
+    int64_t value, max;
+  };
+  for (const Limit& l :
+       {Limit{"obs_channels", obs_channels, 64}, Limit{"obs_size", obs_size, 257},
+        Limit{"num_filters", num_filters, 4096}, Limit{"num_res_blocks", num_res_blocks, 256},
+        Limit{"hidden_size", hidden_size, 16384}, Limit{"num_heads", num_heads, 1024},
+        Limit{"history_len", history_len, 65536}, Limit{"num_actions", num_actions, 64},
+        Limit{"max_position_embeddings", max_position_embeddings, 1 << 20}}) {
+    SRMT_CHECK(l.value <= l.max, "{} must be at most {}, got {}", l.key, l.max, l.value);
   }
 }
 
@@ -91,9 +93,9 @@ ModelConfig ModelConfig::FromJson(const std::string& text) {
     const std::string& k = it.key();
     const bool int_key = k != "core" && k != "dropout" && k != "layer_norm_eps";
     if (int_key && it->is_number_integer()) {
-      const bool fits = it->is_number_unsigned() ? it->get<uint64_t>() <= uint64_t(INT32_MAX)
-                                                 : it->get<int64_t>() >= INT32_MIN &&
-                                                       it->get<int64_t>() <= INT32_MAX;
+      const bool fits = it->is_number_unsigned()
+                            ? it->get<uint64_t>() <= uint64_t(INT32_MAX)
+                            : it->get<int64_t>() >= INT32_MIN && it->get<int64_t>() <= INT32_MAX;
       SRMT_CHECK(fits, "model config key '{}': {} is out of range", k, it->dump());
     }
     try {

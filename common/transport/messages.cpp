@@ -15,6 +15,13 @@ int64_t TrajectoryMessage::payload_bytes() const {
          bytes(valids);
 }
 
+std::optional<int64_t> Counter(const StatusMessage& status, std::string_view name) {
+  for (const auto& [key, value] : status.counters) {
+    if (key == name) return value;
+  }
+  return std::nullopt;
+}
+
 ProcessIdentity ThisProcess(std::string experiment, std::string role) {
   std::array<char, 256> host{};
   if (gethostname(host.data(), host.size() - 1) != 0) host[0] = '\0';

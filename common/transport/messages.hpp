@@ -2,7 +2,9 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -85,5 +87,8 @@ struct StatusMessage {
 
 // This process's identity (host name and pid filled in).
 ProcessIdentity ThisProcess(std::string experiment, std::string role);
+
+// The value of the counter `name` in a heartbeat, if it carries one.
+std::optional<int64_t> Counter(const StatusMessage& status, std::string_view name);
 
 }  // namespace srmt::transport

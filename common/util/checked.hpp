@@ -1,4 +1,4 @@
-// Checked arithmetic for sizes read from files and messages: every product or sum of counts
+// Checked arithmetic for sizes read from files and messages: every product of counts
 // that a reader allocates or compares goes through here, so none can wrap.
 #pragma once
 
@@ -17,14 +17,6 @@ inline uint64_t CheckedMul(uint64_t a, uint64_t b, std::string_view what) {
   uint64_t r = 0;
   if (__builtin_mul_overflow(a, b, &r)) {
     throw std::invalid_argument(fmt::format("{}: {} x {} does not fit in 64 bits", what, a, b));
-  }
-  return r;
-}
-
-inline uint64_t CheckedAdd(uint64_t a, uint64_t b, std::string_view what) {
-  uint64_t r = 0;
-  if (__builtin_add_overflow(a, b, &r)) {
-    throw std::invalid_argument(fmt::format("{}: {} + {} does not fit in 64 bits", what, a, b));
   }
   return r;
 }

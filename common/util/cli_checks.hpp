@@ -19,7 +19,8 @@ inline std::string FiniteAtLeast(const std::string& s, bool allow_zero) {
     return "expected a number, got '" + s + "'";
   }
   if (!std::isfinite(x) || x < 0 || (x == 0 && !allow_zero)) {
-    return std::string(allow_zero ? "must be a finite number >= 0" : "must be a finite number > 0") +
+    return std::string(allow_zero ? "must be a finite number >= 0"
+                                  : "must be a finite number > 0") +
            ", got " + s;
   }
   return "";

@@ -39,8 +39,8 @@ void CheckDepth(std::string_view text, std::string_view what, int max_depth) {
       in_string = true;
     } else if (c == '[' || c == '{') {
       if (++depth > max_depth) {
-        throw std::invalid_argument(fmt::format(
-            "{}: JSON nested deeper than {} levels (at byte {})", what, max_depth, i));
+        throw std::invalid_argument(
+            fmt::format("{}: JSON nested deeper than {} levels (at byte {})", what, max_depth, i));
       }
     } else if (c == ']' || c == '}') {
       --depth;
@@ -85,9 +85,8 @@ nlohmann::json ParseJson(std::string_view text, std::string_view what, int max_d
     throw std::invalid_argument(fmt::format("{}: not valid JSON: {}", what, e.what()));
   }
   if (!duplicate.empty()) {
-    throw std::invalid_argument(
-        fmt::format("{}: duplicate JSON key '{}' (only one value per key)", what,
-                    Excerpt(duplicate)));
+    throw std::invalid_argument(fmt::format("{}: duplicate JSON key '{}' (only one value per key)",
+                                            what, Excerpt(duplicate)));
   }
   return j;
 }

@@ -6,8 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <string_view>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include "actor/dds/chunk_message.hpp"

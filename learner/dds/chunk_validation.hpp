@@ -35,7 +35,6 @@ enum class ChunkFault {
 
 const char* ChunkFaultName(ChunkFault fault);
 
-
 struct ChunkVerdict {
   ChunkFault fault = ChunkFault::kOk;
   std::string detail;  // what exactly was wrong (field, index, value)
@@ -43,8 +42,8 @@ struct ChunkVerdict {
 };
 
 // Checks, in this order: experiment, header, shape, every array's size, flags, actions,
-// finite floats, log-probabilities, value ranges, and that weights_version <= learner_version. Reads
-// nothing out of bounds whatever the message holds.
+// finite floats, log-probabilities, value ranges, and that weights_version <= learner_version.
+// Reads nothing out of bounds whatever the message holds.
 ChunkVerdict ValidateChunk(const transport::TrajectoryMessage& chunk,
                            const ChunkExpectation& expected, int64_t learner_version);
 

@@ -142,10 +142,7 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
       while (auto peer = peers.Take(std::chrono::milliseconds(0))) {
         if (peer->from.role == "learner" && peer->from.experiment == experiment &&
             peer->state != "finished" && (peer->from.host != me.host || peer->from.pid != me.pid)) {
-          int64_t started = 0;
-          for (const auto& [name, value] : peer->counters) {
-            if (name == "started_at_ms") started = value;
-          }
+          const int64_t started = tr::Counter(*peer, "started_at_ms").value_or(0);
           if (rival_learner.empty() && std::tie(started, peer->from.host, peer->from.pid) <
                                            std::tie(started_at_ms, me.host, me.pid)) {
             rival_learner = fmt::format(
@@ -160,9 +157,7 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
         if (peer->from.role != "actor") continue;
         auto& [id, at] = heard[fmt::format("{}:{}", peer->from.host, peer->from.pid)];
         at = Clock::now();
-        for (const auto& [name, value] : peer->counters) {
-          if (name == "worker_id") id = value;
-        }
+        if (const auto worker = tr::Counter(*peer, "worker_id")) id = *worker;
       }
       const auto now = Clock::now();
       if (now >= next_heartbeat) {

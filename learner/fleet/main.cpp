@@ -6,9 +6,9 @@
 #include <iostream>
 #include <memory>
 
-#include "common/util/cli_checks.hpp"
 #include "common/config/loader.hpp"
 #include "common/nn/tensor.hpp"
+#include "common/util/cli_checks.hpp"
 #include "learner/fleet/learner_process.hpp"
 #include "learner/trainer/training_checkpoint.hpp"
 

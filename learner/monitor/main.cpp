@@ -53,8 +53,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr,
                    "srmt_monitor: no fleet process heard on DDS domain %d (is a fleet running on "
                    "this domain, with the same --profile? %s)\n",
-                   o.domain_id,
-                   o.once ? "--once-wait gives discovery more time" : "");
+                   o.domain_id, o.once ? "--once-wait gives discovery more time" : "");
       return 2;
     }
     return 0;

@@ -5,10 +5,10 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
-#include "common/util/cli_checks.hpp"
 #include "common/config/loader.hpp"
-#include "common/util/stop_signal.hpp"
 #include "common/nn/tensor.hpp"
+#include "common/util/cli_checks.hpp"
+#include "common/util/stop_signal.hpp"
 #include "env_server/env/policies.hpp"
 #include "learner/trainer/behaviour_cloning.hpp"
 

@@ -120,7 +120,8 @@ BehaviourCloningResult RunBehaviourCloning(const BehaviourCloningOptions& o) {
       std::copy(memory.history().begin(), memory.history().end(),
                 hist.begin() + long(base * L * H));
       std::copy(memory.first_step().begin(), memory.first_step().end(), first.begin() + long(base));
-      model.Infer(memory.Batch(step_obs), {nullptr, value.data() + base, new_mem.data(), enc.data()});
+      model.Infer(memory.Batch(step_obs),
+                  {nullptr, value.data() + base, new_mem.data(), enc.data()});
       for (int e = 0; e < E; ++e) {
         ExpertEnv& x = envs[size_t(e)];
         x.expert->Act(x.view.Read(*x.env), acts);

@@ -7,8 +7,8 @@
 #include <deque>
 #include <filesystem>
 #include <fstream>
-#include <optional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <stdexcept>
 
 #include "common/checkpoint/atomic_file.hpp"
@@ -311,7 +311,8 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, ChunkSource&
           *options.progress << fmt::format(
               "warning: {} not applied, {} not finite; the weights keep their last good values "
               "(refused updates {}, skipped minibatches {})\n",
-              last.refused ? "update" : fmt::format("{} minibatch step(s)", last.skipped_minibatches),
+              last.refused ? "update"
+                           : fmt::format("{} minibatch step(s)", last.skipped_minibatches),
               last.refusal, result.refused_updates, result.skipped_minibatches);
         }
       }

@@ -6,9 +6,9 @@
 #include <iostream>
 #include <memory>
 
-#include "common/util/cli_checks.hpp"
 #include "common/config/loader.hpp"
 #include "common/nn/tensor.hpp"
+#include "common/util/cli_checks.hpp"
 #include "common/util/stop_signal.hpp"
 #include "learner/trainer/bottleneck_eval.hpp"
 #include "learner/trainer/local_training.hpp"
@@ -29,8 +29,7 @@ int main(int argc, char** argv) {
   app.add_option("--max-env-steps", max_env_steps,
                  "agent-step budget (default experiment.train_for_env_steps)")
       ->check(srmt::util::CountUpTo(1000000000000000LL));
-  app.add_option("--max-seconds", max_seconds,
-                 "time budget (default experiment.train_for_seconds)")
+  app.add_option("--max-seconds", max_seconds, "time budget (default experiment.train_for_seconds)")
       ->check(srmt::util::kPositiveFinite);
   app.add_option("--run-dir", run_dir, "run folder: config.yaml, metrics.jsonl, final weights");
   app.add_option("--actors", actors, "rollout worker threads (default sampling.num_workers)")

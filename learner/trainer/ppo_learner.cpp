@@ -125,14 +125,15 @@ bool PpoLearner::Add(rollout::TrajectoryChunk chunk) {
     dropped_samples_ += chunk.num_samples();
     return false;
   }
-  for (const auto& [name, v] : {std::pair<const char*, const std::vector<float>*>{"observations", &chunk.obs},
-                                {"memory", &chunk.memory},
-                                {"history", &chunk.history},
-                                {"shared_memory", &chunk.shared_memory},
-                                {"log_probs", &chunk.log_probs},
-                                {"logits", &chunk.logits},
-                                {"values", &chunk.values},
-                                {"rewards", &chunk.rewards}}) {
+  for (const auto& [name, v] :
+       {std::pair<const char*, const std::vector<float>*>{"observations", &chunk.obs},
+        {"memory", &chunk.memory},
+        {"history", &chunk.history},
+        {"shared_memory", &chunk.shared_memory},
+        {"log_probs", &chunk.log_probs},
+        {"logits", &chunk.logits},
+        {"values", &chunk.values},
+        {"rewards", &chunk.rewards}}) {
     if (auto bad = OutOfRange(name, *v)) {
       ++refused_chunks_;
       last_refusal_ = std::move(*bad);
@@ -248,9 +249,10 @@ TrainStats PpoLearner::Train() {
   st.samples = rows;
   // Finite but extreme inputs (a hostile or broken actor) can overflow here; such an update
   // is refused as a whole and changes nothing.
-  for (const auto& [name, v] : {std::pair<const char*, const std::vector<float>*>{"values", &values},
-                                {"advantages", &advantages},
-                                {"returns", &returns}}) {
+  for (const auto& [name, v] :
+       {std::pair<const char*, const std::vector<float>*>{"values", &values},
+        {"advantages", &advantages},
+        {"returns", &returns}}) {
     const auto bad = std::find_if(v->begin(), v->end(), [](float x) { return !std::isfinite(x); });
     if (bad != v->end()) {
       returns_normalizer_ = normalizer_before;

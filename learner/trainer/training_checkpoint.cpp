@@ -1,6 +1,5 @@
 // Training checkpoint folders: write (temp folder, manifest last, rename, fsync), prune,
 // verify, read, and the choice of the checkpoint a resumed run continues from.
-#include "common/util/json_input.hpp"
 #include "learner/trainer/training_checkpoint.hpp"
 
 #include <fcntl.h>
@@ -20,6 +19,7 @@
 #include "common/checkpoint/checksummed_file.hpp"
 #include "common/checkpoint/manifest.hpp"
 #include "common/srmt/checkpoint.hpp"
+#include "common/util/json_input.hpp"
 
 namespace srmt::learner {
 namespace fs = std::filesystem;

@@ -77,6 +77,21 @@ DecentralisedEvalOptions Options(const std::string& ckpt) {
   return d;
 }
 
+// The first instance with `agents` agents of the benchmark's Mazes LMAPF set.
+std::vector<env::EvalInstance> MazesLmapfInstance(int agents, env::PathPlanner planner) {
+  std::vector<env::EvalInstance> instances;
+  for (auto& inst : env::SrmtEvalInstances(
+           {.set = std::string(SRMT_DATA_DIR) + "/pogema-benchmark/02-mazes-lmapf.yaml",
+          .lengths = {},
+          .num_seeds = 1,
+          .limit = 1,
+          .obs_size = 5,
+          .path_planner = planner})) {
+    if (inst.config.ResolvedNumAgents() == agents) instances.push_back(std::move(inst));
+  }
+  return instances;
+}
+
 void ExpectSameEpisodes(const Central& c, const DecentralisedEvalResult& d) {
   EXPECT_EQ(d.served.stats.missed, 0);
   ASSERT_EQ(c.actions.size(), d.served.stats.actions.size());
@@ -203,15 +218,7 @@ TEST(DecentralisedEval, BenchmarkInstanceWith64AgentsEqualsCentralised) {
 // collisions, 128 steps) served to one srmt_agent per agent equals the centralised run.
 TEST(DecentralisedEval, LifelongMazeInstanceEqualsCentralised) {
   const std::string ckpt = SavedModel("lmapf");
-  std::vector<env::EvalInstance> instances;
-  for (auto& inst : env::SrmtEvalInstances(
-           {.set = std::string(SRMT_DATA_DIR) + "/pogema-benchmark/02-mazes-lmapf.yaml",
-            .lengths = {},
-            .num_seeds = 1,
-            .limit = 1,
-            .obs_size = 5})) {
-    if (inst.config.ResolvedNumAgents() == 8) instances.push_back(std::move(inst));
-  }
+  const auto instances = MazesLmapfInstance(8, env::PathPlanner::kShortest);
   ASSERT_EQ(instances.size(), 1u);
   ASSERT_EQ(instances[0].config.on_target, env::OnTarget::kRestart);
   auto d = Options(ckpt);
@@ -230,26 +237,13 @@ TEST(DecentralisedEval, LifelongMazeInstanceEqualsCentralised) {
 // (and differs from the shortest-path one: the channel reaches the agents).
 TEST(DecentralisedEval, FollowerPlannerLifelongInstanceEqualsCentralised) {
   const std::string ckpt = SavedModel("flwrplan");
-  const auto one = [](env::PathPlanner planner) {
-    std::vector<env::EvalInstance> instances;
-    for (auto& inst : env::SrmtEvalInstances(
-             {.set = std::string(SRMT_DATA_DIR) + "/pogema-benchmark/02-mazes-lmapf.yaml",
-              .lengths = {},
-              .num_seeds = 1,
-              .limit = 1,
-              .obs_size = 5,
-              .path_planner = planner})) {
-      if (inst.config.ResolvedNumAgents() == 16) instances.push_back(std::move(inst));
-    }
-    return instances;
-  };
-  const auto instances = one(env::PathPlanner::kFollower);
+  const auto instances = MazesLmapfInstance(16, env::PathPlanner::kFollower);
   ASSERT_EQ(instances.size(), 1u);
   ASSERT_EQ(instances[0].config.path_planner, env::PathPlanner::kFollower);
   auto d = Options(ckpt);
   d.instances = instances;
   const Central c = RunCentral(ckpt, instances);
-  const Central shortest = RunCentral(ckpt, one(env::PathPlanner::kShortest));
+  const Central shortest = RunCentral(ckpt, MazesLmapfInstance(16, env::PathPlanner::kShortest));
   const auto r = RunDecentralisedEvaluation(d);
   std::filesystem::remove(ckpt);
   EXPECT_EQ(r.agents.size(), 16u);

@@ -1,6 +1,6 @@
 // ParseJson refuses what nlohmann would take silently or die on (duplicate keys, trailing bytes,
 // deep nesting), with messages that name the input and stay short; checked arithmetic refuses
-// products and sums that wrap.
+// products that wrap.
 #include "common/util/json_input.hpp"
 
 #include <gtest/gtest.h>
@@ -22,10 +22,9 @@ std::string Refusal(const std::string& text) {
 TEST(ParseJson, AcceptsOrdinaryDocuments) {
   const auto j = ParseJson(R"({"a": [1, {"b": "x{[\"y"}], "c": {"a": 2}})", "ok");
   EXPECT_EQ(j.at("a").at(1).at("b"), "x{[\"y");  // brackets inside strings are not nesting
-  EXPECT_EQ(j.at("c").at("a"), 2);                // the same key in another object is fine
-  EXPECT_EQ(ParseJson(std::string(kMaxJsonDepth, '[') + std::string(kMaxJsonDepth, ']'), "d")
-                .size(),
-            1u);
+  EXPECT_EQ(j.at("c").at("a"), 2);               // the same key in another object is fine
+  EXPECT_EQ(
+      ParseJson(std::string(kMaxJsonDepth, '[') + std::string(kMaxJsonDepth, ']'), "d").size(), 1u);
 }
 
 TEST(ParseJson, RefusesDuplicateKeysTrailingBytesAndDeepNesting) {
@@ -56,7 +55,7 @@ TEST(ParseJson, ExcerptsAreShort) {
   EXPECT_EQ(JsonExcerpt(nlohmann::json(5)), "5");
 }
 
-TEST(Checked, ProductsAndSumsThatWrapAreRefused) {
+TEST(Checked, ProductsThatWrapAreRefused) {
   const int64_t big = int64_t(1) << 40;
   EXPECT_EQ(CheckedProduct(std::vector<int64_t>{2, 3, 4}, 4, "s"), 96u);
   EXPECT_EQ(CheckedProduct(std::vector<int64_t>{}, 4, "s"), 4u);
@@ -64,8 +63,6 @@ TEST(Checked, ProductsAndSumsThatWrapAreRefused) {
   EXPECT_THROW(CheckedProduct(std::vector<int64_t>{big, big, big}, 4, "s"), std::invalid_argument);
   EXPECT_THROW(CheckedProduct(std::vector<int64_t>{-1}, 4, "s"), std::invalid_argument);
   EXPECT_THROW(CheckedMul(uint64_t(1) << 63, 2, "m"), std::invalid_argument);
-  EXPECT_THROW(CheckedAdd(~uint64_t(0), 1, "a"), std::invalid_argument);
-  EXPECT_EQ(CheckedAdd(1, 2, "a"), 3u);
 }
 
 }  // namespace
