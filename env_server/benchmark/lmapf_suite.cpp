@@ -93,12 +93,14 @@ SixMetrics Summarize(const std::filesystem::path& data_dir, const std::filesyste
         if (o != m && it != suite.end() && it->second.count(o)) join.push_back(o);
       }
       // Nothing of ours on this set (or not this method's): nothing to compare with.
-      const bool ours_here = join.size() > 1 || std::find(ours.begin(), ours.end(), m) != ours.end();
+      const bool ours_here =
+          join.size() > 1 || std::find(ours.begin(), ours.end(), m) != ours.end();
       const auto rows = it != suite.end() && it->second.count(m) && ours_here
                             ? JoinInstances(it->second, join)
                             : std::vector<std::vector<const InstanceResult*>>{};
       double sum = 0.0;
-      for (const auto& row : rows) sum += row[0]->Metric(set.one_shot ? "ep_length" : "avg_throughput");
+      for (const auto& row : rows)
+        sum += row[0]->Metric(set.one_shot ? "ep_length" : "avg_throughput");
       fmt::print(table, " {:>12}", rows.empty() ? "-" : fmt::format("{:.3f}", sum / double(rows.size())));
     }
     fmt::print(table, "\n");
@@ -125,7 +127,8 @@ std::vector<std::pair<int64_t, std::vector<const InstanceResult*>>> ByAgentCount
   std::vector<std::pair<int64_t, std::vector<const InstanceResult*>>> groups;
   for (const auto& r : results) {
     const int64_t n = r.num_agents.value_or(1);
-    auto it = std::find_if(groups.begin(), groups.end(), [&](const auto& g) { return g.first == n; });
+    auto it =
+        std::find_if(groups.begin(), groups.end(), [&](const auto& g) { return g.first == n; });
     if (it == groups.end()) it = groups.insert(groups.end(), {n, {}});
     it->second.push_back(&r);
   }
@@ -152,9 +155,10 @@ std::string SetTables(const LmapfSet& set, const std::string& method,
   const char* metric = set.one_shot ? "ep_length" : "avg_throughput";
   std::string out;
   for (const char* what : {metric, "runtime"}) {
-    out += fmt::format("\n{} ({}), {} per episode: {} mean ± 95% CI over instances; others: mean "
-                       "on the same instances\n{:>6} {:>5} {:>15}",
-                       set.title, set.config, what, method, "agents", "n", method);
+    out += fmt::format(
+        "\n{} ({}), {} per episode: {} mean ± 95% CI over instances; others: mean "
+        "on the same instances\n{:>6} {:>5} {:>15}",
+        set.title, set.config, what, method, "agents", "n", method);
     for (const auto& m : others) out += fmt::format(" {:>15}", m);
     out += "\n";
     for (const auto& [n, rs] : groups) {

@@ -1,5 +1,4 @@
 // Reading and writing the published per-instance result files.
-#include "common/util/json_input.hpp"
 #include "env_server/benchmark/results.hpp"
 
 #include <fmt/format.h>
@@ -9,6 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 #include <unordered_map>
+
+#include "common/util/json_input.hpp"
 
 namespace srmt::env {
 

@@ -4,9 +4,9 @@
 #include <fmt/format.h>
 
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
-#include <limits>
 #include <stdexcept>
 
 #include "common/util/json_input.hpp"
@@ -92,7 +92,8 @@ Scenario ParseScenario(const nlohmann::json& j, const std::string& source) {
   if (j.contains("seed")) {
     const auto& v = j.at("seed");
     if (!v.is_number_unsigned() && !(v.is_number_integer() && v.get<int64_t>() >= 0)) {
-      Fail(source, fmt::format("seed: expected a non-negative integer, got {}", util::JsonExcerpt(v)));
+      Fail(source,
+           fmt::format("seed: expected a non-negative integer, got {}", util::JsonExcerpt(v)));
     }
     c.seed = v.get<uint64_t>();
   }
@@ -129,8 +130,8 @@ Scenario ParseScenario(const nlohmann::json& j, const std::string& source) {
       for (size_t i = 0; i < rows[t].size(); ++i) {
         const auto& a = rows[t][i];
         if (!a.is_number_integer() || a.get<int64_t>() < 0 || a.get<int64_t>() >= kNumActions) {
-          Fail(source,
-               fmt::format("actions[{}][{}]: expected an action 0..4, got {}", t, i, util::JsonExcerpt(a)));
+          Fail(source, fmt::format("actions[{}][{}]: expected an action 0..4, got {}", t, i,
+                                   util::JsonExcerpt(a)));
         }
         row.push_back(a.get<int32_t>());
       }

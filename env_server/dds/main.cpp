@@ -8,8 +8,8 @@
 #include <iostream>
 #include <thread>
 
-#include "common/util/cli_checks.hpp"
 #include "common/transport/participant.hpp"
+#include "common/util/cli_checks.hpp"
 #include "env_server/cli/scenario.hpp"
 #include "env_server/dds/serve_eval.hpp"
 
@@ -39,8 +39,8 @@ int main(int argc, char** argv) {
       app.add_option("--path-planner", path_planner,
                      "the path channel's planner, shortest or follower (SRMT-FlwrPlan); with "
                      "--scenario the default is the scenario's own")
-      ->check(CLI::IsMember({"shortest", "follower"}))
-      ->capture_default_str();
+          ->check(CLI::IsMember({"shortest", "follower"}))
+          ->capture_default_str();
   app.add_option("--hidden-size", remote.hidden_size, "the agents' memory width H")
       ->check(CLI::PositiveNumber);
   app.add_option("--deadline-ms", deadline_ms, "per-step deadline for the agents' actions")

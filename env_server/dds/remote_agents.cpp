@@ -111,9 +111,9 @@ bool RemoteAgentsPolicy::WaitForAgents(int num_agents, std::chrono::milliseconds
     }
     if (options_.agents_gone) {
       if (const std::string gone = options_.agents_gone(); !gone.empty()) {
-        throw std::runtime_error(fmt::format(
-            "env server: {} of {} agents of environment {} said hello, and {}", count, num_agents,
-            options_.env_id, gone));
+        throw std::runtime_error(
+            fmt::format("env server: {} of {} agents of environment {} said hello, and {}", count,
+                        num_agents, options_.env_id, gone));
       }
     }
     const auto until = std::min(deadline, Clock::now() + std::chrono::milliseconds(200));

@@ -101,5 +101,4 @@ class FollowerPlannerPolicy : public Policy {
 void SeenAgents(const Grid& grid, std::span<const int32_t> occupant, Pos position, int self,
                 int radius, std::vector<int32_t>& out);
 
-
 }  // namespace srmt::env

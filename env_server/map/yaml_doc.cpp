@@ -90,9 +90,9 @@ class TreeBuilder : public YAML::EventHandler {
       }
       for (const auto& [key, value] : parent.entries) {
         if (key == scalar) {
-          throw std::invalid_argument(fmt::format(
-              "{}:{}: duplicate YAML key '{}' (line {} has it already)", source_, node.line,
-              scalar, value.line));
+          throw std::invalid_argument(
+              fmt::format("{}:{}: duplicate YAML key '{}' (line {} has it already)", source_,
+                          node.line, scalar, value.line));
         }
       }
       parent.entries.emplace_back(scalar, YamlNode());

@@ -177,8 +177,9 @@ TEST(Config, SizesHaveLimitsAndKeysAreSaidOnce) {
             std::string::npos);
   EXPECT_NE(ErrorOfYaml("ppo:\n  gamma: 0.9\n  gamma: 0.99\n").find("duplicate key 'ppo.gamma'"),
             std::string::npos);
-  EXPECT_NE(ErrorOfYaml("ppo:\n  gamma: 0.9\nppo:\n  gae_lambda: 0.9\n").find("duplicate key 'ppo'"),
-            std::string::npos);
+  EXPECT_NE(
+      ErrorOfYaml("ppo:\n  gamma: 0.9\nppo:\n  gae_lambda: 0.9\n").find("duplicate key 'ppo'"),
+      std::string::npos);
   const auto dir = std::filesystem::temp_directory_path();
   EXPECT_NE(ErrorOf([&] { LoadConfigFile(dir.string(), {}); }).find("is a folder"),
             std::string::npos);

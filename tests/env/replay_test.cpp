@@ -160,7 +160,8 @@ INSTANTIATE_TEST_SUITE_P(
 // JSON nested 100k levels deep (which once overflowed the stack) is refused with a short
 // message, by replay and by bench --scenario alike.
 TEST(Replay, DeeplyNestedJsonIsRefusedBriefly) {
-  const fs::path path = fs::temp_directory_path() / ("srmt_deep_" + std::to_string(::getpid()) + ".json");
+  const fs::path path =
+      fs::temp_directory_path() / ("srmt_deep_" + std::to_string(::getpid()) + ".json");
   {
     std::ofstream out(path);
     out << "{\"grid\": \"...\", \"agents_xy\": " << std::string(100000, '[')

@@ -6,10 +6,9 @@
 // accept it or throw a std::exception, never crash, hang or leak (run it under the asan preset
 // for the leak and UB checks). Usage: srmt_fuzz FORMAT --seconds S [--seed N] SEED_FILE...
 #include <fmt/format.h>
-
-#include <CLI/CLI.hpp>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstring>
 #include <filesystem>
@@ -50,10 +49,10 @@ Bytes ReadAll(const std::string& path) {
 Bytes Mutate(const Bytes& in, const std::vector<Bytes>& pool, std::mt19937_64& rng) {
   Bytes b = in;
   auto pick = [&](size_t n) { return n == 0 ? size_t(0) : size_t(rng() % n); };
-  static const char* kTokens[] = {"-1",  "0",   "4294967296", "3000000000", "1e309", "nan",
-                                  "[",   "{",   "]",          "}",          "\"",    ":",
-                                  ",",   "\\u", "null",       "true",       "- ",    "\n",
-                                  "#",   "&a",  "*a",         "!!binary",   "...",   "@"};
+  static const char* kTokens[] = {"-1", "0",   "4294967296", "3000000000", "1e309", "nan",
+                                  "[",  "{",   "]",          "}",          "\"",    ":",
+                                  ",",  "\\u", "null",       "true",       "- ",    "\n",
+                                  "#",  "&a",  "*a",         "!!binary",   "...",   "@"};
   const int edits = 1 + int(rng() % 4);
   for (int e = 0; e < edits; ++e) {
     switch (rng() % 9) {
@@ -92,8 +91,14 @@ Bytes Mutate(const Bytes& in, const std::vector<Bytes>& pool, std::mt19937_64& r
         break;
       }
       case 7: {  // overwrite 4 or 8 bytes with an extreme integer (lengths, counts, offsets)
-        static const uint64_t kInts[] = {0, 1, 0x7fffffff, 0x80000000, 0xffffffff,
-                                         uint64_t(1) << 40, ~uint64_t(0), 0x7fffffffffffffff};
+        static const uint64_t kInts[] = {0,
+                                         1,
+                                         0x7fffffff,
+                                         0x80000000,
+                                         0xffffffff,
+                                         uint64_t(1) << 40,
+                                         ~uint64_t(0),
+                                         0x7fffffffffffffff};
         const uint64_t v = kInts[rng() % std::size(kInts)];
         const size_t w = rng() % 2 ? 4 : 8;
         if (b.size() >= w) std::memcpy(b.data() + pick(b.size() - w + 1), &v, w);
@@ -231,7 +236,8 @@ int main(int argc, char** argv) {
   double seconds = 5.0;
   uint64_t seed = 1;
   std::string maps_file;
-  app.add_option("format", format, "safetensors, scenario, config, benchmark, maps, movingai, chunk")
+  app.add_option("format", format,
+                 "safetensors, scenario, config, benchmark, maps, movingai, chunk")
       ->required()
       ->check(CLI::IsMember(
           {"safetensors", "scenario", "config", "benchmark", "maps", "movingai", "chunk"}));
