@@ -145,8 +145,10 @@ TEST_F(MonitorTest, ShowsTheFleetAndAKilledWorkerDeadWithinTwoSeconds) {
   ASSERT_TRUE(Eventually([&] { return version() >= 2; }, seconds(90), milliseconds(200)))
       << learner.Output();
 
-  // A snapshot for scripts.
-  ChildProcess& once = Start("once", MonitorArgs({"--once", "--json", "--once-wait", "3"}));
+  // A snapshot for scripts. The learner's fleet metrics (policy lag) come every 2 s and its
+  // training metrics once per update; 6 s covers discovery plus two fleet periods on a busy CI
+  // machine (3 s once missed the fleet metrics there).
+  ChildProcess& once = Start("once", MonitorArgs({"--once", "--json", "--once-wait", "6"}));
   ASSERT_EQ(once.Wait(seconds(30)), 0) << once.Output();
   // stdout and stderr share the log: the snapshot is the line that starts with '{'.
   nlohmann::json snap;
