@@ -144,10 +144,12 @@ void AddEvalCommand(CLI::App& app) {
 void AddRenderCommand(CLI::App& app) {
   auto args = std::make_shared<RenderArgs>();
   CLI::App* cmd = app.add_subcommand("render", "an SVG animation of an episode (POGEMA-style)");
-  cmd->add_option("--scenario", args->scenario, "scenario JSON; its actions are replayed")
-      ->check(CLI::ExistingFile);
+  auto* scenario =
+      cmd->add_option("--scenario", args->scenario, "scenario JSON; its actions are replayed")
+          ->check(CLI::ExistingFile);
   cmd->add_option("--bottleneck", args->bottleneck, "a Bottleneck episode of this corridor length")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::PositiveNumber)
+      ->excludes(scenario);
   cmd->add_option("--seed", args->seed, "episode seed (Bottleneck starts, random policy)");
   cmd->add_option("--policy", args->policy, "act with a baseline instead (shortest-path, random, pibt, follower-planner)")
       ->check(CLI::IsMember(BaselinePolicyNames()));

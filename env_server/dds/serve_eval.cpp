@@ -24,10 +24,7 @@ std::vector<EvalInstance> SrmtEvalInstances(const EvalSetOptions& o) {
   base.observation_type = ObservationType::kSrmt;
   base.path_planner = o.path_planner;
   std::vector<EvalInstance> instances =
-      o.set == "bottleneck"
-          ? BottleneckInstances(o.lengths.empty() ? BottleneckTestLengths() : o.lengths,
-                                o.num_seeds, base)
-          : InstancesForSet(o.set, o.num_seeds, o.limit, base);
+      InstancesForSet(o.set, o.num_seeds, o.limit, base, o.lengths);
   for (auto& inst : instances) inst.config.obs_radius = o.obs_size / 2;
   return instances;
 }

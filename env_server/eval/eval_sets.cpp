@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <iostream>
 #include <map>
 #include <stdexcept>
 
@@ -57,6 +58,7 @@ std::vector<EvalInstance> BenchmarkInstances(const std::filesystem::path& config
       config.parent_path() / (stem.substr(0, dash) + "-maps.yaml");
   const MapRegistry maps = MapRegistry::FromFile(maps_file);
   const BenchmarkSet set = BenchmarkSet::Load(config, maps);
+  for (const std::string& note : set.notes()) std::cerr << "warning: " << note << "\n";
   std::vector<std::string> grid_search;
   for (const EnvironmentParam& p : set.environment()) {
     if (p.grid_search && (p.key == "map_name" || p.key == "num_agents" || p.key == "seed")) {
@@ -93,8 +95,17 @@ std::vector<EvalInstance> BenchmarkInstances(const std::filesystem::path& config
 }
 
 std::vector<EvalInstance> InstancesForSet(const std::string& set, int num_seeds, int limit,
-                                          const EnvConfig& base) {
-  if (set == "bottleneck") return BottleneckInstances(BottleneckTestLengths(), num_seeds, base);
+                                          const EnvConfig& base, const std::vector<int>& lengths) {
+  if (set == "bottleneck") {
+    return BottleneckInstances(lengths.empty() ? BottleneckTestLengths() : lengths, num_seeds,
+                               base);
+  }
+  if (!lengths.empty()) {
+    throw std::invalid_argument(fmt::format(
+        "--lengths picks Bottleneck corridor lengths; it has no meaning with --set {} (a "
+        "benchmark set evaluates its own instances): drop --lengths or use --set bottleneck",
+        set));
+  }
   // A file, else a path or a bare name in the data folder ("02-mazes-lmapf" ->
   // <data>/pogema-benchmark/02-mazes-lmapf.yaml).
   std::filesystem::path path = util::ResolveDataPath(set);

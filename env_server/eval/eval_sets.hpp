@@ -27,8 +27,11 @@ std::vector<EvalInstance> BottleneckInstances(const std::vector<int>& lengths, i
 std::vector<EvalInstance> BenchmarkInstances(const std::filesystem::path& config, int limit = 0,
                                              const EnvConfig& base = {});
 
-// "bottleneck", or a path to a benchmark config; throws std::invalid_argument otherwise.
+// "bottleneck" (at `lengths`, default BottleneckTestLengths()), or a path to a benchmark config
+// or a name in the data folder; throws std::invalid_argument otherwise, and when `lengths` is
+// given with a benchmark config (whose instances are its own).
 std::vector<EvalInstance> InstancesForSet(const std::string& set, int num_seeds, int limit = 0,
-                                          const EnvConfig& base = {});
+                                          const EnvConfig& base = {},
+                                          const std::vector<int>& lengths = {});
 
 }  // namespace srmt::env

@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <charconv>
+#include <limits>
+#include <span>
 #include <stdexcept>
 
 #include "common/util/check.hpp"
@@ -17,6 +19,35 @@ namespace {
 bool IsIntegerKey(std::string_view key) {
   return key == "num_agents" || key == "seed" || key == "max_episode_steps" || key == "obs_radius";
 }
+
+// The environment keys, as POGEMA's GridConfig and pogema-toolbox's Environment know them.
+// Applied: what an instance here takes from the config. No effect: keys POGEMA reads that change
+// nothing for an instance on a named map (its size and density come from the map; the rest are
+// integration and rendering switches). Not supported: keys that would change the instances in a
+// way this loader does not reproduce; refused rather than ignored. Any other key POGEMA's
+// pydantic models ignore, and so do we, with a note (`BenchmarkSet::notes()`).
+constexpr std::string_view kAppliedKeys[] = {"collision_system",  "on_target",  "observation_type",
+                                             "map_name",          "num_agents", "seed",
+                                             "max_episode_steps", "obs_radius"};
+constexpr std::string_view kNoEffectKeys[] = {"name",        "with_animation", "use_maps",
+                                              "integration", "auto_reset",     "size",
+                                              "density",     "FREE",           "OBSTACLE"};
+constexpr std::string_view kUnsupportedKeys[] = {
+    "agents_xy", "targets_xy", "possible_agents_xy", "possible_targets_xy", "map", "MOVES"};
+
+bool OneOf(std::string_view key, std::span<const std::string_view> keys) {
+  return std::find(keys.begin(), keys.end(), key) != keys.end();
+}
+
+// POGEMA's GridConfig validators: (key, lowest, highest).
+struct IntRange {
+  std::string_view key;
+  int64_t lo, hi;
+};
+constexpr IntRange kIntRanges[] = {{"num_agents", 1, 10000000},
+                                   {"obs_radius", 1, 128},
+                                   {"seed", 0, std::numeric_limits<int64_t>::max() - 1},
+                                   {"max_episode_steps", 1, std::numeric_limits<int32_t>::max()}};
 
 bool ParseInt(std::string_view s, int64_t& out) {
   auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
@@ -54,10 +85,32 @@ class ConfigReader {
     return {int(Int(node.items[0], key)), int(Int(node.items[1], key))};
   }
 
-  std::vector<EnvironmentParam> Environment(const YamlNode& env) const {
+  std::vector<EnvironmentParam> Environment(const YamlNode& env,
+                                            std::vector<std::string>& notes) const {
     if (!env.IsMap()) Fail(env, "key 'environment' must be a dict");
     std::vector<EnvironmentParam> params;
     for (const auto& [key, value] : env.entries) {
+      if (OneOf(key, kUnsupportedKeys)) {
+        Fail(value, fmt::format("key 'environment.{}' is a POGEMA key this loader does not "
+                                "support (fixed positions and maps go in 'scenarios:' and the "
+                                "maps file)",
+                                key));
+      }
+      if (key == "persistent" && value.IsScalar() && value.scalar != "false" &&
+          value.scalar != "False") {
+        Fail(value, "key 'environment.persistent': only false is supported here");
+      }
+      if (!OneOf(key, kAppliedKeys)) {
+        if (!OneOf(key, kNoEffectKeys) && key != "persistent") {
+          notes.push_back(
+              fmt::format("{}: key 'environment.{}' is not a POGEMA environment "
+                          "key; ignored, as POGEMA ignores it",
+                          doc_.Where(value), key));
+        }
+        // A scalar or a grid_search is kept (a grid_search still multiplies the instances, as
+        // in the toolbox); other values of a key that changes nothing here are passed over.
+        if (!value.IsScalar() && !(value.IsMap() && value.Find("grid_search") != nullptr)) continue;
+      }
       EnvironmentParam p;
       p.key = key;
       p.line = value.line;
@@ -88,6 +141,13 @@ class ConfigReader {
           int64_t v;
           if (!ParseInt(s, v)) {
             Fail(value, fmt::format("key 'environment.{}' must be an integer, got '{}'", key, s));
+          }
+          for (const IntRange& r : kIntRanges) {
+            if (r.key == key && (v < r.lo || v > r.hi)) {
+              Fail(value, fmt::format("key 'environment.{}' must be in [{}, {}] (as in POGEMA's "
+                                      "GridConfig), got {}",
+                                      key, r.lo, r.hi, v));
+            }
           }
         }
       }
@@ -170,7 +230,8 @@ BenchmarkSet BenchmarkSet::FromDocument(const YamlDocument& doc, const MapRegist
   if (!doc.root.IsMap()) reader.Fail(doc.root, "a benchmark config must be a YAML dict");
   BenchmarkSet set;
   set.source_ = doc.source;
-  set.environment_ = reader.Environment(reader.Require(doc.root, "environment", "the config"));
+  set.environment_ =
+      reader.Environment(reader.Require(doc.root, "environment", "the config"), set.notes_);
 
   const YamlNode* scenarios = doc.root.Find("scenarios");
   if (scenarios != nullptr && scenarios->kind != YamlNode::Kind::kNull) {

@@ -71,6 +71,8 @@ class BenchmarkSet {
   const std::vector<EnvironmentParam>& environment() const { return environment_; }
   const EnvironmentParam* FindParam(std::string_view key) const;
   const std::vector<BenchmarkScenario>& scenarios() const { return scenarios_; }
+  // What the loader ignored and why (unknown environment keys, as POGEMA ignores them).
+  const std::vector<std::string>& notes() const { return notes_; }
 
   size_t size() const;
   // Builds instance `index` (0 <= index < size()); instances are built on demand because the
@@ -86,6 +88,7 @@ class BenchmarkSet {
   std::string source_;
   std::vector<EnvironmentParam> environment_;
   std::vector<BenchmarkScenario> scenarios_;
+  std::vector<std::string> notes_;
   std::vector<Assignment> variants_;
   std::map<std::string, Grid, std::less<>> grids_;  // the maps the set uses, copied
 };

@@ -70,14 +70,8 @@ std::vector<env::GroupResult> EvaluatePolicy(const PolicyEvalOptions& options) {
     base.observation_type = env::ObservationType::kSrmt;
     base.path_planner = env::ParsePathPlanner(options.path_planner, "--path-planner");
   }
-  std::vector<env::EvalInstance> instances;
-  if (options.set == "bottleneck") {
-    instances = env::BottleneckInstances(
-        options.lengths.empty() ? env::BottleneckTestLengths() : options.lengths, options.num_seeds,
-        base);
-  } else {
-    instances = env::InstancesForSet(options.set, options.num_seeds, options.limit, base);
-  }
+  std::vector<env::EvalInstance> instances =
+      env::InstancesForSet(options.set, options.num_seeds, options.limit, base, options.lengths);
   if (!options.checkpoint.empty()) {
     const auto model = model::LoadCheckpoint<float>(options.checkpoint);
     return EvaluateSrmt(model.config(), std::make_shared<const std::vector<float>>(model.params()),

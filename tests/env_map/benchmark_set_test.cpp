@@ -107,9 +107,47 @@ TEST(BenchmarkSet, RejectsBadInput) {
   EXPECT_INVALID_ARGUMENT(parse(env + "scenarios:\n  S:\n    map_name: corner\n"
                                       "    agents_xy: [[0, 0, 1]]\n    targets_xy: [[0, 2]]\n"),
                           "'agents_xy' must hold [row, col] pairs");
+  // POGEMA's GridConfig ranges, in grid searches too.
+  EXPECT_INVALID_ARGUMENT(parse(env + "  num_agents: 0\n"), "c.yaml:3",
+                          "'environment.num_agents' must be in [1, 10000000]", "got 0");
+  EXPECT_INVALID_ARGUMENT(parse(env + "  num_agents: {grid_search: [8, -2]}\n"),
+                          "'environment.num_agents' must be in [1, 10000000]", "got -2");
+  EXPECT_INVALID_ARGUMENT(parse(env + "  obs_radius: 129\n"),
+                          "'environment.obs_radius' must be in [1, 128]");
+  EXPECT_INVALID_ARGUMENT(parse(env + "  seed: -1\n"), "'environment.seed' must be in [0, ");
+  EXPECT_INVALID_ARGUMENT(parse(env + "  max_episode_steps: 0\n"),
+                          "'environment.max_episode_steps' must be in [1, ");
+  // Keys that would change the instances in a way the loader does not reproduce.
+  EXPECT_INVALID_ARGUMENT(parse(env + "  agents_xy: [[0, 0]]\n"), "c.yaml:3",
+                          "'environment.agents_xy' is a POGEMA key this loader does not support");
+  EXPECT_INVALID_ARGUMENT(parse(env + "  map: '..'\n"), "'environment.map' is a POGEMA key");
+  EXPECT_INVALID_ARGUMENT(parse(env + "  persistent: true\n"),
+                          "'environment.persistent': only false is supported");
   EXPECT_INVALID_ARGUMENT(parse("environment: [1\n"), "c.yaml", "YAML syntax error");
   EXPECT_INVALID_ARGUMENT(BenchmarkSet::Load(AssetDir() / "missing-mapf.yaml", maps),
                           "missing-mapf.yaml", "cannot open");
+}
+
+// POGEMA's pydantic models ignore keys they do not know; so does the loader, with a note each.
+TEST(BenchmarkSet, IgnoresUnknownKeysWithANoteAsPogemaDoes) {
+  const MapRegistry maps = MiniMaps();
+  const BenchmarkSet set = BenchmarkSet::Parse(
+      "environment:\n  name: Environment\n  map_name: corner\n  with_animation: false\n"
+      "  persistent: false\n  density: 0.3\n  num_agnets: 4\n  colour: {r: 1}\n"
+      "  layout: {grid_search: [a, b]}\n",
+      "c.yaml", maps);
+  ASSERT_EQ(set.notes().size(), 3u);
+  EXPECT_NE(set.notes()[0].find("c.yaml:7"), std::string::npos) << set.notes()[0];
+  EXPECT_NE(set.notes()[0].find("'environment.num_agnets' is not a POGEMA environment key; "
+                                "ignored"),
+            std::string::npos)
+      << set.notes()[0];
+  EXPECT_NE(set.notes()[1].find("'environment.colour'"), std::string::npos);
+  EXPECT_NE(set.notes()[2].find("'environment.layout'"), std::string::npos);
+  // The unknown grid search still multiplies the instances, as the toolbox expands it.
+  EXPECT_EQ(set.size(), 2u);
+  EXPECT_EQ(set.Instance(0).num_agents, 1);  // the misspelt key did not set it
+  EXPECT_EQ(set.FindParam("colour"), nullptr);
 }
 
 struct SetCase {
@@ -143,6 +181,7 @@ TEST(BenchmarkSet, LoadsEveryPogemaBenchmarkConfig) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("%-22s %4zu instances, loaded in %.3f s\n", c.config, set.size(), seconds);
     ASSERT_EQ(set.size(), c.instances);
+    EXPECT_TRUE(set.notes().empty()) << set.notes().front();  // no key POGEMA does not know
     const BenchmarkInstance first = set.Instance(0);
     EXPECT_EQ(first.num_agents, c.first_num_agents);
     EXPECT_EQ(first.collision_system, "soft");

@@ -37,6 +37,10 @@ expect "--max-seconds" "$L" --config "$C" --max-seconds nan
 expect "--envs: Value 100000000 not in range 1 to 65536" "$A" --config "$C" --worker-id 0 --envs 100000000
 expect "--max-seconds" "$A" --config "$C" --worker-id 0 --max-seconds -1
 expect "--lengths: Value 1000000000 not in range" "$E" --policy shortest-path --lengths 1000000000
+expect "--lengths picks Bottleneck corridor lengths; it has no meaning with --set 02-mazes-lmapf" \
+  "$E" --policy pibt --set 02-mazes-lmapf --lengths 5 --limit 1
+expect "--scenario excludes --bottleneck" "$B/env_server/cli/srmt_env" render \
+  --scenario "$S/tests/assets/replay/bad/duplicate_key.json" --bottleneck 5 --out /dev/null
 expect "sampling.num_envs_per_worker: must be in [1, 65536]" "$T" --config "$C" \
   --set sampling.num_envs_per_worker=100000000 --max-env-steps 10
 expect "env.bottleneck_max_length: must be in [1, 100000]" "$T" --config "$C" \
