@@ -1,86 +1,175 @@
 #!/usr/bin/env bash
-# The paper's Bottleneck runs (Sec. 4.1, Fig. 4): train each (reward, core) config of
-# deploy/configs for its full budget (experiment.train_for_env_steps, 2x10^7 agent-steps), then
-# evaluate the final weights on the corridor lengths 3..50 and 100..1000 (episode length 2L+100)
-# and print one summary table over the runs.
+# The paper's Bottleneck runs (Sec. 4.1, Figures 3, 4, 7-9): train each (reward, core) config of
+# deploy/configs with K training seeds for its full budget (experiment.train_for_env_steps,
+# 2x10^7 agent-steps), evaluate each run's final weights on the corridor lengths 3..50 and
+# 100..1000 (episode length 2L+100), and print the table of mean and 95% CI across seeds; the
+# figures (one SVG per reward and metric, all cores on one chart) go to --plots.
 #
-#   deploy/paper-runs.sh                          # directional/srmt, then sparse x all 5 cores
-#   deploy/paper-runs.sh --rewards sparse --cores "srmt gru"
-#   deploy/paper-runs.sh --summary-only           # reprint the table of finished runs
+#   deploy/paper-runs.sh --seeds 3                       # sparse, directional x 5 cores x 3 seeds
+#   deploy/paper-runs.sh --seeds 3 --rewards "dense directional_negative moving_negative"
+#   deploy/paper-runs.sh --rewards sparse --cores "srmt gru" --seeds 2
+#   deploy/paper-runs.sh --seeds 3 --summary-only        # the table and plots of finished runs
+#   nohup nice -n 19 deploy/paper-runs.sh --seeds 3 > runs/paper/sweep.log 2>&1 &   # background
+#   deploy/paper-runs.sh --seeds 3 --results docs/results/bottleneck-seeds   # as committed
 #
-# Everything goes to runs/paper/<reward>-<core>/ (train.log, config, metrics.jsonl,
-# final.safetensors, eval.csv/json, plots/). A run folder that already has eval.json is skipped
-# (delete it to redo the run).
+# Options: --seeds K (training seeds 42, 43, ..., default 1), --first-seed S, --rewards, --cores,
+# --eval-seeds N (episode seeds per length, default 10), --lengths "3 5 ..." (default the
+# paper's), --set key=value (training overrides), --out DIR (default runs/paper), --plots DIR
+# (default OUT/plots, or RESULTS), --results DIR (a finished run's small files, eval and summary,
+# are copied to DIR/runs/<run>/; a run found there counts as done), --build DIR, --no-build.
+#
+# Run folders are OUT/<reward>-<core>-s<seed>/ (train.log, config.yaml, metrics.jsonl,
+# checkpoints/, final.safetensors, summary.json, eval.csv/json/txt, plots/). The sweep resumes:
+# a run with eval.json is skipped, an interrupted run resumes from its last checkpoint
+# (srmt_train --resume), a run killed before its first checkpoint starts again. Ctrl-C or
+# SIGTERM stops the current training at a checkpoint and ends the sweep; run it again to go on.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root="$PWD"
 
-runs=("directional:srmt" "sparse:srmt" "sparse:rmt" "sparse:attention" "sparse:empty" "sparse:gru")
-rewards="" cores="" seeds=10 out="$root/runs/paper" build_dir="$root/build/release"
-summary_only=0 extra=()
+rewards="sparse directional" cores="srmt rmt attention empty gru"
+seeds=1 first_seed=42 eval_seeds=10 lengths="" out="$root/runs/paper" plots="" results=""
+build_dir="$root/build/release" build=1 summary_only=0 extra=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --rewards) rewards="$2"; shift 2 ;;
     --cores) cores="$2"; shift 2 ;;
     --seeds) seeds="$2"; shift 2 ;;
+    --first-seed) first_seed="$2"; shift 2 ;;
+    --eval-seeds) eval_seeds="$2"; shift 2 ;;
+    --lengths) lengths="$2"; shift 2 ;;
     --out) out="$2"; shift 2 ;;
+    --plots) plots="$2"; shift 2 ;;
+    --results) results="$2"; shift 2 ;;
+    --build) build_dir="$2"; shift 2 ;;
+    --no-build) build=0; shift ;;
     --summary-only) summary_only=1; shift ;;
     --set) extra+=(--set "$2"); shift 2 ;;
-    -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
+    -h|--help) awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; exit 0 ;;
     *) echo "paper-runs.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
-if [[ -n "$rewards" || -n "$cores" ]]; then
-  runs=()
-  for r in ${rewards:-directional sparse}; do
-    for c in ${cores:-srmt rmt attention empty gru}; do runs+=("$r:$c"); done
+for n in "$seeds:--seeds" "$first_seed:--first-seed" "$eval_seeds:--eval-seeds"; do
+  [[ "${n%%:*}" =~ ^[0-9]+$ ]] || { echo "paper-runs.sh: ${n##*:} wants a whole number, got '${n%%:*}'" >&2; exit 2; }
+done
+[[ $seeds -ge 1 && $eval_seeds -ge 1 ]] || { echo "paper-runs.sh: --seeds and --eval-seeds must be at least 1" >&2; exit 2; }
+for reward in $rewards; do
+  for core in $cores; do
+    [[ -f "$root/deploy/configs/bottleneck-$reward-$core.yaml" ]] || {
+      echo "paper-runs.sh: no config deploy/configs/bottleneck-$reward-$core.yaml (rewards: sparse dense directional directional_negative moving_negative; cores: srmt rmt attention empty gru)" >&2
+      exit 2
+    }
   done
+done
+mkdir -p "$out"
+out=$(cd "$out" && pwd)
+if [[ -n "$results" ]]; then
+  mkdir -p "$results/runs"
+  results=$(cd "$results" && pwd)
 fi
+plots="${plots:-${results:-$out/plots}}"
+
+# Seeds outermost: the first pass gives every (reward, core) one run, later passes add seeds.
+runs=()
+for ((s = first_seed; s < first_seed + seeds; s++)); do
+  for reward in $rewards; do
+    for core in $cores; do runs+=("$reward:$core:$s"); done
+  done
+done
+
+# Signals stop the child at a checkpoint (srmt_train writes one on its first SIGINT/SIGTERM and
+# dies on a second), then the sweep. The child runs in a session of its own, so that a signal to
+# the sweep's process group (Ctrl-C, kill -- -PGID) reaches it once, from here.
+stopping=0 child=""
+on_signal() {
+  stopping=1
+  if [[ -n "$child" ]]; then kill -TERM "$child" 2>/dev/null || true; fi
+}
+trap on_signal INT TERM
+run_child() {  # run_child LOG CMD...: CMD's output appended to LOG; returns CMD's status
+  local log="$1"
+  shift
+  setsid "$@" >> "$log" 2>&1 < /dev/null &
+  child=$!
+  local rc=0
+  while true; do
+    wait "$child" && rc=0 || rc=$?
+    kill -0 "$child" 2>/dev/null || break  # wait returned for a signal: wait on
+  done
+  child=""
+  return $rc
+}
+
+# The budget the run folder's resolved config asks for, and what its summary says was trained.
+budget_of() { sed -n 's/^  train_for_env_steps: *\([0-9]*\).*/\1/p' "$1/config.yaml" | head -1; }
+trained_of() { sed -n 's/^ *"agent_steps": *\([0-9]*\).*/\1/p' "$1/summary.json" 2>/dev/null | head -1; }
 
 if [[ $summary_only -eq 0 ]]; then
-  "$root/deploy/install-deps.sh"
-  cmake --preset release >/dev/null
-  cmake --build "$build_dir" -j "$(nproc)" --target srmt_train srmt_eval_cmd
-  for rc in "${runs[@]}"; do
-    reward="${rc%%:*}" core="${rc##*:}"
+  if [[ $build -eq 1 ]]; then
+    "$root/deploy/install-deps.sh"
+    cmake --preset release >/dev/null
+    cmake --build "$build_dir" -j "$(nproc)" --target srmt_train srmt_eval_cmd
+  fi
+  train="$build_dir/learner/trainer/srmt_train" eval="$build_dir/learner/eval/srmt_eval"
+  [[ -x "$train" && -x "$eval" ]] || { echo "paper-runs.sh: no $train or $eval (build first, or drop --no-build)" >&2; exit 2; }
+  for rcs in "${runs[@]}"; do
+    IFS=: read -r reward core seed <<< "$rcs"
     config="$root/deploy/configs/bottleneck-$reward-$core.yaml"
-    [[ -f "$config" ]] || { echo "paper-runs.sh: no config $config" >&2; exit 2; }
-    dir="$out/$reward-$core"
-    if [[ -f "$dir/eval.json" ]]; then echo "== $reward/$core: done before, skipped"; continue; fi
+    dir="$out/$reward-$core-s$seed"
+    name="$reward/$core seed $seed"
+    if [[ -f "$dir/eval.json" || ( -n "$results" && -f "$results/runs/${dir##*/}/eval.json" ) ]]; then
+      echo "== $name: done before, skipped"
+      continue
+    fi
     mkdir -p "$dir"
-    echo "== $reward/$core: training ($config)"
-    "$build_dir/learner/trainer/srmt_train" --config "$config" --run-dir "$dir" "${extra[@]}" \
-      2>&1 | tee "$dir/train.log" | grep --line-buffered -E "^\[|throughput|time split" || true
-    [[ -f "$dir/final.safetensors" ]] || { echo "paper-runs.sh: $reward/$core left no weights" >&2; exit 1; }
-    echo "== $reward/$core: evaluating on lengths 3..50, 100..1000 ($seeds seeds each)"
-    "$build_dir/learner/eval/srmt_eval" --checkpoint "$dir/final.safetensors" --set bottleneck \
-      --seeds "$seeds" --csv "$dir/eval.csv" --json "$dir/eval.json.tmp" --plot "$dir/plots" \
-      > "$dir/eval.txt"
+    if compgen -G "$dir/checkpoints/ckpt-*/" > /dev/null; then
+      echo "== $name: resuming the interrupted training ($dir)"
+      cmd=("$train" --resume "$dir" "${extra[@]}")
+    else
+      echo "== $name: training ($config, seed $seed)"
+      rm -f "$dir/train.log" "$dir/summary.json" "$dir/final.safetensors"
+      cmd=("$train" --config "$config" --run-dir "$dir" --set "experiment.seed=$seed"
+           --set "experiment.name=bottleneck-$reward-$core-s$seed" "${extra[@]}")
+    fi
+    rc=0
+    run_child "$dir/train.log" "${cmd[@]}" || rc=$?
+    if [[ $stopping -eq 1 ]]; then
+      echo "== $name: stopped; run the same command again to resume from its last checkpoint" >&2
+      exit 130
+    fi
+    if [[ $rc -ne 0 ]]; then
+      echo "paper-runs.sh: $name: srmt_train failed (exit $rc); its log: $dir/train.log" >&2
+      tail -5 "$dir/train.log" >&2
+      exit 1
+    fi
+    budget=$(budget_of "$dir") trained=$(trained_of "$dir")
+    if [[ -z "$trained" || -z "$budget" || "$trained" -lt "$budget" ]]; then
+      echo "paper-runs.sh: $name: training ended at ${trained:-?} of ${budget:-?} agent-steps (see $dir/train.log); run again to resume" >&2
+      exit 1
+    fi
+    echo "== $name: trained $trained agent-steps; evaluating (${lengths:-3..50, 100..1000}, $eval_seeds seeds each)"
+    len_args=()
+    if [[ -n "$lengths" ]]; then read -r -a len_args <<< "$lengths"; len_args=(--lengths "${len_args[@]}"); fi
+    : > "$dir/eval.txt"
+    run_child "$dir/eval.txt" "$eval" --checkpoint "$dir/final.safetensors" --set bottleneck \
+      --seeds "$eval_seeds" "${len_args[@]}" --csv "$dir/eval.csv" --json "$dir/eval.json.tmp" \
+      --plot "$dir/plots" || rc=$?
+    if [[ $stopping -eq 1 ]]; then echo "== $name: stopped during evaluation" >&2; exit 130; fi
+    [[ $rc -eq 0 ]] || { echo "paper-runs.sh: $name: srmt_eval failed (exit $rc); see $dir/eval.txt" >&2; exit 1; }
     mv "$dir/eval.json.tmp" "$dir/eval.json"
+    if [[ -n "$results" ]]; then
+      keep="$results/runs/${dir##*/}"
+      mkdir -p "$keep.tmp"
+      cp "$dir/config.yaml" "$dir/summary.json" "$dir/eval.csv" "$dir/eval.txt" "$keep.tmp/"
+      grep -v '^\[fleet' "$dir/train.log" | tail -40 > "$keep.tmp/train-tail.log" || true
+      cp "$dir/eval.json" "$keep.tmp/"  # last: its presence marks the copy complete
+      rm -rf "$keep" && mv "$keep.tmp" "$keep"
+    fi
   done
 fi
 
-python3 - "$out" "${runs[@]}" <<'EOF'
-import json, os, re, sys
-out, runs = sys.argv[1], sys.argv[2:]
-def mean(xs): return sum(xs) / len(xs) if xs else float("nan")
-print(f"{'run':<22} {'agent-steps':>11} {'train s':>8} {'steps/s':>8} "
-      f"{'CSR 3..30':>10} {'CSR 31..50':>10} {'CSR 100..1000':>13} {'SoC L=1000':>11}")
-for rc in runs:
-    reward, core = rc.split(":")
-    d = os.path.join(out, f"{reward}-{core}")
-    try:
-        ev = json.load(open(os.path.join(d, "eval.json")))
-        summ = json.load(open(os.path.join(d, "summary.json")))
-    except OSError:
-        print(f"{reward + '/' + core:<22} (not run)")
-        continue
-    by = {g["x"]: g for g in ev}
-    train = [by[x]["csr"] for x in by if 3 <= x <= 30]
-    mid = [by[x]["csr"] for x in by if 31 <= x <= 50]
-    long = [by[x]["csr"] for x in by if x >= 100]
-    soc = by.get(1000, {}).get("soc", float("nan"))
-    print(f"{reward + '/' + core:<22} {summ['agent_steps']:>11} {summ['seconds']:>8.0f} "
-          f"{summ['agent_steps_per_s']:>8.0f} {mean(train):>10.3f} {mean(mid):>10.3f} "
-          f"{mean(long):>13.3f} {soc:>11.1f}")
-EOF
+if [[ -n "$results" ]]; then
+  python3 "$root/deploy/paper_summary.py" --out "$results/runs" --plots "$plots" --runs "${runs[@]}"
+else
+  python3 "$root/deploy/paper_summary.py" --out "$out" --plots "$plots" --runs "${runs[@]}"
+fi

@@ -1,0 +1,9 @@
+# deploy/paper-runs.sh (the Bottleneck sweep across seeds) and its summary.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME paper_summary
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/summary_test.py
+                 ${PROJECT_SOURCE_DIR}/deploy/paper_summary.py)
+set_tests_properties(paper_summary PROPERTIES LABELS unit TIMEOUT 60)
+add_test(NAME paper_runs_resume
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/resume_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(paper_runs_resume PROPERTIES LABELS integration TIMEOUT 400)
