@@ -8,6 +8,7 @@
 #include <map>
 #include <mutex>
 #include <random>
+#include <set>
 #include <stdexcept>
 #include <thread>
 #include <tuple>
@@ -57,6 +58,7 @@ ParticipantConfig DecentralisedParticipant(std::string profiles_file, int domain
 }
 
 struct EnvServerChannels::Impl {
+  using Guid = std::array<uint8_t, 16>;
   std::string server;
   uint64_t session = std::random_device{}() * 0x9E3779B97F4A7C15ull ^ uint64_t(NowNs());
   // Declared before the reader: its callback uses them until the reader is deleted.
@@ -67,6 +69,11 @@ struct EnvServerChannels::Impl {
     size_t wake_at = 1;
   };
   std::map<int32_t, Queue> queues;  // by env_id
+  // Which (env_id, agent_id) each answer writer has answered for, and the agents whose writer
+  // DDS reports not alive (lease lapsed: the process died or hangs) or gone (unmatched).
+  std::map<Guid, std::set<std::pair<int32_t, int32_t>>> agents_of;
+  std::map<int32_t, std::set<int32_t>> gone;  // by env_id
+  uint64_t gone_changes = 0;
   TransportEvents* events = nullptr;
   DdsWriter<msg::StepInputPubSubType> steps;
   DdsReader<msg::AgentOutputPubSubType> answers;
@@ -76,14 +83,42 @@ struct EnvServerChannels::Impl {
         events(&p.impl()->events()),
         steps(p.impl(), kStepInputTopic, o.writer_profile),
         answers(p.impl(), kAgentOutputTopic, o.reader_profile,
-                [this](eprosima::fastdds::dds::DataReader* r) { OnData(r); }) {}
+                [this](eprosima::fastdds::dds::DataReader* r) { OnData(r); }) {
+    answers.mutable_listener().set_on_writer_liveliness(
+        [this](const Guid& guid, bool alive) { OnLiveliness(guid, alive); });
+  }
+  ~Impl() { answers.mutable_listener().set_on_writer_liveliness(nullptr); }
+
+  void OnLiveliness(const Guid& guid, bool alive) {
+    {
+      std::lock_guard lock(mutex);
+      const auto it = agents_of.find(guid);
+      if (it == agents_of.end()) return;  // a writer that has not answered yet
+      for (const auto& [env, agent] : it->second) {
+        if (alive) {
+          gone[env].erase(agent);
+        } else {
+          gone[env].insert(agent);
+        }
+      }
+      ++gone_changes;
+    }
+    answered.notify_all();  // a waiting step stops waiting for the gone agents
+  }
 
   void OnData(eprosima::fastdds::dds::DataReader* reader) {
     msg::AgentOutput s;
+    eprosima::fastdds::dds::SampleInfo info;
     bool notify = false;
-    while (DdsReader<msg::AgentOutputPubSubType>::TakeNowFrom(reader, s)) {
+    while (DdsReader<msg::AgentOutputPubSubType>::TakeNowFrom(reader, s, &info)) {
       if (!Mine(s, server, *events, kAgentOutputTopic)) continue;
+      Guid guid{};
+      for (size_t i = 0; i < guid.size(); ++i) guid[i] = info.publication_handle.value[i];
       std::lock_guard lock(mutex);
+      agents_of[guid].emplace(s.env_id(), s.agent_id());
+      if (auto g = gone.find(s.env_id()); g != gone.end() && g->second.erase(s.agent_id())) {
+        ++gone_changes;  // it answers again
+      }
       Queue& q = queues[s.env_id()];
       q.answers.push_back(AgentOutputMessage{s.server(), s.env_id(), s.agent_id(), s.episode(),
                                              s.step(), s.action(), std::move(s.memory()),
@@ -128,7 +163,10 @@ std::vector<AgentOutputMessage> EnvServerChannels::TakeAnswers(
   std::unique_lock lock(impl_->mutex);
   Impl::Queue& q = impl_->queues[env_id];  // std::map: stays put while others are added
   q.wake_at = std::max<size_t>(want, 1);
-  impl_->answered.wait_until(lock, deadline, [&] { return q.answers.size() >= q.wake_at; });
+  const uint64_t changes = impl_->gone_changes;
+  impl_->answered.wait_until(lock, deadline, [&] {
+    return q.answers.size() >= q.wake_at || impl_->gone_changes != changes;
+  });
   q.wake_at = 1;
   std::vector<AgentOutputMessage> out(std::make_move_iterator(q.answers.begin()),
                                       std::make_move_iterator(q.answers.end()));
@@ -137,6 +175,12 @@ std::vector<AgentOutputMessage> EnvServerChannels::TakeAnswers(
 }
 
 int EnvServerChannels::matched_agents() const { return impl_->answers.listener().matched().Get(); }
+
+std::set<int32_t> EnvServerChannels::GoneAgents(int32_t env_id) const {
+  std::lock_guard lock(impl_->mutex);
+  const auto it = impl_->gone.find(env_id);
+  return it == impl_->gone.end() ? std::set<int32_t>{} : it->second;
+}
 
 struct AgentChannels::Impl {
   std::string server;

@@ -9,6 +9,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -83,12 +84,16 @@ class EnvServerChannels {
                     DecentralisedChannelOptions options = {});
   ~EnvServerChannels();
   void PublishStep(StepInputMessage& step);  // server name and time filled in
-  // Waits until at least `want` answers of environment `env_id` are queued or `deadline`,
-  // then returns all its queued answers (empty: none came before the deadline). Several
-  // threads may wait, one per environment.
+  // Waits until at least `want` answers of environment `env_id` are queued, an agent is found
+  // gone or back (GoneAgents changed), or `deadline`, then returns all its queued answers
+  // (empty: none came before the deadline). Several threads may wait, one per environment.
   std::vector<AgentOutputMessage> TakeAnswers(int32_t env_id, size_t want,
                                               std::chrono::steady_clock::time_point deadline);
   int matched_agents() const;  // agent processes whose answer writer matched
+  // The agents of environment `env_id` whose answer writer DDS reports not alive (its
+  // liveliness lease lapsed: the process died or hangs) or unmatched; an agent leaves the set
+  // when it answers again. Agents that never answered are not in it.
+  std::set<int32_t> GoneAgents(int32_t env_id) const;
 
  private:
   struct Impl;

@@ -54,6 +54,18 @@
         <userTransports>
           <transport_id>srmt_shm_small</transport_id>
         </userTransports>
+        <!-- A decentralised agent that dies is dropped after 8 s (Fast DDS's default lease is
+             20 s; announced every 2 s: four chances per lease); the env server then stops
+             waiting for its answers (remote_agents.hpp). The writers' own liveliness lease did
+             not fire on these BEST_EFFORT topics in Fast DDS 2.9.1 (measured: the loss came
+             with the participant's removal, 20 s after a kill). A 4 s lease announced every
+             500 ms stalled the 64-agent evaluation on 2 cores (65 participants). -->
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>8</sec></leaseDuration>
+            <leaseAnnouncement><sec>2</sec></leaseAnnouncement>
+          </discovery_config>
+        </builtin>
       </rtps>
     </participant>
 
@@ -210,6 +222,14 @@
       </topic>
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
+        <!-- A finite lease, so that the env server hears of a writer's loss (an agent process
+             that dies: its participant's removal, srmt_small_participant) as a liveliness
+             change; with the default infinite lease Fast DDS reports none. -->
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>10</sec></lease_duration>
+          <announcement_period><sec>3</sec></announcement_period>
+        </liveliness>
       </qos>
     </data_writer>
     <data_reader profile_name="srmt_decent_reader">
@@ -223,6 +243,10 @@
       </topic>
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>12</sec></lease_duration>
+        </liveliness>
       </qos>
     </data_reader>
 

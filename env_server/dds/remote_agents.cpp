@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <set>
 #include <stdexcept>
 
 #include "common/util/check.hpp"
@@ -165,11 +166,18 @@ void RemoteAgentsPolicy::Act(const Environment& env, const StepOutput& obs,
   auto resend_at = t0 + interval;
   channels_.PublishStep(in);
 
-  // Each answer carries the agent's action and its new memory.
+  // Each answer carries the agent's action and its new memory. Agents whose answer writer DDS
+  // reports gone (a dead or hung process) are not waited for.
   std::vector<uint8_t> acted(size_t(A), 0);
   std::fill(actions.begin(), actions.end(), 0);
   int n_acted = 0;
-  while (n_acted < A) {
+  std::set<int32_t> gone = channels_.GoneAgents(options_.env_id);
+  auto waiting_for = [&] {
+    int n = 0;
+    for (int i = 0; i < A; ++i) n += !acted[size_t(i)] && !gone.count(i);
+    return n;
+  };
+  for (int want = waiting_for(); want > 0; want = waiting_for()) {
     const auto now = Clock::now();
     if (now >= deadline) break;
     if (resends && now >= resend_at) {  // a step input or some answers were lost
@@ -179,7 +187,7 @@ void RemoteAgentsPolicy::Act(const Environment& env, const StepOutput& obs,
       resend_at = now + interval;
     }
     const auto until = resends ? std::min(deadline, resend_at) : deadline;
-    for (auto& a : channels_.TakeAnswers(options_.env_id, size_t(A - n_acted), until)) {
+    for (auto& a : channels_.TakeAnswers(options_.env_id, size_t(want), until)) {
       if (a.env_id != options_.env_id || a.episode != episode_ || a.step != step_) continue;
       if (a.agent_id < 0 || a.agent_id >= A || acted[size_t(a.agent_id)]) continue;
       if (a.memory.size() != size_t(H)) continue;
@@ -188,6 +196,7 @@ void RemoteAgentsPolicy::Act(const Environment& env, const StepOutput& obs,
       std::copy(a.memory.begin(), a.memory.end(), memory_.begin() + ptrdiff_t(a.agent_id) * H);
       ++n_acted;
     }
+    gone = channels_.GoneAgents(options_.env_id);
   }
   if (n_acted == A) {
     stats_.step_latency_us.push_back(
@@ -199,6 +208,7 @@ void RemoteAgentsPolicy::Act(const Environment& env, const StepOutput& obs,
       actions[size_t(i)] = 0;  // stays in place; its last memory stays in the snapshot
       ++stats_.missed;
       ++stats_.missed_by_agent[size_t(i)];
+      stats_.missed_gone += gone.count(i);
     }
   }
   if (options_.record_actions)

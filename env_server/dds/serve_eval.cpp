@@ -109,6 +109,7 @@ ServedEvaluation ServeEvaluation(transport::EnvServerChannels& channels,
     out.env_stats.push_back(s);
     out.stats.steps += s.steps;
     out.stats.missed += s.missed;
+    out.stats.missed_gone += s.missed_gone;
     out.stats.resent += s.resent;
     out.stats.restarts += s.restarts;
     if (out.stats.missed_by_agent.size() < s.missed_by_agent.size())
@@ -242,6 +243,9 @@ transport::ServerReplyMessage AnswerQuery(ServingLog& log,
 std::string DescribeStats(const RemoteAgentsStats& s) {
   std::string text = fmt::format("steps served: {}; missed agent-steps: {}; step inputs resent: {}",
                                  s.steps, s.missed, s.resent);
+  if (s.missed_gone > 0)
+    text += fmt::format("; of the missed, {} not waited for (agent gone by DDS liveliness)",
+                        s.missed_gone);
   if (s.restarts > 0) text += fmt::format("; episodes reset by a client: {}", s.restarts);
   std::string by;
   for (size_t i = 0; i < s.missed_by_agent.size(); ++i) {

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 
 #include "actor/srmt_policy.hpp"
@@ -280,19 +281,30 @@ TEST(DecentralisedEval, KilledAgentStandsStillAndIsCounted) {
   // The kill comes late in the (120-step, unsolved by this untrained model) episode, so that
   // a deadline generous enough for the surviving agent on a loaded 2-core CI machine (ctest
   // runs tests in parallel) costs only the remaining steps.
+  // The deadline is long (20 s per step, 400 s for the 20 steps after the kill): the server
+  // must stop waiting for the dead agent once DDS drops its participant (lease 8 s in
+  // local.xml's srmt_small_participant), not wait out a deadline per step.
   constexpr int kKillStep = 100;
-  d.deadline_ms = 500;
+  d.deadline_ms = 20000;
   d.record_actions = true;
   bool killed = false;
+  std::chrono::steady_clock::time_point killed_at;
   d.on_step = [&](int64_t episode, int32_t step, const std::vector<pid_t>& agents) {
     if (episode == 0 && step == kKillStep && !killed) {
       ::kill(agents[1], SIGKILL);
       killed = true;
+      killed_at = std::chrono::steady_clock::now();
     }
   };
   const auto r = RunDecentralisedEvaluation(d);
+  const double after_kill_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - killed_at).count();
   std::filesystem::remove(ckpt);
   ASSERT_TRUE(killed);
+  std::printf("the episode's last %d steps after the kill took %.1f s\n",
+              r.served.episodes.empty() ? 0 : r.served.episodes[0].metrics.steps - kKillStep,
+              after_kill_s);
+  EXPECT_LT(after_kill_s, 15.0);  // one lease and some slack, below one 20 s deadline
   const auto& s = r.served.stats;
   ASSERT_EQ(r.served.episodes.size(), 1u);
   const int steps = r.served.episodes[0].metrics.steps;
@@ -302,9 +314,13 @@ TEST(DecentralisedEval, KilledAgentStandsStillAndIsCounted) {
   EXPECT_EQ(s.missed_by_agent[0], 0);                  // the other agent kept acting
   EXPECT_EQ(s.missed_by_agent[1], steps - kKillStep);  // every step from the kill on
   EXPECT_EQ(s.missed, steps - kKillStep);
+  // The step of the kill waited for the lease; every later one did not wait for agent 1.
+  EXPECT_GE(s.missed_gone, steps - kKillStep - 1);
   // From the kill on agent 1 stands still (action 0).
   for (int t = kKillStep; t < steps; ++t) EXPECT_EQ(s.actions[size_t(t) * 2 + 1], 0) << t;
   EXPECT_NE(env::DescribeStats(s).find("agent 1: "), std::string::npos);
+  EXPECT_NE(env::DescribeStats(s).find("not waited for (agent gone by DDS liveliness)"),
+            std::string::npos);
 }
 
 }  // namespace
