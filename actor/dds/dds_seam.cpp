@@ -92,8 +92,9 @@ std::shared_ptr<const rollout::WeightsSnapshot> DdsWeightsSource::WaitNewer(
     int64_t version, const std::atomic<bool>& stop) {
   auto snap = Newest();
   if (snap && snap->version > version) return snap;
-  // Patience already spent on this version: keep collecting on it until a newer one comes.
-  if (version >= 0 && patience_spent_on_ == version) return snap;
+  // Patience already spent on this version, or on one of the last free_run_versions: keep
+  // collecting on the newest until a newer one comes.
+  if (version >= 0 && (patience_spent_on_ == version || version < free_run_below_)) return snap;
   // Three times the usual wait, so a slow update is waited for; only waits that ended with
   // new weights count, so a fleet short of actors does not stretch its own patience.
   const auto patience = std::max<Clock::duration>(
@@ -112,9 +113,12 @@ std::shared_ptr<const rollout::WeightsSnapshot> DdsWeightsSource::WaitNewer(
     if (snap && snap->version > version) return arrived(snap);
     if (version >= 0 && options_.patience.count() > 0 && Clock::now() >= deadline) {
       patience_spent_on_ = version;
+      free_run_below_ = version + 1 + options_.free_run_versions;
       patience_expired_.fetch_add(1);
-      spdlog::info("no weights newer than version {} for {:.1f} s: collecting on it", version,
-                   std::chrono::duration<double>(patience).count());
+      spdlog::info(
+          "no weights newer than version {} for {:.1f} s (an actor short?): collecting on it, "
+          "and not waiting for new weights up to version {}",
+          version, std::chrono::duration<double>(patience).count(), free_run_below_ - 1);
       return snap;
     }
   }

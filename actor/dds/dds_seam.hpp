@@ -61,11 +61,16 @@ struct DdsWeightsSourceOptions {
   // Synchronous sampling waits for a newer version; when none came within
   // max(patience, 3 x the usual wait for one), WaitNewer returns the current one
   // and, until a newer one comes, returns at once: the actor keeps collecting on it. So a
-  // learner short of data (an actor died) still gets its batch. Zero: wait without a bound.
+  // learner short of data (an actor died or is stopped) still gets its batch. Zero: wait
+  // without a bound.
   std::chrono::milliseconds patience{5000};
   // The actor's model config (ModelConfig::ToJson); weights of another model (another core or
   // head count with the same parameter count) are refused. Empty: not checked.
   std::string model_config;
+  // After patience ran out on version v, WaitNewer does not wait through the next
+  // `free_run_versions` versions either (the fleet is short of an actor: waiting out the
+  // patience on every version would cost it per update), then waits again as usual.
+  int64_t free_run_versions = 8;
 };
 
 // The newest weights of the weights topic as WeightsSnapshots (copied out of the message
@@ -95,6 +100,7 @@ class DdsWeightsSource : public rollout::WeightsSource {
   mutable int64_t refused_version_ = -1;
   mutable std::atomic<int64_t> refused_{0};
   int64_t patience_spent_on_ = -1;                 // the version WaitNewer stopped waiting beyond
+  int64_t free_run_below_ = -1;                    // no waiting on versions below this
   std::chrono::duration<double> usual_wait_{0.0};  // moving average of successful waits
   std::atomic<int64_t> patience_expired_{0};
 };

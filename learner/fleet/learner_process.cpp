@@ -180,15 +180,24 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
                   {"rejected_chunks", double(s.rejected)}};
       std::string per_worker;
       int alive = 0;
+      // A worker is silent when the others sent chunks more than 3 s after its last one (a
+      // stopped or dead actor), or when nobody sent any for 10 s; a learner update, which
+      // quiets every synchronous actor at once, silences none.
+      double newest_chunk_s = 0.0;
+      for (const auto& [id, w] : s.workers)
+        newest_chunk_s = std::max(newest_chunk_s, w.last_chunk_s);
       for (const auto& [id, w] : s.workers) {
         const auto p = prev.workers.find(id);
         const int64_t before = p == prev.workers.end() ? 0 : p->second.agent_steps;
         const double rate = dt > 0 ? double(w.agent_steps - before) / dt : 0.0;
         m.values.emplace_back(fmt::format("worker.{}.agent_steps_per_s", id), rate);
         m.values.emplace_back(fmt::format("worker.{}.agent_steps", id), double(w.agent_steps));
-        const bool recent = elapsed - w.last_chunk_s < 10.0;
+        const double silent_s = elapsed - w.last_chunk_s;
+        const bool recent = newest_chunk_s - w.last_chunk_s <= 3.0 && silent_s < 10.0;
         alive += recent;
-        per_worker += fmt::format(" w{} {:.0f}/s{}", id, rate, recent ? "" : " (silent)");
+        m.values.emplace_back(fmt::format("worker.{}.silent_s", id), silent_s);
+        per_worker += fmt::format(" w{} {:.0f}/s{}", id, rate,
+                                  recent ? "" : fmt::format(" (silent {:.0f}s)", silent_s));
       }
       m.values.emplace_back("workers_sending", double(alive));
       try {

@@ -4,6 +4,7 @@
 // the newest weights; an actor goes on serving a learner restarted after SIGKILL; malformed
 // chunks from a hostile publisher are refused and counted while training goes on.
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -137,7 +138,7 @@ class FleetTest : public ::testing::Test {
     for (auto& a : Common(workers)) argv.push_back(a);
     argv.insert(argv.end(),
                 {"--worker-id", std::to_string(id), "--learner-timeout", "30", "--sync-patience",
-                 "2", "--progress-every", "2", "--run-dir", (dir_ / log).string()});
+                 patience, "--progress-every", "2", "--run-dir", (dir_ / log).string()});
     return Start(log, argv);
   }
   nlohmann::json Json(const std::string& name) const {
@@ -227,6 +228,52 @@ TEST_F(FleetTest, KilledActorLeavesLearnerTrainingAndRestartedActorRejoins) {
   EXPECT_GT(fleet["workers"]["1"]["chunks"].get<int64_t>(),
             rejoined["chunks_sent"].get<int64_t>() - 1);
   EXPECT_EQ(fleet["rejected_chunks"].get<int64_t>(), 0);
+}
+
+// A stopped actor (SIGSTOP, as a swapped-out or debugged process) does not stall the fleet: the
+// other one waits out its patience once, then collects without waiting for a few versions, so
+// updates do not each cost a patience; the learner's progress line names the silent worker.
+TEST_F(FleetTest, StoppedActorDoesNotStallTheLearner) {
+  ChildProcess& learner = Learner(2, {"--max-env-steps", "100000000", "--max-seconds", "150"});
+  Actor(2, 0, "actor0");
+  ChildProcess& a1 = Actor(2, 1, "actor1");
+  auto version = [&] { return Int(learner.Value("version")); };
+  ASSERT_TRUE(Eventually([&] { return version() >= 3; }, seconds(60))) << learner.Output();
+  a1.Signal(SIGSTOP);
+  const auto stopped_at = std::chrono::steady_clock::now();
+  const int64_t at_stop = version();
+  // Patience (2 s) runs out once; then 8 versions come without a patience each.
+  ASSERT_TRUE(Eventually([&] { return version() >= at_stop + 1; }, seconds(30)));
+  const int64_t from = version();
+  const auto t0 = std::chrono::steady_clock::now();
+  constexpr int kVersions = 6;
+  ASSERT_TRUE(Eventually([&] { return version() >= from + kVersions; }, seconds(60)))
+      << "learner stalled at v" << version();
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::cout << kVersions << " versions with actor 1 stopped took " << took << " s (v" << from
+            << " -> v" << version() << ")\n";
+  EXPECT_LT(took, kVersions * 2.0) << "each update waited out the 2 s patience";
+  EXPECT_TRUE(learner.WaitForOutput("w1 0/s (silent", seconds(10))) << learner.Output();
+  const double stopped_for =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - stopped_at).count();
+  a1.Signal(SIGCONT);
+  // Back: actor 1 sends again (its stale chunks are dropped for policy lag) and is not silent.
+  const int64_t at_cont = version();
+  ASSERT_TRUE(Eventually([&] { return version() >= at_cont + 3; }, seconds(60)));
+  ASSERT_TRUE(Eventually(
+      [&] {
+        const std::string out = learner.Output();
+        const size_t last = out.rfind("[fleet");
+        if (last == std::string::npos) return false;
+        const std::string line = out.substr(last, out.find('\n', last) - last);
+        return line.find("workers sending 2 ") != std::string::npos &&
+               line.find("(silent") == std::string::npos;
+      },
+      seconds(30)))
+      << learner.Output();
+  std::cout << "actor 1 was stopped for " << stopped_for << " s\n";
+  learner.Terminate();
+  EXPECT_EQ(learner.Wait(seconds(30)), 0) << learner.Output();
 }
 
 TEST_F(FleetTest, ActorServesARestartedLearner) {

@@ -61,6 +61,10 @@ void ChildProcess::Terminate() {
   if (!status_.has_value() && pid_ > 0) kill(pid_, SIGTERM);
 }
 
+void ChildProcess::Signal(int signal) {
+  if (!status_.has_value() && pid_ > 0) kill(pid_, signal);
+}
+
 void ChildProcess::Kill() {
   if (status_.has_value() || pid_ <= 0) return;
   kill(pid_, SIGKILL);

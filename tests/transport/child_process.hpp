@@ -26,6 +26,8 @@ class ChildProcess {
   void Terminate();
   // Sends SIGKILL (a crash: no clean shutdown) and reaps the child.
   void Kill();
+  // Sends `signal` (e.g. SIGSTOP, SIGCONT) if the child still runs.
+  void Signal(int signal);
   std::string Output() const;
   // True once the output has a line containing `text`, polled for at most `timeout`.
   bool WaitForOutput(const std::string& text, std::chrono::milliseconds timeout) const;
