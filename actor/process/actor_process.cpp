@@ -168,6 +168,7 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
         st.state = version.load() < 0 ? "waiting" : "collecting";
         st.heartbeat = heartbeat++;
         st.counters = {{"agent_steps", agent_steps.load()},
+                       {"chunks_dropped", sink.stats().dropped},
                        {"weights_version", version.load()},
                        {"worker_id", o.worker_id},
                        {"num_envs", num_envs},

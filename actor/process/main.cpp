@@ -51,6 +51,11 @@ int main(int argc, char** argv) {
                  "seconds without a learner status before giving up");
   app.add_option("--sync-patience", o.sync_patience_s,
                  "seconds to wait for newer weights before collecting on the current ones");
+  app.add_option("--push-bound", o.push_bound_s,
+                 "seconds a chunk may wait for a learner's reader (or room in a full history) "
+                 "before it is dropped and counted")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_flag("--stay", stay, "keep running when the learner announces it finished");
   app.add_option("--run-dir", run_dir, "folder for this actor's summary (actor-<id>.json)");
   app.add_option("--threads", threads, "threads of the model's kernels (default: as built)")

@@ -9,6 +9,7 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <memory>
 #include <string>
+#include <thread>
 
 #include "common/transport/entity_listeners.hpp"
 #include "common/transport/participant_impl.hpp"
@@ -73,12 +74,16 @@ class DdsReader {
     reader_ = participant_->CreateReader(participant_->TopicFor(topic, new PubSubT()), profile,
                                          &listener_);
   }
-  ~DdsReader() { participant_->DeleteReader(reader_); }
+  ~DdsReader() { Detach(); }
   DdsReader(const DdsReader&) = delete;
   DdsReader& operator=(const DdsReader&) = delete;
 
   // Takes the next valid sample into `sample`, waiting at most `timeout` for one.
   bool Take(Sample& sample, std::chrono::nanoseconds timeout) {
+    if (reader_ == nullptr) {  // detached: nothing will come
+      std::this_thread::sleep_for(timeout);
+      return false;
+    }
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     while (true) {
       if (TakeNow(sample)) return true;
@@ -88,10 +93,17 @@ class DdsReader {
     }
   }
   // Takes the next valid sample without waiting.
-  bool TakeNow(Sample& sample) { return TakeNowFrom(reader_, sample); }
+  bool TakeNow(Sample& sample) { return reader_ != nullptr && TakeNowFrom(reader_, sample); }
   // The same, with the sample's info (publication_handle: the writer's GUID).
   bool TakeNow(Sample& sample, eprosima::fastdds::dds::SampleInfo& info) {
-    return TakeNowFrom(reader_, sample, &info);
+    return reader_ != nullptr && TakeNowFrom(reader_, sample, &info);
+  }
+  // Deletes the DDS reader now (the destructor's job): from then on nothing is delivered, its
+  // writers unmatch, and Take waits out its timeout. Not while another thread takes.
+  void Detach() {
+    if (reader_ == nullptr) return;
+    participant_->DeleteReader(reader_);
+    reader_ = nullptr;
   }
   // The same on a reader a listener callback was handed.
   static bool TakeNowFrom(eprosima::fastdds::dds::DataReader* reader, Sample& sample,

@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <atomic>
 #include <mutex>
 
 #include "common/transport/dds_entities.hpp"
@@ -99,9 +100,12 @@ struct TrajectoryReader::Impl {
   mutable std::mutex stats_mutex;
   TrajectoryReaderStats stats;
   std::map<std::pair<int32_t, int32_t>, int64_t> next_sequence;  // per (worker, env)
+  std::atomic<int64_t> deliveries{0};
 
   Impl(Participant& p, TrajectoryReaderOptions o)
-      : options(std::move(o)), reader(p.impl(), options.topic, options.profile) {}
+      : options(std::move(o)),
+        reader(p.impl(), options.topic, options.profile,
+               [this](eprosima::fastdds::dds::DataReader*) { deliveries.fetch_add(1); }) {}
 
   std::string Check(const msg::TrajectoryChunk& s) const {
     if (s.type_version() != msg::TRAJECTORY_TYPE_VERSION) {
@@ -164,7 +168,14 @@ std::optional<TrajectoryMessage> TrajectoryReader::Take(std::chrono::millisecond
 
 TrajectoryReaderStats TrajectoryReader::stats() const {
   std::lock_guard lock(impl_->stats_mutex);
-  return impl_->stats;
+  TrajectoryReaderStats s = impl_->stats;
+  s.deliveries = impl_->deliveries.load();
+  return s;
+}
+
+void TrajectoryReader::Deafen() {
+  std::lock_guard lock(impl_->take_mutex);
+  impl_->reader.Detach();
 }
 
 int TrajectoryReader::matched_writers() const { return impl_->reader.listener().matched().Get(); }

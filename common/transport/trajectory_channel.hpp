@@ -62,6 +62,9 @@ struct TrajectoryReaderStats {
   int64_t taken = 0;    // chunks handed out
   int64_t refused = 0;  // chunks that failed a check (reported as kSampleInvalid)
   int64_t missing = 0;  // sequence numbers skipped per (worker, env) (reported as kSequenceGap)
+  // DDS's data-available notifications: what arrives, whether or not anyone takes it (a
+  // learner busy updating still sees this grow; a deaf reader does not).
+  int64_t deliveries = 0;
 };
 
 class TrajectoryReader {
@@ -73,6 +76,10 @@ class TrajectoryReader {
   std::optional<TrajectoryMessage> Take(std::chrono::milliseconds timeout);
   TrajectoryReaderStats stats() const;
   int matched_writers() const;
+  // Fault injection (tests): deletes the DDS reader, so that nothing arrives any more while
+  // the participant's other readers and the writers go on: a reader gone deaf. Call it from
+  // the thread that takes.
+  void Deafen();
 
  private:
   struct Impl;

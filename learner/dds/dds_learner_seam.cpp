@@ -1,6 +1,7 @@
 // DdsChunkSource, DdsWeightsPublisher, DdsEpisodeReports.
 #include "learner/dds/dds_learner_seam.hpp"
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <utility>
@@ -13,11 +14,47 @@ namespace srmt::learner {
 using Clock = std::chrono::steady_clock;
 
 DdsChunkSource::DdsChunkSource(transport::Participant& participant, ChunkExpectation expected,
-                               const std::atomic<int64_t>* learner_version)
+                               const std::atomic<int64_t>* learner_version,
+                               std::optional<transport::ParticipantConfig> heal_participant)
     : expected_(std::move(expected)),
       learner_version_(learner_version),
-      reader_(participant),  // no experiment filter: ValidateChunk counts strangers
+      heal_config_(std::move(heal_participant)),
+      // No experiment filter: ValidateChunk counts strangers.
+      reader_(std::make_unique<transport::TrajectoryReader>(participant)),
       t0_(Clock::now()) {}
+
+transport::TrajectoryReaderStats DdsChunkSource::reader_stats() const {
+  std::lock_guard lock(reader_mu_);
+  const transport::TrajectoryReaderStats now = reader_->stats();
+  transport::TrajectoryReaderStats s = past_readers_;
+  s.taken += now.taken;
+  s.refused += now.refused;
+  s.missing += now.missing;
+  s.deliveries += now.deliveries;
+  return s;
+}
+
+int DdsChunkSource::matched_writers() const {
+  std::lock_guard lock(reader_mu_);
+  return reader_->matched_writers();
+}
+
+void DdsChunkSource::Heal() {
+  std::lock_guard lock(reader_mu_);
+  const transport::TrajectoryReaderStats old = reader_->stats();
+  past_readers_.taken += old.taken;
+  past_readers_.refused += old.refused;
+  past_readers_.missing += old.missing;
+  past_readers_.deliveries += old.deliveries;
+  const int64_t n = heals_.load() + 1;
+  reader_.reset();  // the old reader goes first, then its participant
+  transport::ParticipantConfig pc = *heal_config_;
+  pc.name = fmt::format("{}-heal-{}", pc.name, n);
+  heal_participant_.reset();
+  heal_participant_ = std::make_unique<transport::Participant>(pc);
+  reader_ = std::make_unique<transport::TrajectoryReader>(*heal_participant_);
+  heals_.store(n);
+}
 
 void DdsChunkSource::Refuse(const transport::TrajectoryMessage& c, const ChunkVerdict& v) {
   std::lock_guard lock(mu_);
@@ -37,11 +74,16 @@ void DdsChunkSource::Refuse(const transport::TrajectoryMessage& c, const ChunkVe
 }
 
 std::optional<rollout::TrajectoryChunk> DdsChunkSource::Pop(std::chrono::milliseconds timeout) {
+  if (deafen_after_ && !deafened_ && Clock::now() - t0_ >= *deafen_after_) {
+    reader_->Deafen();
+    deafened_ = true;
+  }
+  if (heal_requested_.exchange(false) && heal_config_) Heal();
   const auto deadline = Clock::now() + timeout;
   while (true) {
     const auto left =
         std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
-    auto message = reader_.Take(std::max(left, std::chrono::milliseconds(0)));
+    auto message = reader_->Take(std::max(left, std::chrono::milliseconds(0)));
     if (!message) return std::nullopt;
     const int64_t version = learner_version_->load();
     const ChunkVerdict verdict = ValidateChunk(*message, expected_, version);

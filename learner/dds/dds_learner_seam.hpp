@@ -46,22 +46,43 @@ struct ChunkSourceStats {
 // Takes chunks off the trajectory topic and hands out only those ValidateChunk accepts (against
 // the version `learner_version` holds: the last one published); a refused chunk is counted and
 // logged (the first at once, then at most one line a second with the count left unsaid).
+//
+// Healing a deaf reader: RequestHeal() (any thread) makes the next Pop replace the trajectory
+// reader by a new one on a participant of its own (`heal_participant`: a fresh shared-memory
+// port and GUID, which the actors' writers discover and match anew), so a reader that stopped
+// hearing (a transport port gone bad) is replaced without restarting the learner. Chunks still
+// in the old reader are lost; the writers resend nothing (their samples were never delivered).
 class DdsChunkSource : public ChunkSource {
  public:
   DdsChunkSource(transport::Participant& participant, ChunkExpectation expected,
-                 const std::atomic<int64_t>* learner_version);
+                 const std::atomic<int64_t>* learner_version,
+                 std::optional<transport::ParticipantConfig> heal_participant = std::nullopt);
 
   std::optional<rollout::TrajectoryChunk> Pop(std::chrono::milliseconds timeout) override;
   ChunkSourceStats stats() const;
-  transport::TrajectoryReaderStats reader_stats() const { return reader_.stats(); }
-  int matched_writers() const { return reader_.matched_writers(); }
+  transport::TrajectoryReaderStats reader_stats() const;  // summed over the readers so far
+  int matched_writers() const;
+  void RequestHeal() { heal_requested_.store(true); }
+  int64_t heals() const { return heals_.load(); }
+  // Fault injection (tests): `after` from construction the first reader goes deaf
+  // (TrajectoryReader::Deafen). Set from SRMT_FAULT_DEAF_READER_S by the learner process.
+  void DeafenAfter(std::chrono::milliseconds after) { deafen_after_ = after; }
 
  private:
   void Refuse(const transport::TrajectoryMessage& chunk, const ChunkVerdict& verdict);
+  void Heal();  // on the Pop thread
 
   ChunkExpectation expected_;
   const std::atomic<int64_t>* learner_version_;
-  transport::TrajectoryReader reader_;
+  std::optional<transport::ParticipantConfig> heal_config_;
+  mutable std::mutex reader_mu_;  // the reader and participant swap under it
+  std::unique_ptr<transport::Participant> heal_participant_;
+  std::unique_ptr<transport::TrajectoryReader> reader_;
+  transport::TrajectoryReaderStats past_readers_;
+  std::atomic<bool> heal_requested_{false};
+  std::atomic<int64_t> heals_{0};
+  std::optional<std::chrono::milliseconds> deafen_after_;
+  bool deafened_ = false;
   const std::chrono::steady_clock::time_point t0_;
   mutable std::mutex mu_;
   ChunkSourceStats stats_;

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -25,7 +26,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 namespace tr = srmt::transport;
 
-nlohmann::json ChunkStatsJson(const ChunkSourceStats& s, const tr::TrajectoryReaderStats& r) {
+nlohmann::json ChunkStatsJson(const ChunkSourceStats& s, const tr::TrajectoryReaderStats& r,
+                              int64_t heals) {
   nlohmann::json rejected = nlohmann::json::object();
   for (size_t f = 1; f < s.rejected_by.size(); ++f) {
     rejected[ChunkFaultName(ChunkFault(f))] = s.rejected_by[f];
@@ -34,10 +36,11 @@ nlohmann::json ChunkStatsJson(const ChunkSourceStats& s, const tr::TrajectoryRea
   for (const auto& [id, w] : s.workers) {
     workers[std::to_string(id)] = {{"chunks", w.chunks}, {"agent_steps", w.agent_steps}};
   }
-  return {{"accepted_chunks", s.accepted}, {"rejected_chunks", s.rejected},
-          {"rejected_by", rejected},       {"policy_lag_mean", s.lag_mean()},
-          {"policy_lag_max", s.lag_max},   {"workers", workers},
-          {"reader_refused", r.refused},   {"reader_missing", r.missing}};
+  return {{"accepted_chunks", s.accepted},     {"rejected_chunks", s.rejected},
+          {"rejected_by", rejected},           {"policy_lag_mean", s.lag_mean()},
+          {"policy_lag_max", s.lag_max},       {"workers", workers},
+          {"reader_refused", r.refused},       {"reader_missing", r.missing},
+          {"reader_deliveries", r.deliveries}, {"reader_heals", heals}};
 }
 
 }  // namespace
@@ -61,7 +64,13 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
                     model_cfg.obs_channels,        model_cfg.obs_size,
                     model_cfg.hidden_size,         model_cfg.history_len,
                     model_cfg.num_actions};
-  DdsChunkSource chunks(participant, expected, &weights.version());
+  DdsChunkSource chunks(participant, expected, &weights.version(), pc);
+  if (const char* deaf = std::getenv("SRMT_FAULT_DEAF_READER_S")) {  // fault injection, tests
+    const double after_s = std::atof(deaf);
+    spdlog::warn("learner: SRMT_FAULT_DEAF_READER_S={}: the trajectory reader goes deaf {} s in",
+                 deaf, after_s);
+    chunks.DeafenAfter(std::chrono::milliseconds(int64_t(after_s * 1000)));
+  }
   DdsEpisodeReports reports(participant, experiment);
   tr::StatusWriter status_writer(participant);
   tr::MetricsWriter metrics_writer(participant);
@@ -93,6 +102,13 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
   std::string rival_learner;
   // host:pid -> (worker id, last heartbeat), from the actors' status (fleet thread only).
   std::map<std::string, std::pair<int64_t, Clock::time_point>> heard;
+  // Deafness watch (fleet thread only): each actor's agent_steps + chunks_dropped (collected,
+  // or given up sending) by host:pid, when any grew last, and when DDS last delivered a chunk.
+  std::map<std::string, int64_t> actor_steps;
+  auto actors_progressed_at = Clock::time_point{};
+  int64_t deliveries_seen = -1;
+  auto delivered_at = Clock::now();
+  auto healed_at = Clock::now();
   auto status = [&](const std::string& state, int64_t heartbeat) {
     const ChunkSourceStats s = chunks.stats();
     tr::StatusMessage st;
@@ -102,6 +118,7 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
     st.counters = {{"weights_version", weights.version().load()},
                    {"accepted_chunks", s.accepted},
                    {"rejected_chunks", s.rejected},
+                   {"reader_heals", chunks.heals()},
                    {"started_at_ms", started_at_ms}};
     // The live workers: status lease held and a heartbeat (every 0.5 s) in the last 1.5 s
     // (Fast DDS 2.9 did not always report a SIGKILLed writer's lease lost with several status
@@ -155,11 +172,38 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
           continue;
         }
         if (peer->from.role != "actor") continue;
-        auto& [id, at] = heard[fmt::format("{}:{}", peer->from.host, peer->from.pid)];
+        const std::string key = fmt::format("{}:{}", peer->from.host, peer->from.pid);
+        auto& [id, at] = heard[key];
         at = Clock::now();
         if (const auto worker = tr::Counter(*peer, "worker_id")) id = *worker;
+        if (const auto steps = tr::Counter(*peer, "agent_steps")) {
+          const int64_t work = *steps + tr::Counter(*peer, "chunks_dropped").value_or(0);
+          auto [it, fresh] = actor_steps.try_emplace(key, work);
+          if (!fresh && work > it->second) actors_progressed_at = at;
+          it->second = work;
+        }
       }
       const auto now = Clock::now();
+      if (o.heal_deaf_after_s > 0) {
+        const int64_t delivered = chunks.reader_stats().deliveries;
+        if (delivered != deliveries_seen) {
+          deliveries_seen = delivered;
+          delivered_at = now;
+        }
+        const auto deaf_for = std::chrono::duration<double>(now - delivered_at).count();
+        const bool actors_collect = now - actors_progressed_at < std::chrono::seconds(3);
+        if (deaf_for > o.heal_deaf_after_s && actors_collect &&
+            std::chrono::duration<double>(now - healed_at).count() > o.heal_deaf_after_s) {
+          spdlog::warn(
+              "learner: deaf for {:.0f} s (no chunk delivered while the actors' heartbeats "
+              "say they keep collecting): replacing the trajectory reader with one on a new "
+              "participant (heal {})",
+              deaf_for, chunks.heals() + 1);
+          chunks.RequestHeal();
+          healed_at = now;
+          delivered_at = now;  // give the new reader its own full period
+        }
+      }
       if (now >= next_heartbeat) {
         status("training", heartbeat++);
         next_heartbeat = now + std::chrono::milliseconds(500);
@@ -271,10 +315,11 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   result.chunks = chunks.stats();
   result.reader = chunks.reader_stats();
+  result.reader_heals = chunks.heals();
   result.malformed_episode_samples = reports.malformed();
   if (!o.run_dir.empty()) {
     std::ofstream(std::filesystem::path(o.run_dir) / "fleet.json")
-        << ChunkStatsJson(result.chunks, result.reader).dump(2) << '\n';
+        << ChunkStatsJson(result.chunks, result.reader, result.reader_heals).dump(2) << '\n';
   }
   return result;
 }

@@ -42,6 +42,11 @@ struct LearnerProcessOptions {
   // Fast DDS statistics topics to publish ("" none, "all", or a ';'-separated list; see
   // transport::ParticipantConfig::statistics).
   std::string dds_statistics;
+  // A deaf learner heals itself: when live actors' heartbeats say they keep collecting
+  // (agent_steps growing) but DDS has delivered no chunk for this long, the trajectory reader
+  // is replaced by one on a new participant (DdsChunkSource::RequestHeal), said in the log
+  // and counted (reader_heals). 0: never.
+  double heal_deaf_after_s = 20.0;
 };
 
 struct LearnerProcessResult {
@@ -49,6 +54,7 @@ struct LearnerProcessResult {
   ChunkSourceStats chunks;
   transport::TrajectoryReaderStats reader;
   int64_t malformed_episode_samples = 0;
+  int64_t reader_heals = 0;
 };
 
 LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& options);

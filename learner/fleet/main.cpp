@@ -50,6 +50,11 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "threads of the model's kernels (default: as built)")
       ->check(srmt::util::CountUpTo(1024));
   app.add_option("--progress-every", o.progress_every_s, "seconds between progress lines");
+  app.add_option("--heal-deaf-after", o.heal_deaf_after_s,
+                 "seconds without a delivered chunk, while the actors say they collect, before "
+                 "the trajectory reader is replaced on a new participant (0: never)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app.add_option("--dds-statistics", o.dds_statistics,
                  "publish Fast DDS statistics topics: all, or a ;-separated list such as "
                  "HISTORY_LATENCY_TOPIC;PUBLICATION_THROUGHPUT_TOPIC (default none)");

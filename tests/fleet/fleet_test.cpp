@@ -133,12 +133,13 @@ class FleetTest : public ::testing::Test {
   // `patience`: --sync-patience; long where a run must repeat the in-process one (an actor
   // that stops waiting collects extra chunks, which changes the batches).
   ChildProcess& Actor(int workers, int id, const std::string& log,
-                      const std::string& patience = "2") {
+                      const std::string& patience = "2", std::vector<std::string> extra = {}) {
     std::vector<std::string> argv = {kActor};
     for (auto& a : Common(workers)) argv.push_back(a);
     argv.insert(argv.end(),
                 {"--worker-id", std::to_string(id), "--learner-timeout", "30", "--sync-patience",
                  patience, "--progress-every", "2", "--run-dir", (dir_ / log).string()});
+    argv.insert(argv.end(), extra.begin(), extra.end());
     return Start(log, argv);
   }
   nlohmann::json Json(const std::string& name) const {
@@ -274,6 +275,33 @@ TEST_F(FleetTest, StoppedActorDoesNotStallTheLearner) {
   std::cout << "actor 1 was stopped for " << stopped_for << " s\n";
   learner.Terminate();
   EXPECT_EQ(learner.Wait(seconds(30)), 0) << learner.Output();
+}
+
+// A learner gone deaf (its trajectory reader deleted 8 s in, by fault injection: nothing is
+// delivered any more while status and metrics still flow, as in the soak of docs/operations.md)
+// sees live actors that keep collecting and no chunk delivered, replaces the reader with one
+// on a new participant, says so, counts it, and trains on.
+TEST_F(FleetTest, DeafLearnerHealsItself) {
+  ::setenv("SRMT_FAULT_DEAF_READER_S", "8", 1);
+  ChildProcess& learner = Learner(
+      1, {"--max-env-steps", "100000000", "--max-seconds", "150", "--heal-deaf-after", "5"});
+  ::unsetenv("SRMT_FAULT_DEAF_READER_S");
+  // As in the soak, the actor keeps working and drops what it cannot send (its push bound
+  // short here, so that a drop comes every second rather than every 30 s).
+  Actor(1, 0, "actor0", "2", {"--push-bound", "1"});
+  auto version = [&] { return Int(learner.Value("version")); };
+  ASSERT_TRUE(Eventually([&] { return version() >= 3; }, seconds(60))) << learner.Output();
+  ASSERT_TRUE(learner.WaitForOutput("learner: deaf for", seconds(60))) << learner.Output();
+  const int64_t at_heal = version();
+  ASSERT_TRUE(Eventually([&] { return version() >= at_heal + 3; }, seconds(60)))
+      << "no update after the heal (v" << version() << ")";
+  learner.Terminate();
+  EXPECT_EQ(learner.Wait(seconds(30)), 0) << learner.Output();
+  const nlohmann::json fleet = Json("fleet.json");
+  std::cout << "healed at v" << at_heal << ", final v" << Json("summary.json")["version"] << "; "
+            << fleet.dump() << "\n";
+  EXPECT_EQ(fleet["reader_heals"].get<int64_t>(), 1);
+  EXPECT_GT(fleet["reader_deliveries"].get<int64_t>(), 0);
 }
 
 TEST_F(FleetTest, ActorServesARestartedLearner) {
