@@ -1,15 +1,20 @@
 // SRMT inference for one evaluation environment at a time.
 #include "actor/srmt_policy.hpp"
 
+#include <cmath>
+
 #include "actor/action_sampling.hpp"
 #include "common/util/check.hpp"
 
 namespace srmt::actor {
 
 SrmtEpisodePolicy::SrmtEpisodePolicy(const model::ModelConfig& config,
-                                     const std::vector<float>& params, bool greedy, uint64_t seed)
-    : model_(config), greedy_(greedy), seed_(seed) {
+                                     const std::vector<float>& params, bool greedy, uint64_t seed,
+                                     float temperature)
+    : model_(config), greedy_(greedy), seed_(seed), inv_temperature_(1.0f / temperature) {
+  SRMT_CHECK(temperature > 0.0f && std::isfinite(temperature));
   SRMT_CHECK_EQ(params.size(), model_.params().size());
+  scaled_.assign(size_t(config.num_actions), 0.0f);
   model_.params() = params;
 }
 
@@ -38,6 +43,10 @@ void SrmtEpisodePolicy::Act(const env::Environment& env, const env::StepOutput& 
                {logits_.data(), values_.data(), new_memory_.data(), encoding_.data()});
   for (int a = 0; a < A; ++a) {
     const float* lg = logits_.data() + size_t(a) * m.num_actions;
+    if (!greedy_ && inv_temperature_ != 1.0f) {
+      for (int k = 0; k < m.num_actions; ++k) scaled_[size_t(k)] = lg[k] * inv_temperature_;
+      lg = scaled_.data();
+    }
     actions[size_t(a)] = greedy_ ? GreedyAction(lg, m.num_actions).action
                                  : SampleAction(lg, m.num_actions, rng_).action;
   }
@@ -46,10 +55,10 @@ void SrmtEpisodePolicy::Act(const env::Environment& env, const env::StepOutput& 
 
 env::EpisodePolicyFactory SrmtPolicyFactory(const model::ModelConfig& config,
                                             std::shared_ptr<const std::vector<float>> params,
-                                            bool greedy, uint64_t seed) {
+                                            bool greedy, uint64_t seed, float temperature) {
   SRMT_CHECK(params != nullptr);
-  return [config, params, greedy, seed]() -> std::unique_ptr<env::EpisodePolicy> {
-    return std::make_unique<SrmtEpisodePolicy>(config, *params, greedy, seed);
+  return [config, params, greedy, seed, temperature]() -> std::unique_ptr<env::EpisodePolicy> {
+    return std::make_unique<SrmtEpisodePolicy>(config, *params, greedy, seed, temperature);
   };
 }
 

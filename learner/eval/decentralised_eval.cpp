@@ -73,6 +73,10 @@ DecentralisedEvalResult RunDecentralisedEvaluation(const DecentralisedEvalOption
   if (o.eval.checkpoint.empty()) {
     throw std::invalid_argument("--decentralised needs --checkpoint W.safetensors");
   }
+  if (o.eval.temperature != 1.0f) {
+    throw std::invalid_argument(
+        "--temperature is not supported with --decentralised (the agents sample at 1)");
+  }
   const auto config = model::LoadCheckpoint<float>(o.eval.checkpoint).config();
   env::EvalSetOptions set;
   set.set = o.eval.set;

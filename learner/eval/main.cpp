@@ -41,7 +41,12 @@ int main(int argc, char** argv) {
   app.add_option("--limit", o.limit, "benchmark sets: at most this many instances per group")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--threads", o.num_threads, "evaluation threads")->check(CLI::PositiveNumber);
-  app.add_flag("--greedy", o.greedy, "argmax actions instead of sampling");
+  auto* greedy = app.add_flag("--greedy", o.greedy, "argmax actions instead of sampling");
+  app.add_option("--temperature", o.temperature,
+                 "sample from softmax(logits / T): 1 the policy as trained, below 1 sharper")
+      ->check(CLI::Range(0.01, 100.0))
+      ->excludes(greedy)
+      ->capture_default_str();
   app.add_option("--path-planner", o.path_planner,
                  "checkpoints: the path channel's planner, shortest or follower (SRMT-FlwrPlan)")
       ->check(CLI::IsMember({"shortest", "follower"}))

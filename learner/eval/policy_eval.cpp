@@ -16,7 +16,7 @@ namespace srmt::learner {
 std::vector<env::GroupResult> EvaluateSrmt(const model::ModelConfig& config,
                                            std::shared_ptr<const std::vector<float>> params,
                                            std::vector<env::EvalInstance> instances, bool greedy,
-                                           uint64_t seed, int num_threads) {
+                                           uint64_t seed, int num_threads, float temperature) {
   if (config.obs_size % 2 != 1) {
     throw std::invalid_argument(
         fmt::format("model observation size {} is not odd", config.obs_size));
@@ -25,7 +25,8 @@ std::vector<env::GroupResult> EvaluateSrmt(const model::ModelConfig& config,
   env::EvalOptions eval;
   eval.num_threads = num_threads;
   const auto episodes = env::RunEvaluation(
-      instances, actor::SrmtPolicyFactory(config, std::move(params), greedy, seed), eval);
+      instances, actor::SrmtPolicyFactory(config, std::move(params), greedy, seed, temperature),
+      eval);
   return env::Summarize(instances, episodes);
 }
 
@@ -56,7 +57,7 @@ env::SixMetrics EvaluateLmapfSuite(const PolicyEvalOptions& options, env::LmapfS
   return env::RunLmapfSuite(
       suite,
       actor::SrmtPolicyFactory(config, std::make_shared<const std::vector<float>>(model.params()),
-                               options.greedy, options.seed),
+                               options.greedy, options.seed, options.temperature),
       adjust, os);
 }
 
@@ -75,7 +76,8 @@ std::vector<env::GroupResult> EvaluatePolicy(const PolicyEvalOptions& options) {
   if (!options.checkpoint.empty()) {
     const auto model = model::LoadCheckpoint<float>(options.checkpoint);
     return EvaluateSrmt(model.config(), std::make_shared<const std::vector<float>>(model.params()),
-                        std::move(instances), options.greedy, options.seed, options.num_threads);
+                        std::move(instances), options.greedy, options.seed, options.num_threads,
+                        options.temperature);
   }
   env::EvalOptions eval;
   eval.num_seeds = options.num_seeds;

@@ -22,6 +22,7 @@ struct PolicyEvalOptions {
   int num_threads = 2;
   bool greedy = false;  // argmax actions instead of sampling
   uint64_t seed = 0;    // action-sampling seed
+  float temperature = 1.0f;  // sampled actions from softmax(logits / temperature)
   // Checkpoints: the planner of the SRMT observation's path channel the policy was trained with
   // ("follower" for SRMT-FlwrPlan; a checkpoint does not record it).
   std::string path_planner = "shortest";
@@ -33,7 +34,8 @@ struct PolicyEvalOptions {
 std::vector<env::GroupResult> EvaluateSrmt(const model::ModelConfig& config,
                                            std::shared_ptr<const std::vector<float>> params,
                                            std::vector<env::EvalInstance> instances, bool greedy,
-                                           uint64_t seed, int num_threads);
+                                           uint64_t seed, int num_threads,
+                                           float temperature = 1.0f);
 
 // The POGEMA benchmark's LMAPF suite (RunLmapfSuite) with the checkpoint (its observation
 // window, the SRMT observation) or the baseline of `options`; the method is named

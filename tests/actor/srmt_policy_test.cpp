@@ -69,5 +69,35 @@ TEST(SrmtEpisodePolicy, GreedyActsOnTheArgmax) {
   }
 }
 
+// Sampling at a temperature: T -> 0 samples the argmax; T = 1 samples the policy as trained
+// (near-uniform logits of fresh weights: other actions too); the same seed, the same draws.
+TEST(SrmtEpisodePolicy, TemperatureSharpensSampling) {
+  model::ModelConfig m = model::Preset("bottleneck", model::CoreKind::kSrmt);
+  model::SrmtModel<float> model(m);
+  model.InitWeights(3);
+  const auto inst = env::BottleneckInstances({4}, 1)[0];
+  env::EnvConfig cfg = inst.config;
+  cfg.observation_type = env::ObservationType::kSrmt;
+  env::Environment env(inst.grid, cfg);
+  env::EnvBuffers buf(env.num_agents(), env.obs_radius());
+  env.Reset(buf.view());
+  auto first_actions = [&](bool greedy, uint64_t seed, float temperature) {
+    SrmtEpisodePolicy policy(m, model.params(), greedy, seed, temperature);
+    policy.BeginEpisode(env, 0);
+    std::vector<int32_t> actions(2);
+    policy.Act(env, buf.view(), actions);
+    return actions;
+  };
+  const std::vector<int32_t> argmax = first_actions(true, 0, 1.0f);
+  int cold_matches = 0, warm_matches = 0;
+  for (uint64_t seed = 0; seed < 200; ++seed) {
+    cold_matches += first_actions(false, seed, 0.01f) == argmax;
+    warm_matches += first_actions(false, seed, 1.0f) == argmax;
+    EXPECT_EQ(first_actions(false, seed, 0.7f), first_actions(false, seed, 0.7f));
+  }
+  EXPECT_EQ(cold_matches, 200);
+  EXPECT_LT(warm_matches, 150);
+}
+
 }  // namespace
 }  // namespace srmt::actor

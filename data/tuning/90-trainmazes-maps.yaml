@@ -1,0 +1,1 @@
+../learn-to-follow/training-maps.yaml
