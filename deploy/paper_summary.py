@@ -27,6 +27,10 @@ T975 = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2
 CORE_ORDER = ["srmt", "rmt", "attention", "empty", "gru"]
 COLOURS = {"srmt": "#d62728", "rmt": "#1f77b4", "attention": "#2ca02c", "empty": "#7f7f7f",
            "gru": "#ff7f0e"}
+LABELS = {"srmt": "SRMT", "rmt": "RMT", "attention": "Attention", "empty": "Empty", "gru": "GRU"}
+# Dashes tell apart lines that lie on one another (several cores at CSR 1.0 or 0.0).
+DASHES = {"srmt": "", "rmt": "8 4", "attention": "2 3", "empty": "10 3 2 3", "gru": "4 4"}
+WIDTHS = {"srmt": 3.2, "rmt": 2.6, "attention": 2.2, "empty": 1.8, "gru": 1.4}
 METRICS = {"csr": "CSR (cooperative success rate)", "isr": "ISR (individual success rate)",
            "soc": "SoC (sum of costs)"}
 RUN_RE = re.compile(r"^(?P<reward>[a-z_]+)-(?P<core>[a-z]+)-s(?P<seed>\d+)$")
@@ -175,7 +179,7 @@ def panel(series, metric, x0, y0, w, h, log_x, ylo, yhi):
     fx = lambda x: x0 + (0.5 if b <= a else (tx(x) - a) / (b - a)) * w
     fy = lambda y: y0 + (1 - (y - ylo) / (yhi - ylo)) * h
     s = [f'<rect x="{x0}" y="{y0}" width="{w}" height="{h}" fill="none" stroke="#333"/>']
-    for t in nice_ticks(ylo, yhi):
+    for t in nice_ticks(max(ylo, 0.0) if ylo > -0.05 else ylo, min(yhi, 1.0) if yhi < 1.05 else yhi):
         y = fy(t)
         s.append(f'<line x1="{x0}" y1="{y:.1f}" x2="{x0 + w}" y2="{y:.1f}" stroke="#ddd"/>')
         s.append(f'<text x="{x0 - 6}" y="{y + 4:.1f}" font-size="11" text-anchor="end">'
@@ -203,8 +207,10 @@ def panel(series, metric, x0, y0, w, h, log_x, ylo, yhi):
             s.append(f'<polygon class="band" data-core="{core}" points="{poly}" fill="{colour}" '
                      f'fill-opacity="0.18" stroke="none"/>')
         line = " ".join(f"{fx(x):.1f},{fy(m):.1f}" for x, m, _ in pts)
+        dash = DASHES.get(core, "")
+        dash_attr = f' stroke-dasharray="{dash}"' if dash else ""
         s.append(f'<polyline class="mean" data-core="{core}" points="{line}" fill="none" '
-                 f'stroke="{colour}" stroke-width="1.8"/>')
+                 f'stroke="{colour}" stroke-width="{WIDTHS.get(core, 1.8)}"{dash_attr}/>')
     return s
 
 
@@ -215,10 +221,10 @@ def render(reward, metric, per_core):
         return None
     ys = [v for _, pts in series for _, m, ci in pts for v in (m - (ci or 0), m + (ci or 0))]
     if metric in ("csr", "isr"):
-        ylo, yhi = 0.0, 1.0
+        ylo, yhi = -0.04, 1.04  # lines at exactly 0 or 1 stay off the frame
     else:
         ylo, yhi = 0.0, max(ys) * 1.05 if max(ys) > 0 else 1.0
-    W, H, pw, ph, top, left, gap = 980, 440, 380, 300, 50, 70, 80
+    W, H, pw, ph, top, left, gap = 1120, 440, 380, 300, 50, 70, 80
     n_max = max(n for _, n, _ in per_core)
     title = (f"Bottleneck, {reward.replace('_', ' ')} reward: {METRICS[metric]}; "
              f"mean over training seeds, band = 95% CI ({n_max} seed{'s' if n_max > 1 else ''})")
@@ -233,10 +239,12 @@ def render(reward, metric, per_core):
     for i, (core, n, pts) in enumerate(per_core):
         colour = COLOURS.get(core, "#000")
         y = ly + 22 * i
-        s.append(f'<line x1="{lx}" y1="{y}" x2="{lx + 22}" y2="{y}" stroke="{colour}" '
-                 f'stroke-width="3"/>')
-        s.append(f'<text class="legend" x="{lx + 28}" y="{y + 4}" font-size="12">'
-                 f'{esc(core.upper() if core != "empty" else "Empty")} ({n})</text>')
+        dash = DASHES.get(core, "")
+        dash_attr = f' stroke-dasharray="{dash}"' if dash else ""
+        s.append(f'<line x1="{lx}" y1="{y}" x2="{lx + 30}" y2="{y}" stroke="{colour}" '
+                 f'stroke-width="3"{dash_attr}/>')
+        s.append(f'<text class="legend" x="{lx + 36}" y="{y + 4}" font-size="12">'
+                 f'{esc(LABELS.get(core, core))} ({n})</text>')
     s.append("</svg>")
     return "\n".join(s) + "\n"
 

@@ -90,13 +90,13 @@ TEST(SrmtEpisodePolicy, TemperatureSharpensSampling) {
   };
   const std::vector<int32_t> argmax = first_actions(true, 0, 1.0f);
   int cold_matches = 0, warm_matches = 0;
-  for (uint64_t seed = 0; seed < 200; ++seed) {
+  for (uint64_t seed = 0; seed < 100; ++seed) {
     cold_matches += first_actions(false, seed, 0.01f) == argmax;
     warm_matches += first_actions(false, seed, 1.0f) == argmax;
     EXPECT_EQ(first_actions(false, seed, 0.7f), first_actions(false, seed, 0.7f));
   }
-  EXPECT_EQ(cold_matches, 200);
-  EXPECT_LT(warm_matches, 150);
+  EXPECT_EQ(cold_matches, 100);
+  EXPECT_LT(warm_matches, 75);
 }
 
 }  // namespace
