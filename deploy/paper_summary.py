@@ -170,7 +170,7 @@ def nice_ticks(lo, hi, n=5):
     return out
 
 
-def panel(series, metric, x0, y0, w, h, log_x, ylo, yhi):
+def panel(series, x0, y0, w, h, log_x, ylo, yhi, yticks):
     """One chart panel (axes, grid, bands, lines) as SVG elements."""
     xs = [p[0] for _, pts in series for p in pts]
     xlo, xhi = min(xs), max(xs)
@@ -179,7 +179,7 @@ def panel(series, metric, x0, y0, w, h, log_x, ylo, yhi):
     fx = lambda x: x0 + (0.5 if b <= a else (tx(x) - a) / (b - a)) * w
     fy = lambda y: y0 + (1 - (y - ylo) / (yhi - ylo)) * h
     s = [f'<rect x="{x0}" y="{y0}" width="{w}" height="{h}" fill="none" stroke="#333"/>']
-    for t in nice_ticks(max(ylo, 0.0) if ylo > -0.05 else ylo, min(yhi, 1.0) if yhi < 1.05 else yhi):
+    for t in yticks:
         y = fy(t)
         s.append(f'<line x1="{x0}" y1="{y:.1f}" x2="{x0 + w}" y2="{y:.1f}" stroke="#ddd"/>')
         s.append(f'<text x="{x0 - 6}" y="{y + 4:.1f}" font-size="11" text-anchor="end">'
@@ -222,8 +222,10 @@ def render(reward, metric, per_core):
     ys = [v for _, pts in series for _, m, ci in pts for v in (m - (ci or 0), m + (ci or 0))]
     if metric in ("csr", "isr"):
         ylo, yhi = -0.04, 1.04  # lines at exactly 0 or 1 stay off the frame
+        yticks = nice_ticks(0.0, 1.0)
     else:
         ylo, yhi = 0.0, max(ys) * 1.05 if max(ys) > 0 else 1.0
+        yticks = nice_ticks(ylo, yhi)
     W, H, pw, ph, top, left, gap = 1120, 440, 380, 300, 50, 70, 80
     n_max = max(n for _, n, _ in per_core)
     title = (f"Bottleneck, {reward.replace('_', ' ')} reward: {METRICS[metric]}; "
@@ -233,8 +235,8 @@ def render(reward, metric, per_core):
          f'<text x="{W / 2}" y="24" font-size="15" text-anchor="middle">{esc(title)}</text>',
          f'<text x="18" y="{top + ph / 2}" font-size="12" text-anchor="middle" '
          f'transform="rotate(-90 18 {top + ph / 2})">{esc(METRICS[metric])}</text>']
-    s += panel(series, metric, left, top, pw, ph, False, ylo, yhi)
-    s += panel(series, metric, left + pw + gap, top, pw, ph, True, ylo, yhi)
+    s += panel(series, left, top, pw, ph, False, ylo, yhi, yticks)
+    s += panel(series, left + pw + gap, top, pw, ph, True, ylo, yhi, yticks)
     lx, ly = left + 2 * pw + gap + 24, top + 10
     for i, (core, n, pts) in enumerate(per_core):
         colour = COLOURS.get(core, "#000")

@@ -70,7 +70,7 @@ struct EnvServerChannels::Impl {
   };
   std::map<int32_t, Queue> queues;  // by env_id
   // Which (env_id, agent_id) each answer writer has answered for, and the agents whose writer
-  // DDS reports not alive (lease lapsed: the process died or hangs) or gone (unmatched).
+  // DDS reports no longer alive (GoneAgents).
   std::map<Guid, std::set<std::pair<int32_t, int32_t>>> agents_of;
   std::map<int32_t, std::set<int32_t>> gone;  // by env_id
   uint64_t gone_changes = 0;

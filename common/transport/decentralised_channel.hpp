@@ -90,9 +90,11 @@ class EnvServerChannels {
   std::vector<AgentOutputMessage> TakeAnswers(int32_t env_id, size_t want,
                                               std::chrono::steady_clock::time_point deadline);
   int matched_agents() const;  // agent processes whose answer writer matched
-  // The agents of environment `env_id` whose answer writer DDS reports not alive (its
-  // liveliness lease lapsed: the process died or hangs) or unmatched; an agent leaves the set
-  // when it answers again. Agents that never answered are not in it.
+  // The agents of environment `env_id` whose answer writer DDS reports no longer alive (in
+  // Fast DDS 2.9.1 that comes with the removal of the agent's participant when its lease runs
+  // out: the process died or hangs; the writer's own liveliness lease did not fire on these
+  // BEST_EFFORT topics); an agent leaves the set when it answers again. Agents that never
+  // answered are not in it.
   std::set<int32_t> GoneAgents(int32_t env_id) const;
 
  private:

@@ -95,12 +95,13 @@ bool TrajectoryWriter::WaitForAcknowledgments(std::chrono::milliseconds timeout)
 
 struct TrajectoryReader::Impl {
   TrajectoryReaderOptions options;
+  // Before the reader: its data callback counts here until the reader is deleted.
+  std::atomic<int64_t> deliveries{0};
   DdsReader<msg::TrajectoryChunkPubSubType> reader;
   std::mutex take_mutex;  // one Take at a time; guards next_sequence
   mutable std::mutex stats_mutex;
   TrajectoryReaderStats stats;
   std::map<std::pair<int32_t, int32_t>, int64_t> next_sequence;  // per (worker, env)
-  std::atomic<int64_t> deliveries{0};
 
   Impl(Participant& p, TrajectoryReaderOptions o)
       : options(std::move(o)),

@@ -65,6 +65,14 @@ struct TrajectoryReaderStats {
   // DDS's data-available notifications: what arrives, whether or not anyone takes it (a
   // learner busy updating still sees this grow; a deaf reader does not).
   int64_t deliveries = 0;
+
+  TrajectoryReaderStats& operator+=(const TrajectoryReaderStats& o) {
+    taken += o.taken;
+    refused += o.refused;
+    missing += o.missing;
+    deliveries += o.deliveries;
+    return *this;
+  }
 };
 
 class TrajectoryReader {

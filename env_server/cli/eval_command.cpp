@@ -128,7 +128,8 @@ void AddEvalCommand(CLI::App& app) {
   auto args = std::make_shared<EvalArgs>();
   CLI::App* cmd = app.add_subcommand(
       "eval", "baseline policy metrics (ISR, CSR, SoC, makespan, throughput) with 95% CIs");
-  cmd->add_option("--policy", args->policy, "a baseline: shortest-path, random, pibt or follower-planner")
+  cmd->add_option("--policy", args->policy,
+                  "a baseline: shortest-path, random, pibt or follower-planner")
       ->check(CLI::IsMember(BaselinePolicyNames()));
   cmd->add_option("--set", args->set, "'bottleneck' or a pogema-benchmark config yaml");
   cmd->add_option("--seeds", args->seeds, "episode seeds per instance (instances without a seed)")
@@ -151,7 +152,8 @@ void AddRenderCommand(CLI::App& app) {
       ->check(CLI::PositiveNumber)
       ->excludes(scenario);
   cmd->add_option("--seed", args->seed, "episode seed (Bottleneck starts, random policy)");
-  cmd->add_option("--policy", args->policy, "act with a baseline instead (shortest-path, random, pibt, follower-planner)")
+  cmd->add_option("--policy", args->policy,
+                  "act with a baseline instead (shortest-path, random, pibt, follower-planner)")
       ->check(CLI::IsMember(BaselinePolicyNames()));
   cmd->add_option("--out", args->out, "output SVG file");
   cmd->add_flag("--view", args->view, "draw each agent's observation window");

@@ -3,9 +3,10 @@
 // every agent's memory after the previous step, and the observations), then collects each
 // agent's answer (memory and action) until a deadline, sending the step input again while
 // answers are missing; an agent that did not answer in time stays in place for the step, keeps
-// its last memory in the next snapshot and is counted as missed. An agent whose process DDS
-// reports gone (its answer writer's liveliness lease lapsed) is not waited for until it answers
-// again: one dead agent costs the others at most one lease, not a deadline per step.
+// its last memory in the next snapshot and is counted as missed. An agent whose answer writer
+// DDS reports gone (EnvServerChannels::GoneAgents: its participant's lease ran out) is not
+// waited for until it answers again: a dead agent costs the others one lease, not a deadline
+// per step.
 #pragma once
 
 #include <chrono>
@@ -72,11 +73,11 @@ struct RemoteAgentsOptions {
 };
 
 struct RemoteAgentsStats {
-  int64_t steps = 0;     // env steps served
-  int64_t missed = 0;    // agent-steps without an action in time
+  int64_t steps = 0;        // env steps served
+  int64_t missed = 0;       // agent-steps without an action in time
   int64_t missed_gone = 0;  // of those, agents DDS reported gone (not waited for)
-  int64_t resent = 0;    // step inputs sent again (answers were missing after `resend`)
-  int64_t restarts = 0;  // episodes started again by a reset request
+  int64_t resent = 0;       // step inputs sent again (answers were missing after `resend`)
+  int64_t restarts = 0;     // episodes started again by a reset request
   std::vector<int64_t> missed_by_agent;
   std::vector<double> step_latency_us;  // observations out -> all actions in (complete steps)
   std::vector<int32_t> actions;         // with record_actions: each step's A actions, in order

@@ -110,14 +110,14 @@ std::vector<EvalInstance> InstancesForSet(const std::string& set, int num_seeds,
   // <data>/pogema-benchmark/02-mazes-lmapf.yaml).
   std::filesystem::path path = util::ResolveDataPath(set);
   if (!std::filesystem::exists(path)) {
-    const auto named = util::DataDir() / "pogema-benchmark" /
-                       (path.has_extension() ? set : set + ".yaml");
+    const auto named =
+        util::DataDir() / "pogema-benchmark" / (path.has_extension() ? set : set + ".yaml");
     if (std::filesystem::exists(named)) path = named;
   }
   if (!std::filesystem::exists(path)) {
     throw std::invalid_argument(fmt::format(
-        "--set: '{}' is neither 'bottleneck' nor a benchmark config (a file, or a name in {})",
-        set, (util::DataDir() / "pogema-benchmark").string()));
+        "--set: '{}' is neither 'bottleneck' nor a benchmark config (a file, or a name in {})", set,
+        (util::DataDir() / "pogema-benchmark").string()));
   }
   return BenchmarkInstances(path, limit, base);
 }

@@ -29,9 +29,9 @@ bool IsIntegerKey(std::string_view key) {
 constexpr std::string_view kAppliedKeys[] = {"collision_system",  "on_target",  "observation_type",
                                              "map_name",          "num_agents", "seed",
                                              "max_episode_steps", "obs_radius"};
-constexpr std::string_view kNoEffectKeys[] = {"name",        "with_animation", "use_maps",
-                                              "integration", "auto_reset",     "size",
-                                              "density",     "FREE",           "OBSTACLE"};
+constexpr std::string_view kNoEffectKeys[] = {
+    "name",    "with_animation", "use_maps", "integration", "auto_reset", "size",
+    "density", "FREE",           "OBSTACLE", "persistent"};  // false only: true is refused
 constexpr std::string_view kUnsupportedKeys[] = {
     "agents_xy", "targets_xy", "possible_agents_xy", "possible_targets_xy", "map", "MOVES"};
 
@@ -101,7 +101,7 @@ class ConfigReader {
         Fail(value, "key 'environment.persistent': only false is supported here");
       }
       if (!OneOf(key, kAppliedKeys)) {
-        if (!OneOf(key, kNoEffectKeys) && key != "persistent") {
+        if (!OneOf(key, kNoEffectKeys)) {
           notes.push_back(
               fmt::format("{}: key 'environment.{}' is not a POGEMA environment "
                           "key; ignored, as POGEMA ignores it",

@@ -25,12 +25,8 @@ DdsChunkSource::DdsChunkSource(transport::Participant& participant, ChunkExpecta
 
 transport::TrajectoryReaderStats DdsChunkSource::reader_stats() const {
   std::lock_guard lock(reader_mu_);
-  const transport::TrajectoryReaderStats now = reader_->stats();
   transport::TrajectoryReaderStats s = past_readers_;
-  s.taken += now.taken;
-  s.refused += now.refused;
-  s.missing += now.missing;
-  s.deliveries += now.deliveries;
+  s += reader_->stats();
   return s;
 }
 
@@ -41,16 +37,13 @@ int DdsChunkSource::matched_writers() const {
 
 void DdsChunkSource::Heal() {
   std::lock_guard lock(reader_mu_);
-  const transport::TrajectoryReaderStats old = reader_->stats();
-  past_readers_.taken += old.taken;
-  past_readers_.refused += old.refused;
-  past_readers_.missing += old.missing;
-  past_readers_.deliveries += old.deliveries;
+  past_readers_ += reader_->stats();
   const int64_t n = heals_.load() + 1;
-  reader_.reset();  // the old reader goes first, then its participant
+  // The old reader goes first, then its participant (if a heal made it), then the new ones.
+  reader_.reset();
+  heal_participant_.reset();
   transport::ParticipantConfig pc = *heal_config_;
   pc.name = fmt::format("{}-heal-{}", pc.name, n);
-  heal_participant_.reset();
   heal_participant_ = std::make_unique<transport::Participant>(pc);
   reader_ = std::make_unique<transport::TrajectoryReader>(*heal_participant_);
   heals_.store(n);

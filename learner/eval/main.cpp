@@ -31,7 +31,8 @@ int main(int argc, char** argv) {
   std::string csv, json, plot_dir;
   auto* ckpt = app.add_option("--checkpoint", o.checkpoint, "SRMT weights (safetensors)")
                    ->check(CLI::ExistingFile);
-  app.add_option("--policy", o.baseline, "a baseline instead: shortest-path, random, pibt or follower-planner")
+  app.add_option("--policy", o.baseline,
+                 "a baseline instead: shortest-path, random, pibt or follower-planner")
       ->check(CLI::IsMember(srmt::env::BaselinePolicyNames()))
       ->excludes(ckpt);
   app.add_option("--set", o.set, "'bottleneck' or a pogema-benchmark config yaml");

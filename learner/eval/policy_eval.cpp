@@ -41,7 +41,8 @@ env::SixMetrics EvaluateLmapfSuite(const PolicyEvalOptions& options, env::LmapfS
     if (suite.method.empty()) suite.method = options.baseline;
     return env::RunLmapfSuite(suite, env::BaselinePolicyFactory(options.baseline), {}, os);
   }
-  if (suite.method.empty()) suite.method = std::filesystem::path(options.checkpoint).stem().string();
+  if (suite.method.empty())
+    suite.method = std::filesystem::path(options.checkpoint).stem().string();
   const auto model = model::LoadCheckpoint<float>(options.checkpoint);
   const model::ModelConfig config = model.config();
   if (config.obs_size % 2 != 1) {

@@ -20,8 +20,8 @@ struct PolicyEvalOptions {
   int num_seeds = 10;
   int limit = 0;  // benchmark sets: instances per group (0: all)
   int num_threads = 2;
-  bool greedy = false;  // argmax actions instead of sampling
-  uint64_t seed = 0;    // action-sampling seed
+  bool greedy = false;       // argmax actions instead of sampling
+  uint64_t seed = 0;         // action-sampling seed
   float temperature = 1.0f;  // sampled actions from softmax(logits / temperature)
   // Checkpoints: the planner of the SRMT observation's path channel the policy was trained with
   // ("follower" for SRMT-FlwrPlan; a checkpoint does not record it).

@@ -19,6 +19,7 @@
 
 #include "common/transport/metrics_channel.hpp"
 #include "common/transport/status_channel.hpp"
+#include "learner/fleet/deaf_watch.hpp"
 
 namespace srmt::learner {
 namespace {
@@ -102,13 +103,7 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
   std::string rival_learner;
   // host:pid -> (worker id, last heartbeat), from the actors' status (fleet thread only).
   std::map<std::string, std::pair<int64_t, Clock::time_point>> heard;
-  // Deafness watch (fleet thread only): each actor's agent_steps + chunks_dropped (collected,
-  // or given up sending) by host:pid, when any grew last, and when DDS last delivered a chunk.
-  std::map<std::string, int64_t> actor_steps;
-  auto actors_progressed_at = Clock::time_point{};
-  int64_t deliveries_seen = -1;
-  auto delivered_at = Clock::now();
-  auto healed_at = Clock::now();
+  DeafWatch deaf(std::chrono::duration<double>(o.heal_deaf_after_s), Clock::now());  // fleet thread
   auto status = [&](const std::string& state, int64_t heartbeat) {
     const ChunkSourceStats s = chunks.stats();
     tr::StatusMessage st;
@@ -177,32 +172,17 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
         at = Clock::now();
         if (const auto worker = tr::Counter(*peer, "worker_id")) id = *worker;
         if (const auto steps = tr::Counter(*peer, "agent_steps")) {
-          const int64_t work = *steps + tr::Counter(*peer, "chunks_dropped").value_or(0);
-          auto [it, fresh] = actor_steps.try_emplace(key, work);
-          if (!fresh && work > it->second) actors_progressed_at = at;
-          it->second = work;
+          deaf.Heard(key, *steps + tr::Counter(*peer, "chunks_dropped").value_or(0), at);
         }
       }
       const auto now = Clock::now();
-      if (o.heal_deaf_after_s > 0) {
-        const int64_t delivered = chunks.reader_stats().deliveries;
-        if (delivered != deliveries_seen) {
-          deliveries_seen = delivered;
-          delivered_at = now;
-        }
-        const auto deaf_for = std::chrono::duration<double>(now - delivered_at).count();
-        const bool actors_collect = now - actors_progressed_at < std::chrono::seconds(3);
-        if (deaf_for > o.heal_deaf_after_s && actors_collect &&
-            std::chrono::duration<double>(now - healed_at).count() > o.heal_deaf_after_s) {
-          spdlog::warn(
-              "learner: deaf for {:.0f} s (no chunk delivered while the actors' heartbeats "
-              "say they keep collecting): replacing the trajectory reader with one on a new "
-              "participant (heal {})",
-              deaf_for, chunks.heals() + 1);
-          chunks.RequestHeal();
-          healed_at = now;
-          delivered_at = now;  // give the new reader its own full period
-        }
+      if (o.heal_deaf_after_s > 0 && deaf.DueToHeal(chunks.reader_stats().deliveries, now)) {
+        spdlog::warn(
+            "learner: deaf for {:.0f} s (no chunk delivered while the actors' heartbeats say "
+            "they keep collecting): replacing the trajectory reader with one on a new "
+            "participant (heal {})",
+            deaf.deaf_for().count(), chunks.heals() + 1);
+        chunks.RequestHeal();
       }
       if (now >= next_heartbeat) {
         status("training", heartbeat++);

@@ -30,7 +30,7 @@ struct LearnerProcessOptions {
   std::string run_dir;  // config.yaml, metrics.jsonl, final.safetensors, summary.json, fleet.json
   std::ostream* progress = nullptr;
   double progress_every_s = 5.0;
-  double metrics_every_s = 2.0;             // fleet metrics on the metrics topic
+  double metrics_every_s = 2.0;  // fleet metrics on the metrics topic
   // Before training: listen this long for another learner of the experiment on the domain
   // (both would take the same chunks and the actors would switch between them): if one is
   // heard, refuse to start. 0: do not look.
@@ -42,8 +42,9 @@ struct LearnerProcessOptions {
   // Fast DDS statistics topics to publish ("" none, "all", or a ';'-separated list; see
   // transport::ParticipantConfig::statistics).
   std::string dds_statistics;
-  // A deaf learner heals itself: when live actors' heartbeats say they keep collecting
-  // (agent_steps growing) but DDS has delivered no chunk for this long, the trajectory reader
+  // A deaf learner heals itself: when live actors' heartbeats say they keep working
+  // (DeafWatch: agent_steps or chunks_dropped grow) but DDS has delivered no chunk for this
+  // long, the trajectory reader
   // is replaced by one on a new participant (DdsChunkSource::RequestHeal), said in the log
   // and counted (reader_heals). 0: never.
   double heal_deaf_after_s = 20.0;

@@ -32,20 +32,37 @@ TEST(SrmtEpisodePolicy, EvaluatesBottleneckEpisodesDeterministically) {
   }
 }
 
-TEST(SrmtEpisodePolicy, GreedyActsOnTheArgmax) {
+// Fresh bottleneck-preset weights and the first step of an L=4 Bottleneck episode.
+struct FirstStep {
   model::ModelConfig m = model::Preset("bottleneck", model::CoreKind::kSrmt);
-  model::SrmtModel<float> model(m);
-  model.InitWeights(3);
-  const auto inst = env::BottleneckInstances({4}, 1)[0];
-  env::EnvConfig cfg = inst.config;
-  cfg.observation_type = env::ObservationType::kSrmt;
-  env::Environment env(inst.grid, cfg);
-  env::EnvBuffers buf(env.num_agents(), env.obs_radius());
-  env.Reset(buf.view());
-  SrmtEpisodePolicy policy(m, model.params(), /*greedy=*/true);
-  policy.BeginEpisode(env, 0);
-  std::vector<int32_t> actions(2);
-  policy.Act(env, buf.view(), actions);
+  model::SrmtModel<float> model{m};
+  env::EvalInstance inst = env::BottleneckInstances({4}, 1)[0];
+  env::Environment env{inst.grid, SrmtObservation(inst.config)};
+  env::EnvBuffers buf{env.num_agents(), env.obs_radius()};
+
+  FirstStep() {
+    model.InitWeights(3);
+    env.Reset(buf.view());
+  }
+  static env::EnvConfig SrmtObservation(env::EnvConfig c) {
+    c.observation_type = env::ObservationType::kSrmt;
+    return c;
+  }
+  // The policy's actions at the first step.
+  std::vector<int32_t> Actions(bool greedy, uint64_t seed = 0, float temperature = 1.0f) {
+    SrmtEpisodePolicy policy(m, model.params(), greedy, seed, temperature);
+    policy.BeginEpisode(env, 0);
+    std::vector<int32_t> actions(size_t(env.num_agents()));
+    policy.Act(env, buf.view(), actions);
+    return actions;
+  }
+};
+
+TEST(SrmtEpisodePolicy, GreedyActsOnTheArgmax) {
+  FirstStep f;
+  const model::ModelConfig& m = f.m;
+  env::EnvBuffers& buf = f.buf;
+  const std::vector<int32_t> actions = f.Actions(/*greedy=*/true);
   // The first step: no memory token, so the same rows alone give the same logits.
   std::vector<float> zeros(2 * m.hidden_size * (1 + m.history_len), 0.0f);
   std::vector<uint8_t> first(2, 1);
@@ -60,7 +77,7 @@ TEST(SrmtEpisodePolicy, GreedyActsOnTheArgmax) {
                             2,
                             group.data()};
   std::vector<float> logits(10);
-  model.Infer(b, {logits.data(), nullptr, nullptr, nullptr});
+  f.model.Infer(b, {logits.data(), nullptr, nullptr, nullptr});
   for (int a = 0; a < 2; ++a) {
     int best = 0;
     for (int n = 1; n < 5; ++n)
@@ -72,28 +89,13 @@ TEST(SrmtEpisodePolicy, GreedyActsOnTheArgmax) {
 // Sampling at a temperature: T -> 0 samples the argmax; T = 1 samples the policy as trained
 // (near-uniform logits of fresh weights: other actions too); the same seed, the same draws.
 TEST(SrmtEpisodePolicy, TemperatureSharpensSampling) {
-  model::ModelConfig m = model::Preset("bottleneck", model::CoreKind::kSrmt);
-  model::SrmtModel<float> model(m);
-  model.InitWeights(3);
-  const auto inst = env::BottleneckInstances({4}, 1)[0];
-  env::EnvConfig cfg = inst.config;
-  cfg.observation_type = env::ObservationType::kSrmt;
-  env::Environment env(inst.grid, cfg);
-  env::EnvBuffers buf(env.num_agents(), env.obs_radius());
-  env.Reset(buf.view());
-  auto first_actions = [&](bool greedy, uint64_t seed, float temperature) {
-    SrmtEpisodePolicy policy(m, model.params(), greedy, seed, temperature);
-    policy.BeginEpisode(env, 0);
-    std::vector<int32_t> actions(2);
-    policy.Act(env, buf.view(), actions);
-    return actions;
-  };
-  const std::vector<int32_t> argmax = first_actions(true, 0, 1.0f);
+  FirstStep f;
+  const std::vector<int32_t> argmax = f.Actions(true);
   int cold_matches = 0, warm_matches = 0;
   for (uint64_t seed = 0; seed < 100; ++seed) {
-    cold_matches += first_actions(false, seed, 0.01f) == argmax;
-    warm_matches += first_actions(false, seed, 1.0f) == argmax;
-    EXPECT_EQ(first_actions(false, seed, 0.7f), first_actions(false, seed, 0.7f));
+    cold_matches += f.Actions(false, seed, 0.01f) == argmax;
+    warm_matches += f.Actions(false, seed, 1.0f) == argmax;
+    EXPECT_EQ(f.Actions(false, seed, 0.7f), f.Actions(false, seed, 0.7f));
   }
   EXPECT_EQ(cold_matches, 100);
   EXPECT_LT(warm_matches, 75);

@@ -8,6 +8,7 @@
 #include "actor/dds/chunk_message.hpp"
 #include "actor/dds/episode_metrics.hpp"
 #include "learner/dds/chunk_validation.hpp"
+#include "learner/fleet/deaf_watch.hpp"
 
 namespace srmt::learner {
 namespace {
@@ -194,6 +195,40 @@ TEST(EpisodeMetricsMessage, RoundTripAndMalformedSamples) {
   EXPECT_FALSE(dds::EpisodesOf(bad).has_value());
   bad.values = {{"agent_steps_per_s", 5.0}};  // another kind of sample
   EXPECT_FALSE(dds::EpisodesOf(bad).has_value());
+}
+
+// Deaf only while actors work and nothing is delivered: a learner update (actors idle, nothing
+// delivered) is not deafness; a heal restarts the watch; heals are at least `after` apart.
+TEST(DeafWatch, HealsOnlyWhenActorsWorkAndNothingArrives) {
+  using std::chrono::seconds;
+  const auto t0 = DeafWatch::Clock::now();
+  DeafWatch w(seconds(20), t0);
+  w.Heard("h:1", 100, t0);
+  EXPECT_FALSE(w.DueToHeal(5, t0));
+  // 30 s of a long update: no delivery, and the actor's work does not grow (it waits).
+  for (int s = 1; s <= 30; ++s) {
+    w.Heard("h:1", 100, t0 + seconds(s));
+    EXPECT_FALSE(w.DueToHeal(5, t0 + seconds(s))) << s;
+  }
+  // Deliveries go on while the actor works: not deaf.
+  for (int s = 31; s <= 60; ++s) {
+    w.Heard("h:1", 100 + s, t0 + seconds(s));
+    EXPECT_FALSE(w.DueToHeal(5 + s, t0 + seconds(s))) << s;
+  }
+  // The actor works (drops count as work), nothing is delivered: deaf after 20 s, once.
+  int heals = 0, at = 0;
+  for (int s = 61; s <= 100; ++s) {
+    w.Heard("h:1", 1000 + s, t0 + seconds(s));
+    if (w.DueToHeal(65, t0 + seconds(s))) {
+      ++heals;
+      at = s;
+    }
+  }
+  EXPECT_EQ(heals, 1);
+  EXPECT_EQ(at, 81);
+  EXPECT_DOUBLE_EQ(w.deaf_for().count(), 21.0);
+  // Still deaf after the heal: the next one comes a full period later.
+  EXPECT_TRUE(w.DueToHeal(65, t0 + seconds(102)));
 }
 
 }  // namespace
