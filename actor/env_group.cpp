@@ -12,17 +12,17 @@
 
 namespace srmt::actor {
 
-EnvGroup::EnvGroup(int num_envs, std::shared_ptr<const EpisodeSource> source, uint64_t seed,
+EnvGroup::EnvGroup(int num_envs, std::shared_ptr<const env::EpisodeSource> source, uint64_t seed,
                    env::DistanceCache* cache)
     : source_(std::move(source)), cache_(cache) {
   if (num_envs < 1)
     throw std::invalid_argument(fmt::format("EnvGroup: num_envs must be >= 1, got {}", num_envs));
   if (!source_) throw std::invalid_argument("EnvGroup: no episode source");
-  for (int i = 0; i < num_envs; ++i) seed_rngs_.emplace_back(env::DeriveSeed(seed, uint64_t(i)));
+  for (int i = 0; i < num_envs; ++i) seed_rngs_.emplace_back(util::DeriveSeed(seed, uint64_t(i)));
   // The first episodes fix the sizes (later episodes are checked against them).
   for (int i = 0; i < num_envs; ++i) {
     episode_seeds_.push_back(seed_rngs_[size_t(i)].Next());
-    Episode ep = source_->Make(episode_seeds_.back());
+    env::Episode ep = source_->Make(episode_seeds_.back());
     envs_.push_back(std::make_unique<env::Environment>(std::move(ep.grid), ep.config, cache_));
   }
   num_agents_ = envs_[0]->num_agents();
@@ -35,7 +35,7 @@ EnvGroup::EnvGroup(int num_envs, std::shared_ptr<const EpisodeSource> source, ui
   truncated_.assign(ea, 0);
   active_.assign(ea, 0);
   episode_done_.assign(e, 0);
-  last_metrics_.assign(e, env::EpisodeMetrics{});
+  last_metrics_.assign(e, rollout::EpisodeMetrics{});
   episodes_.assign(e, 0);
   action_logs_.assign(e, {});
   for (int i = 0; i < num_envs; ++i) envs_[size_t(i)]->Reset(OutputOf(i));
@@ -55,7 +55,7 @@ env::StepOutput EnvGroup::OutputOf(int i) {
 void EnvGroup::StartEpisode(int i, bool write_step_fields) {
   episode_seeds_[size_t(i)] = seed_rngs_[size_t(i)].Next();
   action_logs_[size_t(i)].clear();
-  Episode ep = source_->Make(episode_seeds_[size_t(i)]);
+  env::Episode ep = source_->Make(episode_seeds_[size_t(i)]);
   auto fresh = std::make_unique<env::Environment>(std::move(ep.grid), ep.config, cache_);
   SRMT_CHECK_EQ(fresh->num_agents(), num_agents_);
   SRMT_CHECK_EQ(fresh->window(), window_);
@@ -91,7 +91,7 @@ void EnvGroup::Step(std::span<const int32_t> actions) {
 
 namespace {
 
-void PutMetrics(checkpoint::ByteWriter& out, const env::EpisodeMetrics& m) {
+void PutMetrics(checkpoint::ByteWriter& out, const rollout::EpisodeMetrics& m) {
   out.Put(m.isr);
   out.Put(m.csr);
   out.Put(m.soc);
@@ -103,8 +103,8 @@ void PutMetrics(checkpoint::ByteWriter& out, const env::EpisodeMetrics& m) {
   out.Put<uint8_t>(m.final ? 1 : 0);
 }
 
-env::EpisodeMetrics GetMetrics(checkpoint::ByteReader& in) {
-  env::EpisodeMetrics m;
+rollout::EpisodeMetrics GetMetrics(checkpoint::ByteReader& in) {
+  rollout::EpisodeMetrics m;
   m.isr = in.Get<double>();
   m.csr = in.Get<double>();
   m.soc = in.Get<int64_t>();
@@ -150,11 +150,11 @@ void EnvGroup::LoadState(checkpoint::ByteReader& in) {
         in.what(), e, a, obs, num_envs(), num_agents_, obs_per_env_));
   }
   const size_t n = size_t(e), na = size_t(a);
-  std::vector<env::Rng> seed_rngs(n);
+  std::vector<util::Rng> seed_rngs(n);
   std::vector<uint64_t> episode_seeds(n);
   std::vector<int64_t> episodes(n);
   std::vector<uint8_t> episode_done(n);
-  std::vector<env::EpisodeMetrics> last_metrics(n);
+  std::vector<rollout::EpisodeMetrics> last_metrics(n);
   std::vector<std::vector<int32_t>> action_logs(n);
   for (size_t i = 0; i < n; ++i) {
     std::array<uint64_t, 4> st;
@@ -195,7 +195,7 @@ void EnvGroup::LoadState(checkpoint::ByteReader& in) {
                       "logged): {}",
                       in.what(), i, episode_seeds[i], action_logs[i].size() / na, why));
     };
-    Episode ep = source_->Make(episode_seeds[i]);
+    env::Episode ep = source_->Make(episode_seeds[i]);
     auto env = std::make_unique<env::Environment>(std::move(ep.grid), ep.config, cache_);
     if (env->num_agents() != num_agents_ || env->window() != window_)
       throw fail("the episode has another agent count or observation window");

@@ -7,12 +7,12 @@
 #include <span>
 #include <vector>
 
-#include "actor/episodes.hpp"
 #include "common/checkpoint/byte_io.hpp"
+#include "common/util/rng.hpp"
 #include "env_server/env/environment.hpp"
+#include "env_server/env/episodes.hpp"
 #include "env_server/env/metrics.hpp"
 #include "env_server/map/distance.hpp"
-#include "env_server/map/rng.hpp"
 
 namespace srmt::actor {
 
@@ -24,7 +24,7 @@ class EnvGroup {
   // Env i draws its episode seeds from Rng(DeriveSeed(seed, i)). Every episode must have the
   // same agent count and observation window. `cache` (nullptr: the process-wide one) must
   // outlive the group.
-  EnvGroup(int num_envs, std::shared_ptr<const EpisodeSource> source, uint64_t seed,
+  EnvGroup(int num_envs, std::shared_ptr<const env::EpisodeSource> source, uint64_t seed,
            env::DistanceCache* cache = nullptr);
 
   void Reset();  // every env: a new episode
@@ -44,7 +44,7 @@ class EnvGroup {
   std::span<const uint8_t> truncated() const { return truncated_; }        // (E,A)
   std::span<const uint8_t> active() const { return active_; }              // (E,A)
   std::span<const uint8_t> episode_done() const { return episode_done_; }  // (E)
-  std::span<const env::EpisodeMetrics> last_metrics() const { return last_metrics_; }  // (E)
+  std::span<const rollout::EpisodeMetrics> last_metrics() const { return last_metrics_; }  // (E)
   std::span<const int64_t> episodes() const { return episodes_; }                      // (E)
   // The seed env i's current episode was made from, and the actions taken in it so far
   // ((steps, A), step-major).
@@ -65,18 +65,18 @@ class EnvGroup {
   env::StepOutput OutputOf(int i);
   void StartEpisode(int i, bool write_step_fields);
 
-  std::shared_ptr<const EpisodeSource> source_;
+  std::shared_ptr<const env::EpisodeSource> source_;
   env::DistanceCache* cache_;
   int num_agents_ = 0;
   int window_ = 0;
   size_t obs_per_env_ = 0;
   std::vector<std::unique_ptr<env::Environment>> envs_;   // (E)
-  std::vector<env::Rng> seed_rngs_;                       // (E)
+  std::vector<util::Rng> seed_rngs_;                      // (E)
   std::vector<float> observations_;                       // (E,A,3,m,m)
   std::vector<float> rewards_;                            // (E,A)
   std::vector<uint8_t> terminated_, truncated_, active_;  // (E,A)
   std::vector<uint8_t> episode_done_;                     // (E)
-  std::vector<env::EpisodeMetrics> last_metrics_;         // (E)
+  std::vector<rollout::EpisodeMetrics> last_metrics_;     // (E)
   std::vector<int64_t> episodes_;                         // (E)
   std::vector<uint64_t> episode_seeds_;                   // (E)
   std::vector<std::vector<int32_t>> action_logs_;         // (E)(steps*A)

@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "actor/action_sampling.hpp"
+#include "common/srmt/action_sampling.hpp"
 #include "common/util/check.hpp"
 
 namespace srmt::actor {
@@ -34,15 +34,15 @@ RolloutWorkerConfig RolloutWorkerConfigFrom(const config::Config& cfg, int num_e
 }
 
 RolloutWorker::RolloutWorker(const RolloutWorkerConfig& config, const model::ModelConfig& model,
-                             std::shared_ptr<const EpisodeSource> episodes,
+                             std::shared_ptr<const env::EpisodeSource> episodes,
                              rollout::ChunkSink* sink, rollout::WeightsSource* weights)
     : config_(config),
       model_(model),
-      envs_(config.num_envs, std::move(episodes), env::DeriveSeed(config.seed, 0)),
+      envs_(config.num_envs, std::move(episodes), util::DeriveSeed(config.seed, 0)),
       memory_(config.num_envs, envs_.num_agents(), model.hidden_size, model.history_len),
       sink_(sink),
       weights_(weights),
-      action_rng_(env::DeriveSeed(config.seed, 1)) {
+      action_rng_(util::DeriveSeed(config.seed, 1)) {
   SRMT_CHECK(sink_ != nullptr);
   SRMT_CHECK(weights_ != nullptr);
   SRMT_CHECK_GE(config.rollout, 1);
@@ -67,9 +67,9 @@ RolloutTimings RolloutWorker::timings() const {
   return timings_;
 }
 
-std::vector<env::EpisodeMetrics> RolloutWorker::DrainEpisodes() {
+std::vector<rollout::EpisodeMetrics> RolloutWorker::DrainEpisodes() {
   std::lock_guard lock(stats_mu_);
-  std::vector<env::EpisodeMetrics> out;
+  std::vector<rollout::EpisodeMetrics> out;
   out.swap(finished_);
   return out;
 }
@@ -141,7 +141,7 @@ bool RolloutWorker::CollectRollout(const std::atomic<bool>& stop) {
   const model::StepOutputs<float> out{logits_.data(), values_.data(), new_memory_.data(),
                                       encoding_.data()};
   RolloutTimings local;
-  std::vector<env::EpisodeMetrics> finished;
+  std::vector<rollout::EpisodeMetrics> finished;
   std::vector<uint8_t> active_before(size_t(E) * A);
   for (int t = 0; t < T; ++t) {
     auto t0 = Clock::now();
@@ -155,7 +155,7 @@ bool RolloutWorker::CollectRollout(const std::atomic<bool>& stop) {
       for (int a = 0; a < A; ++a) {
         const size_t r = size_t(e) * A + a, k = size_t(t) * A + a;
         const float* lg = logits_.data() + r * N;
-        const SampledAction s = SampleAction(lg, N, action_rng_);
+        const model::SampledAction s = model::SampleAction(lg, N, action_rng_);
         actions_[r] = s.action;
         c.actions[k] = s.action;
         c.log_probs[k] = s.log_prob;

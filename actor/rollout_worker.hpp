@@ -9,16 +9,16 @@
 #include <mutex>
 #include <vector>
 
-#include "actor/agent_memory.hpp"
 #include "actor/env_group.hpp"
-#include "actor/episodes.hpp"
-#include "actor/rollout/seam.hpp"
-#include "actor/rollout/trajectory.hpp"
 #include "common/checkpoint/byte_io.hpp"
 #include "common/config/config.hpp"
+#include "common/rollout/seam.hpp"
+#include "common/rollout/trajectory.hpp"
+#include "common/srmt/agent_memory.hpp"
 #include "common/srmt/model.hpp"
+#include "common/util/rng.hpp"
+#include "env_server/env/episodes.hpp"
 #include "env_server/env/metrics.hpp"
-#include "env_server/map/rng.hpp"
 
 namespace srmt::actor {
 
@@ -26,7 +26,7 @@ struct RolloutWorkerConfig {
   int worker_id = 0;
   int num_envs = 4;
   int rollout = 8;            // T: steps per chunk
-  uint64_t seed = 0;          // envs from DeriveSeed(seed, 0), actions from DeriveSeed(seed, 1)
+  uint64_t seed = 0;  // envs from util::DeriveSeed(seed, 0), actions from util::DeriveSeed(seed, 1)
   double reward_scale = 1.0;  // r := clamp(r * reward_scale, -reward_clip, reward_clip)
   double reward_clip = 1000.0;
   // Synchronous sampling (Sample Factory async_rl false): after this many rollouts on one
@@ -59,7 +59,7 @@ class RolloutWorker {
  public:
   // `sink` and `weights` must outlive the worker.
   RolloutWorker(const RolloutWorkerConfig& config, const model::ModelConfig& model,
-                std::shared_ptr<const EpisodeSource> episodes, rollout::ChunkSink* sink,
+                std::shared_ptr<const env::EpisodeSource> episodes, rollout::ChunkSink* sink,
                 rollout::WeightsSource* weights);
 
   // Collects one rollout (T steps of every env) and pushes its E chunks, env order. Picks up
@@ -72,12 +72,12 @@ class RolloutWorker {
   int64_t weights_version() const { return version_; }
   const RolloutWorkerConfig& config() const { return config_; }
   const EnvGroup& envs() const { return envs_; }
-  const AgentMemory& agent_memory() const { return memory_; }
+  const model::AgentMemory& agent_memory() const { return memory_; }
   rollout::ChunkShape chunk_shape() const;
   // Thread-safe snapshot of the timings.
   RolloutTimings timings() const;
   // Metrics of the episodes finished since the last call (thread-safe).
-  std::vector<env::EpisodeMetrics> DrainEpisodes();
+  std::vector<rollout::EpisodeMetrics> DrainEpisodes();
 
   // Checkpoints. SaveState waits until the worker is between rollouts (CollectRollout holds
   // a lock from after its weights update until its chunks are pushed and its episodes
@@ -103,10 +103,10 @@ class RolloutWorker {
   RolloutWorkerConfig config_;
   model::SrmtModel<float> model_;
   EnvGroup envs_;
-  AgentMemory memory_;
+  model::AgentMemory memory_;
   rollout::ChunkSink* sink_;
   rollout::WeightsSource* weights_;
-  env::Rng action_rng_;
+  util::Rng action_rng_;
   int64_t version_ = -1;
   int64_t rollouts_on_version_ = 0;
   int64_t sequence_ = 0;
@@ -124,7 +124,7 @@ class RolloutWorker {
 
   mutable std::mutex stats_mu_;
   RolloutTimings timings_;
-  std::vector<env::EpisodeMetrics> finished_;
+  std::vector<rollout::EpisodeMetrics> finished_;
 };
 
 }  // namespace srmt::actor

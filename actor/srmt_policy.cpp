@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "actor/action_sampling.hpp"
+#include "common/srmt/action_sampling.hpp"
 #include "common/util/check.hpp"
 
 namespace srmt::actor {
@@ -22,7 +22,8 @@ void SrmtEpisodePolicy::BeginEpisode(const env::Environment& env, uint64_t seed)
   const model::ModelConfig& m = model_.config();
   SRMT_CHECK_EQ(env.window(), m.obs_size);
   if (!memory_ || memory_->num_agents() != env.num_agents()) {
-    memory_ = std::make_unique<AgentMemory>(1, env.num_agents(), m.hidden_size, m.history_len);
+    memory_ =
+        std::make_unique<model::AgentMemory>(1, env.num_agents(), m.hidden_size, m.history_len);
     const size_t rows = size_t(env.num_agents());
     logits_.assign(rows * m.num_actions, 0.0f);
     values_.assign(rows, 0.0f);
@@ -30,7 +31,7 @@ void SrmtEpisodePolicy::BeginEpisode(const env::Environment& env, uint64_t seed)
     encoding_.assign(rows * m.hidden_size, 0.0f);
   }
   memory_->StartEpisode(0);
-  rng_.Seed(env::DeriveSeed(seed_, seed));
+  rng_.Seed(util::DeriveSeed(seed_, seed));
 }
 
 void SrmtEpisodePolicy::Act(const env::Environment& env, const env::StepOutput& obs,
@@ -47,8 +48,8 @@ void SrmtEpisodePolicy::Act(const env::Environment& env, const env::StepOutput& 
       for (int k = 0; k < m.num_actions; ++k) scaled_[size_t(k)] = lg[k] * inv_temperature_;
       lg = scaled_.data();
     }
-    actions[size_t(a)] = greedy_ ? GreedyAction(lg, m.num_actions).action
-                                 : SampleAction(lg, m.num_actions, rng_).action;
+    actions[size_t(a)] = greedy_ ? model::GreedyAction(lg, m.num_actions).action
+                                 : model::SampleAction(lg, m.num_actions, rng_).action;
   }
   memory_->Update(new_memory_, encoding_);
 }

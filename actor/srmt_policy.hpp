@@ -6,10 +6,10 @@
 #include <memory>
 #include <vector>
 
-#include "actor/agent_memory.hpp"
+#include "common/srmt/agent_memory.hpp"
 #include "common/srmt/model.hpp"
+#include "common/util/rng.hpp"
 #include "env_server/eval/evaluation.hpp"
-#include "env_server/map/rng.hpp"
 
 namespace srmt::actor {
 
@@ -31,8 +31,8 @@ class SrmtEpisodePolicy : public env::EpisodePolicy {
   uint64_t seed_;
   float inv_temperature_;
   std::vector<float> scaled_;  // one agent's logits / temperature
-  env::Rng rng_;
-  std::unique_ptr<AgentMemory> memory_;  // one env, sized per episode's agent count
+  util::Rng rng_;
+  std::unique_ptr<model::AgentMemory> memory_;  // one env, sized per episode's agent count
   std::vector<float> logits_, values_, new_memory_, encoding_;
 };
 

@@ -9,8 +9,8 @@
 #include <algorithm>
 #include <filesystem>
 
+#include "actor/eval/decentralised_eval.hpp"
 #include "common/srmt/checkpoint.hpp"
-#include "learner/eval/decentralised_eval.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"bench_decentralised: per-step latency of decentralised agents"};
@@ -36,7 +36,7 @@ int main(int argc, char** argv) {
       "agents | instance | steps | median us | p90 us | max us | first step us | missed | resent | "
       "batching\n");
   for (int n : counts) {
-    srmt::learner::DecentralisedEvalOptions d;
+    srmt::actor::DecentralisedEvalOptions d;
     d.eval.checkpoint = ckpt.string();
     d.eval.greedy = true;
     d.agent_binary = agent_binary;
@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
       fmt::print("{} agents: no instance\n", n);
       continue;
     }
-    const auto r = srmt::learner::RunDecentralisedEvaluation(d);
+    const auto r = srmt::actor::RunDecentralisedEvaluation(d);
     auto v = r.served.stats.step_latency_us;
     // Step 0 also waits for the last discovery matches (and the agents' first-step probe);
     // it is reported on its own, the figures are over the steps after it.

@@ -32,7 +32,7 @@ overrides=(--set env.bottleneck_min_length=3 --set env.bottleneck_max_length=8
 rate() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['agent_steps_per_s'])" "$1"; }
 
 echo "== in-process: srmt_train, $actors actor threads, $steps agent-steps =="
-"$build/learner/trainer/srmt_train" --config "$config" "${overrides[@]}" --actors "$actors" \
+"$build/learner/trainer/cli/srmt_train" --config "$config" "${overrides[@]}" --actors "$actors" \
   --max-env-steps "$steps" --run-dir "$out/in-process" > "$out/in-process.log" 2>&1
 tail -n 2 "$out/in-process.log"
 

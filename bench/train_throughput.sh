@@ -25,7 +25,7 @@ while [[ $# -gt 0 ]]; do
     *) echo "train_throughput.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
-train="$build_dir/learner/trainer/srmt_train"
+train="$build_dir/learner/trainer/cli/srmt_train"
 if [[ ! -x "$train" ]]; then
   cmake --preset release >/dev/null
   cmake --build "$build_dir" -j "$(nproc)" --target srmt_train

@@ -63,7 +63,7 @@ shm_files() { ls /dev/shm 2>/dev/null | grep -E '^(sem\.)?fastrtps_' | sort || t
 
 if [[ $in_process -eq 1 ]]; then
   echo "== training in one process: $config ${overrides[*]} for $steps agent-steps =="
-  "$build_dir/learner/trainer/srmt_train" --config "$config" "${overrides[@]}" \
+  "$build_dir/learner/trainer/cli/srmt_train" --config "$config" "${overrides[@]}" \
     --max-env-steps "$steps" --max-seconds "$max_seconds" --run-dir "$run_dir/train" \
     2>&1 | tee "$run_dir/train.log"
 else
@@ -155,12 +155,12 @@ else
 fi
 echo
 echo "== trained SRMT policy on the Bottleneck test lengths ($seeds seeds each) =="
-"$build_dir/learner/eval/srmt_eval" --checkpoint "$run_dir/train/final.safetensors" \
+"$build_dir/actor/eval/srmt_eval" --checkpoint "$run_dir/train/final.safetensors" \
   --set bottleneck --seeds "$seeds" --csv "$run_dir/eval.csv" --json "$run_dir/eval.json" \
   --plot "$run_dir/plots"
 echo
 echo "== shortest-path baseline on the same lengths =="
-"$build_dir/learner/eval/srmt_eval" --policy shortest-path --set bottleneck --seeds "$seeds" \
+"$build_dir/actor/eval/srmt_eval" --policy shortest-path --set bottleneck --seeds "$seeds" \
   --csv "$run_dir/baseline.csv" --json "$run_dir/baseline.json"
 echo
 echo "results in $run_dir/ (train/ holds config.yaml, metrics.jsonl, final.safetensors;" \

@@ -110,7 +110,7 @@ if [[ $summary_only -eq 0 ]]; then
     cmake --preset release >/dev/null
     cmake --build "$build_dir" -j "$(nproc)" --target srmt_train srmt_eval_cmd
   fi
-  train="$build_dir/learner/trainer/srmt_train" eval="$build_dir/learner/eval/srmt_eval"
+  train="$build_dir/learner/trainer/cli/srmt_train" eval="$build_dir/actor/eval/srmt_eval"
   [[ -x "$train" && -x "$eval" ]] || { echo "paper-runs.sh: no $train or $eval (build first, or drop --no-build)" >&2; exit 2; }
   for rcs in "${runs[@]}"; do
     IFS=: read -r reward core seed <<< "$rcs"

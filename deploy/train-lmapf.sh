@@ -18,7 +18,7 @@ fi
 # Absolute, since the stages run from the repository root.
 config=$(realpath "$1") run=$(mkdir -p "$2" && cd "$2" && pwd) bc_steps=${3:-4000000} ppo_steps=${4:-}
 build=${SRMT_BUILD_DIR:-$root/build/release}
-if [[ ! -x "$build/learner/trainer/srmt_bc" || ! -x "$build/learner/trainer/srmt_train" ]]; then
+if [[ ! -x "$build/learner/trainer/srmt_bc" || ! -x "$build/learner/trainer/cli/srmt_train" ]]; then
   SRMT_WITH_REFERENCE=0 "$root/deploy/install-deps.sh"
   cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release
   cmake --build "$build" --target srmt_bc srmt_train

@@ -5,8 +5,8 @@
 #include <cstring>
 #include <random>
 
-#include "actor/action_sampling.hpp"
 #include "common/nn/tensor.hpp"
+#include "common/srmt/action_sampling.hpp"
 #include "common/util/check.hpp"
 
 namespace srmt::actor {
@@ -103,7 +103,8 @@ SrmtAgent::SrmtAgent(const model::ModelConfig& config, const std::vector<float>&
 
 void SrmtAgent::BeginEpisode(uint64_t episode) {
   memory_.StartEpisode(0);
-  rng_.Seed(env::DeriveSeed(env::DeriveSeed(options_.seed, episode), uint64_t(options_.agent_id)));
+  rng_.Seed(
+      util::DeriveSeed(util::DeriveSeed(options_.seed, episode), uint64_t(options_.agent_id)));
 }
 
 int SrmtAgent::Act(std::span<const float> obs, std::span<const float> shared_memory,
@@ -155,8 +156,8 @@ int SrmtAgent::Act(std::span<const float> obs, std::span<const float> shared_mem
   nn::SetNumThreads(1);
   model_.Infer(b, {logits_.data(), values_.data(), new_memory_.data(), encoding_.data()});
   const float* lg = logits_.data() + pos * N;
-  const int action =
-      options_.greedy ? GreedyAction(lg, int(N)).action : SampleAction(lg, int(N), rng_).action;
+  const int action = options_.greedy ? model::GreedyAction(lg, int(N)).action
+                                     : model::SampleAction(lg, int(N), rng_).action;
   memory_.Update(std::span<const float>(new_memory_.data() + pos * H, size_t(H)),
                  std::span<const float>(encoding_.data() + pos * H, size_t(H)));
   return action;

@@ -7,9 +7,9 @@
 #include <span>
 #include <vector>
 
-#include "actor/agent_memory.hpp"
+#include "common/srmt/agent_memory.hpp"
 #include "common/srmt/model.hpp"
-#include "env_server/map/rng.hpp"
+#include "common/util/rng.hpp"
 
 namespace srmt::actor {
 
@@ -52,8 +52,8 @@ class SrmtAgent {
  private:
   model::SrmtModel<float> model_;
   SrmtAgentOptions options_;
-  AgentMemory memory_;  // this agent only: (1, 1, H, L)
-  env::Rng rng_;
+  model::AgentMemory memory_;  // this agent only: (1, 1, H, L)
+  util::Rng rng_;
   // The batch this agent's row is inferred in (rows copies of the row) and its outputs.
   std::vector<float> obs_, mem_, hist_, logits_, values_, new_memory_, encoding_;
   std::vector<uint8_t> first_;

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-#include "actor/dds/chunk_message.hpp"
+#include "common/rollout/chunk_message.hpp"
 #include "common/util/json_input.hpp"
 
 namespace srmt::dds {
@@ -27,7 +27,8 @@ bool DdsChunkSink::Push(rollout::TrajectoryChunk chunk) {
     std::lock_guard lock(mu_);
     sequence = next_sequence_[{chunk.worker_id, chunk.env_index}]++;
   }
-  const bool sent = writer_.Push(ToMessage(std::move(chunk), options_.experiment, sequence), stop_);
+  const bool sent =
+      writer_.Push(rollout::ToMessage(std::move(chunk), options_.experiment, sequence), stop_);
   return sent || !(stop_ && stop_->load());
 }
 

@@ -1,5 +1,5 @@
 // The actor side of the seam over DDS: a ChunkSink that publishes on the trajectory topic and a
-// WeightsSource that follows the weights topic (actor/rollout/seam.hpp).
+// WeightsSource that follows the weights topic (common/rollout/seam.hpp).
 #pragma once
 
 #include <atomic>
@@ -11,7 +11,7 @@
 #include <string>
 #include <utility>
 
-#include "actor/rollout/seam.hpp"
+#include "common/rollout/seam.hpp"
 #include "common/transport/participant.hpp"
 #include "common/transport/trajectory_channel.hpp"
 #include "common/transport/weights_channel.hpp"

@@ -3,7 +3,7 @@
 add_library(srmt_actor_process STATIC actor_process.cpp)
 target_include_directories(srmt_actor_process PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(srmt_actor_process PUBLIC srmt_config
-                      PRIVATE srmt_actor srmt_actor_dds srmt_transport srmt_learner
+                      PRIVATE srmt_actor srmt_actor_dds srmt_transport
                       spdlog::spdlog fmt::fmt srmt_warnings)
 add_executable(srmt_actor_cmd main.cpp)
 set_target_properties(srmt_actor_cmd PROPERTIES OUTPUT_NAME srmt_actor)

@@ -12,16 +12,16 @@
 #include <thread>
 #include <tuple>
 
-#include "actor/dds/chunk_message.hpp"
 #include "actor/dds/dds_seam.hpp"
-#include "actor/dds/episode_metrics.hpp"
-#include "actor/episodes.hpp"
 #include "actor/rollout_worker.hpp"
+#include "common/config/resolve.hpp"
+#include "common/rollout/chunk_message.hpp"
+#include "common/rollout/episode_message.hpp"
 #include "common/srmt/model.hpp"
 #include "common/transport/metrics_channel.hpp"
 #include "common/transport/status_channel.hpp"
-#include "env_server/map/rng.hpp"
-#include "learner/trainer/learner_loop.hpp"
+#include "common/util/rng.hpp"
+#include "env_server/env/episodes.hpp"
 
 namespace srmt::actor {
 namespace {
@@ -55,13 +55,12 @@ struct LearnerWatch {
 ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
   const config::Config& cfg = o.config;
   config::Validate(cfg);
-  const model::ModelConfig model_cfg = learner::ModelConfigFrom(cfg);
+  const model::ModelConfig model_cfg = config::ModelConfigFrom(cfg);
   const std::string experiment = o.experiment.empty() ? cfg.experiment.name : o.experiment;
   const int num_envs = o.num_envs > 0 ? o.num_envs : int(cfg.sampling.num_envs_per_worker);
   const int num_actors = o.num_actors > 0 ? o.num_actors : int(cfg.sampling.num_workers);
-  const int T = int(cfg.sampling.rollout);
   const int64_t num_params = int64_t(model::SrmtModel<float>(model_cfg).params().size());
-  std::shared_ptr<const EpisodeSource> episodes = EpisodeSourceFrom(cfg.env);
+  std::shared_ptr<const env::EpisodeSource> episodes = env::EpisodeSourceFrom(cfg.env);
 
   // Synchronous sampling as srmt_train: the fleet's actors together collect one batch per
   // version (the weights source stops waiting when the others fall silent).
@@ -76,17 +75,11 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
   tr::Participant participant(pc);
   LearnerWatch watch;
   // Small chunks (the Bottleneck model's are 17 KB) need more of them in flight.
-  const rollout::ChunkShape shape{T,
-                                  int32_t(cfg.env.num_agents),
-                                  model_cfg.obs_channels,
-                                  model_cfg.obs_size,
-                                  model_cfg.hidden_size,
-                                  model_cfg.history_len,
-                                  model_cfg.num_actions};
+  const rollout::ChunkShape shape = config::ChunkShapeFrom(cfg, model_cfg);
   dds::DdsChunkSinkOptions sink_options;
   sink_options.experiment = experiment;
   sink_options.push_bound = std::chrono::milliseconds(int64_t(o.push_bound_s * 1000));
-  if (dds::ChunkBytes(shape) <= dds::kSmallChunkBytes) {
+  if (rollout::ChunkBytes(shape) <= dds::kSmallChunkBytes) {
     sink_options.profile = dds::kTrajectoryWriterSmallProfile;
   }
   dds::DdsChunkSink sink(participant, sink_options, &watch.session_stop);
@@ -237,8 +230,7 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
           participant,
           {experiment, num_params, std::chrono::milliseconds(int64_t(o.sync_patience_s * 1000)),
            model_cfg.ToJson()});
-      wc.seed = env::DeriveSeed(uint64_t(cfg.experiment.seed),
-                                uint64_t(1000 + o.worker_id + 100003 * result.sessions));
+      wc.seed = config::WorkerSeed(cfg, o.worker_id, result.sessions);
       RolloutWorker worker(wc, model_cfg, episodes, &sink, &weights);
       ++result.sessions;
       bool first = true;
@@ -256,12 +248,12 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
           o.progress->flush();
         }
         first = false;
-        const std::vector<env::EpisodeMetrics> done = worker.DrainEpisodes();
+        const std::vector<rollout::EpisodeMetrics> done = worker.DrainEpisodes();
         result.episodes += int64_t(done.size());
         RolloutTimings now_total = total;
         add(now_total, worker.timings());
         agent_steps.store(now_total.agent_steps);
-        if (!done.empty()) publish(dds::EpisodesMessage(me, now_total.agent_steps, done));
+        if (!done.empty()) publish(rollout::EpisodesMessage(me, now_total.agent_steps, done));
         if (Clock::now() >= next_metrics || Clock::now() >= next_progress) {
           const bool line = Clock::now() >= next_progress;
           report(now_total, line);
@@ -275,7 +267,7 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
           watch.End("time budget");
         }
       }
-      const std::vector<env::EpisodeMetrics> rest = worker.DrainEpisodes();
+      const std::vector<rollout::EpisodeMetrics> rest = worker.DrainEpisodes();
       result.episodes += int64_t(rest.size());
       add(total, worker.timings());
       steps_before = total.agent_steps;

@@ -6,26 +6,23 @@
 #include <regex>
 
 #include "common/config/fields.hpp"
+#include "common/srmt/config.hpp"
 
 namespace srmt::config {
 
-void ApplyModelPreset(ModelConfig& model, const std::string& preset) {
-  if (preset == "bottleneck") {
-    model.num_filters = 8;
-    model.num_res_blocks = 1;
-    model.hidden_size = 16;
-    model.num_heads = 4;
-  } else if (preset == "lifelong") {
-    model.num_filters = 64;
-    model.num_res_blocks = 8;
-    model.hidden_size = 512;
-    model.num_heads = 8;
-  } else {
+void ApplyModelPreset(ModelConfig& section, const std::string& preset) {
+  const std::optional<model::ModelConfig> found = model::FindPreset(preset);
+  if (!found) {
     throw ConfigError(
-        fmt::format("model.preset: must be one of bottleneck, lifelong, got '{}'", preset));
+        fmt::format("model.preset: must be one of {}, got '{}'", model::PresetNames(), preset));
   }
-  model.history_len = 8;
-  model.preset = preset;
+  const model::ModelConfig& sizes = *found;
+  section.num_filters = sizes.num_filters;
+  section.num_res_blocks = sizes.num_res_blocks;
+  section.hidden_size = sizes.hidden_size;
+  section.num_heads = sizes.num_heads;
+  section.history_len = sizes.history_len;
+  section.preset = preset;
 }
 
 namespace {

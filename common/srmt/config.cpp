@@ -133,25 +133,45 @@ ModelConfig ModelConfig::FromJson(const std::string& text) {
   return c;
 }
 
-ModelConfig Preset(const std::string& name, CoreKind core) {
-  ModelConfig c;
-  c.core = core;
-  if (name == "bottleneck") {
-    c.obs_size = 5;
-    c.num_filters = 8;
-    c.num_res_blocks = 1;
-    c.hidden_size = 16;
-    c.num_heads = 4;
-  } else if (name == "lifelong") {
-    c.obs_size = 11;
-    c.num_filters = 64;
-    c.num_res_blocks = 8;
-    c.hidden_size = 512;
-    c.num_heads = 8;
-  } else {
-    SRMT_CHECK(false, "preset: unknown preset '{}' (bottleneck, lifelong)", name);
+namespace {
+
+// The presets, the one table of them (config::ApplyModelPreset reads it too).
+struct PresetSizes {
+  const char* name;
+  int obs_size, num_filters, num_res_blocks, hidden_size, num_heads;
+};
+constexpr PresetSizes kPresets[] = {
+    {"bottleneck", 5, 8, 1, 16, 4},
+    {"lifelong", 11, 64, 8, 512, 8},
+};
+
+}  // namespace
+
+std::string PresetNames() {
+  std::string names;
+  for (const PresetSizes& p : kPresets) names += (names.empty() ? "" : ", ") + std::string(p.name);
+  return names;
+}
+
+std::optional<ModelConfig> FindPreset(const std::string& name, CoreKind core) {
+  for (const PresetSizes& p : kPresets) {
+    if (name != p.name) continue;
+    ModelConfig c;
+    c.core = core;
+    c.obs_size = p.obs_size;
+    c.num_filters = p.num_filters;
+    c.num_res_blocks = p.num_res_blocks;
+    c.hidden_size = p.hidden_size;
+    c.num_heads = p.num_heads;
+    return c;
   }
-  return c;
+  return std::nullopt;
+}
+
+ModelConfig Preset(const std::string& name, CoreKind core) {
+  std::optional<ModelConfig> c = FindPreset(name, core);
+  SRMT_CHECK(c.has_value(), "preset: unknown preset '{}' ({})", name, PresetNames());
+  return *c;
 }
 
 }  // namespace srmt::model

@@ -1,6 +1,7 @@
 // SRMT model configuration: core kind, sizes, presets, JSON (safetensors metadata) round trip.
 #pragma once
 
+#include <optional>
 #include <string>
 
 namespace srmt::model {
@@ -37,7 +38,12 @@ struct ModelConfig {
   static ModelConfig FromJson(const std::string& json);
 };
 
-// "bottleneck" (F=8, k=1, H=16, 4 heads, 5x5) or "lifelong" (F=64, k=8, H=512, 8 heads, 11x11).
+// "bottleneck" (F=8, k=1, H=16, 4 heads, 5x5) or "lifelong" (F=64, k=8, H=512, 8 heads, 11x11);
+// throws CheckError naming an unknown preset.
 ModelConfig Preset(const std::string& name, CoreKind core = CoreKind::kSrmt);
+// The preset `name`, or nullopt when there is none.
+std::optional<ModelConfig> FindPreset(const std::string& name, CoreKind core = CoreKind::kSrmt);
+// "bottleneck, lifelong".
+std::string PresetNames();
 
 }  // namespace srmt::model

@@ -75,7 +75,7 @@ void Replay(const Scenario& scenario, const ReplayOptions& options, std::ostream
     out << StateLine(++t, env, buffers, options.observations).dump() << '\n';
   }
   if (options.metrics) {
-    const EpisodeMetrics& m = env.metrics();
+    const rollout::EpisodeMetrics& m = env.metrics();
     json metrics = {{"final", m.final},
                     {"steps", m.steps},
                     {"ISR", m.isr},

@@ -66,7 +66,7 @@ ServedEvaluation ServeEvaluation(transport::EnvServerChannels& channels,
                       n, e, wait_agents.count()));
     }
   }
-  EvalOptions eval;  // srmt_eval's defaults (learner::EvaluateSrmt), one thread per environment
+  EvalOptions eval;  // srmt_eval's defaults (actor::EvaluateSrmt), one thread per environment
   eval.num_threads = 1;
   std::vector<std::vector<EpisodeResult>> served(static_cast<size_t>(E));
   std::vector<std::exception_ptr> errors(static_cast<size_t>(E));
@@ -172,7 +172,7 @@ std::vector<std::string> RenderServedEpisodes(const std::vector<EvalInstance>& i
     const Replayed r = ReplayEpisode(inst.grid, inst.config, ep.seed,
                                      std::span<const int32_t>(actions.data() + cursor[e], n));
     cursor[e] += n;
-    const EpisodeMetrics& m = r.metrics;
+    const rollout::EpisodeMetrics& m = r.metrics;
     if (m.soc != ep.metrics.soc || m.steps != ep.metrics.steps || m.isr != ep.metrics.isr) {
       throw std::runtime_error(fmt::format(
           "render: episode {} replayed to SoC {} in {} steps, served SoC {} in {} steps", i, m.soc,
@@ -206,7 +206,7 @@ transport::ServerReplyMessage AnswerQuery(ServingLog& log,
     j["episodes"] = nlohmann::json::array();
     for (size_t i = 0; i < episodes.size(); ++i) {
       const auto& e = episodes[i];
-      const EpisodeMetrics m = ReplayEpisode(e.grid, e.config, e.seed, e.actions).metrics;
+      const rollout::EpisodeMetrics m = ReplayEpisode(e.grid, e.config, e.seed, e.actions).metrics;
       j["episodes"].push_back({{"index", i},
                                {"env_id", e.env_id},
                                {"episode", e.episode},

@@ -60,7 +60,7 @@ std::vector<std::string> RenderServedEpisodes(const std::vector<EvalInstance>& i
 // for rendering and the metrics (final when the actions finished the episode).
 struct Replayed {
   EpisodeRecord record;
-  EpisodeMetrics metrics;
+  rollout::EpisodeMetrics metrics;
 };
 Replayed ReplayEpisode(const Grid& grid, const EnvConfig& config, uint64_t seed,
                        std::span<const int32_t> actions);

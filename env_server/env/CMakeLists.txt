@@ -11,7 +11,8 @@ add_library(srmt_env_core STATIC
   policies.cpp
   pibt.cpp
   follower_planner.cpp
+  episodes.cpp
 )
 target_include_directories(srmt_env_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(srmt_env_core PUBLIC srmt_map srmt_util fmt::fmt Threads::Threads
+target_link_libraries(srmt_env_core PUBLIC srmt_map srmt_rollout srmt_config srmt_util fmt::fmt Threads::Threads
   PRIVATE srmt_warnings)

@@ -28,7 +28,7 @@ EnvPool::EnvPool(PoolConfig pool, std::vector<Grid> grids, EnvConfig env, Distan
   num_agents_ = envs_[0]->num_agents();
   window_ = envs_[0]->window();
   obs_per_env_ = size_t(num_agents_) * envs_[0]->obs_floats_per_agent();
-  for (size_t i = 0; i < e; ++i) seed_rngs_.emplace_back(DeriveSeed(config_.seed, i));
+  for (size_t i = 0; i < e; ++i) seed_rngs_.emplace_back(util::DeriveSeed(config_.seed, i));
   const size_t ea = e * size_t(num_agents_);
   observations_.assign(e * obs_per_env_, 0.0f);
   rewards_.assign(ea, 0.0f);
@@ -36,7 +36,7 @@ EnvPool::EnvPool(PoolConfig pool, std::vector<Grid> grids, EnvConfig env, Distan
   truncated_.assign(ea, 0);
   active_.assign(ea, 0);
   episode_done_.assign(e, 0);
-  last_metrics_.assign(e, EpisodeMetrics{});
+  last_metrics_.assign(e, rollout::EpisodeMetrics{});
   episodes_.assign(e, 0);
   if (config_.num_threads > 1) {
     for (int t = 0; t < config_.num_threads; ++t) workers_.emplace_back([this] { WorkerLoop(); });

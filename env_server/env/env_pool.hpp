@@ -22,7 +22,7 @@ namespace srmt::env {
 struct PoolConfig {
   int num_envs = 1;
   int num_threads = 1;  // <= 1: stepped in the calling thread
-  uint64_t seed = 0;    // env i draws its episode seeds from Rng(DeriveSeed(seed, i))
+  uint64_t seed = 0;    // env i draws its episode seeds from util::Rng(util::DeriveSeed(seed, i))
   // On the step an episode ends, keep that step's rewards, terminated and truncated flags, record
   // its metrics and reset the env at once (Sample Factory's auto-reset): observations and active
   // flags then describe the new episode's first state.
@@ -54,7 +54,7 @@ class EnvPool {
   // (E) 1 when the env's episode ended on the last Step (and, with auto_reset, was restarted).
   std::span<const uint8_t> episode_done() const { return episode_done_; }
   // Metrics of each env's last finished episode (final == false until one has finished).
-  std::span<const EpisodeMetrics> last_metrics() const { return last_metrics_; }
+  std::span<const rollout::EpisodeMetrics> last_metrics() const { return last_metrics_; }
   // Episodes finished so far per env.
   std::span<const int64_t> episodes() const { return episodes_; }
 
@@ -71,11 +71,11 @@ class EnvPool {
   int window_ = 0;
   size_t obs_per_env_ = 0;
   std::vector<std::unique_ptr<Environment>> envs_;
-  std::vector<Rng> seed_rngs_;  // (E)
+  std::vector<util::Rng> seed_rngs_;  // (E)
   std::vector<float> observations_;
   std::vector<float> rewards_;
   std::vector<uint8_t> terminated_, truncated_, active_, episode_done_;
-  std::vector<EpisodeMetrics> last_metrics_;
+  std::vector<rollout::EpisodeMetrics> last_metrics_;
   std::vector<int64_t> episodes_;
 
   // Batch hand-off: the caller publishes a generation; workers claim envs from next_env_ and the

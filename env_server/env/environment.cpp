@@ -95,7 +95,7 @@ Environment::Environment(Grid grid, EnvConfig config, DistanceCache* cache)
   targets_.assign(n, -1);
   active_.assign(n, 0);
   goal_index_.assign(n, 0);
-  goal_rngs_.assign(n, Rng(0));
+  goal_rngs_.assign(n, util::Rng(0));
   fields_.assign(n, nullptr);
   prev_positions_.assign(n, 0);
   on_goal_.assign(n, 0);
@@ -191,7 +191,7 @@ void Environment::PlaceAgents() {
     occupancy_[size_t(positions_[i])] = 1.0f;
     active_[i] = 1;
     goal_index_[i] = 0;
-    goal_rngs_[i].Seed(DeriveSeed(episode_seed_, i));
+    goal_rngs_[i].Seed(util::DeriveSeed(episode_seed_, i));
     targets_[i] = -1;
     SetTarget(int(i), goal_sequences_[i][0]);
   }

@@ -8,6 +8,7 @@
 #include <span>
 #include <vector>
 
+#include "common/util/rng.hpp"
 #include "env_server/env/collision.hpp"
 #include "env_server/env/env_config.hpp"
 #include "env_server/env/follower_planner.hpp"
@@ -16,7 +17,6 @@
 #include "env_server/map/components.hpp"
 #include "env_server/map/distance.hpp"
 #include "env_server/map/grid.hpp"
-#include "env_server/map/rng.hpp"
 
 namespace srmt::env {
 
@@ -83,7 +83,7 @@ class Environment {
   // SRMT-FlwrPlan: agent's Follower planner (path_planner follower only).
   const FollowerPlanner& follower_planner(int agent) const { return planners_[agent]; }
   // Episode metrics; final once done().
-  const EpisodeMetrics& metrics() const { return metrics_.result(); }
+  const rollout::EpisodeMetrics& metrics() const { return metrics_.result(); }
 
  private:
   void PlaceAgents();
@@ -112,7 +112,7 @@ class Environment {
   std::vector<int32_t> targets_;     // (A) padded cell indices
   std::vector<uint8_t> active_;      // (A)
   std::vector<int32_t> goal_index_;  // (A) position in the agent's goal sequence
-  std::vector<Rng> goal_rngs_;       // (A) lifelong goal sampling, seeded from (seed, agent)
+  std::vector<util::Rng> goal_rngs_;  // (A) lifelong goal sampling, seeded from (seed, agent)
   std::vector<std::shared_ptr<const DistanceField>> fields_;  // (A) null until needed
   std::vector<int32_t> prev_positions_;                       // (A)
   std::vector<uint8_t> on_goal_;                              // (A) this step's POGEMA was_on_goal

@@ -171,7 +171,7 @@ FollowerPlannerPolicy::FollowerPlannerPolicy(uint64_t seed, FollowerPlannerOptio
     : options_(options), rng_(seed) {}
 
 void FollowerPlannerPolicy::Reset(uint64_t seed) {
-  rng_.Seed(DeriveSeed(seed, 0x666c7772));  // "flwr"
+  rng_.Seed(util::DeriveSeed(seed, 0x666c7772));  // "flwr"
   planners_ = {};
 }
 

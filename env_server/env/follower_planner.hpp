@@ -8,11 +8,11 @@
 #include <span>
 #include <vector>
 
+#include "common/util/rng.hpp"
 #include "env_server/env/env_config.hpp"
 #include "env_server/env/policies.hpp"
 #include "env_server/map/grid.hpp"
 #include "env_server/map/penalty_map.hpp"
-#include "env_server/map/rng.hpp"
 
 namespace srmt::env {
 
@@ -92,7 +92,7 @@ class FollowerPlannerPolicy : public Policy {
 
  private:
   FollowerPlannerOptions options_;
-  Rng rng_;
+  util::Rng rng_;
   FollowerPlannerSet planners_;
 };
 

@@ -14,7 +14,7 @@ void MetricsTracker::Reset(OnTarget on_target, int num_agents, int max_episode_s
   solve_time_.assign(size_t(num_agents), -1);
   last_on_goal_.assign(size_t(num_agents), 0);
   solved_ = 0;
-  result_ = EpisodeMetrics{};
+  result_ = rollout::EpisodeMetrics{};
 }
 
 void MetricsTracker::Record(std::span<const uint8_t> on_goal, bool finished) {

@@ -13,7 +13,7 @@ PibtPolicy::PibtPolicy(uint64_t seed, DistanceCache* cache)
     : cache_(cache != nullptr ? cache : &DistanceCache::Global()), rng_(seed) {}
 
 void PibtPolicy::Reset(uint64_t seed) {
-  rng_.Seed(DeriveSeed(seed, 0x70696274));  // "pibt"
+  rng_.Seed(util::DeriveSeed(seed, 0x70696274));  // "pibt"
   priority_.clear();
   last_target_.clear();
   fields_.clear();

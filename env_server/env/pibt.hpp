@@ -7,10 +7,10 @@
 #include <span>
 #include <vector>
 
+#include "common/util/rng.hpp"
 #include "env_server/env/env_config.hpp"
 #include "env_server/env/policies.hpp"
 #include "env_server/map/distance.hpp"
-#include "env_server/map/rng.hpp"
 
 namespace srmt::env {
 
@@ -38,7 +38,7 @@ class PibtPolicy : public Policy {
   bool MayEnter(int agent, int occupant) const;
 
   DistanceCache* cache_;
-  Rng rng_;
+  util::Rng rng_;
   // Per episode
   std::vector<double> priority_;                              // (A)
   std::vector<Pos> last_target_;                              // (A)

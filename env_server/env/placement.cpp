@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <utility>
 
-#include "env_server/map/rng.hpp"
+#include "common/util/rng.hpp"
 
 namespace srmt::env {
 
@@ -20,7 +20,7 @@ Placement GeneratePlacement(const Grid& grid, const Components& components, int 
   for (int v = 0; v < grid.size(); ++v) {
     if (components.labels()[size_t(v)] != kNoComponent) order.push_back(v);
   }
-  Rng rng(seed);
+  util::Rng rng(seed);
   for (size_t i = order.size(); i > 1; --i) {
     std::swap(order[i - 1], order[rng.Below(i)]);
   }

@@ -8,10 +8,10 @@
 #include <string_view>
 #include <vector>
 
+#include "common/util/rng.hpp"
 #include "env_server/env/env_config.hpp"
 #include "env_server/map/distance.hpp"
 #include "env_server/map/grid.hpp"
-#include "env_server/map/rng.hpp"
 
 namespace srmt::env {
 
@@ -68,7 +68,7 @@ class RandomPolicy : public Policy {
   void Act(const PolicyInput& in, std::span<int32_t> actions) override;
 
  private:
-  Rng rng_;
+  util::Rng rng_;
 };
 
 // The baselines by name, for command lines: "shortest-path", "random", "pibt",

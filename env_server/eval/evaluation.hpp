@@ -71,7 +71,7 @@ struct WrapperMetrics {
 struct EpisodeResult {
   size_t instance = 0;  // index into the instance list
   uint64_t seed = 0;
-  EpisodeMetrics metrics;
+  rollout::EpisodeMetrics metrics;
   WrapperMetrics wrapper;
 };
 

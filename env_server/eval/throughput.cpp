@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <chrono>
 
+#include "common/util/rng.hpp"
 #include "env_server/env/env_pool.hpp"
-#include "env_server/map/rng.hpp"
 
 namespace srmt::env {
 
@@ -20,7 +20,7 @@ ThroughputResult MeasureThroughput(const Grid& grid, const EnvConfig& config,
   const size_t per_step = size_t(pool.num_envs()) * size_t(pool.num_agents());
   constexpr size_t kRing = 64;
   std::vector<int32_t> actions(per_step * kRing);
-  Rng rng(DeriveSeed(options.seed, 0xBE7C));
+  util::Rng rng(util::DeriveSeed(options.seed, 0xBE7C));
   for (auto& a : actions) a = int32_t(rng.Below(kNumActions));
 
   using Clock = std::chrono::steady_clock;

@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "env_server/map/rng.hpp"
+#include "common/util/rng.hpp"
 
 namespace srmt::env {
 
@@ -30,7 +30,7 @@ BottleneckTask GenerateBottleneck(int corridor_length, uint64_t seed) {
   task.corridor_length = corridor_length;
   task.grid = BottleneckGrid(corridor_length);
   task.max_episode_steps = 2 * corridor_length + 100;
-  Rng rng(seed);
+  util::Rng rng(seed);
   const int lower = kBottleneckRoomRows + corridor_length;
   auto cell_in = [&](int first_row) {
     const int r = first_row + int(rng.Below(kBottleneckRoomRows));

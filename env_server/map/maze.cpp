@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "env_server/map/rng.hpp"
+#include "common/util/rng.hpp"
 
 namespace srmt::env {
 
@@ -16,7 +16,7 @@ Grid GenerateMaze(const MazeSettings& s, uint64_t seed) {
         fmt::format("maze needs positive width and height and wall_components >= 0, got {}x{}, {}",
                     s.width, s.height, s.wall_components));
   }
-  Rng rng(seed);
+  util::Rng rng(seed);
   const int rows = (s.height / 2) * 2 + 3;
   const int cols = (s.width / 2) * 2 + 3;
   std::vector<uint8_t> g(size_t(rows) * cols, 0);
@@ -90,7 +90,7 @@ Grid GenerateMaze(const MazeSettings& s, uint64_t seed) {
 }
 
 MazeSettings MazeRangeSettings::Sample(uint64_t seed) const {
-  Rng rng(seed);
+  util::Rng rng(seed);
   MazeSettings s;
   s.width = int(rng.Between(width_min, width_max));
   s.height = int(rng.Between(height_min, height_max));

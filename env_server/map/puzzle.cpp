@@ -6,8 +6,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "common/util/rng.hpp"
 #include "env_server/map/components.hpp"
-#include "env_server/map/rng.hpp"
 
 namespace srmt::env {
 
@@ -36,7 +36,7 @@ Grid GeneratePuzzle(const PuzzleSettings& s, uint64_t seed) {
         "max_free, got size {}, density [{}, {}], free [{}, {}]",
         s.size, s.density_min, s.density_max, s.min_free, s.max_free));
   }
-  Rng rng(seed);
+  util::Rng rng(seed);
   for (int attempt = 0; attempt < 100000; ++attempt) {
     const double density = rng.Uniform(s.density_min, s.density_max);
     std::vector<uint8_t> obstacles(size_t(s.size) * s.size);

@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "env_server/map/rng.hpp"
+#include "common/util/rng.hpp"
 
 namespace srmt::env {
 namespace {
@@ -27,7 +27,7 @@ void CheckShape(int rows, int cols, double density) {
 
 Grid GenerateRandomGrid(int rows, int cols, double density, uint64_t seed) {
   CheckShape(rows, cols, density);
-  Rng rng(seed);
+  util::Rng rng(seed);
   std::vector<uint8_t> obstacles(size_t(rows) * cols);
   for (uint8_t& cell : obstacles) cell = rng.Bernoulli(density) ? 1 : 0;
   return Grid(rows, cols, std::move(obstacles));
@@ -35,7 +35,7 @@ Grid GenerateRandomGrid(int rows, int cols, double density, uint64_t seed) {
 
 Grid GenerateRandomMap(const RandomMapSettings& s, uint64_t seed) {
   CheckShape(s.height, s.width, s.obstacle_density);
-  Rng rng(seed);
+  util::Rng rng(seed);
   const size_t total = size_t(s.width) * s.height;
   const size_t count = size_t(double(total) * s.obstacle_density);
   // A partial Fisher-Yates shuffle draws `count` distinct cells uniformly, like the toolbox's
@@ -52,7 +52,7 @@ Grid GenerateRandomMap(const RandomMapSettings& s, uint64_t seed) {
 }
 
 RandomMapSettings RandomMapRangeSettings::Sample(uint64_t seed) const {
-  Rng rng(seed);
+  util::Rng rng(seed);
   RandomMapSettings s;
   s.width = int(rng.Between(width_min, width_max));
   s.height = int(rng.Between(height_min, height_max));

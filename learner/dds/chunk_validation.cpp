@@ -10,18 +10,13 @@
 #include <string_view>
 #include <vector>
 
-#include "actor/dds/chunk_message.hpp"
+#include "common/rollout/chunk_message.hpp"
 #include "learner/core/value_ranges.hpp"
 
 namespace srmt::learner {
 namespace {
 
 ChunkVerdict Fault(ChunkFault f, std::string detail) { return {f, std::move(detail)}; }
-
-template <class T>
-bool SizeIs(const std::vector<T>& v, int64_t n) {
-  return int64_t(v.size()) == n;
-}
 
 // Index of the first non-finite element, or -1.
 int64_t FirstNonFinite(std::span<const float> v) {
@@ -68,7 +63,7 @@ ChunkVerdict ValidateChunk(const transport::TrajectoryMessage& c, const ChunkExp
     return Fault(ChunkFault::kExperiment,
                  fmt::format("experiment '{}', expected '{}'", c.experiment, x.experiment));
   }
-  if (c.worker_id < 0 || c.env_id < 0 || c.env_id >= dds::kMaxEnvsPerWorker ||
+  if (c.worker_id < 0 || c.env_id < 0 || c.env_id >= rollout::kMaxEnvsPerWorker ||
       c.sequence_number < 0 || c.sequence_number > (int64_t(1) << 40) || c.weights_version < 0) {
     return Fault(ChunkFault::kHeader,
                  fmt::format("worker {} env {} sequence {} weights version {}", c.worker_id,
@@ -88,75 +83,60 @@ ChunkVerdict ValidateChunk(const transport::TrajectoryMessage& c, const ChunkExp
                              s.num_agents, s.num_actions));
   }
   // From here on the header is the expectation's, so sizes are small products of sane numbers.
-  const int64_t T = s.rollout, A = s.num_agents, H = s.hidden_size;
-  const int64_t in = (T + 1) * A, out = T * A;
-  struct Size {
-    const char* name;
-    int64_t actual, expected;
-  };
-  const Size sizes[] = {
-      {"observations", int64_t(c.observations.size()), in * s.obs_floats()},
-      {"memory", int64_t(c.memory.size()), in * H},
-      {"history", int64_t(c.history.size()), in * s.history_len * H},
-      {"shared_memory", int64_t(c.shared_memory.size()), in * H},
-      {"first_step", int64_t(c.first_step.size()), in},
-      {"actions", int64_t(c.actions.size()), out},
-      {"log_probs", int64_t(c.log_probs.size()), out},
-      {"logits", int64_t(c.logits.size()), out * s.num_actions},
-      {"values", int64_t(c.values.size()), out},
-      {"rewards", int64_t(c.rewards.size()), out},
-      {"dones", int64_t(c.dones.size()), out},
-      {"time_outs", int64_t(c.time_outs.size()), out},
-      {"valids", int64_t(c.valids.size()), out},
-  };
-  for (const Size& z : sizes) {
-    if (z.actual != z.expected) {
-      return Fault(ChunkFault::kSize,
-                   fmt::format("{} has {} elements, expected {}", z.name, z.actual, z.expected));
+  ChunkVerdict size_fault;
+  rollout::ForEachMessageArray(c, [&](const rollout::ChunkArray& a, const auto& v) {
+    if (size_fault.ok() && int64_t(v.size()) != a.elements(s)) {
+      size_fault = Fault(ChunkFault::kSize, fmt::format("{} has {} elements, expected {}",
+                                                        a.message_name, v.size(), a.elements(s)));
     }
-  }
-  const std::pair<const char*, const std::vector<uint8_t>*> flags[] = {
-      {"first_step", &c.first_step},
-      {"dones", &c.dones},
-      {"time_outs", &c.time_outs},
-      {"valids", &c.valids}};
-  for (const auto& [name, v] : flags) {
-    for (size_t i = 0; i < v->size(); ++i) {
-      if ((*v)[i] > 1) {
-        return Fault(ChunkFault::kFlag, fmt::format("{}[{}] = {}", name, i, int((*v)[i])));
+  });
+  if (!size_fault.ok()) return size_fault;
+  // Every byte array of the layout is a 0/1 flag, every float array must be finite.
+  ChunkVerdict flag_fault;
+  rollout::ForEachMessageArray(c, [&](const rollout::ChunkArray& a, const auto& v) {
+    if constexpr (std::is_same_v<typename std::decay_t<decltype(v)>::value_type, uint8_t>) {
+      for (size_t i = 0; i < v.size() && flag_fault.ok(); ++i) {
+        if (v[i] > 1) {
+          flag_fault =
+              Fault(ChunkFault::kFlag, fmt::format("{}[{}] = {}", a.message_name, i, int(v[i])));
+        }
       }
     }
-  }
+  });
+  if (!flag_fault.ok()) return flag_fault;
   for (size_t i = 0; i < c.actions.size(); ++i) {
     if (c.actions[i] < 0 || c.actions[i] >= s.num_actions) {
       return Fault(ChunkFault::kAction, fmt::format("actions[{}] = {}, expected 0..{}", i,
                                                     c.actions[i], s.num_actions - 1));
     }
   }
-  const std::pair<const char*, const std::vector<float>*> floats[] = {
-      {"observations", &c.observations},
-      {"memory", &c.memory},
-      {"history", &c.history},
-      {"shared_memory", &c.shared_memory},
-      {"log_probs", &c.log_probs},
-      {"logits", &c.logits},
-      {"values", &c.values},
-      {"rewards", &c.rewards}};
-  for (const auto& [name, v] : floats) {
-    const int64_t i = FirstNonFinite(*v);
-    if (i >= 0) {
-      return Fault(ChunkFault::kNonFinite, fmt::format("{}[{}] = {}", name, i, (*v)[size_t(i)]));
+  ChunkVerdict float_fault;
+  rollout::ForEachMessageArray(c, [&](const rollout::ChunkArray& a, const auto& v) {
+    if constexpr (std::is_same_v<typename std::decay_t<decltype(v)>::value_type, float>) {
+      const int64_t i = float_fault.ok() ? FirstNonFinite(v) : -1;
+      if (i >= 0) {
+        float_fault = Fault(ChunkFault::kNonFinite,
+                            fmt::format("{}[{}] = {}", a.message_name, i, v[size_t(i)]));
+      }
     }
-  }
+  });
+  if (!float_fault.ok()) return float_fault;
   // log pi(a) <= 0; a little slack for rounding in the actor's log-softmax.
   for (size_t i = 0; i < c.log_probs.size(); ++i) {
     if (c.log_probs[i] > 1e-4f) {
       return Fault(ChunkFault::kLogProb, fmt::format("log_probs[{}] = {}", i, c.log_probs[i]));
     }
   }
-  for (const auto& [name, v] : floats) {
-    if (auto bad = OutOfRange(name, *v)) return Fault(ChunkFault::kRange, std::move(*bad));
-  }
+  ChunkVerdict range_fault;
+  rollout::ForEachMessageArray(c, [&](const rollout::ChunkArray& a, const auto& v) {
+    if constexpr (std::is_same_v<typename std::decay_t<decltype(v)>::value_type, float>) {
+      if (!range_fault.ok()) return;
+      if (auto bad = OutOfRange(a.message_name, v)) {
+        range_fault = Fault(ChunkFault::kRange, std::move(*bad));
+      }
+    }
+  });
+  if (!range_fault.ok()) return range_fault;
   if (c.weights_version > learner_version) {
     return Fault(ChunkFault::kFutureVersion,
                  fmt::format("weights version {} is newer than the learner's {}", c.weights_version,

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <string>
 
-#include "actor/rollout/trajectory.hpp"
+#include "common/rollout/trajectory.hpp"
 #include "common/transport/messages.hpp"
 
 namespace srmt::learner {

@@ -6,8 +6,8 @@
 
 #include <utility>
 
-#include "actor/dds/chunk_message.hpp"
-#include "actor/dds/episode_metrics.hpp"
+#include "common/rollout/chunk_message.hpp"
+#include "common/rollout/episode_message.hpp"
 
 namespace srmt::learner {
 
@@ -96,7 +96,7 @@ std::optional<rollout::TrajectoryChunk> DdsChunkSource::Pop(std::chrono::millise
       w.agent_steps += int64_t(message->rollout) * message->num_agents;
       w.last_chunk_s = std::chrono::duration<double>(Clock::now() - t0_).count();
     }
-    return dds::FromMessage(std::move(*message));
+    return rollout::FromMessage(std::move(*message));
   }
 }
 
@@ -134,7 +134,7 @@ void DdsEpisodeReports::Run() {
     auto m = reader_.Take(std::chrono::milliseconds(100));
     if (!m || m->from.experiment != experiment_ || m->from.role != "actor") continue;
     if (!m->values.empty() && m->values[0].first == "episodes") {
-      auto episodes = dds::EpisodesOf(*m);
+      auto episodes = rollout::EpisodesOf(*m);
       if (!episodes) {
         malformed_.fetch_add(1);
         continue;
@@ -150,7 +150,7 @@ void DdsEpisodeReports::Run() {
   }
 }
 
-std::vector<env::EpisodeMetrics> DdsEpisodeReports::DrainEpisodes() {
+std::vector<rollout::EpisodeMetrics> DdsEpisodeReports::DrainEpisodes() {
   std::lock_guard lock(mu_);
   return std::exchange(episodes_, {});
 }

@@ -52,7 +52,7 @@ struct ChunkSourceStats {
 // port and GUID, which the actors' writers discover and match anew), so a reader that stopped
 // hearing (a transport port gone bad) is replaced without restarting the learner. Chunks still
 // in the old reader are lost; the writers resend nothing (their samples were never delivered).
-class DdsChunkSource : public ChunkSource {
+class DdsChunkSource : public rollout::ChunkSource {
  public:
   DdsChunkSource(transport::Participant& participant, ChunkExpectation expected,
                  const std::atomic<int64_t>* learner_version,
@@ -92,7 +92,7 @@ class DdsChunkSource : public ChunkSource {
 
 // Publishes every version with the model config's JSON; `version()` is the last published
 // (-1 before the first), what the chunk source checks chunks against.
-class DdsWeightsPublisher : public WeightsPublisher {
+class DdsWeightsPublisher : public rollout::WeightsPublisher {
  public:
   DdsWeightsPublisher(transport::Participant& participant, std::string experiment,
                       const model::ModelConfig& model);
@@ -109,12 +109,12 @@ class DdsWeightsPublisher : public WeightsPublisher {
 // Reads the metrics topic on a thread of its own: finished-episode samples of this
 // experiment's actors are queued for DrainEpisodes, the actors' other samples kept (newest
 // per process) for the fleet's progress line.
-class DdsEpisodeReports : public EpisodeReports {
+class DdsEpisodeReports : public rollout::EpisodeReports {
  public:
   DdsEpisodeReports(transport::Participant& participant, std::string experiment);
   ~DdsEpisodeReports() override;
 
-  std::vector<env::EpisodeMetrics> DrainEpisodes() override;
+  std::vector<rollout::EpisodeMetrics> DrainEpisodes() override;
   // The newest non-episode metrics sample of every actor process, by "host:pid".
   std::map<std::string, transport::MetricsMessage> actor_metrics() const;
   int64_t malformed() const { return malformed_.load(); }
@@ -126,7 +126,7 @@ class DdsEpisodeReports : public EpisodeReports {
   transport::MetricsReader reader_;
   std::atomic<bool> stop_{false};
   mutable std::mutex mu_;
-  std::vector<env::EpisodeMetrics> episodes_;
+  std::vector<rollout::EpisodeMetrics> episodes_;
   std::map<std::string, transport::MetricsMessage> actor_metrics_;
   std::atomic<int64_t> malformed_{0};
   std::thread thread_;

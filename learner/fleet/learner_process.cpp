@@ -17,6 +17,7 @@
 #include <utility>
 #include <vector>
 
+#include "common/config/resolve.hpp"
 #include "common/transport/metrics_channel.hpp"
 #include "common/transport/status_channel.hpp"
 #include "learner/fleet/deaf_watch.hpp"
@@ -49,7 +50,7 @@ nlohmann::json ChunkStatsJson(const ChunkSourceStats& s, const tr::TrajectoryRea
 LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
   const config::Config& cfg = o.config;
   config::Validate(cfg);
-  const model::ModelConfig model_cfg = ModelConfigFrom(cfg);
+  const model::ModelConfig model_cfg = config::ModelConfigFrom(cfg);
   const std::string experiment = o.experiment.empty() ? cfg.experiment.name : o.experiment;
 
   tr::ParticipantConfig pc;
@@ -61,10 +62,7 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
   DdsWeightsPublisher weights(participant, experiment, model_cfg);
   ChunkExpectation expected;
   expected.experiment = experiment;
-  expected.shape = {int32_t(cfg.sampling.rollout), int32_t(cfg.env.num_agents),
-                    model_cfg.obs_channels,        model_cfg.obs_size,
-                    model_cfg.hidden_size,         model_cfg.history_len,
-                    model_cfg.num_actions};
+  expected.shape = config::ChunkShapeFrom(cfg, model_cfg);
   DdsChunkSource chunks(participant, expected, &weights.version(), pc);
   if (const char* deaf = std::getenv("SRMT_FAULT_DEAF_READER_S")) {  // fault injection, tests
     const double after_s = std::atof(deaf);

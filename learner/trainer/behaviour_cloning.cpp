@@ -13,14 +13,15 @@
 #include <stdexcept>
 #include <vector>
 
-#include "actor/agent_memory.hpp"
-#include "actor/episodes.hpp"
+#include "common/config/resolve.hpp"
 #include "common/nn/params.hpp"
+#include "common/srmt/agent_memory.hpp"
 #include "common/srmt/checkpoint.hpp"
 #include "common/srmt/model.hpp"
+#include "common/util/rng.hpp"
 #include "env_server/env/environment.hpp"
+#include "env_server/env/episodes.hpp"
 #include "env_server/env/policies.hpp"
-#include "env_server/map/rng.hpp"
 #include "learner/trainer/learner_loop.hpp"
 
 namespace srmt::learner {
@@ -47,7 +48,7 @@ BehaviourCloningResult RunBehaviourCloning(const BehaviourCloningOptions& o) {
   if (o.epochs < 1) throw std::invalid_argument("bc: epochs must be >= 1");
   if (!(o.learning_rate > 0)) throw std::invalid_argument("bc: learning_rate must be > 0");
   env::MakePolicy(o.expert);  // names the expert now
-  const model::ModelConfig mc = ModelConfigFrom(cfg);
+  const model::ModelConfig mc = config::ModelConfigFrom(cfg);
   model::SrmtModel<float> model(mc);
   const uint64_t seed = uint64_t(cfg.experiment.seed);
   model.InitWeights(seed);
@@ -62,15 +63,15 @@ BehaviourCloningResult RunBehaviourCloning(const BehaviourCloningOptions& o) {
   adam_cfg.eps = cfg.optimizer.adam_eps;
   std::mt19937_64 dropout_rng(seed);
 
-  const auto source = actor::EpisodeSourceFrom(cfg.env);
+  const auto source = env::EpisodeSourceFrom(cfg.env);
   const int E = o.num_envs, A = int(cfg.env.num_agents), H = mc.hidden_size, L = mc.history_len;
   const int R = o.rollout, K = mc.num_actions;
   const int64_t rows = int64_t(E) * A;
   std::vector<ExpertEnv> envs(static_cast<size_t>(E));
   auto new_episode = [&](int e) {
     ExpertEnv& x = envs[size_t(e)];
-    const uint64_t episode_seed = env::DeriveSeed(seed, uint64_t(e) << 32 | x.episodes++);
-    actor::Episode ep = source->Make(episode_seed);
+    const uint64_t episode_seed = util::DeriveSeed(seed, uint64_t(e) << 32 | x.episodes++);
+    env::Episode ep = source->Make(episode_seed);
     ep.config.obs_radius = mc.obs_size / 2;
     x.env = std::make_unique<env::Environment>(std::move(ep.grid), ep.config);
     if (x.env->num_agents() != A) {
@@ -83,7 +84,7 @@ BehaviourCloningResult RunBehaviourCloning(const BehaviourCloningOptions& o) {
     x.expert->Reset(episode_seed);
   };
   for (int e = 0; e < E; ++e) new_episode(e);
-  actor::AgentMemory memory(E, A, H, L);
+  model::AgentMemory memory(E, A, H, L);
   const size_t per_obs = envs[0].env->obs_floats_per_agent();
 
   // One collection: R steps of every row, laid out step-major as the model's batch.

@@ -15,6 +15,7 @@
 #include "common/checkpoint/checkpoint_error.hpp"
 #include "common/checkpoint/run_lock.hpp"
 #include "common/config/loader.hpp"
+#include "common/config/resolve.hpp"
 #include "common/srmt/checkpoint.hpp"
 #include "learner/trainer/ppo_learner.hpp"
 #include "learner/trainer/training_checkpoint.hpp"
@@ -34,12 +35,12 @@ std::string Duration(double s) {
 
 struct EpisodeWindow {
   explicit EpisodeWindow(int n) : capacity(size_t(std::max(1, n))) {}
-  void Add(const env::EpisodeMetrics& m) {
+  void Add(const rollout::EpisodeMetrics& m) {
     window.push_back(m);
     if (window.size() > capacity) window.pop_front();
     ++total;
   }
-  double Mean(double env::EpisodeMetrics::*field) const {
+  double Mean(double rollout::EpisodeMetrics::*field) const {
     if (window.empty()) return 0.0;
     double s = 0.0;
     for (const auto& m : window) s += m.*field;
@@ -52,11 +53,11 @@ struct EpisodeWindow {
     return s / double(window.size());
   }
   size_t capacity;
-  std::deque<env::EpisodeMetrics> window;
+  std::deque<rollout::EpisodeMetrics> window;
   int64_t total = 0;
 };
 
-nlohmann::json MetricsToJson(const env::EpisodeMetrics& m) {
+nlohmann::json MetricsToJson(const rollout::EpisodeMetrics& m) {
   return {{"isr", m.isr},
           {"csr", m.csr},
           {"soc", m.soc},
@@ -68,8 +69,8 @@ nlohmann::json MetricsToJson(const env::EpisodeMetrics& m) {
           {"final", m.final}};
 }
 
-env::EpisodeMetrics MetricsFromJson(const nlohmann::json& j) {
-  env::EpisodeMetrics m;
+rollout::EpisodeMetrics MetricsFromJson(const nlohmann::json& j) {
+  rollout::EpisodeMetrics m;
   m.isr = j.at("isr").get<double>();
   m.csr = j.at("csr").get<double>();
   m.soc = j.at("soc").get<int64_t>();
@@ -99,25 +100,12 @@ void TruncateMetrics(const std::filesystem::path& path, int64_t version) {
 
 }  // namespace
 
-model::ModelConfig ModelConfigFrom(const config::Config& c) {
-  model::ModelConfig m = model::Preset(c.model.preset, model::ParseCore(c.model.core));
-  m.num_filters = int(c.model.num_filters);
-  m.num_res_blocks = int(c.model.num_res_blocks);
-  m.hidden_size = int(c.model.hidden_size);
-  m.num_heads = int(c.model.num_heads);
-  m.history_len = int(c.model.history_len);
-  m.max_position_embeddings = int(c.model.max_position_embeddings);
-  m.dropout = c.model.dropout;
-  m.obs_size = int(2 * c.env.obs_radius + 1);
-  m.Validate();
-  return m;
-}
-
-LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, ChunkSource& chunks,
-                                 WeightsPublisher& weights, EpisodeReports* reports) {
+LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, rollout::ChunkSource& chunks,
+                                 rollout::WeightsPublisher& weights,
+                                 rollout::EpisodeReports* reports) {
   const config::Config& cfg = options.config;
   config::Validate(cfg);
-  const model::ModelConfig model_cfg = ModelConfigFrom(cfg);
+  const model::ModelConfig model_cfg = config::ModelConfigFrom(cfg);
   const int64_t max_steps =
       options.max_env_steps > 0 ? options.max_env_steps : cfg.experiment.train_for_env_steps;
   const double max_seconds =
@@ -220,9 +208,9 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, ChunkSource&
     const std::string quality =
         cfg.env.on_target == "restart"
             ? fmt::format("throughput {:.3f} goals/step",
-                          window.Mean(&env::EpisodeMetrics::avg_throughput))
-            : fmt::format("CSR {:.3f} ISR {:.3f}", window.Mean(&env::EpisodeMetrics::csr),
-                          window.Mean(&env::EpisodeMetrics::isr));
+                          window.Mean(&rollout::EpisodeMetrics::avg_throughput))
+            : fmt::format("CSR {:.3f} ISR {:.3f}", window.Mean(&rollout::EpisodeMetrics::csr),
+                          window.Mean(&rollout::EpisodeMetrics::isr));
     fmt::print(*options.progress,
                "[{:>7}] steps {:>11} | {:>8.0f} agent-steps/s | ETA {:>7} | v{} | {} | {} ({} ep) "
                "| dropped {}\n",
@@ -328,38 +316,39 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, ChunkSource&
         while (auto extra = chunks.Pop(std::chrono::milliseconds(0))) receive(std::move(*extra));
         drain_reports();
       }
-      const double csr = window.Mean(&env::EpisodeMetrics::csr);
-      const double isr = window.Mean(&env::EpisodeMetrics::isr);
+      const double csr = window.Mean(&rollout::EpisodeMetrics::csr);
+      const double isr = window.Mean(&rollout::EpisodeMetrics::isr);
       const double now = std::chrono::duration<double>(Clock::now() - t0).count();
       result.curve.push_back({steps, now, csr, isr, window.total});
       if (metrics_file || options.on_update_metrics) {
-        nlohmann::json j = {{"version", last.version},
-                            {"agent_steps", steps},
-                            {"seconds", now},
-                            {"agent_steps_per_s", now > 0 ? steps / now : 0.0},
-                            {"loss", last.loss.loss},
-                            {"policy_loss", last.loss.policy_loss},
-                            {"value_loss", last.loss.value_loss},
-                            {"entropy", last.loss.entropy},
-                            {"kl", last.kl_mean},
-                            {"kl_max", last.loss.kl_divergence_max},
-                            {"fraction_clipped", last.loss.fraction_clipped},
-                            {"grad_norm", last.grad_norm},
-                            {"lr", last.lr},
-                            {"valid_samples", last.valid_samples},
-                            {"value_mean", last.value_mean},
-                            {"advantage_mean", last.advantage_mean},
-                            {"update_seconds", last.seconds},
-                            {"prepare_seconds", last.prepare_seconds},
-                            {"csr", csr},
-                            {"isr", isr},
-                            {"soc", window.MeanSoc()},
-                            {"avg_throughput", window.Mean(&env::EpisodeMetrics::avg_throughput)},
-                            {"episodes", window.total},
-                            {"dropped_chunks", learner.dropped_chunks()},
-                            {"refused_chunks", learner.refused_chunks()},
-                            {"refused_updates", result.refused_updates},
-                            {"skipped_minibatches", result.skipped_minibatches}};
+        nlohmann::json j = {
+            {"version", last.version},
+            {"agent_steps", steps},
+            {"seconds", now},
+            {"agent_steps_per_s", now > 0 ? steps / now : 0.0},
+            {"loss", last.loss.loss},
+            {"policy_loss", last.loss.policy_loss},
+            {"value_loss", last.loss.value_loss},
+            {"entropy", last.loss.entropy},
+            {"kl", last.kl_mean},
+            {"kl_max", last.loss.kl_divergence_max},
+            {"fraction_clipped", last.loss.fraction_clipped},
+            {"grad_norm", last.grad_norm},
+            {"lr", last.lr},
+            {"valid_samples", last.valid_samples},
+            {"value_mean", last.value_mean},
+            {"advantage_mean", last.advantage_mean},
+            {"update_seconds", last.seconds},
+            {"prepare_seconds", last.prepare_seconds},
+            {"csr", csr},
+            {"isr", isr},
+            {"soc", window.MeanSoc()},
+            {"avg_throughput", window.Mean(&rollout::EpisodeMetrics::avg_throughput)},
+            {"episodes", window.total},
+            {"dropped_chunks", learner.dropped_chunks()},
+            {"refused_chunks", learner.refused_chunks()},
+            {"refused_updates", result.refused_updates},
+            {"skipped_minibatches", result.skipped_minibatches}};
         if (metrics_file) {
           metrics_file << j.dump() << '\n';
           metrics_file.flush();

@@ -16,39 +16,14 @@
 #include <utility>
 #include <vector>
 
-#include "actor/rollout/trajectory.hpp"
 #include "common/config/config.hpp"
+#include "common/rollout/seam.hpp"
 #include "common/srmt/config.hpp"
-#include "env_server/env/metrics.hpp"
 
 namespace srmt::learner {
 
 class PpoLearner;
 struct ResumePoint;
-
-// Where the learner gets trajectory chunks (the in-process queue, the DDS trajectory topic).
-class ChunkSource {
- public:
-  virtual ~ChunkSource() = default;
-  // The next chunk, waiting at most `timeout`; nullopt when none came.
-  virtual std::optional<rollout::TrajectoryChunk> Pop(std::chrono::milliseconds timeout) = 0;
-};
-
-// Where new weights go: once before training (version 0, or the resumed version) and after
-// every update. Versions increase.
-class WeightsPublisher {
- public:
-  virtual ~WeightsPublisher() = default;
-  virtual void Publish(int64_t version, const std::vector<float>& params) = 0;
-};
-
-// What the actors report besides chunks: the episodes they finished.
-class EpisodeReports {
- public:
-  virtual ~EpisodeReports() = default;
-  // The metrics of the episodes finished since the last call.
-  virtual std::vector<env::EpisodeMetrics> DrainEpisodes() = 0;
-};
 
 struct LearnerLoopOptions {
   config::Config config;
@@ -125,12 +100,10 @@ struct LearnerLoopResult {
   bool budget_already_reached = false;
 };
 
-// The SRMT model config an experiment config describes.
-model::ModelConfig ModelConfigFrom(const config::Config& config);
-
 // Runs until a budget, the CSR goal or `stop`; throws std::invalid_argument /
 // config::ConfigError on a bad configuration. `reports` may be nullptr (no episode metrics).
-LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, ChunkSource& chunks,
-                                 WeightsPublisher& weights, EpisodeReports* reports);
+LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, rollout::ChunkSource& chunks,
+                                 rollout::WeightsPublisher& weights,
+                                 rollout::EpisodeReports* reports);
 
 }  // namespace srmt::learner

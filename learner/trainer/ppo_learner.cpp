@@ -16,6 +16,7 @@
 #include "common/util/check.hpp"
 #include "learner/core/from_config.hpp"
 #include "learner/core/minibatches.hpp"
+#include "learner/core/policy_lag.hpp"
 #include "learner/core/value_ranges.hpp"
 
 namespace srmt::learner {
@@ -90,9 +91,7 @@ int64_t PpoLearner::held_samples() const {
 
 void PpoLearner::DropStale() {
   auto stale = [&](const rollout::TrajectoryChunk& c) {
-    // The policy-lag rule of filter_policy_lag: a sample stays only while
-    // version - policy_version < max_policy_lag.
-    return version_ - c.weights_version >= config_.max_policy_lag;
+    return TooStale(version_, c.weights_version, config_.max_policy_lag);
   };
   for (const auto& c : held_) {
     if (stale(c)) {
@@ -120,7 +119,7 @@ bool PpoLearner::Add(rollout::TrajectoryChunk chunk) {
         "chunk's rollout * num_agents = {}",
         config_.experience_size(), s.num_samples()));
   }
-  if (version_ - chunk.weights_version >= config_.max_policy_lag) {
+  if (TooStale(version_, chunk.weights_version, config_.max_policy_lag)) {
     ++dropped_chunks_;
     dropped_samples_ += chunk.num_samples();
     return false;

@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "actor/rollout/trajectory.hpp"
 #include "common/config/config.hpp"
 #include "common/nn/params.hpp"
+#include "common/rollout/trajectory.hpp"
 #include "common/srmt/model.hpp"
 #include "learner/core/gae.hpp"
 #include "learner/core/lr_scheduler.hpp"

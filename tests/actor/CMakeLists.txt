@@ -1,5 +1,4 @@
-add_executable(test_actor agent_memory_test.cpp action_sampling_test.cpp seam_test.cpp
-               rollout_worker_test.cpp srmt_policy_test.cpp episodes_test.cpp)
+add_executable(test_actor rollout_worker_test.cpp srmt_policy_test.cpp)
 target_link_libraries(test_actor PRIVATE srmt_actor srmt_config GTest::gtest_main srmt_warnings)
 target_compile_definitions(test_actor PRIVATE SRMT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_actor PROPERTIES LABELS unit)

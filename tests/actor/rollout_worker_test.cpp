@@ -9,7 +9,7 @@
 #include <memory>
 #include <vector>
 
-#include "actor/rollout/in_process.hpp"
+#include "common/rollout/in_process.hpp"
 
 namespace srmt::actor {
 namespace {
@@ -31,20 +31,21 @@ model::ModelConfig TinyModel() {
   return m;
 }
 
-std::shared_ptr<const EpisodeSource> Episodes(int max_episode_steps, std::vector<int> lengths) {
+std::shared_ptr<const env::EpisodeSource> Episodes(int max_episode_steps,
+                                                   std::vector<int> lengths) {
   env::EnvConfig base;
   base.obs_radius = 2;
   base.observation_type = env::ObservationType::kSrmt;
   base.reward_type = env::RewardType::kDirectional;
   base.max_episode_steps = max_episode_steps;
-  return std::make_shared<BottleneckEpisodes>(std::move(lengths), base);
+  return std::make_shared<env::BottleneckEpisodes>(std::move(lengths), base);
 }
 
 // Goals next to the starts on an open 4x4 map, so a random policy finishes often.
-class AdjacentGoals : public EpisodeSource {
+class AdjacentGoals : public env::EpisodeSource {
  public:
-  Episode Make(uint64_t seed) const override {
-    Episode ep{env::Grid(4, 4), {}};
+  env::Episode Make(uint64_t seed) const override {
+    env::Episode ep{env::Grid(4, 4), {}};
     ep.config.obs_radius = 2;
     ep.config.collision_system = env::CollisionSystem::kBlockBoth;
     ep.config.on_target = env::OnTarget::kFinish;
@@ -64,7 +65,7 @@ struct Collected {
 };
 
 Collected Collect(uint64_t seed, int rollouts, int max_episode_steps = 12, int num_envs = 3,
-                  std::shared_ptr<const EpisodeSource> source = nullptr) {
+                  std::shared_ptr<const env::EpisodeSource> source = nullptr) {
   const model::ModelConfig m = TinyModel();
   model::SrmtModel<float> init(m);
   init.InitWeights(5);

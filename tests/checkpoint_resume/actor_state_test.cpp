@@ -8,11 +8,11 @@
 #include <future>
 #include <thread>
 
-#include "actor/agent_memory.hpp"
 #include "actor/env_group.hpp"
-#include "actor/rollout/in_process.hpp"
 #include "actor/rollout_worker.hpp"
 #include "common/checkpoint/checkpoint_error.hpp"
+#include "common/rollout/in_process.hpp"
+#include "common/srmt/agent_memory.hpp"
 #include "tests/checkpoint_resume/test_util.hpp"
 
 namespace srmt::actor {
@@ -32,36 +32,36 @@ std::vector<T> Vec(std::span<const T> s) {
 }
 
 TEST(RngState, RoundTripContinuesTheStream) {
-  env::Rng a(123);
+  util::Rng a(123);
   for (int i = 0; i < 10; ++i) a.Next();
-  env::Rng b(999);
+  util::Rng b(999);
   b.set_state(a.state());
   for (int i = 0; i < 100; ++i) ASSERT_EQ(a.Next(), b.Next());
   EXPECT_THROW(b.set_state({0, 0, 0, 0}), std::invalid_argument);
 }
 
 TEST(AgentMemoryState, RoundTripAndSizeCheck) {
-  AgentMemory a(2, 3, 4, 2);
+  model::AgentMemory a(2, 3, 4, 2);
   std::vector<float> mem(24), enc(24);
   for (size_t i = 0; i < mem.size(); ++i) mem[i] = 0.5f * float(i), enc[i] = -float(i) / 3.0f;
   a.Update(mem, enc);
   a.StartEpisode(1);
   ByteWriter w;
   a.SaveState(w);
-  AgentMemory b(2, 3, 4, 2);
+  model::AgentMemory b(2, 3, 4, 2);
   ByteReader r(w.bytes(), "memory");
   b.LoadState(r);
   r.ExpectEnd();
   EXPECT_TRUE(SameBytes(Vec(a.memory()), Vec(b.memory())));
   EXPECT_TRUE(SameBytes(Vec(a.history()), Vec(b.history())));
   EXPECT_TRUE(SameBytes(Vec(a.first_step()), Vec(b.first_step())));
-  AgentMemory other(2, 3, 4, 3);
+  model::AgentMemory other(2, 3, 4, 3);
   ByteReader r2(w.bytes(), "memory");
   EXPECT_THROW(other.LoadState(r2), CheckpointError);
 }
 
 // Steps `group` with actions from `rng` (several episode ends on 12-step episodes).
-void StepRandomly(EnvGroup& group, env::Rng& rng, int steps) {
+void StepRandomly(EnvGroup& group, util::Rng& rng, int steps) {
   std::vector<int32_t> actions(size_t(group.num_envs() * group.num_agents()));
   for (int t = 0; t < steps; ++t) {
     for (auto& x : actions) x = int32_t(rng.Below(5));
@@ -87,7 +87,7 @@ void ExpectSameOutputs(const EnvGroup& a, const EnvGroup& b) {
 TEST(EnvGroupState, RestoredGroupReplaysAndContinuesIdentically) {
   const auto source = TinyEpisodes(12);
   EnvGroup a(3, source, 77);
-  env::Rng rng(5);
+  util::Rng rng(5);
   StepRandomly(a, rng, 29);  // mid-episode, after two episode ends per env
   EXPECT_GT(a.episodes()[0], 0);
   ByteWriter w;
@@ -97,7 +97,7 @@ TEST(EnvGroupState, RestoredGroupReplaysAndContinuesIdentically) {
   b.LoadState(r);
   r.ExpectEnd();
   ExpectSameOutputs(a, b);
-  env::Rng rng_a(9), rng_b(9);
+  util::Rng rng_a(9), rng_b(9);
   for (int t = 0; t < 40; ++t) {
     StepRandomly(a, rng_a, 1);
     StepRandomly(b, rng_b, 1);
@@ -108,10 +108,10 @@ TEST(EnvGroupState, RestoredGroupReplaysAndContinuesIdentically) {
 }
 
 // Two agents in an open 6x6 room (the Bottleneck's agent count and window).
-class OpenRoom : public EpisodeSource {
+class OpenRoom : public env::EpisodeSource {
  public:
-  Episode Make(uint64_t seed) const override {
-    Episode ep{env::Grid(6, 6), {}};
+  env::Episode Make(uint64_t seed) const override {
+    env::Episode ep{env::Grid(6, 6), {}};
     ep.config.obs_radius = 2;
     ep.config.observation_type = env::ObservationType::kSrmt;
     ep.config.reward_type = env::RewardType::kDirectional;
@@ -125,7 +125,7 @@ class OpenRoom : public EpisodeSource {
 
 TEST(EnvGroupState, StateThatDoesNotReplayIsRefused) {
   EnvGroup a(2, TinyEpisodes(12, {3}), 77);
-  env::Rng rng(5);
+  util::Rng rng(5);
   StepRandomly(a, rng, 5);
   ByteWriter w;
   a.SaveState(w);

@@ -7,9 +7,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "actor/rollout/in_process.hpp"
 #include "actor/rollout_worker.hpp"
 #include "common/checkpoint/checkpoint_error.hpp"
+#include "common/rollout/in_process.hpp"
 #include "common/srmt/checkpoint.hpp"
 #include "learner/trainer/ppo_learner.hpp"
 #include "learner/trainer/training_checkpoint.hpp"

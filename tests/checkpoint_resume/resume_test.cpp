@@ -15,7 +15,7 @@
 #include "common/checkpoint/checkpoint_error.hpp"
 #include "common/checkpoint/run_lock.hpp"
 #include "common/config/loader.hpp"
-#include "learner/trainer/local_training.hpp"
+#include "learner/trainer/cli/local_training.hpp"
 #include "learner/trainer/training_checkpoint.hpp"
 #include "tests/checkpoint_resume/test_util.hpp"
 

@@ -11,21 +11,21 @@
 #include <string>
 #include <vector>
 
-#include "actor/episodes.hpp"
-#include "actor/rollout/seam.hpp"
-#include "actor/rollout/trajectory.hpp"
+#include "common/rollout/seam.hpp"
+#include "common/rollout/trajectory.hpp"
 #include "common/srmt/config.hpp"
+#include "env_server/env/episodes.hpp"
 
 namespace srmt::testing {
 
-inline std::shared_ptr<const actor::EpisodeSource> TinyEpisodes(int max_episode_steps = 24,
-                                                                std::vector<int> lengths = {3, 4}) {
+inline std::shared_ptr<const env::EpisodeSource> TinyEpisodes(int max_episode_steps = 24,
+                                                              std::vector<int> lengths = {3, 4}) {
   env::EnvConfig base;
   base.obs_radius = 2;
   base.observation_type = env::ObservationType::kSrmt;
   base.reward_type = env::RewardType::kDirectional;
   base.max_episode_steps = max_episode_steps;
-  return std::make_shared<actor::BottleneckEpisodes>(std::move(lengths), base);
+  return std::make_shared<env::BottleneckEpisodes>(std::move(lengths), base);
 }
 
 inline model::ModelConfig TinyModel() {

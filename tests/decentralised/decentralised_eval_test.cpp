@@ -2,7 +2,7 @@
 // srmt_agent process per agent; same checkpoint, seeds and greedy actions give the same
 // actions at every step and the same episode metrics. A killed agent stands still and is
 // counted while the episode goes on.
-#include "learner/eval/decentralised_eval.hpp"
+#include "actor/eval/decentralised_eval.hpp"
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -16,7 +16,7 @@
 #include "actor/srmt_policy.hpp"
 #include "common/srmt/checkpoint.hpp"
 
-namespace srmt::learner {
+namespace srmt::actor {
 namespace {
 
 std::string SavedModel(const char* tag) {
@@ -324,4 +324,4 @@ TEST(DecentralisedEval, KilledAgentStandsStillAndIsCounted) {
 }
 
 }  // namespace
-}  // namespace srmt::learner
+}  // namespace srmt::actor

@@ -24,7 +24,7 @@ TEST_P(SrmtAgentExact, MatchesCentralisedBatchBitForBit) {
   model::SrmtModel<float> central(cfg);
   central.InitWeights(11);
   const int64_t H = cfg.hidden_size, O = int64_t(cfg.obs_channels) * cfg.obs_size * cfg.obs_size;
-  AgentMemory memory(1, A, cfg.hidden_size, cfg.history_len);
+  model::AgentMemory memory(1, A, cfg.hidden_size, cfg.history_len);
   std::vector<SrmtAgent> agents;
   for (int a = 0; a < A; ++a) {
     agents.emplace_back(
@@ -75,7 +75,7 @@ TEST(SrmtAgentSingleRow, DiffersFromTheBatchOnlyByRounding) {
   central.InitWeights(11);
   const int A = 16;
   const int64_t H = cfg.hidden_size, O = int64_t(cfg.obs_channels) * cfg.obs_size * cfg.obs_size;
-  AgentMemory memory(1, A, cfg.hidden_size, cfg.history_len);
+  model::AgentMemory memory(1, A, cfg.hidden_size, cfg.history_len);
   std::vector<float> obs(size_t(A * O), 0.5f), logits(size_t(A) * 5),
       values(static_cast<size_t>(A)), new_memory(size_t(A * H)), encoding(size_t(A * H));
   const model::StepBatch<float> b = memory.Batch(obs.data());

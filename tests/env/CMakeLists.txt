@@ -5,11 +5,12 @@ add_executable(test_env
   reward_test.cpp
   config_test.cpp
   pool_test.cpp
-  rng_test.cpp
   pibt_test.cpp
   follower_planner_test.cpp
+  episodes_test.cpp
 )
 target_link_libraries(test_env PRIVATE srmt_env_core GTest::gtest_main srmt_warnings)
+target_compile_definitions(test_env PRIVATE SRMT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_env PROPERTIES LABELS unit)
 
 # The replay command end to end (needs the srmt_env executable).

@@ -8,7 +8,7 @@
 #include <set>
 #include <vector>
 
-#include "env_server/map/rng.hpp"
+#include "common/util/rng.hpp"
 #include "env_test_util.hpp"
 
 namespace srmt::env {
@@ -237,7 +237,7 @@ class RandomCollisions : public ::testing::TestWithParam<CollisionSystem> {};
 
 TEST_P(RandomCollisions, MatchPogemaAndKeepOccupancy) {
   const CollisionSystem system = GetParam();
-  Rng rng(1234);
+  util::Rng rng(1234);
   for (int trial = 0; trial < 300; ++trial) {
     const int rows = 3 + int(rng.Below(4)), cols = 3 + int(rng.Below(4));
     std::vector<uint8_t> obst(static_cast<size_t>(rows * cols));

@@ -34,7 +34,7 @@ TEST(OnTargetFinish, RewardOnceThenInactiveAndNotBlocking) {
   EXPECT_EQ(ep.buffers.rewards, (std::vector<float>{0.0f, 1.0f}));
   EXPECT_EQ(ep.buffers.terminated, (std::vector<uint8_t>{1, 1}));
   EXPECT_TRUE(ep.env.done());
-  const EpisodeMetrics& m = ep.env.metrics();
+  const rollout::EpisodeMetrics& m = ep.env.metrics();
   EXPECT_TRUE(m.final);
   EXPECT_DOUBLE_EQ(m.isr, 1.0);
   EXPECT_DOUBLE_EQ(m.csr, 1.0);
@@ -57,7 +57,7 @@ TEST(OnTargetNothing, RewardOnlyWhenAllStandOnGoals) {
   EXPECT_EQ(ep.buffers.rewards, (std::vector<float>{1.0f, 1.0f}));
   EXPECT_EQ(ep.buffers.terminated, (std::vector<uint8_t>{1, 1}));
   EXPECT_TRUE(ep.env.done());
-  const EpisodeMetrics& m = ep.env.metrics();
+  const rollout::EpisodeMetrics& m = ep.env.metrics();
   EXPECT_DOUBLE_EQ(m.isr, 1.0);
   EXPECT_DOUBLE_EQ(m.csr, 1.0);
   // Agent 0 last arrived on step 3, agent 1 on step 2 (and stayed).
@@ -94,7 +94,7 @@ TEST(OnTargetNothing, TruncationAndPartialSuccess) {
   ep.Step({kStay, kStay});
   EXPECT_EQ(ep.buffers.truncated, (std::vector<uint8_t>{1, 1}));
   EXPECT_TRUE(ep.env.done());
-  const EpisodeMetrics& m = ep.env.metrics();
+  const rollout::EpisodeMetrics& m = ep.env.metrics();
   EXPECT_DOUBLE_EQ(m.isr, 0.5);
   EXPECT_DOUBLE_EQ(m.csr, 0.0);
   EXPECT_EQ(m.soc, 1 + 3);  // agent 1 never arrived: charged the full episode
@@ -108,7 +108,7 @@ TEST(OnTargetFinish, PartialSuccessMetrics) {
   Episode ep("....\n....", c);
   for (int t = 0; t < 5; ++t) ep.Step({kRight, kStay});
   EXPECT_TRUE(ep.env.done());
-  const EpisodeMetrics& m = ep.env.metrics();
+  const rollout::EpisodeMetrics& m = ep.env.metrics();
   EXPECT_DOUBLE_EQ(m.isr, 0.5);
   EXPECT_DOUBLE_EQ(m.csr, 0.0);
   EXPECT_EQ(m.soc, 2 + 5);

@@ -31,7 +31,7 @@ std::vector<float> Trace(int threads, bool auto_reset, int steps) {
   pc.auto_reset = auto_reset;
   EnvPool pool(pc, {kGrid}, PoolEnvConfig());
   pool.Reset();
-  Rng rng(17);
+  util::Rng rng(17);
   std::vector<int32_t> actions(size_t(pool.num_envs() * pool.num_agents()));
   std::vector<float> trace(pool.observations().begin(), pool.observations().end());
   for (int t = 0; t < steps; ++t) {
@@ -67,12 +67,12 @@ TEST(EnvPool, MatchesSteppingEnvironmentsOneByOne) {
     envs.push_back(std::make_unique<Environment>(kGrid, PoolEnvConfig()));
     bufs.emplace_back(6, 2);
     // The pool's episode seeds: the first draw of Rng(DeriveSeed(seed, i)).
-    Rng seeds(DeriveSeed(8, uint64_t(i)));
+    util::Rng seeds(util::DeriveSeed(8, uint64_t(i)));
     envs.back()->Reset(seeds.Next(), bufs.back().view());
   }
   const size_t per_env = bufs[0].observations.size();
   std::vector<int32_t> actions(18);
-  Rng rng(5);
+  util::Rng rng(5);
   for (int t = 0; t < 12; ++t) {
     for (auto& a : actions) a = int32_t(rng.Below(kNumActions));
     pool.Step(actions);

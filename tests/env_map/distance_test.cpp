@@ -6,8 +6,8 @@
 #include <atomic>
 #include <thread>
 
+#include "common/util/rng.hpp"
 #include "env_server/map/maze.hpp"
-#include "env_server/map/rng.hpp"
 #include "tests/env_map/test_util.hpp"
 
 namespace srmt::env {
@@ -41,7 +41,7 @@ TEST(DistanceCache, ConcurrentGetsShareFields) {
   std::vector<std::thread> threads;
   for (int t = 0; t < kThreads; ++t) {
     threads.emplace_back([&, t] {
-      Rng rng{uint64_t(t)};
+      util::Rng rng{uint64_t(t)};
       for (int k = 0; k < kRounds; ++k) {
         const Grid& g = rng.Below(2) ? a : b;
         const Pos goal = goals[rng.Below(goals.size())];

@@ -4,13 +4,13 @@
 #include <set>
 #include <string>
 
+#include "common/util/rng.hpp"
 #include "env_server/map/bottleneck.hpp"
 #include "env_server/map/components.hpp"
 #include "env_server/map/map_registry.hpp"
 #include "env_server/map/maze.hpp"
 #include "env_server/map/puzzle.hpp"
 #include "env_server/map/random_map.hpp"
-#include "env_server/map/rng.hpp"
 #include "env_server/map/warehouse.hpp"
 #include "tests/env_map/test_util.hpp"
 
@@ -26,10 +26,10 @@ int CountObstacles(const Grid& g) {
 TEST(GeneratorRng, IsFixedAcrossPlatforms) {
   // Pinned to an independent Python implementation of splitmix64 + xoshiro256**: a change here
   // changes every generated map, so it must be deliberate.
-  Rng rng(42);
+  util::Rng rng(42);
   EXPECT_EQ(rng.Next(), 0x15780b2e0c2ec716ull);
   EXPECT_EQ(rng.Next(), 0x6104d9866d113a7eull);
-  Rng b(7);
+  util::Rng b(7);
   for (int i = 0; i < 1000; ++i) {
     const uint64_t v = b.Below(10);
     EXPECT_LT(v, 10u);

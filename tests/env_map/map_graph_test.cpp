@@ -7,6 +7,7 @@
 #include <cmath>
 #include <thread>
 
+#include "common/util/rng.hpp"
 #include "env_server/map/bottleneck.hpp"
 #include "env_server/map/components.hpp"
 #include "env_server/map/distance.hpp"
@@ -15,7 +16,6 @@
 #include "env_server/map/movingai.hpp"
 #include "env_server/map/puzzle.hpp"
 #include "env_server/map/random_map.hpp"
-#include "env_server/map/rng.hpp"
 #include "env_server/map/warehouse.hpp"
 #include "tests/env_map/test_util.hpp"
 
@@ -38,7 +38,7 @@ void ExpectGraphMatchesPlain(const Grid& grid, int goals_per_map, const std::str
   }
   ASSERT_EQ(graph.num_vertices(), free.size());
   if (free.empty()) return;
-  Rng rng(grid.Hash());
+  util::Rng rng(grid.Hash());
   for (int k = 0; k < goals_per_map; ++k) {
     const Pos goal = grid.At(free[rng.Below(free.size())]);
     const DistanceField field(grid, goal);
@@ -166,7 +166,7 @@ TEST(MapGraph, ConcurrentQueriesOnOneGraph) {
   std::atomic<int> mismatches{0};
   for (int t = 0; t < 4; ++t) {
     threads.emplace_back([&, t] {
-      Rng rng{uint64_t(t)};
+      util::Rng rng{uint64_t(t)};
       for (int k = 0; k < 5; ++k) {
         Pos goal;
         do {

@@ -1,5 +1,5 @@
 // srmt_eval's evaluation of a checkpoint: loads it, runs every length and seed, reproducibly.
-#include "learner/eval/policy_eval.hpp"
+#include "actor/eval/policy_eval.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -9,7 +9,7 @@
 
 #include "common/srmt/checkpoint.hpp"
 
-namespace srmt::learner {
+namespace srmt::actor {
 namespace {
 
 std::string SavedBottleneckModel() {
@@ -59,4 +59,4 @@ TEST(PolicyEval, BaselineAndBadInput) {
 }
 
 }  // namespace
-}  // namespace srmt::learner
+}  // namespace srmt::actor

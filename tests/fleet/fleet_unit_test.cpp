@@ -5,8 +5,8 @@
 #include <cmath>
 #include <limits>
 
-#include "actor/dds/chunk_message.hpp"
-#include "actor/dds/episode_metrics.hpp"
+#include "common/rollout/chunk_message.hpp"
+#include "common/rollout/episode_message.hpp"
 #include "learner/dds/chunk_validation.hpp"
 #include "learner/fleet/deaf_watch.hpp"
 
@@ -40,7 +40,7 @@ rollout::TrajectoryChunk SoundChunk() {
   return c;
 }
 
-transport::TrajectoryMessage SoundMessage() { return dds::ToMessage(SoundChunk(), "exp", 9); }
+transport::TrajectoryMessage SoundMessage() { return rollout::ToMessage(SoundChunk(), "exp", 9); }
 
 TEST(ChunkValidation, SoundChunkPasses) {
   const ChunkVerdict v = ValidateChunk(SoundMessage(), Expectation(), 4);
@@ -122,17 +122,17 @@ TEST(ChunkValidation, LearnerBeforeItsFirstVersionRefusesEverything) {
 
 TEST(ChunkMessage, RoundTripKeepsEveryFieldAndNumbersPerEnv) {
   const rollout::TrajectoryChunk c = SoundChunk();
-  transport::TrajectoryMessage m = dds::ToMessage(rollout::TrajectoryChunk(c), "exp", 9);
+  transport::TrajectoryMessage m = rollout::ToMessage(rollout::TrajectoryChunk(c), "exp", 9);
   EXPECT_EQ(m.experiment, "exp");
   EXPECT_EQ(m.sequence_number, 9);
   EXPECT_EQ(m.env_id, 1);
   EXPECT_EQ(m.obs_shape, (std::vector<int32_t>{3, 5, 5}));
   EXPECT_EQ(m.shared_memory_size, 2);
-  const rollout::TrajectoryChunk back = dds::FromMessage(std::move(m));
+  const rollout::TrajectoryChunk back = rollout::FromMessage(std::move(m));
   EXPECT_EQ(back.shape, c.shape);
   EXPECT_EQ(back.worker_id, c.worker_id);
   EXPECT_EQ(back.env_index, c.env_index);
-  EXPECT_EQ(back.sequence, 9 * dds::kMaxEnvsPerWorker + 1);  // (sequence, env) order
+  EXPECT_EQ(back.sequence, 9 * rollout::kMaxEnvsPerWorker + 1);  // (sequence, env) order
   EXPECT_EQ(back.weights_version, c.weights_version);
   EXPECT_EQ(back.obs, c.obs);
   EXPECT_EQ(back.memory, c.memory);
@@ -153,12 +153,12 @@ TEST(ChunkMessage, RoundTripKeepsEveryFieldAndNumbersPerEnv) {
 TEST(ChunkMessage, ChunkBytesIsThePayloadTheTransportCounts) {
   const transport::TrajectoryMessage m = SoundMessage();
   // payload_bytes() also counts obs_shape (three int32).
-  EXPECT_EQ(dds::ChunkBytes(Expectation().shape), m.payload_bytes() - 12);
-  EXPECT_LT(dds::ChunkBytes(Expectation().shape), 20'000);  // the Bottleneck's: small profile
+  EXPECT_EQ(rollout::ChunkBytes(Expectation().shape), m.payload_bytes() - 12);
+  EXPECT_LT(rollout::ChunkBytes(Expectation().shape), 20'000);  // the Bottleneck's: small profile
 }
 
 TEST(EpisodeMetricsMessage, RoundTripAndMalformedSamples) {
-  std::vector<env::EpisodeMetrics> eps(3);
+  std::vector<rollout::EpisodeMetrics> eps(3);
   for (int i = 0; i < 3; ++i) {
     eps[size_t(i)].isr = 0.5 * i;
     eps[size_t(i)].csr = i == 2;
@@ -170,8 +170,8 @@ TEST(EpisodeMetricsMessage, RoundTripAndMalformedSamples) {
     eps[size_t(i)].steps = 20 + i;
   }
   const transport::ProcessIdentity who{"exp", "actor", "host", 42};
-  const transport::MetricsMessage m = dds::EpisodesMessage(who, 1000, eps);
-  const auto back = dds::EpisodesOf(m);
+  const transport::MetricsMessage m = rollout::EpisodesMessage(who, 1000, eps);
+  const auto back = rollout::EpisodesOf(m);
   ASSERT_TRUE(back.has_value());
   ASSERT_EQ(back->size(), 3u);
   for (size_t i = 0; i < 3; ++i) {
@@ -183,18 +183,18 @@ TEST(EpisodeMetricsMessage, RoundTripAndMalformedSamples) {
     EXPECT_EQ((*back)[i].avg_throughput, eps[i].avg_throughput);
     EXPECT_EQ((*back)[i].steps, eps[i].steps);
   }
-  EXPECT_TRUE(dds::EpisodesOf(dds::EpisodesMessage(who, 0, {}))->empty());
+  EXPECT_TRUE(rollout::EpisodesOf(rollout::EpisodesMessage(who, 0, {}))->empty());
   transport::MetricsMessage bad = m;
   bad.values[0].second = 4;  // count disagrees with the values
-  EXPECT_FALSE(dds::EpisodesOf(bad).has_value());
+  EXPECT_FALSE(rollout::EpisodesOf(bad).has_value());
   bad = m;
   bad.values[3].second = std::nan("");
-  EXPECT_FALSE(dds::EpisodesOf(bad).has_value());
+  EXPECT_FALSE(rollout::EpisodesOf(bad).has_value());
   bad = m;
   bad.values[2].first = "ep.soc";  // names out of order
-  EXPECT_FALSE(dds::EpisodesOf(bad).has_value());
+  EXPECT_FALSE(rollout::EpisodesOf(bad).has_value());
   bad.values = {{"agent_steps_per_s", 5.0}};  // another kind of sample
-  EXPECT_FALSE(dds::EpisodesOf(bad).has_value());
+  EXPECT_FALSE(rollout::EpisodesOf(bad).has_value());
 }
 
 // Deaf only while actors work and nothing is delivered: a learner update (actors idle, nothing

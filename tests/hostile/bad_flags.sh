@@ -20,10 +20,10 @@ expect() {  # expect "<substring>" program args...
     echo "ok: ${*:2} -> $(echo "$out" | grep -m1 -F -- "$want")"
   fi
 }
-T=$B/learner/trainer/srmt_train
+T=$B/learner/trainer/cli/srmt_train
 L=$B/learner/fleet/srmt_learner
 A=$B/actor/process/srmt_actor
-E=$B/learner/eval/srmt_eval
+E=$B/actor/eval/srmt_eval
 expect "is actually a directory" "$T" --config /tmp --max-env-steps 10
 expect "--actors" "$T" --config "$C" --actors 0
 expect "--actors" "$T" --config "$C" --actors -3

@@ -19,8 +19,8 @@
 #include <string>
 #include <vector>
 
-#include "actor/dds/chunk_message.hpp"
 #include "common/config/loader.hpp"
+#include "common/rollout/chunk_message.hpp"
 #include "common/safetensors/safetensors.hpp"
 #include "common/srmt/checkpoint.hpp"
 #include "common/srmt/config.hpp"
@@ -167,7 +167,7 @@ void FeedChunk(const Bytes& b) {
   x.experiment = "fuzz";
   x.shape = {8, 2, 3, 5, 16, 8, 5};
   const auto verdict = srmt::learner::ValidateChunk(m, x, 10);
-  if (verdict.ok()) (void)srmt::dds::FromMessage(std::move(m));
+  if (verdict.ok()) (void)srmt::rollout::FromMessage(std::move(m));
 }
 
 // A sound chunk's CDR bytes, the seed of the chunk format.

@@ -1,4 +1,4 @@
-// Policy-lag filter: which samples are dropped and how they are counted.
+// The policy-lag rule: which samples are too stale to train on.
 #include "learner/core/policy_lag.hpp"
 
 #include <gtest/gtest.h>
@@ -8,34 +8,23 @@
 namespace srmt::learner {
 namespace {
 
+std::vector<bool> Stale(int64_t current, const std::vector<int64_t>& versions, int64_t max_lag) {
+  std::vector<bool> out;
+  for (int64_t v : versions) out.push_back(TooStale(current, v, max_lag));
+  return out;
+}
+
 TEST(PolicyLag, DropsLagAtOrAboveMaxPolicyLag) {
-  // current 10, max lag 2: diffs 0, 1, 2, 3, -1, 5 (the last already invalid).
-  std::vector<int64_t> versions = {10, 9, 8, 7, 11, 5};
-  std::vector<uint8_t> valids = {1, 1, 1, 1, 1, 0};
-  PolicyLagStats stats;
-  const int64_t dropped = filter_policy_lag(valids.data(), versions.data(), 10, 2, 6, &stats);
-  EXPECT_EQ(dropped, 2);
-  EXPECT_EQ(valids, (std::vector<uint8_t>{1, 1, 0, 0, 1, 0}));
-  EXPECT_EQ(stats.num_samples, 6);
-  EXPECT_EQ(stats.num_dropped, 2);
-  EXPECT_EQ(stats.num_from_future, 1);
-  EXPECT_EQ(stats.version_diff_min, -1);
-  EXPECT_EQ(stats.version_diff_max, 5);
-  EXPECT_DOUBLE_EQ(stats.version_diff_avg, 10.0 / 6.0);
+  // current 10, max lag 2: lags 0, 1, 2, 3, -1 (from the future: kept), 5.
+  EXPECT_EQ(Stale(10, {10, 9, 8, 7, 11, 5}, 2),
+            (std::vector<bool>{false, false, true, true, false, true}));
 }
 
 TEST(PolicyLag, MaxPolicyLagOneKeepsOnlyCurrentWeights) {
-  std::vector<int64_t> versions = {4, 3, 4};
-  std::vector<uint8_t> valids = {1, 1, 1};
-  EXPECT_EQ(filter_policy_lag(valids.data(), versions.data(), 4, 1, 3, nullptr), 1);
-  EXPECT_EQ(valids, (std::vector<uint8_t>{1, 0, 1}));
+  EXPECT_EQ(Stale(4, {4, 3, 4}, 1), (std::vector<bool>{false, true, false}));
 }
 
-TEST(PolicyLag, RejectsNonPositiveMaxLag) {
-  std::vector<int64_t> versions = {0};
-  std::vector<uint8_t> valids = {1};
-  EXPECT_ANY_THROW(filter_policy_lag(valids.data(), versions.data(), 0, 0, 1, nullptr));
-}
+TEST(PolicyLag, RejectsNonPositiveMaxLag) { EXPECT_ANY_THROW(TooStale(0, 0, 0)); }
 
 }  // namespace
 }  // namespace srmt::learner

@@ -8,7 +8,7 @@
 #include "actor/srmt_policy.hpp"
 #include "common/config/loader.hpp"
 #include "env_server/eval/eval_sets.hpp"
-#include "learner/trainer/local_training.hpp"
+#include "learner/trainer/cli/local_training.hpp"
 
 namespace srmt::learner {
 namespace {

@@ -6,14 +6,15 @@
 #include <filesystem>
 #include <iostream>
 
-#include "actor/episodes.hpp"
 #include "actor/srmt_policy.hpp"
 #include "common/config/loader.hpp"
+#include "common/config/resolve.hpp"
 #include "common/srmt/checkpoint.hpp"
+#include "env_server/env/episodes.hpp"
 #include "env_server/eval/evaluation.hpp"
 #include "learner/trainer/behaviour_cloning.hpp"
+#include "learner/trainer/cli/local_training.hpp"
 #include "learner/trainer/learner_loop.hpp"
-#include "learner/trainer/local_training.hpp"
 
 namespace srmt::learner {
 namespace {
@@ -57,10 +58,10 @@ TEST(LmapfLearning, ClonedAndTunedPolicyBeatsShortestPath) {
   const LocalTrainingResult tuned = RunLocalTraining(ppo);
 
   // Held-out episodes: the same mazes, seeds the training never drew.
-  const auto source = actor::EpisodeSourceFrom(cfg.env);
+  const auto source = env::EpisodeSourceFrom(cfg.env);
   std::vector<env::EvalInstance> instances;
   for (uint64_t s = 0; s < 24; ++s) {
-    actor::Episode ep = source->Make(1'000'000 + s);
+    env::Episode ep = source->Make(1'000'000 + s);
     env::EvalInstance inst;
     inst.group = "held-out";
     inst.grid = ep.grid;
@@ -71,7 +72,7 @@ TEST(LmapfLearning, ClonedAndTunedPolicyBeatsShortestPath) {
   }
   env::EvalOptions eval;
   eval.num_threads = 2;
-  const model::ModelConfig mc = ModelConfigFrom(cfg);
+  const model::ModelConfig mc = config::ModelConfigFrom(cfg);
   const auto srmt = env::RunEvaluation(
       instances,
       actor::SrmtPolicyFactory(mc, std::make_shared<const std::vector<float>>(tuned.params),

@@ -7,8 +7,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "actor/rollout/in_process.hpp"
 #include "actor/rollout_worker.hpp"
+#include "common/rollout/in_process.hpp"
 
 namespace srmt::learner {
 namespace {
@@ -45,7 +45,7 @@ std::vector<rollout::TrajectoryChunk> Chunks(const PpoLearner& learner, int roll
   base.observation_type = env::ObservationType::kSrmt;
   base.reward_type = env::RewardType::kDirectional;
   base.max_episode_steps = 30;
-  auto episodes = std::make_shared<actor::BottleneckEpisodes>(std::vector<int>{3}, base);
+  auto episodes = std::make_shared<env::BottleneckEpisodes>(std::vector<int>{3}, base);
   CollectingSink sink;
   actor::RolloutWorkerConfig wc;
   wc.num_envs = 4;

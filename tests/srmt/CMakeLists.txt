@@ -1,4 +1,5 @@
-add_executable(test_srmt model_test.cpp checkpoint_test.cpp)
+add_executable(test_srmt model_test.cpp checkpoint_test.cpp agent_memory_test.cpp
+               action_sampling_test.cpp)
 target_link_libraries(test_srmt PRIVATE srmt_model GTest::gtest_main srmt_warnings)
 gtest_discover_tests(test_srmt PROPERTIES LABELS unit)
 

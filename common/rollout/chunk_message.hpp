@@ -1,0 +1,55 @@
+// A trajectory chunk as the actor cuts it (TrajectoryChunk) and as the trajectory
+// topic carries it (transport::TrajectoryMessage): moved across, arrays never copied.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "common/rollout/trajectory.hpp"
+#include "common/transport/messages.hpp"
+
+namespace srmt::rollout {
+
+// The message of `chunk` for `experiment`; `sequence_number` is the (worker, env) sequence
+// the trajectory reader checks (the chunk's own `sequence` counts per worker).
+transport::TrajectoryMessage ToMessage(TrajectoryChunk&& chunk, const std::string& experiment,
+                                       int64_t sequence_number);
+
+// Calls f(const ChunkArray&, chunk array, message array) for every array of the layout table
+// (trajectory.hpp), pairing the chunk's member with the message's; either may be const.
+template <typename Chunk, typename Message, typename F>
+void ForEachArrayPair(Chunk& c, Message& m, F&& f) {
+  f(layout::kObs, c.obs, m.observations);
+  f(layout::kMemory, c.memory, m.memory);
+  f(layout::kHistory, c.history, m.history);
+  f(layout::kFirstStep, c.first_step, m.first_step);
+  f(layout::kSharedMemory, c.shared_memory, m.shared_memory);
+  f(layout::kActions, c.actions, m.actions);
+  f(layout::kLogProbs, c.log_probs, m.log_probs);
+  f(layout::kLogits, c.logits, m.logits);
+  f(layout::kValues, c.values, m.values);
+  f(layout::kRewards, c.rewards, m.rewards);
+  f(layout::kDones, c.dones, m.dones);
+  f(layout::kTimeOuts, c.time_outs, m.time_outs);
+  f(layout::kValids, c.valids, m.valids);
+}
+
+// Calls f(const ChunkArray&, message array) for every array of a (const) message.
+template <typename F>
+void ForEachMessageArray(const transport::TrajectoryMessage& m, F&& f) {
+  const TrajectoryChunk none;
+  ForEachArrayPair(none, m, [&](const ChunkArray& a, const auto&, const auto& v) { f(a, v); });
+}
+
+// Environments per worker that the learner's chunk order tells apart.
+inline constexpr int64_t kMaxEnvsPerWorker = 65536;
+
+// The chunk of a message whose header was checked (three-dimensional obs_shape {C, m, m},
+// shared_memory_size == num_agents, env_id below kMaxEnvsPerWorker:
+// learner/dds/chunk_validation.hpp). Its `sequence` is sequence_number * kMaxEnvsPerWorker +
+// env_id: chunk r of env e, like the rollout worker's own per-worker count r * E + e, orders
+// as (r, e), so the learner trains on a batch in the same order as in one process (its order
+// is (version, sequence, worker)) and a fleet run repeats an in-process one.
+TrajectoryChunk FromMessage(transport::TrajectoryMessage&& message);
+
+}  // namespace srmt::rollout

@@ -1,0 +1,22 @@
+// Finished episodes on the metrics topic: an actor publishes the episodes of each rollout as
+// one metrics sample, the learner turns such samples back into EpisodeMetrics.
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "common/rollout/episode_metrics.hpp"
+#include "common/transport/messages.hpp"
+
+namespace srmt::rollout {
+
+// values: ("episodes", n), then per episode, in this order, "ep.isr", "ep.csr", "ep.soc",
+// "ep.makespan", "ep.ep_length", "ep.goals_reached", "ep.avg_throughput", "ep.steps".
+transport::MetricsMessage EpisodesMessage(const transport::ProcessIdentity& from, int64_t step,
+                                          const std::vector<EpisodeMetrics>& episodes);
+
+// The episodes of a sample EpisodesMessage made; nullopt for any other sample (other
+// metrics, or a malformed one: wrong names, count or non-finite values).
+std::optional<std::vector<EpisodeMetrics>> EpisodesOf(const transport::MetricsMessage& m);
+
+}  // namespace srmt::rollout

@@ -1,0 +1,255 @@
+// The in-process actor-learner run: rollout-worker threads around the learner loop.
+#include "learner/trainer/cli/local_training.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "actor/rollout_worker.hpp"
+#include "common/checkpoint/atomic_file.hpp"
+#include "common/checkpoint/byte_io.hpp"
+#include "common/checkpoint/checkpoint_error.hpp"
+#include "common/config/loader.hpp"
+#include "common/config/resolve.hpp"
+#include "common/rollout/in_process.hpp"
+#include "common/util/rng.hpp"
+#include "env_server/env/episodes.hpp"
+#include "learner/trainer/ppo_learner.hpp"
+#include "learner/trainer/training_checkpoint.hpp"
+
+namespace srmt::learner {
+namespace {
+
+class QueueSource : public rollout::ChunkSource {
+ public:
+  explicit QueueSource(rollout::ChunkQueue& q) : q_(q) {}
+  std::optional<rollout::TrajectoryChunk> Pop(std::chrono::milliseconds timeout) override {
+    return q_.Pop(timeout);
+  }
+
+ private:
+  rollout::ChunkQueue& q_;
+};
+
+class InProcessPublisher : public rollout::WeightsPublisher {
+ public:
+  explicit InProcessPublisher(rollout::InProcessWeights& w) : w_(w) {}
+  void Publish(int64_t version, const std::vector<float>& params) override {
+    auto snap = std::make_shared<rollout::WeightsSnapshot>();
+    snap->version = version;
+    snap->params = params;
+    w_.Publish(std::move(snap));
+  }
+
+ private:
+  rollout::InProcessWeights& w_;
+};
+
+class WorkerReports : public rollout::EpisodeReports {
+ public:
+  explicit WorkerReports(std::vector<std::unique_ptr<actor::RolloutWorker>>& w) : w_(w) {}
+  std::vector<rollout::EpisodeMetrics> DrainEpisodes() override {
+    std::vector<rollout::EpisodeMetrics> all;
+    for (auto& w : w_) {
+      auto m = w->DrainEpisodes();
+      all.insert(all.end(), m.begin(), m.end());
+    }
+    return all;
+  }
+
+ private:
+  std::vector<std::unique_ptr<actor::RolloutWorker>>& w_;
+};
+
+// The workers' states, one after the other (checkpoints' actors.bin).
+std::string SaveWorkers(const std::vector<std::unique_ptr<actor::RolloutWorker>>& workers) {
+  checkpoint::ByteWriter out;
+  out.PutTag("ACTS");
+  out.Put<uint32_t>(uint32_t(workers.size()));
+  for (const auto& w : workers) {
+    checkpoint::ByteWriter one;
+    w->SaveState(one);
+    out.PutString(one.bytes());
+  }
+  return out.Take();
+}
+
+void RestoreWorkers(std::vector<std::unique_ptr<actor::RolloutWorker>>& workers,
+                    const std::string& state, const std::string& what) {
+  checkpoint::ByteReader in(state, what);
+  in.ExpectTag("ACTS");
+  const uint32_t n = in.Get<uint32_t>();
+  if (n != workers.size()) {
+    throw checkpoint::CheckpointError(
+        fmt::format("{}: the checkpoint holds {} actor states, this run has {} actors (--actors / "
+                    "sampling.num_workers must be as when it was saved)",
+                    what, n, workers.size()));
+  }
+  for (auto& w : workers) {
+    const std::string one = in.GetString();
+    checkpoint::ByteReader r(one, what);
+    w->LoadState(r);
+    r.ExpectEnd();
+  }
+  in.ExpectEnd();
+}
+
+}  // namespace
+
+LocalTrainingResult RunLocalTraining(const LocalTrainingOptions& options) {
+  const config::Config& cfg = options.config;
+  config::Validate(cfg);
+  const model::ModelConfig model_cfg = config::ModelConfigFrom(cfg);
+  const int num_actors =
+      options.num_actors > 0 ? options.num_actors : int(cfg.sampling.num_workers);
+  const int num_envs = int(cfg.sampling.num_envs_per_worker);
+
+  std::shared_ptr<const env::EpisodeSource> episodes = env::EpisodeSourceFrom(cfg.env);
+  rollout::ChunkQueue queue(size_t(std::max(4, 2 * num_actors * num_envs)));
+  rollout::InProcessWeights weights;
+
+  actor::RolloutWorkerConfig wc = actor::RolloutWorkerConfigFrom(cfg, num_envs, num_actors);
+  std::vector<std::unique_ptr<actor::RolloutWorker>> workers;
+  for (int i = 0; i < num_actors; ++i) {
+    wc.worker_id = i;
+    wc.seed = config::WorkerSeed(cfg, i);
+    workers.push_back(
+        std::make_unique<actor::RolloutWorker>(wc, model_cfg, episodes, &queue, &weights));
+  }
+
+  if (options.resume)
+    CheckCheckpointModel(options.resume->checkpoint, model_cfg, options.resume->checkpoint_dir);
+  if (options.resume && options.resume->checkpoint.actors) {
+    RestoreWorkers(workers, *options.resume->checkpoint.actors,
+                   (options.resume->checkpoint_dir / kCheckpointActorsFile).string());
+  } else if (options.resume && options.progress) {
+    *options.progress << "note: " << options.resume->checkpoint_dir.string()
+                      << " holds no actor states; the actors start afresh\n";
+  }
+  // One flag stops workers and loop: the caller's (a signal handler), set too on a worker error.
+  std::atomic<bool> own_stop{false};
+  std::atomic<bool>& stop = options.stop ? *options.stop : own_stop;
+  std::vector<std::thread> threads;
+  std::exception_ptr worker_error;
+  std::mutex error_mu;
+  for (auto& w : workers) {
+    threads.emplace_back([&, wp = w.get()] {
+      try {
+        wp->Run(stop);
+      } catch (...) {
+        std::lock_guard lock(error_mu);
+        if (!worker_error) worker_error = std::current_exception();
+        stop.store(true);
+      }
+    });
+  }
+  auto shut_down = [&] {
+    stop.store(true);
+    queue.Close();
+    weights.NotifyAll();
+    for (auto& t : threads)
+      if (t.joinable()) t.join();
+  };
+
+  LearnerLoopOptions lo;
+  lo.config = cfg;
+  lo.max_env_steps = options.max_env_steps;
+  lo.max_seconds = options.max_seconds;
+  lo.stop_at_csr = options.stop_at_csr;
+  lo.csr_window = options.csr_window;
+  lo.run_dir = options.run_dir.empty() && options.resume ? options.resume->run_dir.string()
+                                                         : options.run_dir;
+  lo.checkpoints = options.checkpoints;
+  lo.checkpoint_every_s = options.checkpoint_every_s;
+  lo.resume = options.resume;
+  lo.init_weights = options.init_weights;
+  // Synchronous workers wait for weights after each batch, so their state can be taken then;
+  // asynchronous ones may be blocked pushing into the queue the loop is not draining.
+  if (!cfg.sampling.async_rl) lo.save_actors = [&] { return SaveWorkers(workers); };
+  lo.progress = options.progress;
+  lo.progress_every_s = options.progress_every_s;
+  lo.stop = &stop;
+  QueueSource source(queue);
+  InProcessPublisher publisher(weights);
+  WorkerReports reports(workers);
+  LearnerLoopResult loop;
+  try {
+    loop = RunLearnerLoop(lo, source, publisher, &reports);
+  } catch (...) {
+    shut_down();
+    throw;
+  }
+  shut_down();
+  if (worker_error) std::rethrow_exception(worker_error);
+
+  LocalTrainingResult result;
+  result.model = loop.model;
+  result.params = std::move(loop.params);
+  result.version = loop.version;
+  result.trained_samples = loop.trained_samples;
+  result.dropped_chunks = loop.dropped_chunks;
+  result.episodes = loop.episodes;
+  result.seconds = loop.seconds;
+  result.learning_seconds = loop.learning_seconds;
+  result.curve = std::move(loop.curve);
+  result.received_samples = loop.received_samples;
+  result.last_checkpoint = loop.last_checkpoint;
+  result.budget_already_reached = loop.budget_already_reached;
+  result.num_actors = num_actors;
+  for (auto& w : workers) {
+    const actor::RolloutTimings tm = w->timings();
+    result.agent_steps += tm.agent_steps;
+    result.env_steps += tm.env_steps;
+    result.env_seconds += tm.env;
+    result.inference_seconds += tm.inference;
+    result.assembly_seconds += tm.assembly;
+    result.waiting_seconds += tm.waiting;
+    result.pushing_seconds += tm.pushing;
+  }
+  if (!lo.run_dir.empty() && !loop.budget_already_reached) {
+    // The loop's summary plus the workers' side of the time split.
+    const auto path = std::filesystem::path(lo.run_dir) / "summary.json";
+    nlohmann::json summary = nlohmann::json::object();
+    if (std::ifstream in(path); in) summary = nlohmann::json::parse(in, nullptr, false);
+    if (summary.is_discarded()) summary = nlohmann::json::object();
+    summary["collected_agent_steps"] = result.agent_steps;
+    summary["env_steps"] = result.env_steps;
+    summary["num_actors"] = result.num_actors;
+    summary["env_seconds"] = result.env_seconds;
+    summary["inference_seconds"] = result.inference_seconds;
+    summary["assembly_seconds"] = result.assembly_seconds;
+    summary["waiting_seconds"] = result.waiting_seconds;
+    summary["pushing_seconds"] = result.pushing_seconds;
+    checkpoint::WriteFileAtomic(path, summary.dump(2) + "\n");
+  }
+  return result;
+}
+
+void PrintThroughputSplit(std::ostream& os, const LocalTrainingResult& r) {
+  // Worker-side seconds are summed over workers; shares are of all accounted time.
+  const double busy = r.env_seconds + r.inference_seconds + r.assembly_seconds;
+  const double total = busy + r.learning_seconds;
+  auto pct = [&](double x) { return total > 0 ? 100.0 * x / total : 0.0; };
+  fmt::print(os,
+             "throughput: {:.0f} agent-steps/s ({} agent-steps, {} env steps in {:.1f} s, {} "
+             "actors, {} updates, {} chunks dropped for policy lag)\n",
+             r.agent_steps_per_second(), r.agent_steps, r.env_steps, r.seconds, r.num_actors,
+             r.version, r.dropped_chunks);
+  fmt::print(os,
+             "time split (of {:.1f} busy s): env {:.1f}% ({:.1f} s), inference {:.1f}% ({:.1f} "
+             "s), actor assembly {:.1f}% ({:.1f} s), learning {:.1f}% ({:.1f} s); actors also "
+             "waited {:.1f} s for weights and {:.1f} s on the queue\n",
+             total, pct(r.env_seconds), r.env_seconds, pct(r.inference_seconds),
+             r.inference_seconds, pct(r.assembly_seconds), r.assembly_seconds,
+             pct(r.learning_seconds), r.learning_seconds, r.waiting_seconds, r.pushing_seconds);
+}
+
+}  // namespace srmt::learner

@@ -1,0 +1,109 @@
+// srmt_train: learner plus N rollout-worker threads in one process, on an experiment config.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "common/config/loader.hpp"
+#include "common/nn/tensor.hpp"
+#include "common/util/cli_checks.hpp"
+#include "common/util/stop_signal.hpp"
+#include "learner/trainer/cli/bottleneck_eval.hpp"
+#include "learner/trainer/cli/local_training.hpp"
+#include "learner/trainer/training_checkpoint.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"SRMT training: PPO learner and rollout workers in one process"};
+  std::string config_path, run_dir, resume;
+  std::vector<std::string> overrides;
+  int64_t max_env_steps = 0;
+  double max_seconds = 0.0, stop_at_csr = 2.0, checkpoint_every_s = -1.0;
+  int actors = 0, threads = 0, eval_seeds = 0;
+  bool eval_greedy = false;
+  app.add_option("--config", config_path,
+                 "experiment YAML (deploy/configs/...); with --resume: default the run's own")
+      ->check(CLI::ExistingFile);
+  app.add_option("--set", overrides, "override key.sub=value (repeatable)");
+  app.add_option("--max-env-steps", max_env_steps,
+                 "agent-step budget (default experiment.train_for_env_steps)")
+      ->check(srmt::util::CountUpTo(1000000000000000LL));
+  app.add_option("--max-seconds", max_seconds, "time budget (default experiment.train_for_seconds)")
+      ->check(srmt::util::kPositiveFinite);
+  app.add_option("--run-dir", run_dir, "run folder: config.yaml, metrics.jsonl, final weights");
+  app.add_option("--actors", actors, "rollout worker threads (default sampling.num_workers)")
+      ->check(srmt::util::CountUpTo(4096));
+  app.add_option("--threads", threads, "threads of the model's kernels (default: as built)")
+      ->check(srmt::util::CountUpTo(1024));
+  app.add_option("--stop-at-csr", stop_at_csr,
+                 "stop once the mean training CSR of the last 200 episodes reaches this");
+  app.add_option("--eval-seeds", eval_seeds,
+                 "after training, evaluate on the Bottleneck training lengths with this many "
+                 "seeds each (0: no evaluation)")
+      ->check(CLI::Range(0, 10000));
+  app.add_flag("--eval-greedy", eval_greedy, "evaluate with argmax actions instead of sampled");
+  app.add_option("--resume", resume,
+                 "continue the run in this folder from its newest checkpoint that verifies (or "
+                 "from this checkpoint folder); budgets count from the run's start");
+  app.add_option("--checkpoint-every-s", checkpoint_every_s,
+                 "seconds between checkpoints (default experiment.save_every_sec; 0: every "
+                 "update)");
+  std::string init_weights;
+  app.add_option("--init-weights", init_weights,
+                 "start a new run from these weights (e.g. srmt_bc's behaviour cloning)")
+      ->check(CLI::ExistingFile);
+  CLI11_PARSE(app, argc, argv);
+  if (config_path.empty() && resume.empty()) {
+    std::fprintf(stderr, "srmt_train: --config is required (or --resume RUN_DIR)\n");
+    return 2;
+  }
+  try {
+    srmt::learner::LocalTrainingOptions opt;
+    if (!resume.empty()) {
+      auto point = std::make_shared<srmt::learner::ResumePoint>(
+          srmt::learner::FindResumePoint(resume, &std::cerr));
+      std::cout << "resuming " << point->checkpoint_dir.string() << " (weights version "
+                << point->checkpoint.learner.version << ")\n";
+      if (run_dir.empty()) run_dir = point->run_dir.string();
+      opt.config = config_path.empty()
+                       ? srmt::config::LoadConfigString(point->checkpoint.config_yaml, overrides)
+                       : srmt::config::LoadConfigFile(config_path, overrides);
+      opt.resume = std::move(point);
+    } else {
+      opt.config = srmt::config::LoadConfigFile(config_path, overrides);
+    }
+    opt.checkpoint_every_s = checkpoint_every_s;
+    opt.init_weights = init_weights;
+    // SIGINT/SIGTERM end the run like a budget (what was trained so far is written).
+    opt.stop = &srmt::util::InstallStopSignals();
+    opt.max_env_steps = max_env_steps;
+    opt.max_seconds = max_seconds;
+    opt.num_actors = actors;
+    opt.stop_at_csr = stop_at_csr;
+    opt.run_dir = run_dir;
+    opt.progress = &std::cout;
+    if (threads > 0) srmt::nn::SetNumThreads(threads);
+    const auto result = srmt::learner::RunLocalTraining(opt);
+    if (result.budget_already_reached) return 0;  // said so; nothing to report or evaluate
+    srmt::learner::PrintThroughputSplit(std::cout, result);
+    if (eval_seeds > 0) {
+      const auto groups =
+          srmt::learner::EvaluateOnBottleneck(result, opt.config, {eval_seeds, eval_greedy, 2});
+      std::cout << "evaluation (" << (eval_greedy ? "greedy" : "sampled") << " actions, "
+                << eval_seeds << " seeds per length):\n";
+      srmt::env::PrintTable(std::cout, groups);
+      if (!run_dir.empty()) {
+        std::ofstream csv(std::filesystem::path(run_dir) / "eval.csv");
+        srmt::env::WriteCsv(csv, groups);
+        std::ofstream(std::filesystem::path(run_dir) / "eval.json")
+            << srmt::env::ToJson(groups) << "\n";
+      }
+    }
+    if (!run_dir.empty()) std::cout << "run folder: " << run_dir << "\n";
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "srmt_train: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
