@@ -38,7 +38,9 @@ RolloutWorker::RolloutWorker(const RolloutWorkerConfig& config, const model::Mod
                              rollout::ChunkSink* sink, rollout::WeightsSource* weights)
     : config_(config),
       model_(model),
-      envs_(config.num_envs, std::move(episodes), util::DeriveSeed(config.seed, 0)),
+      envs_(env::PoolConfig{config.num_envs, /*num_threads=*/1, util::DeriveSeed(config.seed, 0),
+                            /*auto_reset=*/true},
+            std::move(episodes)),
       memory_(config.num_envs, envs_.num_agents(), model.hidden_size, model.history_len),
       sink_(sink),
       weights_(weights),

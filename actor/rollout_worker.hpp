@@ -9,7 +9,6 @@
 #include <mutex>
 #include <vector>
 
-#include "actor/env_group.hpp"
 #include "common/checkpoint/byte_io.hpp"
 #include "common/config/config.hpp"
 #include "common/rollout/seam.hpp"
@@ -17,6 +16,7 @@
 #include "common/srmt/agent_memory.hpp"
 #include "common/srmt/model.hpp"
 #include "common/util/rng.hpp"
+#include "env_server/env/env_pool.hpp"
 #include "env_server/env/episodes.hpp"
 #include "env_server/env/metrics.hpp"
 
@@ -45,7 +45,7 @@ RolloutWorkerConfig RolloutWorkerConfigFrom(const config::Config& config, int nu
 
 // Where a worker's time went (seconds) and how much it did.
 struct RolloutTimings {
-  double env = 0.0;        // EnvGroup::Step (incl. episode starts)
+  double env = 0.0;        // EnvPool::Step (incl. episode starts)
   double inference = 0.0;  // SrmtModel::Infer
   double assembly = 0.0;   // batch, sampling, chunk filling, memory update
   double waiting = 0.0;    // for weights (synchronous mode)
@@ -71,7 +71,7 @@ class RolloutWorker {
 
   int64_t weights_version() const { return version_; }
   const RolloutWorkerConfig& config() const { return config_; }
-  const EnvGroup& envs() const { return envs_; }
+  const env::EnvPool& envs() const { return envs_; }
   const model::AgentMemory& agent_memory() const { return memory_; }
   rollout::ChunkShape chunk_shape() const;
   // Thread-safe snapshot of the timings.
@@ -84,7 +84,7 @@ class RolloutWorker {
   // recorded), so the state is a rollout boundary: in synchronous mode, once a worker has
   // used up its rollouts on a version it waits for newer weights and the state is exactly
   // where it stopped. It holds the action generator, weights version, rollout and sequence
-  // counters, timings, the environments (EnvGroup::SaveState), every agent's memory and, only
+  // counters, timings, the environments (EnvPool::SaveState), every agent's memory and, only
   // when the next rollout would run on the current weights, those weights. Episodes not yet
   // drained are not part of it: drain after SaveState. Thread-safe against CollectRollout;
   // do not call it from the worker's own thread.
@@ -102,7 +102,7 @@ class RolloutWorker {
 
   RolloutWorkerConfig config_;
   model::SrmtModel<float> model_;
-  EnvGroup envs_;
+  env::EnvPool envs_;
   model::AgentMemory memory_;
   rollout::ChunkSink* sink_;
   rollout::WeightsSource* weights_;

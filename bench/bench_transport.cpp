@@ -127,13 +127,13 @@ struct Options {
   int64_t floats = 4 * 1024 * 1024;
   int rounds = 10;
   std::vector<int> readers = {2, 8};
-  tr::SyntheticChunkShape shape{.rollout = 32,
-                                .num_agents = 64,
-                                .obs_channels = 2,
-                                .obs_size = 11,
-                                .hidden_size = 16,
-                                .history_len = 16,
-                                .num_actions = 5};
+  srmt::rollout::ChunkShape shape{.rollout = 32,
+                                  .num_agents = 64,
+                                  .obs_channels = 2,
+                                  .obs_size = 11,
+                                  .hidden_size = 16,
+                                  .history_len = 16,
+                                  .num_actions = 5};
   int chunks = 200;
   std::string self;
   std::string kind;  // reader mode: weights or trajectory

@@ -2,8 +2,9 @@
 # Two builds side by side in one run (e.g. before and after a refactor): environment
 # (srmt_env bench, every scenario, 1 thread), model (srmt_model bench, Bottleneck preset:
 # inference and training) and end-to-end training (srmt_train, Bottleneck directional SRMT,
-# 10^6 agent-steps) throughput. Rounds alternate which build goes first; the summary gives
-# each figure's median over rounds for both builds and the ratio new / old.
+# 10^6 agent-steps) throughput. Each round measures every figure of both builds back to back,
+# alternating which goes first, and pauses after training runs; the summary gives each figure's
+# median over rounds for both builds, the ratio new / old, and every round's value.
 #
 #   bench/side_by_side.sh --old OLD_BUILD_DIR --new NEW_BUILD_DIR [--rounds 3] [--steps 1000000]
 #
@@ -33,21 +34,29 @@ config="$root/deploy/configs/bottleneck-directional-srmt.yaml"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 echo "$(nproc) cores: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); $rounds rounds"
-measure() {  # build label round
-  local b=$1 label=$2 r=$3
-  "$(find_bin "$b" srmt_env)" bench --json --threads 1 --seconds 1 --repeats 1 \
-    | sed "s/^/{\"build\":\"$label\",\"round\":$r,\"kind\":\"env\",\"row\":/; s/\$/}/" >>"$tmp/all.jsonl"
-  "$(find_bin "$b" srmt_model)" bench --preset bottleneck --json --seconds 2 \
-    | sed "s/^/{\"build\":\"$label\",\"round\":$r,\"kind\":\"model\",\"row\":/; s/\$/}/" >>"$tmp/all.jsonl"
-  local rate
-  rate=$("$(find_bin "$b" srmt_train)" --config "$config" --max-env-steps "$steps" 2>&1 \
-    | sed -n 's/^throughput: \([0-9.]*\) agent-steps.*/\1/p')
-  echo "{\"build\":\"$label\",\"round\":$r,\"kind\":\"train\",\"row\":{\"agent_steps_per_s\":${rate:-0}}}" >>"$tmp/all.jsonl"
-  echo "round $r $label: done"
+# One figure of one build: env, model or train. A training run leaves the machine slower for
+# a few seconds (the kernel reclaiming its memory), so each is followed by a pause.
+measure() {  # kind build label round
+  local kind=$1 b=$2 label=$3 r=$4 head="{\"build\":\"$3\",\"round\":$4,\"kind\":\"$1\",\"row\":"
+  case $kind in
+    env) "$(find_bin "$b" srmt_env)" bench --json --threads 1 --seconds 1 --repeats 1 \
+           | sed "s/^/$head/; s/\$/}/" >>"$tmp/all.jsonl" ;;
+    model) "$(find_bin "$b" srmt_model)" bench --preset bottleneck --json --seconds 2 \
+           | sed "s/^/$head/; s/\$/}/" >>"$tmp/all.jsonl" ;;
+    train)
+      local rate
+      rate=$("$(find_bin "$b" srmt_train)" --config "$config" --max-env-steps "$steps" 2>&1 \
+        | sed -n 's/^throughput: \([0-9.]*\) agent-steps.*/\1/p')
+      echo "$head{\"agent_steps_per_s\":${rate:-0}}}" >>"$tmp/all.jsonl"
+      sleep 10 ;;
+  esac
 }
 for r in $(seq 1 "$rounds"); do
-  if (( r % 2 )); then measure "$old" old "$r"; measure "$new" new "$r"
-  else measure "$new" new "$r"; measure "$old" old "$r"; fi
+  for kind in env model train; do
+    if (( r % 2 )); then measure $kind "$old" old "$r"; measure $kind "$new" new "$r"
+    else measure $kind "$new" new "$r"; measure $kind "$old" old "$r"; fi
+  done
+  echo "round $r: done"
 done
 /usr/bin/python3 - "$tmp/all.jsonl" <<'PY'
 import json, statistics, sys
@@ -62,9 +71,14 @@ for x in rows:
         figs.setdefault(("model training (bottleneck)", "samples/s"), {}).setdefault(x["build"], []).append(r["train_samples_per_s"])
     else:
         figs.setdefault(("srmt_train end to end", "agent-steps/s"), {}).setdefault(x["build"], []).append(r["agent_steps_per_s"])
-print(f"{'figure':48} {'unit':>14} {'old (median)':>14} {'new (median)':>14} {'new/old':>8}  per round (old | new)")
+# Medians, and the best round of each (on a noisy machine the least disturbed run).
+print(f"{'figure':48} {'unit':>14} {'old median':>12} {'new median':>12} {'new/old':>8} "
+      f"{'old best':>12} {'new best':>12} {'new/old':>8}  per round (old | new)")
 for (name, unit), by in figs.items():
-    o, n = statistics.median(by.get("old", [0])), statistics.median(by.get("new", [0]))
-    each = " ".join(f"{v:.4g}" for v in by.get("old", [])) + " | " + " ".join(f"{v:.4g}" for v in by.get("new", []))
-    print(f"{name:48} {unit:>14} {o:14.0f} {n:14.0f} {n / o if o else float('nan'):8.3f}  {each}")
+    old, new = by.get("old", [0]), by.get("new", [0])
+    o, n = statistics.median(old), statistics.median(new)
+    bo, bn = max(old), max(new)
+    each = " ".join(f"{v:.4g}" for v in old) + " | " + " ".join(f"{v:.4g}" for v in new)
+    print(f"{name:48} {unit:>14} {o:12.0f} {n:12.0f} {n / o if o else float('nan'):8.3f} "
+          f"{bo:12.0f} {bn:12.0f} {bn / bo if bo else float('nan'):8.3f}  {each}")
 PY

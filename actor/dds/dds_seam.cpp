@@ -10,7 +10,7 @@
 #include "common/rollout/chunk_message.hpp"
 #include "common/util/json_input.hpp"
 
-namespace srmt::dds {
+namespace srmt::actor {
 
 using Clock = std::chrono::steady_clock;
 
@@ -126,4 +126,4 @@ std::shared_ptr<const rollout::WeightsSnapshot> DdsWeightsSource::WaitNewer(
   return Newest();
 }
 
-}  // namespace srmt::dds
+}  // namespace srmt::actor

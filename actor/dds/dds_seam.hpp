@@ -16,7 +16,7 @@
 #include "common/transport/trajectory_channel.hpp"
 #include "common/transport/weights_channel.hpp"
 
-namespace srmt::dds {
+namespace srmt::actor {
 
 // The trajectory writer profile for chunks of at most kSmallChunkBytes: the same QoS as
 // kTrajectoryWriterProfile with 64 chunks in flight instead of 8 (deploy/profiles/*.xml).
@@ -105,4 +105,4 @@ class DdsWeightsSource : public rollout::WeightsSource {
   std::atomic<int64_t> patience_expired_{0};
 };
 
-}  // namespace srmt::dds
+}  // namespace srmt::actor

@@ -76,13 +76,13 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
   LearnerWatch watch;
   // Small chunks (the Bottleneck model's are 17 KB) need more of them in flight.
   const rollout::ChunkShape shape = config::ChunkShapeFrom(cfg, model_cfg);
-  dds::DdsChunkSinkOptions sink_options;
+  actor::DdsChunkSinkOptions sink_options;
   sink_options.experiment = experiment;
   sink_options.push_bound = std::chrono::milliseconds(int64_t(o.push_bound_s * 1000));
-  if (rollout::ChunkBytes(shape) <= dds::kSmallChunkBytes) {
-    sink_options.profile = dds::kTrajectoryWriterSmallProfile;
+  if (rollout::ChunkBytes(shape) <= actor::kSmallChunkBytes) {
+    sink_options.profile = actor::kTrajectoryWriterSmallProfile;
   }
-  dds::DdsChunkSink sink(participant, sink_options, &watch.session_stop);
+  actor::DdsChunkSink sink(participant, sink_options, &watch.session_stop);
   tr::StatusWriter status_writer(participant);
   tr::StatusReader status_reader(participant);
   tr::MetricsWriter metrics_writer(participant);
@@ -226,7 +226,7 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
       watch.session_stop.store(false);
       if (watch.ended.load()) break;
       if (watch.generation.load() != generation) continue;
-      dds::DdsWeightsSource weights(
+      actor::DdsWeightsSource weights(
           participant,
           {experiment, num_params, std::chrono::milliseconds(int64_t(o.sync_patience_s * 1000)),
            model_cfg.ToJson()});

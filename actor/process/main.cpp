@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "actor/process/actor_process.hpp"
+#include "common/config/cli_flags.hpp"
 #include "common/config/loader.hpp"
 #include "common/nn/tensor.hpp"
 #include "common/util/cli_checks.hpp"
@@ -20,16 +21,12 @@ void OnSignal(int) { g_stop.store(true); }
 
 int main(int argc, char** argv) {
   CLI::App app{"SRMT actor: rollout worker over DDS (trajectories out, weights in)"};
-  std::string config_path;
-  std::vector<std::string> overrides;
+  srmt::config::ConfigFlags config_flags;
   srmt::actor::ActorProcessOptions o;
   int threads = 0;
   bool stay = false;
   std::string run_dir;
-  app.add_option("--config", config_path, "experiment YAML (deploy/configs/...)")
-      ->required()
-      ->check(CLI::ExistingFile);
-  app.add_option("--set", overrides, "override key.sub=value (repeatable)");
+  srmt::config::AddConfigFlags(app, config_flags)->required();
   app.add_option("--experiment", o.experiment, "experiment name (default experiment.name)");
   app.add_option("--domain", o.domain_id, "DDS domain id (one per experiment, 0..232)");
   app.add_option("--profile", o.profiles_file,
@@ -70,7 +67,7 @@ int main(int argc, char** argv) {
   try {
     srmt::nn::TuneAllocator();
     if (threads > 0) srmt::nn::SetNumThreads(threads);
-    o.config = srmt::config::LoadConfigFile(config_path, overrides);
+    o.config = srmt::config::LoadConfig(config_flags);
     o.exit_when_learner_finishes = !stay;
     o.progress = &std::cout;
     o.stop = &g_stop;

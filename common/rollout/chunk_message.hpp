@@ -15,25 +15,6 @@ namespace srmt::rollout {
 transport::TrajectoryMessage ToMessage(TrajectoryChunk&& chunk, const std::string& experiment,
                                        int64_t sequence_number);
 
-// Calls f(const ChunkArray&, chunk array, message array) for every array of the layout table
-// (trajectory.hpp), pairing the chunk's member with the message's; either may be const.
-template <typename Chunk, typename Message, typename F>
-void ForEachArrayPair(Chunk& c, Message& m, F&& f) {
-  f(layout::kObs, c.obs, m.observations);
-  f(layout::kMemory, c.memory, m.memory);
-  f(layout::kHistory, c.history, m.history);
-  f(layout::kFirstStep, c.first_step, m.first_step);
-  f(layout::kSharedMemory, c.shared_memory, m.shared_memory);
-  f(layout::kActions, c.actions, m.actions);
-  f(layout::kLogProbs, c.log_probs, m.log_probs);
-  f(layout::kLogits, c.logits, m.logits);
-  f(layout::kValues, c.values, m.values);
-  f(layout::kRewards, c.rewards, m.rewards);
-  f(layout::kDones, c.dones, m.dones);
-  f(layout::kTimeOuts, c.time_outs, m.time_outs);
-  f(layout::kValids, c.valids, m.valids);
-}
-
 // Calls f(const ChunkArray&, message array) for every array of a (const) message.
 template <typename F>
 void ForEachMessageArray(const transport::TrajectoryMessage& m, F&& f) {

@@ -123,6 +123,26 @@ void ForEachArray(Chunk& c, F&& f) {
   f(layout::kValids, c.valids);
 }
 
+// Calls f(const ChunkArray&, chunk array, message array) for every array of the table, pairing
+// the chunk's member with the same array of a transport::TrajectoryMessage (or any type with
+// its member names); either may be const.
+template <typename Chunk, typename Message, typename F>
+void ForEachArrayPair(Chunk& c, Message& m, F&& f) {
+  f(layout::kObs, c.obs, m.observations);
+  f(layout::kMemory, c.memory, m.memory);
+  f(layout::kHistory, c.history, m.history);
+  f(layout::kFirstStep, c.first_step, m.first_step);
+  f(layout::kSharedMemory, c.shared_memory, m.shared_memory);
+  f(layout::kActions, c.actions, m.actions);
+  f(layout::kLogProbs, c.log_probs, m.log_probs);
+  f(layout::kLogits, c.logits, m.logits);
+  f(layout::kValues, c.values, m.values);
+  f(layout::kRewards, c.rewards, m.rewards);
+  f(layout::kDones, c.dones, m.dones);
+  f(layout::kTimeOuts, c.time_outs, m.time_outs);
+  f(layout::kValids, c.valids, m.valids);
+}
+
 // Bytes of a chunk's arrays (what one trajectory sample carries, headers aside).
 int64_t ChunkBytes(const ChunkShape& shape);
 

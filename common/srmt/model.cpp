@@ -14,6 +14,7 @@
 
 #include "common/nn/attention.hpp"
 #include "common/nn/conv.hpp"
+#include "common/nn/gru.hpp"
 #include "common/nn/layers.hpp"
 #include "common/nn/tensor.hpp"
 #include "common/util/check.hpp"
@@ -256,11 +257,6 @@ void Plan(std::vector<T>& buf, Acts<T>& a, const ModelConfig& c, int64_t n, int6
   PlanActs(real, a, c, n, na, nb, N, dropout);
 }
 
-template <typename T>
-T Sigmoid(T x) {
-  return T(1) / (T(1) + std::exp(-x));
-}
-
 }  // namespace
 
 nn::ParamLayout LayoutOf(const ModelConfig& config) {
@@ -490,20 +486,8 @@ void SrmtModel<T>::ChunkForward(const StepBatch<T>& b, int64_t row0, int64_t n,
       else
         std::copy_n(b.memory + gr * H, H, a.hprev + r * H);
     }
-    nn::linear_forward(a.gi, a.enc, P(gru_wih), P(gru_bih), n, H, 3 * H);
-    nn::linear_forward(a.gh, a.hprev, P(gru_whh), P(gru_bhh), n, H, 3 * H);
-    for (int64_t r = 0; r < n; ++r)
-      for (int64_t j = 0; j < H; ++j) {
-        const T* xi = a.gi + r * 3 * H;
-        const T* hh = a.gh + r * 3 * H;
-        const T rr = Sigmoid(xi[j] + hh[j]);
-        const T z = Sigmoid(xi[H + j] + hh[H + j]);
-        const T nn_ = std::tanh(xi[2 * H + j] + rr * hh[2 * H + j]);
-        a.gr[r * H + j] = rr;
-        a.gz[r * H + j] = z;
-        a.gn[r * H + j] = nn_;
-        a.core_out[r * H + j] = (T(1) - z) * nn_ + z * a.hprev[r * H + j];
-      }
+    nn::gru_cell_forward(a.core_out, a.gi, a.gh, a.gr, a.gz, a.gn, a.enc, a.hprev, P(gru_wih),
+                         P(gru_bih), P(gru_whh), P(gru_bhh), n, H);
     if (out.new_memory) std::copy_n(a.core_out, n * H, out.new_memory + row0 * H);
   } else {  // empty core
     std::copy_n(a.enc, n * H, a.core_out);
@@ -632,27 +616,9 @@ void SrmtModel<T>::ChunkBackward(const StepBatch<T>& b, int64_t row0, int64_t n,
   } else if (c.core == CoreKind::kGru) {
     if (cot.d_new_memory)
       MapMat<T>(d.core_out, n, H) += CMapMat<T>(cot.d_new_memory + row0 * H, n, H);
-    for (int64_t r = 0; r < n; ++r)
-      for (int64_t j = 0; j < H; ++j) {
-        const int64_t k = r * H + j;
-        const T dh = d.core_out[k];
-        const T z = a.gz[k], nn_ = a.gn[k], rr = a.gr[k];
-        const T ghn = a.gh[r * 3 * H + 2 * H + j];
-        d.hprev[k] += dh * z;
-        const T dnp = dh * (T(1) - z) * (T(1) - nn_ * nn_);
-        const T dzp = dh * (a.hprev[k] - nn_) * z * (T(1) - z);
-        const T drp = dnp * ghn * rr * (T(1) - rr);
-        T* dgi = d.gi + r * 3 * H;
-        T* dgh = d.gh + r * 3 * H;
-        dgi[j] += drp;
-        dgh[j] += drp;
-        dgi[H + j] += dzp;
-        dgh[H + j] += dzp;
-        dgi[2 * H + j] += dnp;
-        dgh[2 * H + j] += dnp * rr;
-      }
-    nn::linear_backward(d.enc, G(gru_wih), G(gru_bih), d.gi, a.enc, P(gru_wih), n, H, 3 * H);
-    nn::linear_backward(d.hprev, G(gru_whh), G(gru_bhh), d.gh, a.hprev, P(gru_whh), n, H, 3 * H);
+    nn::gru_cell_backward(d.enc, d.hprev, G(gru_wih), G(gru_bih), G(gru_whh), G(gru_bhh), d.gi,
+                          d.gh, d.core_out, a.gh, a.gr, a.gz, a.gn, a.enc, a.hprev, P(gru_wih),
+                          P(gru_whh), n, H);
     if (ig.memory)
       for (int64_t r = 0; r < n; ++r) {
         const int64_t gr = row0 + r;

@@ -69,7 +69,7 @@ std::string CheckSyntheticWeights(const WeightsMessage& w, int64_t floats) {
 }
 
 TrajectoryMessage SyntheticChunk(const std::string& experiment, int32_t worker_id, int32_t env_id,
-                                 int64_t sequence, const SyntheticChunkShape& s) {
+                                 int64_t sequence, const rollout::ChunkShape& s) {
   TrajectoryMessage c;
   c.experiment = experiment;
   c.worker_id = worker_id;
@@ -83,26 +83,16 @@ TrajectoryMessage SyntheticChunk(const std::string& experiment, int32_t worker_i
   c.history_len = s.history_len;
   c.shared_memory_size = s.num_agents;
   c.num_actions = s.num_actions;
-  const size_t in = size_t(s.rollout + 1) * s.num_agents;  // (T+1, A)
-  const size_t out = size_t(s.rollout) * s.num_agents;     // (T, A)
   const uint64_t seed = ChunkSeed(worker_id, env_id, sequence);
-  Fill(c.observations, in * s.obs_channels * s.obs_size * s.obs_size, seed, 1);
-  Fill(c.memory, in * s.hidden_size, seed, 2);
-  Fill(c.history, in * s.history_len * s.hidden_size, seed, 3);
-  Fill(c.shared_memory, in * s.hidden_size, seed, 4);
-  Fill(c.first_step, in, seed, 5);
-  Fill(c.actions, out, seed, 6);
-  Fill(c.log_probs, out, seed, 7);
-  Fill(c.logits, out * s.num_actions, seed, 8);
-  Fill(c.values, out, seed, 9);
-  Fill(c.rewards, out, seed, 10);
-  Fill(c.dones, out, seed, 11);
-  Fill(c.time_outs, out, seed, 12);
-  Fill(c.valids, out, seed, 13);
+  const rollout::TrajectoryChunk none;
+  uint64_t stream = 0;  // one stream per array, in the table's order
+  rollout::ForEachArrayPair(none, c, [&](const rollout::ChunkArray& a, const auto&, auto& v) {
+    Fill(v, size_t(a.elements(s)), seed, ++stream);
+  });
   return c;
 }
 
-std::string CheckSyntheticChunk(const TrajectoryMessage& c, const SyntheticChunkShape& shape) {
+std::string CheckSyntheticChunk(const TrajectoryMessage& c, const rollout::ChunkShape& shape) {
   TrajectoryMessage e =
       SyntheticChunk(c.experiment, c.worker_id, c.env_id, c.sequence_number, shape);
   const std::string where =

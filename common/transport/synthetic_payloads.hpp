@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <string>
 
+#include "common/rollout/trajectory.hpp"
 #include "common/transport/messages.hpp"
 
 namespace srmt::transport {
@@ -16,19 +17,14 @@ WeightsMessage SyntheticWeights(const std::string& experiment, int64_t version, 
 // aside), else a description of the first difference.
 std::string CheckSyntheticWeights(const WeightsMessage& w, int64_t floats);
 
-struct SyntheticChunkShape {
-  int32_t rollout = 16;      // T
-  int32_t num_agents = 64;   // A
-  int32_t obs_channels = 3;  // C
-  int32_t obs_size = 11;     // m
-  int32_t hidden_size = 16;  // H
-  int32_t history_len = 8;   // L
-  int32_t num_actions = 5;   // N
-};
+// The default synthetic chunk: T 16, A 64, 3 x 11 x 11 observations, H 16, L 8, N 5.
+inline constexpr rollout::ChunkShape kSyntheticChunkShape{16, 64, 3, 11, 16, 8, 5};
+
+// Array sizes from the chunk's layout table (common/rollout/trajectory.hpp).
 
 TrajectoryMessage SyntheticChunk(const std::string& experiment, int32_t worker_id, int32_t env_id,
-                                 int64_t sequence, const SyntheticChunkShape& shape);
+                                 int64_t sequence, const rollout::ChunkShape& shape);
 // Empty when `c` equals SyntheticChunk of its own header fields, else the first difference.
-std::string CheckSyntheticChunk(const TrajectoryMessage& c, const SyntheticChunkShape& shape);
+std::string CheckSyntheticChunk(const TrajectoryMessage& c, const rollout::ChunkShape& shape);
 
 }  // namespace srmt::transport

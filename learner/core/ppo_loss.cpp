@@ -208,4 +208,42 @@ SRMT_INSTANTIATE_PPO_LOSS(float)
 SRMT_INSTANTIATE_PPO_LOSS(double)
 #undef SRMT_INSTANTIATE_PPO_LOSS
 
+void merge_loss_sums(PpoLossSums& into, const PpoLossSums& part) {
+  if (part.num_valid == 0) return;
+  if (into.num_valid == 0) {
+    into.kl_max = part.kl_max;
+    into.ratio_min = part.ratio_min;
+    into.ratio_max = part.ratio_max;
+  } else {
+    into.kl_max = std::max(into.kl_max, part.kl_max);
+    into.ratio_min = std::min(into.ratio_min, part.ratio_min);
+    into.ratio_max = std::max(into.ratio_max, part.ratio_max);
+  }
+  into.policy += part.policy;
+  into.value += part.value;
+  into.entropy += part.entropy;
+  into.kl += part.kl;
+  into.clipped += part.clipped;
+  into.ratio_dev += part.ratio_dev;
+  into.num_valid += part.num_valid;
+}
+
+void RowOrderedLossSums::Add(int64_t first_row, const PpoLossSums& part) {
+  std::lock_guard lock(mu_);
+  parts_.emplace_back(first_row, part);
+}
+
+PpoLossSums RowOrderedLossSums::Total() const {
+  std::vector<std::pair<int64_t, PpoLossSums>> parts;
+  {
+    std::lock_guard lock(mu_);
+    parts = parts_;
+  }
+  std::sort(parts.begin(), parts.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  PpoLossSums sums;
+  for (const auto& [row, part] : parts) merge_loss_sums(sums, part);
+  return sums;
+}
+
 }  // namespace srmt::learner

@@ -3,6 +3,9 @@
 #pragma once
 
 #include <cstdint>
+#include <mutex>
+#include <utility>
+#include <vector>
 
 namespace srmt::learner {
 
@@ -117,6 +120,24 @@ void ppo_loss_chunk_forward_backward(PpoLossSums& sums,
                                      const uint8_t* valids,   // (n) or nullptr
                                      const PpoAdvantageNorm& norm, const PpoLossConfig& config,
                                      int64_t n, int64_t A);
+
+// Adds `part` (one chunk of rows) into `into`: sums add, extremes combine; a part without valid
+// samples changes nothing.
+void merge_loss_sums(PpoLossSums& into, const PpoLossSums& part);
+
+// The per-chunk sums of one minibatch from threads that finish in any order, added in row
+// order: floating-point sums in arrival order would make the KL (and so the adaptive lr) differ
+// in the last bits from run to run. Add is thread-safe.
+class RowOrderedLossSums {
+ public:
+  void Add(int64_t first_row, const PpoLossSums& part);
+  // Every part so far, merged in the order of their first rows.
+  PpoLossSums Total() const;
+
+ private:
+  mutable std::mutex mu_;
+  std::vector<std::pair<int64_t, PpoLossSums>> parts_;
+};
 
 // Checks that the chunks covered every valid sample of the minibatch (sums.num_valid ==
 // norm.num_valid) and turns the sums into means.

@@ -243,16 +243,8 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
   });
 
   LearnerLoopOptions lo;
-  lo.config = cfg;
-  lo.max_env_steps = o.max_env_steps;
-  lo.max_seconds = o.max_seconds;
-  lo.stop_at_csr = o.stop_at_csr;
-  lo.csr_window = o.csr_window;
-  lo.run_dir = o.run_dir;
-  lo.progress = o.progress;
-  lo.progress_every_s = o.progress_every_s;
+  static_cast<LearnerRunSettings&>(lo) = o;
   lo.stop = &stop_all;
-  lo.resume = o.resume;
   // Every update's losses, KL, lr and episode window on the metrics topic (for srmt_monitor).
   const double agents = double(std::max<int64_t>(1, cfg.env.num_agents));
   lo.on_update_metrics = [&](const std::vector<std::pair<std::string, double>>& values) {

@@ -17,36 +17,25 @@
 
 namespace srmt::learner {
 
-struct LearnerProcessOptions {
-  config::Config config;
+// The run's settings (LearnerRunSettings; run_dir also gets fleet.json; a resumed run has no
+// actor states: the actors start over on the resumed weights) and the fleet's.
+struct LearnerProcessOptions : LearnerRunSettings {
   std::string experiment;  // empty: experiment.name
   int domain_id = 0;
-  std::string profiles_file;  // empty: $SRMT_DDS_PROFILES
-  // As LearnerLoopOptions (budgets <= 0 take the config's).
-  int64_t max_env_steps = 0;
-  double max_seconds = 0.0;
-  double stop_at_csr = 2.0;
-  int csr_window = 200;
-  std::string run_dir;  // config.yaml, metrics.jsonl, final.safetensors, summary.json, fleet.json
-  std::ostream* progress = nullptr;
-  double progress_every_s = 5.0;
+  std::string profiles_file;     // empty: $SRMT_DDS_PROFILES
   double metrics_every_s = 2.0;  // fleet metrics on the metrics topic
   // Before training: listen this long for another learner of the experiment on the domain
   // (both would take the same chunks and the actors would switch between them): if one is
   // heard, refuse to start. 0: do not look.
   double rival_probe_s = 2.0;
   const std::atomic<bool>* stop = nullptr;  // signal handler's flag
-  // Continue this checkpoint's run (LearnerLoopOptions::resume; no actor states: the actors
-  // start over on the resumed weights). nullptr: a new run.
-  std::shared_ptr<const ResumePoint> resume;
   // Fast DDS statistics topics to publish ("" none, "all", or a ';'-separated list; see
   // transport::ParticipantConfig::statistics).
   std::string dds_statistics;
   // A deaf learner heals itself: when live actors' heartbeats say they keep working
   // (DeafWatch: agent_steps or chunks_dropped grow) but DDS has delivered no chunk for this
-  // long, the trajectory reader
-  // is replaced by one on a new participant (DdsChunkSource::RequestHeal), said in the log
-  // and counted (reader_heals). 0: never.
+  // long, the trajectory reader is replaced by one on a new participant
+  // (DdsChunkSource::RequestHeal), said in the log and counted (reader_heals). 0: never.
   double heal_deaf_after_s = 20.0;
 };
 

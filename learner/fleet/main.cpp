@@ -6,6 +6,7 @@
 #include <iostream>
 #include <memory>
 
+#include "common/config/cli_flags.hpp"
 #include "common/config/loader.hpp"
 #include "common/nn/tensor.hpp"
 #include "common/util/cli_checks.hpp"
@@ -19,15 +20,11 @@ void OnSignal(int) { g_stop.store(true); }
 
 int main(int argc, char** argv) {
   CLI::App app{"SRMT learner: PPO over trajectories from srmt_actor processes (DDS)"};
-  std::string config_path;
-  std::vector<std::string> overrides;
+  srmt::config::ConfigFlags config_flags;
   srmt::learner::LearnerProcessOptions o;
   int threads = 0;
   std::string resume;
-  app.add_option("--config", config_path,
-                 "experiment YAML (deploy/configs/...); with --resume: default the run's own")
-      ->check(CLI::ExistingFile);
-  app.add_option("--set", overrides, "override key.sub=value (repeatable)");
+  srmt::config::AddConfigFlags(app, config_flags, /*resumable=*/true);
   app.add_option("--experiment", o.experiment, "experiment name (default experiment.name)");
   app.add_option("--domain", o.domain_id, "DDS domain id (one per experiment, 0..232)");
   app.add_option("--profile", o.profiles_file,
@@ -65,7 +62,7 @@ int main(int argc, char** argv) {
   try {
     srmt::nn::TuneAllocator();
     if (threads > 0) srmt::nn::SetNumThreads(threads);
-    if (config_path.empty() && resume.empty()) {
+    if (config_flags.path.empty() && resume.empty()) {
       std::fprintf(stderr, "srmt_learner: --config is required (or --resume RUN_DIR)\n");
       return 2;
     }
@@ -75,12 +72,10 @@ int main(int argc, char** argv) {
       std::cout << "resuming " << point->checkpoint_dir.string() << " (weights version "
                 << point->checkpoint.learner.version << ")\n";
       if (o.run_dir.empty()) o.run_dir = point->run_dir.string();
-      o.config = config_path.empty()
-                     ? srmt::config::LoadConfigString(point->checkpoint.config_yaml, overrides)
-                     : srmt::config::LoadConfigFile(config_path, overrides);
+      o.config = srmt::config::LoadConfig(config_flags, &point->checkpoint.config_yaml);
       o.resume = std::move(point);
     } else {
-      o.config = srmt::config::LoadConfigFile(config_path, overrides);
+      o.config = srmt::config::LoadConfig(config_flags);
     }
     o.progress = &std::cout;
     o.stop = &g_stop;

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "common/config/cli_flags.hpp"
 #include "common/config/loader.hpp"
 #include "common/nn/tensor.hpp"
 #include "common/util/cli_checks.hpp"
@@ -15,13 +16,9 @@
 int main(int argc, char** argv) {
   CLI::App app{"srmt_bc: behaviour cloning of a planner (PIBT, Follower's planner) into SRMT"};
   srmt::learner::BehaviourCloningOptions o;
-  std::string config_path;
-  std::vector<std::string> overrides;
+  srmt::config::ConfigFlags config_flags;
   int threads = 0;
-  app.add_option("--config", config_path, "experiment YAML (deploy/configs/...)")
-      ->required()
-      ->check(CLI::ExistingFile);
-  app.add_option("--set", overrides, "override key.sub=value (repeatable)");
+  srmt::config::AddConfigFlags(app, config_flags)->required();
   app.add_option("--expert", o.expert, "the planner to imitate")
       ->check(CLI::IsMember(srmt::env::BaselinePolicyNames()))
       ->capture_default_str();
@@ -48,7 +45,7 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   CLI11_PARSE(app, argc, argv);
   try {
-    o.config = srmt::config::LoadConfigFile(config_path, overrides);
+    o.config = srmt::config::LoadConfig(config_flags);
     o.progress = &std::cout;
     // SIGINT/SIGTERM end the run like a budget (what was trained so far is written).
     o.stop = &srmt::util::InstallStopSignals();

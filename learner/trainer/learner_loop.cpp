@@ -1,29 +1,33 @@
-// The learner loop: chunks in, updates, weights out, progress, metrics and the run folder.
+// The learner loop: chunks in, updates, weights out. Its parts: the episode window, the
+// run's progress as checkpoints keep it (ResumeProgress / ProgressJson), the progress line
+// (ProgressPrinter), one update's metrics line (UpdateMetrics), the checkpoint schedule
+// (CheckpointSchedule) and the run folder (run_folder.hpp).
 #include "learner/trainer/learner_loop.hpp"
 
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
 #include <deque>
-#include <filesystem>
-#include <fstream>
-#include <nlohmann/json.hpp>
+#include <functional>
 #include <optional>
 #include <stdexcept>
 
-#include "common/checkpoint/atomic_file.hpp"
 #include "common/checkpoint/checkpoint_error.hpp"
-#include "common/checkpoint/run_lock.hpp"
 #include "common/config/loader.hpp"
 #include "common/config/resolve.hpp"
 #include "common/srmt/checkpoint.hpp"
 #include "learner/trainer/ppo_learner.hpp"
+#include "learner/trainer/run_folder.hpp"
 #include "learner/trainer/training_checkpoint.hpp"
 
 namespace srmt::learner {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+double Since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
 std::string Duration(double s) {
   if (s < 0 || s > 1e8) return "-";
@@ -33,6 +37,7 @@ std::string Duration(double s) {
   return fmt::format("{}s", t);
 }
 
+// The last `capacity` training episodes, and how many there were in all.
 struct EpisodeWindow {
   explicit EpisodeWindow(int n) : capacity(size_t(std::max(1, n))) {}
   void Add(const rollout::EpisodeMetrics& m) {
@@ -83,22 +88,237 @@ rollout::EpisodeMetrics MetricsFromJson(const nlohmann::json& j) {
   return m;
 }
 
-// A resumed run keeps the lines of metrics.jsonl up to its checkpoint's version: later ones
-// (written after that checkpoint by a run that then died) are written again.
-void TruncateMetrics(const std::filesystem::path& path, int64_t version) {
-  std::ifstream in(path);
-  if (!in) return;
-  std::string kept, line;
-  while (std::getline(in, line)) {
-    const nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
-    if (j.is_discarded() || !j.is_object() || j.value("version", int64_t(-1)) > version) break;
-    kept += line + '\n';
-  }
-  in.close();
-  checkpoint::WriteFileAtomic(path, kept);
+// The loop's progress as a checkpoint keeps it (state.json's "progress").
+nlohmann::json ProgressJson(const LearnerLoopResult& r, const EpisodeWindow& window,
+                            double seconds) {
+  nlohmann::json curve = nlohmann::json::array(), episodes = nlohmann::json::array();
+  for (const CurvePoint& c : r.curve)
+    curve.push_back({c.agent_steps, c.seconds, c.csr, c.isr, c.episodes});
+  for (const auto& m : window.window) episodes.push_back(MetricsToJson(m));
+  return nlohmann::json{{"received_samples", r.received_samples},
+                        {"received_chunks", r.received_chunks},
+                        {"trained_samples", r.trained_samples},
+                        {"learning_seconds", r.learning_seconds},
+                        {"seconds", seconds},
+                        {"episodes", window.total},
+                        {"curve", std::move(curve)},
+                        {"window", std::move(episodes)}};
 }
 
+// ProgressJson read back: the counters and curve into `r`, the episode window; returns the
+// seconds the run had taken. Throws CheckpointError naming the file when it is malformed.
+double ResumeProgress(const ResumePoint& resume, LearnerLoopResult& r, EpisodeWindow& window) {
+  try {
+    const nlohmann::json& p = resume.checkpoint.progress;
+    r.received_samples = p.at("received_samples").get<int64_t>();
+    r.received_chunks = p.at("received_chunks").get<int64_t>();
+    r.trained_samples = p.at("trained_samples").get<int64_t>();
+    r.learning_seconds = p.at("learning_seconds").get<double>();
+    for (const auto& c : p.at("curve")) {
+      r.curve.push_back({c.at(0).get<int64_t>(), c.at(1).get<double>(), c.at(2).get<double>(),
+                         c.at(3).get<double>(), c.at(4).get<int64_t>()});
+    }
+    for (const auto& m : p.at("window")) window.Add(MetricsFromJson(m));
+    window.total = p.at("episodes").get<int64_t>();
+    return p.at("seconds").get<double>();
+  } catch (const nlohmann::json::exception& e) {
+    throw checkpoint::CheckpointError((resume.checkpoint_dir / kCheckpointStateFile).string() +
+                                      ": malformed progress: " + e.what());
+  }
+}
+
+// The live progress line, every `every_s` and at the end.
+class ProgressPrinter {
+ public:
+  ProgressPrinter(std::ostream* os, double every_s, int64_t max_steps, bool lifelong)
+      : os_(os), every_s_(every_s), max_steps_(max_steps), lifelong_(lifelong) {
+    Schedule();
+  }
+
+  bool Due() const { return Clock::now() >= next_; }
+
+  void Print(double elapsed, int64_t steps, const PpoLearner& learner, const TrainStats* last,
+             const EpisodeWindow& window) {
+    Schedule();
+    if (!os_) return;
+    const double rate = elapsed > 0 ? double(steps) / elapsed : 0.0;
+    const double eta = rate > 0 ? double(max_steps_ - steps) / rate : -1.0;
+    std::string losses = "no update yet";
+    if (last) {
+      losses = fmt::format("loss {:.4f} (pol {:.4f} val {:.4f} ent {:.3f}) kl {:.5f} lr {:.2e}",
+                           last->loss.loss, last->loss.policy_loss, last->loss.value_loss,
+                           last->loss.entropy, last->kl_mean, last->lr);
+    }
+    // Lifelong episodes never end with every agent done: their measure is the throughput.
+    const std::string quality =
+        lifelong_ ? fmt::format("throughput {:.3f} goals/step",
+                                window.Mean(&rollout::EpisodeMetrics::avg_throughput))
+                  : fmt::format("CSR {:.3f} ISR {:.3f}", window.Mean(&rollout::EpisodeMetrics::csr),
+                                window.Mean(&rollout::EpisodeMetrics::isr));
+    fmt::print(*os_,
+               "[{:>7}] steps {:>11} | {:>8.0f} agent-steps/s | ETA {:>7} | v{} | {} | {} ({} ep) "
+               "| dropped {}\n",
+               Duration(elapsed), steps, rate, Duration(eta), learner.version(), losses, quality,
+               window.total, learner.dropped_chunks());
+    os_->flush();
+  }
+
+ private:
+  void Schedule() {
+    next_ = std::chrono::time_point_cast<Clock::duration>(Clock::now() +
+                                                          std::chrono::duration<double>(every_s_));
+  }
+
+  std::ostream* os_;
+  double every_s_;
+  int64_t max_steps_;
+  bool lifelong_;
+  Clock::time_point next_;
+};
+
+// One update's line of metrics.jsonl (and of the learner's metrics topic).
+nlohmann::json UpdateMetrics(const TrainStats& last, int64_t steps, double now, double csr,
+                             double isr, const EpisodeWindow& window, const PpoLearner& learner,
+                             const LearnerLoopResult& r) {
+  return {{"version", last.version},
+          {"agent_steps", steps},
+          {"seconds", now},
+          {"agent_steps_per_s", now > 0 ? steps / now : 0.0},
+          {"loss", last.loss.loss},
+          {"policy_loss", last.loss.policy_loss},
+          {"value_loss", last.loss.value_loss},
+          {"entropy", last.loss.entropy},
+          {"kl", last.kl_mean},
+          {"kl_max", last.loss.kl_divergence_max},
+          {"fraction_clipped", last.loss.fraction_clipped},
+          {"grad_norm", last.grad_norm},
+          {"lr", last.lr},
+          {"valid_samples", last.valid_samples},
+          {"value_mean", last.value_mean},
+          {"advantage_mean", last.advantage_mean},
+          {"update_seconds", last.seconds},
+          {"prepare_seconds", last.prepare_seconds},
+          {"csr", csr},
+          {"isr", isr},
+          {"soc", window.MeanSoc()},
+          {"avg_throughput", window.Mean(&rollout::EpisodeMetrics::avg_throughput)},
+          {"episodes", window.total},
+          {"dropped_chunks", learner.dropped_chunks()},
+          {"refused_chunks", learner.refused_chunks()},
+          {"refused_updates", r.refused_updates},
+          {"skipped_minibatches", r.skipped_minibatches}};
+}
+
+// When checkpoints are written: always between an update and the publication of its weights,
+// every `every_s` seconds (0: after every update); at the end, the last update's state. With
+// in-process actors every update's state is kept (`keep_every_update`) so that the run's end
+// can write the last one with the actors' states of that moment.
+class CheckpointSchedule {
+ public:
+  struct Snapshot {
+    PpoLearnerState learner;
+    std::optional<std::string> actors;
+    nlohmann::json progress;
+  };
+
+  CheckpointSchedule(bool enabled, double every_s, bool keep_every_update, std::string run_dir,
+                     int keep, model::ModelConfig model, std::string config_yaml,
+                     int64_t written_version, LearnerLoopResult& result)
+      : enabled_(enabled),
+        every_s_(every_s),
+        keep_every_update_(keep_every_update),
+        run_dir_(std::move(run_dir)),
+        keep_(keep),
+        model_(std::move(model)),
+        config_yaml_(std::move(config_yaml)),
+        written_version_(written_version),
+        result_(result) {}
+
+  bool enabled() const { return enabled_; }
+  // A period has passed since the last checkpoint.
+  bool Due() const {
+    return std::chrono::duration<double>(Clock::now() - last_write_).count() >= every_s_;
+  }
+  // Whether the update just made needs a snapshot (Take), given Due() of that moment.
+  bool WantsSnapshot(bool due) const { return enabled_ && (due || keep_every_update_); }
+
+  // After an update: writes the snapshot when `due` (a failure is logged and the next try
+  // comes a period later), else keeps it for the end.
+  void Take(Snapshot snap, bool due, std::ostream* log) {
+    unsaved_.reset();
+    if (!due) {
+      unsaved_ = std::move(snap);
+      return;
+    }
+    try {
+      Write(std::move(snap));
+    } catch (const checkpoint::CheckpointError& e) {
+      // A failed periodic checkpoint (disk full) does not end the run.
+      last_write_ = Clock::now();
+      if (log) *log << "checkpoint failed: " << e.what() << "\n";
+    }
+  }
+
+  // The run's last checkpoint: of its last update (in-process actors are past it by now), or,
+  // without actor states, of the learner as it is (`now`). Returns the error, if any.
+  std::string Finish(const PpoLearner& learner, const std::function<nlohmann::json()>& now) {
+    if (!enabled_) return {};
+    try {
+      if (unsaved_) {
+        Write(std::move(*unsaved_));
+      } else if (!keep_every_update_ && learner.version() > 0 &&
+                 learner.version() != written_version_) {
+        Write({learner.ExportState(), std::nullopt, now()});
+      }
+    } catch (const checkpoint::CheckpointError& e) {
+      return e.what();
+    }
+    return {};
+  }
+
+ private:
+  void Write(Snapshot s) {
+    TrainingCheckpoint ck;
+    ck.model = model_;
+    ck.learner = std::move(s.learner);
+    ck.config_yaml = config_yaml_;
+    ck.progress = std::move(s.progress);
+    ck.actors = std::move(s.actors);
+    const int64_t version = ck.learner.version;
+    result_.last_checkpoint = WriteTrainingCheckpoint(run_dir_, ck, keep_).string();
+    ++result_.checkpoints_written;
+    written_version_ = version;
+    last_write_ = Clock::now();
+  }
+
+  bool enabled_;
+  double every_s_;
+  bool keep_every_update_;
+  std::string run_dir_;
+  int keep_;
+  model::ModelConfig model_;
+  std::string config_yaml_;
+  int64_t written_version_;
+  LearnerLoopResult& result_;
+  std::optional<Snapshot> unsaved_;  // the last update's state, when not written yet
+  Clock::time_point last_write_ = Clock::now();
+};
+
 }  // namespace
+
+nlohmann::json LoopSummary(const LearnerLoopResult& r) {
+  return {{"agent_steps", r.received_samples},
+          {"seconds", r.seconds},
+          {"agent_steps_per_s", r.seconds > 0 ? r.received_samples / r.seconds : 0.0},
+          {"version", r.version},
+          {"episodes", r.episodes},
+          {"received_chunks", r.received_chunks},
+          {"trained_samples", r.trained_samples},
+          {"dropped_chunks", r.dropped_chunks},
+          {"refused_updates", r.refused_updates},
+          {"skipped_minibatches", r.skipped_minibatches},
+          {"learning_seconds", r.learning_seconds}};
+}
 
 LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, rollout::ChunkSource& chunks,
                                  rollout::WeightsPublisher& weights,
@@ -118,9 +338,7 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, rollout::Chu
         "sampling.rollout * env.num_agents = {}",
         learner_cfg.experience_size(), per_chunk));
   }
-  // One trainer per run folder, for the whole run (a second one would interleave checkpoints).
-  std::optional<checkpoint::RunFolderLock> run_lock;
-  if (!options.run_dir.empty()) run_lock.emplace(options.run_dir);
+  RunFolder folder(options.run_dir);  // locked for the whole run
   PpoLearner learner(model_cfg, learner_cfg);
   if (!options.init_weights.empty() && !options.resume) {
     learner.model().params() =
@@ -134,31 +352,13 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, rollout::Chu
   double elapsed_before = 0.0;  // of the run before its resumption
   const ResumePoint* resume = options.resume.get();
   if (resume) {
-    const TrainingCheckpoint& ck = resume->checkpoint;
-    CheckCheckpointModel(ck, model_cfg, resume->checkpoint_dir);
+    CheckCheckpointModel(resume->checkpoint, model_cfg, resume->checkpoint_dir);
     try {
-      learner.ImportState(ck.learner);
+      learner.ImportState(resume->checkpoint.learner);
     } catch (const std::invalid_argument& e) {
       throw checkpoint::CheckpointError(resume->checkpoint_dir.string() + ": " + e.what());
     }
-    try {
-      const nlohmann::json& p = ck.progress;
-      result.received_samples = p.at("received_samples").get<int64_t>();
-      result.received_chunks = p.at("received_chunks").get<int64_t>();
-      result.trained_samples = p.at("trained_samples").get<int64_t>();
-      result.learning_seconds = p.at("learning_seconds").get<double>();
-      elapsed_before = p.at("seconds").get<double>();
-      for (const auto& c : p.at("curve")) {
-        result.curve.push_back({c.at(0).get<int64_t>(), c.at(1).get<double>(),
-                                c.at(2).get<double>(), c.at(3).get<double>(),
-                                c.at(4).get<int64_t>()});
-      }
-      for (const auto& m : p.at("window")) window.Add(MetricsFromJson(m));
-      window.total = p.at("episodes").get<int64_t>();
-    } catch (const nlohmann::json::exception& e) {
-      throw checkpoint::CheckpointError((resume->checkpoint_dir / kCheckpointStateFile).string() +
-                                        ": malformed progress: " + e.what());
-    }
+    elapsed_before = ResumeProgress(*resume, result, window);
   }
 
   if (resume && (result.received_samples >= max_steps || elapsed_before >= max_seconds)) {
@@ -177,107 +377,36 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, rollout::Chu
     }
     return result;
   }
+  folder.Open(cfg, resume ? std::optional<int64_t>(learner.version()) : std::nullopt);
 
-  std::ofstream metrics_file;
-  if (!options.run_dir.empty()) {
-    const std::filesystem::path dir(options.run_dir);
-    std::filesystem::create_directories(dir);
-    std::ofstream(dir / "config.yaml") << config::ToYaml(cfg);
-    if (resume) TruncateMetrics(dir / "metrics.jsonl", learner.version());
-    metrics_file.open(dir / "metrics.jsonl", resume ? std::ios::app : std::ios::trunc);
-    if (!metrics_file) throw std::runtime_error("cannot write metrics.jsonl in " + options.run_dir);
-  }
-
-  TrainStats last;
-  bool have_stats = false;
+  std::optional<TrainStats> last;
   const auto t0 = Clock::now() - std::chrono::duration_cast<Clock::duration>(
                                      std::chrono::duration<double>(elapsed_before));
-  auto next_progress = std::chrono::time_point_cast<Clock::duration>(
-      Clock::now() + std::chrono::duration<double>(options.progress_every_s));
-  auto progress_line = [&](double elapsed, int64_t steps) {
-    if (!options.progress) return;
-    const double rate = elapsed > 0 ? double(steps) / elapsed : 0.0;
-    const double eta = rate > 0 ? double(max_steps - steps) / rate : -1.0;
-    std::string losses = "no update yet";
-    if (have_stats) {
-      losses = fmt::format("loss {:.4f} (pol {:.4f} val {:.4f} ent {:.3f}) kl {:.5f} lr {:.2e}",
-                           last.loss.loss, last.loss.policy_loss, last.loss.value_loss,
-                           last.loss.entropy, last.kl_mean, last.lr);
-    }
-    // Lifelong episodes never end with every agent done: their measure is the throughput.
-    const std::string quality =
-        cfg.env.on_target == "restart"
-            ? fmt::format("throughput {:.3f} goals/step",
-                          window.Mean(&rollout::EpisodeMetrics::avg_throughput))
-            : fmt::format("CSR {:.3f} ISR {:.3f}", window.Mean(&rollout::EpisodeMetrics::csr),
-                          window.Mean(&rollout::EpisodeMetrics::isr));
-    fmt::print(*options.progress,
-               "[{:>7}] steps {:>11} | {:>8.0f} agent-steps/s | ETA {:>7} | v{} | {} | {} ({} ep) "
-               "| dropped {}\n",
-               Duration(elapsed), steps, rate, Duration(eta), learner.version(), losses, quality,
-               window.total, learner.dropped_chunks());
-    options.progress->flush();
-  };
+  ProgressPrinter printer(options.progress, options.progress_every_s, max_steps,
+                          cfg.env.on_target == "restart");
   auto drain_reports = [&] {
     if (!reports) return;
     for (const auto& m : reports->DrainEpisodes()) window.Add(m);
   };
-  auto next_refusal_log = std::chrono::steady_clock::now();
+  auto next_refusal_log = Clock::now();
   auto receive = [&](rollout::TrajectoryChunk chunk) {
     ++result.received_chunks;
     result.received_samples += chunk.num_samples();
     const int64_t refused = learner.refused_chunks();
     learner.Add(std::move(chunk));
     if (learner.refused_chunks() > refused && options.progress &&
-        (refused == 0 || std::chrono::steady_clock::now() >= next_refusal_log)) {
+        (refused == 0 || Clock::now() >= next_refusal_log)) {
       *options.progress << fmt::format("warning: chunk refused ({} so far): {}\n",
                                        learner.refused_chunks(), learner.last_refusal());
-      next_refusal_log = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+      next_refusal_log = Clock::now() + std::chrono::seconds(10);
     }
   };
-
-  // Checkpoints: the state right after an update, before its weights go out.
-  const bool checkpoints = options.checkpoints && !options.run_dir.empty();
-  const double checkpoint_every = options.checkpoint_every_s >= 0
-                                      ? options.checkpoint_every_s
-                                      : double(cfg.experiment.save_every_sec);
-  const std::string config_yaml = config::ToYaml(cfg);
-  struct Snapshot {
-    PpoLearnerState learner;
-    std::optional<std::string> actors;
-    nlohmann::json progress;
-  };
-  std::optional<Snapshot> unsaved;  // the last update's state, when not written yet
-  int64_t written_version = resume ? learner.version() : -1;
-  auto last_write = Clock::now();
-  auto progress_json = [&](double seconds) {
-    nlohmann::json curve = nlohmann::json::array(), episodes = nlohmann::json::array();
-    for (const CurvePoint& c : result.curve)
-      curve.push_back({c.agent_steps, c.seconds, c.csr, c.isr, c.episodes});
-    for (const auto& m : window.window) episodes.push_back(MetricsToJson(m));
-    return nlohmann::json{{"received_samples", result.received_samples},
-                          {"received_chunks", result.received_chunks},
-                          {"trained_samples", result.trained_samples},
-                          {"learning_seconds", result.learning_seconds},
-                          {"seconds", seconds},
-                          {"episodes", window.total},
-                          {"curve", std::move(curve)},
-                          {"window", std::move(episodes)}};
-  };
-  auto write_checkpoint = [&](Snapshot s) {
-    TrainingCheckpoint ck;
-    ck.model = model_cfg;
-    ck.learner = std::move(s.learner);
-    ck.config_yaml = config_yaml;
-    ck.progress = std::move(s.progress);
-    ck.actors = std::move(s.actors);
-    const int64_t version = ck.learner.version;
-    result.last_checkpoint =
-        WriteTrainingCheckpoint(options.run_dir, ck, int(cfg.experiment.keep_checkpoints)).string();
-    ++result.checkpoints_written;
-    written_version = version;
-    last_write = Clock::now();
-  };
+  CheckpointSchedule schedule(
+      options.checkpoints && folder.enabled(),
+      options.checkpoint_every_s >= 0 ? options.checkpoint_every_s
+                                      : double(cfg.experiment.save_every_sec),
+      bool(options.save_actors), options.run_dir, int(cfg.experiment.keep_checkpoints), model_cfg,
+      config::ToYaml(cfg), resume ? learner.version() : -1, result);
 
   weights.Publish(learner.version(), learner.model().params());
   bool stop = false;
@@ -287,28 +416,27 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, rollout::Chu
     if (chunk) receive(std::move(*chunk));
     drain_reports();
     const int64_t steps = result.received_samples;
-    const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
+    const double elapsed = Since(t0);
     const bool over_budget = steps >= max_steps || elapsed >= max_seconds;
     if (!over_budget && learner.Ready()) {
       last = learner.Train();
-      have_stats = true;
-      if (last.refused || last.skipped_minibatches > 0) {
-        result.refused_updates += last.refused ? 1 : 0;
-        result.skipped_minibatches += last.skipped_minibatches;
+      if (last->refused || last->skipped_minibatches > 0) {
+        result.refused_updates += last->refused ? 1 : 0;
+        result.skipped_minibatches += last->skipped_minibatches;
         if (options.progress) {
           *options.progress << fmt::format(
               "warning: {} not applied, {} not finite; the weights keep their last good values "
               "(refused updates {}, skipped minibatches {})\n",
-              last.refused ? "update"
-                           : fmt::format("{} minibatch step(s)", last.skipped_minibatches),
-              last.refusal, result.refused_updates, result.skipped_minibatches);
+              last->refused ? "update"
+                            : fmt::format("{} minibatch step(s)", last->skipped_minibatches),
+              last->refusal, result.refused_updates, result.skipped_minibatches);
         }
       }
-      result.learning_seconds += last.seconds;
-      result.trained_samples += last.samples;
+      result.learning_seconds += last->seconds;
+      result.trained_samples += last->samples;
       if (options.after_update) options.after_update(learner);
       std::optional<std::string> actors;
-      if (checkpoints && options.save_actors) {
+      if (schedule.enabled() && options.save_actors) {
         actors = options.save_actors();  // waits until every worker is between rollouts
         // What the workers sent after the batch was complete (chunks of the previous weights,
         // which the next update drops anyway) and the episodes they finished are taken now,
@@ -318,41 +446,12 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, rollout::Chu
       }
       const double csr = window.Mean(&rollout::EpisodeMetrics::csr);
       const double isr = window.Mean(&rollout::EpisodeMetrics::isr);
-      const double now = std::chrono::duration<double>(Clock::now() - t0).count();
+      const double now = Since(t0);
       result.curve.push_back({steps, now, csr, isr, window.total});
-      if (metrics_file || options.on_update_metrics) {
-        nlohmann::json j = {
-            {"version", last.version},
-            {"agent_steps", steps},
-            {"seconds", now},
-            {"agent_steps_per_s", now > 0 ? steps / now : 0.0},
-            {"loss", last.loss.loss},
-            {"policy_loss", last.loss.policy_loss},
-            {"value_loss", last.loss.value_loss},
-            {"entropy", last.loss.entropy},
-            {"kl", last.kl_mean},
-            {"kl_max", last.loss.kl_divergence_max},
-            {"fraction_clipped", last.loss.fraction_clipped},
-            {"grad_norm", last.grad_norm},
-            {"lr", last.lr},
-            {"valid_samples", last.valid_samples},
-            {"value_mean", last.value_mean},
-            {"advantage_mean", last.advantage_mean},
-            {"update_seconds", last.seconds},
-            {"prepare_seconds", last.prepare_seconds},
-            {"csr", csr},
-            {"isr", isr},
-            {"soc", window.MeanSoc()},
-            {"avg_throughput", window.Mean(&rollout::EpisodeMetrics::avg_throughput)},
-            {"episodes", window.total},
-            {"dropped_chunks", learner.dropped_chunks()},
-            {"refused_chunks", learner.refused_chunks()},
-            {"refused_updates", result.refused_updates},
-            {"skipped_minibatches", result.skipped_minibatches}};
-        if (metrics_file) {
-          metrics_file << j.dump() << '\n';
-          metrics_file.flush();
-        }
+      if (folder.enabled() || options.on_update_metrics) {
+        const nlohmann::json j =
+            UpdateMetrics(*last, steps, now, csr, isr, window, learner, result);
+        folder.AppendMetrics(j);
         if (options.on_update_metrics) {
           std::vector<std::pair<std::string, double>> values;
           for (const auto& [name, value] : j.items()) {
@@ -364,77 +463,26 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, rollout::Chu
       if (int64_t(window.window.size()) >= options.csr_window && csr >= options.stop_at_csr) {
         stop = true;
       }
-      if (checkpoints) {
-        const bool due =
-            std::chrono::duration<double>(Clock::now() - last_write).count() >= checkpoint_every;
-        if (due || options.save_actors) {
-          Snapshot snap{learner.ExportState(), std::move(actors), progress_json(now)};
-          unsaved.reset();
-          if (due) {
-            try {
-              write_checkpoint(std::move(snap));
-            } catch (const checkpoint::CheckpointError& e) {
-              // A failed periodic checkpoint (disk full) does not end the run; the next try
-              // comes save_every_sec later.
-              last_write = Clock::now();
-              if (options.progress) *options.progress << "checkpoint failed: " << e.what() << "\n";
-            }
-          } else {
-            unsaved = std::move(snap);
-          }
-        }
+      if (const bool due = schedule.Due(); schedule.WantsSnapshot(due)) {
+        schedule.Take({learner.ExportState(), std::move(actors), ProgressJson(result, window, now)},
+                      due, options.progress);
       }
       weights.Publish(learner.version(), learner.model().params());
     }
-    if (Clock::now() >= next_progress) {
-      progress_line(elapsed, steps);
-      next_progress = std::chrono::time_point_cast<Clock::duration>(
-          Clock::now() + std::chrono::duration<double>(options.progress_every_s));
-    }
+    if (printer.Due()) printer.Print(elapsed, steps, learner, last ? &*last : nullptr, window);
     if (over_budget) stop = true;
   }
   drain_reports();
-  result.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  result.seconds = Since(t0);
   result.episodes = window.total;
   result.version = learner.version();
   result.dropped_chunks = learner.dropped_chunks();
   result.params = learner.model().params();
-  progress_line(result.seconds, result.received_samples);
-  // The run's last checkpoint: of its last update (in-process actors are past it by now), or,
-  // without actor states, of the learner as it is.
-  std::string checkpoint_error;
-  if (checkpoints) {
-    try {
-      if (unsaved) {
-        write_checkpoint(std::move(*unsaved));
-      } else if (!options.save_actors && learner.version() > 0 &&
-                 learner.version() != written_version) {
-        write_checkpoint({learner.ExportState(), std::nullopt, progress_json(result.seconds)});
-      }
-    } catch (const checkpoint::CheckpointError& e) {
-      checkpoint_error = e.what();
-    }
-  }
-  if (!options.run_dir.empty()) {
-    model::SaveCheckpoint(learner.model(),
-                          (std::filesystem::path(options.run_dir) / "final.safetensors").string(),
-                          {{"weights_version", std::to_string(result.version)},
-                           {"agent_steps", std::to_string(result.received_samples)}});
-    nlohmann::json summary = {
-        {"agent_steps", result.received_samples},
-        {"seconds", result.seconds},
-        {"agent_steps_per_s", result.seconds > 0 ? result.received_samples / result.seconds : 0.0},
-        {"version", result.version},
-        {"episodes", result.episodes},
-        {"received_chunks", result.received_chunks},
-        {"trained_samples", result.trained_samples},
-        {"dropped_chunks", result.dropped_chunks},
-        {"refused_updates", result.refused_updates},
-        {"skipped_minibatches", result.skipped_minibatches},
-        {"learning_seconds", result.learning_seconds}};
-    checkpoint::WriteFileAtomic(std::filesystem::path(options.run_dir) / "summary.json",
-                                summary.dump(2) + "\n");
-  }
+  printer.Print(result.seconds, result.received_samples, learner, last ? &*last : nullptr, window);
+  const std::string checkpoint_error =
+      schedule.Finish(learner, [&] { return ProgressJson(result, window, result.seconds); });
+  folder.WriteFinalWeights(learner.model(), result.version, result.received_samples);
+  if (options.write_summary || !checkpoint_error.empty()) folder.WriteSummary(LoopSummary(result));
   if (!checkpoint_error.empty())
     throw checkpoint::CheckpointError("the run's last checkpoint failed: " + checkpoint_error);
   return result;

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -25,7 +26,10 @@ namespace srmt::learner {
 class PpoLearner;
 struct ResumePoint;
 
-struct LearnerLoopOptions {
+// What every learner run is given, whoever runs the loop: srmt_train's in-process run
+// (LocalTrainingOptions) and srmt_learner over DDS (LearnerProcessOptions) extend it, and hand
+// it to the loop as it is.
+struct LearnerRunSettings {
   config::Config config;
   // Budgets; <= 0 takes experiment.train_for_env_steps / train_for_seconds. Agent-steps are
   // counted as the learner receives them (every agent's step of every chunk, dropped ones
@@ -41,31 +45,37 @@ struct LearnerLoopOptions {
   // A fresh run starts from these weights (safetensors of the same model, e.g. srmt_bc's
   // behaviour cloning) instead of the reference initialisation; ignored on resume.
   std::string init_weights;
-  // Set from outside (a signal handler, a test) to end the run early; the loop then finishes
-  // like at a budget (final weights and summary written).
-  const std::atomic<bool>* stop = nullptr;
-  // Called after every update, before the new weights are published (a hook for in-process
-  // runs and tests); may be empty.
-  std::function<void(const PpoLearner&)> after_update;
   // Checkpoints (training_checkpoint.hpp) into <run_dir>/checkpoints, always between an update
   // and the publication of its weights: every this many seconds (< 0: experiment.
   // save_every_sec; 0: after every update), at the end of the run and when stopped early
   // (then of the last update). experiment.keep_checkpoints are kept. Needs run_dir.
   bool checkpoints = true;
   double checkpoint_every_s = -1.0;
-  // In-process runs: the workers' state, taken after every update before its weights are
-  // published (the workers then wait for them, so the state is exact); the checkpoint of the
-  // run's end, written later, carries the state of its last update. Empty: checkpoints
-  // without actor states (actors over DDS, asynchronous sampling).
-  std::function<std::string()> save_actors;
   // Continue the run of this checkpoint (FindResumePoint): the learner's state, counters,
   // learning curve, episode window and elapsed time (budgets count from the original start);
   // metrics.jsonl keeps its lines up to the checkpoint's version and is appended to. The
   // caller restores its actors' states itself. nullptr: a new run.
   std::shared_ptr<const ResumePoint> resume;
+};
+
+struct LearnerLoopOptions : LearnerRunSettings {
+  // Set from outside (a signal handler, a test) to end the run early; the loop then finishes
+  // like at a budget (final weights and summary written).
+  const std::atomic<bool>* stop = nullptr;
+  // Called after every update, before the new weights are published (a hook for in-process
+  // runs and tests); may be empty.
+  std::function<void(const PpoLearner&)> after_update;
+  // In-process runs: the workers' state, taken after every update before its weights are
+  // published (the workers then wait for them, so the state is exact); the checkpoint of the
+  // run's end, written later, carries the state of its last update. Empty: checkpoints
+  // without actor states (actors over DDS, asynchronous sampling).
+  std::function<std::string()> save_actors;
   // Called after every update with the numbers of its metrics.jsonl line (name, value: loss,
   // kl, lr, csr, ...), e.g. for the learner's metrics topic; may be empty.
   std::function<void(const std::vector<std::pair<std::string, double>>&)> on_update_metrics;
+  // false: summary.json is left to the caller (LoopSummary of the result plus its own fields,
+  // written once the loop has returned), unless the run's last checkpoint failed.
+  bool write_summary = true;
 };
 
 // One point of the learning curve (after an update).
@@ -99,6 +109,9 @@ struct LearnerLoopResult {
   // was rewritten (summary.json, final.safetensors, metrics.jsonl stay as they were).
   bool budget_already_reached = false;
 };
+
+// summary.json's fields for a run's result.
+nlohmann::json LoopSummary(const LearnerLoopResult& result);
 
 // Runs until a budget, the CSR goal or `stop`; throws std::invalid_argument /
 // config::ConfigError on a bad configuration. `reports` may be nullptr (no episode metrics).

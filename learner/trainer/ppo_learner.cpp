@@ -153,12 +153,169 @@ double GradNorm(const float* g, int64_t n) {
   return std::sqrt(s);
 }
 
+double SecondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The inputs of one model batch of `rows` rows, gathered from the chunks.
+struct BatchInputs {
+  BatchInputs(int64_t rows, int64_t O, int64_t H, int64_t L)
+      : obs(size_t(rows * O)),
+        memory(size_t(rows * H)),
+        history(size_t(rows * L * H)),
+        first(size_t(rows)),
+        group(size_t(rows)) {}
+  std::vector<float> obs;      // (rows,C,m,m)
+  std::vector<float> memory;   // (rows,H)
+  std::vector<float> history;  // (rows,L,H)
+  std::vector<uint8_t> first;  // (rows)
+  std::vector<int32_t> group;  // (rows) the row's shared-memory set
+  std::vector<float> shared;   // (sets,A,H) the sets the batch uses
+  int64_t sets = 0;
+};
+
+// One update's experience, trajectory-major: trajectory k = c*A + a is agent a of chunk c,
+// sample i = k*T + t; `values` carries the bootstrap column (K,T+1). Model inputs stay in the
+// chunks and are gathered per batch: trajectory k at step t is element t*A + a of chunk c, its
+// shared-memory set c*(T+1) + t.
+struct Experience {
+  Experience(std::vector<rollout::TrajectoryChunk> taken, const rollout::ChunkShape& s)
+      : chunks(std::move(taken)),
+        T(s.rollout),
+        A(s.num_agents),
+        H(s.hidden_size),
+        L(s.history_len),
+        N(s.num_actions),
+        O(s.obs_floats()),
+        K(int64_t(chunks.size()) * A),
+        rows(K * T),
+        remap(size_t(int64_t(chunks.size()) * (T + 1))),
+        actions(size_t(rows)),
+        old_log_probs(size_t(rows)),
+        rewards(size_t(rows)),
+        old_logits(size_t(rows * N)),
+        values(size_t(K * (T + 1))),
+        dones(size_t(rows)),
+        time_outs(size_t(rows)),
+        valids(size_t(rows)),
+        advantages(size_t(rows)),
+        returns(size_t(rows)) {
+    for (int64_t k = 0; k < K; ++k) {
+      const rollout::TrajectoryChunk& ch = chunks[size_t(k / A)];
+      for (int64_t t = 0; t < T; ++t) {
+        const int64_t src = t * A + k % A, i = k * T + t;
+        actions[size_t(i)] = ch.actions[size_t(src)];
+        old_log_probs[size_t(i)] = ch.log_probs[size_t(src)];
+        std::copy_n(ch.logits.begin() + src * N, N, old_logits.begin() + i * N);
+        values[size_t(k * (T + 1) + t)] = ch.values[size_t(src)];
+        rewards[size_t(i)] = ch.rewards[size_t(src)];
+        dones[size_t(i)] = ch.dones[size_t(src)];
+        time_outs[size_t(i)] = ch.time_outs[size_t(src)];
+        valids[size_t(i)] = ch.valids[size_t(src)];
+      }
+    }
+  }
+
+  // Trajectory k's model inputs at step t into row j of `b`.
+  void GatherInputs(int64_t k, int64_t t, int64_t j, BatchInputs& b) const {
+    const int64_t c = k / A, src = t * A + k % A;
+    const rollout::TrajectoryChunk& ch = chunks[size_t(c)];
+    std::copy_n(ch.obs.begin() + src * O, O, b.obs.begin() + j * O);
+    std::copy_n(ch.memory.begin() + src * H, H, b.memory.begin() + j * H);
+    std::copy_n(ch.history.begin() + src * L * H, L * H, b.history.begin() + j * L * H);
+    b.first[size_t(j)] = ch.first_step[size_t(src)];
+    b.group[size_t(j)] = int32_t(c * (T + 1) + t);
+  }
+
+  // The model projects every shared-memory set of a batch to keys and values, so a batch gets
+  // only the sets its rows use: `b.group` is renumbered to indices into `b.shared`.
+  void CompactSharedMemory(BatchInputs& b) {
+    b.sets = srmt::learner::CompactSharedMemory(b.group, chunks, T + 1, A * H, b.shared, remap);
+  }
+
+  model::StepBatch<float> Batch(BatchInputs& b, int64_t n) const {
+    return {n,
+            b.obs.data(),
+            b.memory.data(),
+            b.history.data(),
+            b.first.data(),
+            b.shared.data(),
+            b.sets,
+            A,
+            b.group.data()};
+  }
+
+  // The behaviour value of sample i.
+  float value(int64_t i) const { return values[size_t((i / T) * (T + 1) + i % T)]; }
+
+  std::vector<rollout::TrajectoryChunk> chunks;
+  int64_t T, A, H, L, N, O;
+  int64_t K;                   // trajectories (chunk, agent) of T steps
+  int64_t rows;                // samples
+  std::vector<int32_t> remap;  // (chunks * (T+1)) CompactSharedMemory's scratch
+  std::vector<int32_t> actions;
+  std::vector<float> old_log_probs, rewards;
+  std::vector<float> old_logits;  // (K,T,N)
+  std::vector<float> values;      // (K,T+1)
+  std::vector<uint8_t> dones, time_outs, valids;
+  std::vector<float> advantages, returns;  // (K,T)
+};
+
+// Bootstrap values: `model` on each trajectory's step-T state (Sample Factory).
+void BootstrapValues(model::SrmtModel<float>& model, Experience& x) {
+  BatchInputs b(x.K, x.O, x.H, x.L);
+  for (int64_t k = 0; k < x.K; ++k) x.GatherInputs(k, x.T, k, b);
+  std::vector<float> value(size_t(x.K)), logits(size_t(x.K * x.N));
+  x.CompactSharedMemory(b);
+  model.Infer(x.Batch(b, x.K), {logits.data(), value.data(), nullptr, nullptr});
+  for (int64_t k = 0; k < x.K; ++k) x.values[size_t(k * (x.T + 1) + x.T)] = value[size_t(k)];
+}
+
+// The first non-finite value, advantage or return ("name[i] = v"); empty when all are finite.
+std::string FirstNonFiniteTarget(const Experience& x) {
+  for (const auto& [name, v] :
+       {std::pair<const char*, const std::vector<float>*>{"values", &x.values},
+        {"advantages", &x.advantages},
+        {"returns", &x.returns}}) {
+    const auto bad = std::find_if(v->begin(), v->end(), [](float f) { return !std::isfinite(f); });
+    if (bad != v->end()) return fmt::format("{}[{}] = {}", name, bad - v->begin(), *bad);
+  }
+  return {};
+}
+
+// A minibatch's per-sample fields (the model inputs are in BatchInputs).
+struct MinibatchTargets {
+  explicit MinibatchTargets(int64_t B, int64_t N)
+      : actions(size_t(B)),
+        log_probs(size_t(B)),
+        logits(size_t(B * N)),
+        values(size_t(B)),
+        advantages(size_t(B)),
+        returns(size_t(B)),
+        valids(size_t(B)) {}
+  std::vector<int32_t> actions;
+  std::vector<float> log_probs, logits, values, advantages, returns;
+  std::vector<uint8_t> valids;
+};
+
+void GatherMinibatch(const Experience& x, const std::vector<int64_t>& idx, BatchInputs& in,
+                     MinibatchTargets& out) {
+  for (int64_t j = 0; j < int64_t(idx.size()); ++j) {
+    const int64_t i = idx[size_t(j)], k = i / x.T, t = i % x.T;
+    x.GatherInputs(k, t, j, in);
+    out.actions[size_t(j)] = x.actions[size_t(i)];
+    out.log_probs[size_t(j)] = x.old_log_probs[size_t(i)];
+    std::copy_n(x.old_logits.begin() + i * x.N, x.N, out.logits.begin() + j * x.N);
+    out.values[size_t(j)] = x.values[size_t(k * (x.T + 1) + t)];
+    out.advantages[size_t(j)] = x.advantages[size_t(i)];
+    out.returns[size_t(j)] = x.returns[size_t(i)];
+    out.valids[size_t(j)] = x.valids[size_t(i)];
+  }
+}
+
 }  // namespace
 
-TrainStats PpoLearner::Train() {
-  const auto t_begin = std::chrono::steady_clock::now();
-  DropStale();
-  SRMT_CHECK(Ready(), "PpoLearner::Train needs experience_size samples");
+std::vector<rollout::TrajectoryChunk> PpoLearner::TakeExperience() {
   // A fixed order of the experience, whatever order the workers' chunks arrived in, so that a
   // run with fixed seeds is reproducible: rollout by rollout, the workers interleaved, as
   // they usually arrive (a worker-major order makes each contiguous minibatch one worker's
@@ -167,200 +324,84 @@ TrainStats PpoLearner::Train() {
     return std::tie(a.weights_version, a.sequence, a.worker_id) <
            std::tie(b.weights_version, b.sequence, b.worker_id);
   });
-  const rollout::ChunkShape s = held_.front().shape;
-  const int64_t T = s.rollout, A = s.num_agents, H = s.hidden_size, L = s.history_len;
-  const int64_t N = s.num_actions, O = s.obs_floats();
-  const int64_t num_chunks = config_.experience_size() / s.num_samples();
-  const int64_t K = num_chunks * A;  // trajectories (chunk, agent) of T steps
-  const int64_t rows = K * T;        // sample i = k * T + t, k = chunk * A + agent
-
-  // The update's chunks; model inputs are read from them in place: trajectory k = c*A + a at
-  // step t is element t*A + a of chunk c, its shared-memory set c*(T+1) + t.
-  std::vector<rollout::TrajectoryChunk> chunks(std::make_move_iterator(held_.begin()),
-                                               std::make_move_iterator(held_.begin() + num_chunks));
+  const int64_t num_chunks = config_.experience_size() / held_.front().shape.num_samples();
+  std::vector<rollout::TrajectoryChunk> taken(std::make_move_iterator(held_.begin()),
+                                              std::make_move_iterator(held_.begin() + num_chunks));
   held_.erase(held_.begin(), held_.begin() + num_chunks);
-  auto gather_inputs = [&](int64_t k, int64_t t, int64_t j, float* obs,  // (rows,C,m,m)
-                           float* memory,                                // (rows,H)
-                           float* history,                               // (rows,L,H)
-                           uint8_t* first, int32_t* group) {             // (rows)
-    const int64_t c = k / A, src = t * A + k % A;
-    const rollout::TrajectoryChunk& ch = chunks[size_t(c)];
-    std::copy_n(ch.obs.begin() + src * O, O, obs + j * O);
-    std::copy_n(ch.memory.begin() + src * H, H, memory + j * H);
-    std::copy_n(ch.history.begin() + src * L * H, L * H, history + j * L * H);
-    first[j] = ch.first_step[size_t(src)];
-    group[j] = int32_t(c * (T + 1) + t);
-  };
-  std::vector<float> b_shared, mb_shared;  // (sets,A,H) the sets a batch uses
-  std::vector<int32_t> remap(static_cast<size_t>(num_chunks * (T + 1)));
+  return taken;
+}
 
-  // Per-sample fields, trajectory-major: sample i = k*T + t; values carry the bootstrap
-  // column (K,T+1).
-  std::vector<int32_t> actions(static_cast<size_t>(rows));
-  std::vector<float> old_log_probs(static_cast<size_t>(rows));
-  std::vector<float> rewards(static_cast<size_t>(rows));
-  std::vector<float> old_logits(static_cast<size_t>(rows * N));  // (K,T,N)
-  std::vector<float> values(static_cast<size_t>(K * (T + 1)));   // (K,T+1)
-  std::vector<uint8_t> dones(static_cast<size_t>(rows));
-  std::vector<uint8_t> time_outs(static_cast<size_t>(rows));
-  std::vector<uint8_t> valids(static_cast<size_t>(rows));
-  for (int64_t k = 0; k < K; ++k) {
-    const rollout::TrajectoryChunk& ch = chunks[size_t(k / A)];
-    for (int64_t t = 0; t < T; ++t) {
-      const int64_t src = t * A + k % A, i = k * T + t;
-      actions[size_t(i)] = ch.actions[size_t(src)];
-      old_log_probs[size_t(i)] = ch.log_probs[size_t(src)];
-      std::copy_n(ch.logits.begin() + src * N, N, old_logits.begin() + i * N);
-      values[size_t(k * (T + 1) + t)] = ch.values[size_t(src)];
-      rewards[size_t(i)] = ch.rewards[size_t(src)];
-      dones[size_t(i)] = ch.dones[size_t(src)];
-      time_outs[size_t(i)] = ch.time_outs[size_t(src)];
-      valids[size_t(i)] = ch.valids[size_t(src)];
-    }
-  }
-
-  // Bootstrap values: the current weights on each trajectory's step-T state (SF).
-  {
-    std::vector<float> b_obs(static_cast<size_t>(K * O)), b_mem(static_cast<size_t>(K * H));
-    std::vector<float> b_hist(static_cast<size_t>(K * L * H));
-    std::vector<uint8_t> b_first(static_cast<size_t>(K));
-    std::vector<int32_t> b_group(static_cast<size_t>(K));
-    for (int64_t k = 0; k < K; ++k)
-      gather_inputs(k, T, k, b_obs.data(), b_mem.data(), b_hist.data(), b_first.data(),
-                    b_group.data());
-    std::vector<float> b_value(static_cast<size_t>(K)), b_logits(static_cast<size_t>(K * N));
-    const int64_t b_sets = CompactSharedMemory(b_group, chunks, T + 1, A * H, b_shared, remap);
-    model::StepBatch<float> b{
-        K, b_obs.data(),  b_mem.data(), b_hist.data(), b_first.data(), b_shared.data(), b_sets,
-        A, b_group.data()};
-    model_.Infer(b, {b_logits.data(), b_value.data(), nullptr, nullptr});
-    for (int64_t k = 0; k < K; ++k) values[size_t(k * (T + 1) + T)] = b_value[size_t(k)];
-  }
-
-  std::vector<float> advantages(static_cast<size_t>(rows)),
-      returns(static_cast<size_t>(rows));  // (K,T)
+TrainStats PpoLearner::Train() {
+  const auto t_begin = std::chrono::steady_clock::now();
+  DropStale();
+  SRMT_CHECK(Ready(), "PpoLearner::Train needs experience_size samples");
+  const rollout::ChunkShape shape = held_.front().shape;
+  Experience x(TakeExperience(), shape);
+  BootstrapValues(model_, x);
   const RunningMeanStd normalizer_before = returns_normalizer_;
-  compute_advantages_returns(advantages.data(), returns.data(), rewards.data(), dones.data(),
-                             time_outs.data(), values.data(), valids.data(), config_.advantages,
-                             config_.normalize_returns ? &returns_normalizer_ : nullptr, K, T);
+  compute_advantages_returns(x.advantages.data(), x.returns.data(), x.rewards.data(),
+                             x.dones.data(), x.time_outs.data(), x.values.data(), x.valids.data(),
+                             config_.advantages,
+                             config_.normalize_returns ? &returns_normalizer_ : nullptr, x.K, x.T);
 
   TrainStats st;
-  st.samples = rows;
+  st.samples = x.rows;
   // Finite but extreme inputs (a hostile or broken actor) can overflow here; such an update
   // is refused as a whole and changes nothing.
-  for (const auto& [name, v] :
-       {std::pair<const char*, const std::vector<float>*>{"values", &values},
-        {"advantages", &advantages},
-        {"returns", &returns}}) {
-    const auto bad = std::find_if(v->begin(), v->end(), [](float x) { return !std::isfinite(x); });
-    if (bad != v->end()) {
-      returns_normalizer_ = normalizer_before;
-      st.refused = true;
-      st.refusal = fmt::format("{}[{}] = {}", name, bad - v->begin(), *bad);
-      st.version = version_;
-      st.lr = scheduler_.lr();
-      st.seconds =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
-      return st;
-    }
-  }
+  auto refuse = [&](std::string why) {
+    returns_normalizer_ = normalizer_before;
+    st.refused = true;
+    if (!why.empty()) st.refusal = std::move(why);
+    st.version = version_;
+    st.lr = scheduler_.lr();
+    st.seconds = SecondsSince(t_begin);
+    return st;
+  };
+  if (std::string bad = FirstNonFiniteTarget(x); !bad.empty()) return refuse(std::move(bad));
   int64_t num_valid = 0;
   double vsum = 0.0, asum = 0.0;
-  for (int64_t i = 0; i < rows; ++i) {
-    if (!valids[size_t(i)]) continue;
+  for (int64_t i = 0; i < x.rows; ++i) {
+    if (!x.valids[size_t(i)]) continue;
     ++num_valid;
-    vsum += values[size_t((i / T) * (T + 1) + i % T)];
-    asum += advantages[size_t(i)];
+    vsum += x.value(i);
+    asum += x.advantages[size_t(i)];
   }
   st.valid_samples = num_valid;
   st.value_mean = num_valid ? vsum / double(num_valid) : 0.0;
   st.advantage_mean = num_valid ? asum / double(num_valid) : 0.0;
 
-  // Minibatch buffers.
-  const int64_t B = config_.batch_size;
-  std::vector<float> mb_obs(static_cast<size_t>(B * O)), mb_mem(static_cast<size_t>(B * H)),
-      mb_hist(static_cast<size_t>(B * L * H));
-  std::vector<uint8_t> mb_first(static_cast<size_t>(B)), mb_valid(static_cast<size_t>(B));
-  std::vector<int32_t> mb_group(static_cast<size_t>(B)), mb_actions(static_cast<size_t>(B));
-  std::vector<float> mb_lp(static_cast<size_t>(B)), mb_logits(static_cast<size_t>(B * N)),
-      mb_values(static_cast<size_t>(B));
-  std::vector<float> mb_adv(static_cast<size_t>(B)), mb_ret(static_cast<size_t>(B));
+  const int64_t B = config_.batch_size, N = x.N;
+  BatchInputs in(B, x.O, x.H, x.L);
+  MinibatchTargets mb(B, N);
   const int64_t trainable = model_.trainable_prefix();
-  st.prepare_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+  st.prepare_seconds = SecondsSince(t_begin);
   scheduler_.BeginTrainingIteration();
   double kl_sum = 0.0;
   int64_t num_minibatches = 0;
   for (int64_t epoch = 0; epoch < config_.num_epochs; ++epoch) {
     const auto minibatches =
-        make_minibatches(rows, B, config_.recurrence, config_.shuffle_minibatches, rng_);
+        make_minibatches(x.rows, B, config_.recurrence, config_.shuffle_minibatches, rng_);
     for (const auto& idx : minibatches) {
       SRMT_CHECK_EQ(int64_t(idx.size()), B);
-      for (int64_t j = 0; j < B; ++j) {
-        const int64_t i = idx[size_t(j)], k = i / T, t = i % T;
-        gather_inputs(k, t, j, mb_obs.data(), mb_mem.data(), mb_hist.data(), mb_first.data(),
-                      mb_group.data());
-        mb_actions[size_t(j)] = actions[size_t(i)];
-        mb_lp[size_t(j)] = old_log_probs[size_t(i)];
-        std::copy_n(old_logits.begin() + i * N, N, mb_logits.begin() + j * N);
-        mb_values[size_t(j)] = values[size_t(k * (T + 1) + t)];
-        mb_adv[size_t(j)] = advantages[size_t(i)];
-        mb_ret[size_t(j)] = returns[size_t(i)];
-        mb_valid[size_t(j)] = valids[size_t(i)];
-      }
-      const int64_t mb_sets = CompactSharedMemory(mb_group, chunks, T + 1, A * H, mb_shared, remap);
-      const PpoAdvantageNorm norm = ppo_advantage_norm(mb_adv.data(), mb_valid.data(), B);
-      // Each chunk's sums are kept by its first row and added in row order afterwards: the
-      // workers finish in any order, and floating-point sums in arrival order would make the
-      // KL (and so the adaptive lr) differ in the last bits from run to run.
-      std::vector<std::pair<int64_t, PpoLossSums>> parts;
-      std::mutex parts_mu;
+      GatherMinibatch(x, idx, in, mb);
+      x.CompactSharedMemory(in);
+      const PpoAdvantageNorm norm = ppo_advantage_norm(mb.advantages.data(), mb.valids.data(), B);
+      RowOrderedLossSums parts;  // each chunk's sums, kept by its first row
       auto loss = [&](int64_t r0, int64_t n, const float* logits, const float* value,
                       float* d_logits, float* d_value) {
         std::fill_n(d_logits, n * N, 0.0f);
         std::fill_n(d_value, n, 0.0f);
         PpoLossSums part;
-        ppo_loss_chunk_forward_backward(
-            part, d_logits, d_value, logits, value, mb_actions.data() + r0, mb_lp.data() + r0,
-            mb_logits.data() + r0 * N, mb_values.data() + r0, mb_adv.data() + r0,
-            mb_ret.data() + r0, mb_valid.data() + r0, norm, config_.loss, n, N);
-        std::lock_guard lock(parts_mu);
-        parts.emplace_back(r0, part);
+        ppo_loss_chunk_forward_backward(part, d_logits, d_value, logits, value,
+                                        mb.actions.data() + r0, mb.log_probs.data() + r0,
+                                        mb.logits.data() + r0 * N, mb.values.data() + r0,
+                                        mb.advantages.data() + r0, mb.returns.data() + r0,
+                                        mb.valids.data() + r0, norm, config_.loss, n, N);
+        parts.Add(r0, part);
       };
-      model::StepBatch<float> batch{B,
-                                    mb_obs.data(),
-                                    mb_mem.data(),
-                                    mb_hist.data(),
-                                    mb_first.data(),
-                                    mb_shared.data(),
-                                    mb_sets,
-                                    A,
-                                    mb_group.data()};
       model_.ZeroGrads();
-      model_.TrainStep(batch, loss, config_.dropout, &rng_);
-      std::sort(parts.begin(), parts.end(),
-                [](const auto& a, const auto& b) { return a.first < b.first; });
-      PpoLossSums sums;
-      for (const auto& [r0, part] : parts) {
-        if (part.num_valid == 0) continue;
-        if (sums.num_valid == 0) {
-          sums.kl_max = part.kl_max;
-          sums.ratio_min = part.ratio_min;
-          sums.ratio_max = part.ratio_max;
-        } else {
-          sums.kl_max = std::max(sums.kl_max, part.kl_max);
-          sums.ratio_min = std::min(sums.ratio_min, part.ratio_min);
-          sums.ratio_max = std::max(sums.ratio_max, part.ratio_max);
-        }
-        sums.policy += part.policy;
-        sums.value += part.value;
-        sums.entropy += part.entropy;
-        sums.kl += part.kl;
-        sums.clipped += part.clipped;
-        sums.ratio_dev += part.ratio_dev;
-        sums.num_valid += part.num_valid;
-      }
-      st.loss = ppo_loss_stats(sums, norm, config_.loss);
+      model_.TrainStep(x.Batch(in, B), loss, config_.dropout, &rng_);
+      st.loss = ppo_loss_stats(parts.Total(), norm, config_.loss);
       st.grad_norm =
           config_.max_grad_norm > 0
               ? nn::clip_grad_norm(model_.grads().data(), trainable, config_.max_grad_norm)
@@ -373,7 +414,7 @@ TrainStats PpoLearner::Train() {
         continue;
       }
       nn::AdamConfig adam = config_.adam;
-      adam.lr = masked_learning_rate(scheduler_.lr(), rows, rows - num_valid);
+      adam.lr = masked_learning_rate(scheduler_.lr(), x.rows, x.rows - num_valid);
       adam_.Step(model_.params().data(), model_.grads().data(), trainable, adam);
       scheduler_.AfterMinibatch(st.loss.kl_divergence);
       kl_sum += st.loss.kl_divergence;
@@ -381,20 +422,13 @@ TrainStats PpoLearner::Train() {
     }
     scheduler_.AfterEpoch();
   }
-  if (num_minibatches == 0) {
-    // Every step skipped: nothing changed, so no new version (and no new returns statistics).
-    returns_normalizer_ = normalizer_before;
-    st.refused = true;
-    st.version = version_;
-    st.lr = scheduler_.lr();
-    st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
-    return st;
-  }
+  // Every step skipped: nothing changed, so no new version (and no new returns statistics).
+  if (num_minibatches == 0) return refuse({});
   ++version_;
   st.version = version_;
   st.kl_mean = num_minibatches ? kl_sum / double(num_minibatches) : 0.0;
   st.lr = scheduler_.lr();
-  st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+  st.seconds = SecondsSince(t_begin);
   return st;
 }
 

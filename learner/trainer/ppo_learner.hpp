@@ -113,6 +113,8 @@ class PpoLearner {
   void ImportState(const PpoLearnerState& state);
 
  private:
+  // The oldest experience_size() samples of the held chunks, in a fixed order (Train).
+  std::vector<rollout::TrajectoryChunk> TakeExperience();
   void DropStale();
 
   PpoLearnerConfig config_;

@@ -1,4 +1,4 @@
-// Actor state for exact resume: Rng, AgentMemory, EnvGroup (rebuild + replay, and the
+// Actor state for exact resume: Rng, AgentMemory, EnvPool (rebuild + replay, and the
 // replay check), RolloutWorker (a restored worker produces bitwise the same chunks; SaveState
 // waits for a rollout in progress).
 #include <gtest/gtest.h>
@@ -8,11 +8,11 @@
 #include <future>
 #include <thread>
 
-#include "actor/env_group.hpp"
 #include "actor/rollout_worker.hpp"
 #include "common/checkpoint/checkpoint_error.hpp"
 #include "common/rollout/in_process.hpp"
 #include "common/srmt/agent_memory.hpp"
+#include "env_server/env/env_pool.hpp"
 #include "tests/checkpoint_resume/test_util.hpp"
 
 namespace srmt::actor {
@@ -61,7 +61,7 @@ TEST(AgentMemoryState, RoundTripAndSizeCheck) {
 }
 
 // Steps `group` with actions from `rng` (several episode ends on 12-step episodes).
-void StepRandomly(EnvGroup& group, util::Rng& rng, int steps) {
+void StepRandomly(env::EnvPool& group, util::Rng& rng, int steps) {
   std::vector<int32_t> actions(size_t(group.num_envs() * group.num_agents()));
   for (int t = 0; t < steps; ++t) {
     for (auto& x : actions) x = int32_t(rng.Below(5));
@@ -69,7 +69,7 @@ void StepRandomly(EnvGroup& group, util::Rng& rng, int steps) {
   }
 }
 
-void ExpectSameOutputs(const EnvGroup& a, const EnvGroup& b) {
+void ExpectSameOutputs(const env::EnvPool& a, const env::EnvPool& b) {
   EXPECT_TRUE(SameBytes(Vec(a.observations()), Vec(b.observations())));
   EXPECT_TRUE(SameBytes(Vec(a.rewards()), Vec(b.rewards())));
   EXPECT_TRUE(SameBytes(Vec(a.terminated()), Vec(b.terminated())));
@@ -84,15 +84,16 @@ void ExpectSameOutputs(const EnvGroup& a, const EnvGroup& b) {
   }
 }
 
-TEST(EnvGroupState, RestoredGroupReplaysAndContinuesIdentically) {
+TEST(EnvPoolState, RestoredGroupReplaysAndContinuesIdentically) {
   const auto source = TinyEpisodes(12);
-  EnvGroup a(3, source, 77);
+  env::EnvPool a(env::PoolConfig{3, 1, 77, true}, source);
   util::Rng rng(5);
   StepRandomly(a, rng, 29);  // mid-episode, after two episode ends per env
   EXPECT_GT(a.episodes()[0], 0);
   ByteWriter w;
   a.SaveState(w);
-  EnvGroup b(3, source, 1234);  // another seed: everything must come from the state
+  env::EnvPool b(env::PoolConfig{3, 1, 1234, true},
+                 source);  // another seed: everything must come from the state
   ByteReader r(w.bytes(), "envs");
   b.LoadState(r);
   r.ExpectEnd();
@@ -123,14 +124,14 @@ class OpenRoom : public env::EpisodeSource {
   }
 };
 
-TEST(EnvGroupState, StateThatDoesNotReplayIsRefused) {
-  EnvGroup a(2, TinyEpisodes(12, {3}), 77);
+TEST(EnvPoolState, StateThatDoesNotReplayIsRefused) {
+  env::EnvPool a(env::PoolConfig{2, 1, 77, true}, TinyEpisodes(12, {3}));
   util::Rng rng(5);
   StepRandomly(a, rng, 5);
   ByteWriter w;
   a.SaveState(w);
   // Another map source (an open room): the same seeds make other episodes.
-  EnvGroup b(2, std::make_shared<OpenRoom>(), 77);
+  env::EnvPool b(env::PoolConfig{2, 1, 77, true}, std::make_shared<OpenRoom>());
   const auto before = Vec(b.observations());
   ByteReader r(w.bytes(), "envs");
   try {
@@ -140,7 +141,7 @@ TEST(EnvGroupState, StateThatDoesNotReplayIsRefused) {
     EXPECT_NE(std::string(e.what()).find("does not replay"), std::string::npos) << e.what();
   }
   EXPECT_TRUE(SameBytes(before, Vec(b.observations())));  // unchanged
-  EnvGroup c(3, TinyEpisodes(12, {3}), 77);
+  env::EnvPool c(env::PoolConfig{3, 1, 77, true}, TinyEpisodes(12, {3}));
   ByteReader r2(w.bytes(), "envs");
   EXPECT_THROW(c.LoadState(r2), CheckpointError);  // another env count
   ByteReader r3(std::string_view(w.bytes()).substr(0, w.bytes().size() - 3), "envs");

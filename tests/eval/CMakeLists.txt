@@ -1,7 +1,4 @@
+# Tests of env_server/eval and env_server/render.
 add_executable(test_eval stats_test.cpp svg_animation_test.cpp evaluation_test.cpp metric_plot_test.cpp)
 target_link_libraries(test_eval PRIVATE srmt_eval srmt_render GTest::gtest_main srmt_warnings)
 gtest_discover_tests(test_eval PROPERTIES LABELS unit)
-
-add_executable(test_policy_eval policy_eval_test.cpp)
-target_link_libraries(test_policy_eval PRIVATE srmt_policy_eval GTest::gtest_main srmt_warnings)
-gtest_discover_tests(test_policy_eval PROPERTIES LABELS unit)

@@ -102,7 +102,7 @@ class FleetTest : public ::testing::Test {
 #endif
   }
 
-  // The tests/learning settings; `workers` actors share each version's batch.
+  // The tests/learner/trainer settings; `workers` actors share each version's batch.
   std::vector<std::string> Common(int workers) const {
     return {"--config",     kConfig,
             "--set",        "env.bottleneck_min_length=3",

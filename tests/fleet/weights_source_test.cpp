@@ -32,10 +32,10 @@ TEST(DdsWeightsSource, RefusesAnotherModelNonFiniteWeightsAndWrongCounts) {
   pc.name = "weights-source-test";
   tr::Participant participant(pc);
   tr::WeightsWriter writer(participant);
-  dds::DdsWeightsSource source(participant, {.experiment = "ws-test",
-                                             .num_params = int64_t(params.size()),
-                                             .patience = milliseconds(0),
-                                             .model_config = ours.ToJson()});
+  actor::DdsWeightsSource source(participant, {.experiment = "ws-test",
+                                               .num_params = int64_t(params.size()),
+                                               .patience = milliseconds(0),
+                                               .model_config = ours.ToJson()});
   ASSERT_TRUE(writer.WaitForReaders(1, std::chrono::seconds(20)));
   const auto publish = [&](int64_t version, const model::ModelConfig& cfg, std::vector<float> p) {
     tr::WeightsMessage m;

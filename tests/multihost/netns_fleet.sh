@@ -141,7 +141,7 @@ NFT
   echo "netns_fleet: $loss% packet loss (nftables netdev egress) on $first_actor's link, outgoing"
 fi
 
-# The tests/learning settings, one batch shared by the actors.
+# The tests/learner/trainer settings, one batch shared by the actors.
 sets=(--set env.bottleneck_min_length=3 --set env.bottleneck_max_length=8
       --set sampling.batch_size=2048 --set sampling.num_batches_per_epoch=4
       --set sampling.shuffle_minibatches=true --set experiment.seed=1)

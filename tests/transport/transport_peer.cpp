@@ -187,7 +187,7 @@ int RunWeightsReader(const Common& c, const WeightsReaderArgs& a) {
 }
 
 struct TrajWriterArgs {
-  tr::SyntheticChunkShape shape;
+  srmt::rollout::ChunkShape shape = tr::kSyntheticChunkShape;
   int64_t chunks = 10;
   int32_t worker = 7;
   int32_t env = 3;
@@ -229,7 +229,7 @@ int RunTrajWriter(const Common& c, const TrajWriterArgs& a) {
 }
 
 struct TrajReaderArgs {
-  tr::SyntheticChunkShape shape;
+  srmt::rollout::ChunkShape shape = tr::kSyntheticChunkShape;
   int64_t chunks = 10;
   int64_t timeout_ms = 10000;
   int64_t take_delay_ms = 0;
@@ -330,7 +330,7 @@ int RunStatusReader(const Common& c, const StatusArgs& a) {
   return gone ? 0 : 1;
 }
 
-void AddShape(CLI::App* app, tr::SyntheticChunkShape& s) {
+void AddShape(CLI::App* app, srmt::rollout::ChunkShape& s) {
   app->add_option("--rollout", s.rollout);
   app->add_option("--agents", s.num_agents);
   app->add_option("--hidden", s.hidden_size);

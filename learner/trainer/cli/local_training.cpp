@@ -23,35 +23,11 @@
 #include "common/util/rng.hpp"
 #include "env_server/env/episodes.hpp"
 #include "learner/trainer/ppo_learner.hpp"
+#include "learner/trainer/run_folder.hpp"
 #include "learner/trainer/training_checkpoint.hpp"
 
 namespace srmt::learner {
 namespace {
-
-class QueueSource : public rollout::ChunkSource {
- public:
-  explicit QueueSource(rollout::ChunkQueue& q) : q_(q) {}
-  std::optional<rollout::TrajectoryChunk> Pop(std::chrono::milliseconds timeout) override {
-    return q_.Pop(timeout);
-  }
-
- private:
-  rollout::ChunkQueue& q_;
-};
-
-class InProcessPublisher : public rollout::WeightsPublisher {
- public:
-  explicit InProcessPublisher(rollout::InProcessWeights& w) : w_(w) {}
-  void Publish(int64_t version, const std::vector<float>& params) override {
-    auto snap = std::make_shared<rollout::WeightsSnapshot>();
-    snap->version = version;
-    snap->params = params;
-    w_.Publish(std::move(snap));
-  }
-
- private:
-  rollout::InProcessWeights& w_;
-};
 
 class WorkerReports : public rollout::EpisodeReports {
  public:
@@ -160,29 +136,17 @@ LocalTrainingResult RunLocalTraining(const LocalTrainingOptions& options) {
   };
 
   LearnerLoopOptions lo;
-  lo.config = cfg;
-  lo.max_env_steps = options.max_env_steps;
-  lo.max_seconds = options.max_seconds;
-  lo.stop_at_csr = options.stop_at_csr;
-  lo.csr_window = options.csr_window;
-  lo.run_dir = options.run_dir.empty() && options.resume ? options.resume->run_dir.string()
-                                                         : options.run_dir;
-  lo.checkpoints = options.checkpoints;
-  lo.checkpoint_every_s = options.checkpoint_every_s;
-  lo.resume = options.resume;
-  lo.init_weights = options.init_weights;
+  static_cast<LearnerRunSettings&>(lo) = options;
+  if (options.run_dir.empty() && options.resume) lo.run_dir = options.resume->run_dir.string();
   // Synchronous workers wait for weights after each batch, so their state can be taken then;
   // asynchronous ones may be blocked pushing into the queue the loop is not draining.
   if (!cfg.sampling.async_rl) lo.save_actors = [&] { return SaveWorkers(workers); };
-  lo.progress = options.progress;
-  lo.progress_every_s = options.progress_every_s;
   lo.stop = &stop;
-  QueueSource source(queue);
-  InProcessPublisher publisher(weights);
+  lo.write_summary = false;  // written below, with the workers' time split
   WorkerReports reports(workers);
   LearnerLoopResult loop;
   try {
-    loop = RunLearnerLoop(lo, source, publisher, &reports);
+    loop = RunLearnerLoop(lo, queue, weights, &reports);
   } catch (...) {
     shut_down();
     throw;
@@ -216,10 +180,7 @@ LocalTrainingResult RunLocalTraining(const LocalTrainingOptions& options) {
   }
   if (!lo.run_dir.empty() && !loop.budget_already_reached) {
     // The loop's summary plus the workers' side of the time split.
-    const auto path = std::filesystem::path(lo.run_dir) / "summary.json";
-    nlohmann::json summary = nlohmann::json::object();
-    if (std::ifstream in(path); in) summary = nlohmann::json::parse(in, nullptr, false);
-    if (summary.is_discarded()) summary = nlohmann::json::object();
+    nlohmann::json summary = LoopSummary(loop);
     summary["collected_agent_steps"] = result.agent_steps;
     summary["env_steps"] = result.env_steps;
     summary["num_actors"] = result.num_actors;
@@ -228,7 +189,7 @@ LocalTrainingResult RunLocalTraining(const LocalTrainingOptions& options) {
     summary["assembly_seconds"] = result.assembly_seconds;
     summary["waiting_seconds"] = result.waiting_seconds;
     summary["pushing_seconds"] = result.pushing_seconds;
-    checkpoint::WriteFileAtomic(path, summary.dump(2) + "\n");
+    WriteRunSummary(lo.run_dir, summary);
   }
   return result;
 }

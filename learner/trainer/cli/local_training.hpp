@@ -16,31 +16,17 @@
 
 namespace srmt::learner {
 
-struct LocalTrainingOptions {
-  config::Config config;
-  // Budgets; <= 0 takes the config's experiment.train_for_env_steps / train_for_seconds.
-  // Env steps count every agent's step (Sample Factory's env_steps for multi-agent envs).
-  int64_t max_env_steps = 0;
-  double max_seconds = 0.0;
+// The run's settings (LearnerRunSettings: budgets in agent-steps as Sample Factory's
+// env_steps, run folder, progress, checkpoints, resume, initial weights) and the workers'.
+// Checkpoints of synchronous runs (sampling.async_rl false) hold the workers' states, so that
+// a resumed run continues exactly as if never stopped; a resumed run continues in its run
+// folder (or run_dir when set), with fresh workers when the checkpoint has no actor states. The
+// config must describe the checkpoint's model.
+struct LocalTrainingOptions : LearnerRunSettings {
   int num_actors = 0;  // <= 0: sampling.num_workers
-  // Stop once the mean CSR of the last `csr_window` training episodes reaches this (> 1: never).
-  double stop_at_csr = 2.0;
-  int csr_window = 200;
-  std::string run_dir;               // empty: no files written
-  std::ostream* progress = nullptr;  // live progress lines; nullptr: silent
-  double progress_every_s = 5.0;
   // Set from outside (a signal handler) to end the run early; the workers and the learner loop
   // share it (a failing worker sets it too). nullptr: a flag of the run's own.
   std::atomic<bool>* stop = nullptr;
-  // Checkpoints (LearnerLoopOptions): in synchronous runs (sampling.async_rl false) they hold
-  // the workers' states, so that a resumed run continues exactly as if never stopped.
-  bool checkpoints = true;
-  double checkpoint_every_s = -1.0;  // < 0: experiment.save_every_sec
-  // Continue this checkpoint's run (FindResumePoint) in its run folder (or run_dir when set):
-  // the learner, the workers (when the checkpoint has their states; else fresh workers), the
-  // counters and metrics. The config must describe the same model.
-  std::shared_ptr<const ResumePoint> resume;
-  std::string init_weights;  // LearnerLoopOptions::init_weights
 };
 
 struct LocalTrainingResult {

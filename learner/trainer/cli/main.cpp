@@ -6,6 +6,7 @@
 #include <iostream>
 #include <memory>
 
+#include "common/config/cli_flags.hpp"
 #include "common/config/loader.hpp"
 #include "common/nn/tensor.hpp"
 #include "common/util/cli_checks.hpp"
@@ -16,16 +17,13 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"SRMT training: PPO learner and rollout workers in one process"};
-  std::string config_path, run_dir, resume;
-  std::vector<std::string> overrides;
+  srmt::config::ConfigFlags config_flags;
+  std::string run_dir, resume;
   int64_t max_env_steps = 0;
   double max_seconds = 0.0, stop_at_csr = 2.0, checkpoint_every_s = -1.0;
   int actors = 0, threads = 0, eval_seeds = 0;
   bool eval_greedy = false;
-  app.add_option("--config", config_path,
-                 "experiment YAML (deploy/configs/...); with --resume: default the run's own")
-      ->check(CLI::ExistingFile);
-  app.add_option("--set", overrides, "override key.sub=value (repeatable)");
+  srmt::config::AddConfigFlags(app, config_flags, /*resumable=*/true);
   app.add_option("--max-env-steps", max_env_steps,
                  "agent-step budget (default experiment.train_for_env_steps)")
       ->check(srmt::util::CountUpTo(1000000000000000LL));
@@ -54,7 +52,7 @@ int main(int argc, char** argv) {
                  "start a new run from these weights (e.g. srmt_bc's behaviour cloning)")
       ->check(CLI::ExistingFile);
   CLI11_PARSE(app, argc, argv);
-  if (config_path.empty() && resume.empty()) {
+  if (config_flags.path.empty() && resume.empty()) {
     std::fprintf(stderr, "srmt_train: --config is required (or --resume RUN_DIR)\n");
     return 2;
   }
@@ -66,12 +64,10 @@ int main(int argc, char** argv) {
       std::cout << "resuming " << point->checkpoint_dir.string() << " (weights version "
                 << point->checkpoint.learner.version << ")\n";
       if (run_dir.empty()) run_dir = point->run_dir.string();
-      opt.config = config_path.empty()
-                       ? srmt::config::LoadConfigString(point->checkpoint.config_yaml, overrides)
-                       : srmt::config::LoadConfigFile(config_path, overrides);
+      opt.config = srmt::config::LoadConfig(config_flags, &point->checkpoint.config_yaml);
       opt.resume = std::move(point);
     } else {
-      opt.config = srmt::config::LoadConfigFile(config_path, overrides);
+      opt.config = srmt::config::LoadConfig(config_flags);
     }
     opt.checkpoint_every_s = checkpoint_every_s;
     opt.init_weights = init_weights;

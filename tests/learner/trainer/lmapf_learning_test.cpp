@@ -26,12 +26,14 @@ double MeanThroughput(std::span<const env::EpisodeResult> episodes) {
 }
 
 TEST(LmapfLearning, ClonedAndTunedPolicyBeatsShortestPath) {
-  const std::vector<std::string> overrides = {
-      "env.map_name_pattern=mazes-s[0-2]_.*", "env.num_agents=16", "env.max_episode_steps=128",
-      "sampling.batch_size=2048",             "sampling.num_batches_per_epoch=2",
-      "experiment.seed=3"};
-  const config::Config cfg = config::LoadConfigFile(
-      std::string(SRMT_CONFIG_DIR) + "/lifelong-mazes-lite.yaml", overrides);
+  const std::vector<std::string> overrides = {"env.map_name_pattern=mazes-s[0-2]_.*",
+                                              "env.num_agents=16",
+                                              "env.max_episode_steps=128",
+                                              "sampling.batch_size=2048",
+                                              "sampling.num_batches_per_epoch=2",
+                                              "experiment.seed=3"};
+  const config::Config cfg =
+      config::LoadConfigFile(std::string(SRMT_CONFIG_DIR) + "/lifelong-mazes-lite.yaml", overrides);
   const auto dir = std::filesystem::temp_directory_path() /
                    ("srmt_lmapf_learning_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
@@ -78,7 +80,8 @@ TEST(LmapfLearning, ClonedAndTunedPolicyBeatsShortestPath) {
       actor::SrmtPolicyFactory(mc, std::make_shared<const std::vector<float>>(tuned.params),
                                /*greedy=*/false, 7),
       eval);
-  const auto shortest = env::RunEvaluation(instances, env::BaselinePolicyFactory("shortest-path"), eval);
+  const auto shortest =
+      env::RunEvaluation(instances, env::BaselinePolicyFactory("shortest-path"), eval);
   const double ours = MeanThroughput(srmt), baseline = MeanThroughput(shortest);
   std::cout << "held-out throughput: SRMT (BC + PPO) " << ours << ", shortest-path " << baseline
             << "\n";

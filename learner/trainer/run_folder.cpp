@@ -1,0 +1,67 @@
+// RunFolder.
+#include "learner/trainer/run_folder.hpp"
+
+#include <filesystem>
+#include <stdexcept>
+
+#include "common/checkpoint/atomic_file.hpp"
+#include "common/config/loader.hpp"
+#include "common/srmt/checkpoint.hpp"
+
+namespace srmt::learner {
+namespace {
+
+// Keeps the lines of metrics.jsonl up to `version` (the first line past it, or one that does
+// not parse, ends what is kept).
+void TruncateMetrics(const std::filesystem::path& path, int64_t version) {
+  std::ifstream in(path);
+  if (!in) return;
+  std::string kept, line;
+  while (std::getline(in, line)) {
+    const nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
+    if (j.is_discarded() || !j.is_object() || j.value("version", int64_t(-1)) > version) break;
+    kept += line + '\n';
+  }
+  in.close();
+  checkpoint::WriteFileAtomic(path, kept);
+}
+
+}  // namespace
+
+RunFolder::RunFolder(const std::string& dir) : dir_(dir) {
+  if (enabled()) lock_.emplace(dir_);
+}
+
+void RunFolder::Open(const config::Config& config, std::optional<int64_t> resumed_version) {
+  if (!enabled()) return;
+  const std::filesystem::path dir(dir_);
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "config.yaml") << config::ToYaml(config);
+  if (resumed_version) TruncateMetrics(dir / "metrics.jsonl", *resumed_version);
+  metrics_.open(dir / "metrics.jsonl", resumed_version ? std::ios::app : std::ios::trunc);
+  if (!metrics_) throw std::runtime_error("cannot write metrics.jsonl in " + dir_);
+}
+
+void RunFolder::AppendMetrics(const nlohmann::json& line) {
+  if (!metrics_.is_open()) return;
+  metrics_ << line.dump() << '\n';
+  metrics_.flush();
+}
+
+void RunFolder::WriteFinalWeights(const model::SrmtModel<float>& model, int64_t version,
+                                  int64_t agent_steps) {
+  if (!enabled()) return;
+  model::SaveCheckpoint(
+      model, (std::filesystem::path(dir_) / "final.safetensors").string(),
+      {{"weights_version", std::to_string(version)}, {"agent_steps", std::to_string(agent_steps)}});
+}
+
+void RunFolder::WriteSummary(const nlohmann::json& summary) const {
+  if (enabled()) WriteRunSummary(dir_, summary);
+}
+
+void WriteRunSummary(const std::string& dir, const nlohmann::json& summary) {
+  checkpoint::WriteFileAtomic(std::filesystem::path(dir) / "summary.json", summary.dump(2) + "\n");
+}
+
+}  // namespace srmt::learner

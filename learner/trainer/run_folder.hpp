@@ -1,0 +1,49 @@
+// A training run's folder, as the learner loop writes it: locked for the whole run (a second
+// trainer would interleave checkpoints), config.yaml, metrics.jsonl (one line per update),
+// final.safetensors and summary.json. Checkpoints go to its checkpoints/ (training_checkpoint.hpp).
+#pragma once
+
+#include <cstdint>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "common/checkpoint/run_lock.hpp"
+#include "common/config/config.hpp"
+#include "common/srmt/model.hpp"
+
+namespace srmt::learner {
+
+class RunFolder {
+ public:
+  // Creates and locks `dir` (CheckpointError when another run holds it). Empty: a run without
+  // files, where every call below does nothing.
+  explicit RunFolder(const std::string& dir);
+
+  bool enabled() const { return !dir_.empty(); }
+  const std::string& dir() const { return dir_; }
+
+  // Writes config.yaml and opens metrics.jsonl: a new run starts it empty; a run resumed at
+  // `resumed_version` keeps its lines up to that version (later ones were written after the
+  // checkpoint by a run that then died, and come again) and appends.
+  void Open(const config::Config& config, std::optional<int64_t> resumed_version);
+  // One line of metrics.jsonl, flushed.
+  void AppendMetrics(const nlohmann::json& line);
+  // final.safetensors, with the version and agent-steps in its metadata.
+  void WriteFinalWeights(const model::SrmtModel<float>& model, int64_t version,
+                         int64_t agent_steps);
+  // summary.json, atomically.
+  void WriteSummary(const nlohmann::json& summary) const;
+
+ private:
+  std::string dir_;
+  std::optional<checkpoint::RunFolderLock> lock_;
+  std::ofstream metrics_;
+};
+
+// summary.json of a run folder, written atomically (RunFolder::WriteSummary without the lock:
+// for a caller that adds its own fields once the loop has returned).
+void WriteRunSummary(const std::string& dir, const nlohmann::json& summary);
+
+}  // namespace srmt::learner
