@@ -10,7 +10,7 @@
 
 namespace srmt::config {
 
-void ApplyModelPreset(ModelConfig& section, const std::string& preset) {
+void ApplyModelPreset(ModelSection& section, const std::string& preset) {
   const std::optional<model::ModelConfig> found = model::FindPreset(preset);
   if (!found) {
     throw ConfigError(
@@ -42,7 +42,7 @@ void Validate(const Config& config) {
     });
   });
 
-  const SamplingConfig& s = c.sampling;
+  const SamplingSection& s = c.sampling;
   if (s.rollout % s.recurrence != 0) {
     Fail("sampling.recurrence",
          fmt::format("must divide sampling.rollout ({}), got {}", s.rollout, s.recurrence));
@@ -51,13 +51,13 @@ void Validate(const Config& config) {
     Fail("sampling.batch_size", fmt::format("must be a multiple of sampling.rollout ({}), got {}",
                                             s.rollout, s.batch_size));
   }
-  const OptimizerConfig& o = c.optimizer;
+  const OptimizerSection& o = c.optimizer;
   if (o.lr_adaptive_max < o.lr_adaptive_min) {
     Fail("optimizer.lr_adaptive_max",
          fmt::format("must be >= optimizer.lr_adaptive_min ({}), got {}", o.lr_adaptive_min,
                      o.lr_adaptive_max));
   }
-  const EnvConfig& e = c.env;
+  const EnvSection& e = c.env;
   if (e.bottleneck_max_length < e.bottleneck_min_length) {
     Fail("env.bottleneck_max_length",
          fmt::format("must be >= env.bottleneck_min_length ({}), got {}", e.bottleneck_min_length,
@@ -75,7 +75,7 @@ void Validate(const Config& config) {
     Fail("env.map_name_pattern",
          fmt::format("not a valid regular expression '{}': {}", e.map_name_pattern, err.what()));
   }
-  const ModelConfig& m = c.model;
+  const ModelSection& m = c.model;
   if (m.max_position_embeddings < m.history_len + 2) {
     Fail("model.max_position_embeddings",
          fmt::format("must be >= model.history_len + 2 ({}), got {}", m.history_len + 2,

@@ -15,7 +15,7 @@ class ConfigError : public std::runtime_error {
 };
 
 // Where a run lives and how long it lasts.
-struct ExperimentConfig {
+struct ExperimentSection {
   std::string name = "srmt";
   std::string train_dir = "train_dir";
   int64_t seed = 42;                           // reference training_config.py
@@ -24,11 +24,11 @@ struct ExperimentConfig {
   int64_t save_every_sec = 60;                 // reference
   int64_t keep_checkpoints = 2;                // SF default
 
-  friend bool operator==(const ExperimentConfig&, const ExperimentConfig&) = default;
+  friend bool operator==(const ExperimentSection&, const ExperimentSection&) = default;
 };
 
 // PPO losses, GAE and returns (names as Sample Factory's cfg.py).
-struct PpoConfig {
+struct PpoSection {
   double gamma = 0.9716;  // Table 1
   double gae_lambda = 0.95;
   double ppo_clip_ratio = 0.2;
@@ -40,11 +40,11 @@ struct PpoConfig {
   double reward_scale = 1.0;               // SF default
   double reward_clip = 1000.0;             // SF default
 
-  friend bool operator==(const PpoConfig&, const PpoConfig&) = default;
+  friend bool operator==(const PpoSection&, const PpoSection&) = default;
 };
 
 // Adam, gradient clipping and the learning-rate schedule.
-struct OptimizerConfig {
+struct OptimizerSection {
   std::string optimizer = "adam";
   double learning_rate = 0.00013;                     // Table 1
   std::string lr_schedule = "kl_adaptive_minibatch";  // Table 1 "Adaptive KL", reference
@@ -56,11 +56,11 @@ struct OptimizerConfig {
   double adam_beta2 = 0.999;
   double max_grad_norm = 4.0;  // 0 disables clipping
 
-  friend bool operator==(const OptimizerConfig&, const OptimizerConfig&) = default;
+  friend bool operator==(const OptimizerSection&, const OptimizerSection&) = default;
 };
 
 // Experience collection and minibatching.
-struct SamplingConfig {
+struct SamplingSection {
   int64_t rollout = 8;     // Table 1 recurrence rollout
   int64_t recurrence = 1;  // reference (bottleneck)
   int64_t batch_size = 16384;
@@ -73,11 +73,11 @@ struct SamplingConfig {
   int64_t num_envs_per_worker = 4;
   bool normalize_input = false;  // reference
 
-  friend bool operator==(const SamplingConfig&, const SamplingConfig&) = default;
+  friend bool operator==(const SamplingSection&, const SamplingSection&) = default;
 };
 
 // The environment, as plain values (validated here, interpreted by env_server).
-struct EnvConfig {
+struct EnvSection {
   std::string map_source = "bottleneck";  // bottleneck | benchmark | map_list
   int64_t bottleneck_min_length = 3;      // corridor lengths drawn from [min, max]
   int64_t bottleneck_max_length = 30;
@@ -99,11 +99,11 @@ struct EnvConfig {
   bool follower_dynamic_cost = true;
   bool follower_reset_dynamic_cost = true;
 
-  friend bool operator==(const EnvConfig&, const EnvConfig&) = default;
+  friend bool operator==(const EnvSection&, const EnvSection&) = default;
 };
 
 // The policy network: a preset sets the sizes, which keys given explicitly override.
-struct ModelConfig {
+struct ModelSection {
   std::string preset = "bottleneck";  // bottleneck | lifelong
   std::string core = "srmt";          // srmt | rmt | attention | empty | gru
   int64_t num_filters = 8;            // ResNet filters F
@@ -114,23 +114,23 @@ struct ModelConfig {
   int64_t max_position_embeddings = 16384;  // rows of core.wpe, as the reference
   double dropout = 0.1;                     // GPT-2 dropout, training only
 
-  friend bool operator==(const ModelConfig&, const ModelConfig&) = default;
+  friend bool operator==(const ModelSection&, const ModelSection&) = default;
 };
 
 struct Config {
-  ExperimentConfig experiment;
-  PpoConfig ppo;
-  OptimizerConfig optimizer;
-  SamplingConfig sampling;
-  EnvConfig env;
-  ModelConfig model;
+  ExperimentSection experiment;
+  PpoSection ppo;
+  OptimizerSection optimizer;
+  SamplingSection sampling;
+  EnvSection env;
+  ModelSection model;
 
   friend bool operator==(const Config&, const Config&) = default;
 };
 
 // Sets the sizes of a preset: bottleneck F=8 k=1 H=16 4 heads; lifelong F=64 k=8 H=512 8 heads
 // (Table 1). Throws ConfigError naming model.preset for an unknown preset.
-void ApplyModelPreset(ModelConfig& model, const std::string& preset);
+void ApplyModelPreset(ModelSection& model, const std::string& preset);
 
 // Checks every value and the relations between values; throws ConfigError naming the key.
 void Validate(const Config& config);

@@ -72,7 +72,7 @@ inline Rule<std::string> NonEmpty() {
 }
 
 template <typename V>
-void VisitFields(ExperimentConfig& c, V&& v) {
+void VisitFields(ExperimentSection& c, V&& v) {
   v("name", c.name, NonEmpty());
   v("train_dir", c.train_dir, NonEmpty());
   v("seed", c.seed, AtLeast<int64_t>(0));
@@ -83,7 +83,7 @@ void VisitFields(ExperimentConfig& c, V&& v) {
 }
 
 template <typename V>
-void VisitFields(PpoConfig& c, V&& v) {
+void VisitFields(PpoSection& c, V&& v) {
   v("gamma", c.gamma, InRange(0.0, 1.0, true, false));
   v("gae_lambda", c.gae_lambda, InRange(0.0, 1.0, false, false));
   v("ppo_clip_ratio", c.ppo_clip_ratio, Positive<double>());
@@ -97,7 +97,7 @@ void VisitFields(PpoConfig& c, V&& v) {
 }
 
 template <typename V>
-void VisitFields(OptimizerConfig& c, V&& v) {
+void VisitFields(OptimizerSection& c, V&& v) {
   v("optimizer", c.optimizer, OneOf({"adam"}));
   v("learning_rate", c.learning_rate, Positive<double>());
   v("lr_schedule", c.lr_schedule,
@@ -112,7 +112,7 @@ void VisitFields(OptimizerConfig& c, V&& v) {
 }
 
 template <typename V>
-void VisitFields(SamplingConfig& c, V&& v) {
+void VisitFields(SamplingSection& c, V&& v) {
   v("rollout", c.rollout, CountUpTo<int64_t>(100000));
   v("recurrence", c.recurrence, CountUpTo<int64_t>(100000));
   v("batch_size", c.batch_size, CountUpTo<int64_t>(int64_t(1) << 26));
@@ -127,7 +127,7 @@ void VisitFields(SamplingConfig& c, V&& v) {
 }
 
 template <typename V>
-void VisitFields(EnvConfig& c, V&& v) {
+void VisitFields(EnvSection& c, V&& v) {
   v("map_source", c.map_source, OneOf({"bottleneck", "benchmark", "map_list"}));
   v("bottleneck_min_length", c.bottleneck_min_length, CountUpTo<int64_t>(100000));
   v("bottleneck_max_length", c.bottleneck_max_length, CountUpTo<int64_t>(100000));
@@ -150,7 +150,7 @@ void VisitFields(EnvConfig& c, V&& v) {
 }
 
 template <typename V>
-void VisitFields(ModelConfig& c, V&& v) {
+void VisitFields(ModelSection& c, V&& v) {
   v("preset", c.preset, OneOf({"bottleneck", "lifelong"}));
   v("core", c.core, OneOf({"srmt", "rmt", "attention", "empty", "gru"}));
   v("num_filters", c.num_filters, CountUpTo<int64_t>(4096));

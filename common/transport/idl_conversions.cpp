@@ -11,7 +11,7 @@ int64_t NowNs() {
       .count();
 }
 
-void MoveToIdl(TrajectoryMessage& from, msg::TrajectoryChunk& to) {
+void MoveToIdl(TrajectoryMessage& from, msg::Trajectory& to) {
   to.type_version(from.type_version);
   to.experiment(from.experiment);
   to.worker_id(from.worker_id);
@@ -41,7 +41,7 @@ void MoveToIdl(TrajectoryMessage& from, msg::TrajectoryChunk& to) {
   to.valids(std::move(from.valids));
 }
 
-TrajectoryMessage MoveFromIdl(msg::TrajectoryChunk& from) {
+TrajectoryMessage MoveFromIdl(msg::Trajectory& from) {
   TrajectoryMessage to;
   to.type_version = from.type_version();
   to.experiment = std::move(from.experiment());

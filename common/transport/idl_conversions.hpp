@@ -15,8 +15,8 @@ namespace srmt::transport {
 int64_t NowNs();
 
 // Moves every array of `from` into `to` and copies the header; `from`'s header stays.
-void MoveToIdl(TrajectoryMessage& from, msg::TrajectoryChunk& to);
-TrajectoryMessage MoveFromIdl(msg::TrajectoryChunk& from);
+void MoveToIdl(TrajectoryMessage& from, msg::Trajectory& to);
+TrajectoryMessage MoveFromIdl(msg::Trajectory& from);
 
 msg::Metrics ToIdl(const MetricsMessage& from);
 MetricsMessage FromIdl(const msg::Metrics& from);

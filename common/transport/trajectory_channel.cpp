@@ -13,8 +13,8 @@ namespace srmt::transport {
 
 struct TrajectoryWriter::Impl {
   TrajectoryWriterOptions options;
-  DdsWriter<msg::TrajectoryChunkPubSubType> writer;
-  msg::TrajectoryChunk sample;
+  DdsWriter<msg::TrajectoryPubSubType> writer;
+  msg::Trajectory sample;
   std::mutex push_mutex;  // one Push at a time
   mutable std::mutex stats_mutex;
   TrajectoryWriterStats stats;
@@ -97,7 +97,7 @@ struct TrajectoryReader::Impl {
   TrajectoryReaderOptions options;
   // Before the reader: its data callback counts here until the reader is deleted.
   std::atomic<int64_t> deliveries{0};
-  DdsReader<msg::TrajectoryChunkPubSubType> reader;
+  DdsReader<msg::TrajectoryPubSubType> reader;
   std::mutex take_mutex;  // one Take at a time; guards next_sequence
   mutable std::mutex stats_mutex;
   TrajectoryReaderStats stats;
@@ -108,7 +108,7 @@ struct TrajectoryReader::Impl {
         reader(p.impl(), options.topic, options.profile,
                [this](eprosima::fastdds::dds::DataReader*) { deliveries.fetch_add(1); }) {}
 
-  std::string Check(const msg::TrajectoryChunk& s) const {
+  std::string Check(const msg::Trajectory& s) const {
     if (s.type_version() != msg::TRAJECTORY_TYPE_VERSION) {
       return fmt::format("chunk worker {} env {} sequence {}: type version {}, expected {}",
                          s.worker_id(), s.env_id(), s.sequence_number(), s.type_version(),
@@ -148,7 +148,7 @@ std::optional<TrajectoryMessage> TrajectoryReader::Take(std::chrono::millisecond
   std::lock_guard lock(impl_->take_mutex);
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   while (true) {
-    msg::TrajectoryChunk s;
+    msg::Trajectory s;
     const auto left = deadline - std::chrono::steady_clock::now();
     if (!impl_->reader.Take(s, std::max<std::chrono::nanoseconds>(left, {}))) return std::nullopt;
     if (std::string problem = impl_->Check(s); !problem.empty()) {

@@ -15,7 +15,7 @@
 
 namespace srmt::env {
 
-env::EnvConfig EnvConfigFrom(const config::EnvConfig& c) {
+env::EnvConfig EnvConfigFrom(const config::EnvSection& c) {
   env::EnvConfig e;
   e.obs_radius = int(c.obs_radius);
   e.collision_system = env::ParseCollisionSystem(c.collision_system, "env.collision_system");
@@ -87,7 +87,7 @@ Episode MapListEpisodes::Make(uint64_t seed) const {
   return ep;
 }
 
-std::unique_ptr<EpisodeSource> EpisodeSourceFrom(const config::EnvConfig& env) {
+std::unique_ptr<EpisodeSource> EpisodeSourceFrom(const config::EnvSection& env) {
   if (env.map_source == "map_list") {
     std::filesystem::path file(env.map_list);
     if (file.is_relative()) file = util::DataDir() / file;

@@ -17,7 +17,7 @@ namespace srmt::env {
 
 // The env_server settings of an experiment (observation, reward, collisions, on_target,
 // radius, agents, episode length). Throws std::invalid_argument naming a bad env.* value.
-env::EnvConfig EnvConfigFrom(const config::EnvConfig& env);
+env::EnvConfig EnvConfigFrom(const config::EnvSection& env);
 
 // The corridor lengths the reference trains on (Aloriosa/srmt env/bottlenecks-9-330.yaml:
 // 3..8, 12, 16, 17, 18, 20..24, 27) that lie in [min_length, max_length]; every length of
@@ -70,6 +70,6 @@ class MapListEpisodes : public EpisodeSource {
 // task) or map_list (env.map_list's maps whose names match env.map_name_pattern). Throws
 // std::invalid_argument naming the env.* key at fault (unknown source, no matching map, a map
 // file that cannot be read).
-std::unique_ptr<EpisodeSource> EpisodeSourceFrom(const config::EnvConfig& env);
+std::unique_ptr<EpisodeSource> EpisodeSourceFrom(const config::EnvSection& env);
 
 }  // namespace srmt::env

@@ -156,11 +156,11 @@ void FeedMovingAi(const Bytes& b) { (void)srmt::env::ParseMovingAiMap(b, "fuzz")
 // The CDR bytes of a trajectory chunk, deserialised as Fast DDS does on receipt, then the
 // learner's validation and, if sound, the conversion its learner reads.
 void FeedChunk(const Bytes& b) {
-  srmt::msg::TrajectoryChunkPubSubType type;
+  srmt::msg::TrajectoryPubSubType type;
   eprosima::fastrtps::rtps::SerializedPayload_t payload(uint32_t(b.size() + 8));
   std::memcpy(payload.data, b.data(), b.size());
   payload.length = uint32_t(b.size());
-  srmt::msg::TrajectoryChunk sample;
+  srmt::msg::Trajectory sample;
   if (!type.deserialize(&payload, &sample)) throw std::invalid_argument("CDR refused");
   srmt::transport::TrajectoryMessage m = srmt::transport::MoveFromIdl(sample);
   srmt::learner::ChunkExpectation x;
@@ -200,9 +200,9 @@ Bytes ChunkSeed() {
   m.dones.assign(out, 0);
   m.time_outs.assign(out, 0);
   m.valids.assign(out, 1);
-  srmt::msg::TrajectoryChunk sample;
+  srmt::msg::Trajectory sample;
   srmt::transport::MoveToIdl(m, sample);
-  srmt::msg::TrajectoryChunkPubSubType type;
+  srmt::msg::TrajectoryPubSubType type;
   eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(&sample)());
   if (!type.serialize(&sample, &payload)) throw std::runtime_error("cannot serialise the seed");
   return Bytes(reinterpret_cast<const char*>(payload.data), payload.length);
