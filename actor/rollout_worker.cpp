@@ -208,13 +208,7 @@ bool RolloutWorker::CollectRollout(const std::atomic<bool>& stop) {
   }
   local.pushing = Seconds(p0, Clock::now());
   std::lock_guard lock(stats_mu_);
-  timings_.env += local.env;
-  timings_.inference += local.inference;
-  timings_.assembly += local.assembly;
-  timings_.pushing += local.pushing;
-  timings_.env_steps += local.env_steps;
-  timings_.agent_steps += local.agent_steps;
-  timings_.chunks += local.chunks;
+  timings_ += local;  // local.waiting is 0: waiting is counted where it happens
   finished_.insert(finished_.end(), finished.begin(), finished.end());
   return open && !stop.load();
 }

@@ -25,7 +25,7 @@ namespace srmt::actor {
 struct RolloutWorkerConfig {
   int worker_id = 0;
   int num_envs = 4;
-  int rollout = 8;            // T: steps per chunk
+  int rollout = 8;    // T: steps per chunk
   uint64_t seed = 0;  // envs from util::DeriveSeed(seed, 0), actions from util::DeriveSeed(seed, 1)
   double reward_scale = 1.0;  // r := clamp(r * reward_scale, -reward_clip, reward_clip)
   double reward_clip = 1000.0;
@@ -53,6 +53,18 @@ struct RolloutTimings {
   int64_t env_steps = 0;   // environment steps (one per env per step)
   int64_t agent_steps = 0;
   int64_t chunks = 0;
+
+  RolloutTimings& operator+=(const RolloutTimings& o) {
+    env += o.env;
+    inference += o.inference;
+    assembly += o.assembly;
+    waiting += o.waiting;
+    pushing += o.pushing;
+    env_steps += o.env_steps;
+    agent_steps += o.agent_steps;
+    chunks += o.chunks;
+    return *this;
+  }
 };
 
 class RolloutWorker {

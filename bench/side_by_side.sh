@@ -37,7 +37,7 @@ echo "$(nproc) cores: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xarg
 # One figure of one build: env, model or train. A training run leaves the machine slower for
 # a few seconds (the kernel reclaiming its memory), so each is followed by a pause.
 measure() {  # kind build label round
-  local kind=$1 b=$2 label=$3 r=$4 head="{\"build\":\"$3\",\"round\":$4,\"kind\":\"$1\",\"row\":"
+  local kind=$1 b=$2 head="{\"build\":\"$3\",\"round\":$4,\"kind\":\"$1\",\"row\":"
   case $kind in
     env) "$(find_bin "$b" srmt_env)" bench --json --threads 1 --seconds 1 --repeats 1 \
            | sed "s/^/$head/; s/\$/}/" >>"$tmp/all.jsonl" ;;

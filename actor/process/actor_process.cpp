@@ -185,15 +185,6 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
   };
   int64_t steps_before = 0;  // agent-steps of the sessions before this one
   RolloutTimings total;      // of the finished sessions
-  auto add = [](RolloutTimings& a, const RolloutTimings& b) {
-    a.env += b.env;
-    a.inference += b.inference;
-    a.assembly += b.assembly;
-    a.waiting += b.waiting;
-    a.pushing += b.pushing;
-    a.agent_steps += b.agent_steps;
-    a.chunks += b.chunks;
-  };
   auto next_progress = Clock::now() + std::chrono::duration<double>(o.progress_every_s);
   auto next_metrics = Clock::now() + std::chrono::seconds(2);
   auto report = [&](const RolloutTimings& now_total, bool progress_line) {
@@ -251,7 +242,7 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
         const std::vector<rollout::EpisodeMetrics> done = worker.DrainEpisodes();
         result.episodes += int64_t(done.size());
         RolloutTimings now_total = total;
-        add(now_total, worker.timings());
+        now_total += worker.timings();
         agent_steps.store(now_total.agent_steps);
         if (!done.empty()) publish(rollout::EpisodesMessage(me, now_total.agent_steps, done));
         if (Clock::now() >= next_metrics || Clock::now() >= next_progress) {
@@ -269,7 +260,7 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
       }
       const std::vector<rollout::EpisodeMetrics> rest = worker.DrainEpisodes();
       result.episodes += int64_t(rest.size());
-      add(total, worker.timings());
+      total += worker.timings();
       steps_before = total.agent_steps;
     }
   } catch (...) {

@@ -15,13 +15,6 @@ namespace srmt::rollout {
 transport::TrajectoryMessage ToMessage(TrajectoryChunk&& chunk, const std::string& experiment,
                                        int64_t sequence_number);
 
-// Calls f(const ChunkArray&, message array) for every array of a (const) message.
-template <typename F>
-void ForEachMessageArray(const transport::TrajectoryMessage& m, F&& f) {
-  const TrajectoryChunk none;
-  ForEachArrayPair(none, m, [&](const ChunkArray& a, const auto&, const auto& v) { f(a, v); });
-}
-
 // Environments per worker that the learner's chunk order tells apart.
 inline constexpr int64_t kMaxEnvsPerWorker = 65536;
 

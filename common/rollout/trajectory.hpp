@@ -88,59 +88,56 @@ constexpr int64_t Obs(const ChunkShape& s) { return s.obs_floats(); }
 constexpr int64_t Hidden(const ChunkShape& s) { return s.hidden_size; }
 constexpr int64_t History(const ChunkShape& s) { return int64_t(s.history_len) * s.hidden_size; }
 constexpr int64_t Actions(const ChunkShape& s) { return s.num_actions; }
-
-inline constexpr ChunkArray kObs{"obs", "observations", true, Obs};
-inline constexpr ChunkArray kMemory{"memory", "memory", true, Hidden};
-inline constexpr ChunkArray kHistory{"history", "history", true, History};
-inline constexpr ChunkArray kFirstStep{"first_step", "first_step", true, One};
-inline constexpr ChunkArray kSharedMemory{"shared_memory", "shared_memory", true, Hidden};
-inline constexpr ChunkArray kActions{"actions", "actions", false, One};
-inline constexpr ChunkArray kLogProbs{"log_probs", "log_probs", false, One};
-inline constexpr ChunkArray kLogits{"logits", "logits", false, Actions};
-inline constexpr ChunkArray kValues{"values", "values", false, One};
-inline constexpr ChunkArray kRewards{"rewards", "rewards", false, One};
-inline constexpr ChunkArray kDones{"dones", "dones", false, One};
-inline constexpr ChunkArray kTimeOuts{"time_outs", "time_outs", false, One};
-inline constexpr ChunkArray kValids{"valids", "valids", false, One};
 }  // namespace layout
 
-// Calls f(const ChunkArray&, array) for every array of `c` (TrajectoryChunk, const or not), in
-// the table's order.
+// The table, once: X(constant, TrajectoryChunk member, TrajectoryMessage member, T + 1 steps,
+// width per agent-step), in the order the visitors below go.
+#define SRMT_CHUNK_ARRAYS(X)                                   \
+  X(kObs, obs, observations, true, Obs)                        \
+  X(kMemory, memory, memory, true, Hidden)                     \
+  X(kHistory, history, history, true, History)                 \
+  X(kFirstStep, first_step, first_step, true, One)             \
+  X(kSharedMemory, shared_memory, shared_memory, true, Hidden) \
+  X(kActions, actions, actions, false, One)                    \
+  X(kLogProbs, log_probs, log_probs, false, One)               \
+  X(kLogits, logits, logits, false, Actions)                   \
+  X(kValues, values, values, false, One)                       \
+  X(kRewards, rewards, rewards, false, One)                    \
+  X(kDones, dones, dones, false, One)                          \
+  X(kTimeOuts, time_outs, time_outs, false, One)               \
+  X(kValids, valids, valids, false, One)
+
+namespace layout {
+#define SRMT_CHUNK_ARRAY_(k, member, message, input, width) \
+  inline constexpr ChunkArray k{#member, #message, input, width};
+SRMT_CHUNK_ARRAYS(SRMT_CHUNK_ARRAY_)
+#undef SRMT_CHUNK_ARRAY_
+}  // namespace layout
+
+// Calls f(const ChunkArray&, array) for every array of `c` (TrajectoryChunk, const or not).
 template <typename Chunk, typename F>
 void ForEachArray(Chunk& c, F&& f) {
-  f(layout::kObs, c.obs);
-  f(layout::kMemory, c.memory);
-  f(layout::kHistory, c.history);
-  f(layout::kFirstStep, c.first_step);
-  f(layout::kSharedMemory, c.shared_memory);
-  f(layout::kActions, c.actions);
-  f(layout::kLogProbs, c.log_probs);
-  f(layout::kLogits, c.logits);
-  f(layout::kValues, c.values);
-  f(layout::kRewards, c.rewards);
-  f(layout::kDones, c.dones);
-  f(layout::kTimeOuts, c.time_outs);
-  f(layout::kValids, c.valids);
+#define SRMT_CHUNK_ARRAY_(k, member, message, input, width) f(layout::k, c.member);
+  SRMT_CHUNK_ARRAYS(SRMT_CHUNK_ARRAY_)
+#undef SRMT_CHUNK_ARRAY_
 }
 
-// Calls f(const ChunkArray&, chunk array, message array) for every array of the table, pairing
-// the chunk's member with the same array of a transport::TrajectoryMessage (or any type with
-// its member names); either may be const.
+// Calls f(const ChunkArray&, array) for every array of a transport::TrajectoryMessage (const
+// or not; any type with its member names).
+template <typename Message, typename F>
+void ForEachMessageArray(Message& m, F&& f) {
+#define SRMT_CHUNK_ARRAY_(k, member, message, input, width) f(layout::k, m.message);
+  SRMT_CHUNK_ARRAYS(SRMT_CHUNK_ARRAY_)
+#undef SRMT_CHUNK_ARRAY_
+}
+
+// Calls f(const ChunkArray&, chunk array, message array) for every array, pairing the chunk's
+// member with the message's; either may be const.
 template <typename Chunk, typename Message, typename F>
 void ForEachArrayPair(Chunk& c, Message& m, F&& f) {
-  f(layout::kObs, c.obs, m.observations);
-  f(layout::kMemory, c.memory, m.memory);
-  f(layout::kHistory, c.history, m.history);
-  f(layout::kFirstStep, c.first_step, m.first_step);
-  f(layout::kSharedMemory, c.shared_memory, m.shared_memory);
-  f(layout::kActions, c.actions, m.actions);
-  f(layout::kLogProbs, c.log_probs, m.log_probs);
-  f(layout::kLogits, c.logits, m.logits);
-  f(layout::kValues, c.values, m.values);
-  f(layout::kRewards, c.rewards, m.rewards);
-  f(layout::kDones, c.dones, m.dones);
-  f(layout::kTimeOuts, c.time_outs, m.time_outs);
-  f(layout::kValids, c.valids, m.valids);
+#define SRMT_CHUNK_ARRAY_(k, member, message, input, width) f(layout::k, c.member, m.message);
+  SRMT_CHUNK_ARRAYS(SRMT_CHUNK_ARRAY_)
+#undef SRMT_CHUNK_ARRAY_
 }
 
 // Bytes of a chunk's arrays (what one trajectory sample carries, headers aside).

@@ -84,9 +84,8 @@ TrajectoryMessage SyntheticChunk(const std::string& experiment, int32_t worker_i
   c.shared_memory_size = s.num_agents;
   c.num_actions = s.num_actions;
   const uint64_t seed = ChunkSeed(worker_id, env_id, sequence);
-  const rollout::TrajectoryChunk none;
   uint64_t stream = 0;  // one stream per array, in the table's order
-  rollout::ForEachArrayPair(none, c, [&](const rollout::ChunkArray& a, const auto&, auto& v) {
+  rollout::ForEachMessageArray(c, [&](const rollout::ChunkArray& a, auto& v) {
     Fill(v, size_t(a.elements(s)), seed, ++stream);
   });
   return c;

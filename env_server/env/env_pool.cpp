@@ -30,7 +30,7 @@ EnvPool::EnvPool(PoolConfig pool, std::vector<Grid> grids, EnvConfig env, Distan
     envs_.push_back(std::make_unique<Environment>(g, env, cache));
   }
   for (size_t i = 0; i < e; ++i) seed_rngs_.emplace_back(util::DeriveSeed(config_.seed, i));
-  Allocate(pool);
+  Allocate();
 }
 
 EnvPool::EnvPool(PoolConfig pool, std::shared_ptr<const EpisodeSource> source, DistanceCache* cache)
@@ -47,11 +47,11 @@ EnvPool::EnvPool(PoolConfig pool, std::shared_ptr<const EpisodeSource> source, D
     Episode ep = source_->Make(episode_seeds_.back());
     envs_.push_back(std::make_unique<Environment>(std::move(ep.grid), ep.config, cache_));
   }
-  Allocate(pool);
+  Allocate();
   for (int i = 0; i < num_envs(); ++i) envs_[size_t(i)]->Reset(OutputOf(i));
 }
 
-void EnvPool::Allocate(PoolConfig pool) {
+void EnvPool::Allocate() {
   num_agents_ = envs_[0]->num_agents();
   window_ = envs_[0]->window();
   obs_per_env_ = size_t(num_agents_) * envs_[0]->obs_floats_per_agent();
@@ -66,8 +66,8 @@ void EnvPool::Allocate(PoolConfig pool) {
   episodes_.assign(e, 0);
   episode_seeds_.resize(e, 0);
   action_logs_.assign(e, {});
-  if (pool.num_threads > 1) {
-    for (int t = 0; t < pool.num_threads; ++t) workers_.emplace_back([this] { WorkerLoop(); });
+  if (config_.num_threads > 1) {
+    for (int t = 0; t < config_.num_threads; ++t) workers_.emplace_back([this] { WorkerLoop(); });
   }
 }
 

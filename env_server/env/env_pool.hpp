@@ -89,7 +89,7 @@ class EnvPool {
   void LoadState(checkpoint::ByteReader& in);
 
  private:
-  void Allocate(PoolConfig pool);
+  void Allocate();
   StepOutput OutputOf(int i);
   void StartEpisode(int i, bool write_step_fields);
   void StepEnv(int i);

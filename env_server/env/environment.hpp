@@ -108,10 +108,10 @@ class Environment {
   bool started_ = false;
   bool done_ = false;
   int elapsed_steps_ = 0;
-  std::vector<int32_t> positions_;   // (A) padded cell indices
-  std::vector<int32_t> targets_;     // (A) padded cell indices
-  std::vector<uint8_t> active_;      // (A)
-  std::vector<int32_t> goal_index_;  // (A) position in the agent's goal sequence
+  std::vector<int32_t> positions_;    // (A) padded cell indices
+  std::vector<int32_t> targets_;      // (A) padded cell indices
+  std::vector<uint8_t> active_;       // (A)
+  std::vector<int32_t> goal_index_;   // (A) position in the agent's goal sequence
   std::vector<util::Rng> goal_rngs_;  // (A) lifelong goal sampling, seeded from (seed, agent)
   std::vector<std::shared_ptr<const DistanceField>> fields_;  // (A) null until needed
   std::vector<int32_t> prev_positions_;                       // (A)

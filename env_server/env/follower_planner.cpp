@@ -133,8 +133,10 @@ void FollowerPlanner::Update(const Grid& grid, Pos position, Pos goal,
 void SeenAgents(const Grid& grid, std::span<const int32_t> occupant, Pos position, int self,
                 int radius, std::vector<int32_t>& out) {
   out.clear();
-  const int r0 = std::max(0, position.r - radius), r1 = std::min(grid.rows() - 1, position.r + radius);
-  const int c0 = std::max(0, position.c - radius), c1 = std::min(grid.cols() - 1, position.c + radius);
+  const int r0 = std::max(0, position.r - radius),
+            r1 = std::min(grid.rows() - 1, position.r + radius);
+  const int c0 = std::max(0, position.c - radius),
+            c1 = std::min(grid.cols() - 1, position.c + radius);
   for (int r = r0; r <= r1; ++r) {
     for (int c = c0; c <= c1; ++c) {
       const int32_t cell = r * grid.cols() + c;

@@ -115,8 +115,9 @@ void PibtPolicy::Act(const PolicyInput& in, std::span<int32_t> actions) {
     }
     order_.push_back(int32_t(i));
   }
-  std::stable_sort(order_.begin(), order_.end(),
-                   [&](int32_t a, int32_t b) { return priority_[size_t(a)] > priority_[size_t(b)]; });
+  std::stable_sort(order_.begin(), order_.end(), [&](int32_t a, int32_t b) {
+    return priority_[size_t(a)] > priority_[size_t(b)];
+  });
   for (int32_t i : order_) {
     if (next_[size_t(i)] == -1) Plan(i, -1);
   }

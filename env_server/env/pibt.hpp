@@ -46,11 +46,11 @@ class PibtPolicy : public Policy {
   // Per step
   const Grid* grid_ = nullptr;
   CollisionSystem collisions_ = CollisionSystem::kSoft;
-  std::vector<int32_t> now_;           // (A) current cell
-  std::vector<int32_t> next_;          // (A) planned cell, -1 while unplanned
-  std::vector<int32_t> occupied_now_;  // (cells) agent standing there, -1
-  std::vector<int32_t> occupied_next_; // (cells) agent that reserved it, -1
-  std::vector<int32_t> order_;         // (A)
+  std::vector<int32_t> now_;            // (A) current cell
+  std::vector<int32_t> next_;           // (A) planned cell, -1 while unplanned
+  std::vector<int32_t> occupied_now_;   // (cells) agent standing there, -1
+  std::vector<int32_t> occupied_next_;  // (cells) agent that reserved it, -1
+  std::vector<int32_t> order_;          // (A)
 };
 
 }  // namespace srmt::env

@@ -51,10 +51,10 @@ int main(int argc, char** argv) {
     o.stop = &srmt::util::InstallStopSignals();
     if (threads > 0) srmt::nn::SetNumThreads(threads);
     const auto r = srmt::learner::RunBehaviourCloning(o);
-    fmt::print("cloned {} on {} agent-steps in {:.0f} s ({} updates): last cross-entropy {:.3f}, "
-               "expert actions matched {:.3f}; expert throughput {:.3f}\nwrote {}\n",
-               o.expert, r.samples, r.seconds, r.updates, r.loss, r.accuracy,
-               r.expert_throughput, o.out);
+    fmt::print(
+        "cloned {} on {} agent-steps in {:.0f} s ({} updates): last cross-entropy {:.3f}, "
+        "expert actions matched {:.3f}; expert throughput {:.3f}\nwrote {}\n",
+        o.expert, r.samples, r.seconds, r.updates, r.loss, r.accuracy, r.expert_throughput, o.out);
   } catch (const std::exception& e) {
     fmt::print(stderr, "srmt_bc: error: {}\n", e.what());
     return 1;

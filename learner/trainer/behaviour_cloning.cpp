@@ -75,8 +75,8 @@ BehaviourCloningResult RunBehaviourCloning(const BehaviourCloningOptions& o) {
     ep.config.obs_radius = mc.obs_size / 2;
     x.env = std::make_unique<env::Environment>(std::move(ep.grid), ep.config);
     if (x.env->num_agents() != A) {
-      throw std::invalid_argument(fmt::format("bc: episode has {} agents, env.num_agents is {}",
-                                              x.env->num_agents(), A));
+      throw std::invalid_argument(
+          fmt::format("bc: episode has {} agents, env.num_agents is {}", x.env->num_agents(), A));
     }
     x.buffers = std::make_unique<env::EnvBuffers>(A, x.env->obs_radius());
     x.env->Reset(episode_seed, x.buffers->view());
@@ -89,10 +89,12 @@ BehaviourCloningResult RunBehaviourCloning(const BehaviourCloningOptions& o) {
 
   // One collection: R steps of every row, laid out step-major as the model's batch.
   const int64_t n = int64_t(R) * rows;
-  std::vector<float> obs(static_cast<size_t>(n) * per_obs), mem(static_cast<size_t>(n) * H), hist(static_cast<size_t>(n) * L * H);
+  std::vector<float> obs(static_cast<size_t>(n) * per_obs), mem(static_cast<size_t>(n) * H),
+      hist(static_cast<size_t>(n) * L * H);
   std::vector<uint8_t> first(static_cast<size_t>(n));
   std::vector<int32_t> group(static_cast<size_t>(n)), action(static_cast<size_t>(n));
-  std::vector<float> reward(static_cast<size_t>(n)), value(static_cast<size_t>(n)), ret(static_cast<size_t>(n));
+  std::vector<float> reward(static_cast<size_t>(n)), value(static_cast<size_t>(n)),
+      ret(static_cast<size_t>(n));
   std::vector<uint8_t> ended(static_cast<size_t>(n));
   for (int64_t t = 0; t < R; ++t) {
     for (int64_t r = 0; r < rows; ++r) group[size_t(t * rows + r)] = int32_t(t * E + r / A);
@@ -154,8 +156,9 @@ BehaviourCloningResult RunBehaviourCloning(const BehaviourCloningOptions& o) {
         ret[k] = g;
       }
     }
-    const model::StepBatch<float> batch{n,     obs.data(),   mem.data(),  hist.data(), first.data(),
-                                        mem.data(), int64_t(R) * E, A,          group.data()};
+    const model::StepBatch<float> batch{
+        n,          obs.data(),     mem.data(), hist.data(), first.data(),
+        mem.data(), int64_t(R) * E, A,          group.data()};
     for (int epoch = 0; epoch < o.epochs; ++epoch) {
       double ce_sum = 0.0;
       int64_t correct = 0;
@@ -205,7 +208,8 @@ BehaviourCloningResult RunBehaviourCloning(const BehaviourCloningOptions& o) {
     result.samples += n;
     result.expert_throughput = finished > 0 ? throughput_sum / double(finished) : 0.0;
     const auto now = Clock::now();
-    if (o.progress && std::chrono::duration<double>(now - last_progress).count() >= o.progress_every_s) {
+    if (o.progress &&
+        std::chrono::duration<double>(now - last_progress).count() >= o.progress_every_s) {
       last_progress = now;
       const double s = std::chrono::duration<double>(now - start).count();
       fmt::print(*o.progress,

@@ -168,16 +168,15 @@ LocalTrainingResult RunLocalTraining(const LocalTrainingOptions& options) {
   result.last_checkpoint = loop.last_checkpoint;
   result.budget_already_reached = loop.budget_already_reached;
   result.num_actors = num_actors;
-  for (auto& w : workers) {
-    const actor::RolloutTimings tm = w->timings();
-    result.agent_steps += tm.agent_steps;
-    result.env_steps += tm.env_steps;
-    result.env_seconds += tm.env;
-    result.inference_seconds += tm.inference;
-    result.assembly_seconds += tm.assembly;
-    result.waiting_seconds += tm.waiting;
-    result.pushing_seconds += tm.pushing;
-  }
+  actor::RolloutTimings tm;
+  for (auto& w : workers) tm += w->timings();
+  result.agent_steps = tm.agent_steps;
+  result.env_steps = tm.env_steps;
+  result.env_seconds = tm.env;
+  result.inference_seconds = tm.inference;
+  result.assembly_seconds = tm.assembly;
+  result.waiting_seconds = tm.waiting;
+  result.pushing_seconds = tm.pushing;
   if (!lo.run_dir.empty() && !loop.budget_already_reached) {
     // The loop's summary plus the workers' side of the time split.
     nlohmann::json summary = LoopSummary(loop);
