@@ -20,8 +20,9 @@ namespace srmt::env {
 namespace {
 
 // The methods the benchmark publishes, in build_web_plot.py's order.
-const std::vector<std::string> kPublished = {"RHCR", "Follower", "MATS-LP", "IQL",       "VDN",
-                                             "QMIX", "QPLEX",    "MAMBA",   "ASwitcher", "LSwitcher"};
+const std::vector<std::string> kPublished = {"RHCR",      "Follower", "MATS-LP", "IQL",
+                                             "VDN",       "QMIX",     "QPLEX",   "MAMBA",
+                                             "ASwitcher", "LSwitcher"};
 
 void WriteFile(const std::filesystem::path& path, const std::string& text) {
   std::ofstream out(path);
@@ -69,58 +70,6 @@ std::string SixMetricsJson(const SixMetrics& m) {
   return doc.dump(2) + "\n";
 }
 
-SixMetrics Summarize(const std::filesystem::path& data_dir, const std::filesystem::path& out_dir,
-                     std::ostream& os) {
-  std::vector<std::string> ours;
-  const SuiteResults suite = LoadSuite(data_dir, out_dir, ours);
-  std::vector<std::string> methods = ours;
-  methods.insert(methods.end(), kPublished.begin(), kPublished.end());
-  const SixMetrics metrics = ComputeSixMetrics(suite, methods);
-  std::ostringstream table;
-  // Mean throughput (ep_length on Pathfinding) per set: each method on the instances it shares
-  // with all of ours there.
-  fmt::print(table, "Average throughput per set (Pathfinding: episode length), each method on "
-                    "the instances it shares with {}\n{:<16}",
-             fmt::join(ours, ", "), "method");
-  for (const LmapfSet& set : LmapfSets()) fmt::print(table, " {:>12}", set.title);
-  fmt::print(table, "\n");
-  for (const std::string& m : methods) {
-    fmt::print(table, "{:<16}", m);
-    for (const LmapfSet& set : LmapfSets()) {
-      auto it = suite.find(set.id);
-      std::vector<std::string> join = {m};
-      for (const std::string& o : ours) {
-        if (o != m && it != suite.end() && it->second.count(o)) join.push_back(o);
-      }
-      // Nothing of ours on this set (or not this method's): nothing to compare with.
-      const bool ours_here =
-          join.size() > 1 || std::find(ours.begin(), ours.end(), m) != ours.end();
-      const auto rows = it != suite.end() && it->second.count(m) && ours_here
-                            ? JoinInstances(it->second, join)
-                            : std::vector<std::vector<const InstanceResult*>>{};
-      double sum = 0.0;
-      for (const auto& row : rows)
-        sum += row[0]->Metric(set.one_shot ? "ep_length" : "avg_throughput");
-      fmt::print(table, " {:>12}", rows.empty() ? "-" : fmt::format("{:.3f}", sum / double(rows.size())));
-    }
-    fmt::print(table, "\n");
-  }
-  fmt::print(table, "\n");
-  fmt::print(table, "Six metrics (x100; pogema-benchmark raw_data_LMAPF/build_web_plot.py rules)\n");
-  PrintSixMetrics(table, metrics, methods);
-  os << table.str();
-  std::filesystem::create_directories(out_dir);
-  WriteFile(out_dir / "six-metrics.txt", table.str());
-  WriteFile(out_dir / "six-metrics.json", SixMetricsJson(metrics));
-  const std::vector<std::string> dashed = {"RHCR"};
-  WriteFile(out_dir / "six-metrics.svg",
-            RenderRadarChart(SixMetricNames(), methods, metrics.value,
-                             "POGEMA benchmark, LMAPF: six metrics (x100)", dashed));
-  return metrics;
-}
-
-// Per agent count: our mean with its CI over instances and each published method's mean on the
-// same instances; then the same for runtime per episode.
 // Our results by agent count, in order of first appearance.
 std::vector<std::pair<int64_t, std::vector<const InstanceResult*>>> ByAgentCount(
     const std::vector<InstanceResult>& results) {
@@ -197,6 +146,77 @@ std::string SetTables(const LmapfSet& set, const std::string& method,
   return out;
 }
 
+// tables-<method>.txt: SetTables of every set holding the method's results in the folder, so
+// sets run one at a time add up.
+void WriteMethodTables(const SuiteResults& suite, const std::string& method,
+                       const std::filesystem::path& out_dir) {
+  std::string tables;
+  for (const LmapfSet& set : LmapfSets()) {
+    auto it = suite.find(set.id);
+    if (it == suite.end() || !it->second.count(method)) continue;
+    SetResults published;
+    for (const auto& p : kPublished) {
+      if (it->second.count(p)) published[p] = it->second.at(p);
+    }
+    tables += SetTables(set, method, it->second.at(method), published);
+  }
+  WriteFile(out_dir / fmt::format("tables-{}.txt", method), tables);
+}
+
+SixMetrics Summarize(const std::filesystem::path& data_dir, const std::filesystem::path& out_dir,
+                     std::ostream& os) {
+  std::vector<std::string> ours;
+  const SuiteResults suite = LoadSuite(data_dir, out_dir, ours);
+  std::vector<std::string> methods = ours;
+  methods.insert(methods.end(), kPublished.begin(), kPublished.end());
+  const SixMetrics metrics = ComputeSixMetrics(suite, methods);
+  std::filesystem::create_directories(out_dir);
+  for (const std::string& m : ours) WriteMethodTables(suite, m, out_dir);
+  std::ostringstream table;
+  // Mean throughput (ep_length on Pathfinding) per set: each method on the instances it shares
+  // with all of ours there.
+  fmt::print(table,
+             "Average throughput per set (Pathfinding: episode length), each method on "
+             "the instances it shares with {}\n{:<16}",
+             fmt::join(ours, ", "), "method");
+  for (const LmapfSet& set : LmapfSets()) fmt::print(table, " {:>12}", set.title);
+  fmt::print(table, "\n");
+  for (const std::string& m : methods) {
+    fmt::print(table, "{:<16}", m);
+    for (const LmapfSet& set : LmapfSets()) {
+      auto it = suite.find(set.id);
+      std::vector<std::string> join = {m};
+      for (const std::string& o : ours) {
+        if (o != m && it != suite.end() && it->second.count(o)) join.push_back(o);
+      }
+      // Nothing of ours on this set (or not this method's): nothing to compare with.
+      const bool ours_here =
+          join.size() > 1 || std::find(ours.begin(), ours.end(), m) != ours.end();
+      const auto rows = it != suite.end() && it->second.count(m) && ours_here
+                            ? JoinInstances(it->second, join)
+                            : std::vector<std::vector<const InstanceResult*>>{};
+      double sum = 0.0;
+      for (const auto& row : rows)
+        sum += row[0]->Metric(set.one_shot ? "ep_length" : "avg_throughput");
+      fmt::print(table, " {:>12}",
+                 rows.empty() ? "-" : fmt::format("{:.3f}", sum / double(rows.size())));
+    }
+    fmt::print(table, "\n");
+  }
+  fmt::print(table, "\n");
+  fmt::print(table,
+             "Six metrics (x100; pogema-benchmark raw_data_LMAPF/build_web_plot.py rules)\n");
+  PrintSixMetrics(table, metrics, methods);
+  os << table.str();
+  WriteFile(out_dir / "six-metrics.txt", table.str());
+  WriteFile(out_dir / "six-metrics.json", SixMetricsJson(metrics));
+  const std::vector<std::string> dashed = {"RHCR"};
+  WriteFile(out_dir / "six-metrics.svg",
+            RenderRadarChart(SixMetricNames(), methods, metrics.value,
+                             "POGEMA benchmark, LMAPF: six metrics (x100)", dashed));
+  return metrics;
+}
+
 }  // namespace
 
 const std::vector<LmapfSet>& LmapfSets() {
@@ -238,7 +258,6 @@ SixMetrics RunLmapfSuite(const LmapfSuiteOptions& options, const EpisodePolicyFa
   } else {
     for (const auto& name : options.sets) sets.push_back(&FindLmapfSet(name));
   }
-  std::string tables;
   for (const LmapfSet* set : sets) {
     const auto config = options.data_dir / "pogema-benchmark" / set->config;
     std::vector<EvalInstance> instances = BenchmarkInstances(config, options.limit);
@@ -257,11 +276,8 @@ SixMetrics RunLmapfSuite(const LmapfSuiteOptions& options, const EpisodePolicyFa
     if (std::filesystem::is_directory(PublishedFolder(options.data_dir, *set))) {
       published = LoadSetResults(PublishedFolder(options.data_dir, *set));
     }
-    const std::string t = SetTables(*set, options.method, mine, published);
-    os << t << std::flush;
-    tables += t;
+    os << SetTables(*set, options.method, mine, published) << std::flush;
   }
-  WriteFile(options.out_dir / fmt::format("tables-{}.txt", options.method), tables);
   os << "\n";
   return Summarize(options.data_dir, options.out_dir, os);
 }

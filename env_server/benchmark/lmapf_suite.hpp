@@ -32,9 +32,10 @@ struct LmapfSuiteOptions {
   int limit = 0;                  // at most this many instances per agent count (0: all)
   int num_threads = 2;
   std::filesystem::path data_dir;  // the folder holding pogema-benchmark/
-  // <out_dir>/<set id>/<method>.json per set, tables.md, six-metrics.{txt,json,svg}. Results of
-  // other methods already in <out_dir> join the six-metric table (run several methods into one
-  // folder to compare them).
+  // <out_dir>/<set id>/<method>.json per set; tables-<method>.txt over every set with the
+  // method's results in <out_dir> (sets run one at a time add up); six-metrics.{txt,json,svg}.
+  // Results of other methods already in <out_dir> join the six-metric table (run several
+  // methods into one folder to compare them).
   std::filesystem::path out_dir;
   std::string method;  // our method's name: the JSON's "algorithm" and the tables' column
 };
@@ -46,7 +47,8 @@ SixMetrics RunLmapfSuite(const LmapfSuiteOptions& options, const EpisodePolicyFa
                          const std::function<void(EvalInstance&)>& adjust, std::ostream& os);
 
 // The six metrics of every method with results in `out_dir` and the published ones, written
-// there (six-metrics.txt, .json, .svg) and printed; no episodes run.
+// there (six-metrics.txt, .json, .svg) and printed, and each of our methods' tables-<method>.txt
+// written again; no episodes run.
 SixMetrics SummarizeLmapfResults(const std::filesystem::path& data_dir,
                                  const std::filesystem::path& out_dir, std::ostream& os);
 

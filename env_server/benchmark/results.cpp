@@ -29,7 +29,8 @@ double InstanceResult::Metric(const std::string& metric) const {
 std::vector<InstanceResult> ParseResults(const std::string& text, const std::string& source) {
   nlohmann::json doc;
   doc = util::ParseJson(text, source);
-  if (!doc.is_array()) throw std::invalid_argument(fmt::format("{}: expected a JSON array", source));
+  if (!doc.is_array())
+    throw std::invalid_argument(fmt::format("{}: expected a JSON array", source));
   std::vector<InstanceResult> out;
   out.reserve(doc.size());
   for (size_t i = 0; i < doc.size(); ++i) {
@@ -92,6 +93,10 @@ std::string ResultsToJson(std::span<const InstanceResult> results) {
   return doc.dump();
 }
 
+double PublishedEpLength(double ep_length, OnTarget on_target) {
+  return on_target == OnTarget::kNothing ? ep_length - 1.0 : ep_length;
+}
+
 std::vector<InstanceResult> ToInstanceResults(std::span<const EvalInstance> instances,
                                               std::span<const EpisodeResult> episodes,
                                               const std::string& algorithm, bool one_shot) {
@@ -109,7 +114,7 @@ std::vector<InstanceResult> ToInstanceResults(std::span<const EvalInstance> inst
     if (one_shot) {
       r.metrics["ISR"] = e.metrics.isr;
       r.metrics["CSR"] = e.metrics.csr;
-      r.metrics["ep_length"] = e.metrics.ep_length;
+      r.metrics["ep_length"] = PublishedEpLength(e.metrics.ep_length, inst.config.on_target);
       r.metrics["SoC"] = double(e.metrics.soc);
       r.metrics["makespan"] = double(e.metrics.makespan);
     }

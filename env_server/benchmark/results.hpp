@@ -35,8 +35,16 @@ std::vector<InstanceResult> LoadResults(const std::filesystem::path& file);
 std::vector<InstanceResult> ParseResults(const std::string& text, const std::string& source);
 std::string ResultsToJson(std::span<const InstanceResult> results);
 
+// ep_length as the published results count it. Under on_target "nothing" POGEMA 2.0 (and our
+// EpisodeMetrics) report the number of steps, as NonDisappearEpLengthMetric does since POGEMA
+// 1.4 (`step + 1`); the benchmark's results were made with POGEMA 1.3, whose metric reported
+// the last step's index (`step`), one less: every published 06-pathfinding entry, of all ten
+// methods, has ep_length = makespan - 1. Other on_target modes count alike in both versions.
+double PublishedEpLength(double ep_length, OnTarget on_target);
+
 // Our episodes as results: avg_throughput, avg_agents_density, a_collisions, o_collisions and
-// runtime, plus ISR, CSR, ep_length, SoC and makespan for one-shot sets (`one_shot`).
+// runtime, plus ISR, CSR, ep_length (PublishedEpLength), SoC and makespan for one-shot sets
+// (`one_shot`).
 std::vector<InstanceResult> ToInstanceResults(std::span<const EvalInstance> instances,
                                               std::span<const EpisodeResult> episodes,
                                               const std::string& algorithm, bool one_shot);
@@ -50,7 +58,7 @@ SetResults LoadSetResults(const std::filesystem::path& folder);
 // The instances every method in `methods` has, by key, in the first method's order:
 // joined[k][m] is method m's result on the k-th common instance (pandas' inner merge, as
 // build_web_plot.py joins them).
-std::vector<std::vector<const InstanceResult*>> JoinInstances(
-    const SetResults& results, std::span<const std::string> methods);
+std::vector<std::vector<const InstanceResult*>> JoinInstances(const SetResults& results,
+                                                              std::span<const std::string> methods);
 
 }  // namespace srmt::env

@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
 
 #include "env_server/benchmark/lmapf_suite.hpp"
 
@@ -102,6 +105,62 @@ TEST(Results, PublishedFilesLoadAndJoin) {
   const SetResults warehouse = LoadSetResults(dir / "03-warehouse");
   const std::vector<std::string> with_mats = {"RHCR", "MATS-LP"};
   EXPECT_EQ(JoinInstances(warehouse, with_mats).size(), 300u);  // MATS-LP ran seeds 0..49 only
+}
+
+TEST(Results, PublishedEpLengthConvention) {
+  EXPECT_DOUBLE_EQ(PublishedEpLength(206.0, OnTarget::kNothing), 205.0);
+  EXPECT_DOUBLE_EQ(PublishedEpLength(12.5, OnTarget::kFinish), 12.5);
+  EXPECT_DOUBLE_EQ(PublishedEpLength(512.0, OnTarget::kRestart), 512.0);
+}
+
+// One agent on a city map: the shortest path is optimal, so shortest-path's Pathfinding results
+// equal the published RHCR ones (also optimal there) instance by instance, ep_length counted as
+// the published files count it (makespan - 1).
+TEST(Results, PathfindingShortestPathEqualsPublishedRhcr) {
+  const auto data = std::filesystem::path(SRMT_DATA_DIR);
+  const auto out = std::filesystem::path(::testing::TempDir()) / "srmt-pathfinding-test";
+  std::filesystem::remove_all(out);
+  LmapfSuiteOptions options;
+  options.sets = {"pathfinding"};
+  options.limit = 8;
+  options.num_threads = 2;
+  options.data_dir = data;
+  options.out_dir = out;
+  options.method = "shortest-path";
+  std::ostringstream log;
+  RunLmapfSuite(
+      options, BaselinePolicyFactory("shortest-path"), [](EvalInstance&) {}, log);
+  const SetResults results = LoadSetResults(out / "06-pathfinding");
+  const auto& mine = results.at("shortest-path");
+  ASSERT_EQ(mine.size(), 8u);
+  const auto rhcr = LoadResults(data / "pogema-benchmark/results-lmapf/06-pathfinding/RHCR.json");
+  std::map<std::string, const InstanceResult*> by_key;
+  for (const auto& r : rhcr) by_key[r.Key()] = &r;
+  for (const auto& r : mine) {
+    ASSERT_TRUE(by_key.count(r.Key())) << r.Key();
+    const InstanceResult& ref = *by_key.at(r.Key());
+    EXPECT_DOUBLE_EQ(r.Metric("CSR"), 1.0) << r.Key();
+    EXPECT_DOUBLE_EQ(r.Metric("makespan"), ref.Metric("makespan")) << r.Key();
+    EXPECT_DOUBLE_EQ(r.Metric("SoC"), ref.Metric("SoC")) << r.Key();
+    EXPECT_DOUBLE_EQ(r.Metric("ep_length"), ref.Metric("ep_length")) << r.Key();
+    EXPECT_DOUBLE_EQ(r.Metric("ep_length"), r.Metric("makespan") - 1.0) << r.Key();
+  }
+  // A second set's results added later: the method's tables file covers both.
+  const auto text = [](const std::filesystem::path& path) {
+    std::ifstream in(path);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  EXPECT_NE(text(out / "tables-shortest-path.txt").find("Pathfinding"), std::string::npos);
+  EXPECT_EQ(text(out / "tables-shortest-path.txt").find("Puzzles"), std::string::npos);
+  std::filesystem::create_directories(out / "05-puzzles");
+  std::vector<InstanceResult> puzzles =
+      LoadResults(data / "pogema-benchmark/results-lmapf/05-puzzles/RHCR.json");
+  for (auto& r : puzzles) r.algorithm = "shortest-path";
+  std::ofstream(out / "05-puzzles/shortest-path.json") << ResultsToJson(puzzles);
+  SummarizeLmapfResults(data, out, log);
+  EXPECT_NE(text(out / "tables-shortest-path.txt").find("Pathfinding"), std::string::npos);
+  EXPECT_NE(text(out / "tables-shortest-path.txt").find("Puzzles"), std::string::npos);
+  std::filesystem::remove_all(out);
 }
 
 TEST(LmapfSets, Names) {
