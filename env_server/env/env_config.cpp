@@ -164,11 +164,8 @@ void EnvConfig::Validate(const Grid& grid) const {
       if (grid.IsObstacle(g)) {
         throw std::invalid_argument(fmt::format("{} = [{}, {}] is on an obstacle", key, g.r, g.c));
       }
-      if (!components.Connected(agents_xy[i], g)) {
-        throw std::invalid_argument(
-            fmt::format("{} = [{}, {}] is unreachable from agents_xy[{}] = [{}, {}]", key, g.r, g.c,
-                        i, agents_xy[i].r, agents_xy[i].c));
-      }
+      // A goal in another component than the start is legal, as in POGEMA: the agent never gets
+      // there (its path channel is empty, the planners stand still or wander).
     }
     // Lifelong sampling needs a second cell to move the goal to.
     if (on_target == OnTarget::kRestart && targets_xy[i].size() == 1 &&

@@ -81,7 +81,8 @@ struct EnvConfig {
   int ResolvedNumAgents() const;
   // Throws std::invalid_argument naming the key and value of the first problem: radius < 1,
   // max_episode_steps < 1, starts/goals outside the map or on obstacles, duplicate starts, goal
-  // count mismatch, goals unreachable from the start, only one of agents_xy/targets_xy given.
+  // count mismatch, only one of agents_xy/targets_xy given, a lifelong agent alone in its
+  // component. Goals unreachable from the start are accepted, as POGEMA accepts them.
   void Validate(const Grid& grid) const;
 };
 

@@ -374,6 +374,7 @@ void Environment::WriteObservations(const StepOutput& out) {
     const int32_t* dist = f.values().data();
     int cur = pos;
     int d = dist[padded_.inner(cur)];
+    if (d < 0) continue;  // the goal is in another component: no path to draw
     SRMT_DCHECK(d > 0);
     int wr = r, wc = r;  // window coordinates of cur
     ch_obstacles[size_t(wr) * m + size_t(wc)] = 1.0f;

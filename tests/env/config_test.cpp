@@ -63,16 +63,16 @@ TEST(Config, StartsOnObstaclesOutsideOrDuplicated) {
   EXPECT_NE(ErrorOf([&] { c.Validate(kGrid); }).find("duplicates agents_xy[0]"), std::string::npos);
 }
 
-TEST(Config, GoalsOnObstaclesUnreachableOrMiscounted) {
+TEST(Config, GoalsOnObstaclesOrMiscountedButUnreachableAccepted) {
   EnvConfig c = Good();
   c.targets_xy[0] = {{2, 0}};
   EXPECT_NE(ErrorOf([&] { c.Validate(kGrid); }).find("targets_xy[0] = [2, 0] is on an obstacle"),
             std::string::npos);
+  // Goals in another component are legal POGEMA input (the agent never gets there).
   c.targets_xy[0] = {{3, 1}};
-  EXPECT_NE(ErrorOf([&] { c.Validate(kGrid); }).find("unreachable"), std::string::npos);
+  EXPECT_NO_THROW(c.Validate(kGrid));
   c.targets_xy[0] = {{0, 1}, {3, 2}};
-  EXPECT_NE(ErrorOf([&] { c.Validate(kGrid); }).find("targets_xy[0][1] = [3, 2] is unreachable"),
-            std::string::npos);
+  EXPECT_NO_THROW(c.Validate(kGrid));
   c = Good();
   c.targets_xy.pop_back();
   EXPECT_NE(ErrorOf([&] { c.Validate(kGrid); }).find("agents_xy has 2 agents but targets_xy has 1"),

@@ -107,6 +107,21 @@ TEST(SrmtObservation, NoPathOnTheGoalItself) {
   EXPECT_EQ(Channel(ep, 0, 0), "---\n-..\n-..");
 }
 
+TEST(SrmtObservation, NoPathToAGoalInAnotherComponent) {
+  // The goal (0,2) is behind a wall the agent cannot pass: POGEMA accepts the scenario; the
+  // path channel shows only the obstacles, and stepping (also with the path reward) works.
+  for (const auto planner : {PathPlanner::kShortest, PathPlanner::kFollower}) {
+    EnvConfig c =
+        Srmt(Config({{0, 0}}, {{0, 2}}, CollisionSystem::kPriority, OnTarget::kNothing, 1));
+    c.path_planner = planner;
+    c.reward_type = RewardType::kDirectional;
+    Episode ep(".#.\n.#.", c);
+    EXPECT_EQ(Channel(ep, 0, 0), "---\n-.-\n-.-");
+    ep.Step({2});
+    EXPECT_EQ(Channel(ep, 0, 0), "-.-\n-.-\n---");
+  }
+}
+
 TEST(SrmtObservation, AgentsIncludeSelfAndTargetsAreOthersOnly) {
   Episode ep(".....\n.....\n.....",
              Srmt(Config({{1, 1}, {1, 2}, {0, 4}}, {{0, 0}, {2, 1}, {0, 0}},

@@ -90,10 +90,18 @@ def build_reference(pogema_checkout, root):
 
 ap = argparse.ArgumentParser()
 ap.add_argument('--pogema', required=True, help='checkout of Cognitive-AI-Systems/pogema (2.0)')
-ap.add_argument('--srmt-env', required=True)
+ap.add_argument('--srmt-env', help='the srmt_env program (cross-check mode)')
 ap.add_argument('--seed', type=int, default=0)
 ap.add_argument('--trials', type=int, default=300)
+ap.add_argument('--unreachable', action='store_true',
+                help='draw targets from any free cell, not only the start\'s component')
+ap.add_argument('--record', metavar='SCENARIO',
+                help="instead: print POGEMA's lines for this scenario (srmt_env replay's JSON), "
+                     "with observations and a last {\"metrics\": ...} line, as the recorded "
+                     "expectations in tests/assets/replay are made")
 args = ap.parse_args()
+if not args.record and not args.srmt_env:
+    ap.error('--srmt-env is needed (or --record SCENARIO)')
 workdir = tempfile.mkdtemp(prefix='pogema_xc_')
 build_reference(args.pogema, os.path.join(workdir, 'ref'))
 sys.path.insert(0, os.path.join(workdir, 'ref'))
@@ -137,6 +145,46 @@ def components(grid):
             comps.append(cells)
     return lab, comps
 
+def pogema_lines(scen):
+    """POGEMA's replay of a scenario: one line per step (t = 0 after reset), then its metrics."""
+    grid = [[1 if ch == '#' else 0 for ch in row] for row in scen['grid'].split('\n')]
+    n = len(scen['agents_xy'])
+    gc = GridConfig(map=grid, agents_xy=scen['agents_xy'], targets_xy=scen['targets_xy'],
+                    collision_system=scen.get('collision_system', 'priority'),
+                    on_target=scen.get('on_target', 'finish'), obs_radius=scen.get('obs_radius', 5),
+                    max_episode_steps=scen.get('max_episode_steps', 64), seed=scen.get('seed', 0),
+                    num_agents=n)
+    env = envs._make_pogema(gc)
+    obs, _ = env.reset()
+    u = env.unwrapped
+
+    def line(t, obs, rew, term, trunc):
+        return {"t": t, "positions": [list(map(int, p)) for p in u.grid.get_agents_xy(ignore_borders=True)],
+                "targets": [list(map(int, p)) for p in u.grid.get_targets_xy(ignore_borders=True)],
+                "active": [bool(u.grid.is_active[i]) for i in range(n)],
+                "rewards": [float(x) for x in rew], "terminated": [bool(x) for x in term],
+                "truncated": [bool(x) for x in trunc],
+                "obs": [np.asarray(o).astype(float).tolist() for o in obs]}
+    want = [line(0, obs, [0.0] * n, [False] * n, [False] * n)]
+    metrics = None
+    for t, row in enumerate(scen['actions']):
+        obs, rew, term, trunc, infos = env.step(list(row))
+        want.append(line(t + 1, obs, rew, term, trunc))
+        if all(term) or all(trunc):
+            metrics = infos[0].get('metrics', {})
+            break
+    return want, metrics
+
+
+if args.record:
+    with open(args.record) as f:
+        lines, metrics = pogema_lines(json.load(f))
+    for ln in lines:
+        print(json.dumps(ln, separators=(',', ':')))
+    print(json.dumps({"metrics": {k: float(v) for k, v in (metrics or {}).items()}},
+                     separators=(',', ':')))
+    sys.exit(0)
+
 fails = 0
 for trial in range(N):
     h, w = rng.randint(2, 7), rng.randint(2, 7)
@@ -149,7 +197,7 @@ for trial in range(N):
     on_target = rng.choice(['finish', 'nothing', 'restart'])
     targets = []
     for s in starts:
-        comp = comps[lab[s[0]][s[1]]]
+        comp = free if args.unreachable else comps[lab[s[0]][s[1]]]
         if on_target == 'restart':
             if len(comp) < 2: break
             targets.append([list(rng.choice(comp)) for _ in range(rng.randint(2, 3))])
@@ -165,28 +213,7 @@ for trial in range(N):
             "collision_system": coll, "on_target": on_target, "obs_radius": r,
             "max_episode_steps": steps, "seed": 0, "actions": actions}
     if on_target == 'restart' and any(len(t) == 1 for t in targets): continue
-    # POGEMA
-    gc = GridConfig(map=grid, agents_xy=[list(s) for s in starts], targets_xy=targets,
-                    collision_system=coll, on_target=on_target, obs_radius=r,
-                    max_episode_steps=steps, seed=0, num_agents=n)
-    env = envs._make_pogema(gc)
-    obs, _ = env.reset()
-    u = env.unwrapped
-    def line(t, obs, rew, term, trunc):
-        return {"t": t, "positions": [list(map(int, p)) for p in u.grid.get_agents_xy(ignore_borders=True)],
-                "targets": [list(map(int, p)) for p in u.grid.get_targets_xy(ignore_borders=True)],
-                "active": [bool(u.grid.is_active[i]) for i in range(n)],
-                "rewards": [float(x) for x in rew], "terminated": [bool(x) for x in term],
-                "truncated": [bool(x) for x in trunc],
-                "obs": [np.asarray(o).astype(float).tolist() for o in obs]}
-    want = [line(0, obs, [0.0] * n, [False] * n, [False] * n)]
-    metrics = None
-    for t, row in enumerate(actions):
-        obs, rew, term, trunc, infos = env.step(list(row))
-        want.append(line(t + 1, obs, rew, term, trunc))
-        if all(term) or all(trunc):
-            metrics = infos[0].get('metrics', {})
-            break
+    want, metrics = pogema_lines(scen)
     path = os.path.join(workdir, f'scen_{trial}.json')
     json.dump(scen, open(path, 'w'))
     out = subprocess.run([BIN, 'replay', '--scenario', path, '--observations', '--metrics'],

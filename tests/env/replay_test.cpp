@@ -74,6 +74,44 @@ INSTANTIATE_TEST_SUITE_P(PogemaExamples, ReplayExample,
                                            "lifelong_goal_sequence",
                                            "priority_follow_and_contention"));
 
+// Scenarios with a goal in another component than the agent's start, which POGEMA runs (the
+// agent never arrives): every line, observations included, and the final metrics equal
+// POGEMA 2.0's, recorded by `tests/env/pogema_crosscheck.py --record` into *.pogema.jsonl.
+class ReplayRecordedPogema : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ReplayRecordedPogema, MatchesEveryLineAndTheMetrics) {
+  const fs::path scenario = kAssets / (GetParam() + ".json");
+  const Result r =
+      RunSrmtEnv("replay --observations --metrics --scenario " + scenario.string(), false);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto got = Lines(r.output);
+  const auto want = Lines(ReadFile(kAssets / (GetParam() + ".pogema.jsonl")));
+  ASSERT_EQ(got.size(), want.size()) << r.output;
+  for (size_t t = 0; t + 1 < want.size(); ++t) {
+    for (const auto& [key, value] : want[t].items()) {
+      if (key == "rewards") {
+        ASSERT_EQ(got[t][key].size(), value.size()) << "line " << t;
+        for (size_t i = 0; i < value.size(); ++i) {
+          EXPECT_NEAR(got[t][key][i].get<double>(), value[i].get<double>(), 1e-6)
+              << "line " << t << " agent " << i;
+        }
+      } else {
+        EXPECT_EQ(got[t][key], value) << "line " << t << " " << key;
+      }
+    }
+  }
+  const json& metrics = want.back().at("metrics");
+  ASSERT_FALSE(metrics.empty());
+  for (const auto& [key, value] : metrics.items()) {
+    ASSERT_TRUE(got.back().at("metrics").contains(key)) << key;
+    EXPECT_NEAR(got.back()["metrics"][key].get<double>(), value.get<double>(), 1e-9) << key;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(UnreachableGoals, ReplayRecordedPogema,
+                         ::testing::Values("unreachable_target", "unreachable_target_nothing",
+                                           "unreachable_goal_sequence"));
+
 TEST(Replay, ObservationsShowTheWholeFollowChain) {
   const Result r = RunSrmtEnv(
       "replay --observations --scenario " + (kAssets / "pr51_soft_follow_chain.json").string(),
@@ -142,7 +180,6 @@ INSTANTIATE_TEST_SUITE_P(
                       BadCase{"agent_on_obstacle.json", "agents_xy[0] = [0, 2] is on an obstacle"},
                       BadCase{"action_out_of_range.json", "actions[1][0]"},
                       BadCase{"action_row_length.json", "actions[0]"},
-                      BadCase{"unreachable_goal.json", "unreachable"},
                       BadCase{"goal_count_mismatch.json", "targets_xy has 1"},
                       BadCase{"obs_radius_zero.json", "obs_radius"},
                       BadCase{"not_json.json", "not valid JSON"},
