@@ -291,7 +291,7 @@ int main(int argc, char** argv) {
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   Options o;
   CLI::App app{"SRMT transport benchmark (one host)"};
-  app.add_option("--profiles", o.profiles, "XML profiles file")->required();
+  app.add_option("--profile,--profiles", o.profiles, "Fast DDS XML profiles (deploy/profiles/local.xml)")->required();
   app.add_option("--domain", o.domain, "DDS domain id (default: from the pid)");
   app.add_option("--floats", o.floats, "weights size in float32");
   std::string preset;

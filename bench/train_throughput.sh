@@ -34,7 +34,7 @@ echo "config: $config; $runs run(s) of $steps agent-steps; $(nproc) cores: $(gre
 rates=()
 for i in $(seq 1 "$runs"); do
   log="$(mktemp)"
-  "$train" --config "$config" --max-env-steps "$steps" "${extra[@]}" > "$log" 2>&1 || {
+  "$train" --config "$config" --no-run-dir --max-env-steps "$steps" "${extra[@]}" > "$log" 2>&1 || {
     cat "$log" >&2; rm -f "$log"; exit 1; }
   grep -E "^throughput|^time split" "$log" | sed "s/^/run $i: /"
   rates+=("$(sed -n 's/^throughput: \([0-9]*\) agent-steps.*/\1/p' "$log")")

@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::NonNegativeNumber);
   app.add_option("--domain", o.domain, "DDS domain")->check(CLI::Range(0, 232));
-  app.add_option("--profiles", o.profiles, "DDS profiles XML (default $SRMT_DDS_PROFILES)");
+  app.add_option("--profile,--profiles", o.profiles, "Fast DDS XML profiles (deploy/profiles/local.xml; default $SRMT_DDS_PROFILES)");
   app.add_flag("--greedy", o.agent.greedy, "argmax actions (else sampled, seeded per agent)");
   app.add_option("--seed", o.agent.seed, "action-sampling seed");
   app.add_flag("--single-row", single_row,

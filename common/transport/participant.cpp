@@ -27,8 +27,8 @@ std::string ResolveProfilesFile(const std::string& profiles_file) {
   }
   if (file.empty()) {
     throw std::runtime_error(
-        "dds: no profiles file (set ParticipantConfig::profiles_file, SRMT_DDS_PROFILES or "
-        "FASTRTPS_DEFAULT_PROFILES_FILE to one of deploy/profiles/*.xml)");
+        "no Fast DDS profiles file: give --profile FILE (deploy/profiles/local.xml on one "
+        "host, deploy/profiles/*.xml for others) or set SRMT_DDS_PROFILES");
   }
   if (!std::filesystem::is_regular_file(file)) {
     throw std::runtime_error(fmt::format("dds: profiles file {} does not exist", file));

@@ -16,7 +16,7 @@ int main(int argc, char** argv) {
   srmt::transport::ServerRequestMessage q;
   app.add_option("--env-server", server, "the server's --name");
   app.add_option("--domain", domain, "DDS domain")->check(CLI::Range(0, 232));
-  app.add_option("--profiles", profiles, "DDS profiles XML (default $SRMT_DDS_PROFILES)");
+  app.add_option("--profile,--profiles", profiles, "Fast DDS XML profiles (deploy/profiles/local.xml; default $SRMT_DDS_PROFILES)");
   app.add_option("request", q.kind, "metrics | render | reset")
       ->required()
       ->check(CLI::IsMember({"metrics", "render", "reset"}));

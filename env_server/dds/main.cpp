@@ -21,7 +21,7 @@ int main(int argc, char** argv) {
   int domain = 0, deadline_ms = 2000, resend_ms = 50, wait_s = 60, num_envs = 1, linger_s = 0;
   app.add_option("--name", name, "server name the agents give as --env-server");
   app.add_option("--domain", domain, "DDS domain")->check(CLI::Range(0, 232));
-  app.add_option("--profiles", profiles, "DDS profiles XML (default $SRMT_DDS_PROFILES)");
+  app.add_option("--profile,--profiles", profiles, "Fast DDS XML profiles (deploy/profiles/local.xml; default $SRMT_DDS_PROFILES)");
   app.add_option("--set", set.set, "'bottleneck' or a pogema-benchmark config yaml");
   app.add_option("--lengths", set.lengths, "Bottleneck corridor lengths")
       ->check(CLI::Range(1, 100000));

@@ -5,17 +5,25 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "common/config/cli_flags.hpp"
 #include "common/config/loader.hpp"
 #include "common/nn/tensor.hpp"
 #include "common/util/cli_checks.hpp"
 #include "learner/fleet/learner_process.hpp"
+#include "learner/trainer/run_flags.hpp"
+#include "learner/trainer/run_folder.hpp"
 #include "learner/trainer/training_checkpoint.hpp"
 
 namespace {
 std::atomic<bool> g_stop{false};
 void OnSignal(int) { g_stop.store(true); }
+
+// The flags a run keeps: --resume without one of them continues with the run's value.
+const std::vector<std::string> kKeptFlags = {"--max-env-steps", "--max-seconds", "--stop-at-csr",
+                                             "--threads", "--progress-every"};
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -36,17 +44,25 @@ int main(int argc, char** argv) {
   app.add_option("--max-seconds", o.max_seconds,
                  "time budget (default experiment.train_for_seconds)")
       ->check(srmt::util::kPositiveFinite);
+  bool no_run_dir = false;
   app.add_option("--run-dir", o.run_dir,
-                 "run folder: config.yaml, metrics.jsonl, checkpoints/, final.safetensors, "
-                 "summary.json, fleet.json");
+                 "run folder: config.yaml, options.json, metrics.jsonl, checkpoints/, "
+                 "final.safetensors, summary.json, fleet.json (default "
+                 "runs/<experiment>-<time>)");
+  app.add_flag("--no-run-dir", no_run_dir, "write no files (no checkpoints, nothing to resume)")
+      ->excludes("--run-dir");
   app.add_option("--resume", resume,
                  "continue the run of this run folder (its newest checkpoint that verifies) or "
-                 "checkpoint folder; --run-dir defaults to the run's");
+                 "checkpoint folder, with the flags it was started with unless given again; "
+                 "--run-dir defaults to the run's")
+      ->excludes("--no-run-dir");
   app.add_option("--stop-at-csr", o.stop_at_csr,
                  "stop once the mean training CSR of the last 200 episodes reaches this");
   app.add_option("--threads", threads, "threads of the model's kernels (default: as built)")
       ->check(srmt::util::CountUpTo(1024));
-  app.add_option("--progress-every", o.progress_every_s, "seconds between progress lines");
+  app.add_option("--progress-every", o.progress_every_s, "seconds between progress lines")
+      ->check(srmt::util::kPositiveFinite)
+      ->capture_default_str();
   app.add_option("--heal-deaf-after", o.heal_deaf_after_s,
                  "seconds without a delivered chunk, while the actors say they collect, before "
                  "the trajectory reader is replaced on a new participant (0: never)")
@@ -55,7 +71,12 @@ int main(int argc, char** argv) {
   app.add_option("--dds-statistics", o.dds_statistics,
                  "publish Fast DDS statistics topics: all, or a ;-separated list such as "
                  "HISTORY_LATENCY_TOPIC;PUBLICATION_THROUGHPUT_TOPIC (default none)");
-  CLI11_PARSE(app, argc, argv);
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  try {
+    srmt::learner::ParseArgs(app, args);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
   std::signal(SIGPIPE, SIG_IGN);  // a closed progress pipe must not kill the run
@@ -72,11 +93,21 @@ int main(int argc, char** argv) {
       std::cout << "resuming " << point->checkpoint_dir.string() << " (weights version "
                 << point->checkpoint.learner.version << ")\n";
       if (o.run_dir.empty()) o.run_dir = point->run_dir.string();
+      o.command_flags = srmt::learner::ParseWithStoredFlags(
+          app, args, srmt::learner::ReadCommandFlags(point->run_dir.string()), kKeptFlags,
+          (point->run_dir / "options.json").string(), std::cout);
+      if (threads > 0) srmt::nn::SetNumThreads(threads);
       o.config = srmt::config::LoadConfig(config_flags, &point->checkpoint.config_yaml);
       o.resume = std::move(point);
     } else {
+      o.command_flags = srmt::learner::GivenFlags(app, kKeptFlags);
       o.config = srmt::config::LoadConfig(config_flags);
+      if (o.run_dir.empty() && !no_run_dir) {
+        o.run_dir = srmt::learner::DefaultRunDir(o.experiment.empty() ? o.config.experiment.name
+                                                                      : o.experiment);
+      }
     }
+    if (!o.run_dir.empty()) std::cout << "run folder: " << o.run_dir << "\n";
     o.progress = &std::cout;
     o.stop = &g_stop;
     const auto r = srmt::learner::RunLearnerProcess(o);

@@ -127,11 +127,20 @@ double ResumeProgress(const ResumePoint& resume, LearnerLoopResult& r, EpisodeWi
   }
 }
 
-// The live progress line, every `every_s` and at the end.
+// The live progress line, every `every_s` and at the end. The rate is agent-steps received per
+// second since the run's start; the ETA is the sooner of the two budgets (agent-steps at that
+// rate, seconds) and is shown only once an update has run (before that the rate counts
+// collection alone); CSR/ISR or throughput are means over the episode window, whose size is
+// shown.
 class ProgressPrinter {
  public:
-  ProgressPrinter(std::ostream* os, double every_s, int64_t max_steps, bool lifelong)
-      : os_(os), every_s_(every_s), max_steps_(max_steps), lifelong_(lifelong) {
+  ProgressPrinter(std::ostream* os, double every_s, int64_t max_steps, double max_seconds,
+                  bool lifelong)
+      : os_(os),
+        every_s_(every_s),
+        max_steps_(max_steps),
+        max_seconds_(max_seconds),
+        lifelong_(lifelong) {
     Schedule();
   }
 
@@ -142,28 +151,39 @@ class ProgressPrinter {
     Schedule();
     if (!os_) return;
     const double rate = elapsed > 0 ? double(steps) / elapsed : 0.0;
-    const double eta = rate > 0 ? double(max_steps_ - steps) / rate : -1.0;
     std::string losses = "no update yet";
     if (last) {
       losses = fmt::format("loss {:.4f} (pol {:.4f} val {:.4f} ent {:.3f}) kl {:.5f} lr {:.2e}",
                            last->loss.loss, last->loss.policy_loss, last->loss.value_loss,
                            last->loss.entropy, last->kl_mean, last->lr);
     }
+    fmt::print(*os_,
+               "[{:>7}] steps {:>11} | {:>8.0f} agent-steps/s | ETA {:>7} | v{} | {} | {} "
+               "| dropped {}\n",
+               Duration(elapsed), steps, rate, Duration(last ? Eta(elapsed, steps, rate) : -1.0),
+               learner.version(), losses, Quality(window), learner.dropped_chunks());
+    os_->flush();
+  }
+
+  // Seconds left: the sooner budget, the agent-step one at `rate`.
+  double Eta(double elapsed, int64_t steps, double rate) const {
+    const double by_time = max_seconds_ - elapsed;
+    const double by_steps = rate > 0 ? double(max_steps_ - steps) / rate : by_time;
+    return std::max(0.0, std::min(by_steps, by_time));
+  }
+
+ private:
+  std::string Quality(const EpisodeWindow& window) const {
+    if (window.window.empty()) return "no episode yet";
     // Lifelong episodes never end with every agent done: their measure is the throughput.
-    const std::string quality =
+    const std::string q =
         lifelong_ ? fmt::format("throughput {:.3f} goals/step",
                                 window.Mean(&rollout::EpisodeMetrics::avg_throughput))
                   : fmt::format("CSR {:.3f} ISR {:.3f}", window.Mean(&rollout::EpisodeMetrics::csr),
                                 window.Mean(&rollout::EpisodeMetrics::isr));
-    fmt::print(*os_,
-               "[{:>7}] steps {:>11} | {:>8.0f} agent-steps/s | ETA {:>7} | v{} | {} | {} ({} ep) "
-               "| dropped {}\n",
-               Duration(elapsed), steps, rate, Duration(eta), learner.version(), losses, quality,
-               window.total, learner.dropped_chunks());
-    os_->flush();
+    return fmt::format("{} (last {} of {} ep)", q, window.window.size(), window.total);
   }
 
- private:
   void Schedule() {
     next_ = std::chrono::time_point_cast<Clock::duration>(Clock::now() +
                                                           std::chrono::duration<double>(every_s_));
@@ -172,6 +192,7 @@ class ProgressPrinter {
   std::ostream* os_;
   double every_s_;
   int64_t max_steps_;
+  double max_seconds_;
   bool lifelong_;
   Clock::time_point next_;
 };
@@ -377,12 +398,13 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, rollout::Chu
     }
     return result;
   }
-  folder.Open(cfg, resume ? std::optional<int64_t>(learner.version()) : std::nullopt);
+  folder.Open(cfg, resume ? std::optional<int64_t>(learner.version()) : std::nullopt,
+              options.command_flags);
 
   std::optional<TrainStats> last;
   const auto t0 = Clock::now() - std::chrono::duration_cast<Clock::duration>(
                                      std::chrono::duration<double>(elapsed_before));
-  ProgressPrinter printer(options.progress, options.progress_every_s, max_steps,
+  ProgressPrinter printer(options.progress, options.progress_every_s, max_steps, max_seconds,
                           cfg.env.on_target == "restart");
   auto drain_reports = [&] {
     if (!reports) return;

@@ -39,7 +39,10 @@ struct LearnerRunSettings {
   // Stop once the mean CSR of the last `csr_window` training episodes reaches this (> 1: never).
   double stop_at_csr = 2.0;
   int csr_window = 200;
-  std::string run_dir;               // empty: no files written
+  std::string run_dir;  // empty: no files written
+  // The command's flags a resumed run keeps (e.g. {"--max-env-steps": "1200000"}), written to
+  // <run_dir>/options.json at the start of every run, new or resumed; null: no file.
+  nlohmann::json command_flags;
   std::ostream* progress = nullptr;  // live progress lines; nullptr: silent
   double progress_every_s = 5.0;
   // A fresh run starts from these weights (safetensors of the same model, e.g. srmt_bc's

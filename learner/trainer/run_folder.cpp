@@ -1,6 +1,11 @@
 // RunFolder.
 #include "learner/trainer/run_folder.hpp"
 
+#include <fmt/chrono.h>
+#include <fmt/format.h>
+
+#include <chrono>
+#include <ctime>
 #include <filesystem>
 #include <stdexcept>
 
@@ -32,11 +37,15 @@ RunFolder::RunFolder(const std::string& dir) : dir_(dir) {
   if (enabled()) lock_.emplace(dir_);
 }
 
-void RunFolder::Open(const config::Config& config, std::optional<int64_t> resumed_version) {
+void RunFolder::Open(const config::Config& config, std::optional<int64_t> resumed_version,
+                     const nlohmann::json& command_flags) {
   if (!enabled()) return;
   const std::filesystem::path dir(dir_);
   std::filesystem::create_directories(dir);
   std::ofstream(dir / "config.yaml") << config::ToYaml(config);
+  if (!command_flags.is_null()) {
+    checkpoint::WriteFileAtomic(dir / "options.json", command_flags.dump(2) + "\n");
+  }
   if (resumed_version) TruncateMetrics(dir / "metrics.jsonl", *resumed_version);
   metrics_.open(dir / "metrics.jsonl", resumed_version ? std::ios::app : std::ios::trunc);
   if (!metrics_) throw std::runtime_error("cannot write metrics.jsonl in " + dir_);
@@ -62,6 +71,27 @@ void RunFolder::WriteSummary(const nlohmann::json& summary) const {
 
 void WriteRunSummary(const std::string& dir, const nlohmann::json& summary) {
   checkpoint::WriteFileAtomic(std::filesystem::path(dir) / "summary.json", summary.dump(2) + "\n");
+}
+
+nlohmann::json ReadCommandFlags(const std::string& dir) {
+  const std::filesystem::path path = std::filesystem::path(dir) / "options.json";
+  std::ifstream in(path);
+  if (!in) return nullptr;
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) {
+    throw std::runtime_error(path.string() + ": not a JSON object of flags");
+  }
+  return j;
+}
+
+std::string DefaultRunDir(const std::string& experiment) {
+  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  const std::string stamp = fmt::format("{:%Y%m%d-%H%M%S}", fmt::localtime(now));
+  std::string dir = fmt::format("runs/{}-{}", experiment, stamp);
+  for (int k = 2; std::filesystem::exists(dir); ++k) {
+    dir = fmt::format("runs/{}-{}-{}", experiment, stamp, k);
+  }
+  return dir;
 }
 
 }  // namespace srmt::learner

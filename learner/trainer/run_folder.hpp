@@ -1,6 +1,7 @@
 // A training run's folder, as the learner loop writes it: locked for the whole run (a second
-// trainer would interleave checkpoints), config.yaml, metrics.jsonl (one line per update),
-// final.safetensors and summary.json. Checkpoints go to its checkpoints/ (training_checkpoint.hpp).
+// trainer would interleave checkpoints), config.yaml, options.json (the command's flags that a
+// resume keeps), metrics.jsonl (one line per update), final.safetensors and summary.json.
+// Checkpoints go to its checkpoints/ (training_checkpoint.hpp).
 #pragma once
 
 #include <cstdint>
@@ -24,10 +25,12 @@ class RunFolder {
   bool enabled() const { return !dir_.empty(); }
   const std::string& dir() const { return dir_; }
 
-  // Writes config.yaml and opens metrics.jsonl: a new run starts it empty; a run resumed at
-  // `resumed_version` keeps its lines up to that version (later ones were written after the
-  // checkpoint by a run that then died, and come again) and appends.
-  void Open(const config::Config& config, std::optional<int64_t> resumed_version);
+  // Writes config.yaml, options.json (`command_flags`, unless null) and opens metrics.jsonl: a
+  // new run starts it empty; a run resumed at `resumed_version` keeps its lines up to that
+  // version (later ones were written after the checkpoint by a run that then died, and come
+  // again) and appends.
+  void Open(const config::Config& config, std::optional<int64_t> resumed_version,
+            const nlohmann::json& command_flags = nullptr);
   // One line of metrics.jsonl, flushed.
   void AppendMetrics(const nlohmann::json& line);
   // final.safetensors, with the version and agent-steps in its metadata.
@@ -45,5 +48,13 @@ class RunFolder {
 // summary.json of a run folder, written atomically (RunFolder::WriteSummary without the lock:
 // for a caller that adds its own fields once the loop has returned).
 void WriteRunSummary(const std::string& dir, const nlohmann::json& summary);
+
+// <dir>/options.json as RunFolder::Open wrote it; null when there is none. Throws
+// std::runtime_error naming the file when it does not parse.
+nlohmann::json ReadCommandFlags(const std::string& dir);
+
+// runs/<experiment>-<YYYYmmdd-HHMMSS>, local time (-2, -3, ... appended when that exists): the
+// folder of a run started without --run-dir.
+std::string DefaultRunDir(const std::string& experiment);
 
 }  // namespace srmt::learner

@@ -1,10 +1,19 @@
 // srmt_train: learner plus N rollout-worker threads in one process, on an experiment config.
+// Every run has a folder (default runs/<experiment>-<time>/); --resume continues it with the
+// flags it was started with (options.json there) unless new ones are given.
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "common/config/cli_flags.hpp"
 #include "common/config/loader.hpp"
@@ -13,7 +22,18 @@
 #include "common/util/stop_signal.hpp"
 #include "learner/trainer/cli/bottleneck_eval.hpp"
 #include "learner/trainer/cli/local_training.hpp"
+#include "learner/trainer/run_flags.hpp"
+#include "learner/trainer/run_folder.hpp"
 #include "learner/trainer/training_checkpoint.hpp"
+
+namespace {
+
+// The flags a run keeps: --resume without one of them continues with the run's value.
+const std::vector<std::string> kKeptFlags = {
+    "--max-env-steps", "--max-seconds", "--actors",      "--threads",
+    "--stop-at-csr",   "--eval-seeds",  "--eval-greedy", "--checkpoint-every-s"};
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"SRMT training: PPO learner and rollout workers in one process"};
@@ -29,7 +49,12 @@ int main(int argc, char** argv) {
       ->check(srmt::util::CountUpTo(1000000000000000LL));
   app.add_option("--max-seconds", max_seconds, "time budget (default experiment.train_for_seconds)")
       ->check(srmt::util::kPositiveFinite);
-  app.add_option("--run-dir", run_dir, "run folder: config.yaml, metrics.jsonl, final weights");
+  bool no_run_dir = false;
+  app.add_option("--run-dir", run_dir,
+                 "run folder: config.yaml, options.json, metrics.jsonl, checkpoints, final "
+                 "weights (default runs/<experiment.name>-<time>)");
+  app.add_flag("--no-run-dir", no_run_dir, "write no files (no checkpoints, nothing to resume)")
+      ->excludes("--run-dir");
   app.add_option("--actors", actors, "rollout worker threads (default sampling.num_workers)")
       ->check(srmt::util::CountUpTo(4096));
   app.add_option("--threads", threads, "threads of the model's kernels (default: as built)")
@@ -43,32 +68,52 @@ int main(int argc, char** argv) {
   app.add_flag("--eval-greedy", eval_greedy, "evaluate with argmax actions instead of sampled");
   app.add_option("--resume", resume,
                  "continue the run in this folder from its newest checkpoint that verifies (or "
-                 "from this checkpoint folder); budgets count from the run's start");
+                 "from this checkpoint folder) with the flags it was started with, unless "
+                 "given again; budgets count from the run's start")
+      ->excludes("--no-run-dir");
   app.add_option("--checkpoint-every-s", checkpoint_every_s,
                  "seconds between checkpoints (default experiment.save_every_sec; 0: every "
                  "update)");
+  double progress_every_s = 5.0;
+  app.add_option("--progress-every", progress_every_s, "seconds between progress lines")
+      ->check(srmt::util::kPositiveFinite)
+      ->capture_default_str();
   std::string init_weights;
   app.add_option("--init-weights", init_weights,
                  "start a new run from these weights (e.g. srmt_bc's behaviour cloning)")
       ->check(CLI::ExistingFile);
-  CLI11_PARSE(app, argc, argv);
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  try {
+    srmt::learner::ParseArgs(app, args);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
   if (config_flags.path.empty() && resume.empty()) {
     std::fprintf(stderr, "srmt_train: --config is required (or --resume RUN_DIR)\n");
     return 2;
   }
   try {
     srmt::learner::LocalTrainingOptions opt;
+    nlohmann::json kept = srmt::learner::GivenFlags(app, kKeptFlags);
     if (!resume.empty()) {
       auto point = std::make_shared<srmt::learner::ResumePoint>(
           srmt::learner::FindResumePoint(resume, &std::cerr));
       std::cout << "resuming " << point->checkpoint_dir.string() << " (weights version "
                 << point->checkpoint.learner.version << ")\n";
       if (run_dir.empty()) run_dir = point->run_dir.string();
+      // The run's own flags first, those given now over them.
+      kept = srmt::learner::ParseWithStoredFlags(
+          app, args, srmt::learner::ReadCommandFlags(point->run_dir.string()), kKeptFlags,
+          (point->run_dir / "options.json").string(), std::cout);
       opt.config = srmt::config::LoadConfig(config_flags, &point->checkpoint.config_yaml);
       opt.resume = std::move(point);
     } else {
       opt.config = srmt::config::LoadConfig(config_flags);
+      if (run_dir.empty() && !no_run_dir)
+        run_dir = srmt::learner::DefaultRunDir(opt.config.experiment.name);
     }
+    if (!run_dir.empty()) std::cout << "run folder: " << run_dir << "\n";
+    opt.command_flags = kept;
     opt.checkpoint_every_s = checkpoint_every_s;
     opt.init_weights = init_weights;
     // SIGINT/SIGTERM end the run like a budget (what was trained so far is written).
@@ -79,6 +124,7 @@ int main(int argc, char** argv) {
     opt.stop_at_csr = stop_at_csr;
     opt.run_dir = run_dir;
     opt.progress = &std::cout;
+    opt.progress_every_s = progress_every_s;
     if (threads > 0) srmt::nn::SetNumThreads(threads);
     const auto result = srmt::learner::RunLocalTraining(opt);
     if (result.budget_already_reached) return 0;  // said so; nothing to report or evaluate

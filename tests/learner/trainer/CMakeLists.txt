@@ -20,3 +20,8 @@ target_link_libraries(test_lmapf_learning PRIVATE srmt_train_cli srmt_eval GTest
                       srmt_warnings)
 gtest_discover_tests(test_lmapf_learning PROPERTIES LABELS learning TIMEOUT 900
                      DISCOVERY_TIMEOUT 60)
+
+# srmt_train's run folder, --resume keeping the run's flags, and the ETA under --max-seconds.
+add_test(NAME train_cli_run_folder
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/train_cli_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(train_cli_run_folder PROPERTIES LABELS integration TIMEOUT 300)
