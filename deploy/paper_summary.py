@@ -65,6 +65,8 @@ def load_runs(out, wanted):
         try:
             with open(os.path.join(d, "eval.json")) as f:
                 groups = json.load(f)
+            if isinstance(groups, dict):  # {"context": ..., "groups": [...]}; older runs: a list
+                groups = groups["groups"]
             with open(os.path.join(d, "summary.json")) as f:
                 summ = json.load(f)
         except (OSError, ValueError):

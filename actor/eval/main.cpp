@@ -97,16 +97,19 @@ int main(int argc, char** argv) {
     } else {
       groups = srmt::actor::EvaluatePolicy(o);
     }
-    fmt::print("{} on {}: mean and 95% CI over seeds\n",
-               o.checkpoint.empty() ? o.baseline : o.checkpoint, o.set);
-    srmt::env::PrintTable(std::cout, groups);
+    srmt::env::EvalContext context = srmt::actor::PolicyEvalContext(o);
+    if (decentralised) {
+      context.extra += (context.extra.empty() ? "" : ", ") + std::string("decentralised");
+    }
+    fmt::print("mean and 95% CI over episodes (where n >= 2)\n");
+    srmt::env::PrintTable(std::cout, groups, context);
     if (!served_stats.empty()) fmt::print("decentralised: {}\n", served_stats);
     if (!csv.empty()) {
       std::ofstream out(csv);
       if (!out) throw std::runtime_error(fmt::format("cannot write '{}'", csv));
-      srmt::env::WriteCsv(out, groups);
+      srmt::env::WriteCsv(out, groups, context);
     }
-    if (!json.empty()) WriteText(json, srmt::env::ToJson(groups) + "\n");
+    if (!json.empty()) WriteText(json, srmt::env::ToJson(groups, context) + "\n");
     if (!plot_dir.empty()) {
       std::filesystem::create_directories(plot_dir);
       for (const char* metric : {"isr", "csr", "soc"}) {

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "actor/srmt_policy.hpp"
+#include "common/safetensors/safetensors.hpp"
 #include "common/srmt/checkpoint.hpp"
 #include "env_server/eval/eval_sets.hpp"
 
@@ -85,6 +86,38 @@ std::vector<env::GroupResult> EvaluatePolicy(const PolicyEvalOptions& options) {
   eval.num_threads = options.num_threads;
   return env::Summarize(
       instances, env::RunEvaluation(instances, env::BaselinePolicyFactory(options.baseline), eval));
+}
+
+std::string DescribeWeights(const std::string& checkpoint) {
+  const auto file = safetensors::File::Read(checkpoint);
+  const auto& meta = file.metadata();
+  std::string out;
+  if (auto it = meta.find("weights_version"); it != meta.end()) {
+    out = "weights version " + it->second;
+  }
+  if (auto it = meta.find("agent_steps"); it != meta.end()) {
+    out += (out.empty() ? "" : ", ") + it->second + " agent-steps";
+  }
+  return out;
+}
+
+env::EvalContext PolicyEvalContext(const PolicyEvalOptions& options) {
+  env::EvalContext c;
+  c.set = options.set;
+  c.seeds = options.num_seeds;
+  if (options.checkpoint.empty()) {
+    c.policy = options.baseline;
+    return c;
+  }
+  c.policy = options.checkpoint;
+  c.weights = DescribeWeights(options.checkpoint);
+  c.actions = options.greedy ? std::string("greedy")
+              : options.temperature == 1.0f
+                  ? std::string("sampled")
+                  : fmt::format("sampled at T = {:g}", options.temperature);
+  if (!options.greedy) c.actions += fmt::format(", action seed {}", options.seed);
+  if (options.path_planner != "shortest") c.extra = "path planner " + options.path_planner;
+  return c;
 }
 
 }  // namespace srmt::actor

@@ -47,4 +47,12 @@ env::SixMetrics EvaluateLmapfSuite(const PolicyEvalOptions& options, env::LmapfS
 // observation, or a baseline.
 std::vector<env::GroupResult> EvaluatePolicy(const PolicyEvalOptions& options);
 
+// The table's context for `options`: the policy or checkpoint (with its weights version and
+// agent-steps when its metadata has them), sampled / greedy / temperature and action seed, the
+// set, seeds per instance, the path planner.
+env::EvalContext PolicyEvalContext(const PolicyEvalOptions& options);
+
+// "weights version 60, 1200128 agent-steps" from a checkpoint's metadata ("" when absent).
+std::string DescribeWeights(const std::string& checkpoint);
+
 }  // namespace srmt::actor

@@ -41,15 +41,18 @@ void RunEval(const EvalArgs& args) {
   opt.num_threads = args.threads;
   const auto episodes = RunEvaluation(instances, factory, opt);
   const auto groups = Summarize(instances, episodes);
-  fmt::print("policy {} on {}: {} episodes, mean and 95% CI over seeds\n", args.policy, args.set,
-             episodes.size());
-  PrintTable(std::cout, groups);
+  EvalContext context;
+  context.policy = args.policy;
+  context.set = args.set;
+  context.seeds = args.seeds;
+  fmt::print("{} episodes, mean and 95% CI over episodes (where n >= 2)\n", episodes.size());
+  PrintTable(std::cout, groups, context);
   if (!args.csv.empty()) {
     std::ofstream out(args.csv);
     if (!out) throw std::runtime_error(fmt::format("cannot write '{}'", args.csv));
-    WriteCsv(out, groups);
+    WriteCsv(out, groups, context);
   }
-  if (!args.json.empty()) WriteFile(args.json, ToJson(groups) + "\n");
+  if (!args.json.empty()) WriteFile(args.json, ToJson(groups, context) + "\n");
 }
 
 struct RenderArgs {

@@ -21,7 +21,8 @@ int main(int argc, char** argv) {
   int domain = 0, deadline_ms = 2000, resend_ms = 50, wait_s = 60, num_envs = 1, linger_s = 0;
   app.add_option("--name", name, "server name the agents give as --env-server");
   app.add_option("--domain", domain, "DDS domain")->check(CLI::Range(0, 232));
-  app.add_option("--profile,--profiles", profiles, "Fast DDS XML profiles (deploy/profiles/local.xml; default $SRMT_DDS_PROFILES)");
+  app.add_option("--profile,--profiles", profiles,
+                 "Fast DDS XML profiles (deploy/profiles/local.xml; default $SRMT_DDS_PROFILES)");
   app.add_option("--set", set.set, "'bottleneck' or a pogema-benchmark config yaml");
   app.add_option("--lengths", set.lengths, "Bottleneck corridor lengths")
       ->check(CLI::Range(1, 100000));
@@ -97,9 +98,12 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
     const auto served = srmt::env::ServeEvaluation(channels, instances, remote,
                                                    std::chrono::seconds(wait_s), num_envs);
-    fmt::print("decentralised agents on {}: mean and 95% CI over seeds\n",
-               scenario.empty() ? set.set : scenario);
-    srmt::env::PrintTable(std::cout, served.groups);
+    srmt::env::EvalContext context;
+    context.policy = "decentralised agents (srmt_agent)";
+    context.set = scenario.empty() ? set.set : scenario;
+    context.seeds = set.num_seeds;
+    fmt::print("mean and 95% CI over episodes (where n >= 2)\n");
+    srmt::env::PrintTable(std::cout, served.groups, context);
     fmt::print("{}\n", srmt::env::DescribeStats(served.stats));
     if (!render.empty()) {
       const auto files = srmt::env::RenderServedEpisodes(instances, served, render);
@@ -108,7 +112,7 @@ int main(int argc, char** argv) {
     if (!json.empty()) {
       std::ofstream out(json);
       if (!out) throw std::runtime_error(fmt::format("cannot write '{}'", json));
-      out << srmt::env::ToJson(served.groups) << "\n";
+      out << srmt::env::ToJson(served.groups, context) << "\n";
     }
     if (linger_s > 0) {
       fmt::print("answering requests for {} s\n", linger_s);

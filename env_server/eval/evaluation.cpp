@@ -31,7 +31,33 @@ class BaselineEpisodePolicy : public EpisodePolicy {
 };
 
 std::string Cell(const MeanCi& m, int precision) {
+  if (m.n < 2) return fmt::format("{:.{}f}", m.mean, precision);
   return fmt::format("{:.{}f} ± {:.{}f}", m.mean, precision, m.ci95, precision);
+}
+
+std::string JsonString(const std::string& text) {
+  std::string out = "\"";
+  for (char c : text) {
+    if (c == '"' || c == '\\') {
+      out.push_back('\\');
+      out.push_back(c);
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      out += fmt::format("\\u{:04x}", int(c));
+    } else {
+      out.push_back(c);
+    }
+  }
+  return out + "\"";
+}
+
+std::string CsvField(const std::string& text) {
+  if (text.find_first_of(",\"\n") == std::string::npos) return text;
+  std::string out = "\"";
+  for (char c : text) {
+    if (c == '"') out.push_back('"');
+    out.push_back(c);
+  }
+  return out + "\"";
 }
 
 }  // namespace
@@ -194,11 +220,13 @@ std::vector<GroupResult> Summarize(std::span<const EvalInstance> instances,
   std::vector<std::string> order;
   std::map<std::string, std::vector<const EpisodeResult*>> by_group;
   std::map<std::string, double> x_of;
+  std::map<std::string, bool> lifelong_of;
   for (const auto& inst : instances) {
     if (!by_group.count(inst.group)) {
       order.push_back(inst.group);
       by_group[inst.group];
       x_of[inst.group] = inst.x;
+      lifelong_of[inst.group] = inst.config.on_target == OnTarget::kRestart;
     }
   }
   for (const auto& e : episodes) by_group[instances[e.instance].group].push_back(&e);
@@ -216,51 +244,82 @@ std::vector<GroupResult> Summarize(std::span<const EvalInstance> instances,
     }
     out.push_back(GroupResult{name, x_of[name], int(eps.size()), MeanWithCi(isr), MeanWithCi(csr),
                               MeanWithCi(soc), MeanWithCi(makespan), MeanWithCi(tp),
-                              MeanWithCi(runtime)});
+                              MeanWithCi(runtime), lifelong_of[name]});
   }
   return out;
 }
 
-void PrintTable(std::ostream& os, std::span<const GroupResult> groups) {
+std::string EvalContext::Describe() const {
+  std::vector<std::string> parts;
+  if (!policy.empty()) parts.push_back("policy " + policy);
+  if (!weights.empty()) parts.push_back(weights);
+  if (!actions.empty()) parts.push_back("actions " + actions);
+  if (!set.empty()) parts.push_back("set " + set);
+  if (seeds > 0)
+    parts.push_back(fmt::format("{} seed{} per instance", seeds, seeds == 1 ? "" : "s"));
+  if (!extra.empty()) parts.push_back(extra);
+  std::string out;
+  for (const auto& p : parts) out += (out.empty() ? "" : " | ") + p;
+  return out;
+}
+
+void PrintTable(std::ostream& os, std::span<const GroupResult> groups, const EvalContext& context) {
+  const std::string described = context.Describe();
+  if (!described.empty()) fmt::print(os, "{}\n", described);
+  bool any_lifelong = false, any_one_shot = false;
+  for (const auto& g : groups) (g.lifelong ? any_lifelong : any_one_shot) = true;
   size_t w = 5;
   for (const auto& g : groups) w = std::max(w, g.group.size());
-  fmt::print(os, "{:<{}} {:>4}  {:>15}  {:>15}  {:>19}  {:>17}  {:>17}\n", "group", w, "n", "ISR",
-             "CSR", "SoC", "makespan", "throughput");
+  std::string head = fmt::format("{:<{}} {:>4}", "group", w, "n");
+  if (any_one_shot) {
+    head += fmt::format("  {:>15}  {:>15}  {:>19}  {:>17}", "ISR", "CSR", "SoC", "makespan");
+  }
+  if (any_lifelong) head += fmt::format("  {:>17}", "throughput");
+  fmt::print(os, "{}\n", head);
   for (const auto& g : groups) {
-    fmt::print(os, "{:<{}} {:>4}  {:>15}  {:>15}  {:>19}  {:>17}  {:>17}\n", g.group, w, g.episodes,
-               Cell(g.isr, 3), Cell(g.csr, 3), Cell(g.soc, 1), Cell(g.makespan, 1),
-               Cell(g.throughput, 4));
+    std::string row = fmt::format("{:<{}} {:>4}", g.group, w, g.episodes);
+    if (any_one_shot) {
+      row += g.lifelong ? fmt::format("  {:>15}  {:>15}  {:>19}  {:>17}", "-", "-", "-", "-")
+                        : fmt::format("  {:>15}  {:>15}  {:>19}  {:>17}", Cell(g.isr, 3),
+                                      Cell(g.csr, 3), Cell(g.soc, 1), Cell(g.makespan, 1));
+    }
+    if (any_lifelong) row += fmt::format("  {:>17}", g.lifelong ? Cell(g.throughput, 4) : "-");
+    fmt::print(os, "{}\n", row);
   }
 }
 
-void WriteCsv(std::ostream& os, std::span<const GroupResult> groups) {
+void WriteCsv(std::ostream& os, std::span<const GroupResult> groups, const EvalContext& context) {
   os << "group,x,episodes,isr,isr_ci95,csr,csr_ci95,soc,soc_ci95,makespan,makespan_ci95,"
-        "throughput,throughput_ci95\n";
+        "throughput,throughput_ci95,lifelong,policy,weights,actions,set,seeds\n";
+  auto ci = [](const MeanCi& m) { return m.n >= 2 ? fmt::format("{:.6g}", m.ci95) : ""; };
   for (const auto& g : groups) {
-    fmt::print(os,
-               "{},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n",
-               g.group, g.x, g.episodes, g.isr.mean, g.isr.ci95, g.csr.mean, g.csr.ci95, g.soc.mean,
-               g.soc.ci95, g.makespan.mean, g.makespan.ci95, g.throughput.mean, g.throughput.ci95);
+    fmt::print(os, "{},{},{},{:.6g},{},{:.6g},{},{:.6g},{},{:.6g},{},{:.6g},{},{},{},{},{},{},{}\n",
+               CsvField(g.group), g.x, g.episodes, g.isr.mean, ci(g.isr), g.csr.mean, ci(g.csr),
+               g.soc.mean, ci(g.soc), g.makespan.mean, ci(g.makespan), g.throughput.mean,
+               ci(g.throughput), g.lifelong ? 1 : 0, CsvField(context.policy),
+               CsvField(context.weights), CsvField(context.actions), CsvField(context.set),
+               context.seeds);
   }
 }
 
-std::string ToJson(std::span<const GroupResult> groups) {
-  std::string s = "[";
+std::string ToJson(std::span<const GroupResult> groups, const EvalContext& context) {
+  std::string s = fmt::format(
+      R"({{"context":{{"policy":{},"weights":{},"actions":{},"set":{},"seeds":{},"extra":{}}},"groups":[)",
+      JsonString(context.policy), JsonString(context.weights), JsonString(context.actions),
+      JsonString(context.set), context.seeds, JsonString(context.extra));
   for (size_t i = 0; i < groups.size(); ++i) {
     const auto& g = groups[i];
+    // The CI only where there are two samples or more (null otherwise).
     auto m = [](const char* k, const MeanCi& v) {
-      return fmt::format(R"("{}":{:.6g},"{}_ci95":{:.6g})", k, v.mean, k, v.ci95);
+      return v.n >= 2 ? fmt::format(R"("{}":{:.6g},"{}_ci95":{:.6g})", k, v.mean, k, v.ci95)
+                      : fmt::format(R"("{}":{:.6g},"{}_ci95":null)", k, v.mean, k);
     };
-    std::string name;
-    for (char c : g.group) {
-      if (c == '"' || c == '\\') name.push_back('\\');
-      name.push_back(c);
-    }
-    s += fmt::format(R"({}{{"group":"{}","x":{},"episodes":{},{},{},{},{},{}}})", i ? "," : "",
-                     name, g.x, g.episodes, m("isr", g.isr), m("csr", g.csr), m("soc", g.soc),
-                     m("makespan", g.makespan), m("throughput", g.throughput));
+    s += fmt::format(R"({}{{"group":{},"x":{},"episodes":{},"lifelong":{},{},{},{},{},{}}})",
+                     i ? "," : "", JsonString(g.group), g.x, g.episodes,
+                     g.lifelong ? "true" : "false", m("isr", g.isr), m("csr", g.csr),
+                     m("soc", g.soc), m("makespan", g.makespan), m("throughput", g.throughput));
   }
-  s += "]";
+  s += "]}";
   return s;
 }
 

@@ -98,7 +98,22 @@ struct GroupResult {
   double x = 0.0;
   int episodes = 0;
   MeanCi isr, csr, soc, makespan, throughput;
-  MeanCi runtime;  // seconds of action choice per episode
+  MeanCi runtime;         // seconds of action choice per episode
+  bool lifelong = false;  // on_target restart: throughput is the measure, ISR..makespan say nothing
+};
+
+// What a table was made of, printed above it and stored with its CSV and JSON. Empty fields are
+// left out.
+struct EvalContext {
+  std::string policy;   // "pibt", or the checkpoint's path
+  std::string weights;  // a checkpoint's "weights version 60, 1200128 agent-steps"
+  std::string actions;  // "sampled", "greedy", "sampled at T = 0.7", "planner"
+  std::string set;      // "bottleneck" or the benchmark config
+  int seeds = 0;        // episode seeds per instance (0: not said)
+  std::string extra;    // anything else worth a word (e.g. "decentralised, 2 envs")
+
+  // "policy pibt | actions planner | set bottleneck | 10 seeds per instance".
+  std::string Describe() const;
 };
 
 struct EvalOptions {
@@ -118,8 +133,15 @@ std::vector<EpisodeResult> RunEvaluation(std::span<const EvalInstance> instances
 std::vector<GroupResult> Summarize(std::span<const EvalInstance> instances,
                                    std::span<const EpisodeResult> episodes);
 
-void PrintTable(std::ostream& os, std::span<const GroupResult> groups);
-void WriteCsv(std::ostream& os, std::span<const GroupResult> groups);
-std::string ToJson(std::span<const GroupResult> groups);  // a JSON array, one object per group
+// The table: the context line first (when given), then one row per group; a mean carries its
+// 95% CI only where n >= 2; lifelong groups show throughput alone, one-shot groups ISR, CSR,
+// SoC and makespan (their throughput is goals / max_episode_steps, nothing new).
+void PrintTable(std::ostream& os, std::span<const GroupResult> groups,
+                const EvalContext& context = {});
+// Every metric of every group (CI columns empty where n < 2), the context in columns of its own.
+void WriteCsv(std::ostream& os, std::span<const GroupResult> groups,
+              const EvalContext& context = {});
+// {"context": {...}, "groups": [one object per group]}.
+std::string ToJson(std::span<const GroupResult> groups, const EvalContext& context = {});
 
 }  // namespace srmt::env

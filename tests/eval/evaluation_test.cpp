@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "env_server/eval/eval_sets.hpp"
@@ -70,9 +71,66 @@ TEST(Evaluation, ReportsInAllFormats) {
   EXPECT_NE(table.str().find("L=4"), std::string::npos);
   EXPECT_EQ(csv.str().rfind("group,x,episodes,isr,", 0), 0u);
   EXPECT_NE(csv.str().find("\nL=4,4,2,"), std::string::npos);
-  const std::string json = ToJson(groups);
-  EXPECT_EQ(json.front(), '[');
-  EXPECT_NE(json.find(R"("group":"L=4")"), std::string::npos);
+  const auto json = nlohmann::json::parse(ToJson(groups));
+  ASSERT_EQ(json.at("groups").size(), 1u);
+  EXPECT_EQ(json["groups"][0]["group"], "L=4");
+}
+
+// A table says what it was made of; intervals only where there are two episodes or more; a
+// column that says nothing for the task (throughput of one-shot episodes, ISR..makespan of
+// lifelong ones) is left out.
+TEST(Evaluation, TablesCarryTheirContextAndOnlyMeaningfulNumbers) {
+  EvalContext context;
+  context.policy = "runs/x/final.safetensors";
+  context.weights = "weights version 7, 1000 agent-steps";
+  context.actions = "sampled at T = 0.7, action seed 3";
+  context.set = "bottleneck";
+  context.seeds = 1;
+  const auto one = BottleneckInstances({4, 5}, 1);
+  const auto one_seed =
+      Summarize(one, RunEvaluation(one, BaselinePolicyFactory("shortest-path"), {}));
+  std::ostringstream table, csv;
+  PrintTable(table, one_seed, context);
+  const std::string t = table.str();
+  EXPECT_EQ(t.rfind("policy runs/x/final.safetensors | weights version 7, 1000 agent-steps | "
+                    "actions sampled at T = 0.7, action seed 3 | set bottleneck | 1 seed per "
+                    "instance\n",
+                    0),
+            0u)
+      << t;
+  EXPECT_EQ(t.find("±"), std::string::npos) << t;           // n = 1: no interval
+  EXPECT_EQ(t.find("throughput"), std::string::npos) << t;  // one-shot: no throughput column
+  EXPECT_NE(t.find("makespan"), std::string::npos) << t;
+  WriteCsv(csv, one_seed, context);
+  EXPECT_NE(csv.str().find(",lifelong,policy,weights,actions,set,seeds\n"), std::string::npos);
+  // The CI fields are empty for n = 1; the context's comma-holding fields are quoted.
+  EXPECT_NE(csv.str().find(",0,runs/x/final.safetensors,\"weights version 7, 1000 agent-steps\","
+                           "\"sampled at T = 0.7, action seed 3\",bottleneck,1\n"),
+            std::string::npos)
+      << csv.str();
+  const auto json = nlohmann::json::parse(ToJson(one_seed, context));
+  EXPECT_EQ(json["context"]["actions"], "sampled at T = 0.7, action seed 3");
+  EXPECT_EQ(json["context"]["seeds"], 1);
+  EXPECT_TRUE(json["groups"][0]["csr_ci95"].is_null());
+
+  const auto two = BottleneckInstances({4}, 2);
+  std::ostringstream two_table;
+  PrintTable(two_table,
+             Summarize(two, RunEvaluation(two, BaselinePolicyFactory("shortest-path"), {})));
+  EXPECT_NE(two_table.str().find("±"), std::string::npos) << two_table.str();
+
+  // Lifelong: throughput alone.
+  auto lifelong = InstancesForSet("bottleneck", 2);
+  lifelong.resize(2);
+  for (auto& inst : lifelong) {
+    inst.config.on_target = OnTarget::kRestart;
+    inst.config.max_episode_steps = 32;
+  }
+  std::ostringstream l;
+  PrintTable(
+      l, Summarize(lifelong, RunEvaluation(lifelong, BaselinePolicyFactory("shortest-path"), {})));
+  EXPECT_NE(l.str().find("throughput"), std::string::npos) << l.str();
+  EXPECT_EQ(l.str().find("CSR"), std::string::npos) << l.str();
 }
 
 TEST(Evaluation, BenchmarkSetLoadsAndRuns) {

@@ -29,7 +29,8 @@ def write_run(out, reward, core, seed, csr_long, soc_1000, steps_per_s=1000.0):
     groups = [{"x": L, "csr": 1.0 if L <= 50 else csr_long, "csr_ci95": 0.0, "isr": 1.0,
                "soc": soc_1000 if L == 1000 else 3.0 * L} for L in LENGTHS]
     with open(os.path.join(d, "eval.json"), "w") as f:
-        json.dump(groups, f)
+        # srmt_eval writes {"context": ..., "groups": [...]}; runs before it, a bare list.
+        json.dump(groups if seed % 2 else {"context": {"seeds": 10}, "groups": groups}, f)
     with open(os.path.join(d, "summary.json"), "w") as f:
         json.dump({"agent_steps": 20000000, "agent_steps_per_s": steps_per_s}, f)
 

@@ -132,14 +132,22 @@ int main(int argc, char** argv) {
     if (eval_seeds > 0) {
       const auto groups =
           srmt::learner::EvaluateOnBottleneck(result, opt.config, {eval_seeds, eval_greedy, 2});
-      std::cout << "evaluation (" << (eval_greedy ? "greedy" : "sampled") << " actions, "
-                << eval_seeds << " seeds per length):\n";
-      srmt::env::PrintTable(std::cout, groups);
+      srmt::env::EvalContext context;
+      context.policy = run_dir.empty()
+                           ? std::string("the trained weights")
+                           : (std::filesystem::path(run_dir) / "final.safetensors").string();
+      context.weights =
+          fmt::format("weights version {}, {} agent-steps", result.version, result.agent_steps);
+      context.actions = eval_greedy ? "greedy" : "sampled, action seed 0";
+      context.set = "bottleneck (the training lengths)";
+      context.seeds = eval_seeds;
+      std::cout << "evaluation, mean and 95% CI over seeds (where n >= 2):\n";
+      srmt::env::PrintTable(std::cout, groups, context);
       if (!run_dir.empty()) {
         std::ofstream csv(std::filesystem::path(run_dir) / "eval.csv");
-        srmt::env::WriteCsv(csv, groups);
+        srmt::env::WriteCsv(csv, groups, context);
         std::ofstream(std::filesystem::path(run_dir) / "eval.json")
-            << srmt::env::ToJson(groups) << "\n";
+            << srmt::env::ToJson(groups, context) << "\n";
       }
     }
     if (!run_dir.empty()) std::cout << "run folder: " << run_dir << "\n";
