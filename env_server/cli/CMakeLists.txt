@@ -13,3 +13,8 @@ target_link_libraries(srmt_env_cli PUBLIC srmt_env_core srmt_eval srmt_render sr
 
 add_executable(srmt_env main.cpp)
 target_link_libraries(srmt_env PRIVATE srmt_env_cli srmt_warnings)
+
+# srmt_plot: runs (learning curves) or evaluation tables overlaid, with a legend.
+add_executable(srmt_plot plot_main.cpp)
+target_link_libraries(srmt_plot PRIVATE srmt_eval srmt_render CLI11::CLI11
+                      nlohmann_json::nlohmann_json srmt_warnings)

@@ -10,6 +10,7 @@
 #include <exception>
 #include <map>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <thread>
 
 #include "env_server/env/policies.hpp"
@@ -321,6 +322,58 @@ std::string ToJson(std::span<const GroupResult> groups, const EvalContext& conte
   }
   s += "]}";
   return s;
+}
+
+std::vector<GroupResult> GroupsFromJson(const std::string& text, const std::string& source,
+                                        EvalContext* context) {
+  const nlohmann::json doc = nlohmann::json::parse(text, nullptr, false);
+  if (doc.is_discarded()) throw std::invalid_argument(source + ": not valid JSON");
+  const nlohmann::json* groups = &doc;
+  if (doc.is_object()) {
+    if (!doc.contains("groups") || !doc["groups"].is_array()) {
+      throw std::invalid_argument(source + ": no \"groups\" array (not an evaluation table)");
+    }
+    groups = &doc["groups"];
+    if (context != nullptr && doc.contains("context") && doc["context"].is_object()) {
+      const auto& c = doc["context"];
+      context->policy = c.value("policy", "");
+      context->weights = c.value("weights", "");
+      context->actions = c.value("actions", "");
+      context->set = c.value("set", "");
+      context->seeds = c.value("seeds", 0);
+      context->extra = c.value("extra", "");
+    }
+  } else if (!doc.is_array()) {
+    throw std::invalid_argument(source + ": not an evaluation table");
+  }
+  std::vector<GroupResult> out;
+  for (const auto& g : *groups) {
+    if (!g.is_object() || !g.contains("x") || !g["x"].is_number()) {
+      throw std::invalid_argument(source + ": a group without a numeric \"x\"");
+    }
+    GroupResult r;
+    r.group = g.value("group", "");
+    r.x = g["x"].get<double>();
+    r.episodes = g.value("episodes", 0);
+    r.lifelong = g.value("lifelong", false);
+    auto read = [&](const char* key, MeanCi& m) {
+      m.n = r.episodes;
+      if (g.contains(key) && g[key].is_number()) m.mean = g[key].get<double>();
+      const std::string ci = std::string(key) + "_ci95";
+      if (g.contains(ci) && g[ci].is_number()) {
+        m.ci95 = g[ci].get<double>();
+      } else {
+        m.n = std::min(m.n, 1);  // no interval given: none drawn
+      }
+    };
+    read("isr", r.isr);
+    read("csr", r.csr);
+    read("soc", r.soc);
+    read("makespan", r.makespan);
+    read("throughput", r.throughput);
+    out.push_back(std::move(r));
+  }
+  return out;
 }
 
 }  // namespace srmt::env

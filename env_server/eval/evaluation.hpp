@@ -143,5 +143,9 @@ void WriteCsv(std::ostream& os, std::span<const GroupResult> groups,
               const EvalContext& context = {});
 // {"context": {...}, "groups": [one object per group]}.
 std::string ToJson(std::span<const GroupResult> groups, const EvalContext& context = {});
+// Back from ToJson's text (or an older bare array of groups); `context` gets the context when
+// given. Throws std::invalid_argument naming `source` on anything else.
+std::vector<GroupResult> GroupsFromJson(const std::string& text, const std::string& source,
+                                        EvalContext* context = nullptr);
 
 }  // namespace srmt::env

@@ -17,11 +17,16 @@ constexpr const char* kColours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", 
 std::string Escape(const std::string& s) {
   std::string out;
   for (char c : s) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else if (c == '"') out += "&quot;";
-    else out.push_back(c);
+    if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else if (c == '&')
+      out += "&amp;";
+    else if (c == '"')
+      out += "&quot;";
+    else
+      out.push_back(c);
   }
   return out;
 }
@@ -53,7 +58,8 @@ std::string RenderRadarChart(std::span<const std::string> axes,
     std::string pts;
     for (size_t a = 0; a <= 96; ++a) {
       const double t = 2.0 * std::numbers::pi * double(a) / 96.0;
-      pts += fmt::format("{:.1f},{:.1f} ", cx + radius * v * std::cos(t), cy - radius * v * std::sin(t));
+      pts += fmt::format("{:.1f},{:.1f} ", cx + radius * v * std::cos(t),
+                         cy - radius * v * std::sin(t));
     }
     s += fmt::format(R"(<polyline points="{}" fill="none" stroke="#ccc"/>)", pts) + "\n";
     const double t = std::numbers::pi / 6;
@@ -64,11 +70,13 @@ std::string RenderRadarChart(std::span<const std::string> axes,
   for (size_t a = 0; a < k; ++a) {
     const auto [x, y] = point(a, 1.0);
     s += fmt::format(R"(<line x1="{:.1f}" y1="{:.1f}" x2="{:.1f}" y2="{:.1f}" stroke="#ccc"/>)", cx,
-                     cy, x, y) + "\n";
+                     cy, x, y) +
+         "\n";
     const auto [lx, ly] = point(a, 1.13);
     const char* anchor = std::abs(lx - cx) < 5 ? "middle" : (lx > cx ? "start" : "end");
     s += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="{}" font-weight="bold">{}</text>)",
-                     lx, ly + 4, anchor, Escape(axes[a])) + "\n";
+                     lx, ly + 4, anchor, Escape(axes[a])) +
+         "\n";
   }
   // One closed line per method, and its legend entry.
   for (size_t m = 0; m < methods.size(); ++m) {
@@ -88,17 +96,23 @@ std::string RenderRadarChart(std::span<const std::string> axes,
       const auto [x, y] = point(axis, v);
       pts += fmt::format("{:.1f},{:.1f} ", x, y);
       if (a < k) {
-        marks += fmt::format(R"(<circle cx="{:.1f}" cy="{:.1f}" r="3" fill="{}"><title>{} {}: {:.1f}</title></circle>)",
-                             x, y, colour, Escape(method), Escape(axes[axis]), 100 * v);
+        marks += fmt::format(
+            R"(<circle cx="{:.1f}" cy="{:.1f}" r="3" fill="{}"><title>{} {}: {:.1f}</title></circle>)",
+            x, y, colour, Escape(method), Escape(axes[axis]), 100 * v);
       }
     }
-    s += fmt::format(R"(<g><title>{}{}</title><polyline points="{}" fill="none" stroke="{}" stroke-width="2"{}/>{}</g>)",
-                     Escape(method), missing.empty() ? "" : " (n/a: " + Escape(missing) + ")", pts,
-                     colour, dash ? R"( stroke-dasharray="6,4")" : "", marks) + "\n";
+    s +=
+        fmt::format(
+            R"(<g><title>{}{}</title><polyline points="{}" fill="none" stroke="{}" stroke-width="2"{}/>{}</g>)",
+            Escape(method), missing.empty() ? "" : " (n/a: " + Escape(missing) + ")", pts, colour,
+            dash ? R"( stroke-dasharray="6,4")" : "", marks) +
+        "\n";
     const double lx = 40 + double(m % 4) * 175, ly = 52 + 22 * double(m / 4);
-    s += fmt::format(R"(<line x1="{:.0f}" y1="{:.0f}" x2="{:.0f}" y2="{:.0f}" stroke="{}" stroke-width="3"{}/>)",
-                     lx, ly, lx + 24, ly, colour, dash ? R"( stroke-dasharray="6,4")" : "");
-    s += fmt::format(R"(<text x="{:.0f}" y="{:.0f}">{}</text>)", lx + 30, ly + 4, Escape(method)) + "\n";
+    s += fmt::format(
+        R"(<line x1="{:.0f}" y1="{:.0f}" x2="{:.0f}" y2="{:.0f}" stroke="{}" stroke-width="3"{}/>)",
+        lx, ly, lx + 24, ly, colour, dash ? R"( stroke-dasharray="6,4")" : "");
+    s += fmt::format(R"(<text x="{:.0f}" y="{:.0f}">{}</text>)", lx + 30, ly + 4, Escape(method)) +
+         "\n";
   }
   s += "</svg>\n";
   return s;

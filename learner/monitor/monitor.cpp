@@ -14,7 +14,7 @@
 #include "common/transport/metrics_channel.hpp"
 #include "common/transport/participant.hpp"
 #include "common/transport/status_channel.hpp"
-#include "learner/monitor/curve_plot.hpp"
+#include "env_server/render/learning_curves.hpp"
 #include "learner/monitor/fleet_view.hpp"
 
 namespace srmt::monitor {
@@ -27,41 +27,10 @@ double WallNow() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
-// The learner's curves worth a picture: name, y label.
-constexpr std::pair<const char*, const char*> kCurves[] = {
-    {"csr", "CSR (training window)"},
-    {"isr", "ISR (training window)"},
-    {"soc", "SoC (training window)"},
-    {"avg_throughput", "throughput (training window)"},
-    {"loss", "loss"},
-    {"policy_loss", "policy loss"},
-    {"value_loss", "value loss"},
-    {"entropy", "entropy"},
-    {"kl", "KL"},
-    {"lr", "learning rate"},
-    {"agent_steps_per_s", "agent-steps/s (run mean)"},
-};
-
 int WritePlots(const std::vector<CurveSample>& curve, const std::string& dir) {
-  std::filesystem::create_directories(dir);
-  int written = 0;
-  for (const auto& [name, label] : kCurves) {
-    std::vector<std::pair<double, double>> points;
-    for (const CurveSample& c : curve) {
-      const auto x = c.values.find("agent_steps");
-      const auto y = c.values.find(name);
-      if (x != c.values.end() && y != c.values.end()) points.emplace_back(x->second, y->second);
-    }
-    if (points.empty()) continue;
-    try {
-      const std::string svg = RenderCurve(points, label, "agent-steps", label);
-      std::ofstream(std::filesystem::path(dir) / (std::string(name) + ".svg")) << svg;
-      ++written;
-    } catch (const std::invalid_argument&) {
-      // every value NaN: no picture
-    }
-  }
-  return written;
+  env::RunCurves run;
+  for (const CurveSample& c : curve) run.lines.push_back(c.values);
+  return env::WriteLearningCurves(std::span<const env::RunCurves>(&run, 1), dir);
 }
 
 }  // namespace

@@ -4,7 +4,7 @@ add_library(srmt_learner STATIC ppo_learner.cpp learner_loop.cpp run_folder.cpp 
             behaviour_cloning.cpp)
 target_include_directories(srmt_learner PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(srmt_learner PUBLIC srmt_learner_core srmt_rollout srmt_model srmt_config
-                      srmt_env_core srmt_checkpoint
+                      srmt_env_core srmt_checkpoint srmt_render
                       PRIVATE nlohmann_json::nlohmann_json fmt::fmt srmt_warnings)
 add_executable(srmt_bc bc_main.cpp)
 target_link_libraries(srmt_bc PRIVATE srmt_learner srmt_config CLI11::CLI11 srmt_warnings)

@@ -504,6 +504,7 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, rollout::Chu
   const std::string checkpoint_error =
       schedule.Finish(learner, [&] { return ProgressJson(result, window, result.seconds); });
   folder.WriteFinalWeights(learner.model(), result.version, result.received_samples);
+  folder.WriteCurves();
   if (options.write_summary || !checkpoint_error.empty()) folder.WriteSummary(LoopSummary(result));
   if (!checkpoint_error.empty())
     throw checkpoint::CheckpointError("the run's last checkpoint failed: " + checkpoint_error);

@@ -12,6 +12,7 @@
 #include "common/checkpoint/atomic_file.hpp"
 #include "common/config/loader.hpp"
 #include "common/srmt/checkpoint.hpp"
+#include "env_server/render/learning_curves.hpp"
 
 namespace srmt::learner {
 namespace {
@@ -29,6 +30,32 @@ void TruncateMetrics(const std::filesystem::path& path, int64_t version) {
   }
   in.close();
   checkpoint::WriteFileAtomic(path, kept);
+}
+
+// The numbers of a metrics line, nested keys joined with '.'.
+void Flatten(const nlohmann::json& j, const std::string& prefix,
+             std::vector<std::pair<std::string, double>>& out) {
+  for (const auto& [key, value] : j.items()) {
+    const std::string name = prefix.empty() ? key : prefix + "." + key;
+    if (value.is_object()) {
+      Flatten(value, name, out);
+    } else if (value.is_number()) {
+      out.emplace_back(name, value.get<double>());
+    } else if (value.is_boolean()) {
+      out.emplace_back(name, value.get<bool>() ? 1.0 : 0.0);
+    }
+  }
+}
+
+std::vector<nlohmann::json> ReadMetricsLines(const std::filesystem::path& path) {
+  std::vector<nlohmann::json> lines;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
+    if (!j.is_discarded() && j.is_object()) lines.push_back(std::move(j));
+  }
+  return lines;
 }
 
 }  // namespace
@@ -49,12 +76,56 @@ void RunFolder::Open(const config::Config& config, std::optional<int64_t> resume
   if (resumed_version) TruncateMetrics(dir / "metrics.jsonl", *resumed_version);
   metrics_.open(dir / "metrics.jsonl", resumed_version ? std::ios::app : std::ios::trunc);
   if (!metrics_) throw std::runtime_error("cannot write metrics.jsonl in " + dir_);
+  // metrics.csv again from the lines kept, then appended to like metrics.jsonl.
+  csv_.open(dir / "metrics.csv", std::ios::trunc);
+  if (!csv_) throw std::runtime_error("cannot write metrics.csv in " + dir_);
+  csv_columns_.clear();
+  if (resumed_version) {
+    for (const nlohmann::json& line : ReadMetricsLines(dir / "metrics.jsonl")) AppendCsv(line);
+  }
+}
+
+void RunFolder::AppendCsv(const nlohmann::json& line) {
+  std::vector<std::pair<std::string, double>> values;
+  Flatten(line, "", values);
+  if (csv_columns_.empty()) {
+    for (const auto& [name, v] : values) csv_columns_.push_back(name);
+    for (size_t i = 0; i < csv_columns_.size(); ++i) csv_ << (i ? "," : "") << csv_columns_[i];
+    csv_ << '\n';
+  }
+  for (size_t i = 0; i < csv_columns_.size(); ++i) {
+    if (i) csv_ << ',';
+    for (const auto& [name, v] : values) {
+      if (name == csv_columns_[i]) {
+        csv_ << fmt::format("{:.9g}", v);
+        break;
+      }
+    }
+  }
+  csv_ << '\n';
+  csv_.flush();
+}
+
+void RunFolder::WriteCurves() const {
+  if (!enabled()) return;
+  env::RunCurves run;
+  for (const nlohmann::json& line :
+       ReadMetricsLines(std::filesystem::path(dir_) / "metrics.jsonl")) {
+    std::vector<std::pair<std::string, double>> values;
+    Flatten(line, "", values);
+    run.lines.emplace_back(values.begin(), values.end());
+  }
+  if (!run.lines.empty()) {
+    env::WriteLearningCurves(std::span<const env::RunCurves>(&run, 1),
+                             (std::filesystem::path(dir_) / "curves").string());
+  }
 }
 
 void RunFolder::AppendMetrics(const nlohmann::json& line) {
   if (!metrics_.is_open()) return;
   metrics_ << line.dump() << '\n';
   metrics_.flush();
+  AppendCsv(line);
 }
 
 void RunFolder::WriteFinalWeights(const model::SrmtModel<float>& model, int64_t version,

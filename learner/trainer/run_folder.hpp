@@ -1,6 +1,7 @@
 // A training run's folder, as the learner loop writes it: locked for the whole run (a second
 // trainer would interleave checkpoints), config.yaml, options.json (the command's flags that a
-// resume keeps), metrics.jsonl (one line per update), final.safetensors and summary.json.
+// resume keeps), metrics.jsonl and metrics.csv (one line per update), curves/*.svg (at the end),
+// final.safetensors and summary.json.
 // Checkpoints go to its checkpoints/ (training_checkpoint.hpp).
 #pragma once
 
@@ -9,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "common/checkpoint/run_lock.hpp"
 #include "common/config/config.hpp"
@@ -31,8 +33,11 @@ class RunFolder {
   // again) and appends.
   void Open(const config::Config& config, std::optional<int64_t> resumed_version,
             const nlohmann::json& command_flags = nullptr);
-  // One line of metrics.jsonl, flushed.
+  // One line of metrics.jsonl and a row of metrics.csv (its numbers, nested keys joined with
+  // '.', the columns of the run's first line), both flushed.
   void AppendMetrics(const nlohmann::json& line);
+  // curves/<metric>.svg: the learning curves of metrics.jsonl (env_server/render).
+  void WriteCurves() const;
   // final.safetensors, with the version and agent-steps in its metadata.
   void WriteFinalWeights(const model::SrmtModel<float>& model, int64_t version,
                          int64_t agent_steps);
@@ -40,9 +45,13 @@ class RunFolder {
   void WriteSummary(const nlohmann::json& summary) const;
 
  private:
+  void AppendCsv(const nlohmann::json& line);
+
   std::string dir_;
   std::optional<checkpoint::RunFolderLock> lock_;
   std::ofstream metrics_;
+  std::ofstream csv_;
+  std::vector<std::string> csv_columns_;  // empty until the first line names them
 };
 
 // summary.json of a run folder, written atomically (RunFolder::WriteSummary without the lock:

@@ -1,10 +1,9 @@
 // FleetView folds status, metrics and liveliness into snapshots; the views and records say
-// what a user and a script need; RenderCurve draws a polyline.
+// what a user and a script need.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "learner/monitor/curve_plot.hpp"
 #include "learner/monitor/fleet_view.hpp"
 
 namespace srmt::monitor {
@@ -112,14 +111,6 @@ TEST(FleetView, MetricsRecordKeepsRepeatedNamesAsArrays) {
   FleetView view;
   view.OnMetrics(m, 5);  // an episode report: recorded, not merged into the latest values
   EXPECT_EQ(view.Take(5).workers.at(0).values.count("ep.csr"), 0u);
-}
-
-TEST(CurvePlot, PolylineThroughEveryFinitePoint) {
-  const std::string svg =
-      RenderCurve({{0, 0.1}, {100, NAN}, {200, 0.5}, {300, 0.9}}, "CSR", "agent-steps", "CSR");
-  EXPECT_NE(svg.find("<polyline"), std::string::npos);
-  EXPECT_NE(svg.find("CSR (last 0.9)"), std::string::npos);
-  EXPECT_THROW(RenderCurve({{0, NAN}}, "x", "x", "y"), std::invalid_argument);
 }
 
 }  // namespace
