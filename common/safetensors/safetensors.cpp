@@ -136,6 +136,10 @@ File File::Parse(std::vector<std::byte> bytes, const std::string& what) {
   SRMT_CHECK(size >= 8, "'{}' is truncated: {} bytes, no 8-byte header length", what, size);
   uint64_t header_len = 0;
   std::memcpy(&header_len, f.bytes_.data(), 8);
+  // A safetensors file opens with its JSON header's length and then '{': anything else (a YAML
+  // config, a text file, another format) is not one, whatever its first 8 bytes say.
+  SRMT_CHECK(size < 9 || static_cast<char>(f.bytes_[8]) == '{',
+             "'{}' is not a safetensors file (its header does not start with a JSON object)", what);
   SRMT_CHECK(header_len <= size - 8, "'{}' is truncated: header of {} bytes but only {} follow",
              what, header_len, size - 8);
   const char* hp = reinterpret_cast<const char*>(f.bytes_.data() + 8);

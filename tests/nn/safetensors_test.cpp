@@ -72,6 +72,22 @@ TEST(Safetensors, TruncatedFilesAreRefused) {
   EXPECT_THROW(File::Read("/nonexistent/file.safetensors"), CheckError);
 }
 
+// A file of another kind (here a YAML config, whose first 8 bytes read as a huge header
+// length) is named as not a safetensors file, not as a truncated one.
+TEST(Safetensors, OtherFilesAreNamedForWhatTheyAreNot) {
+  const std::string text = "experiment:\n  name: bottleneck\nenv:\n  num_agents: 2\n";
+  std::vector<std::byte> b(text.size());
+  std::memcpy(b.data(), text.data(), text.size());
+  try {
+    File::Parse(b, "config.yaml");
+    ADD_FAILURE() << "accepted a YAML file";
+  } catch (const CheckError& e) {
+    EXPECT_NE(std::string(e.what()).find("'config.yaml' is not a safetensors file"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(Safetensors, InconsistentHeadersAreRefused) {
   auto refuse = [](const std::string& header, size_t data, const std::string& needle) {
     try {
@@ -96,7 +112,9 @@ TEST(Safetensors, InconsistentHeadersAreRefused) {
   refuse(R"({"a":{"dtype":"F32","shape":[1],"data_offsets":[0,4]},)"
          R"("a":{"dtype":"F32","shape":[1],"data_offsets":[0,4]}})",
          4, "duplicate JSON key 'a'");
-  refuse(std::string(100000, '[') + std::string(100000, ']'), 0, "nested deeper than 64");
+  refuse("{\"a\":" + std::string(100000, '[') + std::string(100000, ']') + "}", 0,
+         "nested deeper than 64");
+  refuse("[1, 2]", 0, "is not a safetensors file");
   refuse(R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[0,4]}})", 4, "need 8");
   refuse(R"({"a":{"dtype":"F32","shape":[1],"data_offsets":[0,4]},)"
          R"("b":{"dtype":"F32","shape":[1],"data_offsets":[2,6]}})",

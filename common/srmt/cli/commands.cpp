@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <cstdio>
 #include <nlohmann/json.hpp>
 
 #include "common/srmt/checkpoint.hpp"
@@ -91,6 +92,9 @@ void RunInit(const InitOptions& o) {
   SrmtModel<float> model(cfg);
   model.InitWeights(o.seed);
   SaveCheckpoint(model, o.out, {{"seed", std::to_string(o.seed)}, {"preset", o.preset}});
+  std::printf("wrote %s: %s preset, %s core, %zu parameters, seed %llu\n", o.out.c_str(),
+              o.preset.c_str(), o.core.c_str(), model.params().size(),
+              static_cast<unsigned long long>(o.seed));
 }
 
 void RunForward(const ForwardOptions& o) {
