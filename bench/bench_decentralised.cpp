@@ -11,9 +11,11 @@
 
 #include "actor/eval/decentralised_eval.hpp"
 #include "common/srmt/checkpoint.hpp"
+#include "common/util/cli_checks.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"bench_decentralised: per-step latency of decentralised agents"};
+  srmt::util::SuggestMisspelledFlags(app);
   std::vector<int> counts = {2, 16, 64};
   std::string agent_binary, profiles;
   bool single_row = false;
@@ -21,7 +23,9 @@ int main(int argc, char** argv) {
   int repeat = 1;
   app.add_option("--agents", counts, "agent process counts (2, 8, 16, 24, 32, 48, 64)");
   app.add_option("--agent-binary", agent_binary, "srmt_agent")->required();
-  app.add_option("--profile,--profiles", profiles, "Fast DDS XML profiles (deploy/profiles/local.xml)")->required();
+  app.add_option("--profile,--profiles", profiles,
+                 "Fast DDS XML profiles (deploy/profiles/local.xml)")
+      ->required();
   app.add_option("--length", lengths, "Bottleneck corridor length for the 2-agent case");
   app.add_option("--repeat", repeat, "episodes per agent count (the same instance again)")
       ->check(CLI::PositiveNumber);

@@ -29,6 +29,7 @@
 #include "common/transport/synthetic_payloads.hpp"
 #include "common/transport/trajectory_channel.hpp"
 #include "common/transport/weights_channel.hpp"
+#include "common/util/cli_checks.hpp"
 
 extern char** environ;
 
@@ -291,7 +292,10 @@ int main(int argc, char** argv) {
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   Options o;
   CLI::App app{"SRMT transport benchmark (one host)"};
-  app.add_option("--profile,--profiles", o.profiles, "Fast DDS XML profiles (deploy/profiles/local.xml)")->required();
+  srmt::util::SuggestMisspelledFlags(app);
+  app.add_option("--profile,--profiles", o.profiles,
+                 "Fast DDS XML profiles (deploy/profiles/local.xml)")
+      ->required();
   app.add_option("--domain", o.domain, "DDS domain id (default: from the pid)");
   app.add_option("--floats", o.floats, "weights size in float32");
   std::string preset;

@@ -6,6 +6,7 @@
 #include <csignal>
 
 #include "actor/agent/agent_process.hpp"
+#include "common/util/cli_checks.hpp"
 
 namespace {
 std::atomic<bool> g_stop{false};
@@ -14,6 +15,7 @@ void OnSignal(int) { g_stop.store(true); }
 
 int main(int argc, char** argv) {
   CLI::App app{"srmt_agent: one agent's SRMT controller over DDS"};
+  srmt::util::SuggestMisspelledFlags(app);
   srmt::actor::AgentProcessOptions o;
   bool single_row = false;
   app.add_option("--weights", o.weights, "SRMT checkpoint (safetensors)")
@@ -26,7 +28,8 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::NonNegativeNumber);
   app.add_option("--domain", o.domain, "DDS domain")->check(CLI::Range(0, 232));
-  app.add_option("--profile,--profiles", o.profiles, "Fast DDS XML profiles (deploy/profiles/local.xml; default $SRMT_DDS_PROFILES)");
+  app.add_option("--profile,--profiles", o.profiles,
+                 "Fast DDS XML profiles (deploy/profiles/local.xml; default $SRMT_DDS_PROFILES)");
   app.add_flag("--greedy", o.agent.greedy, "argmax actions (else sampled, seeded per agent)");
   app.add_option("--seed", o.agent.seed, "action-sampling seed");
   app.add_flag("--single-row", single_row,

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <vector>
 
 #include "actor/eval/decentralised_eval.hpp"
 #include "actor/eval/policy_eval.hpp"
@@ -27,6 +28,7 @@ void WriteText(const std::filesystem::path& path, const std::string& text) {
 
 int main(int argc, char** argv) {
   CLI::App app{"srmt_eval: evaluate an SRMT checkpoint (or a baseline policy)"};
+  srmt::util::SuggestMisspelledFlags(app);
   srmt::actor::PolicyEvalOptions o;
   std::string csv, json, plot_dir;
   auto* ckpt = app.add_option("--checkpoint", o.checkpoint, "SRMT weights (safetensors)")
@@ -111,11 +113,26 @@ int main(int argc, char** argv) {
     }
     if (!json.empty()) WriteText(json, srmt::env::ToJson(groups, context) + "\n");
     if (!plot_dir.empty()) {
+      // The policy, and shortest-path on the same instances beside it (dashed).
+      std::vector<srmt::env::GroupResult> baseline;
+      if (o.baseline != "shortest-path") {
+        srmt::actor::PolicyEvalOptions b = o;
+        b.checkpoint.clear();
+        b.baseline = "shortest-path";
+        baseline = srmt::actor::EvaluatePolicy(b);
+      }
+      const std::string name = o.checkpoint.empty() ? o.baseline : "SRMT";
+      std::vector<srmt::env::MetricSeries> series = {{name, groups, false}};
+      if (!baseline.empty()) series.push_back({"shortest-path", baseline, true});
+      const bool lifelong = !groups.empty() && groups.front().lifelong;
+      const std::string x_label = o.set == "bottleneck" ? "corridor length L" : "agents";
       std::filesystem::create_directories(plot_dir);
-      for (const char* metric : {"isr", "csr", "soc"}) {
-        WriteText(
-            std::filesystem::path(plot_dir) / (std::string(metric) + ".svg"),
-            srmt::env::RenderMetricPlot(groups, metric, fmt::format("{} on {}", metric, o.set)));
+      for (const char* metric : lifelong ? std::vector<const char*>{"throughput"}
+                                         : std::vector<const char*>{"isr", "csr", "soc"}) {
+        WriteText(std::filesystem::path(plot_dir) / (std::string(metric) + ".svg"),
+                  srmt::env::RenderMetricPlot(
+                      series, metric,
+                      fmt::format("{} on {}", srmt::env::MetricTitle(metric), o.set), x_label));
       }
     }
   } catch (const CLI::ParseError& e) {

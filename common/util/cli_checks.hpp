@@ -3,8 +3,11 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <string>
+#include <vector>
 
 namespace srmt::util {
 
@@ -36,5 +39,65 @@ inline const CLI::Validator kNonNegativeFinite(
 
 // A count in [1, hi].
 inline CLI::Validator CountUpTo(long long hi) { return CLI::Range(1LL, hi); }
+
+}  // namespace srmt::util
+
+namespace srmt::util {
+
+namespace detail {
+inline size_t EditDistance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diagonal = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+}  // namespace detail
+
+// Errors from `app` (and its subcommands) as CLI11 prints them, plus "did you mean --x?" for
+// every unexpected --flag close to a known one (edit distance <= max(2, length / 4)), or one
+// the unexpected flag begins (--max-env-step for --max-env-steps).
+inline void SuggestMisspelledFlags(CLI::App& app) {
+  app.failure_message([](const CLI::App* a, const CLI::Error& e) {
+    const std::string msg = CLI::FailureMessage::simple(a, e);
+    if (dynamic_cast<const CLI::ExtrasError*>(&e) == nullptr) return msg;
+    std::string hints;
+    std::vector<std::string> names;
+    std::function<void(const CLI::App*)> collect = [&](const CLI::App* x) {
+      for (const CLI::Option* o : x->get_options()) {
+        for (const std::string& n : o->get_lnames()) names.push_back("--" + n);
+      }
+      for (const CLI::App* sub :
+           const_cast<CLI::App*>(x)->get_subcommands([](CLI::App*) { return true; })) {
+        collect(sub);
+      }
+    };
+    collect(a);
+    for (const std::string& extra : a->remaining(true)) {
+      if (extra.rfind("--", 0) != 0) continue;
+      const std::string flag = extra.substr(0, extra.find('='));
+      std::string best;
+      size_t best_d = std::string::npos;
+      for (const std::string& n : names) {
+        const size_t d = n.rfind(flag, 0) == 0 ? 1 : detail::EditDistance(flag, n);
+        if (d < best_d) best_d = d, best = n;
+      }
+      if (!best.empty() && best_d <= std::max<size_t>(2, flag.size() / 4)) {
+        hints += "did you mean " + best + " (for " + flag + ")?\n";
+      }
+    }
+    // The hints before CLI11's closing "Run with --help ..." line.
+    const size_t run_with = msg.find("Run with ");
+    return run_with == std::string::npos ? msg + hints
+                                         : msg.substr(0, run_with) + hints + msg.substr(run_with);
+  });
+}
 
 }  // namespace srmt::util

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <exception>
 
+#include "common/util/cli_checks.hpp"
 #include "env_server/cli/bench_command.hpp"
 #include "env_server/cli/eval_command.hpp"
 #include "env_server/cli/lmapf_command.hpp"
@@ -11,6 +12,7 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"srmt_env: the SRMT fleet grid environment (POGEMA-compatible)"};
+  srmt::util::SuggestMisspelledFlags(app);
   app.require_subcommand(1);
   srmt::env::AddReplayCommand(app);
   srmt::env::AddBenchCommand(app);

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "common/util/cli_checks.hpp"
 #include "env_server/eval/evaluation.hpp"
 #include "env_server/render/learning_curves.hpp"
 #include "env_server/render/metric_plot.hpp"
@@ -85,6 +86,7 @@ std::string LabelOf(const std::vector<std::string>& labels, size_t i, const fs::
 
 int main(int argc, char** argv) {
   CLI::App app{"srmt_plot: runs or methods overlaid on SVG charts, with a legend"};
+  srmt::util::SuggestMisspelledFlags(app);
   app.require_subcommand(1);
   std::vector<std::string> inputs, labels, metrics, baselines;
   std::string out, x_label, title;

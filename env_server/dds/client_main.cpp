@@ -8,15 +8,18 @@
 #include <iostream>
 
 #include "common/transport/decentralised_channel.hpp"
+#include "common/util/cli_checks.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"srmt_env_client: metrics, render and reset requests to an env server over DDS"};
+  srmt::util::SuggestMisspelledFlags(app);
   std::string server = "env-server", profiles, out;
   int domain = 0, timeout_s = 10;
   srmt::transport::ServerRequestMessage q;
   app.add_option("--env-server", server, "the server's --name");
   app.add_option("--domain", domain, "DDS domain")->check(CLI::Range(0, 232));
-  app.add_option("--profile,--profiles", profiles, "Fast DDS XML profiles (deploy/profiles/local.xml; default $SRMT_DDS_PROFILES)");
+  app.add_option("--profile,--profiles", profiles,
+                 "Fast DDS XML profiles (deploy/profiles/local.xml; default $SRMT_DDS_PROFILES)");
   app.add_option("request", q.kind, "metrics | render | reset")
       ->required()
       ->check(CLI::IsMember({"metrics", "render", "reset"}));

@@ -28,6 +28,8 @@ expect "is actually a directory" "$T" --config /tmp --max-env-steps 10
 expect "--actors" "$T" --config "$C" --actors 0
 expect "--actors" "$T" --config "$C" --actors -3
 expect "--max-env-steps" "$T" --config "$C" --max-env-steps 0
+expect "did you mean --max-env-steps (for --max-env-step)?" "$T" --config "$C" --max-env-step 1000
+expect "did you mean --checkpoint (for --chekpoint)?" "$E" --chekpoint x.safetensors
 expect "--max-env-steps" "$T" --config "$C" --max-env-steps -5
 expect "--max-seconds: must be a finite number > 0, got nan" "$T" --config "$C" --max-seconds nan
 expect "--max-seconds" "$T" --config "$C" --max-seconds -1

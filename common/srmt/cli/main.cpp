@@ -5,10 +5,12 @@
 
 #include "common/nn/tensor.hpp"
 #include "common/srmt/cli/commands.hpp"
+#include "common/util/cli_checks.hpp"
 
 int main(int argc, char** argv) {
   using namespace srmt::model::cli;
   CLI::App app{"SRMT model: initialise, run, differentiate and benchmark checkpoints"};
+  srmt::util::SuggestMisspelledFlags(app);
   app.require_subcommand(1);
 
   InitOptions init;

@@ -37,6 +37,7 @@ const std::vector<std::string> kKeptFlags = {
 
 int main(int argc, char** argv) {
   CLI::App app{"SRMT training: PPO learner and rollout workers in one process"};
+  srmt::util::SuggestMisspelledFlags(app);
   srmt::config::ConfigFlags config_flags;
   std::string run_dir, resume;
   int64_t max_env_steps = 0;
