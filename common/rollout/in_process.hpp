@@ -7,6 +7,8 @@
 #include <deque>
 #include <mutex>
 #include <optional>
+#include <utility>
+#include <vector>
 
 #include "common/rollout/seam.hpp"
 
@@ -57,6 +59,16 @@ class InProcessWeights : public WeightsSource, public WeightsPublisher {
   mutable std::mutex mu_;
   std::condition_variable cv_;
   std::shared_ptr<const WeightsSnapshot> newest_;
+};
+
+// A sink that keeps every chunk pushed, in order (tests, tools): never full, never closed.
+class CollectingSink : public ChunkSink {
+ public:
+  bool Push(TrajectoryChunk chunk) override {
+    chunks.push_back(std::move(chunk));
+    return true;
+  }
+  std::vector<TrajectoryChunk> chunks;
 };
 
 }  // namespace srmt::rollout

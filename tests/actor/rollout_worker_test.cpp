@@ -15,14 +15,7 @@ namespace srmt::actor {
 namespace {
 
 // Keeps every chunk pushed.
-class CollectingSink : public rollout::ChunkSink {
- public:
-  bool Push(rollout::TrajectoryChunk chunk) override {
-    chunks.push_back(std::move(chunk));
-    return true;
-  }
-  std::vector<rollout::TrajectoryChunk> chunks;
-};
+using rollout::CollectingSink;
 
 model::ModelConfig TinyModel() {
   model::ModelConfig m = model::Preset("bottleneck", model::CoreKind::kSrmt);

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "common/rollout/in_process.hpp"
 #include "common/rollout/seam.hpp"
 #include "common/rollout/trajectory.hpp"
 #include "common/srmt/config.hpp"
@@ -35,14 +36,7 @@ inline model::ModelConfig TinyModel() {
   return m;
 }
 
-class CollectingSink : public rollout::ChunkSink {
- public:
-  bool Push(rollout::TrajectoryChunk chunk) override {
-    chunks.push_back(std::move(chunk));
-    return true;
-  }
-  std::vector<rollout::TrajectoryChunk> chunks;
-};
+using rollout::CollectingSink;
 
 template <typename T>
 bool SameBytes(const std::vector<T>& a, const std::vector<T>& b) {

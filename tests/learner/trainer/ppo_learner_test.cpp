@@ -13,14 +13,7 @@
 namespace srmt::learner {
 namespace {
 
-class CollectingSink : public rollout::ChunkSink {
- public:
-  bool Push(rollout::TrajectoryChunk chunk) override {
-    chunks.push_back(std::move(chunk));
-    return true;
-  }
-  std::vector<rollout::TrajectoryChunk> chunks;
-};
+using rollout::CollectingSink;
 
 PpoLearnerConfig SmallConfig() {
   PpoLearnerConfig c;
