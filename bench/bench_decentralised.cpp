@@ -15,7 +15,7 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"bench_decentralised: per-step latency of decentralised agents"};
-  srmt::util::SuggestMisspelledFlags(app);
+  srmt::util::StandardCommandLine(app);
   std::vector<int> counts = {2, 16, 64};
   std::string agent_binary, profiles;
   bool single_row = false;

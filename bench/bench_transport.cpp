@@ -292,7 +292,7 @@ int main(int argc, char** argv) {
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   Options o;
   CLI::App app{"SRMT transport benchmark (one host)"};
-  srmt::util::SuggestMisspelledFlags(app);
+  srmt::util::StandardCommandLine(app);
   app.add_option("--profile,--profiles", o.profiles,
                  "Fast DDS XML profiles (deploy/profiles/local.xml)")
       ->required();

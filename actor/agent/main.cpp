@@ -15,7 +15,7 @@ void OnSignal(int) { g_stop.store(true); }
 
 int main(int argc, char** argv) {
   CLI::App app{"srmt_agent: one agent's SRMT controller over DDS"};
-  srmt::util::SuggestMisspelledFlags(app);
+  srmt::util::StandardCommandLine(app);
   srmt::actor::AgentProcessOptions o;
   bool single_row = false;
   app.add_option("--weights", o.weights, "SRMT checkpoint (safetensors)")

@@ -28,7 +28,7 @@ void WriteText(const std::filesystem::path& path, const std::string& text) {
 
 int main(int argc, char** argv) {
   CLI::App app{"srmt_eval: evaluate an SRMT checkpoint (or a baseline policy)"};
-  srmt::util::SuggestMisspelledFlags(app);
+  srmt::util::StandardCommandLine(app);
   srmt::actor::PolicyEvalOptions o;
   std::string csv, json, plot_dir;
   auto* ckpt = app.add_option("--checkpoint", o.checkpoint, "SRMT weights (safetensors)")

@@ -21,7 +21,7 @@ void OnSignal(int) { g_stop.store(true); }
 
 int main(int argc, char** argv) {
   CLI::App app{"SRMT actor: rollout worker over DDS (trajectories out, weights in)"};
-  srmt::util::SuggestMisspelledFlags(app);
+  srmt::util::StandardCommandLine(app);
   srmt::config::ConfigFlags config_flags;
   srmt::actor::ActorProcessOptions o;
   int threads = 0;

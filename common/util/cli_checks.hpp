@@ -61,10 +61,26 @@ inline size_t EditDistance(const std::string& a, const std::string& b) {
 }
 }  // namespace detail
 
-// Errors from `app` (and its subcommands) as CLI11 prints them, plus "did you mean --x?" for
-// every unexpected --flag close to a known one (edit distance <= max(2, length / 4)), or one
-// the unexpected flag begins (--max-env-step for --max-env-steps).
-inline void SuggestMisspelledFlags(CLI::App& app) {
+// Every command's CLI style, called before its options are declared: --help shows each
+// option's default; errors as CLI11 prints them, plus "did you mean --x?" for every unexpected
+// --flag close to a known one (edit distance <= max(2, length / 4)), or one the unexpected flag
+// begins (--max-env-step for --max-env-steps).
+inline void StandardCommandLine(CLI::App& app) {
+  app.option_defaults()->always_capture_default();
+  // An option whose text names where its default comes from ("default experiment.x", "default
+  // $SRMT_DDS_PROFILES") keeps that text alone: its stored placeholder (0, "") means nothing.
+  app.preparse_callback([&app](size_t) {
+    std::function<void(CLI::App*)> clear = [&](CLI::App* x) {
+      for (CLI::Option* o : x->get_options()) {
+        if (o->get_description().find("(default") != std::string::npos ||
+            o->get_description().find("default: ") != std::string::npos) {
+          o->default_str("");
+        }
+      }
+      for (CLI::App* sub : x->get_subcommands([](CLI::App*) { return true; })) clear(sub);
+    };
+    clear(&app);
+  });
   app.failure_message([](const CLI::App* a, const CLI::Error& e) {
     const std::string msg = CLI::FailureMessage::simple(a, e);
     if (dynamic_cast<const CLI::ExtrasError*>(&e) == nullptr) return msg;

@@ -12,7 +12,7 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"srmt_env: the SRMT fleet grid environment (POGEMA-compatible)"};
-  srmt::util::SuggestMisspelledFlags(app);
+  srmt::util::StandardCommandLine(app);
   app.require_subcommand(1);
   srmt::env::AddReplayCommand(app);
   srmt::env::AddBenchCommand(app);

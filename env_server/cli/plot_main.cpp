@@ -86,7 +86,7 @@ std::string LabelOf(const std::vector<std::string>& labels, size_t i, const fs::
 
 int main(int argc, char** argv) {
   CLI::App app{"srmt_plot: runs or methods overlaid on SVG charts, with a legend"};
-  srmt::util::SuggestMisspelledFlags(app);
+  srmt::util::StandardCommandLine(app);
   app.require_subcommand(1);
   std::vector<std::string> inputs, labels, metrics, baselines;
   std::string out, x_label, title;

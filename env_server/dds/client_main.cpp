@@ -12,7 +12,7 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"srmt_env_client: metrics, render and reset requests to an env server over DDS"};
-  srmt::util::SuggestMisspelledFlags(app);
+  srmt::util::StandardCommandLine(app);
   std::string server = "env-server", profiles, out;
   int domain = 0, timeout_s = 10;
   srmt::transport::ServerRequestMessage q;

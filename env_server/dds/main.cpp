@@ -15,7 +15,7 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"srmt_env_server: environments served to decentralised agents over DDS"};
-  srmt::util::SuggestMisspelledFlags(app);
+  srmt::util::StandardCommandLine(app);
   srmt::env::EvalSetOptions set;
   srmt::env::RemoteAgentsOptions remote;
   std::string name = "env-server", profiles, json, render, scenario, path_planner = "shortest";

@@ -28,7 +28,8 @@ const std::vector<std::string> kKeptFlags = {"--max-env-steps", "--max-seconds",
 
 int main(int argc, char** argv) {
   CLI::App app{"SRMT learner: PPO over trajectories from srmt_actor processes (DDS)"};
-  srmt::util::SuggestMisspelledFlags(app);
+  srmt::util::StandardCommandLine(app);
+  app.name(argv[0]);  // parsed from a vector (ParseArgs), which does not carry it
   srmt::config::ConfigFlags config_flags;
   srmt::learner::LearnerProcessOptions o;
   int threads = 0;

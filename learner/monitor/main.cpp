@@ -18,7 +18,7 @@ void OnSignal(int) { g_stop.store(true); }
 
 int main(int argc, char** argv) {
   CLI::App app{"SRMT monitor: joins a fleet's DDS domain read-only and shows the run live"};
-  srmt::util::SuggestMisspelledFlags(app);
+  srmt::util::StandardCommandLine(app);
   srmt::monitor::MonitorOptions o;
   app.add_option("--domain", o.domain_id, "DDS domain id of the experiment (0..232)");
   app.add_option("--profile", o.profiles_file,

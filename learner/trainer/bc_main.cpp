@@ -15,7 +15,7 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"srmt_bc: behaviour cloning of a planner (PIBT, Follower's planner) into SRMT"};
-  srmt::util::SuggestMisspelledFlags(app);
+  srmt::util::StandardCommandLine(app);
   srmt::learner::BehaviourCloningOptions o;
   srmt::config::ConfigFlags config_flags;
   int threads = 0;

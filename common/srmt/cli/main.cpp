@@ -10,7 +10,7 @@
 int main(int argc, char** argv) {
   using namespace srmt::model::cli;
   CLI::App app{"SRMT model: initialise, run, differentiate and benchmark checkpoints"};
-  srmt::util::SuggestMisspelledFlags(app);
+  srmt::util::StandardCommandLine(app);
   app.require_subcommand(1);
 
   InitOptions init;

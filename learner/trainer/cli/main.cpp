@@ -37,7 +37,8 @@ const std::vector<std::string> kKeptFlags = {
 
 int main(int argc, char** argv) {
   CLI::App app{"SRMT training: PPO learner and rollout workers in one process"};
-  srmt::util::SuggestMisspelledFlags(app);
+  srmt::util::StandardCommandLine(app);
+  app.name(argv[0]);  // parsed from a vector (ParseArgs), which does not carry it
   srmt::config::ConfigFlags config_flags;
   std::string run_dir, resume;
   int64_t max_env_steps = 0;
