@@ -39,37 +39,11 @@ void WriteText(const fs::path& path, const std::string& text) {
   out << text;
 }
 
-// The numbers of a metrics line, nested keys joined with '.'.
-void Flatten(const nlohmann::json& j, const std::string& prefix, srmt::env::MetricsLine& out) {
-  for (const auto& [key, value] : j.items()) {
-    const std::string name = prefix.empty() ? key : prefix + "." + key;
-    if (value.is_object()) {
-      Flatten(value, name, out);
-    } else if (value.is_number()) {
-      out[name] = value.get<double>();
-    }
-  }
-}
-
 srmt::env::RunCurves ReadRun(const fs::path& dir, const std::string& label) {
   const fs::path file = fs::is_directory(dir) ? dir / "metrics.jsonl" : dir;
-  std::ifstream in(file);
-  if (!in) throw std::runtime_error(fmt::format("no metrics.jsonl at '{}'", file.string()));
-  srmt::env::RunCurves run{label, {}};
-  std::string line;
-  int number = 0;
-  while (std::getline(in, line)) {
-    ++number;
-    if (line.empty()) continue;
-    const nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
-    if (j.is_discarded() || !j.is_object()) {
-      throw std::runtime_error(fmt::format("{}:{}: not a JSON object", file.string(), number));
-    }
-    srmt::env::MetricsLine m;
-    Flatten(j, "", m);
-    run.lines.push_back(std::move(m));
-  }
-  return run;
+  if (!fs::exists(file))
+    throw std::runtime_error(fmt::format("no metrics.jsonl at '{}'", file.string()));
+  return {label, srmt::env::ReadMetricsJsonl(file.string(), /*strict=*/true)};
 }
 
 // The label of the i-th input: --label's, else the folder's (or file's) name.

@@ -34,7 +34,48 @@ const char* TitleOf(const std::string& key) {
   return nullptr;
 }
 
+void Flatten(const nlohmann::json& j, const std::string& prefix, MetricsLine& out) {
+  for (const auto& [key, value] : j.items()) {
+    const std::string name = prefix.empty() ? key : prefix + "." + key;
+    if (value.is_object()) {
+      Flatten(value, name, out);
+    } else if (value.is_number()) {
+      out[name] = value.get<double>();
+    } else if (value.is_boolean()) {
+      out[name] = value.get<bool>() ? 1.0 : 0.0;
+    }
+  }
+}
+
 }  // namespace
+
+MetricsLine FlattenMetrics(const nlohmann::json& line) {
+  MetricsLine out;
+  Flatten(line, "", out);
+  return out;
+}
+
+std::vector<MetricsLine> ReadMetricsJsonl(const std::string& path, bool strict) {
+  std::ifstream in(path);
+  if (!in) {
+    if (strict) throw std::runtime_error(fmt::format("cannot read '{}'", path));
+    return {};
+  }
+  std::vector<MetricsLine> lines;
+  std::string text;
+  int number = 0;
+  while (std::getline(in, text)) {
+    ++number;
+    if (text.empty()) continue;
+    const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+    if (j.is_discarded() || !j.is_object()) {
+      if (strict) throw std::runtime_error(fmt::format("{}:{}: not a JSON object", path, number));
+      continue;
+    }
+    lines.push_back(FlattenMetrics(j));
+  }
+  return lines;
+}
 
 std::span<const CurveSpec> LearningCurveSpecs() { return kSpecs; }
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <map>
+#include <nlohmann/json.hpp>
 #include <span>
 #include <string>
 #include <vector>
@@ -12,6 +13,15 @@ namespace srmt::env {
 
 // One metrics line: name -> value (agent_steps, loss, kl, lr, csr, ...).
 using MetricsLine = std::map<std::string, double>;
+
+// The numbers of one metrics line (a JSON object): nested keys joined with '.', booleans as 0/1,
+// other values left out.
+MetricsLine FlattenMetrics(const nlohmann::json& line);
+
+// Every line of a metrics.jsonl. `strict`: a line that is not a JSON object throws
+// std::runtime_error naming file:line; otherwise it is skipped (a run killed mid-write leaves a
+// partial last line). A missing file throws when strict and gives no lines otherwise.
+std::vector<MetricsLine> ReadMetricsJsonl(const std::string& path, bool strict);
 
 // The curves worth a picture, in file order: (key, axis title).
 struct CurveSpec {

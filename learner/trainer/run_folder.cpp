@@ -32,32 +32,6 @@ void TruncateMetrics(const std::filesystem::path& path, int64_t version) {
   checkpoint::WriteFileAtomic(path, kept);
 }
 
-// The numbers of a metrics line, nested keys joined with '.'.
-void Flatten(const nlohmann::json& j, const std::string& prefix,
-             std::vector<std::pair<std::string, double>>& out) {
-  for (const auto& [key, value] : j.items()) {
-    const std::string name = prefix.empty() ? key : prefix + "." + key;
-    if (value.is_object()) {
-      Flatten(value, name, out);
-    } else if (value.is_number()) {
-      out.emplace_back(name, value.get<double>());
-    } else if (value.is_boolean()) {
-      out.emplace_back(name, value.get<bool>() ? 1.0 : 0.0);
-    }
-  }
-}
-
-std::vector<nlohmann::json> ReadMetricsLines(const std::filesystem::path& path) {
-  std::vector<nlohmann::json> lines;
-  std::ifstream in(path);
-  std::string line;
-  while (std::getline(in, line)) {
-    nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
-    if (!j.is_discarded() && j.is_object()) lines.push_back(std::move(j));
-  }
-  return lines;
-}
-
 }  // namespace
 
 RunFolder::RunFolder(const std::string& dir) : dir_(dir) {
@@ -81,13 +55,14 @@ void RunFolder::Open(const config::Config& config, std::optional<int64_t> resume
   if (!csv_) throw std::runtime_error("cannot write metrics.csv in " + dir_);
   csv_columns_.clear();
   if (resumed_version) {
-    for (const nlohmann::json& line : ReadMetricsLines(dir / "metrics.jsonl")) AppendCsv(line);
+    for (const env::MetricsLine& line : env::ReadMetricsJsonl((dir / "metrics.jsonl").string(),
+                                                              /*strict=*/false)) {
+      AppendCsv(line);
+    }
   }
 }
 
-void RunFolder::AppendCsv(const nlohmann::json& line) {
-  std::vector<std::pair<std::string, double>> values;
-  Flatten(line, "", values);
+void RunFolder::AppendCsv(const env::MetricsLine& values) {
   if (csv_columns_.empty()) {
     for (const auto& [name, v] : values) csv_columns_.push_back(name);
     for (size_t i = 0; i < csv_columns_.size(); ++i) csv_ << (i ? "," : "") << csv_columns_[i];
@@ -95,11 +70,8 @@ void RunFolder::AppendCsv(const nlohmann::json& line) {
   }
   for (size_t i = 0; i < csv_columns_.size(); ++i) {
     if (i) csv_ << ',';
-    for (const auto& [name, v] : values) {
-      if (name == csv_columns_[i]) {
-        csv_ << fmt::format("{:.9g}", v);
-        break;
-      }
+    if (auto it = values.find(csv_columns_[i]); it != values.end()) {
+      csv_ << fmt::format("{:.9g}", it->second);
     }
   }
   csv_ << '\n';
@@ -109,12 +81,8 @@ void RunFolder::AppendCsv(const nlohmann::json& line) {
 void RunFolder::WriteCurves() const {
   if (!enabled()) return;
   env::RunCurves run;
-  for (const nlohmann::json& line :
-       ReadMetricsLines(std::filesystem::path(dir_) / "metrics.jsonl")) {
-    std::vector<std::pair<std::string, double>> values;
-    Flatten(line, "", values);
-    run.lines.emplace_back(values.begin(), values.end());
-  }
+  run.lines = env::ReadMetricsJsonl((std::filesystem::path(dir_) / "metrics.jsonl").string(),
+                                    /*strict=*/false);
   if (!run.lines.empty()) {
     env::WriteLearningCurves(std::span<const env::RunCurves>(&run, 1),
                              (std::filesystem::path(dir_) / "curves").string());
@@ -125,7 +93,7 @@ void RunFolder::AppendMetrics(const nlohmann::json& line) {
   if (!metrics_.is_open()) return;
   metrics_ << line.dump() << '\n';
   metrics_.flush();
-  AppendCsv(line);
+  AppendCsv(env::FlattenMetrics(line));
 }
 
 void RunFolder::WriteFinalWeights(const model::SrmtModel<float>& model, int64_t version,

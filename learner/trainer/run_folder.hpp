@@ -15,6 +15,7 @@
 #include "common/checkpoint/run_lock.hpp"
 #include "common/config/config.hpp"
 #include "common/srmt/model.hpp"
+#include "env_server/render/learning_curves.hpp"
 
 namespace srmt::learner {
 
@@ -45,7 +46,7 @@ class RunFolder {
   void WriteSummary(const nlohmann::json& summary) const;
 
  private:
-  void AppendCsv(const nlohmann::json& line);
+  void AppendCsv(const env::MetricsLine& values);
 
   std::string dir_;
   std::optional<checkpoint::RunFolderLock> lock_;
