@@ -36,21 +36,6 @@ std::string Cell(const MeanCi& m, int precision) {
   return fmt::format("{:.{}f} ± {:.{}f}", m.mean, precision, m.ci95, precision);
 }
 
-std::string JsonString(const std::string& text) {
-  std::string out = "\"";
-  for (char c : text) {
-    if (c == '"' || c == '\\') {
-      out.push_back('\\');
-      out.push_back(c);
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      out += fmt::format("\\u{:04x}", int(c));
-    } else {
-      out.push_back(c);
-    }
-  }
-  return out + "\"";
-}
-
 std::string CsvField(const std::string& text) {
   if (text.find_first_of(",\"\n") == std::string::npos) return text;
   std::string out = "\"";
@@ -304,24 +289,27 @@ void WriteCsv(std::ostream& os, std::span<const GroupResult> groups, const EvalC
 }
 
 std::string ToJson(std::span<const GroupResult> groups, const EvalContext& context) {
-  std::string s = fmt::format(
-      R"({{"context":{{"policy":{},"weights":{},"actions":{},"set":{},"seeds":{},"extra":{}}},"groups":[)",
-      JsonString(context.policy), JsonString(context.weights), JsonString(context.actions),
-      JsonString(context.set), context.seeds, JsonString(context.extra));
-  for (size_t i = 0; i < groups.size(); ++i) {
-    const auto& g = groups[i];
+  nlohmann::ordered_json doc;
+  doc["context"] = {{"policy", context.policy},   {"weights", context.weights},
+                    {"actions", context.actions}, {"set", context.set},
+                    {"seeds", context.seeds},     {"extra", context.extra}};
+  doc["groups"] = nlohmann::ordered_json::array();
+  for (const auto& g : groups) {
+    nlohmann::ordered_json j = {
+        {"group", g.group}, {"x", g.x}, {"episodes", g.episodes}, {"lifelong", g.lifelong}};
     // The CI only where there are two samples or more (null otherwise).
-    auto m = [](const char* k, const MeanCi& v) {
-      return v.n >= 2 ? fmt::format(R"("{}":{:.6g},"{}_ci95":{:.6g})", k, v.mean, k, v.ci95)
-                      : fmt::format(R"("{}":{:.6g},"{}_ci95":null)", k, v.mean, k);
-    };
-    s += fmt::format(R"({}{{"group":{},"x":{},"episodes":{},"lifelong":{},{},{},{},{},{}}})",
-                     i ? "," : "", JsonString(g.group), g.x, g.episodes,
-                     g.lifelong ? "true" : "false", m("isr", g.isr), m("csr", g.csr),
-                     m("soc", g.soc), m("makespan", g.makespan), m("throughput", g.throughput));
+    for (const auto& [key, m] : {std::pair<const char*, const MeanCi*>{"isr", &g.isr},
+                                 {"csr", &g.csr},
+                                 {"soc", &g.soc},
+                                 {"makespan", &g.makespan},
+                                 {"throughput", &g.throughput}}) {
+      j[key] = m->mean;
+      j[std::string(key) + "_ci95"] =
+          m->n >= 2 ? nlohmann::ordered_json(m->ci95) : nlohmann::ordered_json(nullptr);
+    }
+    doc["groups"].push_back(std::move(j));
   }
-  s += "]}";
-  return s;
+  return doc.dump();
 }
 
 std::vector<GroupResult> GroupsFromJson(const std::string& text, const std::string& source,

@@ -29,7 +29,6 @@ const std::vector<std::string> kKeptFlags = {"--max-env-steps", "--max-seconds",
 int main(int argc, char** argv) {
   CLI::App app{"SRMT learner: PPO over trajectories from srmt_actor processes (DDS)"};
   srmt::util::StandardCommandLine(app);
-  app.name(argv[0]);  // parsed from a vector (ParseArgs), which does not carry it
   srmt::config::ConfigFlags config_flags;
   srmt::learner::LearnerProcessOptions o;
   int threads = 0;
@@ -73,9 +72,9 @@ int main(int argc, char** argv) {
   app.add_option("--dds-statistics", o.dds_statistics,
                  "publish Fast DDS statistics topics: all, or a ;-separated list such as "
                  "HISTORY_LATENCY_TOPIC;PUBLICATION_THROUGHPUT_TOPIC (default none)");
-  const std::vector<std::string> args(argv + 1, argv + argc);
+  std::vector<std::string> args;
   try {
-    srmt::learner::ParseArgs(app, args);
+    args = srmt::learner::ParseCommandLine(app, argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
@@ -84,7 +83,6 @@ int main(int argc, char** argv) {
   std::signal(SIGPIPE, SIG_IGN);  // a closed progress pipe must not kill the run
   try {
     srmt::nn::TuneAllocator();
-    if (threads > 0) srmt::nn::SetNumThreads(threads);
     if (config_flags.path.empty() && resume.empty()) {
       std::fprintf(stderr, "srmt_learner: --config is required (or --resume RUN_DIR)\n");
       return 2;
@@ -98,7 +96,6 @@ int main(int argc, char** argv) {
       o.command_flags = srmt::learner::ParseWithStoredFlags(
           app, args, srmt::learner::ReadCommandFlags(point->run_dir.string()), kKeptFlags,
           (point->run_dir / "options.json").string(), std::cout);
-      if (threads > 0) srmt::nn::SetNumThreads(threads);
       o.config = srmt::config::LoadConfig(config_flags, &point->checkpoint.config_yaml);
       o.resume = std::move(point);
     } else {
@@ -109,6 +106,7 @@ int main(int argc, char** argv) {
                                                                       : o.experiment);
       }
     }
+    if (threads > 0) srmt::nn::SetNumThreads(threads);  // after the run's own --threads
     if (!o.run_dir.empty()) std::cout << "run folder: " << o.run_dir << "\n";
     o.progress = &std::cout;
     o.stop = &g_stop;

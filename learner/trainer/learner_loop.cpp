@@ -165,6 +165,7 @@ class ProgressPrinter {
     os_->flush();
   }
 
+ private:
   // Seconds left: the sooner budget, the agent-step one at `rate`.
   double Eta(double elapsed, int64_t steps, double rate) const {
     const double by_time = max_seconds_ - elapsed;
@@ -172,7 +173,6 @@ class ProgressPrinter {
     return std::max(0.0, std::min(by_steps, by_time));
   }
 
- private:
   std::string Quality(const EpisodeWindow& window) const {
     if (window.window.empty()) return "no episode yet";
     // Lifelong episodes never end with every agent done: their measure is the throughput.

@@ -22,6 +22,15 @@ inline void ParseArgs(CLI::App& app, std::vector<std::string> args) {
   app.parse(args);
 }
 
+// Parses the command line and returns it without the program name (for ParseWithStoredFlags);
+// the program's name goes to `app` for its usage line, as CLI11's own parse(argc, argv) does.
+inline std::vector<std::string> ParseCommandLine(CLI::App& app, int argc, char** argv) {
+  app.name(argv[0]);
+  std::vector<std::string> args(argv + 1, argv + argc);
+  ParseArgs(app, args);
+  return args;
+}
+
 // {"--flag": "value"} of the `kept` flags given on app's last parse ("" for a switch).
 inline nlohmann::json GivenFlags(const CLI::App& app, std::span<const std::string> kept) {
   nlohmann::json given = nlohmann::json::object();

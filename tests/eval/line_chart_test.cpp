@@ -8,16 +8,13 @@
 #include <string>
 #include <vector>
 
+#include "count.hpp"
 #include "env_server/render/learning_curves.hpp"
 
 namespace srmt::env {
 namespace {
 
-size_t Count(const std::string& s, const std::string& needle) {
-  size_t n = 0;
-  for (size_t p = s.find(needle); p != std::string::npos; p = s.find(needle, p + 1)) ++n;
-  return n;
-}
+using testing::Count;
 
 TEST(LineChart, TickLabelsAreShort) {
   EXPECT_EQ(TickLabel(0), "0");
@@ -67,7 +64,7 @@ TEST(LineChart, LegendAxisTitlesAndAxisChoice) {
   const std::string lin = RenderLineChart(one, o);
   EXPECT_EQ(lin.find("log scale"), std::string::npos);
   EXPECT_EQ(Count(lin, "<circle"), 2u);
-  EXPECT_EQ(lin.find("<rect x=\"") == std::string::npos, false);
+  EXPECT_EQ(Count(lin, "<polyline"), 1u);  // one line, through the gap
 }
 
 TEST(LineChart, RefusesWhatItCannotDraw) {

@@ -6,14 +6,12 @@
 #include <string>
 #include <vector>
 
+#include "count.hpp"
+
 namespace srmt::env {
 namespace {
 
-size_t Count(const std::string& s, const std::string& needle) {
-  size_t n = 0;
-  for (size_t p = s.find(needle); p != std::string::npos; p = s.find(needle, p + 1)) ++n;
-  return n;
-}
+using testing::Count;
 
 std::vector<GroupResult> Groups() {
   std::vector<GroupResult> g(3);

@@ -1,6 +1,9 @@
 // srmt_train's evaluation of the final weights on the Bottleneck training lengths.
 #include "learner/trainer/cli/bottleneck_eval.hpp"
 
+#include <fmt/format.h>
+
+#include <cstdint>
 #include <memory>
 
 #include "actor/eval/policy_eval.hpp"
@@ -8,6 +11,9 @@
 #include "env_server/eval/eval_sets.hpp"
 
 namespace srmt::learner {
+namespace {
+constexpr uint64_t kActionSeed = 0;  // the evaluation's action-sampling seed
+}  // namespace
 
 std::vector<env::GroupResult> EvaluateOnBottleneck(const LocalTrainingResult& result,
                                                    const config::Config& config,
@@ -15,10 +21,25 @@ std::vector<env::GroupResult> EvaluateOnBottleneck(const LocalTrainingResult& re
   const std::vector<int> lengths = env::BottleneckTrainingLengths(
       int(config.env.bottleneck_min_length), int(config.env.bottleneck_max_length));
   const env::EnvConfig base = env::EnvConfigFrom(config.env);
-  return actor::EvaluateSrmt(
-      result.model, std::make_shared<const std::vector<float>>(result.params),
-      env::BottleneckInstances(lengths, options.num_seeds, base), options.greedy,
-      /*seed=*/0, options.num_threads);
+  return actor::EvaluateSrmt(result.model,
+                             std::make_shared<const std::vector<float>>(result.params),
+                             env::BottleneckInstances(lengths, options.num_seeds, base),
+                             options.greedy, kActionSeed, options.num_threads);
+}
+
+env::EvalContext BottleneckEvalContext(const LocalTrainingResult& result,
+                                       const BottleneckEvalOptions& options,
+                                       const std::string& weights_file) {
+  env::EvalContext c;
+  c.policy = weights_file.empty() ? std::string("the trained weights") : weights_file;
+  // As the final weights' metadata says them (RunFolder::WriteFinalWeights).
+  c.weights =
+      fmt::format("weights version {}, {} agent-steps", result.version, result.received_samples);
+  c.actions =
+      options.greedy ? std::string("greedy") : fmt::format("sampled, action seed {}", kActionSeed);
+  c.set = "bottleneck (the training lengths)";
+  c.seeds = options.num_seeds;
+  return c;
 }
 
 }  // namespace srmt::learner

@@ -2,6 +2,7 @@
 // lengths it trained on, with the evaluation library's 95% confidence intervals.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "common/config/config.hpp"
@@ -21,5 +22,11 @@ struct BottleneckEvalOptions {
 std::vector<env::GroupResult> EvaluateOnBottleneck(const LocalTrainingResult& result,
                                                    const config::Config& config,
                                                    const BottleneckEvalOptions& options);
+
+// The table's context for that evaluation of `result` (`weights_file`: where its weights are,
+// or empty).
+env::EvalContext BottleneckEvalContext(const LocalTrainingResult& result,
+                                       const BottleneckEvalOptions& options,
+                                       const std::string& weights_file);
 
 }  // namespace srmt::learner

@@ -155,39 +155,20 @@ LocalTrainingResult RunLocalTraining(const LocalTrainingOptions& options) {
   if (worker_error) std::rethrow_exception(worker_error);
 
   LocalTrainingResult result;
-  result.model = loop.model;
-  result.params = std::move(loop.params);
-  result.version = loop.version;
-  result.trained_samples = loop.trained_samples;
-  result.dropped_chunks = loop.dropped_chunks;
-  result.episodes = loop.episodes;
-  result.seconds = loop.seconds;
-  result.learning_seconds = loop.learning_seconds;
-  result.curve = std::move(loop.curve);
-  result.received_samples = loop.received_samples;
-  result.last_checkpoint = loop.last_checkpoint;
-  result.budget_already_reached = loop.budget_already_reached;
+  static_cast<LearnerLoopResult&>(result) = std::move(loop);
   result.num_actors = num_actors;
-  actor::RolloutTimings tm;
-  for (auto& w : workers) tm += w->timings();
-  result.agent_steps = tm.agent_steps;
-  result.env_steps = tm.env_steps;
-  result.env_seconds = tm.env;
-  result.inference_seconds = tm.inference;
-  result.assembly_seconds = tm.assembly;
-  result.waiting_seconds = tm.waiting;
-  result.pushing_seconds = tm.pushing;
-  if (!lo.run_dir.empty() && !loop.budget_already_reached) {
+  for (auto& w : workers) result.workers += w->timings();
+  if (!lo.run_dir.empty() && !result.budget_already_reached) {
     // The loop's summary plus the workers' side of the time split.
-    nlohmann::json summary = LoopSummary(loop);
-    summary["collected_agent_steps"] = result.agent_steps;
-    summary["env_steps"] = result.env_steps;
+    nlohmann::json summary = LoopSummary(result);
+    summary["collected_agent_steps"] = result.workers.agent_steps;
+    summary["env_steps"] = result.workers.env_steps;
     summary["num_actors"] = result.num_actors;
-    summary["env_seconds"] = result.env_seconds;
-    summary["inference_seconds"] = result.inference_seconds;
-    summary["assembly_seconds"] = result.assembly_seconds;
-    summary["waiting_seconds"] = result.waiting_seconds;
-    summary["pushing_seconds"] = result.pushing_seconds;
+    summary["env_seconds"] = result.workers.env;
+    summary["inference_seconds"] = result.workers.inference;
+    summary["assembly_seconds"] = result.workers.assembly;
+    summary["waiting_seconds"] = result.workers.waiting;
+    summary["pushing_seconds"] = result.workers.pushing;
     WriteRunSummary(lo.run_dir, summary);
   }
   return result;
@@ -195,21 +176,21 @@ LocalTrainingResult RunLocalTraining(const LocalTrainingOptions& options) {
 
 void PrintThroughputSplit(std::ostream& os, const LocalTrainingResult& r) {
   // Worker-side seconds are summed over workers; shares are of all accounted time.
-  const double busy = r.env_seconds + r.inference_seconds + r.assembly_seconds;
+  const actor::RolloutTimings& w = r.workers;
+  const double busy = w.env + w.inference + w.assembly;
   const double total = busy + r.learning_seconds;
   auto pct = [&](double x) { return total > 0 ? 100.0 * x / total : 0.0; };
   fmt::print(os,
              "throughput: {:.0f} agent-steps/s ({} agent-steps, {} env steps in {:.1f} s, {} "
              "actors, {} updates, {} chunks dropped for policy lag)\n",
-             r.agent_steps_per_second(), r.agent_steps, r.env_steps, r.seconds, r.num_actors,
+             r.agent_steps_per_second(), w.agent_steps, w.env_steps, r.seconds, r.num_actors,
              r.version, r.dropped_chunks);
   fmt::print(os,
              "time split (of {:.1f} busy s): env {:.1f}% ({:.1f} s), inference {:.1f}% ({:.1f} "
              "s), actor assembly {:.1f}% ({:.1f} s), learning {:.1f}% ({:.1f} s); actors also "
              "waited {:.1f} s for weights and {:.1f} s on the queue\n",
-             total, pct(r.env_seconds), r.env_seconds, pct(r.inference_seconds),
-             r.inference_seconds, pct(r.assembly_seconds), r.assembly_seconds,
-             pct(r.learning_seconds), r.learning_seconds, r.waiting_seconds, r.pushing_seconds);
+             total, pct(w.env), w.env, pct(w.inference), w.inference, pct(w.assembly), w.assembly,
+             pct(r.learning_seconds), r.learning_seconds, w.waiting, w.pushing);
 }
 
 }  // namespace srmt::learner

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "actor/rollout_worker.hpp"
 #include "common/config/config.hpp"
 #include "common/srmt/config.hpp"
 #include "learner/trainer/learner_loop.hpp"
@@ -29,25 +30,15 @@ struct LocalTrainingOptions : LearnerRunSettings {
   std::atomic<bool>* stop = nullptr;
 };
 
-struct LocalTrainingResult {
-  model::ModelConfig model;
-  std::vector<float> params;  // final weights, in the model's layout order
-  int64_t version = 0;
-  int64_t agent_steps = 0;  // collected by the workers
-  int64_t env_steps = 0;    // environment steps (agent_steps / agents)
-  int64_t trained_samples = 0;
-  int64_t dropped_chunks = 0;
-  int64_t episodes = 0;
-  double seconds = 0.0;
-  // Time split: worker seconds summed over workers; learning is the learner thread's.
-  double env_seconds = 0.0, inference_seconds = 0.0, assembly_seconds = 0.0;
-  double waiting_seconds = 0.0, pushing_seconds = 0.0, learning_seconds = 0.0;
+// The learner loop's result (weights, counters, curve; `received_samples` are the agent-steps
+// budgets count) and the workers' side: their collection counts and time split summed.
+struct LocalTrainingResult : LearnerLoopResult {
+  actor::RolloutTimings workers;
   int num_actors = 0;
-  std::vector<CurvePoint> curve;
-  int64_t received_samples = 0;         // agent-steps the learner received (budgets count these)
-  std::string last_checkpoint;          // the newest checkpoint folder written; empty: none
-  bool budget_already_reached = false;  // a resumed run at its budget: nothing done or rewritten
-  double agent_steps_per_second() const { return seconds > 0 ? agent_steps / seconds : 0.0; }
+  // Collected agent-steps per second of the run.
+  double agent_steps_per_second() const {
+    return seconds > 0 ? double(workers.agent_steps) / seconds : 0.0;
+  }
 };
 
 // Throws std::invalid_argument / config::ConfigError on a bad configuration.

@@ -38,7 +38,6 @@ const std::vector<std::string> kKeptFlags = {
 int main(int argc, char** argv) {
   CLI::App app{"SRMT training: PPO learner and rollout workers in one process"};
   srmt::util::StandardCommandLine(app);
-  app.name(argv[0]);  // parsed from a vector (ParseArgs), which does not carry it
   srmt::config::ConfigFlags config_flags;
   std::string run_dir, resume;
   int64_t max_env_steps = 0;
@@ -84,9 +83,9 @@ int main(int argc, char** argv) {
   app.add_option("--init-weights", init_weights,
                  "start a new run from these weights (e.g. srmt_bc's behaviour cloning)")
       ->check(CLI::ExistingFile);
-  const std::vector<std::string> args(argv + 1, argv + argc);
+  std::vector<std::string> args;
   try {
-    srmt::learner::ParseArgs(app, args);
+    args = srmt::learner::ParseCommandLine(app, argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
@@ -132,17 +131,11 @@ int main(int argc, char** argv) {
     if (result.budget_already_reached) return 0;  // said so; nothing to report or evaluate
     srmt::learner::PrintThroughputSplit(std::cout, result);
     if (eval_seeds > 0) {
-      const auto groups =
-          srmt::learner::EvaluateOnBottleneck(result, opt.config, {eval_seeds, eval_greedy, 2});
-      srmt::env::EvalContext context;
-      context.policy = run_dir.empty()
-                           ? std::string("the trained weights")
-                           : (std::filesystem::path(run_dir) / "final.safetensors").string();
-      context.weights =
-          fmt::format("weights version {}, {} agent-steps", result.version, result.agent_steps);
-      context.actions = eval_greedy ? "greedy" : "sampled, action seed 0";
-      context.set = "bottleneck (the training lengths)";
-      context.seeds = eval_seeds;
+      const srmt::learner::BottleneckEvalOptions eval{eval_seeds, eval_greedy, 2};
+      const auto groups = srmt::learner::EvaluateOnBottleneck(result, opt.config, eval);
+      const srmt::env::EvalContext context = srmt::learner::BottleneckEvalContext(
+          result, eval,
+          run_dir.empty() ? "" : (std::filesystem::path(run_dir) / "final.safetensors").string());
       std::cout << "evaluation, mean and 95% CI over seeds (where n >= 2):\n";
       srmt::env::PrintTable(std::cout, groups, context);
       if (!run_dir.empty()) {
