@@ -8,6 +8,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "env_server/render/svg_text.hpp"
+
 namespace srmt::env {
 namespace {
 
@@ -15,24 +17,6 @@ constexpr double kWidth = 720, kHeight = 440, kLeft = 78, kRight = 24, kTop = 44
 // A palette readable in print and by most colour-blind readers (Okabe-Ito).
 constexpr const char* kColours[] = {"#0072B2", "#D55E00", "#009E73", "#CC79A7",
                                     "#E69F00", "#56B4E9", "#000000", "#F0E442"};
-
-std::string Escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '<') {
-      out += "&lt;";
-    } else if (c == '>') {
-      out += "&gt;";
-    } else if (c == '&') {
-      out += "&amp;";
-    } else if (c == '"') {
-      out += "&quot;";
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
 
 bool WantLog(ChartAxis axis, double lo, double hi) {
   if (axis == ChartAxis::kLog) return true;
@@ -152,7 +136,7 @@ std::string RenderLineChart(std::span<const ChartSeries> series, const ChartOpti
       kWidth, kHeight);
   s += fmt::format(R"(<text x="{}" y="26" font-size="16" text-anchor="middle">{}</text>)"
                    "\n",
-                   kWidth / 2, Escape(options.title));
+                   kWidth / 2, EscapeXml(options.title));
   // Grid and ticks.
   for (double v : Ticks(ylo, yhi, log_y)) {
     const double y = sy(v);
@@ -179,12 +163,12 @@ std::string RenderLineChart(std::span<const ChartSeries> series, const ChartOpti
                    kLeft, kTop, kWidth - kLeft - kRight, kHeight - kTop - kBottom);
   s += fmt::format(R"(<text x="{}" y="{}" font-size="13" text-anchor="middle">{}{}</text>)"
                    "\n",
-                   (kLeft + kWidth - kRight) / 2, kHeight - 14, Escape(options.x_label),
+                   (kLeft + kWidth - kRight) / 2, kHeight - 14, EscapeXml(options.x_label),
                    log_x ? " (log scale)" : "");
   s += fmt::format(
       R"svg(<text x="18" y="{0}" font-size="13" text-anchor="middle" transform="rotate(-90 18 {0})">{1}{2}</text>)svg"
       "\n",
-      (kTop + kHeight - kBottom) / 2, Escape(options.y_label), log_y ? " (log scale)" : "");
+      (kTop + kHeight - kBottom) / 2, EscapeXml(options.y_label), log_y ? " (log scale)" : "");
   // Bands under the lines, then the lines.
   const size_t nc = sizeof(kColours) / sizeof(kColours[0]);
   for (size_t k = 0; k < series.size(); ++k) {
@@ -250,7 +234,7 @@ std::string RenderLineChart(std::span<const ChartSeries> series, const ChartOpti
           R"(<text x="{:.1f}" y="{:.1f}" font-size="12">{}</text>)"
           "\n",
           lx + 8, y - 4, lx + 30, y - 4, kColours[listed[j] % nc],
-          c.dashed ? R"( stroke-dasharray="6 4")" : "", lx + 36, y, Escape(c.label));
+          c.dashed ? R"( stroke-dasharray="6 4")" : "", lx + 36, y, EscapeXml(c.label));
     }
   }
   s += "</svg>\n";

@@ -7,29 +7,14 @@
 #include <cmath>
 #include <numbers>
 
+#include "env_server/render/svg_text.hpp"
+
 namespace srmt::env {
 namespace {
 
 constexpr const char* kColours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
                                     "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf",
                                     "#000000", "#aa3377", "#4477aa", "#228833"};
-
-std::string Escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '<')
-      out += "&lt;";
-    else if (c == '>')
-      out += "&gt;";
-    else if (c == '&')
-      out += "&amp;";
-    else if (c == '"')
-      out += "&quot;";
-    else
-      out.push_back(c);
-  }
-  return out;
-}
 
 }  // namespace
 
@@ -51,7 +36,7 @@ std::string RenderRadarChart(std::span<const std::string> axes,
       "\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
       R"(<text x="{2}" y="28" text-anchor="middle" font-size="17">{3}</text>)"
       "\n",
-      width, height, cx, Escape(title));
+      width, height, cx, EscapeXml(title));
   // Rings and their labels (x100), spokes and axis names.
   for (int ring = 1; ring <= 5; ++ring) {
     const double v = ring / 5.0;
@@ -75,7 +60,7 @@ std::string RenderRadarChart(std::span<const std::string> axes,
     const auto [lx, ly] = point(a, 1.13);
     const char* anchor = std::abs(lx - cx) < 5 ? "middle" : (lx > cx ? "start" : "end");
     s += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="{}" font-weight="bold">{}</text>)",
-                     lx, ly + 4, anchor, Escape(axes[a])) +
+                     lx, ly + 4, anchor, EscapeXml(axes[a])) +
          "\n";
   }
   // One closed line per method, and its legend entry.
@@ -98,20 +83,21 @@ std::string RenderRadarChart(std::span<const std::string> axes,
       if (a < k) {
         marks += fmt::format(
             R"(<circle cx="{:.1f}" cy="{:.1f}" r="3" fill="{}"><title>{} {}: {:.1f}</title></circle>)",
-            x, y, colour, Escape(method), Escape(axes[axis]), 100 * v);
+            x, y, colour, EscapeXml(method), EscapeXml(axes[axis]), 100 * v);
       }
     }
     s +=
         fmt::format(
             R"(<g><title>{}{}</title><polyline points="{}" fill="none" stroke="{}" stroke-width="2"{}/>{}</g>)",
-            Escape(method), missing.empty() ? "" : " (n/a: " + Escape(missing) + ")", pts, colour,
-            dash ? R"( stroke-dasharray="6,4")" : "", marks) +
+            EscapeXml(method), missing.empty() ? "" : " (n/a: " + EscapeXml(missing) + ")", pts,
+            colour, dash ? R"( stroke-dasharray="6,4")" : "", marks) +
         "\n";
     const double lx = 40 + double(m % 4) * 175, ly = 52 + 22 * double(m / 4);
     s += fmt::format(
         R"(<line x1="{:.0f}" y1="{:.0f}" x2="{:.0f}" y2="{:.0f}" stroke="{}" stroke-width="3"{}/>)",
         lx, ly, lx + 24, ly, colour, dash ? R"( stroke-dasharray="6,4")" : "");
-    s += fmt::format(R"(<text x="{:.0f}" y="{:.0f}">{}</text>)", lx + 30, ly + 4, Escape(method)) +
+    s += fmt::format(R"(<text x="{:.0f}" y="{:.0f}">{}</text>)", lx + 30, ly + 4,
+                     EscapeXml(method)) +
          "\n";
   }
   s += "</svg>\n";
