@@ -2,7 +2,8 @@
 # Installs every Debian package SRMT fleet needs to build, test and run. Idempotent: packages
 # already present are skipped, and apt is not touched at all when nothing is missing.
 # Usage: deploy/install-deps.sh [--with-reference]   (reference: python3-torch and OpenBLAS for
-# the PyTorch reference tests and benchmarks; also SRMT_WITH_REFERENCE=1)
+# the PyTorch reference tests and benchmarks, and Chromium with its WebDriver for the
+# dashboard's browser test: what tests/run.sh needs beyond training; also SRMT_WITH_REFERENCE=1)
 set -euo pipefail
 
 packages=(
@@ -12,6 +13,7 @@ packages=(
   libsuitesparse-dev libgraphblas-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev libzstd-dev
+  libcpp-httplib-dev
   libssl-dev openssl
   python3 python3-numpy
   iproute2 nftables
@@ -20,6 +22,8 @@ if [[ "${1:-}" == "--with-reference" || "${SRMT_WITH_REFERENCE:-0}" == "1" ]]; t
   # python3-torch for the PyTorch reference tests; OpenBLAS so that the model bench compares
   # against torch on an optimised BLAS (Debian's torch otherwise runs the reference BLAS).
   packages+=(python3-torch libopenblas0-pthread)
+  # Debian's Chromium and chromedriver: tests/monitor's browser test opens srmt_monitor --http.
+  packages+=(chromium chromium-driver fonts-liberation)
 fi
 
 missing=()

@@ -7,9 +7,11 @@
 # written, no process left, no stale Fast DDS shared-memory files).
 # Usage: deploy/launch-local.sh [--name NAME] [--actors N] [--max-env-steps N]
 #          [--max-seconds S] [--seeds N] [--domain D] [--paper] [--in-process]
+#          [--dashboard PORT]
 #   default: corridors 3..8, directional reward, SRMT core, 1.2M agent-steps, 2 actors
 #   --paper: the paper's setup (corridors 3..30, Table 1 batch), 2x10^7 agent-steps by default
 #   --in-process: the learner and actor threads in one srmt_train process instead of the fleet
+#   --dashboard PORT: also run srmt_monitor --http PORT (live curves and workers in a browser)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
@@ -20,6 +22,7 @@ seeds=10
 paper=0
 in_process=0
 actors=2
+dashboard=""
 domain=$((100 + $$ % 100))
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -31,7 +34,8 @@ while [[ $# -gt 0 ]]; do
     --domain) domain="$2"; shift 2 ;;
     --paper) paper=1; shift ;;
     --in-process) in_process=1; shift ;;
-    -h|--help) sed -n '2,13p' "$0"; exit 0 ;;
+    --dashboard) dashboard="$2"; shift 2 ;;
+    -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
     *) echo "launch-local: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
@@ -48,6 +52,10 @@ run_dir="runs/$name"
 mkdir -p "$run_dir"
 config=deploy/configs/bottleneck-directional-srmt.yaml
 workers=$actors
+if [[ $in_process -eq 1 && -n "$dashboard" ]]; then
+  echo "launch-local: --dashboard needs the fleet (srmt_train in one process publishes nothing over DDS)" >&2
+  exit 2
+fi
 [[ $in_process -eq 1 ]] && workers=2
 if [[ $paper -eq 1 ]]; then
   overrides=(--set sampling.num_workers="$workers")
@@ -117,6 +125,13 @@ else
       --learner-timeout 60 > "$run_dir/actor-$i.log" 2>&1 &
     pids+=("$!")
   done
+  if [[ -n "$dashboard" ]]; then
+    "$build_dir/learner/monitor/srmt_monitor" --domain "$domain" --profile "$profile" \
+      --experiment "$experiment" --http "$dashboard" --until-finished \
+      > "$run_dir/monitor.log" 2>&1 &
+    pids+=("$!")
+    echo "== dashboard: http://127.0.0.1:$dashboard/ (srmt_monitor, log $run_dir/monitor.log) =="
+  fi
   set +e
   while kill -0 "$learner" 2>/dev/null; do
     wait "$learner"

@@ -1,5 +1,6 @@
 // srmt_monitor: a live, read-only view of a fleet over DDS (status and metrics topics):
-// throughput, losses, KL, lr, policy lag, episodes and a row per worker with its liveliness.
+// throughput, losses, KL, lr, policy lag, episodes and a row per worker with its liveliness;
+// with --http the same, live, as a web page.
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -26,7 +27,8 @@ int main(int argc, char** argv) {
   app.add_option("--experiment", o.experiment, "only this experiment (default: all in the domain)");
   app.add_option("--jsonl", o.jsonl_file, "record every status/metrics/liveliness sample here");
   app.add_option("--plot", o.plot_dir, "write learning-curve SVGs into this folder at the end");
-  app.add_flag("--once", o.once, "print one snapshot (after --once-wait seconds) and exit");
+  CLI::Option* once =
+      app.add_flag("--once", o.once, "print one snapshot (after --once-wait seconds) and exit");
   app.add_option("--once-wait", o.once_wait_s, "seconds --once listens before printing");
   app.add_flag("--json", o.json, "snapshots as JSON lines instead of the text view");
   app.add_option("--refresh", o.refresh_s, "seconds between views (default 1)");
@@ -37,12 +39,21 @@ int main(int argc, char** argv) {
   app.add_option("--dds-statistics", o.dds_statistics,
                  "publish Fast DDS statistics topics from the monitor's participant: all, or a "
                  ";-separated list (default none)");
+  app.add_option("--http", o.http_port,
+                 "serve a live dashboard (learning curves, throughput, KL, lr, workers) on this "
+                 "port; 0 picks a free one; the address is printed (default: none)")
+      ->check(CLI::Range(0, 65535))
+      ->excludes(once);
+  app.add_option("--http-bind", o.http_bind,
+                 "address the dashboard listens on; 0.0.0.0 serves other machines too")
+      ->needs("--http");
   CLI11_PARSE(app, argc, argv);
   o.clear_screen = !o.once && !o.json && isatty(STDOUT_FILENO);
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
   std::signal(SIGPIPE, SIG_IGN);
   o.out = &std::cout;
+  o.notes = &std::cerr;
   o.stop = &g_stop;
   try {
     const auto r = srmt::monitor::RunMonitor(o);

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <stdexcept>
 #include <thread>
 
@@ -15,6 +16,7 @@
 #include "common/transport/participant.hpp"
 #include "common/transport/status_channel.hpp"
 #include "env_server/render/learning_curves.hpp"
+#include "learner/monitor/dashboard.hpp"
 #include "learner/monitor/fleet_view.hpp"
 
 namespace srmt::monitor {
@@ -60,8 +62,18 @@ MonitorResult RunMonitor(const MonitorOptions& o) {
     if (jsonl) jsonl << j.dump() << '\n';
   };
 
+  if (o.http_port >= 0 && o.once) throw std::invalid_argument("--http and --once: pick one");
+  std::unique_ptr<Dashboard> dashboard;
+  if (o.http_port >= 0) {
+    dashboard = std::make_unique<Dashboard>(o.http_bind, o.http_port);
+    if (o.notes) fmt::print(*o.notes, "srmt_monitor: dashboard at {}\n", dashboard->url());
+    if (o.notes) o.notes->flush();
+  }
+  constexpr auto kPublishEvery = std::chrono::milliseconds(200);
+  auto next_publish = Clock::now();
+
   FleetView view(o.experiment, o.stale_after_s);
-  view.set_keep_curve(!o.plot_dir.empty());
+  view.set_keep_curve(!o.plot_dir.empty() || dashboard);
   MonitorResult result;
   const auto t0 = Clock::now();
   auto next_view = t0 + std::chrono::duration_cast<Clock::duration>(
@@ -103,6 +115,10 @@ MonitorResult RunMonitor(const MonitorOptions& o) {
     for (const ProcessView& p : view.Refresh(WallNow())) record(LivelinessRecord(p));
     if (any && jsonl) jsonl.flush();
     const auto now = Clock::now();
+    if (dashboard && now >= next_publish) {
+      dashboard->state().Publish(view.Take(WallNow()), view.curve());
+      next_publish = now + kPublishEvery;
+    }
     const double elapsed = std::chrono::duration<double>(now - t0).count();
     if (now >= next_view) {
       show(view.Take(WallNow()));

@@ -1,6 +1,7 @@
 // srmt_monitor's run: join an experiment's DDS domain with readers only (status and metrics),
-// keep a FleetView, redraw it every second, record every sample as JSON Lines, and draw the
-// learner's curves as SVG at the end. It writes nothing to the domain.
+// keep a FleetView, redraw it every second, record every sample as JSON Lines, serve it as a
+// live web page (--http, learner/monitor/dashboard.hpp), and draw the learner's curves as SVG
+// at the end. It writes nothing to the domain.
 #pragma once
 
 #include <atomic>
@@ -24,7 +25,10 @@ struct MonitorOptions {
   bool until_finished = false;  // exit once the learner reports "finished"
   bool clear_screen = false;    // redraw in place (ANSI) instead of appending views
   std::string dds_statistics;   // Fast DDS statistics topics of the monitor's own participant
-  std::ostream* out = nullptr;  // the view; nullptr: nothing printed
+  int http_port = -1;           // >= 0: serve the dashboard on this port (0: a free one)
+  std::string http_bind = "127.0.0.1";  // the address it listens on (0.0.0.0: every interface)
+  std::ostream* out = nullptr;          // the view; nullptr: nothing printed
+  std::ostream* notes = nullptr;        // one-off lines (the dashboard's address); nullptr: none
   const std::atomic<bool>* stop = nullptr;
 };
 

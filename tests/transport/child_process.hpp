@@ -29,6 +29,7 @@ class ChildProcess {
   // Sends `signal` (e.g. SIGSTOP, SIGCONT) if the child still runs.
   void Signal(int signal);
   std::string Output() const;
+  pid_t pid() const { return pid_; }
   // True once the output has a line containing `text`, polled for at most `timeout`.
   bool WaitForOutput(const std::string& text, std::chrono::milliseconds timeout) const;
   // key=value pairs of the output's last line that contains `key=` ("" when none).
