@@ -1,0 +1,186 @@
+#!/usr/bin/env python3
+"""The README's commands, checked against what the repository builds.
+
+Every shell block of README.md is read as a user would type it (continuation lines joined,
+`&&`, `;` and `|` separating commands). For each command that runs one of the project's
+programs (build/release/... binaries, deploy/*.sh, bench/*.sh, tests/run.sh) the program
+must exist, every --flag given to it must be one the program knows (its --help for binaries,
+subcommands included; its own text for scripts), and every repository file named as an
+argument (configs, profiles, maps, scripts) must exist. Exit status 1 with one line per
+problem; 0 when all hold.
+
+A block's plain assignments (`M=build/release/learner/monitor/srmt_monitor`) are substituted
+into its later commands (`$M --http 8080`).
+
+With --launcher SCRIPT, every program a document runs from build/release (but bench/ and
+tests/) must be among the targets SCRIPT builds (`--target a b ...`, a program's target being
+its name or its name + "_cmd"): the README's programs exist after deploy/launch-local.sh alone.
+
+Usage: check_commands.py --repo SRC --build BUILD_DIR [--doc README.md ...] [--allow-none]
+                         [--launcher deploy/launch-local.sh]
+  --allow-none: a document without any of the project's commands is no error (the README
+  must have some: the parser reading none means it no longer reads the README)
+"""
+import argparse
+import os
+import re
+import shlex
+import subprocess
+import sys
+
+REPO_DIRS = ("deploy/", "data/", "docs/", "tests/", "bench/", "common/", "actor/", "learner/",
+             "env_server/", "idl/")
+
+
+def shell_blocks(text):
+    blocks, inside, lang, lines = [], False, "", []
+    for line in text.splitlines():
+        m = re.match(r"^\s*```(\w*)\s*$", line)
+        if m and not inside:
+            inside, lang, lines = True, m.group(1), []
+        elif m and inside:
+            if lang in ("sh", "bash", "shell", "console"):
+                blocks.append(lines)
+            inside = False
+        elif inside:
+            lines.append(line)
+    return blocks
+
+
+def commands(block):
+    joined, buf = [], ""
+    for line in block:
+        line = re.sub(r"(^|\s)#.*$", "", line.rstrip())  # comments
+        if line.startswith("$ "):
+            line = line[2:]
+        if line.endswith("\\"):
+            buf += line[:-1] + " "
+            continue
+        buf += line
+        if buf.strip():
+            joined.append(buf.strip())
+        buf = ""
+    out = []
+    for c in joined:
+        for part in re.split(r"&&|\|\||;|\|", c):
+            if part.strip():
+                out.append(part.strip())
+    return out
+
+
+class Checker:
+    def __init__(self, repo, build):
+        self.repo, self.build = repo, build
+        self.help_cache = {}
+        self.problems = []
+        self.checked = 0
+        self.built = set()  # programs run from build/release
+
+    def resolve(self, program):
+        if program.startswith("build/release/"):
+            return os.path.join(self.build, program[len("build/release/"):])
+        return os.path.join(self.repo, program)
+
+    def help_text(self, path, sub):
+        key = (path, sub)
+        if key not in self.help_cache:
+            argv = [path] + ([sub] if sub else []) + ["--help"]
+            try:
+                r = subprocess.run(argv, capture_output=True, text=True, timeout=30)
+                self.help_cache[key] = (r.returncode, r.stdout + r.stderr)
+            except OSError as e:
+                self.help_cache[key] = (1, str(e))
+        return self.help_cache[key]
+
+    def check(self, command, where, variables):
+        m = re.match(r"^([A-Za-z_][A-Za-z0-9_]*)=(\S+)$", command)
+        if m:  # VAR=value alone: remembered for the block's later commands
+            variables[m.group(1)] = m.group(2)
+            return
+        for name, value in variables.items():
+            command = re.sub(r"\$\{?" + name + r"\b\}?", value, command)
+        try:
+            words = shlex.split(command)
+        except ValueError:
+            return
+        # Leading VAR=value assignments and wrappers.
+        while words and (re.match(r"^[A-Za-z_][A-Za-z0-9_]*=", words[0]) or
+                         words[0] in ("sudo", "nice", "time", "setsid", "nohup", "env")):
+            words = words[1:]
+        if not words:
+            return
+        program = words[0]
+        if not (program.startswith("build/release/") or
+                re.match(r"^(deploy|bench|tests)/[\w./-]+\.(sh|py)$", program)):
+            return
+        self.checked += 1
+        if program.startswith("build/release/") and not program.startswith(
+                ("build/release/bench/", "build/release/tests/")):
+            self.built.add(os.path.basename(program))
+        path = self.resolve(program)
+        if not os.path.isfile(path):
+            self.problems.append(f"{where}: {program}: no such program")
+            return
+        args = words[1:]
+        script = not program.startswith("build/release/")
+        if script:
+            text = open(path, encoding="utf-8", errors="replace").read()
+        else:
+            sub = args[0] if args and re.match(r"^[a-z][a-z-]*$", args[0]) else None
+            rc, text = self.help_text(path, sub)
+            if sub and rc != 0:
+                sub = None
+                rc, text = self.help_text(path, None)
+            if rc != 0:
+                self.problems.append(f"{where}: {program} --help failed")
+                return
+        for a in args:
+            if a.startswith("--"):
+                flag = a.split("=", 1)[0]
+                if flag == "--":
+                    break
+                if not re.search(re.escape(flag) + r"(?![\w-])", text):
+                    self.problems.append(f"{where}: {program}: unknown flag {flag}")
+            elif a.startswith(REPO_DIRS) and not any(ch in a for ch in "*?<>$"):
+                if not os.path.exists(os.path.join(self.repo, a)) and not a.startswith("docs/results"):
+                    self.problems.append(f"{where}: {program}: {a} does not exist")
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("--repo", required=True)
+    p.add_argument("--build", required=True)
+    p.add_argument("--doc", nargs="+", default=["README.md"])
+    p.add_argument("--allow-none", action="store_true")
+    p.add_argument("--launcher")
+    o = p.parse_args()
+    targets = None
+    if o.launcher:
+        text = open(os.path.join(o.repo, o.launcher), encoding="utf-8").read()
+        m = re.search(r"--target((?:[ \t]+[\w-]+|[ \t]*\\\n)+)", text)
+        targets = set(re.findall(r"[\w-]+", m.group(1))) if m else set()
+    failed = False
+    for name in o.doc:
+        checker = Checker(o.repo, o.build)
+        text = open(os.path.join(o.repo, name), encoding="utf-8").read()
+        for i, block in enumerate(shell_blocks(text)):
+            variables = {}
+            for c in commands(block):
+                checker.check(c, f"{name} block {i + 1}: `{c[:60]}`", variables)
+        if targets is not None:
+            for b in sorted(checker.built):
+                if b not in targets and b + "_cmd" not in targets:
+                    checker.problems.append(f"{name}: runs {b}, which {o.launcher} does not build")
+        for problem in checker.problems:
+            print(problem)
+        print(f"{name}: {checker.checked} commands of the project checked, "
+              f"{len(checker.problems)} problem(s)")
+        if checker.checked == 0 and not o.allow_none:
+            print(f"{name}: no command of the project found: the parser no longer reads it")
+            failed = True
+        failed |= bool(checker.problems)
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
