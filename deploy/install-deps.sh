@@ -2,8 +2,9 @@
 # Installs every Debian package SRMT fleet needs to build, test and run. Idempotent: packages
 # already present are skipped, and apt is not touched at all when nothing is missing.
 # Usage: deploy/install-deps.sh [--with-reference]   (reference: python3-torch and OpenBLAS for
-# the PyTorch reference tests and benchmarks, and Chromium with its WebDriver for the
-# dashboard's browser test: what tests/run.sh needs beyond training; also SRMT_WITH_REFERENCE=1)
+# the PyTorch reference tests and benchmarks, Chromium with its WebDriver for the dashboard's
+# browser test, Slurm and munge for the Slurm cluster test: what tests/run.sh needs beyond
+# training; also SRMT_WITH_REFERENCE=1)
 set -euo pipefail
 
 packages=(
@@ -24,6 +25,8 @@ if [[ "${1:-}" == "--with-reference" || "${SRMT_WITH_REFERENCE:-0}" == "1" ]]; t
   packages+=(python3-torch libopenblas0-pthread)
   # Debian's Chromium and chromedriver: tests/monitor's browser test opens srmt_monitor --http.
   packages+=(chromium chromium-driver fonts-liberation)
+  # Slurm and munge: tests/multihost's Slurm cluster of namespace nodes runs the sbatch script.
+  packages+=(slurmctld slurmd slurm-client munge)
 fi
 
 missing=()

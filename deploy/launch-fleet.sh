@@ -198,7 +198,9 @@ trap 'stop_all signal; exit 130' INT TERM
 # Secure fleets discover by multicast (deploy/profiles/secure.xml says why), the others
 # through the Discovery Server.
 if [[ $secure -eq 0 ]]; then
-  start "$learner_host" discovery-server fast-discovery-server -i 0 -l "$learner_addr" -p "$port"
+  # UDP only (deploy/profiles/discovery-server.xml says why).
+  start "$learner_host" discovery-server fast-discovery-server -i 0 -l "$learner_addr" -p "$port" \
+    -x "$root/deploy/profiles/discovery-server.xml"
   sleep 1
 fi
 learner_cmd=("$build_dir/learner/fleet/srmt_learner" "${common[@]}" --profile "$(profile_for learner)"

@@ -9,6 +9,8 @@
 #SBATCH --nodes=3
 #SBATCH --ntasks-per-node=1
 #SBATCH --exclusive
+# A node lost mid-run costs its actors, not the job: the learner trains on with the others.
+#SBATCH --no-kill
 #SBATCH --time=02:00:00
 #SBATCH --output=srmt-fleet-%j.out
 set -euo pipefail
@@ -18,7 +20,11 @@ mapfile -t nodes < <(scontrol show hostnames "$SLURM_JOB_NODELIST")
 [[ ${#nodes[@]} -ge 2 ]] || { echo "slurm-fleet: needs at least 2 nodes" >&2; exit 2; }
 hosts="runs/slurm-$SLURM_JOB_ID.hosts"
 mkdir -p runs
-learner_ip=$(getent hosts "${nodes[0]}" | awk '{print $1; exit}')
+# The learner node's address as Slurm knows it (NodeAddr, which is the node name unless
+# slurm.conf sets it), then as the resolver knows the name.
+learner_ip=$(scontrol show node -o "${nodes[0]}" | sed -n 's/.*NodeAddr=\([^ ]*\).*/\1/p')
+[[ -n "$learner_ip" && "$learner_ip" != "${nodes[0]}" ]] ||
+  learner_ip=$(getent hosts "${nodes[0]}" | awk '{print $1; exit}')
 echo "${nodes[0]} learner 1 0 ${learner_ip:-${nodes[0]}}" > "$hosts"
 for n in "${nodes[@]:1}"; do
   echo "$n actor ${ACTORS_PER_NODE:-2} ${ENVS_PER_ACTOR:-32}" >> "$hosts"

@@ -25,3 +25,11 @@ add_test(NAME netns_fleet_learner_kill_resume
                  --kill-learner-at 25)
 set_tests_properties(netns_fleet_link_down_30s netns_fleet_learner_kill_resume PROPERTIES
                      LABELS "netns;slow" SKIP_RETURN_CODE 77 TIMEOUT 400 RUN_SERIAL TRUE)
+# deploy/slurm-fleet.sbatch on a Slurm 22.05 cluster of namespace nodes (munged, slurmctld, a
+# slurmd per node): it trains across the nodes, the monitor sees every worker, a node killed
+# mid-run leaves the learner training, scancel stops everything and leaves no shared-memory
+# file (~70 s).
+add_test(NAME slurm_fleet_namespace_cluster
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_fleet.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(slurm_fleet_namespace_cluster PROPERTIES LABELS "integration;netns;slurm"
+                     SKIP_RETURN_CODE 77 TIMEOUT 400 RUN_SERIAL TRUE)

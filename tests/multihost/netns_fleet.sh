@@ -69,46 +69,24 @@ tag=$$
 subnet="10.$((100 + tag % 100)).$((tag / 100 % 250)).0"
 prefix=${subnet%.0}
 sw="srmt${tag}sw" learner_ns="srmt${tag}l"
-namespaces=("$sw" "$learner_ns")
+source "$root/tests/multihost/netns_hosts.sh"
 cleanup() {
   # Whatever still runs in the namespaces (a fleet the launcher could not stop) ends with them.
-  local ns p
-  for ns in "${namespaces[@]}"; do
-    for p in $(ip netns pids "$ns" 2> /dev/null); do kill -TERM "$p" 2> /dev/null || true; done
-  done
-  sleep 1
-  for ns in "${namespaces[@]}"; do
-    for p in $(ip netns pids "$ns" 2> /dev/null); do kill -KILL "$p" 2> /dev/null || true; done
-    ip netns del "$ns" 2> /dev/null || true
-  done
+  netns_delete_all
   [[ $keep -eq 1 ]] || rm -rf "$root/runs/$name"
 }
 name="netns-$tag"
 trap cleanup EXIT
 trap 'exit 143' TERM INT
 
-ip netns add "$sw"
-ip -n "$sw" link add br0 type bridge
-ip -n "$sw" link set br0 up
-ip -n "$sw" link set lo up
-# join NS ADDRESS: a namespace with eth0 (ADDRESS/24) on the bridge.
-ports=0
-join() {
-  local ns=$1 addr=$2 port="p$ports"
-  ports=$((ports + 1))
-  [[ "$ns" == "$learner_ns" ]] || { ip netns add "$ns"; namespaces+=("$ns"); }
-  ip -n "$ns" link add eth0 type veth peer name "$port" netns "$sw"
-  ip -n "$sw" link set "$port" master br0 up
-  ip -n "$ns" addr add "$addr/24" dev eth0
-  ip -n "$ns" link set eth0 up
-  ip -n "$ns" link set lo up
-}
-ip netns add "$learner_ns"
-join "$learner_ns" "$prefix.1"
+netns_switch "$sw"
+netns_join "$sw" "$learner_ns" "$prefix.1"
 hosts="$(mktemp)"
 echo "$learner_ns learner 1 0 $prefix.1" > "$hosts"
+namespaces=("$sw" "$learner_ns")
 for i in $(seq 1 "$actors"); do
-  join "srmt${tag}a$i" "$prefix.$((10 + i))"
+  netns_join "$sw" "srmt${tag}a$i" "$prefix.$((10 + i))"
+  namespaces+=("srmt${tag}a$i")
   echo "srmt${tag}a$i actor 1 $envs" >> "$hosts"
 done
 first_actor="srmt${tag}a1"
