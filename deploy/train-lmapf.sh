@@ -28,8 +28,8 @@ for kv in ${SRMT_SET:-}; do sets+=(--set "$kv"); done
 init=()
 [[ -n "${SRMT_BC_INIT:-}" ]] && init=(--init-weights "$SRMT_BC_INIT")
 mkdir -p "$run/bin"
-for p in srmt_bc srmt_train; do
-  [[ -x "$run/bin/$p" ]] || cp "$build/learner/trainer/$p" "$run/bin/"
+for p in learner/trainer/srmt_bc learner/trainer/cli/srmt_train; do
+  [[ -x "$run/bin/${p##*/}" ]] || cp "$build/$p" "$run/bin/"
 done
 (
   cd "$root"
