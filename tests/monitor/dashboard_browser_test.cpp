@@ -74,6 +74,11 @@ class WebDriver {
     http_.set_read_timeout(60, 0);
     http_.set_connection_timeout(5, 0);
   }
+  // The browser goes with the session, also when an assertion ends the test early (killing
+  // chromedriver alone would leave Chromium running).
+  ~WebDriver() { Close(); }
+  WebDriver(const WebDriver&) = delete;
+  WebDriver& operator=(const WebDriver&) = delete;
   bool Ready() {
     auto r = http_.Get("/status");
     return r && r->status == 200 && json::parse(r->body)["value"].value("ready", false);
