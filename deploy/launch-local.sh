@@ -39,6 +39,16 @@ while [[ $# -gt 0 ]]; do
     *) echo "launch-local: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
+if [[ -n "$dashboard" ]]; then
+  if [[ ! "$dashboard" =~ ^[0-9]+$ ]] || ((dashboard < 1 || dashboard > 65535)); then
+    echo "launch-local: --dashboard $dashboard: not a port (1..65535)" >&2
+    exit 2
+  fi
+  if [[ $in_process -eq 1 ]]; then
+    echo "launch-local: --dashboard needs the fleet (srmt_train in one process publishes nothing over DDS)" >&2
+    exit 2
+  fi
+fi
 
 deploy/install-deps.sh
 build_dir=${SRMT_BUILD_DIR:-build/release}
@@ -52,10 +62,6 @@ run_dir="runs/$name"
 mkdir -p "$run_dir"
 config=deploy/configs/bottleneck-directional-srmt.yaml
 workers=$actors
-if [[ $in_process -eq 1 && -n "$dashboard" ]]; then
-  echo "launch-local: --dashboard needs the fleet (srmt_train in one process publishes nothing over DDS)" >&2
-  exit 2
-fi
 [[ $in_process -eq 1 ]] && workers=2
 if [[ $paper -eq 1 ]]; then
   overrides=(--set sampling.num_workers="$workers")
@@ -129,8 +135,19 @@ else
     "$build_dir/learner/monitor/srmt_monitor" --domain "$domain" --profile "$profile" \
       --experiment "$experiment" --http "$dashboard" --until-finished \
       > "$run_dir/monitor.log" 2>&1 &
-    pids+=("$!")
-    echo "== dashboard: http://127.0.0.1:$dashboard/ (srmt_monitor, log $run_dir/monitor.log) =="
+    monitor=$!
+    pids+=("$monitor")
+    # Its address once it listens; a port in use ends it at once (said, and training goes on).
+    for _ in $(seq 1 50); do
+      grep -q "dashboard at" "$run_dir/monitor.log" 2>/dev/null && break
+      kill -0 "$monitor" 2>/dev/null || break
+      sleep 0.1
+    done
+    if url=$(grep -o "http://[^ ]*" "$run_dir/monitor.log" 2>/dev/null | head -1) && [[ -n "$url" ]]; then
+      echo "== dashboard: $url while training runs (srmt_monitor, log $run_dir/monitor.log) =="
+    else
+      echo "launch-local: the dashboard did not start: $(tail -n 1 "$run_dir/monitor.log" 2>/dev/null)" >&2
+    fi
   fi
   set +e
   while kill -0 "$learner" 2>/dev/null; do

@@ -18,13 +18,15 @@ root=${SLURM_SUBMIT_DIR:-$(cd "$(dirname "$0")/.." && pwd)}
 cd "$root"
 mapfile -t nodes < <(scontrol show hostnames "$SLURM_JOB_NODELIST")
 [[ ${#nodes[@]} -ge 2 ]] || { echo "slurm-fleet: needs at least 2 nodes" >&2; exit 2; }
-hosts="runs/slurm-$SLURM_JOB_ID.hosts"
-mkdir -p runs
+# The hosts file of launch-fleet.sh, which keeps a copy in the run folder.
+hosts="${TMPDIR:-/tmp}/srmt-slurm-$SLURM_JOB_ID.hosts"
 # The learner node's address as Slurm knows it (NodeAddr, which is the node name unless
-# slurm.conf sets it), then as the resolver knows the name.
+# slurm.conf sets it).
+# The Discovery Server listens on an IPv4 address, so a NodeAddr that is a name is resolved.
 learner_ip=$(scontrol show node -o "${nodes[0]}" | sed -n 's/.*NodeAddr=\([^ ]*\).*/\1/p')
-[[ -n "$learner_ip" && "$learner_ip" != "${nodes[0]}" ]] ||
-  learner_ip=$(getent hosts "${nodes[0]}" | awk '{print $1; exit}')
+if [[ ! "$learner_ip" =~ ^[0-9]+\.[0-9]+\.[0-9]+\.[0-9]+$ ]]; then
+  learner_ip=$(getent ahostsv4 "${learner_ip:-${nodes[0]}}" | awk '{print $1; exit}')
+fi
 echo "${nodes[0]} learner 1 0 ${learner_ip:-${nodes[0]}}" > "$hosts"
 for n in "${nodes[@]:1}"; do
   echo "$n actor ${ACTORS_PER_NODE:-2} ${ENVS_PER_ACTOR:-32}" >> "$hosts"

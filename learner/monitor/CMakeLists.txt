@@ -6,6 +6,10 @@ target_include_directories(srmt_monitor_view PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(srmt_monitor_view PUBLIC srmt_transport nlohmann_json::nlohmann_json
                       PRIVATE fmt::fmt srmt_warnings)
 
+# cpp-httplib for the dashboard (Debian ships a shared library and a pkg-config file); GLOBAL
+# so that tests/monitor links it too.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
+
 # The page, its script and the vendored uPlot, compiled in (web/embed.cmake).
 set(web ${CMAKE_CURRENT_SOURCE_DIR}/web)
 set(web_files "/index.html|${web}/index.html,/dashboard.js|${web}/dashboard.js,\

@@ -3,6 +3,7 @@
 
 #include <httplib.h>
 #include <sys/socket.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
@@ -14,37 +15,84 @@
 namespace srmt::monitor {
 namespace {
 
-nlohmann::json PointJson(const CurveSample& c) {
+std::string PointJson(const CurveSample& c) {
   nlohmann::json p = {{"wall_s", c.wall_s}};
-  for (const auto& [k, v] : c.values)
-    p[k] = std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
-  return p;
+  for (const auto& [k, v] : c.values) p[k] = FiniteOrNull(v);
+  return DumpJson(p);
+}
+
+bool IsLoopback(const std::string& host) {
+  return host == "127.0.0.1" || host == "localhost" || host == "::1" || host == "[::1]";
+}
+
+// The host part of a Host header ("127.0.0.1:8080" -> "127.0.0.1", "[::1]:80" -> "[::1]").
+std::string HostOf(const std::string& header) {
+  if (!header.empty() && header[0] == '[') return header.substr(0, header.find(']') + 1);
+  return header.substr(0, header.find(':'));
 }
 
 }  // namespace
 
+DashboardState::DashboardState() {
+  const auto now = std::chrono::system_clock::now().time_since_epoch();
+  server_id_ = std::to_string(getpid()) + "-" +
+               std::to_string(std::chrono::duration_cast<std::chrono::microseconds>(now).count());
+}
+
 void DashboardState::Publish(const Snapshot& snapshot, const std::vector<CurveSample>& curve) {
-  nlohmann::json s = SnapshotJson(snapshot);
+  std::string s = DumpJson(SnapshotJson(snapshot));
+  size_t have;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    have = curve_.size();
+  }
+  std::vector<std::string> points;  // serialised outside the lock
+  for (size_t i = have; i < curve.size(); ++i) points.push_back(PointJson(curve[i]));
   std::lock_guard<std::mutex> lock(mutex_);
-  for (size_t i = curve_.size(); i < curve.size(); ++i) curve_.push_back(PointJson(curve[i]));
+  for (auto& p : points) curve_.push_back(std::move(p));
   snapshot_ = std::move(s);
 }
 
-nlohmann::json DashboardState::State(size_t since) const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  const size_t from = std::min(since, curve_.size());
-  nlohmann::json points = nlohmann::json::array();
-  for (size_t i = from; i < curve_.size(); ++i) points.push_back(curve_[i]);
-  return {{"snapshot", snapshot_},
-          {"curve_total", curve_.size()},
-          {"curve_from", from},
-          {"curve", std::move(points)}};
+std::string DashboardState::State(size_t since, size_t max_points) const {
+  std::vector<std::string> points;
+  std::string snapshot;
+  size_t total, from;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    total = curve_.size();
+    from = std::min(since, total);
+    const size_t to = from + std::min(max_points, total - from);
+    points.assign(curve_.begin() + from, curve_.begin() + to);
+    snapshot = snapshot_;
+  }
+  std::string body = "{\"server_id\":\"" + server_id_ + "\",\"snapshot\":" + snapshot +
+                     ",\"curve_total\":" + std::to_string(total) +
+                     ",\"curve_from\":" + std::to_string(from) + ",\"curve\":[";
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (i > 0) body += ',';
+    body += points[i];
+  }
+  body += "]}";
+  return body;
 }
 
 Dashboard::Dashboard(const std::string& bind, int port)
     : server_(std::make_unique<httplib::Server>()), bind_(bind) {
   if (port < 0 || port > 65535) {
     throw std::invalid_argument("--http " + std::to_string(port) + ": not a port (0..65535)");
+  }
+  if (IsLoopback(bind)) {
+    server_->set_pre_routing_handler([](const httplib::Request& req, httplib::Response& res) {
+      if (IsLoopback(HostOf(req.get_header_value("Host")))) {
+        return httplib::Server::HandlerResponse::Unhandled;
+      }
+      res.status = 403;
+      res.set_content(
+          "srmt_monitor serves this machine only (Host must be 127.0.0.1 or "
+          "localhost; --http-bind to serve others)",
+          "text/plain");
+      return httplib::Server::HandlerResponse::Handled;
+    });
   }
   for (const WebAsset& a : WebAssets()) {
     const std::string path(a.path);
@@ -66,7 +114,7 @@ Dashboard::Dashboard(const std::string& bind, int port)
         return;
       }
     }
-    res.set_content(state_.State(since).dump(), "application/json");
+    res.set_content(state_.State(since), "application/json");
     res.set_header("Cache-Control", "no-store");
   });
   // SO_REUSEADDR only: cpp-httplib's default adds SO_REUSEPORT, with which a second monitor

@@ -7,7 +7,6 @@
 
 #include <memory>
 #include <mutex>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
 #include <vector>
@@ -20,25 +19,34 @@ class Server;
 
 namespace srmt::monitor {
 
-// What the page reads: the latest snapshot and every curve point so far.
+// What the page reads: the latest snapshot and every curve point so far, each kept as JSON
+// text (serialised once, when published), so that a reply only copies the range it needs.
 class DashboardState {
  public:
+  // The most points one reply carries; the page asks again for the rest.
+  static constexpr size_t kMaxPointsPerReply = 5000;
+
+  DashboardState();
   // Replaces the snapshot and appends the points of `curve` not published yet.
   void Publish(const Snapshot& snapshot, const std::vector<CurveSample>& curve);
-  // {"snapshot": ..., "curve_total": M, "curve_from": N, "curve": [point N, ..., point M-1]};
-  // a point is {"wall_s": ..., name: value, ...} (non-finite values as null).
-  nlohmann::json State(size_t since) const;
+  // {"server_id": ..., "snapshot": ..., "curve_total": M, "curve_from": N, "curve": [point N,
+  // ..., at most `max_points`]}; a point is {"wall_s": ..., name: value, ...} (non-finite values
+  // as null). server_id changes when the monitor restarts (the page then starts over).
+  std::string State(size_t since, size_t max_points = kMaxPointsPerReply) const;
 
  private:
   mutable std::mutex mutex_;
-  nlohmann::json snapshot_;
-  std::vector<nlohmann::json> curve_;
+  std::string server_id_;
+  std::string snapshot_ = "null";
+  std::vector<std::string> curve_;
 };
 
 class Dashboard {
  public:
   // Listens on `bind`:`port` (0: a free port) in a thread of its own; throws naming the
-  // address when it cannot.
+  // address when it cannot. On a loopback address, requests whose Host header names another
+  // host are refused (403), so that a web page elsewhere cannot read the run through DNS
+  // rebinding.
   Dashboard(const std::string& bind, int port);
   ~Dashboard();
   Dashboard(const Dashboard&) = delete;

@@ -38,8 +38,7 @@ std::string Liveness(const ProcessView& p) {
 
 nlohmann::json ProcessJson(const ProcessView& p, double now) {
   nlohmann::json values = nlohmann::json::object();
-  for (const auto& [k, v] : p.values)
-    values[k] = std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+  for (const auto& [k, v] : p.values) values[k] = FiniteOrNull(v);
   return {{"role", p.from.role},
           {"host", p.from.host},
           {"pid", p.from.pid},
@@ -59,6 +58,14 @@ nlohmann::json Identity(const transport::ProcessIdentity& f) {
 }
 
 }  // namespace
+
+nlohmann::json FiniteOrNull(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+}
+
+std::string DumpJson(const nlohmann::json& j) {
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
 
 std::string ProcessKey(const transport::ProcessIdentity& from) {
   return fmt::format("{}:{}", from.host, from.pid);
@@ -246,7 +253,7 @@ nlohmann::json StatusRecord(const transport::StatusMessage& s, double now) {
 nlohmann::json MetricsRecord(const transport::MetricsMessage& m, double now) {
   nlohmann::json values = nlohmann::json::object();
   for (const auto& [k, v] : m.values) {
-    const nlohmann::json value = std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+    const nlohmann::json value = FiniteOrNull(v);
     auto it = values.find(k);
     if (it == values.end()) {
       values[k] = value;

@@ -83,6 +83,12 @@ class FleetView {
 
 std::string ProcessKey(const transport::ProcessIdentity& from);
 
+// A number for JSON: NaN and infinities are no JSON numbers and become null.
+nlohmann::json FiniteOrNull(double v);
+// JSON text of a record built from other processes' strings: bytes that are not UTF-8 are
+// replaced (U+FFFD) instead of throwing, so one bad host name cannot stop a view or a record.
+std::string DumpJson(const nlohmann::json& j);
+
 // The terminal view (plain text, about 80 columns).
 std::string RenderText(const Snapshot& s);
 nlohmann::json SnapshotJson(const Snapshot& s);

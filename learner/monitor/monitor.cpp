@@ -59,7 +59,7 @@ MonitorResult RunMonitor(const MonitorOptions& o) {
     if (!jsonl) throw std::runtime_error("monitor: cannot write " + o.jsonl_file);
   }
   auto record = [&](const nlohmann::json& j) {
-    if (jsonl) jsonl << j.dump() << '\n';
+    if (jsonl) jsonl << DumpJson(j) << '\n';
   };
 
   if (o.http_port >= 0 && o.once) throw std::invalid_argument("--http and --once: pick one");
@@ -67,6 +67,12 @@ MonitorResult RunMonitor(const MonitorOptions& o) {
   if (o.http_port >= 0) {
     dashboard = std::make_unique<Dashboard>(o.http_bind, o.http_port);
     if (o.notes) fmt::print(*o.notes, "srmt_monitor: dashboard at {}\n", dashboard->url());
+    if (o.notes && o.http_bind != "127.0.0.1" && o.http_bind != "localhost") {
+      fmt::print(*o.notes,
+                 "srmt_monitor: warning: --http-bind {}: plain HTTP without authentication, "
+                 "readable by every host that reaches this address\n",
+                 o.http_bind);
+    }
     if (o.notes) o.notes->flush();
   }
   constexpr auto kPublishEvery = std::chrono::milliseconds(200);
@@ -81,7 +87,7 @@ MonitorResult RunMonitor(const MonitorOptions& o) {
   auto show = [&](const Snapshot& s) {
     if (!o.out) return;
     if (o.json) {
-      *o.out << SnapshotJson(s).dump() << '\n';
+      *o.out << DumpJson(SnapshotJson(s)) << '\n';
     } else {
       if (o.clear_screen) *o.out << "\x1b[H\x1b[2J";
       *o.out << RenderText(s);

@@ -170,9 +170,10 @@ class DashboardBrowserTest : public ::testing::Test {
             "--domain",     domain_,
             "--profile",    kProfiles};
   }
-  ChildProcess& Start(const std::string& log, std::vector<std::string> argv) {
-    processes_.push_back(
-        std::make_unique<ChildProcess>(std::move(argv), (dir_ / (log + ".log")).string()));
+  ChildProcess& Start(const std::string& log, std::vector<std::string> argv,
+                      bool own_process_group = false) {
+    processes_.push_back(std::make_unique<ChildProcess>(
+        std::move(argv), (dir_ / (log + ".log")).string(), own_process_group));
     return *processes_.back();
   }
   std::filesystem::path dir_;
@@ -208,7 +209,9 @@ TEST_F(DashboardBrowserTest, ListsEveryWorkerAndTheCurvesGrowInChromium) {
   std::cout << "dashboard: " << url << "\n";
 
   const int driver_port = FreePort();
-  Start("chromedriver", {kChromedriver, "--port=" + std::to_string(driver_port)});
+  // Its own process group: the browser it starts goes with it even if the session is not
+  // closed.
+  Start("chromedriver", {kChromedriver, "--port=" + std::to_string(driver_port)}, true);
   WebDriver browser(driver_port);
   ASSERT_TRUE(Eventually([&] { return browser.Ready(); }, seconds(20)));
   browser.Open(dir_ / "chromium-profile");

@@ -18,6 +18,8 @@ CurveSample Point(double steps, double loss) {
   return c;
 }
 
+nlohmann::json Parse(const std::string& body) { return nlohmann::json::parse(body); }
+
 TEST(DashboardState, HandsOutOnlyThePointsAfterSince) {
   DashboardState state;
   Snapshot s;
@@ -25,7 +27,7 @@ TEST(DashboardState, HandsOutOnlyThePointsAfterSince) {
   s.live_workers = 3;
   std::vector<CurveSample> curve = {Point(10, 0.5), Point(20, std::nan(""))};
   state.Publish(s, curve);
-  nlohmann::json j = state.State(0);
+  nlohmann::json j = Parse(state.State(0));
   EXPECT_EQ(j["curve_total"], 2);
   EXPECT_EQ(j["curve_from"], 0);
   ASSERT_EQ(j["curve"].size(), 2u);
@@ -36,12 +38,34 @@ TEST(DashboardState, HandsOutOnlyThePointsAfterSince) {
 
   curve.push_back(Point(30, 0.25));
   state.Publish(s, curve);  // only the new point is added
-  j = state.State(2);
+  j = Parse(state.State(2));
   EXPECT_EQ(j["curve_total"], 3);
   ASSERT_EQ(j["curve"].size(), 1u);
   EXPECT_EQ(j["curve"][0]["agent_steps"], 30.0);
-  EXPECT_EQ(state.State(7)["curve"].size(), 0u);  // past the end: nothing, not an error
-  EXPECT_EQ(state.State(7)["curve_from"], 3);
+  EXPECT_EQ(Parse(state.State(7))["curve"].size(), 0u);  // past the end: nothing, not an error
+  EXPECT_EQ(Parse(state.State(7))["curve_from"], 3);
+  // At most max_points a reply: the page asks again from curve_from + size.
+  j = Parse(state.State(0, 2));
+  EXPECT_EQ(j["curve"].size(), 2u);
+  EXPECT_EQ(j["curve_total"], 3);
+  EXPECT_FALSE(j["server_id"].get<std::string>().empty());
+  EXPECT_NE(j["server_id"], Parse(DashboardState().State(0))["server_id"]);
+}
+
+TEST(DashboardState, BytesThatAreNotUtf8DoNotBreakTheReplies) {
+  DashboardState state;
+  Snapshot s;
+  s.experiment = "bad\xff\xfe";
+  ProcessView w;
+  w.from = {"e", "actor", "host\xff", 7};
+  s.workers.push_back(w);
+  CurveSample c = Point(1, 2);
+  c.values["name\xc3"] = 1;
+  state.Publish(s, {c});
+  const nlohmann::json j = Parse(state.State(0));  // would throw if the body were not UTF-8
+  EXPECT_EQ(j["snapshot"]["experiment"], "bad\xef\xbf\xbd\xef\xbf\xbd");  // U+FFFD twice
+  EXPECT_EQ(j["snapshot"]["workers"][0]["host"], "host\xef\xbf\xbd");
+  EXPECT_EQ(j["curve"].size(), 1u);
 }
 
 TEST(Dashboard, ServesThePageTheLibraryAndTheState) {
@@ -73,6 +97,13 @@ TEST(Dashboard, ServesThePageTheLibraryAndTheState) {
   ASSERT_TRUE(state);
   EXPECT_EQ(state->status, 200);
   const auto j = nlohmann::json::parse(state->body);
+  // A page elsewhere reaching 127.0.0.1 through DNS rebinding names its own host: refused.
+  auto rebound = c.Get("/api/state", {{"Host", "attacker.example:8080"}});
+  ASSERT_TRUE(rebound);
+  EXPECT_EQ(rebound->status, 403);
+  auto by_name = c.Get("/api/state", {{"Host", "localhost:" + std::to_string(d.port())}});
+  ASSERT_TRUE(by_name);
+  EXPECT_EQ(by_name->status, 200);
   EXPECT_EQ(j["snapshot"]["experiment"], "served");
   EXPECT_EQ(j["curve"].size(), 1u);
   auto bad = c.Get("/api/state?since=abc");

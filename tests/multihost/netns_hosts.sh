@@ -5,21 +5,21 @@ netns_made=()
 netns_ports=0
 # netns_switch NS: the switch namespace with bridge br0.
 netns_switch() {
+  [[ ! -e "/run/netns/$1" ]] || { echo "netns_hosts: namespace $1 exists already" >&2; return 1; }
   ip netns add "$1"
   netns_made+=("$1")
   ip -n "$1" link add br0 type bridge
   ip -n "$1" link set br0 up
   ip -n "$1" link set lo up
 }
-# netns_join SWITCH NS ADDRESS: NS (created unless it exists) with eth0 = ADDRESS/24 on the
-# switch's bridge.
+# netns_join SWITCH NS ADDRESS: a new namespace NS with eth0 = ADDRESS/24 on the switch's
+# bridge (an NS that exists already, left by someone else, is an error).
 netns_join() {
   local sw=$1 ns=$2 addr=$3 port="p$netns_ports"
   netns_ports=$((netns_ports + 1))
-  if ! ip netns list | grep -qw "$ns"; then
-    ip netns add "$ns"
-    netns_made+=("$ns")
-  fi
+  [[ ! -e "/run/netns/$ns" ]] || { echo "netns_hosts: namespace $ns exists already" >&2; return 1; }
+  ip netns add "$ns"
+  netns_made+=("$ns")
   ip -n "$ns" link add eth0 type veth peer name "$port" netns "$sw"
   ip -n "$sw" link set "$port" master br0 up
   ip -n "$ns" addr add "$addr/24" dev eth0

@@ -33,6 +33,7 @@ ip netns add "$probe" 2> /dev/null || skip "cannot create network namespaces"
 ip netns del "$probe"
 
 tag=$$
+first_job=$((1000000 + tag % 4000000 * 10))
 prefix="10.$((100 + tag % 100)).$((tag / 100 % 250 + 1))"
 work=$(mktemp -d /tmp/srmt-slurm.XXXXXX)
 chmod 755 "$work"
@@ -44,7 +45,8 @@ cleanup() {
   netns_delete_all
   if [[ $keep -eq 0 ]]; then
     rm -rf "$work"
-    for n in "${names[@]}"; do rm -rf "$root/runs/$n" "$root/runs/$n.hosts"; done
+    for n in "${names[@]}"; do rm -rf "$root/runs/$n"; done
+    rm -f "${TMPDIR:-/tmp}/srmt-slurm-$first_job.hosts" "${TMPDIR:-/tmp}/srmt-slurm-$((first_job + 1)).hosts"
   else
     echo "slurm_fleet: kept $work"
   fi
@@ -70,8 +72,8 @@ munged --force --key-file="$work/munge/munge.key" --socket="$work/munge/munge.so
 export SLURM_CONF="$work/slurm.conf"
 cat > "$SLURM_CONF" << EOF
 ClusterName=srmt-test
-# Job ids of this test alone: the run folders are runs/slurm-<job id>.
-FirstJobId=$((1000000 + tag % 4000000 * 10))
+# Job ids of this test alone (the sbatch script names its hosts file after the job id).
+FirstJobId=$first_job
 SlurmctldHost=node0($prefix.1)
 AuthType=auth/munge
 AuthInfo=socket=$work/munge/munge.sock
@@ -122,12 +124,18 @@ check() { if eval "$2"; then echo "ok: $1"; else echo "FAIL: $1"; fail=1; fi; }
 sets=(--set env.bottleneck_min_length=3 --set env.bottleneck_max_length=8
       --set sampling.batch_size=2048 --set sampling.num_batches_per_epoch=4
       --set experiment.seed=1)
-# submit SECONDS: sbatch the fleet script from node0 (as a user on the login node); prints the
-# job id.
+# new_run NAME: runs/NAME becomes this test's (removed at the end); one that exists already
+# is someone else's, and the test stops rather than touch it.
+new_run() {
+  [[ ! -e "$root/runs/$1" ]] || { echo "FAIL: runs/$1 exists already"; exit 1; }
+  names+=("$1")
+}
+# submit NAME SECONDS: sbatch the fleet script from node0 (as a user on the login node) with
+# run folder runs/NAME; prints the job id.
 submit() {
   (cd "$root" && SRMT_BUILD_DIR="$build_dir" ACTORS_PER_NODE=2 ENVS_PER_ACTOR=16 \
     on node0 sbatch --parsable --nodes=3 --output="$work/job-%j.out" \
-    deploy/slurm-fleet.sbatch --max-seconds "$1" --domain $((tag % 200 + 10)) \
+    deploy/slurm-fleet.sbatch --name "$1" --max-seconds "$2" --domain $((tag % 200 + 10)) \
     --port $((20000 + tag % 20000)) "${sets[@]}")
 }
 job_state() { on node0 squeue -h -j "$1" -o %T 2> /dev/null || true; }
@@ -139,13 +147,13 @@ wait_version() {  # wait_version RUN N S: the learner's log shows weights versio
   done
   return 1
 }
-shm_files() { ls /dev/shm 2> /dev/null | grep -E '^(fastrtps|fastdds)_' | sort || true; }
+shm_files() { ls /dev/shm 2> /dev/null | grep -E '^(sem\.)?(fastrtps|fastdds)_' | sort || true; }
 shm_files > "$work/shm-before.txt"
 
 # ---- 1. train across the nodes; node2 dies mid-run
-job=$(submit "$seconds")
-run="slurm-$job"
-names+=("$run")
+run="slurmtest-$tag-1"
+new_run "$run"
+job=$(submit "$run" "$seconds")
 echo "slurm_fleet: job $job ($run)"
 check "the job runs on 3 nodes" 'for _ in $(seq 1 40); do [[ $(job_state $job) == RUNNING ]] && break; sleep 0.5; done; [[ $(on node0 squeue -h -j $job -o %D) -eq 3 ]]'
 check "training started (weights version >= 3)" 'wait_version "$run" 3 90'
@@ -192,9 +200,9 @@ for _ in $(seq 1 60); do
   [[ $(on node0 sinfo -h -t idle -o %D | head -1) -eq 3 ]] && break
   sleep 0.5
 done
-job=$(submit 600)
-run="slurm-$job"
-names+=("$run")
+run="slurmtest-$tag-2"
+new_run "$run"
+job=$(submit "$run" 600)
 echo "slurm_fleet: job $job ($run), to be cancelled"
 check "the second job trains (weights version >= 3)" 'wait_version "$run" 3 120'
 on node0 scancel "$job"

@@ -10,7 +10,9 @@ argument (configs, profiles, maps, scripts) must exist. Exit status 1 with one l
 problem; 0 when all hold.
 
 A block's plain assignments (`M=build/release/learner/monitor/srmt_monitor`) are substituted
-into its later commands (`$M --http 8080`).
+into its later commands (`$M --http 8080`); flags held in bash arrays (`CFG=(...)`) are not
+followed. A script's flags are its `case` labels (`--name)`) or argparse options; `sbatch ...
+deploy/slurm-fleet.sbatch ARGS` checks ARGS against deploy/launch-fleet.sh, which gets them.
 
 With --launcher SCRIPT, every program a document runs from build/release (but bench/ and
 tests/) must be among the targets SCRIPT builds (`--target a b ...`, a program's target being
@@ -60,12 +62,39 @@ def commands(block):
         if buf.strip():
             joined.append(buf.strip())
         buf = ""
-    out = []
-    for c in joined:
-        for part in re.split(r"&&|\|\||;|\|", c):
-            if part.strip():
-                out.append(part.strip())
+    return joined
+
+
+def split_commands(line):
+    """Splits a shell line at unquoted &&, ||, ;, | and & into word lists (None: unparsable)."""
+    lexer = shlex.shlex(line, posix=True, punctuation_chars=";&|")
+    lexer.whitespace_split = True
+    try:
+        tokens = list(lexer)
+    except ValueError:
+        return None
+    out, cur = [], []
+    for t in tokens:
+        if t and set(t) <= set(";&|"):
+            if cur:
+                out.append(cur)
+            cur = []
+        else:
+            cur.append(t)
+    if cur:
+        out.append(cur)
     return out
+
+
+def script_flags(path):
+    """The flags a script takes: its case labels (`--name)`, `--a|--b)`) and, for Python,
+    its add_argument calls; as one text for the flag search."""
+    text = open(path, encoding="utf-8", errors="replace").read()
+    flags = set()
+    for m in re.finditer(r"^\s*((?:-[\w-]+\|)*-[\w-]+)\)", text, re.M):
+        flags.update(m.group(1).split("|"))
+    flags.update(re.findall(r"add_argument\(\s*[\"'](--[\w-]+)", text))
+    return " ".join(sorted(flags))
 
 
 class Checker:
@@ -92,23 +121,37 @@ class Checker:
                 self.help_cache[key] = (1, str(e))
         return self.help_cache[key]
 
-    def check(self, command, where, variables):
-        m = re.match(r"^([A-Za-z_][A-Za-z0-9_]*)=(\S+)$", command)
-        if m:  # VAR=value alone: remembered for the block's later commands
-            variables[m.group(1)] = m.group(2)
-            return
+    def check_line(self, line, where, variables):
         for name, value in variables.items():
-            command = re.sub(r"\$\{?" + name + r"\b\}?", value, command)
-        try:
-            words = shlex.split(command)
-        except ValueError:
+            line = re.sub(r"\$\{?" + name + r"\b\}?", value, line)
+        commands = split_commands(line)
+        if commands is None:
+            self.problems.append(f"{where}: cannot be read as a shell command")
             return
+        for words in commands:
+            if len(words) == 1 and re.match(r"^[A-Za-z_][A-Za-z0-9_]*=\S+$", words[0]):
+                name, value = words[0].split("=", 1)  # VAR=value alone: for later commands
+                variables[name] = value
+                continue
+            self.check(words, where)
+
+    def check(self, words, where):
         # Leading VAR=value assignments and wrappers.
         while words and (re.match(r"^[A-Za-z_][A-Za-z0-9_]*=", words[0]) or
                          words[0] in ("sudo", "nice", "time", "setsid", "nohup", "env")):
             words = words[1:]
         if not words:
             return
+        if words[0] == "sbatch":  # sbatch [options] SCRIPT ARGS: the script's own arguments
+            scripts = [i for i, w in enumerate(words) if w.endswith(".sbatch")]
+            if not scripts:
+                return
+            words = words[scripts[0]:]
+            if not os.path.isfile(os.path.join(self.repo, words[0])):
+                self.problems.append(f"{where}: {words[0]}: no such script")
+                return
+            # deploy/slurm-fleet.sbatch hands its arguments to deploy/launch-fleet.sh.
+            words = ["deploy/launch-fleet.sh", "HOSTS"] + words[1:]
         program = words[0]
         if not (program.startswith("build/release/") or
                 re.match(r"^(deploy|bench|tests)/[\w./-]+\.(sh|py)$", program)):
@@ -124,7 +167,7 @@ class Checker:
         args = words[1:]
         script = not program.startswith("build/release/")
         if script:
-            text = open(path, encoding="utf-8", errors="replace").read()
+            text = script_flags(path)
         else:
             sub = args[0] if args and re.match(r"^[a-z][a-z-]*$", args[0]) else None
             rc, text = self.help_text(path, sub)
@@ -166,7 +209,7 @@ def main():
         for i, block in enumerate(shell_blocks(text)):
             variables = {}
             for c in commands(block):
-                checker.check(c, f"{name} block {i + 1}: `{c[:60]}`", variables)
+                checker.check_line(c, f"{name} block {i + 1}: `{c[:60]}`", variables)
         if targets is not None:
             for b in sorted(checker.built):
                 if b not in targets and b + "_cmd" not in targets:

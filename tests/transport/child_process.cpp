@@ -15,8 +15,9 @@ extern char** environ;
 
 namespace srmt::testing {
 
-ChildProcess::ChildProcess(std::vector<std::string> argv, std::string output_file)
-    : output_file_(std::move(output_file)) {
+ChildProcess::ChildProcess(std::vector<std::string> argv, std::string output_file,
+                           bool own_process_group)
+    : output_file_(std::move(output_file)), own_process_group_(own_process_group) {
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, 1, output_file_.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
@@ -25,7 +26,14 @@ ChildProcess::ChildProcess(std::vector<std::string> argv, std::string output_fil
   std::vector<char*> args;
   for (auto& a : argv) args.push_back(a.data());
   args.push_back(nullptr);
-  const int rc = posix_spawn(&pid_, args[0], &actions, nullptr, args.data(), environ);
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  if (own_process_group) {
+    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+    posix_spawnattr_setpgroup(&attr, 0);
+  }
+  const int rc = posix_spawn(&pid_, args[0], &actions, &attr, args.data(), environ);
+  posix_spawnattr_destroy(&attr);
   posix_spawn_file_actions_destroy(&actions);
   if (rc != 0) throw std::runtime_error("posix_spawn failed for " + argv[0]);
 }
@@ -35,6 +43,7 @@ ChildProcess::~ChildProcess() {
     Terminate();
     Wait(std::chrono::milliseconds(3000));  // kills and reaps it when SIGTERM was not enough
   }
+  if (own_process_group_ && pid_ > 0) kill(-pid_, SIGKILL);  // whatever it left running
 }
 
 std::optional<int> ChildProcess::Wait(std::chrono::milliseconds timeout) {

@@ -15,7 +15,10 @@ namespace srmt::testing {
 class ChildProcess {
  public:
   // Runs `argv[0]` with `argv`; stdout and stderr go to `output_file`. Throws on failure.
-  ChildProcess(std::vector<std::string> argv, std::string output_file);
+  // `own_process_group`: the child leads a process group of its own, and the destructor kills
+  // what is left of that group (the processes the child started, e.g. chromedriver's browser).
+  ChildProcess(std::vector<std::string> argv, std::string output_file,
+               bool own_process_group = false);
   ~ChildProcess();
   ChildProcess(const ChildProcess&) = delete;
   ChildProcess& operator=(const ChildProcess&) = delete;
@@ -39,6 +42,7 @@ class ChildProcess {
   pid_t pid_ = -1;
   std::string output_file_;
   std::optional<int> status_;
+  bool own_process_group_ = false;
 };
 
 }  // namespace srmt::testing

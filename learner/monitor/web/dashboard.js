@@ -122,14 +122,23 @@
       .join(" | ");
   }
 
+  let serverId = null;  // a restarted monitor has another: its curve starts over
   async function poll() {
     const status = document.getElementById("connection");
     try {
-      const r = await fetch("/api/state?since=" + curve.length, { cache: "no-store" });
-      if (!r.ok) throw new Error("HTTP " + r.status);
-      const j = await r.json();
-      if (j.curve_total < curve.length) curve.length = 0;  // a restarted monitor: start over
-      if (j.curve_from === curve.length) curve.push(...j.curve);
+      // A reply carries at most a few thousand points: ask until the curve is complete.
+      let j;
+      for (let tries = 0; tries < 1000; ++tries) {
+        const r = await fetch("/api/state?since=" + curve.length, { cache: "no-store" });
+        if (!r.ok) throw new Error("HTTP " + r.status);
+        j = await r.json();
+        if (j.server_id !== serverId) {
+          serverId = j.server_id;
+          if (curve.length > 0) { curve.length = 0; continue; }
+        }
+        if (j.curve_from === curve.length) for (const p of j.curve) curve.push(p);
+        if (curve.length >= j.curve_total || j.curve.length === 0) break;
+      }
       showSnapshot(j.snapshot);
       redraw();
       status.textContent = "live (" + new Date().toLocaleTimeString() + ")";
