@@ -28,6 +28,7 @@ namespace srmt {
 namespace {
 
 using srmt::testing::ChildProcess;
+using srmt::testing::Eventually;
 using std::chrono::milliseconds;
 using std::chrono::seconds;
 
@@ -39,7 +40,7 @@ const std::string kProfiles = std::string(SRMT_DDS_PROFILES_DIR) + "/local.xml";
 
 // Each test runs in a process of its own (gtest_discover_tests): a domain from the pid, apart
 // from the transport tests' (1 + pid % 230).
-int TestDomain() { return 1 + static_cast<int>((getpid() + 115) % 230); }
+int TestDomain() { return testing::TestDomain(115); }
 
 void RemoveDomainShmFiles(int domain) {
   const int first = 7400 + 250 * domain;
@@ -62,16 +63,6 @@ int64_t Int(const std::string& s, int64_t fallback = -1) {
 }
 
 // Polls `f` every 200 ms for at most `timeout`.
-template <class F>
-bool Eventually(F f, std::chrono::milliseconds timeout) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    if (f()) return true;
-    std::this_thread::sleep_for(milliseconds(200));
-  }
-  return f();
-}
-
 class FleetTest : public ::testing::Test {
  protected:
   void SetUp() override {

@@ -28,6 +28,7 @@ namespace {
 
 using nlohmann::json;
 using srmt::testing::ChildProcess;
+using srmt::testing::Eventually;
 using std::chrono::milliseconds;
 using std::chrono::seconds;
 
@@ -40,17 +41,7 @@ const std::string kConfig = std::string(SRMT_CONFIG_DIR) + "/bottleneck-directio
 const std::string kProfiles = std::string(SRMT_DDS_PROFILES_DIR) + "/local.xml";
 
 // Apart from the transport, fleet and monitor tests' domains.
-int TestDomain() { return 1 + static_cast<int>((getpid() + 171) % 230); }
-
-template <class F>
-bool Eventually(F f, milliseconds timeout, milliseconds every = milliseconds(250)) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    if (f()) return true;
-    std::this_thread::sleep_for(every);
-  }
-  return f();
-}
+int TestDomain() { return testing::TestDomain(171); }
 
 // A TCP port nobody listens on now (the kernel's pick for port 0).
 int FreePort() {

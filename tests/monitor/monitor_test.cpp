@@ -24,6 +24,7 @@ namespace srmt {
 namespace {
 
 using srmt::testing::ChildProcess;
+using srmt::testing::Eventually;
 using std::chrono::milliseconds;
 using std::chrono::seconds;
 
@@ -34,7 +35,7 @@ const std::string kConfig = std::string(SRMT_CONFIG_DIR) + "/bottleneck-directio
 const std::string kProfiles = std::string(SRMT_DDS_PROFILES_DIR) + "/local.xml";
 
 // Apart from the transport (1 + pid % 230) and fleet ((pid + 115) % 230) tests' domains.
-int TestDomain() { return 1 + static_cast<int>((getpid() + 57) % 230); }
+int TestDomain() { return testing::TestDomain(57); }
 
 double WallNow() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
@@ -46,16 +47,6 @@ int64_t Int(const std::string& s, int64_t fallback = -1) {
   } catch (...) {
     return fallback;
   }
-}
-
-template <class F>
-bool Eventually(F f, milliseconds timeout, milliseconds every = milliseconds(100)) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    if (f()) return true;
-    std::this_thread::sleep_for(every);
-  }
-  return f();
 }
 
 std::vector<nlohmann::json> ReadJsonl(const std::filesystem::path& file) {

@@ -3,14 +3,32 @@
 #pragma once
 
 #include <sys/types.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <map>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace srmt::testing {
+
+// True once `f()` is, polled every `every` for at most `timeout` (then one last try).
+template <class F>
+bool Eventually(F f, std::chrono::milliseconds timeout,
+                std::chrono::milliseconds every = std::chrono::milliseconds(200)) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < end) {
+    if (f()) return true;
+    std::this_thread::sleep_for(every);
+  }
+  return f();
+}
+
+// A DDS domain for this test process, 1..230: the process id shifted by a per-test `offset`
+// keeps tests that run at once (ctest -j) apart.
+inline int TestDomain(int offset) { return 1 + static_cast<int>((getpid() + offset) % 230); }
 
 class ChildProcess {
  public:

@@ -32,7 +32,7 @@ constexpr int64_t kSixteenMegabytes = 4 * 1024 * 1024;  // floats
 
 // A domain of this test process alone (gtest_discover_tests runs every test in its own
 // process), so parallel ctest runs do not see each other.
-int TestDomain() { return 1 + static_cast<int>(getpid() % 230); }
+int TestDomain() { return testing::TestDomain(0); }
 
 // Fast DDS leaves a shared-memory port file (and its mutex) per port it listened on; a
 // domain's ports are 7400 + 250 * domain + 0..249, and this domain is this process's alone.
