@@ -10,35 +10,27 @@ target_link_libraries(test_dashboard PRIVATE srmt_monitor_dashboard PkgConfig::H
 gtest_discover_tests(test_dashboard PROPERTIES LABELS unit)
 
 find_program(SRMT_FASTDDS_TOOL fastdds)
-add_executable(test_monitor monitor_test.cpp)
-target_link_libraries(test_monitor PRIVATE srmt_test_child_process nlohmann_json::nlohmann_json
-                      GTest::gtest_main srmt_warnings)
-add_dependencies(test_monitor srmt_learner_cmd srmt_actor_cmd srmt_monitor)
-target_compile_definitions(test_monitor PRIVATE
-  SRMT_LEARNER_BIN="$<TARGET_FILE:srmt_learner_cmd>"
-  SRMT_ACTOR_BIN="$<TARGET_FILE:srmt_actor_cmd>"
-  SRMT_MONITOR_BIN="$<TARGET_FILE:srmt_monitor>"
-  SRMT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/deploy/configs"
-  SRMT_DDS_PROFILES_DIR="${SRMT_DDS_PROFILES_DIR}"
-  $<$<BOOL:${SRMT_FASTDDS_TOOL}>:SRMT_FASTDDS_TOOL="${SRMT_FASTDDS_TOOL}">)
-gtest_discover_tests(test_monitor PROPERTIES LABELS integration TIMEOUT 300
-                     RUN_SERIAL TRUE DISCOVERY_TIMEOUT 60)
-
-# The dashboard in a real headless browser (Debian's chromium, driven by chromium-driver).
 find_program(SRMT_CHROMIUM NAMES chromium chromium-browser)
 find_program(SRMT_CHROMEDRIVER chromedriver)
-add_executable(test_dashboard_browser dashboard_browser_test.cpp)
-target_link_libraries(test_dashboard_browser PRIVATE srmt_test_child_process PkgConfig::HTTPLIB
-                      nlohmann_json::nlohmann_json GTest::gtest_main srmt_warnings)
-add_dependencies(test_dashboard_browser srmt_learner_cmd srmt_actor_cmd srmt_monitor)
-target_compile_definitions(test_dashboard_browser PRIVATE
-  SRMT_LEARNER_BIN="$<TARGET_FILE:srmt_learner_cmd>"
-  SRMT_ACTOR_BIN="$<TARGET_FILE:srmt_actor_cmd>"
-  SRMT_MONITOR_BIN="$<TARGET_FILE:srmt_monitor>"
-  SRMT_CHROMIUM="$<$<BOOL:${SRMT_CHROMIUM}>:${SRMT_CHROMIUM}>"
-  SRMT_CHROMEDRIVER="$<$<BOOL:${SRMT_CHROMEDRIVER}>:${SRMT_CHROMEDRIVER}>"
-  SRMT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/deploy/configs"
-  SRMT_DDS_PROFILES_DIR="${SRMT_DDS_PROFILES_DIR}"
-  $<$<BOOL:${SRMT_FASTDDS_TOOL}>:SRMT_FASTDDS_TOOL="${SRMT_FASTDDS_TOOL}">)
-gtest_discover_tests(test_dashboard_browser PROPERTIES LABELS integration TIMEOUT 300
-                     RUN_SERIAL TRUE DISCOVERY_TIMEOUT 60)
+# srmt_monitor_fleet_test(NAME SOURCE [LIBS...]): a test over a loopback fleet
+# (fleet_fixture.hpp): the programs it starts and where their configs and profiles are.
+function(srmt_monitor_fleet_test name source)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE srmt_test_child_process nlohmann_json::nlohmann_json
+                        GTest::gtest_main srmt_warnings ${ARGN})
+  add_dependencies(${name} srmt_learner_cmd srmt_actor_cmd srmt_monitor)
+  target_compile_definitions(${name} PRIVATE
+    SRMT_LEARNER_BIN="$<TARGET_FILE:srmt_learner_cmd>"
+    SRMT_ACTOR_BIN="$<TARGET_FILE:srmt_actor_cmd>"
+    SRMT_MONITOR_BIN="$<TARGET_FILE:srmt_monitor>"
+    SRMT_CHROMIUM="$<$<BOOL:${SRMT_CHROMIUM}>:${SRMT_CHROMIUM}>"
+    SRMT_CHROMEDRIVER="$<$<BOOL:${SRMT_CHROMEDRIVER}>:${SRMT_CHROMEDRIVER}>"
+    SRMT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/deploy/configs"
+    SRMT_DDS_PROFILES_DIR="${SRMT_DDS_PROFILES_DIR}"
+    $<$<BOOL:${SRMT_FASTDDS_TOOL}>:SRMT_FASTDDS_TOOL="${SRMT_FASTDDS_TOOL}">)
+  gtest_discover_tests(${name} PROPERTIES LABELS integration TIMEOUT 300
+                       RUN_SERIAL TRUE DISCOVERY_TIMEOUT 60)
+endfunction()
+srmt_monitor_fleet_test(test_monitor monitor_test.cpp)
+# The dashboard in a real headless browser (Debian's chromium, driven by chromium-driver).
+srmt_monitor_fleet_test(test_dashboard_browser dashboard_browser_test.cpp PkgConfig::HTTPLIB)

@@ -21,7 +21,7 @@
 #include <thread>
 #include <vector>
 
-#include "tests/transport/child_process.hpp"
+#include "tests/monitor/fleet_fixture.hpp"
 
 namespace srmt {
 namespace {
@@ -29,20 +29,15 @@ namespace {
 using nlohmann::json;
 using srmt::testing::ChildProcess;
 using srmt::testing::Eventually;
+using srmt::testing::kActor;
+using srmt::testing::kLearner;
+using srmt::testing::kMonitor;
+using srmt::testing::kProfiles;
 using std::chrono::milliseconds;
 using std::chrono::seconds;
 
-const std::string kLearner = SRMT_LEARNER_BIN;
-const std::string kActor = SRMT_ACTOR_BIN;
-const std::string kMonitor = SRMT_MONITOR_BIN;
 const std::string kChromium = SRMT_CHROMIUM;
 const std::string kChromedriver = SRMT_CHROMEDRIVER;
-const std::string kConfig = std::string(SRMT_CONFIG_DIR) + "/bottleneck-directional-srmt.yaml";
-const std::string kProfiles = std::string(SRMT_DDS_PROFILES_DIR) + "/local.xml";
-
-// Apart from the transport, fleet and monitor tests' domains.
-int TestDomain() { return testing::TestDomain(171); }
-
 // A TCP port nobody listens on now (the kernel's pick for port 0).
 int FreePort() {
   const int fd = socket(AF_INET, SOCK_STREAM, 0);
@@ -121,55 +116,10 @@ const char* kReadPage = R"js(
           experiment: document.getElementById('experiment').textContent};
 )js";
 
-class DashboardBrowserTest : public ::testing::Test {
+// Domain offset 171: apart from the transport (0), monitor (57) and fleet (115) tests.
+class DashboardBrowserTest : public testing::LoopbackFleetTest {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() / ("srmt_dashboard_" + std::to_string(getpid()));
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-    domain_ = std::to_string(TestDomain());
-  }
-  void TearDown() override {
-    processes_.clear();
-    if (HasFailure()) {
-      for (const auto& f : std::filesystem::directory_iterator(dir_)) {
-        if (f.path().extension() != ".log") continue;
-        std::ifstream in(f.path());
-        std::cout << "---- " << f.path().filename() << " (last lines)\n";
-        std::vector<std::string> lines;
-        for (std::string l; std::getline(in, l);) lines.push_back(l);
-        for (size_t i = lines.size() > 30 ? lines.size() - 30 : 0; i < lines.size(); ++i)
-          std::cout << lines[i] << "\n";
-      }
-    }
-    std::filesystem::remove_all(dir_);
-#ifdef SRMT_FASTDDS_TOOL
-    // The SIGKILLed actor leaves its shared-memory segments behind.
-    const std::string clean = std::string(SRMT_FASTDDS_TOOL) + " shm clean > /dev/null 2>&1";
-    EXPECT_EQ(std::system(clean.c_str()), 0);
-#endif
-  }
-  std::vector<std::string> Common() const {
-    return {"--config",     kConfig,
-            "--set",        "env.bottleneck_min_length=3",
-            "--set",        "env.bottleneck_max_length=8",
-            "--set",        "sampling.batch_size=1024",
-            "--set",        "sampling.num_batches_per_epoch=2",
-            "--set",        "sampling.num_workers=2",
-            "--set",        "sampling.num_envs_per_worker=16",
-            "--experiment", "dashboard-test",
-            "--domain",     domain_,
-            "--profile",    kProfiles};
-  }
-  ChildProcess& Start(const std::string& log, std::vector<std::string> argv,
-                      bool own_process_group = false) {
-    processes_.push_back(std::make_unique<ChildProcess>(
-        std::move(argv), (dir_ / (log + ".log")).string(), own_process_group));
-    return *processes_.back();
-  }
-  std::filesystem::path dir_;
-  std::string domain_;
-  std::vector<std::unique_ptr<ChildProcess>> processes_;
+  DashboardBrowserTest() : LoopbackFleetTest("dashboard-test", 2, 171) {}
 };
 
 TEST_F(DashboardBrowserTest, ListsEveryWorkerAndTheCurvesGrowInChromium) {
@@ -177,16 +127,12 @@ TEST_F(DashboardBrowserTest, ListsEveryWorkerAndTheCurvesGrowInChromium) {
       << "the browser test needs Debian's chromium and chromium-driver (deploy/install-deps.sh "
          "installs them); reconfigure after installing";
 
-  std::vector<std::string> l = {kLearner};
-  for (auto& a : Common()) l.push_back(a);
-  l.insert(l.end(), {"--max-env-steps", "100000000", "--max-seconds", "150", "--run-dir",
-                     (dir_ / "learner").string()});
-  ChildProcess& learner = Start("learner", l);
+  ChildProcess& learner =
+      Start("learner", FleetArgs(kLearner, {"--max-env-steps", "100000000", "--max-seconds", "150",
+                                            "--run-dir", (dir_ / "learner").string()}));
   std::vector<ChildProcess*> actors;
   for (int w = 0; w < 2; ++w) {
-    std::vector<std::string> a = {kActor};
-    for (auto& x : Common()) a.push_back(x);
-    a.insert(a.end(), {"--worker-id", std::to_string(w), "--learner-timeout", "30"});
+    const auto a = FleetArgs(kActor, {"--worker-id", std::to_string(w), "--learner-timeout", "30"});
     actors.push_back(&Start("actor" + std::to_string(w), a));
   }
   ChildProcess& monitor =

@@ -18,24 +18,19 @@
 #include <thread>
 #include <vector>
 
-#include "tests/transport/child_process.hpp"
+#include "tests/monitor/fleet_fixture.hpp"
 
 namespace srmt {
 namespace {
 
 using srmt::testing::ChildProcess;
 using srmt::testing::Eventually;
+using srmt::testing::kActor;
+using srmt::testing::kLearner;
+using srmt::testing::kMonitor;
+using srmt::testing::kProfiles;
 using std::chrono::milliseconds;
 using std::chrono::seconds;
-
-const std::string kLearner = SRMT_LEARNER_BIN;
-const std::string kActor = SRMT_ACTOR_BIN;
-const std::string kMonitor = SRMT_MONITOR_BIN;
-const std::string kConfig = std::string(SRMT_CONFIG_DIR) + "/bottleneck-directional-srmt.yaml";
-const std::string kProfiles = std::string(SRMT_DDS_PROFILES_DIR) + "/local.xml";
-
-// Apart from the transport (1 + pid % 230) and fleet ((pid + 115) % 230) tests' domains.
-int TestDomain() { return testing::TestDomain(57); }
 
 double WallNow() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
@@ -62,72 +57,25 @@ std::vector<nlohmann::json> ReadJsonl(const std::filesystem::path& file) {
   return out;
 }
 
-class MonitorTest : public ::testing::Test {
+// Domain offset 57: apart from the transport (0), fleet (115) and dashboard (171) tests.
+class MonitorTest : public testing::LoopbackFleetTest {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() / ("srmt_monitor_" + std::to_string(getpid()));
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-    domain_ = std::to_string(TestDomain());
-  }
-  void TearDown() override {
-    processes_.clear();
-    if (HasFailure()) {
-      for (const auto& f : std::filesystem::directory_iterator(dir_)) {
-        if (f.path().extension() != ".log") continue;
-        std::ifstream in(f.path());
-        std::cout << "---- " << f.path().filename() << " (last lines)\n";
-        std::vector<std::string> lines;
-        for (std::string l; std::getline(in, l);) lines.push_back(l);
-        for (size_t i = lines.size() > 40 ? lines.size() - 40 : 0; i < lines.size(); ++i)
-          std::cout << lines[i] << "\n";
-      }
-    }
-    std::filesystem::remove_all(dir_);
-#ifdef SRMT_FASTDDS_TOOL
-    const std::string clean = std::string(SRMT_FASTDDS_TOOL) + " shm clean > /dev/null 2>&1";
-    EXPECT_EQ(std::system(clean.c_str()), 0);
-#endif
-  }
-  std::vector<std::string> Common() const {
-    return {"--config",     kConfig,
-            "--set",        "env.bottleneck_min_length=3",
-            "--set",        "env.bottleneck_max_length=8",
-            "--set",        "sampling.batch_size=1024",
-            "--set",        "sampling.num_batches_per_epoch=2",
-            "--set",        "sampling.num_workers=1",
-            "--set",        "sampling.num_envs_per_worker=16",
-            "--experiment", "monitor-test",
-            "--domain",     domain_,
-            "--profile",    kProfiles};
-  }
-  ChildProcess& Start(const std::string& log, std::vector<std::string> argv) {
-    processes_.push_back(
-        std::make_unique<ChildProcess>(std::move(argv), (dir_ / (log + ".log")).string()));
-    return *processes_.back();
-  }
+  MonitorTest() : LoopbackFleetTest("monitor-test", 1, 57) {}
   std::vector<std::string> MonitorArgs(std::vector<std::string> extra) const {
     std::vector<std::string> a = {kMonitor,  "--domain",     domain_,       "--profile",
                                   kProfiles, "--experiment", "monitor-test"};
     a.insert(a.end(), extra.begin(), extra.end());
     return a;
   }
-
-  std::filesystem::path dir_;
-  std::string domain_;
-  std::vector<std::unique_ptr<ChildProcess>> processes_;
 };
 
 TEST_F(MonitorTest, ShowsTheFleetAndAKilledWorkerDeadWithinTwoSeconds) {
-  std::vector<std::string> l = {kLearner};
-  for (auto& a : Common()) l.push_back(a);
-  l.insert(l.end(), {"--max-env-steps", "100000000", "--max-seconds", "150", "--run-dir",
-                     (dir_ / "learner").string(), "--progress-every", "1"});
-  ChildProcess& learner = Start("learner", l);
-  std::vector<std::string> a = {kActor};
-  for (auto& x : Common()) a.push_back(x);
-  a.insert(a.end(), {"--worker-id", "0", "--learner-timeout", "30", "--progress-every", "2"});
-  ChildProcess& actor = Start("actor", a);
+  ChildProcess& learner = Start(
+      "learner",
+      FleetArgs(kLearner, {"--max-env-steps", "100000000", "--max-seconds", "150", "--run-dir",
+                           (dir_ / "learner").string(), "--progress-every", "1"}));
+  ChildProcess& actor = Start("actor", FleetArgs(kActor, {"--worker-id", "0", "--learner-timeout",
+                                                          "30", "--progress-every", "2"}));
   const auto jsonl = dir_ / "monitor.jsonl";
   ChildProcess& monitor =
       Start("monitor", MonitorArgs({"--jsonl", jsonl.string(), "--plot", (dir_ / "plots").string(),

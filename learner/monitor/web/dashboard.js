@@ -58,7 +58,10 @@
   }
   const charts = specs.map(makeChart);
 
+  let drawn = -1;  // curve points the charts show; a poll without new points redraws nothing
   function redraw() {
+    if (curve.length === drawn) return;
+    drawn = curve.length;
     for (const c of charts) {
       const xs = [], ys = c.spec.series.map(() => []);
       for (const p of curve) {
@@ -134,7 +137,7 @@
         j = await r.json();
         if (j.server_id !== serverId) {
           serverId = j.server_id;
-          if (curve.length > 0) { curve.length = 0; continue; }
+          if (curve.length > 0) { curve.length = 0; drawn = -1; continue; }
         }
         if (j.curve_from === curve.length) for (const p of j.curve) curve.push(p);
         if (curve.length >= j.curve_total || j.curve.length === 0) break;
