@@ -15,6 +15,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev libzstd-dev
   libcpp-httplib-dev
+  libopenmpi-dev openmpi-bin
   libssl-dev openssl
   python3 python3-numpy
   iproute2 nftables

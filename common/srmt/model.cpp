@@ -341,6 +341,13 @@ void SrmtModel<T>::SharedKvBackward(const StepBatch<T>& b, int workers, const In
   T* dkvc = Aligned64(ws_[0]->dkvc);
   for (int w = 1; w < workers; ++w)
     nn::MapVec<T>(dkvc, GN * 2 * H) += nn::CMapVec<T>(Aligned64(ws_[w]->dkvc), GN * 2 * H);
+  SharedKvParamBackward(b, dkvc, ig);
+}
+
+template <typename T>
+void SrmtModel<T>::SharedKvParamBackward(const StepBatch<T>& b, const T* dkvc,
+                                         const InputGrads<T>& ig) {
+  const int64_t H = cfg_.hidden_size, GN = b.num_groups * b.shared_size;
   // Into an aligned scratch, then added to grads_ (as the workers' buffers are).
   std::vector<T>& scratch = ws_[0]->own_grads;
   std::fill(scratch.begin(), scratch.end(), T(0));
@@ -698,16 +705,20 @@ static std::pair<int64_t, int64_t> Share(int64_t rows, int w, int workers) {
 }
 
 template <typename T>
-void SrmtModel<T>::Infer(const StepBatch<T>& b, const StepOutputs<T>& out) {
+void SrmtModel<T>::Infer(const StepBatch<T>& b, const StepOutputs<T>& out, int shares) {
   CheckBatch(b);
   if (cfg_.uses_shared_memory()) SharedKvForward(b);
   const int workers = PrepareWorkers(b.rows);
+  const int parts =
+      shares > 0 ? int(std::max<int64_t>(1, std::min<int64_t>(shares, b.rows))) : workers;
   const int64_t chunk = AutoChunkRows();
-#pragma omp parallel for num_threads(workers) schedule(static, 1)
-  for (int w = 0; w < workers; ++w) {
-    const auto [lo, hi] = Share(b.rows, w, workers);
+  // Share s runs on thread s % workers (static schedule, chunk 1), in that thread's workspace.
+#pragma omp parallel for num_threads(std::min(workers, parts)) schedule(static, 1)
+  for (int s = 0; s < parts; ++s) {
+    const auto [lo, hi] = Share(b.rows, s, parts);
+    Workspace<T>& ws = *ws_[size_t(s % std::min(workers, parts))];
     for (int64_t r0 = lo; r0 < hi; r0 += chunk)
-      ChunkForward(b, r0, std::min(chunk, hi - r0), out, *ws_[w], false, nullptr);
+      ChunkForward(b, r0, std::min(chunk, hi - r0), out, ws, false, nullptr);
   }
 }
 
@@ -766,20 +777,34 @@ void SrmtModel<T>::Backward(const StepBatch<T>& b, const StepCotangents<T>& cot,
 
 template <typename T>
 void SrmtModel<T>::TrainStep(const StepBatch<T>& b, const ChunkLoss& loss, bool dropout,
-                             std::mt19937_64* rng, int64_t chunk_rows) {
+                             std::mt19937_64* rng, int64_t chunk_rows,
+                             const WorkerSlice<T>* slice) {
   CheckBatch(b);
   if (cfg_.uses_shared_memory()) SharedKvForward(b);
   const int64_t A = cfg_.num_actions;
   if (chunk_rows <= 0) chunk_rows = AutoChunkRows();
-  const int workers = PrepareWorkers(b.rows);
-  for (int w = 0; w < workers; ++w)
-    if (rng) ws_[w]->rng.seed((*rng)());
-  StartBackward(b, workers);
+  const int threads = PrepareWorkers(b.rows);
+  // This process's workers [first, first + count) of `total`; without a slice, all of them.
+  const int total = slice ? slice->total : threads;
+  const int first = slice ? slice->first : 0;
+  const int count = slice ? slice->count : threads;
+  if (slice) {
+    SRMT_CHECK(first >= 0 && count >= 1 && first + count <= total && total <= b.rows,
+               "worker slice [{}, {}) of {} for {} rows", first, first + count, total, b.rows);
+    while (static_cast<int>(ws_.size()) < count) ws_.push_back(std::make_unique<Workspace<T>>());
+  }
+  // Every process draws every worker's dropout seed, in worker order, and keeps its own.
+  for (int w = 0; w < total; ++w) {
+    if (!rng) break;
+    const uint64_t seed = (*rng)();
+    if (w >= first && w < first + count) ws_[size_t(w - first)]->rng.seed(seed);
+  }
+  StartBackward(b, count);
   std::vector<T> dl(b.rows * A, T(0)), dv(b.rows, T(0));
-#pragma omp parallel for num_threads(workers) schedule(static, 1)
-  for (int w = 0; w < workers; ++w) {
-    const auto [lo, hi] = Share(b.rows, w, workers);
-    Workspace<T>& ws = *ws_[w];
+#pragma omp parallel for num_threads(std::min(count, threads)) schedule(static, 1)
+  for (int w = 0; w < count; ++w) {
+    const auto [lo, hi] = Share(b.rows, first + w, total);
+    Workspace<T>& ws = *ws_[size_t(w)];
     for (int64_t r0 = lo; r0 < hi; r0 += chunk_rows) {
       const int64_t n = std::min(chunk_rows, hi - r0);
       ChunkForward(b, r0, n, StepOutputs<T>{}, ws, dropout, &ws.rng);
@@ -788,8 +813,34 @@ void SrmtModel<T>::TrainStep(const StepBatch<T>& b, const ChunkLoss& loss, bool 
       ChunkBackward(b, r0, n, cot, ws, InputGrads<T>{});
     }
   }
-  ReduceGrads(workers);
-  if (cfg_.uses_shared_memory()) SharedKvBackward(b, workers, InputGrads<T>{});
+  if (!slice) {
+    ReduceGrads(count);
+    if (cfg_.uses_shared_memory()) SharedKvBackward(b, count, InputGrads<T>{});
+    return;
+  }
+  // As ReduceGrads and SharedKvBackward add the workers' sums, continuing the previous
+  // processes' sums.
+  const int64_t n = trainable_prefix();
+  const int64_t nkv = cfg_.uses_shared_memory()
+                          ? b.num_groups * b.shared_size * 2 * cfg_.hidden_size
+                          : 0;
+  std::vector<T> dkvc(size_t(nkv) + kAlignPad<T>);
+  T* kv = Aligned64(dkvc);
+  typename WorkerSlice<T>::Buffers sums{{grads_.data(), n}};
+  if (nkv > 0) sums.emplace_back(kv, nkv);
+  slice->ordered_sum(sums, [&](bool prefixed) {
+    for (int w = 0; w < count; ++w)
+      nn::MapVec<T>(grads_.data(), n) += nn::CMapVec<T>(ws_[size_t(w)]->grads, n);
+    if (nkv == 0) return;
+    for (int w = 0; w < count; ++w) {
+      const T* own = Aligned64(ws_[size_t(w)]->dkvc);
+      if (w == 0 && !prefixed)
+        std::copy_n(own, nkv, kv);
+      else
+        nn::MapVec<T>(kv, nkv) += nn::CMapVec<T>(own, nkv);
+    }
+  });
+  if (nkv > 0) SharedKvParamBackward(b, kv, InputGrads<T>{});
 }
 
 template <typename T>

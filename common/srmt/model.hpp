@@ -8,6 +8,7 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "common/nn/params.hpp"
@@ -56,6 +57,26 @@ struct InputGrads {
   T* shared_memory = nullptr;  // (num_groups, shared_size, H)
 };
 
+// Data-parallel training over several processes (the learner over MPI): this process computes
+// workers [first, first + count) of a step whose rows are split as a one-process TrainStep with
+// `total` workers would split them, and `ordered_sum` joins every process's partial sums in
+// worker order, so that every process ends with the one-process step's gradients, bit for bit.
+template <typename T>
+struct WorkerSlice {
+  int first = 0;
+  int count = 1;
+  int total = 1;
+  // (pointer, elements) of this process's running sums: the gradients' trainable prefix, then
+  // the shared memory's key/value cotangents (absent for cores without shared memory).
+  using Buffers = std::vector<std::pair<T*, int64_t>>;
+  // Called once per step. It must, on every process but the first, overwrite `sums` with the
+  // previous processes' sums; then call add_own(prefixed) (prefixed: false on the first
+  // process), which adds this process's workers in order; hand the sums on to the next
+  // process; and return with the last process's sums, the totals, in every process's `sums`.
+  std::function<void(const Buffers& sums, const std::function<void(bool prefixed)>& add_own)>
+      ordered_sum;
+};
+
 template <typename T>
 struct Workspace;  // activations and their gradients, one contiguous buffer each
 struct Offsets;    // where each parameter lives in the contiguous buffer
@@ -88,7 +109,10 @@ class SrmtModel {
   void InitWeights(uint64_t seed);
 
   // Inference for all agents of all environments of a worker: no dropout, no caches kept.
-  void Infer(const StepBatch<T>& batch, const StepOutputs<T>& out);
+  // shares > 0: the rows are split into that many contiguous shares, as that many workers
+  // would split them, and the shares run on this process's threads, so that the outputs are
+  // those of a process with `shares` threads whatever this one has (0: one share per thread).
+  void Infer(const StepBatch<T>& batch, const StepOutputs<T>& out, int shares = 0);
 
   // Whole-batch training forward (keeps caches; dropout when `dropout` and cfg.dropout > 0)
   // and the matching backward, which ADDS parameter gradients into grads().
@@ -101,11 +125,14 @@ class SrmtModel {
   // over nn::NumThreads() workers with private gradients summed at the end. `loss` gets
   // each chunk's outputs (rows [row0, row0+n)) and writes d_logits (n,A) and d_value (n,1).
   // chunk_rows <= 0 picks a size that bounds activation memory. `loss` may be called
-  // concurrently from several threads, for disjoint row ranges.
+  // concurrently from several threads, for disjoint row ranges. With a `slice` (data parallel
+  // over processes) this process computes only the slice's workers, `loss` is called for their
+  // rows only, grads() must be zero on entry and holds the totals of every process on return.
   using ChunkLoss = std::function<void(int64_t row0, int64_t n, const T* logits, const T* value,
                                        T* d_logits, T* d_value)>;
   void TrainStep(const StepBatch<T>& batch, const ChunkLoss& loss, bool dropout,
-                 std::mt19937_64* rng, int64_t chunk_rows = 0);
+                 std::mt19937_64* rng, int64_t chunk_rows = 0,
+                 const WorkerSlice<T>* slice = nullptr);
 
   // Multiply-adds of one inference row, as computed (for GFLOP/s reports).
   double InferMacsPerRow(int64_t shared_size, double rows_per_group) const;
@@ -119,6 +146,8 @@ class SrmtModel {
   void ReduceGrads(int workers);
   void SharedKvForward(const StepBatch<T>& batch);
   void SharedKvBackward(const StepBatch<T>& batch, int workers, const InputGrads<T>& ig);
+  // The shared memory's key/value projection, backward from the summed cotangents `dkvc`.
+  void SharedKvParamBackward(const StepBatch<T>& batch, const T* dkvc, const InputGrads<T>& ig);
   void ChunkForward(const StepBatch<T>& batch, int64_t row0, int64_t n, const StepOutputs<T>& out,
                     Workspace<T>& ws, bool dropout, std::mt19937_64* rng);
   void ChunkBackward(const StepBatch<T>& batch, int64_t row0, int64_t n,

@@ -233,6 +233,11 @@ void RowOrderedLossSums::Add(int64_t first_row, const PpoLossSums& part) {
   parts_.emplace_back(first_row, part);
 }
 
+std::vector<std::pair<int64_t, PpoLossSums>> RowOrderedLossSums::Parts() const {
+  std::lock_guard lock(mu_);
+  return parts_;
+}
+
 PpoLossSums RowOrderedLossSums::Total() const {
   std::vector<std::pair<int64_t, PpoLossSums>> parts;
   {

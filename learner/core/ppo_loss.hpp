@@ -133,6 +133,8 @@ class RowOrderedLossSums {
   void Add(int64_t first_row, const PpoLossSums& part);
   // Every part so far, merged in the order of their first rows.
   PpoLossSums Total() const;
+  // Every part so far (first row, sums), in no particular order.
+  std::vector<std::pair<int64_t, PpoLossSums>> Parts() const;
 
  private:
   mutable std::mutex mu_;

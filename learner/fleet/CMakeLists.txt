@@ -7,5 +7,5 @@ target_link_libraries(srmt_learner_process PUBLIC srmt_learner_dds srmt_learner 
                       srmt_warnings)
 add_executable(srmt_learner_cmd main.cpp)
 set_target_properties(srmt_learner_cmd PROPERTIES OUTPUT_NAME srmt_learner)
-target_link_libraries(srmt_learner_cmd PRIVATE srmt_learner_process srmt_config srmt_nn
+target_link_libraries(srmt_learner_cmd PRIVATE srmt_learner_process srmt_learner_mpi srmt_config srmt_nn
                       CLI11::CLI11 srmt_warnings)

@@ -13,6 +13,7 @@
 #include "common/nn/tensor.hpp"
 #include "common/util/cli_checks.hpp"
 #include "learner/fleet/learner_process.hpp"
+#include "learner/mpi/mpi_world.hpp"
 #include "learner/trainer/run_flags.hpp"
 #include "learner/trainer/run_folder.hpp"
 #include "learner/trainer/training_checkpoint.hpp"
@@ -23,7 +24,8 @@ void OnSignal(int) { g_stop.store(true); }
 
 // The flags a run keeps: --resume without one of them continues with the run's value.
 const std::vector<std::string> kKeptFlags = {"--max-env-steps", "--max-seconds", "--stop-at-csr",
-                                             "--threads", "--progress-every"};
+                                             "--threads", "--progress-every",
+                                             "--rank-workers"};
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -72,21 +74,38 @@ int main(int argc, char** argv) {
   app.add_option("--dds-statistics", o.dds_statistics,
                  "publish Fast DDS statistics topics: all, or a ;-separated list such as "
                  "HISTORY_LATENCY_TOPIC;PUBLICATION_THROUGHPUT_TOPIC (default none)");
+  int rank_workers = 0;
+  app.add_option("--rank-workers", rank_workers,
+                 "under mpirun: this rank's share of every minibatch, in workers (default "
+                 "--threads); N ranks train bit for bit as one process with the sum as threads")
+      ->check(srmt::util::CountUpTo(1024));
   std::vector<std::string> args;
   try {
     args = srmt::learner::ParseCommandLine(app, argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+  if (config_flags.path.empty() && resume.empty()) {
+    std::fprintf(stderr, "srmt_learner: --config is required (or --resume RUN_DIR)\n");
+    return 2;
+  }
+  // Under mpirun with several ranks: rank 0 is the learner the fleet sees (DDS, run folder,
+  // checkpoints); the others only share its training and never touch DDS.
+  std::unique_ptr<srmt::learner::MpiWorld> mpi;
+  try {
+    mpi = srmt::learner::MpiWorld::FromEnvironment();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "srmt_learner: %s\n", e.what());
+    return 1;
+  }
+  const bool parallel = mpi && mpi->size() > 1;
+  if (parallel && mpi->rank() > 0)
+    return srmt::learner::FollowRankZero(*mpi, "srmt_learner");
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
   std::signal(SIGPIPE, SIG_IGN);  // a closed progress pipe must not kill the run
   try {
     srmt::nn::TuneAllocator();
-    if (config_flags.path.empty() && resume.empty()) {
-      std::fprintf(stderr, "srmt_learner: --config is required (or --resume RUN_DIR)\n");
-      return 2;
-    }
     if (!resume.empty()) {
       auto point = std::make_shared<srmt::learner::ResumePoint>(
           srmt::learner::FindResumePoint(resume, &std::cerr));
@@ -107,6 +126,13 @@ int main(int argc, char** argv) {
       }
     }
     if (threads > 0) srmt::nn::SetNumThreads(threads);  // after the run's own --threads
+    if (parallel) {
+      o.config =
+          srmt::learner::ShareRun(mpi->parallel(), {o.config, threads, rank_workers}).config;
+      o.parallel = &mpi->parallel();
+      o.rank_workers = rank_workers;
+      std::cout << "data parallel: " << mpi->size() << " ranks\n";
+    }
     if (!o.run_dir.empty()) std::cout << "run folder: " << o.run_dir << "\n";
     o.progress = &std::cout;
     o.stop = &g_stop;
@@ -121,6 +147,10 @@ int main(int argc, char** argv) {
     if (!o.run_dir.empty()) std::cout << "final weights: " << o.run_dir << "/final.safetensors\n";
   } catch (const std::exception& e) {
     std::fprintf(stderr, "srmt_learner: %s\n", e.what());
+    if (parallel) {
+      std::fflush(stderr);
+      mpi->Abort(1);  // the other ranks may wait inside a collective
+    }
     return 1;
   }
   return 0;

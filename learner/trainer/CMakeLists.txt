@@ -1,6 +1,6 @@
 # The PPO learner over trajectory chunks, the learner loop (any ChunkSource), its checkpoints,
 # behaviour cloning and srmt_bc.
-add_library(srmt_learner STATIC ppo_learner.cpp learner_loop.cpp run_folder.cpp training_checkpoint.cpp
+add_library(srmt_learner STATIC ppo_learner.cpp data_parallel.cpp learner_loop.cpp run_folder.cpp training_checkpoint.cpp
             behaviour_cloning.cpp)
 target_include_directories(srmt_learner PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(srmt_learner PUBLIC srmt_learner_core srmt_rollout srmt_model srmt_config

@@ -8,6 +8,7 @@
 #include <fmt/ostream.h>
 
 #include <deque>
+#include <exception>
 #include <functional>
 #include <optional>
 #include <stdexcept>
@@ -15,13 +16,20 @@
 #include "common/checkpoint/checkpoint_error.hpp"
 #include "common/config/loader.hpp"
 #include "common/config/resolve.hpp"
+#include "common/nn/tensor.hpp"
 #include "common/srmt/checkpoint.hpp"
+#include "common/util/check.hpp"
+#include "learner/trainer/data_parallel.hpp"
 #include "learner/trainer/ppo_learner.hpp"
 #include "learner/trainer/run_folder.hpp"
 #include "learner/trainer/training_checkpoint.hpp"
 
 namespace srmt::learner {
 namespace {
+
+int RankWorkers(const LearnerRunSettings& s) {
+  return s.rank_workers > 0 ? s.rank_workers : nn::NumThreads();
+}
 
 using Clock = std::chrono::steady_clock;
 
@@ -327,6 +335,16 @@ class CheckpointSchedule {
 
 }  // namespace
 
+int64_t RunLearnerFollower(const LearnerRunSettings& settings) {
+  SRMT_CHECK(settings.parallel && settings.parallel->rank() > 0,
+             "RunLearnerFollower is for ranks > 0 of a data-parallel run");
+  const config::Config& cfg = settings.config;
+  config::Validate(cfg);
+  PpoLearner learner(config::ModelConfigFrom(cfg), PpoLearnerConfigFrom(cfg));
+  learner.SetDataParallel(settings.parallel, RankWorkers(settings));
+  return learner.Follow();
+}
+
 nlohmann::json LoopSummary(const LearnerLoopResult& r) {
   return {{"agent_steps", r.received_samples},
           {"seconds", r.seconds},
@@ -361,6 +379,15 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, rollout::Chu
   }
   RunFolder folder(options.run_dir);  // locked for the whole run
   PpoLearner learner(model_cfg, learner_cfg);
+  learner.SetDataParallel(options.parallel, RankWorkers(options));
+  // The other ranks follow until this function returns (on an exception the command aborts
+  // the whole job instead: they may be inside a collective).
+  struct ReleaseFollowers {
+    PpoLearner& learner;
+    ~ReleaseFollowers() {
+      if (std::uncaught_exceptions() == 0) learner.ReleaseFollowers();
+    }
+  } release_followers{learner};
   if (!options.init_weights.empty() && !options.resume) {
     learner.model().params() =
         model::LoadParamsFor<float>(options.init_weights, model_cfg, "--init-weights");
@@ -381,6 +408,7 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, rollout::Chu
     }
     elapsed_before = ResumeProgress(*resume, result, window);
   }
+  learner.ShareState();  // the other ranks start from rank 0's weights, resumed or not
 
   if (resume && (result.received_samples >= max_steps || elapsed_before >= max_seconds)) {
     result.budget_already_reached = true;

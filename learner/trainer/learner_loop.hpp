@@ -23,6 +23,7 @@
 
 namespace srmt::learner {
 
+class DataParallel;
 class PpoLearner;
 struct ResumePoint;
 
@@ -59,6 +60,13 @@ struct LearnerRunSettings {
   // metrics.jsonl keeps its lines up to the checkpoint's version and is appended to. The
   // caller restores its actors' states itself. nullptr: a new run.
   std::shared_ptr<const ResumePoint> resume;
+  // Data-parallel training over several processes (learner/trainer/data_parallel.hpp): this
+  // process is rank parallel->rank(); rank 0 runs RunLearnerLoop, the others
+  // RunLearnerFollower with the same config. nullptr (or one rank): this process alone.
+  DataParallel* parallel = nullptr;
+  // This rank's share of the minibatch rows, in workers (<= 0: nn::NumThreads()). N ranks
+  // train bit for bit as one process with the sum of their workers as threads.
+  int rank_workers = 0;
 };
 
 struct LearnerLoopOptions : LearnerRunSettings {
@@ -80,6 +88,10 @@ struct LearnerLoopOptions : LearnerRunSettings {
   // written once the loop has returned), unless the run's last checkpoint failed.
   bool write_summary = true;
 };
+
+// Ranks > 0 of a data-parallel run: the same learner as rank 0's RunLearnerLoop, trained on the
+// experience rank 0 hands out, until rank 0's loop ends. Writes nothing. Returns the updates.
+int64_t RunLearnerFollower(const LearnerRunSettings& settings);
 
 // One point of the learning curve (after an update).
 struct CurvePoint {

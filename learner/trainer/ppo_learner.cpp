@@ -7,17 +7,21 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
+#include <functional>
 #include <iterator>
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
 #include <tuple>
+#include <type_traits>
 
 #include "common/util/check.hpp"
 #include "learner/core/from_config.hpp"
 #include "learner/core/minibatches.hpp"
 #include "learner/core/policy_lag.hpp"
 #include "learner/core/value_ranges.hpp"
+#include "learner/trainer/data_parallel.hpp"
 
 namespace srmt::learner {
 
@@ -262,12 +266,12 @@ struct Experience {
 };
 
 // Bootstrap values: `model` on each trajectory's step-T state (Sample Factory).
-void BootstrapValues(model::SrmtModel<float>& model, Experience& x) {
+void BootstrapValues(model::SrmtModel<float>& model, Experience& x, int shares) {
   BatchInputs b(x.K, x.O, x.H, x.L);
   for (int64_t k = 0; k < x.K; ++k) x.GatherInputs(k, x.T, k, b);
   std::vector<float> value(size_t(x.K)), logits(size_t(x.K * x.N));
   x.CompactSharedMemory(b);
-  model.Infer(x.Batch(b, x.K), {logits.data(), value.data(), nullptr, nullptr});
+  model.Infer(x.Batch(b, x.K), {logits.data(), value.data(), nullptr, nullptr}, shares);
   for (int64_t k = 0; k < x.K; ++k) x.values[size_t(k * (x.T + 1) + x.T)] = value[size_t(k)];
 }
 
@@ -313,6 +317,47 @@ void GatherMinibatch(const Experience& x, const std::vector<int64_t>& idx, Batch
   }
 }
 
+// Data parallel: every rank's loss parts, merged in row order as one process merges its own.
+PpoLossSums GatherLossSums(DataParallel& parallel, const RowOrderedLossSums& mine) {
+  struct Part {
+    int64_t row;
+    PpoLossSums sums;
+  };
+  static_assert(std::is_trivially_copyable_v<Part>);
+  std::vector<Part> parts;
+  for (const auto& [row, sums] : mine.Parts()) parts.push_back({row, sums});
+  std::vector<uint8_t> bytes(parts.size() * sizeof(Part));
+  if (!parts.empty()) std::memcpy(bytes.data(), parts.data(), bytes.size());
+  RowOrderedLossSums all;
+  for (const auto& from : parallel.AllGather(bytes)) {
+    SRMT_CHECK(from.size() % sizeof(Part) == 0, "data parallel: a rank's loss parts");
+    for (size_t i = 0; i < from.size(); i += sizeof(Part)) {
+      Part p;
+      std::memcpy(&p, from.data() + i, sizeof p);
+      all.Add(p.row, p.sums);
+    }
+  }
+  return all.Total();
+}
+
+// Data parallel: every rank must hold the same weights after an update.
+void CheckRanksAgree(DataParallel& parallel, const std::vector<float>& params, int64_t version) {
+  const uint64_t mine = BitsDigest(params);
+  std::vector<uint8_t> bytes(sizeof mine);
+  std::memcpy(bytes.data(), &mine, sizeof mine);
+  const auto all = parallel.AllGather(bytes);
+  for (int r = 0; r < int(all.size()); ++r) {
+    uint64_t theirs = 0;
+    std::memcpy(&theirs, all[size_t(r)].data(), sizeof theirs);
+    if (theirs != mine) {
+      throw std::runtime_error(fmt::format(
+          "data parallel: rank {}'s weights differ from rank {}'s after the update from version "
+          "{} (digests {:016x} and {:016x}); the ranks must run the same build and config",
+          r, parallel.rank(), version, theirs, mine));
+    }
+  }
+}
+
 }  // namespace
 
 std::vector<rollout::TrajectoryChunk> PpoLearner::TakeExperience() {
@@ -333,11 +378,82 @@ std::vector<rollout::TrajectoryChunk> PpoLearner::TakeExperience() {
 
 TrainStats PpoLearner::Train() {
   const auto t_begin = std::chrono::steady_clock::now();
+  SRMT_CHECK(!parallel() || parallel_->rank() == 0, "PpoLearner::Train on rank {}: Follow",
+             parallel_ ? parallel_->rank() : 0);
   DropStale();
   SRMT_CHECK(Ready(), "PpoLearner::Train needs experience_size samples");
-  const rollout::ChunkShape shape = held_.front().shape;
-  Experience x(TakeExperience(), shape);
-  BootstrapValues(model_, x);
+  std::vector<rollout::TrajectoryChunk> taken = TakeExperience();
+  if (parallel()) Send(EncodeChunks(taken));
+  return TrainOn(std::move(taken), t_begin);
+}
+
+bool PpoLearner::parallel() const { return parallel_ != nullptr; }
+
+void PpoLearner::Send(std::vector<uint8_t> message) {
+  SRMT_CHECK(parallel() && parallel_->rank() == 0, "only rank 0 leads the other ranks");
+  parallel_->Broadcast(message);
+}
+
+void PpoLearner::SetDataParallel(DataParallel* parallel, int workers) {
+  SRMT_CHECK(workers > 0, "data parallel: {} workers on this rank", workers);
+  if (!parallel || parallel->size() == 1) {
+    parallel_ = nullptr;
+    return;
+  }
+  std::vector<uint8_t> mine(sizeof(int32_t));
+  const int32_t w = workers;
+  std::memcpy(mine.data(), &w, sizeof w);
+  const auto all = parallel->AllGather(mine);
+  int first = 0, total = 0;
+  for (int r = 0; r < int(all.size()); ++r) {
+    int32_t n = 0;
+    SRMT_CHECK(all[size_t(r)].size() == sizeof n, "data parallel: rank {}'s worker count", r);
+    std::memcpy(&n, all[size_t(r)].data(), sizeof n);
+    if (r < parallel->rank()) first += n;
+    total += n;
+  }
+  SRMT_CHECK(total <= config_.batch_size, "data parallel: {} workers for minibatches of {} rows",
+             total, config_.batch_size);
+  parallel_ = parallel;
+  first_worker_ = first;
+  local_workers_ = workers;
+  total_workers_ = total;
+}
+
+void PpoLearner::ShareState() {
+  if (parallel()) Send(EncodeState(ExportState()));
+}
+
+void PpoLearner::ReleaseFollowers() {
+  if (parallel()) Send({uint8_t(ParallelCommand::kStop)});
+}
+
+int64_t PpoLearner::Follow() {
+  SRMT_CHECK(parallel() && parallel_->rank() > 0, "PpoLearner::Follow is for ranks > 0");
+  int64_t updates = 0;
+  for (;;) {
+    std::vector<uint8_t> message;
+    parallel_->Broadcast(message);
+    switch (CommandOf(message)) {
+      case ParallelCommand::kStop:
+        return updates;
+      case ParallelCommand::kState:
+        ImportState(DecodeState(message));
+        break;
+      case ParallelCommand::kTrain:
+        TrainOn(DecodeChunks(message), std::chrono::steady_clock::now());
+        ++updates;
+        break;
+    }
+  }
+}
+
+TrainStats PpoLearner::TrainOn(std::vector<rollout::TrajectoryChunk> taken,
+                               std::chrono::steady_clock::time_point t_begin) {
+  SRMT_CHECK(!taken.empty(), "an update without chunks");
+  const rollout::ChunkShape shape = taken.front().shape;
+  Experience x(std::move(taken), shape);
+  BootstrapValues(model_, x, parallel() ? total_workers_ : 0);
   const RunningMeanStd normalizer_before = returns_normalizer_;
   compute_advantages_returns(x.advantages.data(), x.returns.data(), x.rewards.data(),
                              x.dones.data(), x.time_outs.data(), x.values.data(), x.valids.data(),
@@ -375,6 +491,12 @@ TrainStats PpoLearner::Train() {
   MinibatchTargets mb(B, N);
   const int64_t trainable = model_.trainable_prefix();
   st.prepare_seconds = SecondsSince(t_begin);
+  model::WorkerSlice<float> slice{first_worker_, local_workers_, total_workers_, {}};
+  if (parallel()) {
+    slice.ordered_sum = [this](const auto& sums, const std::function<void(bool)>& add_own) {
+      parallel_->OrderedSum(sums, add_own);
+    };
+  }
   scheduler_.BeginTrainingIteration();
   double kl_sum = 0.0;
   int64_t num_minibatches = 0;
@@ -400,8 +522,13 @@ TrainStats PpoLearner::Train() {
         parts.Add(r0, part);
       };
       model_.ZeroGrads();
-      model_.TrainStep(x.Batch(in, B), loss, config_.dropout, &rng_);
-      st.loss = ppo_loss_stats(parts.Total(), norm, config_.loss);
+      if (parallel()) {
+        model_.TrainStep(x.Batch(in, B), loss, config_.dropout, &rng_, 0, &slice);
+        st.loss = ppo_loss_stats(GatherLossSums(*parallel_, parts), norm, config_.loss);
+      } else {
+        model_.TrainStep(x.Batch(in, B), loss, config_.dropout, &rng_);
+        st.loss = ppo_loss_stats(parts.Total(), norm, config_.loss);
+      }
       st.grad_norm =
           config_.max_grad_norm > 0
               ? nn::clip_grad_norm(model_.grads().data(), trainable, config_.max_grad_norm)
@@ -422,6 +549,7 @@ TrainStats PpoLearner::Train() {
     }
     scheduler_.AfterEpoch();
   }
+  if (parallel()) CheckRanksAgree(*parallel_, model_.params(), version_);
   // Every step skipped: nothing changed, so no new version (and no new returns statistics).
   if (num_minibatches == 0) return refuse({});
   ++version_;

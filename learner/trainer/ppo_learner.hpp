@@ -4,6 +4,7 @@
 // and Adam, steps the adaptive-KL learning rate, and versions the weights after each update.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -21,6 +22,8 @@
 #include "learner/core/running_mean_std.hpp"
 
 namespace srmt::learner {
+
+class DataParallel;
 
 struct PpoLearnerConfig {
   int64_t batch_size = 16384;  // samples (agent-steps) per minibatch
@@ -107,6 +110,22 @@ class PpoLearner {
   const LrScheduler& scheduler() const { return scheduler_; }
   const PpoLearnerConfig& config() const { return config_; }
 
+  // Data parallel over `parallel`'s ranks (learner/trainer/data_parallel.hpp): collective,
+  // every rank calls it right after construction; this rank computes `workers` of every
+  // minibatch's worker shares (> 0; the ranks' workers together split the rows as one process
+  // with that many threads would). Rank 0 then trains as before, handing each update's
+  // experience to the other ranks, which run Follow(); nullptr or one rank: no-op.
+  void SetDataParallel(DataParallel* parallel, int workers);
+  // Rank 0: this learner's state (weights, Adam, schedule, generator, version) to every rank;
+  // call it before the first update and after ImportState. Ranks > 0: see Follow.
+  void ShareState();
+  // Rank 0: ends the other ranks' Follow (call it once, when training ends).
+  void ReleaseFollowers();
+  // Ranks > 0: take rank 0's states and experience and train on them exactly as rank 0 does,
+  // until rank 0 calls ReleaseFollowers. Returns the number of updates done.
+  int64_t Follow();
+  int total_workers() const { return total_workers_; }
+
   PpoLearnerState ExportState() const;
   // Replaces the whole state (the held chunks are discarded); throws std::invalid_argument
   // when the state does not fit this learner's model or scheduler, leaving it unchanged.
@@ -116,6 +135,11 @@ class PpoLearner {
   // The oldest experience_size() samples of the held chunks, in a fixed order (Train).
   std::vector<rollout::TrajectoryChunk> TakeExperience();
   void DropStale();
+  // The update on `taken` (Train's body; every rank's in data-parallel training).
+  TrainStats TrainOn(std::vector<rollout::TrajectoryChunk> taken,
+                     std::chrono::steady_clock::time_point t_begin);
+  bool parallel() const;
+  void Send(std::vector<uint8_t> message);
 
   PpoLearnerConfig config_;
   model::SrmtModel<float> model_;
@@ -128,6 +152,8 @@ class PpoLearner {
   int64_t refused_chunks_ = 0;
   std::string last_refusal_;
   std::vector<rollout::TrajectoryChunk> held_;
+  DataParallel* parallel_ = nullptr;
+  int first_worker_ = 0, local_workers_ = 0, total_workers_ = 0;  // data parallel: this rank's
 };
 
 }  // namespace srmt::learner

@@ -33,3 +33,11 @@ add_test(NAME slurm_fleet_namespace_cluster
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_fleet.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(slurm_fleet_namespace_cluster PROPERTIES LABELS "integration;netns;slurm"
                      SKIP_RETURN_CODE 77 TIMEOUT 400 RUN_SERIAL TRUE)
+# The data-parallel learner over MPI on two namespace hosts (mpirun with an `ip netns exec`
+# launch agent, TCP between them): 2 ranks = 1 process bit for bit; a rank killed ends the job
+# and its newest checkpoint resumes on 2 ranks to the uninterrupted run's weights; SIGTERM to
+# mpirun ends the run as a budget would (~80 s).
+add_test(NAME mpi_learner_two_namespace_hosts
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_learner.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(mpi_learner_two_namespace_hosts PROPERTIES LABELS "integration;netns;mpi"
+                     SKIP_RETURN_CODE 77 TIMEOUT 400 RUN_SERIAL TRUE)

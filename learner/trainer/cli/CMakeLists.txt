@@ -6,4 +6,5 @@ target_include_directories(srmt_train_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(srmt_train_cli PUBLIC srmt_learner srmt_actor srmt_policy_eval srmt_config
                       PRIVATE nlohmann_json::nlohmann_json fmt::fmt srmt_warnings)
 add_executable(srmt_train main.cpp)
-target_link_libraries(srmt_train PRIVATE srmt_train_cli srmt_config CLI11::CLI11 srmt_warnings)
+target_link_libraries(srmt_train PRIVATE srmt_train_cli srmt_learner_mpi srmt_config CLI11::CLI11
+                      srmt_warnings)

@@ -20,6 +20,7 @@
 #include "common/nn/tensor.hpp"
 #include "common/util/cli_checks.hpp"
 #include "common/util/stop_signal.hpp"
+#include "learner/mpi/mpi_world.hpp"
 #include "learner/trainer/cli/bottleneck_eval.hpp"
 #include "learner/trainer/cli/local_training.hpp"
 #include "learner/trainer/run_flags.hpp"
@@ -31,7 +32,8 @@ namespace {
 // The flags a run keeps: --resume without one of them continues with the run's value.
 const std::vector<std::string> kKeptFlags = {
     "--max-env-steps", "--max-seconds", "--actors",      "--threads",
-    "--stop-at-csr",   "--eval-seeds",  "--eval-greedy", "--checkpoint-every-s"};
+    "--stop-at-csr",   "--eval-seeds",  "--eval-greedy", "--checkpoint-every-s",
+    "--rank-workers"};
 
 }  // namespace
 
@@ -83,6 +85,11 @@ int main(int argc, char** argv) {
   app.add_option("--init-weights", init_weights,
                  "start a new run from these weights (e.g. srmt_bc's behaviour cloning)")
       ->check(CLI::ExistingFile);
+  int rank_workers = 0;
+  app.add_option("--rank-workers", rank_workers,
+                 "under mpirun: this rank's share of every minibatch, in workers (default "
+                 "--threads); N ranks train bit for bit as one process with the sum as threads")
+      ->check(srmt::util::CountUpTo(1024));
   std::vector<std::string> args;
   try {
     args = srmt::learner::ParseCommandLine(app, argc, argv);
@@ -93,6 +100,18 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "srmt_train: --config is required (or --resume RUN_DIR)\n");
     return 2;
   }
+  // Under mpirun with several ranks: rank 0 is this run (actors, run folder, checkpoints);
+  // the others only share its training.
+  std::unique_ptr<srmt::learner::MpiWorld> mpi;
+  try {
+    mpi = srmt::learner::MpiWorld::FromEnvironment();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "srmt_train: %s\n", e.what());
+    return 1;
+  }
+  const bool parallel = mpi && mpi->size() > 1;
+  if (parallel && mpi->rank() > 0)
+    return srmt::learner::FollowRankZero(*mpi, "srmt_train");
   try {
     srmt::learner::LocalTrainingOptions opt;
     nlohmann::json kept = srmt::learner::GivenFlags(app, kKeptFlags);
@@ -114,6 +133,13 @@ int main(int argc, char** argv) {
         run_dir = srmt::learner::DefaultRunDir(opt.config.experiment.name);
     }
     if (!run_dir.empty()) std::cout << "run folder: " << run_dir << "\n";
+    if (parallel) {
+      opt.config =
+          srmt::learner::ShareRun(mpi->parallel(), {opt.config, threads, rank_workers}).config;
+      opt.parallel = &mpi->parallel();
+      opt.rank_workers = rank_workers;
+      std::cout << "data parallel: " << mpi->size() << " ranks\n";
+    }
     opt.command_flags = kept;
     opt.checkpoint_every_s = checkpoint_every_s;
     opt.init_weights = init_weights;
@@ -148,6 +174,10 @@ int main(int argc, char** argv) {
     if (!run_dir.empty()) std::cout << "run folder: " << run_dir << "\n";
   } catch (const std::exception& e) {
     std::fprintf(stderr, "srmt_train: %s\n", e.what());
+    if (parallel) {
+      std::fflush(stderr);
+      mpi->Abort(1);  // the other ranks may wait inside a collective
+    }
     return 1;
   }
   return 0;

@@ -25,3 +25,8 @@ gtest_discover_tests(test_lmapf_learning PROPERTIES LABELS learning TIMEOUT 900
 add_test(NAME train_cli_run_folder
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/train_cli_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(train_cli_run_folder PROPERTIES LABELS integration TIMEOUT 300)
+
+# The data-parallel learner over in-process ranks: bitwise the one-process learner.
+add_executable(test_data_parallel data_parallel_test.cpp)
+target_link_libraries(test_data_parallel PRIVATE srmt_train_cli GTest::gtest_main srmt_warnings)
+gtest_discover_tests(test_data_parallel PROPERTIES LABELS unit)
