@@ -18,3 +18,8 @@ if(TARGET srmt_decentralised_eval)
   target_link_libraries(bench_decentralised PRIVATE srmt_decentralised_eval CLI11::CLI11 fmt::fmt
                         srmt_warnings)
 endif()
+
+# Data-parallel training's communication per rank (under mpirun): gradient sums, experience.
+add_executable(bench_data_parallel bench_data_parallel.cpp)
+target_link_libraries(bench_data_parallel PRIVATE srmt_learner_mpi srmt_config srmt_model
+                      CLI11::CLI11 fmt::fmt srmt_warnings)

@@ -821,9 +821,8 @@ void SrmtModel<T>::TrainStep(const StepBatch<T>& b, const ChunkLoss& loss, bool 
   // As ReduceGrads and SharedKvBackward add the workers' sums, continuing the previous
   // processes' sums.
   const int64_t n = trainable_prefix();
-  const int64_t nkv = cfg_.uses_shared_memory()
-                          ? b.num_groups * b.shared_size * 2 * cfg_.hidden_size
-                          : 0;
+  const int64_t nkv =
+      cfg_.uses_shared_memory() ? b.num_groups * b.shared_size * 2 * cfg_.hidden_size : 0;
   std::vector<T> dkvc(size_t(nkv) + kAlignPad<T>);
   T* kv = Aligned64(dkvc);
   typename WorkerSlice<T>::Buffers sums{{grads_.data(), n}};

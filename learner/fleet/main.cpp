@@ -23,9 +23,9 @@ std::atomic<bool> g_stop{false};
 void OnSignal(int) { g_stop.store(true); }
 
 // The flags a run keeps: --resume without one of them continues with the run's value.
-const std::vector<std::string> kKeptFlags = {"--max-env-steps", "--max-seconds", "--stop-at-csr",
-                                             "--threads", "--progress-every",
-                                             "--rank-workers"};
+const std::vector<std::string> kKeptFlags = {"--max-env-steps",  "--max-seconds",
+                                             "--stop-at-csr",    "--threads",
+                                             "--progress-every", "--rank-workers"};
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -99,8 +99,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   const bool parallel = mpi && mpi->size() > 1;
-  if (parallel && mpi->rank() > 0)
-    return srmt::learner::FollowRankZero(*mpi, "srmt_learner");
+  if (parallel && mpi->rank() > 0) return srmt::learner::FollowRankZero(*mpi, "srmt_learner");
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
   std::signal(SIGPIPE, SIG_IGN);  // a closed progress pipe must not kill the run
@@ -127,8 +126,7 @@ int main(int argc, char** argv) {
     }
     if (threads > 0) srmt::nn::SetNumThreads(threads);  // after the run's own --threads
     if (parallel) {
-      o.config =
-          srmt::learner::ShareRun(mpi->parallel(), {o.config, threads, rank_workers}).config;
+      o.config = srmt::learner::ShareRun(mpi->parallel(), {o.config, threads, rank_workers}).config;
       o.parallel = &mpi->parallel();
       o.rank_workers = rank_workers;
       std::cout << "data parallel: " << mpi->size() << " ranks\n";

@@ -157,7 +157,7 @@ PpoLearnerState DecodeState(const std::vector<uint8_t>& message) {
 }
 
 std::vector<uint8_t> EncodeChunks(const std::vector<rollout::TrajectoryChunk>& chunks) {
-  Writer w(ParallelCommand::kTrain);
+  Writer w(ParallelCommand::kChunks);
   w.Put(uint64_t(chunks.size()));
   for (const auto& c : chunks) {
     w.Put(c.worker_id);
@@ -171,7 +171,7 @@ std::vector<uint8_t> EncodeChunks(const std::vector<rollout::TrajectoryChunk>& c
 }
 
 std::vector<rollout::TrajectoryChunk> DecodeChunks(const std::vector<uint8_t>& message) {
-  Reader r(message, ParallelCommand::kTrain);
+  Reader r(message, ParallelCommand::kChunks);
   const uint64_t n = r.Get<uint64_t>();
   if (n > message.size()) throw std::invalid_argument("data-parallel message: chunk count");
   std::vector<rollout::TrajectoryChunk> chunks(static_cast<size_t>(n));

@@ -57,7 +57,9 @@ struct SharedRun {
 SharedRun ShareRun(DataParallel& parallel, const SharedRun& run);
 
 // The protocol's messages, rank 0 to every rank.
-enum class ParallelCommand : uint8_t { kState = 1, kTrain = 2, kStop = 3 };
+// kChunks: chunks of the next update's experience (an update's come in messages of a bounded
+// size, so that no rank holds the experience twice); kTrain: train on the chunks received.
+enum class ParallelCommand : uint8_t { kState = 1, kChunks = 2, kTrain = 3, kStop = 4 };
 
 std::vector<uint8_t> EncodeState(const PpoLearnerState& state);
 std::vector<uint8_t> EncodeChunks(const std::vector<rollout::TrajectoryChunk>& chunks);

@@ -383,7 +383,17 @@ TrainStats PpoLearner::Train() {
   DropStale();
   SRMT_CHECK(Ready(), "PpoLearner::Train needs experience_size samples");
   std::vector<rollout::TrajectoryChunk> taken = TakeExperience();
-  if (parallel()) Send(EncodeChunks(taken));
+  if (parallel()) {
+    // The experience in messages of about 64 MB (a lifelong update's is some GB).
+    constexpr int64_t kMessageBytes = int64_t(64) << 20;
+    const int64_t per_message = std::max<int64_t>(
+        1, kMessageBytes / std::max<int64_t>(1, rollout::ChunkBytes(taken.front().shape)));
+    for (size_t at = 0; at < taken.size(); at += size_t(per_message)) {
+      const size_t end = std::min(taken.size(), at + size_t(per_message));
+      Send(EncodeChunks({taken.begin() + at, taken.begin() + end}));
+    }
+    Send({uint8_t(ParallelCommand::kTrain)});
+  }
   return TrainOn(std::move(taken), t_begin);
 }
 
@@ -431,6 +441,7 @@ void PpoLearner::ReleaseFollowers() {
 int64_t PpoLearner::Follow() {
   SRMT_CHECK(parallel() && parallel_->rank() > 0, "PpoLearner::Follow is for ranks > 0");
   int64_t updates = 0;
+  std::vector<rollout::TrajectoryChunk> experience;
   for (;;) {
     std::vector<uint8_t> message;
     parallel_->Broadcast(message);
@@ -440,8 +451,12 @@ int64_t PpoLearner::Follow() {
       case ParallelCommand::kState:
         ImportState(DecodeState(message));
         break;
+      case ParallelCommand::kChunks:
+        for (auto& c : DecodeChunks(message)) experience.push_back(std::move(c));
+        break;
       case ParallelCommand::kTrain:
-        TrainOn(DecodeChunks(message), std::chrono::steady_clock::now());
+        TrainOn(std::move(experience), std::chrono::steady_clock::now());
+        experience.clear();
         ++updates;
         break;
     }

@@ -10,6 +10,8 @@
 #      either host, and the newest checkpoint resumes on 2 ranks to the budget, where the final
 #      weights are bitwise those of the uninterrupted one-process run.
 #   3. SIGTERM to mpirun ends a 2-rank run as a budget would (final weights, summary.json).
+#   4. srmt_learner on 2 ranks (rank 1 in host1) with two unchanged srmt_actor processes in
+#      host0 sending to rank 0 over DDS trains to its budget.
 # Usage: tests/multihost/mpi_learner.sh BUILD_DIR [--keep]
 # Exit 77 (skipped) when not root, without network namespaces or without mpirun.
 set -euo pipefail
@@ -68,7 +70,7 @@ chmod +x "$work/netns-agent"
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 mpi=(mpirun -n 2 --host "$prefix.1:1,$prefix.2:1" --mca plm_rsh_agent "$work/netns-agent"
      --mca btl tcp,self --mca btl_tcp_if_include "$prefix.0/24"
-     --mca oob_tcp_if_include "$prefix.0/24" -x PATH -x LD_LIBRARY_PATH)
+     --mca oob_tcp_if_include "$prefix.0/24" -x PATH)
 config="$root/deploy/configs/bottleneck-sparse-srmt.yaml"
 small=(--config "$config" --threads 2 --set sampling.num_workers=1 --set sampling.batch_size=1024
        --set sampling.num_batches_per_epoch=2 --progress-every 1)
@@ -140,4 +142,24 @@ wait $job || true
   fail "no final weights or summary after SIGTERM"
 grep -q "srmt_train rank 1 of 2: trained" stopped.log || fail "rank 1 did not end normally"
 echo "ok: SIGTERM to mpirun ended the 2-rank run with its final weights and summary"
+# ---- 4. a DDS fleet whose learner has 2 ranks
+learner="$build_dir/learner/fleet/srmt_learner" actor="$build_dir/actor/process/srmt_actor"
+fleet=(--config "$root/deploy/configs/bottleneck-directional-srmt.yaml"
+       --set sampling.batch_size=2048 --set sampling.num_batches_per_epoch=4
+       --set sampling.num_workers=2 --set sampling.num_envs_per_worker=16
+       --experiment "mpi$tag" --domain $((tag % 200 + 10)) --profile "$root/deploy/profiles/local.xml")
+ip netns exec "$h0" "${mpi[@]}" "$learner" "${fleet[@]}" --threads 2 --rank-workers 1 \
+  --max-env-steps 150000 --run-dir fleet > fleet.log 2>&1 &
+job=$!
+in_h0 "$actor" "${fleet[@]}" --worker-id 0 > actor0.log 2>&1 &
+a0=$!
+in_h0 "$actor" "${fleet[@]}" --worker-id 1 > actor1.log 2>&1 &
+a1=$!
+timeout 180 tail --pid=$job -f /dev/null || fail "the 2-rank fleet learner did not end in 180 s"
+wait $job || fail "the 2-rank fleet learner failed"
+wait $a0 $a1 2> /dev/null || true
+grep -q "srmt_learner rank 1 of 2: trained" fleet.log || fail "srmt_learner rank 1 did not train"
+version=$(python3 -c "import json;print(json.load(open('fleet/summary.json'))['version'])")
+[[ $version -ge 5 && -f fleet/final.safetensors ]] || fail "the fleet trained $version updates"
+echo "ok: srmt_learner on 2 ranks over 2 hosts with 2 actors over DDS: $version updates"
 echo "PASS"

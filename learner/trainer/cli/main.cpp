@@ -31,9 +31,9 @@ namespace {
 
 // The flags a run keeps: --resume without one of them continues with the run's value.
 const std::vector<std::string> kKeptFlags = {
-    "--max-env-steps", "--max-seconds", "--actors",      "--threads",
-    "--stop-at-csr",   "--eval-seeds",  "--eval-greedy", "--checkpoint-every-s",
-    "--rank-workers"};
+    "--max-env-steps", "--max-seconds",        "--actors",
+    "--threads",       "--stop-at-csr",        "--eval-seeds",
+    "--eval-greedy",   "--checkpoint-every-s", "--rank-workers"};
 
 }  // namespace
 
@@ -110,8 +110,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   const bool parallel = mpi && mpi->size() > 1;
-  if (parallel && mpi->rank() > 0)
-    return srmt::learner::FollowRankZero(*mpi, "srmt_train");
+  if (parallel && mpi->rank() > 0) return srmt::learner::FollowRankZero(*mpi, "srmt_train");
   try {
     srmt::learner::LocalTrainingOptions opt;
     nlohmann::json kept = srmt::learner::GivenFlags(app, kKeptFlags);

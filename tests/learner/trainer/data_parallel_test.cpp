@@ -76,8 +76,8 @@ Reference TrainAlone(const model::ModelConfig& model, int threads, int updates) 
 
 // The same batches over ranks with `workers[r]` workers each; every rank's final weights.
 std::vector<std::vector<float>> TrainParallel(const model::ModelConfig& model,
-                                              const std::vector<int>& workers,
-                                              const Reference& ref, std::vector<double>* kl) {
+                                              const std::vector<int>& workers, const Reference& ref,
+                                              std::vector<double>* kl) {
   auto group = InProcessGroup(int(workers.size()));
   std::vector<std::vector<float>> params(workers.size());
   std::vector<std::thread> followers;
@@ -173,7 +173,7 @@ TEST(DataParallel, MessagesRoundTripAndRefuseDamage) {
   PpoLearner learner(model::Preset("bottleneck"), Config());
   const auto chunks = Chunks(learner, 3);
   const auto message = EncodeChunks(chunks);
-  EXPECT_EQ(CommandOf(message), ParallelCommand::kTrain);
+  EXPECT_EQ(CommandOf(message), ParallelCommand::kChunks);
   const auto back = DecodeChunks(message);
   ASSERT_EQ(back.size(), chunks.size());
   for (size_t i = 0; i < chunks.size(); ++i) {
