@@ -54,8 +54,8 @@ deploy/install-deps.sh
 build_dir=${SRMT_BUILD_DIR:-build/release}
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 # Every program the README uses (the tests and benchmarks are tests/run.sh's).
-cmake --build "$build_dir" -j "$(nproc)" --target srmt_env srmt_train srmt_eval_cmd \
-  srmt_learner_cmd srmt_actor_cmd srmt_monitor srmt_model_cmd srmt_bc srmt_plot srmt_agent \
+cmake --build "$build_dir" -j "$(nproc)" --target srmt_env srmt_train srmt_eval \
+  srmt_learner srmt_actor srmt_monitor srmt_model srmt_bc srmt_plot srmt_agent \
   srmt_env_server srmt_env_client
 
 run_dir="runs/$name"

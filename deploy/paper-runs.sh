@@ -108,7 +108,7 @@ if [[ $summary_only -eq 0 ]]; then
   if [[ $build -eq 1 ]]; then
     "$root/deploy/install-deps.sh"
     cmake --preset release >/dev/null
-    cmake --build "$build_dir" -j "$(nproc)" --target srmt_train srmt_eval_cmd
+    cmake --build "$build_dir" -j "$(nproc)" --target srmt_train srmt_eval
   fi
   train="$build_dir/learner/trainer/cli/srmt_train" eval="$build_dir/actor/eval/srmt_eval"
   [[ -x "$train" && -x "$eval" ]] || { echo "paper-runs.sh: no $train or $eval (build first, or drop --no-build)" >&2; exit 2; }

@@ -8,7 +8,7 @@ add_library(srmt_env_cli STATIC
 )
 target_include_directories(srmt_env_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(srmt_env_cli PRIVATE SRMT_DATA_DIR="${SRMT_DATA_DIR}")
-target_link_libraries(srmt_env_cli PUBLIC srmt_env_core srmt_eval srmt_render srmt_benchmark CLI11::CLI11
+target_link_libraries(srmt_env_cli PUBLIC srmt_env_core srmt_env_eval srmt_render srmt_benchmark CLI11::CLI11
   nlohmann_json::nlohmann_json PRIVATE srmt_warnings)
 
 add_executable(srmt_env main.cpp)
@@ -16,5 +16,5 @@ target_link_libraries(srmt_env PRIVATE srmt_env_cli srmt_warnings)
 
 # srmt_plot: runs (learning curves) or evaluation tables overlaid, with a legend.
 add_executable(srmt_plot plot_main.cpp)
-target_link_libraries(srmt_plot PRIVATE srmt_eval srmt_render CLI11::CLI11
+target_link_libraries(srmt_plot PRIVATE srmt_env_eval srmt_render CLI11::CLI11
                       nlohmann_json::nlohmann_json srmt_warnings)

@@ -1,11 +1,10 @@
 # srmt_learner: the learner process of the fleet (the learner loop over DDS, heartbeat, fleet
-# metrics). The target is srmt_learner_cmd: the trainer library owns the name srmt_learner.
+# metrics).
 add_library(srmt_learner_process STATIC learner_process.cpp)
 target_include_directories(srmt_learner_process PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(srmt_learner_process PUBLIC srmt_learner_dds srmt_learner srmt_config
+target_link_libraries(srmt_learner_process PUBLIC srmt_learner_dds srmt_trainer srmt_config
                       PRIVATE srmt_transport nlohmann_json::nlohmann_json spdlog::spdlog fmt::fmt
                       srmt_warnings)
-add_executable(srmt_learner_cmd main.cpp)
-set_target_properties(srmt_learner_cmd PROPERTIES OUTPUT_NAME srmt_learner)
-target_link_libraries(srmt_learner_cmd PRIVATE srmt_learner_process srmt_learner_mpi srmt_config srmt_nn
+add_executable(srmt_learner main.cpp)
+target_link_libraries(srmt_learner PRIVATE srmt_learner_process srmt_learner_mpi srmt_config srmt_nn
                       CLI11::CLI11 srmt_warnings)

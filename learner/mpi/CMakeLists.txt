@@ -5,5 +5,5 @@ set(MPI_CXX_SKIP_MPICXX ON)
 find_package(MPI REQUIRED COMPONENTS CXX)
 add_library(srmt_learner_mpi STATIC mpi_world.cpp)
 target_include_directories(srmt_learner_mpi PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(srmt_learner_mpi PUBLIC srmt_learner PRIVATE MPI::MPI_CXX fmt::fmt
+target_link_libraries(srmt_learner_mpi PUBLIC srmt_trainer PRIVATE MPI::MPI_CXX fmt::fmt
                       srmt_warnings)

@@ -1,11 +1,11 @@
 # The PPO learner over trajectory chunks, the learner loop (any ChunkSource), its checkpoints,
-# behaviour cloning and srmt_bc.
-add_library(srmt_learner STATIC ppo_learner.cpp data_parallel.cpp learner_loop.cpp run_folder.cpp training_checkpoint.cpp
+# behaviour cloning (library srmt_trainer) and srmt_bc.
+add_library(srmt_trainer STATIC ppo_learner.cpp data_parallel.cpp learner_loop.cpp run_folder.cpp training_checkpoint.cpp
             behaviour_cloning.cpp)
-target_include_directories(srmt_learner PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(srmt_learner PUBLIC srmt_learner_core srmt_rollout srmt_model srmt_config
+target_include_directories(srmt_trainer PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(srmt_trainer PUBLIC srmt_learner_core srmt_rollout srmt_model_core srmt_config
                       srmt_env_core srmt_checkpoint srmt_render
                       PRIVATE nlohmann_json::nlohmann_json fmt::fmt srmt_warnings)
 add_executable(srmt_bc bc_main.cpp)
-target_link_libraries(srmt_bc PRIVATE srmt_learner srmt_config CLI11::CLI11 srmt_warnings)
+target_link_libraries(srmt_bc PRIVATE srmt_trainer srmt_config CLI11::CLI11 srmt_warnings)
 add_subdirectory(cli)

@@ -6,7 +6,7 @@ target_link_libraries(test_srmt_agent PRIVATE srmt_agent_lib GTest::gtest_main s
 gtest_discover_tests(test_srmt_agent PROPERTIES LABELS unit)
 
 add_executable(test_decentralised decentralised_eval_test.cpp)
-target_link_libraries(test_decentralised PRIVATE srmt_decentralised_eval srmt_actor fmt::fmt
+target_link_libraries(test_decentralised PRIVATE srmt_decentralised_eval srmt_actor_core fmt::fmt
                       GTest::gtest_main srmt_warnings)
 target_compile_definitions(test_decentralised PRIVATE
   SRMT_AGENT_BINARY="$<TARGET_FILE:srmt_agent>"

@@ -1,7 +1,7 @@
 # Tests of env_server/eval and env_server/render.
 add_executable(test_eval stats_test.cpp svg_animation_test.cpp evaluation_test.cpp metric_plot_test.cpp
                line_chart_test.cpp)
-target_link_libraries(test_eval PRIVATE srmt_eval srmt_render nlohmann_json::nlohmann_json GTest::gtest_main
+target_link_libraries(test_eval PRIVATE srmt_env_eval srmt_render nlohmann_json::nlohmann_json GTest::gtest_main
                       srmt_warnings)
 gtest_discover_tests(test_eval PROPERTIES LABELS unit)
 

@@ -10,13 +10,13 @@ target_link_libraries(fleet_injector PRIVATE srmt_transport CLI11::CLI11 fmt::fm
 
 find_program(SRMT_FASTDDS_TOOL fastdds)
 add_executable(test_fleet fleet_test.cpp)
-target_link_libraries(test_fleet PRIVATE srmt_policy_eval srmt_actor srmt_model srmt_eval
+target_link_libraries(test_fleet PRIVATE srmt_policy_eval srmt_actor_core srmt_model_core srmt_env_eval
                       srmt_test_child_process nlohmann_json::nlohmann_json GTest::gtest_main
                       srmt_warnings)
-add_dependencies(test_fleet srmt_learner_cmd srmt_actor_cmd fleet_injector)
+add_dependencies(test_fleet srmt_learner srmt_actor fleet_injector)
 target_compile_definitions(test_fleet PRIVATE
-  SRMT_LEARNER_BIN="$<TARGET_FILE:srmt_learner_cmd>"
-  SRMT_ACTOR_BIN="$<TARGET_FILE:srmt_actor_cmd>"
+  SRMT_LEARNER_BIN="$<TARGET_FILE:srmt_learner>"
+  SRMT_ACTOR_BIN="$<TARGET_FILE:srmt_actor>"
   SRMT_INJECTOR_BIN="$<TARGET_FILE:fleet_injector>"
   SRMT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/deploy/configs"
   SRMT_DDS_PROFILES_DIR="${SRMT_DDS_PROFILES_DIR}"
@@ -26,7 +26,7 @@ gtest_discover_tests(test_fleet PROPERTIES LABELS integration TIMEOUT 400
                      RUN_SERIAL TRUE DISCOVERY_TIMEOUT 60)
 
 add_executable(test_weights_source weights_source_test.cpp)
-target_link_libraries(test_weights_source PRIVATE srmt_actor_dds srmt_model GTest::gtest_main
+target_link_libraries(test_weights_source PRIVATE srmt_actor_dds srmt_model_core GTest::gtest_main
                       srmt_warnings)
 target_compile_definitions(test_weights_source PRIVATE
   SRMT_DDS_PROFILES_DIR="${SRMT_DDS_PROFILES_DIR}")

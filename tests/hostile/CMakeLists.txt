@@ -8,7 +8,7 @@ set_tests_properties(hostile_bad_flags PROPERTIES LABELS unit TIMEOUT 60)
 # srmt_fuzz && ctest --preset asan -L fuzz).
 add_executable(srmt_fuzz fuzz_inputs.cpp)
 target_link_libraries(srmt_fuzz PRIVATE srmt_learner_dds srmt_actor_dds srmt_transport srmt_idl
-                      srmt_config srmt_model srmt_env_cli CLI11::CLI11 fmt::fmt srmt_warnings)
+                      srmt_config srmt_model_core srmt_env_cli CLI11::CLI11 fmt::fmt srmt_warnings)
 set(SRMT_FUZZ_SECONDS 3 CACHE STRING "seconds per format in the fuzz tests")
 set(A ${PROJECT_SOURCE_DIR}/tests/assets)
 set(srmt_fuzz_cases

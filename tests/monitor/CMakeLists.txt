@@ -18,10 +18,10 @@ function(srmt_monitor_fleet_test name source)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE srmt_test_child_process nlohmann_json::nlohmann_json
                         GTest::gtest_main srmt_warnings ${ARGN})
-  add_dependencies(${name} srmt_learner_cmd srmt_actor_cmd srmt_monitor)
+  add_dependencies(${name} srmt_learner srmt_actor srmt_monitor)
   target_compile_definitions(${name} PRIVATE
-    SRMT_LEARNER_BIN="$<TARGET_FILE:srmt_learner_cmd>"
-    SRMT_ACTOR_BIN="$<TARGET_FILE:srmt_actor_cmd>"
+    SRMT_LEARNER_BIN="$<TARGET_FILE:srmt_learner>"
+    SRMT_ACTOR_BIN="$<TARGET_FILE:srmt_actor>"
     SRMT_MONITOR_BIN="$<TARGET_FILE:srmt_monitor>"
     SRMT_CHROMIUM="$<$<BOOL:${SRMT_CHROMIUM}>:${SRMT_CHROMIUM}>"
     SRMT_CHROMEDRIVER="$<$<BOOL:${SRMT_CHROMEDRIVER}>:${SRMT_CHROMEDRIVER}>"

@@ -16,7 +16,7 @@ deploy/slurm-fleet.sbatch ARGS` checks ARGS against deploy/launch-fleet.sh, whic
 
 With --launcher SCRIPT, every program a document runs from build/release (but bench/ and
 tests/) must be among the targets SCRIPT builds (`--target a b ...`, a program's target being
-its name or its name + "_cmd"): the README's programs exist after deploy/launch-local.sh alone.
+its name): the README's programs exist after deploy/launch-local.sh alone.
 
 Usage: check_commands.py --repo SRC --build BUILD_DIR [--doc README.md ...] [--allow-none]
                          [--launcher deploy/launch-local.sh]
@@ -212,7 +212,7 @@ def main():
                 checker.check_line(c, f"{name} block {i + 1}: `{c[:60]}`", variables)
         if targets is not None:
             for b in sorted(checker.built):
-                if b not in targets and b + "_cmd" not in targets:
+                if b not in targets:
                     checker.problems.append(f"{name}: runs {b}, which {o.launcher} does not build")
         for problem in checker.problems:
             print(problem)

@@ -7,7 +7,7 @@ gtest_discover_tests(test_trainer PROPERTIES LABELS unit)
 add_executable(test_learning bottleneck_learning_test.cpp)
 target_compile_definitions(test_learning PRIVATE
                            SRMT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/deploy/configs")
-target_link_libraries(test_learning PRIVATE srmt_train_cli srmt_eval GTest::gtest_main
+target_link_libraries(test_learning PRIVATE srmt_train_cli srmt_env_eval GTest::gtest_main
                       srmt_warnings)
 gtest_discover_tests(test_learning PROPERTIES LABELS learning TIMEOUT 900
                      DISCOVERY_TIMEOUT 60)
@@ -16,7 +16,7 @@ gtest_discover_tests(test_learning PROPERTIES LABELS learning TIMEOUT 900
 add_executable(test_lmapf_learning lmapf_learning_test.cpp)
 target_compile_definitions(test_lmapf_learning PRIVATE
                            SRMT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/deploy/configs")
-target_link_libraries(test_lmapf_learning PRIVATE srmt_train_cli srmt_eval GTest::gtest_main
+target_link_libraries(test_lmapf_learning PRIVATE srmt_train_cli srmt_env_eval GTest::gtest_main
                       srmt_warnings)
 gtest_discover_tests(test_lmapf_learning PROPERTIES LABELS learning TIMEOUT 900
                      DISCOVERY_TIMEOUT 60)
