@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "common/rollout/chunk_message.hpp"
 #include "common/util/json_input.hpp"
@@ -34,7 +35,15 @@ bool DdsChunkSink::Push(rollout::TrajectoryChunk chunk) {
 
 DdsWeightsSource::DdsWeightsSource(transport::Participant& participant,
                                    DdsWeightsSourceOptions options)
-    : options_(std::move(options)), reader_(participant, {.experiment = options_.experiment}) {}
+    : options_(std::move(options)),
+      participant_(participant),
+      reader_(std::make_shared<transport::WeightsReader>(
+          participant, transport::WeightsReaderOptions{.experiment = options_.experiment})) {}
+
+std::shared_ptr<transport::WeightsReader> DdsWeightsSource::Reader() const {
+  std::lock_guard lock(reader_mu_);
+  return reader_;
+}
 
 std::shared_ptr<const rollout::WeightsSnapshot> DdsWeightsSource::Convert(
     const std::shared_ptr<const transport::WeightsMessage>& message) const {
@@ -86,7 +95,7 @@ std::shared_ptr<const rollout::WeightsSnapshot> DdsWeightsSource::Convert(
 }
 
 std::shared_ptr<const rollout::WeightsSnapshot> DdsWeightsSource::Newest() const {
-  return Convert(reader_.Newest());
+  return Convert(Reader()->Newest());
 }
 
 std::shared_ptr<const rollout::WeightsSnapshot> DdsWeightsSource::WaitNewer(
@@ -109,9 +118,36 @@ std::shared_ptr<const rollout::WeightsSnapshot> DdsWeightsSource::WaitNewer(
     }
     return s;
   };
+  // The first weights' re-match: counted from when a writer is matched, the wait doubling each
+  // time (so weights too big to arrive within one wait on a slow link still arrive).
+  Clock::duration rematch_wait = options_.first_weights_rematch;
+  std::optional<Clock::time_point> matched_since;
   while (!stop.load()) {
-    snap = Convert(reader_.WaitNewer(version, std::chrono::milliseconds(100)));
+    const std::shared_ptr<transport::WeightsReader> reader = Reader();
+    snap = Convert(reader->WaitNewer(version, std::chrono::milliseconds(100)));
     if (snap && snap->version > version) return arrived(snap);
+    if (reader->matched_writers() == 0) {
+      matched_since.reset();
+    } else if (!matched_since) {
+      matched_since = Clock::now();
+    }
+    if (version < 0 && rematch_wait.count() > 0 && matched_since &&
+        Clock::now() - *matched_since >= rematch_wait) {
+      // A writer is matched but its newest never came: start the match over with a new reader.
+      auto fresh = std::make_shared<transport::WeightsReader>(
+          participant_, transport::WeightsReaderOptions{.experiment = options_.experiment});
+      {
+        std::lock_guard lock(reader_mu_);
+        reader_ = std::move(fresh);
+      }
+      rematches_.fetch_add(1);
+      spdlog::info(
+          "no first weights {:.1f} s after a learner's writer matched: weights reader made "
+          "anew (Fast DDS can miss a late joiner's sample)",
+          std::chrono::duration<double>(rematch_wait).count());
+      matched_since.reset();
+      rematch_wait = std::min<Clock::duration>(2 * rematch_wait, std::chrono::seconds(80));
+    }
     if (version >= 0 && options_.patience.count() > 0 && Clock::now() >= deadline) {
       patience_spent_on_ = version;
       free_run_below_ = version + 1 + options_.free_run_versions;

@@ -71,6 +71,12 @@ struct DdsWeightsSourceOptions {
   // `free_run_versions` versions either (the fleet is short of an actor: waiting out the
   // patience on every version would cost it per update), then waits again as usual.
   int64_t free_run_versions = 8;
+  // While the first weights have not come although a writer is matched, the reader is made
+  // anew after this long (so its match starts over and the writer sends its newest again):
+  // Fast DDS 2.9.1 now and then never delivers a TRANSIENT_LOCAL sample to a late-joining
+  // reader (eProsima/Fast-DDS#3822; seen here about once in ten restarts of a learner). Zero:
+  // never.
+  std::chrono::milliseconds first_weights_rematch{5000};
 };
 
 // The newest weights of the weights topic as WeightsSnapshots (copied out of the message
@@ -83,7 +89,9 @@ class DdsWeightsSource : public rollout::WeightsSource {
   std::shared_ptr<const rollout::WeightsSnapshot> WaitNewer(int64_t version,
                                                             const std::atomic<bool>& stop) override;
 
-  int matched_writers() const { return reader_.matched_writers(); }
+  int matched_writers() const { return Reader()->matched_writers(); }
+  // Times the reader was made anew while waiting for the first weights.
+  int64_t rematches() const { return rematches_.load(); }
   // Versions refused: wrong parameter count, another model config, or weights not finite.
   int64_t refused() const { return refused_.load(); }
   int64_t patience_expired() const { return patience_expired_.load(); }
@@ -93,8 +101,13 @@ class DdsWeightsSource : public rollout::WeightsSource {
   std::shared_ptr<const rollout::WeightsSnapshot> Convert(
       const std::shared_ptr<const transport::WeightsMessage>& message) const;
 
+  std::shared_ptr<transport::WeightsReader> Reader() const;
+
   DdsWeightsSourceOptions options_;
-  transport::WeightsReader reader_;
+  transport::Participant& participant_;
+  mutable std::mutex reader_mu_;  // guards the pointer; the reader itself is thread-safe
+  std::shared_ptr<transport::WeightsReader> reader_;
+  std::atomic<int64_t> rematches_{0};
   mutable std::mutex mu_;
   mutable std::shared_ptr<const rollout::WeightsSnapshot> cached_;
   mutable int64_t refused_version_ = -1;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <thread>
@@ -68,6 +69,57 @@ TEST(DdsWeightsSource, RefusesAnotherModelNonFiniteWeightsAndWrongCounts) {
   EXPECT_TRUE(settle(3, 4)) << "sound weights refused";
   EXPECT_EQ(source.refused(), 3);
   EXPECT_EQ(source.Newest()->params, params);
+}
+
+// While the first weights do not come although a writer is matched (here: its only sample is
+// refused), the source makes its reader anew, the wait doubling each time; weights published
+// then arrive through the new reader.
+TEST(DdsWeightsSource, MakesItsReaderAnewWhileTheFirstWeightsDoNotCome) {
+  model::ModelConfig ours = model::Preset("bottleneck");
+  model::ModelConfig other = ours;
+  other.num_heads = ours.num_heads == 2 ? 4 : 2;
+  const std::vector<float> params = model::SrmtModel<float>(ours).params();
+
+  tr::ParticipantConfig pc;
+  pc.profiles_file = std::string(SRMT_DDS_PROFILES_DIR) + "/local.xml";
+  pc.domain_id = 100 + int((::getpid() + 60) % 120);
+  pc.name = "weights-rematch-test";
+  tr::Participant participant(pc);
+  tr::WeightsWriter writer(participant);
+  actor::DdsWeightsSource source(participant, {.experiment = "ws-test",
+                                               .num_params = int64_t(params.size()),
+                                               .patience = milliseconds(0),
+                                               .model_config = ours.ToJson(),
+                                               .first_weights_rematch = milliseconds(200)});
+  ASSERT_TRUE(writer.WaitForReaders(1, std::chrono::seconds(20)));
+  const auto publish = [&](int64_t version, const model::ModelConfig& cfg) {
+    tr::WeightsMessage m;
+    m.experiment = "ws-test";
+    m.version = version;
+    m.model_config = cfg.ToJson();
+    m.params = params;
+    writer.Publish(m);
+  };
+  publish(1, other);  // matched, but refused: no first weights
+  std::atomic<bool> stop{false};
+  std::shared_ptr<const rollout::WeightsSnapshot> got;
+  std::thread waiter([&] { got = source.WaitNewer(-1, stop); });
+  // 200 ms, then 400, 800, ...: by 2 s at least two re-matches and, doubling, at most four.
+  std::this_thread::sleep_for(milliseconds(2000));
+  const int64_t rematches = source.rematches();
+  EXPECT_GE(rematches, 2);
+  EXPECT_LE(rematches, 4) << "the wait between re-matches does not grow";
+  ASSERT_EQ(got, nullptr);
+  ASSERT_TRUE(writer.WaitForReaders(1, std::chrono::seconds(20)));
+  publish(2, ours);
+  for (int i = 0; i < 400 && source.Newest() == nullptr; ++i) {
+    std::this_thread::sleep_for(milliseconds(25));
+  }
+  stop.store(true);
+  waiter.join();
+  ASSERT_NE(got, nullptr) << "weights published after a re-match did not arrive";
+  EXPECT_EQ(got->version, 2);
+  EXPECT_EQ(got->params, params);
 }
 
 }  // namespace
