@@ -116,7 +116,6 @@ void RolloutWorker::RecordInputs(int t) {
     const auto obs = envs_.observations().subspan(size_t(e) * obs_env, obs_env);
     std::copy(obs.begin(), obs.end(), c.obs.begin() + size_t(t) * obs_env);
     const auto mem = memory_.memory().subspan(size_t(e) * mem_env, mem_env);
-    std::copy(mem.begin(), mem.end(), c.memory.begin() + size_t(t) * mem_env);
     // The shared memory of env e at step t: all its agents' memories, in agent order.
     std::copy(mem.begin(), mem.end(), c.shared_memory.begin() + size_t(t) * mem_env);
     const auto hist = memory_.history().subspan(size_t(e) * hist_env, hist_env);

@@ -41,11 +41,11 @@ struct TrajectoryChunk {
 
   // Model inputs, T + 1 steps.
   std::vector<float> obs;            // (T+1, A, C, m, m)
-  std::vector<float> memory;         // (T+1, A, H) own memory; zero where first_step
   std::vector<float> history;        // (T+1, A, L, H) past encoder outputs, oldest first
   std::vector<uint8_t> first_step;   // (T+1, A) 1 on an episode's first step (no memory token)
   std::vector<float> shared_memory;  // (T+1, A, H) all agents' memories of the env at that
-                                     // step, in agent order: the shared-memory snapshot
+                                     // step, in agent order: the shared-memory snapshot; row
+                                     // a is agent a's own memory (zero where first_step)
 
   // Behaviour policy, T steps.
   std::vector<int32_t> actions;  // (T, A)
@@ -94,7 +94,6 @@ constexpr int64_t Actions(const ChunkShape& s) { return s.num_actions; }
 // width per agent-step), in the order the visitors below go.
 #define SRMT_CHUNK_ARRAYS(X)                                   \
   X(kObs, obs, observations, true, Obs)                        \
-  X(kMemory, memory, memory, true, Hidden)                     \
   X(kHistory, history, history, true, History)                 \
   X(kFirstStep, first_step, first_step, true, One)             \
   X(kSharedMemory, shared_memory, shared_memory, true, Hidden) \

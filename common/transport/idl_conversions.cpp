@@ -27,7 +27,6 @@ void MoveToIdl(TrajectoryMessage& from, msg::Trajectory& to) {
   to.shared_memory_size(from.shared_memory_size);
   to.num_actions(from.num_actions);
   to.observations(std::move(from.observations));
-  to.memory(std::move(from.memory));
   to.history(std::move(from.history));
   to.shared_memory(std::move(from.shared_memory));
   to.first_step(std::move(from.first_step));
@@ -58,7 +57,6 @@ TrajectoryMessage MoveFromIdl(msg::Trajectory& from) {
   to.shared_memory_size = from.shared_memory_size();
   to.num_actions = from.num_actions();
   to.observations = std::move(from.observations());
-  to.memory = std::move(from.memory());
   to.history = std::move(from.history());
   to.shared_memory = std::move(from.shared_memory());
   to.first_step = std::move(from.first_step());

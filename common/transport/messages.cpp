@@ -9,7 +9,7 @@ namespace srmt::transport {
 
 int64_t TrajectoryMessage::payload_bytes() const {
   auto bytes = [](const auto& v) { return static_cast<int64_t>(v.size() * sizeof(v[0])); };
-  return bytes(obs_shape) + bytes(observations) + bytes(memory) + bytes(history) +
+  return bytes(obs_shape) + bytes(observations) + bytes(history) +
          bytes(shared_memory) + bytes(first_step) + bytes(actions) + bytes(log_probs) +
          bytes(logits) + bytes(values) + bytes(rewards) + bytes(dones) + bytes(time_outs) +
          bytes(valids);

@@ -41,9 +41,8 @@ struct TrajectoryMessage {
   int32_t num_actions = 0;         // N
 
   std::vector<float> observations;   // (T+1, A, obs_shape...)
-  std::vector<float> memory;         // (T+1, A, H)
   std::vector<float> history;        // (T+1, A, L, H)
-  std::vector<float> shared_memory;  // (T+1, shared_memory_size, H)
+  std::vector<float> shared_memory;  // (T+1, shared_memory_size, H): row a is agent a's memory
   std::vector<uint8_t> first_step;   // (T+1, A)
   std::vector<int32_t> actions;      // (T, A)
   std::vector<float> log_probs;      // (T, A)

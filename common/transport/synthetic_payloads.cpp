@@ -105,7 +105,6 @@ std::string CheckSyntheticChunk(const TrajectoryMessage& c, const rollout::Chunk
 #define SRMT_CHECK_ARRAY_(name) \
   if (c.name != e.name) return where + ": " #name " differs"
   SRMT_CHECK_ARRAY_(observations);
-  SRMT_CHECK_ARRAY_(memory);
   SRMT_CHECK_ARRAY_(history);
   SRMT_CHECK_ARRAY_(shared_memory);
   SRMT_CHECK_ARRAY_(first_step);

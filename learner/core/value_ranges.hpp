@@ -18,9 +18,9 @@ struct ValueRange {
 };
 
 inline constexpr ValueRange kChunkValueRanges[] = {
-    {"observations", -1e3f, 1e3f},  {"memory", -1e4f, 1e4f},     {"history", -1e4f, 1e4f},
-    {"shared_memory", -1e4f, 1e4f}, {"log_probs", -1e5f, 1e-4f}, {"logits", -1e4f, 1e4f},
-    {"values", -1e6f, 1e6f},        {"rewards", -1e4f, 1e4f},
+    {"observations", -1e3f, 1e3f}, {"history", -1e4f, 1e4f}, {"shared_memory", -1e4f, 1e4f},
+    {"log_probs", -1e5f, 1e-4f},   {"logits", -1e4f, 1e4f},  {"values", -1e6f, 1e6f},
+    {"rewards", -1e4f, 1e4f},
 };
 
 inline const ValueRange& ChunkValueRange(std::string_view field) {

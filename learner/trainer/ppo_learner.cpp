@@ -130,7 +130,6 @@ bool PpoLearner::Add(rollout::TrajectoryChunk chunk) {
   }
   for (const auto& [name, v] :
        {std::pair<const char*, const std::vector<float>*>{"observations", &chunk.obs},
-        {"memory", &chunk.memory},
         {"history", &chunk.history},
         {"shared_memory", &chunk.shared_memory},
         {"log_probs", &chunk.log_probs},
@@ -225,7 +224,8 @@ struct Experience {
     const int64_t c = k / A, src = t * A + k % A;
     const rollout::TrajectoryChunk& ch = chunks[size_t(c)];
     std::copy_n(ch.obs.begin() + src * O, O, b.obs.begin() + j * O);
-    std::copy_n(ch.memory.begin() + src * H, H, b.memory.begin() + j * H);
+    // An agent's own memory is its row of the step's shared memory (the same bytes).
+    std::copy_n(ch.shared_memory.begin() + src * H, H, b.memory.begin() + j * H);
     std::copy_n(ch.history.begin() + src * L * H, L * H, b.history.begin() + j * L * H);
     b.first[size_t(j)] = ch.first_step[size_t(src)];
     b.group[size_t(j)] = int32_t(c * (T + 1) + t);

@@ -112,7 +112,7 @@ TEST(RolloutWorker, StoredInputsReproduceTheBehaviourPolicy) {
       std::vector<int32_t> group(A, 0);
       model::StepBatch<float> b{A,
                                 c.obs.data() + t * A * O,
-                                c.memory.data() + t * A * H,
+                                c.shared_memory.data() + t * A * H,  // own memory: own row
                                 c.history.data() + t * A * L * H,
                                 c.first_step.data() + t * A,
                                 c.shared_memory.data() + t * A * H,
@@ -129,13 +129,10 @@ TEST(RolloutWorker, StoredInputsReproduceTheBehaviourPolicy) {
         double z = 0.0;
         for (int n = 0; n < N; ++n) z += std::exp(double(c.logits[k * N + n]));
         EXPECT_NEAR(c.log_probs[k], c.logits[k * N + c.actions[k]] - std::log(z), 1e-5);
-        // The shared-memory snapshot is every agent's memory of this env at this step.
-        for (int h = 0; h < A * H; ++h)
-          EXPECT_EQ(c.shared_memory[t * A * H + h], c.memory[t * A * H + h]);
         const int next = (t + 1) * A + a;
         if (c.first_step[k]) {
           ++first_steps;
-          for (int h = 0; h < H; ++h) EXPECT_EQ(c.memory[k * H + h], 0.0f);
+          for (int h = 0; h < H; ++h) EXPECT_EQ(c.shared_memory[k * H + h], 0.0f);
           for (int h = 0; h < L * H; ++h) EXPECT_EQ(c.history[k * L * H + h], 0.0f);
         }
         if (!c.first_step[next]) {
@@ -143,7 +140,8 @@ TEST(RolloutWorker, StoredInputsReproduceTheBehaviourPolicy) {
           // Next step's memory is this step's new memory; the history FIFO moved by one and
           // took this step's encoder output.
           for (int h = 0; h < H; ++h) {
-            EXPECT_NEAR(c.memory[next * H + h], new_memory[a * H + h], 1e-5);
+            // The shared-memory snapshot is every agent's memory of this env at this step.
+            EXPECT_NEAR(c.shared_memory[next * H + h], new_memory[a * H + h], 1e-5);
             EXPECT_NEAR(c.history[(next * L + L - 1) * H + h], encoding[a * H + h], 1e-5);
           }
           for (int l = 0; l + 1 < L; ++l)
@@ -167,7 +165,7 @@ TEST(RolloutWorker, ConsecutiveChunksOfAnEnvJoinAtTheBootstrapStep) {
     const auto& b = run.chunks[i + E];
     ASSERT_EQ(a.env_index, b.env_index);
     for (int x = 0; x < A * O; ++x) EXPECT_EQ(a.obs[T * A * O + x], b.obs[x]);
-    for (int x = 0; x < A * H; ++x) EXPECT_EQ(a.memory[T * A * H + x], b.memory[x]);
+    for (int x = 0; x < A * H; ++x) EXPECT_EQ(a.shared_memory[T * A * H + x], b.shared_memory[x]);
     for (int x = 0; x < A * L * H; ++x) EXPECT_EQ(a.history[T * A * L * H + x], b.history[x]);
     for (int x = 0; x < A; ++x) EXPECT_EQ(a.first_step[T * A + x], b.first_step[x]);
   }
@@ -242,7 +240,7 @@ TEST(RolloutWorker, DeterministicForAFixedSeed) {
     EXPECT_EQ(a.chunks[i].obs, b.chunks[i].obs);
     EXPECT_EQ(a.chunks[i].actions, b.chunks[i].actions);
     EXPECT_EQ(a.chunks[i].logits, b.chunks[i].logits);
-    EXPECT_EQ(a.chunks[i].memory, b.chunks[i].memory);
+    EXPECT_EQ(a.chunks[i].shared_memory, b.chunks[i].shared_memory);
     EXPECT_EQ(a.chunks[i].rewards, b.chunks[i].rewards);
     any_difference |=
         a.chunks[i].obs != c.chunks[i].obs || a.chunks[i].actions != c.chunks[i].actions;

@@ -51,7 +51,6 @@ inline void ExpectSameChunk(const rollout::TrajectoryChunk& a, const rollout::Tr
   EXPECT_EQ(a.weights_version, b.weights_version);
   EXPECT_TRUE(a.shape == b.shape);
   EXPECT_TRUE(SameBytes(a.obs, b.obs));
-  EXPECT_TRUE(SameBytes(a.memory, b.memory));
   EXPECT_TRUE(SameBytes(a.history, b.history));
   EXPECT_TRUE(SameBytes(a.first_step, b.first_step));
   EXPECT_TRUE(SameBytes(a.shared_memory, b.shared_memory));

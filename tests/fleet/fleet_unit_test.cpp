@@ -27,9 +27,8 @@ rollout::TrajectoryChunk SoundChunk() {
   c.sequence = 17;
   c.weights_version = 4;
   for (size_t i = 0; i < c.obs.size(); ++i) c.obs[i] = float(i % 3) - 1.0f;
-  for (size_t i = 0; i < c.memory.size(); ++i) c.memory[i] = 0.01f * float(i);
   for (size_t i = 0; i < c.history.size(); ++i) c.history[i] = -0.001f * float(i);
-  for (size_t i = 0; i < c.shared_memory.size(); ++i) c.shared_memory[i] = 0.5f;
+  for (size_t i = 0; i < c.shared_memory.size(); ++i) c.shared_memory[i] = 0.01f * float(i);
   for (size_t i = 0; i < c.actions.size(); ++i) c.actions[i] = int32_t(i % 5);
   for (size_t i = 0; i < c.log_probs.size(); ++i) c.log_probs[i] = -1.6f;
   for (size_t i = 0; i < c.logits.size(); ++i) c.logits[i] = float(i % 7);
@@ -76,7 +75,7 @@ TEST(ChunkValidation, EveryFaultIsRefusedWithItsReason) {
       {"actions count", ChunkFault::kShape, [](auto& m) { m.num_actions = 6; }},
       {"short observations", ChunkFault::kSize, [](auto& m) { m.observations.pop_back(); }},
       {"long history", ChunkFault::kSize, [](auto& m) { m.history.push_back(0); }},
-      {"empty memory", ChunkFault::kSize, [](auto& m) { m.memory.clear(); }},
+      {"empty shared memory", ChunkFault::kSize, [](auto& m) { m.shared_memory.clear(); }},
       {"short shared memory", ChunkFault::kSize, [](auto& m) { m.shared_memory.resize(3); }},
       {"short first_step", ChunkFault::kSize, [](auto& m) { m.first_step.pop_back(); }},
       {"long actions", ChunkFault::kSize, [](auto& m) { m.actions.push_back(0); }},
@@ -88,7 +87,7 @@ TEST(ChunkValidation, EveryFaultIsRefusedWithItsReason) {
       {"action 5", ChunkFault::kAction, [](auto& m) { m.actions[2] = 5; }},
       {"action -1", ChunkFault::kAction, [](auto& m) { m.actions[0] = -1; }},
       {"NaN observation", ChunkFault::kNonFinite, [](auto& m) { m.observations[40] = kNan; }},
-      {"inf memory", ChunkFault::kNonFinite, [](auto& m) { m.memory[1] = kInf; }},
+      {"inf memory", ChunkFault::kNonFinite, [](auto& m) { m.shared_memory[1] = kInf; }},
       {"NaN history", ChunkFault::kNonFinite, [](auto& m) { m.history.back() = kNan; }},
       {"-inf reward", ChunkFault::kNonFinite, [](auto& m) { m.rewards[5] = -kInf; }},
       {"NaN value", ChunkFault::kNonFinite, [](auto& m) { m.values[0] = kNan; }},
@@ -99,7 +98,7 @@ TEST(ChunkValidation, EveryFaultIsRefusedWithItsReason) {
       {"value -3e38", ChunkFault::kRange, [](auto& m) { m.values[1] = -3e38f; }},
       {"log-prob -3e38", ChunkFault::kRange, [](auto& m) { m.log_probs[3] = -3e38f; }},
       {"observation 3e38", ChunkFault::kRange, [](auto& m) { m.observations[7] = 3e38f; }},
-      {"memory 1e30", ChunkFault::kRange, [](auto& m) { m.memory[0] = 1e30f; }},
+      {"memory 1e30", ChunkFault::kRange, [](auto& m) { m.shared_memory[0] = 1e30f; }},
       {"logit -1e20", ChunkFault::kRange, [](auto& m) { m.logits[2] = -1e20f; }},
       {"future weights", ChunkFault::kFutureVersion, [](auto& m) { m.weights_version = 5; }},
   };
@@ -135,7 +134,6 @@ TEST(ChunkMessage, RoundTripKeepsEveryFieldAndNumbersPerEnv) {
   EXPECT_EQ(back.sequence, 9 * rollout::kMaxEnvsPerWorker + 1);  // (sequence, env) order
   EXPECT_EQ(back.weights_version, c.weights_version);
   EXPECT_EQ(back.obs, c.obs);
-  EXPECT_EQ(back.memory, c.memory);
   EXPECT_EQ(back.history, c.history);
   EXPECT_EQ(back.shared_memory, c.shared_memory);
   EXPECT_EQ(back.first_step, c.first_step);

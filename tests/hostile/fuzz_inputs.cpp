@@ -188,7 +188,6 @@ Bytes ChunkSeed() {
   m.num_actions = N;
   const size_t in = size_t((T + 1) * A), out = size_t(T * A);
   m.observations.assign(in * O, 0.0f);
-  m.memory.assign(in * H, 0.1f);
   m.history.assign(in * L * H, 0.0f);
   m.shared_memory.assign(in * H, 0.0f);
   m.first_step.assign(in, 0);

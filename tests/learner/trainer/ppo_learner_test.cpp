@@ -167,7 +167,7 @@ TEST(PpoLearner, RefusesChunksWithValuesOutOfRange) {
   poisoned([](auto& c) { c.obs[0] = 3e38f; });
   poisoned([](auto& c) { c.values[1] = -3e38f; });
   poisoned([](auto& c) { c.log_probs[2] = -3e38f; });
-  poisoned([](auto& c) { c.memory[5] = std::nanf(""); });
+  poisoned([](auto& c) { c.shared_memory[5] = std::nanf(""); });
   EXPECT_EQ(learner.dropped_chunks(), 0);
 }
 
