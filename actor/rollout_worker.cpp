@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "common/srmt/action_sampling.hpp"
+#include "common/model/action_sampling.hpp"
 #include "common/util/check.hpp"
 
 namespace srmt::actor {

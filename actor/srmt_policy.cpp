@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "common/srmt/action_sampling.hpp"
+#include "common/model/action_sampling.hpp"
 #include "common/util/check.hpp"
 
 namespace srmt::actor {

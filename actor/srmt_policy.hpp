@@ -6,8 +6,8 @@
 #include <memory>
 #include <vector>
 
-#include "common/srmt/agent_memory.hpp"
-#include "common/srmt/model.hpp"
+#include "common/model/agent_memory.hpp"
+#include "common/model/model.hpp"
 #include "common/util/rng.hpp"
 #include "env_server/eval/evaluation.hpp"
 

@@ -15,7 +15,7 @@
 
 #include "common/config/loader.hpp"
 #include "common/config/resolve.hpp"
-#include "common/srmt/model.hpp"
+#include "common/model/model.hpp"
 #include "learner/mpi/mpi_world.hpp"
 
 namespace {

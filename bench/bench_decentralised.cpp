@@ -10,7 +10,7 @@
 #include <filesystem>
 
 #include "actor/eval/decentralised_eval.hpp"
-#include "common/srmt/checkpoint.hpp"
+#include "common/model/checkpoint.hpp"
 #include "common/util/cli_checks.hpp"
 
 int main(int argc, char** argv) {

@@ -24,7 +24,7 @@
 #include <vector>
 
 #include "common/checkpoint/crc32c.hpp"
-#include "common/srmt/model.hpp"
+#include "common/model/model.hpp"
 #include "common/transport/participant.hpp"
 #include "common/transport/synthetic_payloads.hpp"
 #include "common/transport/trajectory_channel.hpp"

@@ -39,7 +39,7 @@ chmod +x "$work/agent"
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 echo "CPU: $(sed -n 's/^model name\s*: //p' /proc/cpuinfo | head -1), $(nproc) cores"
 echo "model: preset $preset of $config"
-"$build/common/srmt/cli/srmt_model" bench --preset "$preset" --threads 1 --no-infer --json \
+"$build/common/model/cli/srmt_model" bench --preset "$preset" --threads 1 --no-infer --json \
   --seconds 20 > "$work/model.json"
 ip netns exec "$h0" mpirun -n 2 --host "$prefix.1:1,$prefix.2:1" --mca plm_rsh_agent "$work/agent" \
   --mca btl tcp,self --mca btl_tcp_if_include "$prefix.0/24" --mca oob_tcp_if_include "$prefix.0/24" \

@@ -10,7 +10,7 @@
 # Debian's openblas-pthread folder when libopenblas0-pthread is installed).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-exe=${1:-$root/build/release/common/srmt/cli/srmt_model}
+exe=${1:-$root/build/release/common/model/cli/srmt_model}
 secs=${2:-3}
 presets=${SRMT_BENCH_PRESETS:-bottleneck lifelong}
 threads=${SRMT_BENCH_THREADS:-1 2}

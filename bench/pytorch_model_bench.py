@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The same SRMT model in PyTorch (tests/srmt/torch_srmt.py), timed like `srmt_model bench`.
+"""The same SRMT model in PyTorch (tests/model/torch_srmt.py), timed like `srmt_model bench`.
 
 Inference: eval mode, no_grad, a batch of rows (agents of envs), each row with its own copy
 of its environment's shared memory (the reference computes cross-attention keys per agent).

@@ -9,7 +9,8 @@
 #   bench/side_by_side.sh --old OLD_BUILD_DIR --new NEW_BUILD_DIR [--rounds 3] [--steps 1000000]
 #
 # An old build: `git worktree add /tmp/old <commit> && cmake -S /tmp/old -B /tmp/old/build -G
-# Ninja -DCMAKE_BUILD_TYPE=Release && ninja -C /tmp/old/build srmt_env srmt_model_cmd srmt_train`.
+# Ninja -DCMAKE_BUILD_TYPE=Release && ninja -C /tmp/old/build srmt_env srmt_model srmt_train`
+# (the model's target was srmt_model_cmd before commit a96080a).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 old="" new="" rounds=3 steps=1000000

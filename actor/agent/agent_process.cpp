@@ -12,7 +12,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "common/srmt/checkpoint.hpp"
+#include "common/model/checkpoint.hpp"
 #include "common/transport/decentralised_channel.hpp"
 
 namespace srmt::actor {

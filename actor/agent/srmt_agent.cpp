@@ -6,7 +6,7 @@
 #include <random>
 
 #include "common/nn/tensor.hpp"
-#include "common/srmt/action_sampling.hpp"
+#include "common/model/action_sampling.hpp"
 #include "common/util/check.hpp"
 
 namespace srmt::actor {

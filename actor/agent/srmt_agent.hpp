@@ -7,8 +7,8 @@
 #include <span>
 #include <vector>
 
-#include "common/srmt/agent_memory.hpp"
-#include "common/srmt/model.hpp"
+#include "common/model/agent_memory.hpp"
+#include "common/model/model.hpp"
 #include "common/util/rng.hpp"
 
 namespace srmt::actor {

@@ -9,7 +9,7 @@
 
 #include "actor/srmt_policy.hpp"
 #include "common/safetensors/safetensors.hpp"
-#include "common/srmt/checkpoint.hpp"
+#include "common/model/checkpoint.hpp"
 #include "env_server/eval/eval_sets.hpp"
 
 namespace srmt::actor {

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "common/srmt/config.hpp"
+#include "common/model/config.hpp"
 #include "env_server/benchmark/lmapf_suite.hpp"
 #include "env_server/eval/evaluation.hpp"
 

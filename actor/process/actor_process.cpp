@@ -17,7 +17,7 @@
 #include "common/config/resolve.hpp"
 #include "common/rollout/chunk_message.hpp"
 #include "common/rollout/episode_message.hpp"
-#include "common/srmt/model.hpp"
+#include "common/model/model.hpp"
 #include "common/transport/metrics_channel.hpp"
 #include "common/transport/status_channel.hpp"
 #include "common/util/rng.hpp"

@@ -6,7 +6,7 @@
 #include <regex>
 
 #include "common/config/fields.hpp"
-#include "common/srmt/config.hpp"
+#include "common/model/config.hpp"
 
 namespace srmt::config {
 

@@ -7,12 +7,12 @@
 
 #include "common/config/config.hpp"
 #include "common/rollout/trajectory.hpp"
-#include "common/srmt/config.hpp"
+#include "common/model/config.hpp"
 
 namespace srmt::config {
 
 // The model the config describes (model.* after its preset, the window from env.obs_radius);
-// throws CheckError naming a bad key.
+// throws util::CheckError naming a bad key.
 model::ModelConfig ModelConfigFrom(const Config& config);
 
 // The chunks of this run: sampling.rollout steps of env.num_agents agents of `model`.

@@ -24,7 +24,7 @@ class ParamLayout {
   int64_t total() const { return total_; }
   // nullptr if absent.
   const TensorInfo* Find(const std::string& name) const;
-  // Throws CheckError if absent.
+  // Throws util::CheckError if absent.
   const TensorInfo& At(const std::string& name) const;
 
  private:

@@ -176,7 +176,7 @@ File File::Parse(std::vector<std::byte> bytes, const std::string& what) {
     SRMT_CHECK(e["dtype"].is_string(), "'{}': tensor '{}' dtype is not a string", what, name);
     try {
       t.dtype = ParseDtype(e["dtype"].get<std::string>());
-    } catch (const CheckError&) {
+    } catch (const util::CheckError&) {
       SRMT_CHECK(false, "'{}': tensor '{}' has {}", what, name,
                  DtypeProblem(e["dtype"].get<std::string>()));
     }

@@ -16,7 +16,7 @@ enum class Dtype { kF32, kF64, kU8, kI32, kI64 };
 const char* DtypeName(Dtype dtype);
 // Bytes per element.
 std::size_t DtypeSize(Dtype dtype);
-// Parses a header dtype name; throws CheckError on an unknown one.
+// Parses a header dtype name; throws util::CheckError on an unknown one.
 Dtype ParseDtype(const std::string& name);
 
 // One tensor of a loaded file; `data` points into the file's buffer.
@@ -34,14 +34,14 @@ struct Tensor {
 // A whole safetensors file held in memory, validated on load.
 class File {
  public:
-  // Reads and validates `path`; throws CheckError naming the file and the problem on any
+  // Reads and validates `path`; throws util::CheckError naming the file and the problem on any
   // truncation, bad JSON, unknown dtype, size mismatch, or overlapping/out-of-order offsets.
   static File Read(const std::string& path);
   // Same, from bytes already in memory (`what` names the source in messages).
   static File Parse(std::vector<std::byte> bytes, const std::string& what);
 
   bool Has(const std::string& name) const { return tensors_.count(name) != 0; }
-  // Throws CheckError if absent.
+  // Throws util::CheckError if absent.
   const Tensor& Get(const std::string& name) const;
   const std::map<std::string, Tensor>& tensors() const { return tensors_; }
   const std::map<std::string, std::string>& metadata() const { return metadata_; }

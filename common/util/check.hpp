@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace srmt {
+namespace srmt::util {
 
 // Thrown by every SRMT_CHECK_* failure; carries a message naming the failed condition.
 class CheckError : public std::runtime_error {
@@ -16,25 +16,26 @@ class CheckError : public std::runtime_error {
 
 [[noreturn]] void FailCheck(const char* file, int line, const std::string& what);
 
-}  // namespace srmt
+}  // namespace srmt::util
 
-#define SRMT_CHECK(cond, ...)                                                            \
-  do {                                                                                   \
-    if (!(cond)) [[unlikely]] {                                                          \
-      ::srmt::FailCheck(__FILE__, __LINE__,                                              \
-                        std::string("check failed: " #cond) __VA_OPT__(+": " + fmt::format(__VA_ARGS__))); \
-    }                                                                                    \
+#define SRMT_CHECK(cond, ...)                                                    \
+  do {                                                                           \
+    if (!(cond)) [[unlikely]] {                                                  \
+      ::srmt::util::FailCheck(__FILE__, __LINE__,                                \
+                              std::string("check failed: " #cond)                \
+                                  __VA_OPT__(+": " + fmt::format(__VA_ARGS__))); \
+    }                                                                            \
   } while (false)
 
-#define SRMT_CHECK_OP_(a, b, op)                                                          \
-  do {                                                                                    \
-    const auto& srmt_a_ = (a);                                                            \
-    const auto& srmt_b_ = (b);                                                            \
-    if (!(srmt_a_ op srmt_b_)) [[unlikely]] {                                             \
-      ::srmt::FailCheck(__FILE__, __LINE__,                                               \
-                        fmt::format("check failed: " #a " " #op " " #b " ({} vs {})", srmt_a_, \
-                                    srmt_b_));                                            \
-    }                                                                                     \
+#define SRMT_CHECK_OP_(a, b, op)                                                            \
+  do {                                                                                      \
+    const auto& srmt_a_ = (a);                                                              \
+    const auto& srmt_b_ = (b);                                                              \
+    if (!(srmt_a_ op srmt_b_)) [[unlikely]] {                                               \
+      ::srmt::util::FailCheck(                                                              \
+          __FILE__, __LINE__,                                                               \
+          fmt::format("check failed: " #a " " #op " " #b " ({} vs {})", srmt_a_, srmt_b_)); \
+    }                                                                                       \
   } while (false)
 
 #define SRMT_CHECK_EQ(a, b) SRMT_CHECK_OP_(a, b, ==)

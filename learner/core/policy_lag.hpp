@@ -9,7 +9,7 @@ namespace srmt::learner {
 //   current_version - policy_version < max_policy_lag,
 // so a lag equal to max_policy_lag is already too stale (max_policy_lag = 1 keeps only samples
 // of the current weights); a version from the future is kept (as SF; a resume sign). Throws
-// CheckError when max_policy_lag < 1.
+// util::CheckError when max_policy_lag < 1.
 bool TooStale(int64_t current_version, int64_t policy_version, int64_t max_policy_lag);
 
 }  // namespace srmt::learner

@@ -15,7 +15,7 @@
 #include <thread>
 #include <vector>
 
-#include "common/srmt/config.hpp"
+#include "common/model/config.hpp"
 #include "common/transport/metrics_channel.hpp"
 #include "common/transport/participant.hpp"
 #include "common/transport/trajectory_channel.hpp"

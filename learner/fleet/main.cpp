@@ -40,9 +40,9 @@ int main(int argc, char** argv) {
   app.add_option("--domain", o.domain_id, "DDS domain id (one per experiment, 0..232)");
   app.add_option("--profile", o.profiles_file,
                  "Fast DDS XML profiles (deploy/profiles/local.xml; default $SRMT_DDS_PROFILES)");
-  app.add_option("--max-env-steps", o.max_env_steps,
-                 "agent-step budget, counted as chunks arrive (default "
-                 "experiment.train_for_env_steps)")
+  srmt::config::AddConfigKeyFlag(app, config_flags, "--max-env-steps",
+                                 "experiment.train_for_env_steps",
+                                 "agent-step budget, counted as chunks arrive")
       ->check(srmt::util::CountUpTo(1000000000000000LL));
   app.add_option("--max-seconds", o.max_seconds,
                  "time budget (default experiment.train_for_seconds)")

@@ -15,9 +15,9 @@
 
 #include "common/config/resolve.hpp"
 #include "common/nn/params.hpp"
-#include "common/srmt/agent_memory.hpp"
-#include "common/srmt/checkpoint.hpp"
-#include "common/srmt/model.hpp"
+#include "common/model/agent_memory.hpp"
+#include "common/model/checkpoint.hpp"
+#include "common/model/model.hpp"
 #include "common/util/rng.hpp"
 #include "env_server/env/environment.hpp"
 #include "env_server/env/episodes.hpp"

@@ -17,7 +17,7 @@
 #include "common/config/loader.hpp"
 #include "common/config/resolve.hpp"
 #include "common/nn/tensor.hpp"
-#include "common/srmt/checkpoint.hpp"
+#include "common/model/checkpoint.hpp"
 #include "common/util/check.hpp"
 #include "learner/trainer/data_parallel.hpp"
 #include "learner/trainer/ppo_learner.hpp"

@@ -19,7 +19,7 @@
 
 #include "common/config/config.hpp"
 #include "common/rollout/seam.hpp"
-#include "common/srmt/config.hpp"
+#include "common/model/config.hpp"
 
 namespace srmt::learner {
 

@@ -15,7 +15,7 @@
 #include "common/config/config.hpp"
 #include "common/nn/params.hpp"
 #include "common/rollout/trajectory.hpp"
-#include "common/srmt/model.hpp"
+#include "common/model/model.hpp"
 #include "learner/core/gae.hpp"
 #include "learner/core/lr_scheduler.hpp"
 #include "learner/core/ppo_loss.hpp"

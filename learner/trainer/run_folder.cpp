@@ -11,7 +11,7 @@
 
 #include "common/checkpoint/atomic_file.hpp"
 #include "common/config/loader.hpp"
-#include "common/srmt/checkpoint.hpp"
+#include "common/model/checkpoint.hpp"
 #include "env_server/render/learning_curves.hpp"
 
 namespace srmt::learner {

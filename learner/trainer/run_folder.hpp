@@ -14,7 +14,7 @@
 
 #include "common/checkpoint/run_lock.hpp"
 #include "common/config/config.hpp"
-#include "common/srmt/model.hpp"
+#include "common/model/model.hpp"
 #include "env_server/render/learning_curves.hpp"
 
 namespace srmt::learner {

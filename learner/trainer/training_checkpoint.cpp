@@ -18,7 +18,7 @@
 #include "common/checkpoint/checkpoint_error.hpp"
 #include "common/checkpoint/checksummed_file.hpp"
 #include "common/checkpoint/manifest.hpp"
-#include "common/srmt/checkpoint.hpp"
+#include "common/model/checkpoint.hpp"
 #include "common/util/json_input.hpp"
 
 namespace srmt::learner {

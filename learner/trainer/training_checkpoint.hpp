@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "common/srmt/config.hpp"
+#include "common/model/config.hpp"
 #include "learner/trainer/ppo_learner.hpp"
 
 namespace srmt::learner {

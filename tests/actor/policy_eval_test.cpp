@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "common/srmt/checkpoint.hpp"
+#include "common/model/checkpoint.hpp"
 
 namespace srmt::actor {
 namespace {

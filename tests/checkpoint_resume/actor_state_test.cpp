@@ -11,7 +11,7 @@
 #include "actor/rollout_worker.hpp"
 #include "common/checkpoint/checkpoint_error.hpp"
 #include "common/rollout/in_process.hpp"
-#include "common/srmt/agent_memory.hpp"
+#include "common/model/agent_memory.hpp"
 #include "env_server/env/env_pool.hpp"
 #include "tests/checkpoint_resume/test_util.hpp"
 

@@ -6,7 +6,7 @@
 #include <cstdlib>
 
 #include "common/nn/tensor.hpp"
-#include "common/srmt/model.hpp"
+#include "common/model/model.hpp"
 #include "tests/checkpoint_resume/test_util.hpp"
 
 namespace srmt::model {

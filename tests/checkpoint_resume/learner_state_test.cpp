@@ -10,7 +10,7 @@
 #include "actor/rollout_worker.hpp"
 #include "common/checkpoint/checkpoint_error.hpp"
 #include "common/rollout/in_process.hpp"
-#include "common/srmt/checkpoint.hpp"
+#include "common/model/checkpoint.hpp"
 #include "learner/trainer/ppo_learner.hpp"
 #include "learner/trainer/training_checkpoint.hpp"
 #include "tests/checkpoint_resume/test_util.hpp"

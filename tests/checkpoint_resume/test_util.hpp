@@ -14,7 +14,7 @@
 #include "common/rollout/in_process.hpp"
 #include "common/rollout/seam.hpp"
 #include "common/rollout/trajectory.hpp"
-#include "common/srmt/config.hpp"
+#include "common/model/config.hpp"
 #include "env_server/env/episodes.hpp"
 
 namespace srmt::testing {

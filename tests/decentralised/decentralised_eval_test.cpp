@@ -14,7 +14,7 @@
 #include <filesystem>
 
 #include "actor/srmt_policy.hpp"
-#include "common/srmt/checkpoint.hpp"
+#include "common/model/checkpoint.hpp"
 
 namespace srmt::actor {
 namespace {

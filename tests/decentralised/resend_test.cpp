@@ -15,7 +15,7 @@
 #include <thread>
 
 #include "actor/agent/agent_process.hpp"
-#include "common/srmt/checkpoint.hpp"
+#include "common/model/checkpoint.hpp"
 #include "common/transport/decentralised_channel.hpp"
 #include "env_server/dds/serve_eval.hpp"
 

@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "actor/srmt_policy.hpp"
-#include "common/srmt/checkpoint.hpp"
+#include "common/model/checkpoint.hpp"
 #include "env_server/eval/eval_sets.hpp"
 #include "env_server/eval/evaluation.hpp"
 #include "tests/transport/child_process.hpp"

@@ -10,7 +10,7 @@
 #include <thread>
 
 #include "actor/dds/dds_seam.hpp"
-#include "common/srmt/model.hpp"
+#include "common/model/model.hpp"
 #include "common/transport/participant.hpp"
 #include "common/transport/weights_channel.hpp"
 

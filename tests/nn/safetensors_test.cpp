@@ -43,7 +43,7 @@ TEST(Safetensors, RoundTripThroughFileIsBitExact) {
   const Tensor& t = f.Get("d");
   EXPECT_EQ(t.shape, (std::vector<int64_t>{1, 2}));
   EXPECT_EQ(t.ToVector<double>(), (std::vector<double>{0.1, -1e300}));
-  EXPECT_THROW(t.ToVector<float>(), CheckError);
+  EXPECT_THROW(t.ToVector<float>(), util::CheckError);
   std::filesystem::remove(path);
 
   File g = File::Parse(bytes, "mem");
@@ -51,7 +51,7 @@ TEST(Safetensors, RoundTripThroughFileIsBitExact) {
   EXPECT_EQ(g.Get("b").ToVector<uint8_t>(), (std::vector<uint8_t>{7, 8, 9}));
   EXPECT_EQ(g.Get("c").ToVector<int64_t>()[1], 1LL << 40);
   EXPECT_EQ(g.metadata().at("config"), "{\"x\":1}");
-  EXPECT_THROW(g.Get("nope"), CheckError);
+  EXPECT_THROW(g.Get("nope"), util::CheckError);
   // Data starts 8-byte aligned.
   uint64_t hl;
   std::memcpy(&hl, bytes.data(), 8);
@@ -65,11 +65,11 @@ TEST(Safetensors, TruncatedFilesAreRefused) {
     try {
       File::Parse(b, "cut");
       ADD_FAILURE() << "accepted a file cut at " << cut;
-    } catch (const CheckError& e) {
+    } catch (const util::CheckError& e) {
       EXPECT_NE(std::string(e.what()).find("cut"), std::string::npos) << e.what();
     }
   }
-  EXPECT_THROW(File::Read("/nonexistent/file.safetensors"), CheckError);
+  EXPECT_THROW(File::Read("/nonexistent/file.safetensors"), util::CheckError);
 }
 
 // A file of another kind (here a YAML config, whose first 8 bytes read as a huge header
@@ -81,7 +81,7 @@ TEST(Safetensors, OtherFilesAreNamedForWhatTheyAreNot) {
   try {
     File::Parse(b, "config.yaml");
     ADD_FAILURE() << "accepted a YAML file";
-  } catch (const CheckError& e) {
+  } catch (const util::CheckError& e) {
     EXPECT_NE(std::string(e.what()).find("'config.yaml' is not a safetensors file"),
               std::string::npos)
         << e.what();
@@ -93,7 +93,7 @@ TEST(Safetensors, InconsistentHeadersAreRefused) {
     try {
       File::Parse(WithHeader(header, data), "bad");
       ADD_FAILURE() << "accepted " << header;
-    } catch (const CheckError& e) {
+    } catch (const util::CheckError& e) {
       EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
     }
   };

@@ -17,7 +17,7 @@ TEST(Check, FailureNamesConditionAndValues) {
     int rows = 4;
     SRMT_CHECK_EQ(rows, 5);
     FAIL() << "no throw";
-  } catch (const CheckError& e) {
+  } catch (const util::CheckError& e) {
     const std::string msg = e.what();
     EXPECT_NE(msg.find("rows == 5"), std::string::npos) << msg;
     EXPECT_NE(msg.find("(4 vs 5)"), std::string::npos) << msg;
@@ -29,7 +29,7 @@ TEST(Check, MessageArguments) {
   try {
     SRMT_CHECK(false, "bad key '{}'", "obs_radius");
     FAIL() << "no throw";
-  } catch (const CheckError& e) {
+  } catch (const util::CheckError& e) {
     EXPECT_NE(std::string(e.what()).find("bad key 'obs_radius'"), std::string::npos);
   }
 }

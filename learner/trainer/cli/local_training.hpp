@@ -12,7 +12,7 @@
 
 #include "actor/rollout_worker.hpp"
 #include "common/config/config.hpp"
-#include "common/srmt/config.hpp"
+#include "common/model/config.hpp"
 #include "learner/trainer/learner_loop.hpp"
 
 namespace srmt::learner {

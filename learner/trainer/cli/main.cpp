@@ -42,13 +42,12 @@ int main(int argc, char** argv) {
   srmt::util::StandardCommandLine(app);
   srmt::config::ConfigFlags config_flags;
   std::string run_dir, resume;
-  int64_t max_env_steps = 0;
   double max_seconds = 0.0, stop_at_csr = 2.0, checkpoint_every_s = -1.0;
-  int actors = 0, threads = 0, eval_seeds = 0;
+  int threads = 0, eval_seeds = 0;
   bool eval_greedy = false;
   srmt::config::AddConfigFlags(app, config_flags, /*resumable=*/true);
-  app.add_option("--max-env-steps", max_env_steps,
-                 "agent-step budget (default experiment.train_for_env_steps)")
+  srmt::config::AddConfigKeyFlag(app, config_flags, "--max-env-steps",
+                                 "experiment.train_for_env_steps", "agent-step budget")
       ->check(srmt::util::CountUpTo(1000000000000000LL));
   app.add_option("--max-seconds", max_seconds, "time budget (default experiment.train_for_seconds)")
       ->check(srmt::util::kPositiveFinite);
@@ -58,7 +57,8 @@ int main(int argc, char** argv) {
                  "weights (default runs/<experiment.name>-<time>)");
   app.add_flag("--no-run-dir", no_run_dir, "write no files (no checkpoints, nothing to resume)")
       ->excludes("--run-dir");
-  app.add_option("--actors", actors, "rollout worker threads (default sampling.num_workers)")
+  srmt::config::AddConfigKeyFlag(app, config_flags, "--actors", "sampling.num_workers",
+                                 "rollout worker threads")
       ->check(srmt::util::CountUpTo(4096));
   app.add_option("--threads", threads, "threads of the model's kernels (default: as built)")
       ->check(srmt::util::CountUpTo(1024));
@@ -144,9 +144,7 @@ int main(int argc, char** argv) {
     opt.init_weights = init_weights;
     // SIGINT/SIGTERM end the run like a budget (what was trained so far is written).
     opt.stop = &srmt::util::InstallStopSignals();
-    opt.max_env_steps = max_env_steps;
     opt.max_seconds = max_seconds;
-    opt.num_actors = actors;
     opt.stop_at_csr = stop_at_csr;
     opt.run_dir = run_dir;
     opt.progress = &std::cout;

@@ -9,7 +9,7 @@
 #include "actor/srmt_policy.hpp"
 #include "common/config/loader.hpp"
 #include "common/config/resolve.hpp"
-#include "common/srmt/checkpoint.hpp"
+#include "common/model/checkpoint.hpp"
 #include "env_server/env/episodes.hpp"
 #include "env_server/eval/evaluation.hpp"
 #include "learner/trainer/behaviour_cloning.hpp"

@@ -29,6 +29,9 @@ for f in config.yaml options.json metrics.jsonl final.safetensors summary.json; 
   [[ -f "$dir/$f" ]] || fail "no $dir/$f"
 done
 grep -q '"--max-env-steps": "20000"' "$dir/options.json" || fail "options.json: $(cat "$dir/options.json")"
+# --max-env-steps is the config key experiment.train_for_env_steps: the run's config holds it.
+grep -qE '^ +train_for_env_steps: 20000$' "$dir/config.yaml" ||
+  fail "config.yaml does not hold --max-env-steps: $(grep train_for "$dir/config.yaml")"
 "$T" --config "$C" --max-env-steps 20000 --no-run-dir "${small[@]}" > none.log 2>&1 || fail "--no-run-dir failed"
 [[ $(ls runs | wc -l) -eq 1 ]] || fail "--no-run-dir made a folder: $(ls runs)"
 grep -q "run folder" none.log && fail "--no-run-dir printed a run folder"

@@ -1,12 +1,12 @@
 // init / forward / vjp: safetensors in, safetensors out.
-#include "common/srmt/cli/commands.hpp"
+#include "common/model/cli/commands.hpp"
 
 #include <fmt/format.h>
 
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
-#include "common/srmt/checkpoint.hpp"
+#include "common/model/checkpoint.hpp"
 #include "common/util/check.hpp"
 
 namespace srmt::model::cli {

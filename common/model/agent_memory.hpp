@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "common/checkpoint/byte_io.hpp"
-#include "common/srmt/model.hpp"
+#include "common/model/model.hpp"
 
 namespace srmt::model {
 

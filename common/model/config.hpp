@@ -32,14 +32,14 @@ struct ModelConfig {
   }
   bool has_memory_token() const { return core == CoreKind::kSrmt || core == CoreKind::kRmt; }
   bool uses_shared_memory() const { return core == CoreKind::kSrmt; }
-  // Checks every field; throws CheckError naming the bad key.
+  // Checks every field; throws util::CheckError naming the bad key.
   void Validate() const;
   std::string ToJson() const;
   static ModelConfig FromJson(const std::string& json);
 };
 
 // "bottleneck" (F=8, k=1, H=16, 4 heads, 5x5) or "lifelong" (F=64, k=8, H=512, 8 heads, 11x11);
-// throws CheckError naming an unknown preset.
+// throws util::CheckError naming an unknown preset.
 ModelConfig Preset(const std::string& name, CoreKind core = CoreKind::kSrmt);
 // The preset `name`, or nullopt when there is none.
 std::optional<ModelConfig> FindPreset(const std::string& name, CoreKind core = CoreKind::kSrmt);

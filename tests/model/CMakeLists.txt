@@ -1,7 +1,7 @@
-add_executable(test_srmt model_test.cpp checkpoint_test.cpp agent_memory_test.cpp
+add_executable(test_model model_test.cpp checkpoint_test.cpp agent_memory_test.cpp
                action_sampling_test.cpp)
-target_link_libraries(test_srmt PRIVATE srmt_model_core GTest::gtest_main srmt_warnings)
-gtest_discover_tests(test_srmt PROPERTIES LABELS unit)
+target_link_libraries(test_model PRIVATE srmt_model_core GTest::gtest_main srmt_warnings)
+gtest_discover_tests(test_model PROPERTIES LABELS unit)
 
 # PyTorch reference: Debian's python3-torch (installed by tests/run.sh); fails if it is missing.
 add_test(NAME srmt_torch_reference

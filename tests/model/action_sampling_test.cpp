@@ -1,5 +1,5 @@
 // Categorical sampling matches softmax frequencies; log-probs and argmax are exact.
-#include "common/srmt/action_sampling.hpp"
+#include "common/model/action_sampling.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // The SRMT model's parts (parts.hpp): encoder, transformer core, GRU core, heads.
 
-#include "common/srmt/parts.hpp"
+#include "common/model/parts.hpp"
 
 #include <algorithm>
 #include <string>

@@ -1,6 +1,6 @@
 // Whole-model tests for every core: finite-difference gradients (double), inference/training
 // API agreement, shared-memory grouping, first-step rule, dropout, parameter names.
-#include "common/srmt/model.hpp"
+#include "common/model/model.hpp"
 
 #include <gtest/gtest.h>
 

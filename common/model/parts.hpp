@@ -5,7 +5,7 @@
 // offsets; it plans its activations in a workspace (Plan*). Forward reads the parameters at
 // `p`; backward ADDS parameter gradients at `g` (the same offsets) and input cotangents where
 // asked. SrmtModel (model.cpp) composes them and keeps the layout, the workers and the
-// chunking; the AllCores conformance suite (tests/srmt) is the oracle for every part.
+// chunking; the AllCores conformance suite (tests/model) is the oracle for every part.
 #pragma once
 
 #include <cstdint>
@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "common/nn/params.hpp"
-#include "common/srmt/config.hpp"
-#include "common/srmt/model.hpp"
+#include "common/model/config.hpp"
+#include "common/model/model.hpp"
 
 namespace srmt::model::parts {
 

@@ -1,5 +1,5 @@
 // Memory, history FIFO and first-step flags of every agent of a rollout worker.
-#include "common/srmt/agent_memory.hpp"
+#include "common/model/agent_memory.hpp"
 
 #include <algorithm>
 #include <string>

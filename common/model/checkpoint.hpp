@@ -6,7 +6,7 @@
 #include <string>
 
 #include "common/safetensors/safetensors.hpp"
-#include "common/srmt/model.hpp"
+#include "common/model/model.hpp"
 
 namespace srmt::model {
 

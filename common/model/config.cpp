@@ -1,5 +1,5 @@
 // ModelConfig validation, presets and JSON form.
-#include "common/srmt/config.hpp"
+#include "common/model/config.hpp"
 
 #include <nlohmann/json.hpp>
 

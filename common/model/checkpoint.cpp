@@ -1,5 +1,5 @@
 // Checkpoint save/load with name, shape and dtype checks.
-#include "common/srmt/checkpoint.hpp"
+#include "common/model/checkpoint.hpp"
 
 #include <fmt/format.h>
 

@@ -4,7 +4,7 @@
 #include <exception>
 
 #include "common/nn/tensor.hpp"
-#include "common/srmt/cli/commands.hpp"
+#include "common/model/cli/commands.hpp"
 #include "common/util/cli_checks.hpp"
 
 int main(int argc, char** argv) {

@@ -1,5 +1,5 @@
 // Checkpoints round-trip bit-exactly; truncated, mismatched or foreign files are refused.
-#include "common/srmt/checkpoint.hpp"
+#include "common/model/checkpoint.hpp"
 
 #include <gtest/gtest.h>
 
@@ -24,7 +24,7 @@ std::string TempPath(const std::string& name) {
 std::string ErrorOf(const std::function<void()>& fn) {
   try {
     fn();
-  } catch (const CheckError& e) {
+  } catch (const util::CheckError& e) {
     return e.what();
   }
   return "";
@@ -75,7 +75,7 @@ TEST(Checkpoint, NonFiniteWeightsAreRefused) {
     try {
       LoadCheckpoint<float>(p);
       ADD_FAILURE() << "loaded weights holding " << bad;
-    } catch (const CheckError& e) {
+    } catch (const util::CheckError& e) {
       EXPECT_NE(std::string(e.what()).find("weights must be finite"), std::string::npos)
           << e.what();
       EXPECT_NE(std::string(e.what()).find("tensor '"), std::string::npos) << e.what();

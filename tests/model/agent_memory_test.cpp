@@ -1,5 +1,5 @@
 // AgentMemory: the history FIFO, per-env episode starts, first_step flags, row groups.
-#include "common/srmt/agent_memory.hpp"
+#include "common/model/agent_memory.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // Categorical sampling and argmax over action logits.
-#include "common/srmt/action_sampling.hpp"
+#include "common/model/action_sampling.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "common/nn/params.hpp"
-#include "common/srmt/config.hpp"
+#include "common/model/config.hpp"
 
 namespace srmt::model {
 

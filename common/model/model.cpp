@@ -5,7 +5,7 @@
 // (environment), not once per agent; and since the single block's only used outputs are the
 // memory token and the last token, everything past the self-attention keys/values runs for
 // those tokens only.
-#include "common/srmt/model.hpp"
+#include "common/model/model.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -17,7 +17,7 @@
 #include "common/nn/gru.hpp"
 #include "common/nn/layers.hpp"
 #include "common/nn/tensor.hpp"
-#include "common/srmt/parts.hpp"
+#include "common/model/parts.hpp"
 #include "common/util/check.hpp"
 
 namespace srmt::model {

@@ -8,8 +8,8 @@
 #include "common/nn/layers.hpp"
 #include "common/nn/params.hpp"
 #include "common/nn/tensor.hpp"
-#include "common/srmt/cli/commands.hpp"
-#include "common/srmt/model.hpp"
+#include "common/model/cli/commands.hpp"
+#include "common/model/model.hpp"
 #include "common/util/check.hpp"
 
 namespace srmt::model::cli {
