@@ -55,8 +55,13 @@ AgentProcessStats RunAgentProcess(const AgentProcessOptions& o, const std::atomi
   auto on_step = [&](transport::StepInputMessage& in) {
     transport::AgentChannels* to = nullptr;
     bool finished = false;
+    // The main thread is woken only when it has something to do: the first step (no more
+    // hellos) and the end (max_steps reached, or an error); a wake-up per step cost a context
+    // switch per agent and step.
+    bool wake = false;
     {
       std::lock_guard lock(mutex);
+      wake = !started;
       started = true;
       last_step = Clock::now();
       to = answer_to;
@@ -113,13 +118,17 @@ AgentProcessStats RunAgentProcess(const AgentProcessOptions& o, const std::atomi
       to->PublishAnswer(out);
       std::lock_guard lock(mutex);
       ++stats.steps;
-      if (o.max_steps > 0 && stats.steps >= o.max_steps) done = true;
+      if (o.max_steps > 0 && stats.steps >= o.max_steps) {
+        done = true;
+        wake = true;
+      }
     } catch (...) {
       std::lock_guard lock(mutex);
       error = std::current_exception();
       done = true;
+      wake = true;
     }
-    changed.notify_one();
+    if (wake) changed.notify_one();
   };
   transport::AgentChannels channels(participant, o.env_server, o.env_id, on_step);
   {

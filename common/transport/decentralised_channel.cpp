@@ -84,10 +84,18 @@ struct EnvServerChannels::Impl {
         steps(p.impl(), kStepInputTopic, o.writer_profile),
         answers(p.impl(), kAgentOutputTopic, o.reader_profile,
                 [this](eprosima::fastdds::dds::DataReader* r) { OnData(r); }) {
+    // An agent's answer writer is lost when its participant is removed (its lease ran out:
+    // the process died or hangs), reported as the writer no longer matching; profiles that give
+    // the writer a liveliness lease of its own also report it through liveliness.
     answers.mutable_listener().set_on_writer_liveliness(
         [this](const Guid& guid, bool alive) { OnLiveliness(guid, alive); });
+    answers.mutable_listener().set_on_writer_unmatched(
+        [this](const Guid& guid) { OnLiveliness(guid, false); });
   }
-  ~Impl() { answers.mutable_listener().set_on_writer_liveliness(nullptr); }
+  ~Impl() {
+    answers.mutable_listener().set_on_writer_liveliness(nullptr);
+    answers.mutable_listener().set_on_writer_unmatched(nullptr);
+  }
 
   void OnLiveliness(const Guid& guid, bool alive) {
     {

@@ -90,10 +90,11 @@ class EnvServerChannels {
   std::vector<AgentOutputMessage> TakeAnswers(int32_t env_id, size_t want,
                                               std::chrono::steady_clock::time_point deadline);
   int matched_agents() const;  // agent processes whose answer writer matched
-  // The agents of environment `env_id` whose answer writer DDS reports no longer alive (in
-  // Fast DDS 2.9.1 that comes with the removal of the agent's participant when its lease runs
-  // out: the process died or hangs; the writer's own liveliness lease did not fire on these
-  // BEST_EFFORT topics); an agent leaves the set when it answers again. Agents that never
+  // The agents of environment `env_id` whose answer writer no longer matches or DDS reports
+  // not alive (it comes with the removal of the agent's participant when its lease runs out:
+  // the process died or hangs; the profiles give these writers no liveliness lease of their
+  // own, which cost a timer wake-up per step and did not fire on BEST_EFFORT topics in Fast
+  // DDS 2.9.1 anyway); an agent leaves the set when it answers again. Agents that never
   // answered are not in it.
   std::set<int32_t> GoneAgents(int32_t env_id) const;
 

@@ -104,6 +104,18 @@ void ReaderListener::on_subscription_matched(dds::DataReader*,
   events_.Report(EventKind::kSubscriptionMatched, topic_,
                  fmt::format("reader now matches {} writer(s)", s.current_count),
                  s.current_count_change > 0 ? s.current_count_change : 0);
+  if (s.current_count_change < 0) {
+    WriterUnmatchedHandler handler;
+    {
+      std::lock_guard lock(liveliness_mutex_);
+      handler = on_writer_unmatched_;
+    }
+    if (handler) {
+      std::array<uint8_t, 16> guid{};
+      for (size_t i = 0; i < guid.size(); ++i) guid[i] = s.last_publication_handle.value[i];
+      handler(guid);
+    }
+  }
 }
 
 void ReaderListener::on_requested_deadline_missed(dds::DataReader*,
@@ -134,6 +146,11 @@ void ReaderListener::on_liveliness_changed(dds::DataReader*,
 void ReaderListener::set_on_writer_liveliness(WriterLivelinessHandler h) {
   std::lock_guard lock(liveliness_mutex_);
   on_writer_liveliness_ = std::move(h);
+}
+
+void ReaderListener::set_on_writer_unmatched(WriterUnmatchedHandler h) {
+  std::lock_guard lock(liveliness_mutex_);
+  on_writer_unmatched_ = std::move(h);
 }
 
 void ReaderListener::on_sample_rejected(dds::DataReader*, const dds::SampleRejectedStatus& s) {

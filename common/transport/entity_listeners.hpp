@@ -83,6 +83,11 @@ class ReaderListener : public eprosima::fastdds::dds::DataReaderListener {
   // and whether it is now alive; set it before any writer can match.
   using WriterLivelinessHandler = std::function<void(const std::array<uint8_t, 16>&, bool)>;
   void set_on_writer_liveliness(WriterLivelinessHandler h);
+  // Called (on the DDS thread) with the GUID bytes of a writer that no longer matches (its
+  // participant was removed, e.g. after its lease, or it was deleted): the loss of a writer
+  // that has no liveliness lease of its own. Set it before any writer can match.
+  using WriterUnmatchedHandler = std::function<void(const std::array<uint8_t, 16>&)>;
+  void set_on_writer_unmatched(WriterUnmatchedHandler h);
 
  private:
   TransportEvents& events_;
@@ -92,6 +97,7 @@ class ReaderListener : public eprosima::fastdds::dds::DataReaderListener {
   std::atomic<int> alive_writers_{0};
   std::mutex liveliness_mutex_;
   WriterLivelinessHandler on_writer_liveliness_;
+  WriterUnmatchedHandler on_writer_unmatched_;  // under liveliness_mutex_
 };
 
 }  // namespace srmt::transport

@@ -222,14 +222,11 @@
       </topic>
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
-        <!-- A finite lease, so that the env server hears of a writer's loss (an agent process
-             that dies: its participant's removal, srmt_small_participant) as a liveliness
-             change; with the default infinite lease Fast DDS reports none. -->
-        <liveliness>
-          <kind>AUTOMATIC</kind>
-          <lease_duration><sec>10</sec></lease_duration>
-          <announcement_period><sec>3</sec></announcement_period>
-        </liveliness>
+        <!-- No liveliness lease of their own: AUTOMATIC liveliness with a lease made every
+             write and every read restart a timer, a wake-up of each process's event thread per
+             step (64 agents: a step 6.7-7.6 ms with a 10 s lease, 5.2-5.6 ms without;
+             bench_decentralised). An agent that dies is seen when its participant is removed
+             (srmt_small_participant's 8 s lease): its answer writer no longer matches. -->
       </qos>
     </data_writer>
     <data_reader profile_name="srmt_decent_reader">
@@ -243,10 +240,6 @@
       </topic>
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
-        <liveliness>
-          <kind>AUTOMATIC</kind>
-          <lease_duration><sec>12</sec></lease_duration>
-        </liveliness>
       </qos>
     </data_reader>
 
