@@ -89,7 +89,12 @@ trap on_signal INT TERM
 run_child() {  # run_child LOG CMD...: CMD's output appended to LOG; returns CMD's status
   local log="$1"
   shift
-  setsid "$@" >> "$log" 2>&1 < /dev/null &
+  # A session of its own is an autogroup of its own (Linux with autogroup scheduling), where
+  # the nice value only ranks it against itself: `nice -n 19 deploy/paper-runs.sh` then took
+  # a full core from other work. So the new session's autogroup gets this script's nice value
+  # before the command starts.
+  setsid bash -c 'echo "$0" > /proc/self/autogroup 2> /dev/null; exec "$@"' "$(nice)" "$@" \
+    >> "$log" 2>&1 < /dev/null &
   child=$!
   local rc=0
   while true; do
