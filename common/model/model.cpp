@@ -12,12 +12,12 @@
 #include <cstdint>
 #include <cstring>
 
+#include "common/model/parts.hpp"
 #include "common/nn/attention.hpp"
 #include "common/nn/conv.hpp"
 #include "common/nn/gru.hpp"
 #include "common/nn/layers.hpp"
 #include "common/nn/tensor.hpp"
-#include "common/model/parts.hpp"
 #include "common/util/check.hpp"
 
 namespace srmt::model {
@@ -54,6 +54,21 @@ struct Workspace {
   int64_t n = 0;
   bool dropout = false;
 };
+
+// The inputs of a chunk's row group gi: group a (gi 0) holds the rows with a memory token and,
+// where the core uses it, cross-attention to the shared memory (keys and values `kvc`); group
+// b (gi 1) the rows without.
+template <typename T>
+parts::GroupInputs<T> GroupInputsOf(int gi, const StepBatch<T>& b, int64_t row0,
+                                    const Workspace<T>& ws, const ModelConfig& c, const T* kvc) {
+  return {&b,
+          row0,
+          gi == 0 ? &ws.rows_a : &ws.rows_b,
+          gi == 0,
+          gi == 0 && c.uses_shared_memory(),
+          kvc,
+          ws.set_a.data()};
+}
 
 // Where each part's parameters live in the contiguous buffer.
 struct Offsets {
@@ -246,13 +261,7 @@ void SrmtModel<T>::ChunkForward(const StepBatch<T>& b, int64_t row0, int64_t n,
     for (int gi = 0; gi < 2; ++gi) {
       parts::TransformerGroup<T>& g = gi == 0 ? a.ga : a.gb;
       if (g.rows == 0) continue;
-      parts::GroupInputs<T> in{&b,
-                               row0,
-                               gi == 0 ? &ws.rows_a : &ws.rows_b,
-                               gi == 0,
-                               gi == 0 && c.uses_shared_memory(),
-                               Aligned64(kvc_),
-                               ws.set_a.data()};
+      const parts::GroupInputs<T> in = GroupInputsOf(gi, b, row0, ws, c, Aligned64(kvc_));
       parts::transformer_group_forward(g, a.core_out, a.memtok, a.enc.enc, in, p, o.tf, c, pdrop,
                                        rng);
     }
@@ -302,13 +311,7 @@ void SrmtModel<T>::ChunkBackward(const StepBatch<T>& b, int64_t row0, int64_t n,
       parts::TransformerGroup<T>& ag = gi == 0 ? a.ga : a.gb;
       parts::TransformerGroup<T>& dg = gi == 0 ? d.ga : d.gb;
       if (ag.rows == 0) continue;
-      parts::GroupInputs<T> in{&b,
-                               row0,
-                               gi == 0 ? &ws.rows_a : &ws.rows_b,
-                               gi == 0,
-                               gi == 0 && c.uses_shared_memory(),
-                               Aligned64(kvc_),
-                               ws.set_a.data()};
+      const parts::GroupInputs<T> in = GroupInputsOf(gi, b, row0, ws, c, Aligned64(kvc_));
       parts::transformer_group_backward(dg, d.enc.enc, in.cross ? Aligned64(ws.dkvc) : nullptr,
                                         d.core_out, d.memtok, ag, in, g, p, o.tf, c, ig);
     }

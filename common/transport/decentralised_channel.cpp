@@ -58,7 +58,7 @@ ParticipantConfig DecentralisedParticipant(std::string profiles_file, int domain
 }
 
 struct EnvServerChannels::Impl {
-  using Guid = std::array<uint8_t, 16>;
+  using Guid = WriterGuid;
   std::string server;
   uint64_t session = std::random_device{}() * 0x9E3779B97F4A7C15ull ^ uint64_t(NowNs());
   // Declared before the reader: its callback uses them until the reader is deleted.
@@ -120,8 +120,7 @@ struct EnvServerChannels::Impl {
     bool notify = false;
     while (DdsReader<msg::AgentOutputPubSubType>::TakeNowFrom(reader, s, &info)) {
       if (!Mine(s, server, *events, kAgentOutputTopic)) continue;
-      Guid guid{};
-      for (size_t i = 0; i < guid.size(); ++i) guid[i] = info.publication_handle.value[i];
+      const Guid guid = GuidOf(info.publication_handle);
       std::lock_guard lock(mutex);
       agents_of[guid].emplace(s.env_id(), s.agent_id());
       if (auto g = gone.find(s.env_id()); g != gone.end() && g->second.erase(s.agent_id())) {

@@ -107,14 +107,10 @@ void ReaderListener::on_subscription_matched(dds::DataReader*,
   if (s.current_count_change < 0) {
     WriterUnmatchedHandler handler;
     {
-      std::lock_guard lock(liveliness_mutex_);
+      std::lock_guard lock(handlers_mutex_);
       handler = on_writer_unmatched_;
     }
-    if (handler) {
-      std::array<uint8_t, 16> guid{};
-      for (size_t i = 0; i < guid.size(); ++i) guid[i] = s.last_publication_handle.value[i];
-      handler(guid);
-    }
+    if (handler) handler(GuidOf(s.last_publication_handle));
   }
 }
 
@@ -133,23 +129,21 @@ void ReaderListener::on_liveliness_changed(dds::DataReader*,
                  s.not_alive_count_change > 0 ? s.not_alive_count_change : 0);
   WriterLivelinessHandler handler;
   {
-    std::lock_guard lock(liveliness_mutex_);
+    std::lock_guard lock(handlers_mutex_);
     handler = on_writer_liveliness_;
   }
   if (handler && (s.alive_count_change != 0 || s.not_alive_count_change != 0)) {
-    std::array<uint8_t, 16> guid{};
-    for (size_t i = 0; i < guid.size(); ++i) guid[i] = s.last_publication_handle.value[i];
-    handler(guid, s.alive_count_change > 0);
+    handler(GuidOf(s.last_publication_handle), s.alive_count_change > 0);
   }
 }
 
 void ReaderListener::set_on_writer_liveliness(WriterLivelinessHandler h) {
-  std::lock_guard lock(liveliness_mutex_);
+  std::lock_guard lock(handlers_mutex_);
   on_writer_liveliness_ = std::move(h);
 }
 
 void ReaderListener::set_on_writer_unmatched(WriterUnmatchedHandler h) {
-  std::lock_guard lock(liveliness_mutex_);
+  std::lock_guard lock(handlers_mutex_);
   on_writer_unmatched_ = std::move(h);
 }
 

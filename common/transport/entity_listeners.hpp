@@ -17,6 +17,15 @@
 
 namespace srmt::transport {
 
+// A remote writer's GUID: the 16 bytes of its instance handle (SampleInfo::publication_handle,
+// a status's last_publication_handle).
+using WriterGuid = std::array<uint8_t, 16>;
+inline WriterGuid GuidOf(const eprosima::fastdds::dds::InstanceHandle_t& handle) {
+  WriterGuid guid{};
+  for (size_t i = 0; i < guid.size(); ++i) guid[i] = handle.value[i];
+  return guid;
+}
+
 // Matched peer count with a bounded wait for it to reach a value.
 class MatchedCount {
  public:
@@ -81,12 +90,12 @@ class ReaderListener : public eprosima::fastdds::dds::DataReaderListener {
   int alive_writers() const { return alive_writers_.load(); }
   // Called (on the DDS thread) with the 16 GUID bytes of the writer whose liveliness changed
   // and whether it is now alive; set it before any writer can match.
-  using WriterLivelinessHandler = std::function<void(const std::array<uint8_t, 16>&, bool)>;
+  using WriterLivelinessHandler = std::function<void(const WriterGuid&, bool)>;
   void set_on_writer_liveliness(WriterLivelinessHandler h);
   // Called (on the DDS thread) with the GUID bytes of a writer that no longer matches (its
   // participant was removed, e.g. after its lease, or it was deleted): the loss of a writer
   // that has no liveliness lease of its own. Set it before any writer can match.
-  using WriterUnmatchedHandler = std::function<void(const std::array<uint8_t, 16>&)>;
+  using WriterUnmatchedHandler = std::function<void(const WriterGuid&)>;
   void set_on_writer_unmatched(WriterUnmatchedHandler h);
 
  private:
@@ -95,9 +104,9 @@ class ReaderListener : public eprosima::fastdds::dds::DataReaderListener {
   std::function<void(eprosima::fastdds::dds::DataReader*)> on_data_;
   MatchedCount matched_;
   std::atomic<int> alive_writers_{0};
-  std::mutex liveliness_mutex_;
+  std::mutex handlers_mutex_;  // guards the two handlers below
   WriterLivelinessHandler on_writer_liveliness_;
-  WriterUnmatchedHandler on_writer_unmatched_;  // under liveliness_mutex_
+  WriterUnmatchedHandler on_writer_unmatched_;
 };
 
 }  // namespace srmt::transport

@@ -47,7 +47,7 @@ double WallNow() { return static_cast<double>(NowNs()) * 1e-9; }
 }  // namespace
 
 struct StatusReader::Impl {
-  using Guid = std::array<uint8_t, 16>;
+  using Guid = WriterGuid;
   StatusChannelOptions options;
   DdsReader<msg::StatusPubSubType> reader;
   mutable std::mutex mutex;
@@ -66,8 +66,7 @@ struct StatusReader::Impl {
   ~Impl() { reader.mutable_listener().set_on_writer_liveliness(nullptr); }
 
   void Heard(const eprosima::fastdds::dds::SampleInfo& info, const ProcessIdentity& from) {
-    Guid guid{};
-    for (size_t i = 0; i < guid.size(); ++i) guid[i] = info.publication_handle.value[i];
+    const Guid guid = GuidOf(info.publication_handle);
     std::lock_guard lock(mutex);
     // A new writer is alive (it just wrote); later changes come from its lease only, so a
     // heartbeat still queued from before a crash does not bring a dead process back.

@@ -7,7 +7,9 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <thread>
+#include <vector>
 
 #include "actor/dds/dds_seam.hpp"
 #include "common/model/model.hpp"
@@ -20,6 +22,26 @@ namespace {
 namespace tr = srmt::transport;
 using std::chrono::milliseconds;
 
+// A participant of its own on a domain of this test process (`slot` apart per test).
+tr::ParticipantConfig TestParticipant(const char* name, int slot) {
+  tr::ParticipantConfig pc;
+  pc.profiles_file = std::string(SRMT_DDS_PROFILES_DIR) + "/local.xml";
+  pc.domain_id = 100 + int((::getpid() + slot) % 120);
+  pc.name = name;
+  return pc;
+}
+
+// Publishes weights of experiment "ws-test" with `cfg` as their model config.
+void Publish(tr::WeightsWriter& writer, int64_t version, const model::ModelConfig& cfg,
+             std::vector<float> params) {
+  tr::WeightsMessage m;
+  m.experiment = "ws-test";
+  m.version = version;
+  m.model_config = cfg.ToJson();
+  m.params = std::move(params);
+  writer.Publish(m);
+}
+
 TEST(DdsWeightsSource, RefusesAnotherModelNonFiniteWeightsAndWrongCounts) {
   model::ModelConfig ours = model::Preset("bottleneck");
   model::ModelConfig other = ours;
@@ -27,11 +49,7 @@ TEST(DdsWeightsSource, RefusesAnotherModelNonFiniteWeightsAndWrongCounts) {
   const std::vector<float> params = model::SrmtModel<float>(ours).params();
   ASSERT_EQ(model::SrmtModel<float>(other).params().size(), params.size());
 
-  tr::ParticipantConfig pc;
-  pc.profiles_file = std::string(SRMT_DDS_PROFILES_DIR) + "/local.xml";
-  pc.domain_id = 100 + int(::getpid() % 120);
-  pc.name = "weights-source-test";
-  tr::Participant participant(pc);
+  tr::Participant participant(TestParticipant("weights-source-test", 0));
   tr::WeightsWriter writer(participant);
   actor::DdsWeightsSource source(participant, {.experiment = "ws-test",
                                                .num_params = int64_t(params.size()),
@@ -39,12 +57,7 @@ TEST(DdsWeightsSource, RefusesAnotherModelNonFiniteWeightsAndWrongCounts) {
                                                .model_config = ours.ToJson()});
   ASSERT_TRUE(writer.WaitForReaders(1, std::chrono::seconds(20)));
   const auto publish = [&](int64_t version, const model::ModelConfig& cfg, std::vector<float> p) {
-    tr::WeightsMessage m;
-    m.experiment = "ws-test";
-    m.version = version;
-    m.model_config = cfg.ToJson();
-    m.params = std::move(p);
-    writer.Publish(m);
+    Publish(writer, version, cfg, std::move(p));
     writer.WaitForAcknowledgments(std::chrono::seconds(10));
   };
   // Polls until the reader has seen `version` (accepted or refused).
@@ -80,11 +93,7 @@ TEST(DdsWeightsSource, MakesItsReaderAnewWhileTheFirstWeightsDoNotCome) {
   other.num_heads = ours.num_heads == 2 ? 4 : 2;
   const std::vector<float> params = model::SrmtModel<float>(ours).params();
 
-  tr::ParticipantConfig pc;
-  pc.profiles_file = std::string(SRMT_DDS_PROFILES_DIR) + "/local.xml";
-  pc.domain_id = 100 + int((::getpid() + 60) % 120);
-  pc.name = "weights-rematch-test";
-  tr::Participant participant(pc);
+  tr::Participant participant(TestParticipant("weights-rematch-test", 60));
   tr::WeightsWriter writer(participant);
   actor::DdsWeightsSource source(participant, {.experiment = "ws-test",
                                                .num_params = int64_t(params.size()),
@@ -92,34 +101,22 @@ TEST(DdsWeightsSource, MakesItsReaderAnewWhileTheFirstWeightsDoNotCome) {
                                                .model_config = ours.ToJson(),
                                                .first_weights_rematch = milliseconds(200)});
   ASSERT_TRUE(writer.WaitForReaders(1, std::chrono::seconds(20)));
-  const auto publish = [&](int64_t version, const model::ModelConfig& cfg) {
-    tr::WeightsMessage m;
-    m.experiment = "ws-test";
-    m.version = version;
-    m.model_config = cfg.ToJson();
-    m.params = params;
-    writer.Publish(m);
-  };
-  publish(1, other);  // matched, but refused: no first weights
+  Publish(writer, 1, other, params);  // matched, but refused: no first weights
   std::atomic<bool> stop{false};
-  std::shared_ptr<const rollout::WeightsSnapshot> got;
-  std::thread waiter([&] { got = source.WaitNewer(-1, stop); });
+  std::future<std::shared_ptr<const rollout::WeightsSnapshot>> got =
+      std::async(std::launch::async, [&] { return source.WaitNewer(-1, stop); });
   // 200 ms, then 400, 800, ...: by 2 s at least two re-matches and, doubling, at most four.
-  std::this_thread::sleep_for(milliseconds(2000));
+  const bool returned_early = got.wait_for(milliseconds(2000)) == std::future_status::ready;
   const int64_t rematches = source.rematches();
+  EXPECT_FALSE(returned_early) << "WaitNewer returned without weights";
   EXPECT_GE(rematches, 2);
   EXPECT_LE(rematches, 4) << "the wait between re-matches does not grow";
-  ASSERT_EQ(got, nullptr);
-  ASSERT_TRUE(writer.WaitForReaders(1, std::chrono::seconds(20)));
-  publish(2, ours);
-  for (int i = 0; i < 400 && source.Newest() == nullptr; ++i) {
-    std::this_thread::sleep_for(milliseconds(25));
-  }
-  stop.store(true);
-  waiter.join();
-  ASSERT_NE(got, nullptr) << "weights published after a re-match did not arrive";
-  EXPECT_EQ(got->version, 2);
-  EXPECT_EQ(got->params, params);
+  if (writer.WaitForReaders(1, std::chrono::seconds(20))) Publish(writer, 2, ours, params);
+  if (got.wait_for(std::chrono::seconds(10)) != std::future_status::ready) stop.store(true);
+  const std::shared_ptr<const rollout::WeightsSnapshot> snap = got.get();
+  ASSERT_NE(snap, nullptr) << "weights published after a re-match did not arrive";
+  EXPECT_EQ(snap->version, 2);
+  EXPECT_EQ(snap->params, params);
 }
 
 }  // namespace

@@ -84,8 +84,7 @@ LocalTrainingResult RunLocalTraining(const LocalTrainingOptions& options) {
   const config::Config& cfg = options.config;
   config::Validate(cfg);
   const model::ModelConfig model_cfg = config::ModelConfigFrom(cfg);
-  const int num_actors =
-      options.num_actors > 0 ? options.num_actors : int(cfg.sampling.num_workers);
+  const int num_actors = int(cfg.sampling.num_workers);
   const int num_envs = int(cfg.sampling.num_envs_per_worker);
 
   std::shared_ptr<const env::EpisodeSource> episodes = env::EpisodeSourceFrom(cfg.env);

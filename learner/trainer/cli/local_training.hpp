@@ -24,7 +24,7 @@ namespace srmt::learner {
 // folder (or run_dir when set), with fresh workers when the checkpoint has no actor states. The
 // config must describe the checkpoint's model.
 struct LocalTrainingOptions : LearnerRunSettings {
-  int num_actors = 0;  // <= 0: sampling.num_workers
+  // The rollout workers are the config's sampling.num_workers (srmt_train --actors sets it).
   // Set from outside (a signal handler) to end the run early; the workers and the learner loop
   // share it (a failing worker sets it too). nullptr: a flag of the run's own.
   std::atomic<bool>* stop = nullptr;
