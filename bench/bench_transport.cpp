@@ -8,6 +8,7 @@
 #include <malloc.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -18,6 +19,7 @@
 #include <filesystem>
 #include <fstream>
 #include <numeric>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -63,6 +65,12 @@ double TimeMs(int reps, F f) {
   return Median(t);
 }
 
+long MinorFaults() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_minflt;
+}
+
 double MemcpyMs(size_t bytes) {
   std::vector<char> src(bytes, 1), dst(bytes, 0);
   return TimeMs(9, [&] {
@@ -74,6 +82,7 @@ double MemcpyMs(size_t bytes) {
 struct Child {
   pid_t pid = -1;
   std::string log;
+  int status = 0;  // waitpid's, once reaped
 };
 
 Child Spawn(const std::vector<std::string>& argv, const std::string& log) {
@@ -105,6 +114,7 @@ std::string Reap(Child& c, milliseconds timeout) {
     }
     std::this_thread::sleep_for(milliseconds(5));
   }
+  c.status = status;
   std::ifstream in(c.log);
   std::stringstream s;
   s << in.rdbuf();
@@ -136,9 +146,11 @@ struct Options {
                                   .history_len = 16,
                                   .num_actions = 5};
   int chunks = 200;
+  int warm_chunks = 50;
   std::string self;
   std::string kind;  // reader mode: weights or trajectory
   int count = 0;     // reader mode: samples to receive
+  int warm = 0;      // reader mode: trajectory samples before the timed span
 };
 
 tr::ParticipantConfig Config(const Options& o, const std::string& name) {
@@ -169,7 +181,7 @@ int RunReader(const Options& o) {
       auto c = reader.Take(milliseconds(30000));
       if (!c) return 2;
       const int64_t now = NowNs();
-      if (i == 0) first_ns = c->publish_time_ns;
+      if (i == o.warm) first_ns = c->publish_time_ns;
       std::printf("lat_ms=%.3f\n", (now - c->publish_time_ns) * 1e-6);
       if (i + 1 == o.count) std::printf("span_ms=%.3f\n", (now - first_ns) * 1e-6);
     }
@@ -178,9 +190,20 @@ int RunReader(const Options& o) {
   return 0;
 }
 
-std::vector<std::string> ReaderArgv(const Options& o, const std::string& kind, int count) {
-  return {o.self,   "--profiles", o.profiles, "--domain", std::to_string(o.domain),
-          "reader", "--kind",     kind,       "--count",  std::to_string(count)};
+std::vector<std::string> ReaderArgv(const Options& o, const std::string& kind, int count,
+                                    int warm = 0) {
+  return {o.self,
+          "--profiles",
+          o.profiles,
+          "--domain",
+          std::to_string(o.domain),
+          "reader",
+          "--kind",
+          kind,
+          "--count",
+          std::to_string(count),
+          "--warm",
+          std::to_string(warm)};
 }
 
 void BenchWeights(const Options& o, const std::filesystem::path& dir, int n) {
@@ -221,6 +244,10 @@ void BenchWeights(const Options& o, const std::filesystem::path& dir, int n) {
   const size_t bytes = static_cast<size_t>(o.floats) * sizeof(float);
   const double memcpy_ms = MemcpyMs(bytes);
   const double bcast = Median(broadcast);
+  std::string each;
+  for (double b : broadcast) each += fmt::format(" {:.1f}", b);
+  std::printf("weights to %d readers, each round after the first (ms):%s\n", n, each.c_str());
+  std::printf("weights path: %s\n", writer.zero_copy() ? "zero-copy" : "CDR");
   std::printf(
       "weights %6.2f MB to %d readers: publish->all verified median %7.2f ms "
       "(min %7.2f), publish->all acked %7.2f ms | memcpy %5.2f ms, x%d memcpy %6.2f ms | "
@@ -255,18 +282,28 @@ void BenchTrajectories(const Options& o, const std::filesystem::path& dir) {
         bytes / 1e6, Median(lat), lat.empty() ? 0.0 : *std::min_element(lat.begin(), lat.end()),
         memcpy_ms, Median(lat) / memcpy_ms);
   }
-  // Throughput: `chunks` back to back (synthetic chunks made beforehand).
+  // Throughput: `chunks` back to back (synthetic chunks made beforehand), after `warm` chunks
+  // that are not timed: a fresh writer's first pass through its memory page-faults (with the
+  // zero-copy path, its shared-memory pool; in steady state a pool is reused, not faulted).
   {
     tr::Participant participant(Config(o, "bench_traj_writer"));
     tr::TrajectoryWriter writer(participant, options);
+    const int warm = o.warm_chunks;
     std::vector<tr::TrajectoryMessage> chunks;
-    for (int s = 0; s < o.chunks; ++s)
+    for (int s = 0; s < warm + o.chunks; ++s)
       chunks.push_back(tr::SyntheticChunk("bench", 2, 0, s, o.shape));
-    Child reader = Spawn(ReaderArgv(o, "trajectory", o.chunks), (dir / "traj_tput.log").string());
+    Child reader =
+        Spawn(ReaderArgv(o, "trajectory", warm + o.chunks, warm), (dir / "traj_tput.log").string());
     if (!writer.WaitForReaders(1, milliseconds(30000))) throw std::runtime_error("no reader");
     std::this_thread::sleep_for(milliseconds(300));
+    for (int s = 0; s < warm; ++s) writer.Push(std::move(chunks[s]));
+    writer.WaitForAcknowledgments(milliseconds(30000));
+    std::this_thread::sleep_for(milliseconds(100));
+    const long faults_before = MinorFaults();
     const auto start = Clock::now();
-    for (auto& c : chunks) writer.Push(std::move(c));
+    for (int s = warm; s < warm + o.chunks; ++s) writer.Push(std::move(chunks[s]));
+    const long push_faults = MinorFaults() - faults_before;
+    const double push_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
     writer.WaitForAcknowledgments(milliseconds(30000));
     const double wall_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
     const auto out = Reap(reader, milliseconds(30000));
@@ -276,11 +313,59 @@ void BenchTrajectories(const Options& o, const std::filesystem::path& dir) {
     const double memcpy_mb_s = bytes / 1e6 / (memcpy_ms * 1e-3);
     std::printf(
         "trajectory throughput: %d chunks in %7.1f ms = %7.1f chunks/s, %7.1f MB/s | "
-        "memcpy %7.1f MB/s | ratio %5.1fx (dropped %lld, full-history retries %lld)\n",
-        o.chunks, ms, o.chunks / (ms * 1e-3), mb_s, memcpy_mb_s, memcpy_mb_s / mb_s,
+        "memcpy %7.1f MB/s | ratio %5.1fx (writer's pushes %.1f ms; dropped %lld, full-history "
+        "retries %lld; %ld page faults)\n",
+        o.chunks, ms, o.chunks / (ms * 1e-3), mb_s, memcpy_mb_s, memcpy_mb_s / mb_s, push_ms,
         static_cast<long long>(writer.stats().dropped),
-        static_cast<long long>(writer.stats().retries));
+        static_cast<long long>(writer.stats().retries), push_faults);
   }
+}
+
+// The profiles file `from` without its *_zero_copy data_writer / data_reader profiles.
+std::string WithoutZeroCopy(const std::string& from) {
+  std::ifstream in(from);
+  std::stringstream text;
+  text << in.rdbuf();
+  static const std::regex profile(
+      R"(<(data_writer|data_reader) profile_name="[A-Za-z0-9_]*_zero_copy">[\s\S]*?</\1>)");
+  return std::regex_replace(text.str(), profile, "");
+}
+
+// This benchmark twice, as children with the same arguments: the CDR path (a copy of the
+// profiles file less its zero-copy profiles), then the zero-copy path (the file as given).
+int SideBySide(const Options& o, int argc, char** argv) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / fmt::format("srmt_bench_transport_{}", getpid());
+  std::filesystem::create_directories(dir);
+  const auto cdr_file = (dir / "profiles_cdr.xml").string();
+  std::ofstream(cdr_file) << WithoutZeroCopy(o.profiles);
+  int rc = 0;
+  for (const auto& [label, file] :
+       {std::pair<std::string, std::string>{"CDR (today's path)", cdr_file},
+        {"zero-copy (data-sharing, loans)", o.profiles}}) {
+    std::vector<std::string> args = {o.self};
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
+      if (a == "--side-by-side") continue;
+      if (a == "--profile" || a == "--profiles") {
+        ++i;
+        continue;
+      }
+      if (a.rfind("--profile=", 0) == 0 || a.rfind("--profiles=", 0) == 0) continue;
+      args.push_back(a);
+    }
+    args.push_back("--profile");
+    args.push_back(file);
+    std::printf("== %s: %s\n", label.c_str(), file.c_str());
+    std::fflush(stdout);
+    Child c = Spawn(args, (dir / "side.log").string());
+    const std::string out = Reap(c, milliseconds(600000));
+    std::fputs(out.c_str(), stdout);
+    std::fflush(stdout);
+    if (!WIFEXITED(c.status) || WEXITSTATUS(c.status) != 0) rc = 1;
+  }
+  std::filesystem::remove_all(dir);
+  return rc;
 }
 
 }  // namespace
@@ -304,9 +389,16 @@ int main(int argc, char** argv) {
   app.add_option("--rounds", o.rounds, "weights publications per reader count");
   app.add_option("--readers", o.readers, "reader process counts");
   app.add_option("--chunks", o.chunks, "chunks for the throughput run");
+  app.add_option("--warm-chunks", o.warm_chunks,
+                 "untimed chunks before the throughput run (a fresh writer's page faults)");
+  bool side_by_side = false;
+  app.add_flag("--side-by-side", side_by_side,
+               "run twice, first with the profiles file less its *_zero_copy profiles (the CDR "
+               "path), then as given (the zero-copy path where it defines them)");
   CLI::App* reader = app.add_subcommand("reader", "(internal) a reader process");
   reader->add_option("--kind", o.kind)->required();
   reader->add_option("--count", o.count)->required();
+  reader->add_option("--warm", o.warm);
   CLI11_PARSE(app, argc, argv);
   o.self = std::filesystem::canonical("/proc/self/exe").string();
   if (reader->parsed()) {
@@ -317,6 +409,7 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
+  if (side_by_side) return SideBySide(o, argc, argv);
   if (o.domain == 0) o.domain = 1 + static_cast<int>(getpid() % 230);
   if (!preset.empty()) {
     o.floats = static_cast<int64_t>(

@@ -75,7 +75,7 @@ else
   steps=${steps:-1200000}
 fi
 
-shm_files() { ls /dev/shm 2>/dev/null | grep -E '^(sem\.)?fastrtps_' | sort || true; }
+shm_files() { ls /dev/shm 2>/dev/null | grep -E '^(sem\.)?(fastrtps_|fast_datasharing_)' | sort || true; }
 
 if [[ $in_process -eq 1 ]]; then
   echo "== training in one process: $config ${overrides[*]} for $steps agent-steps =="

@@ -38,7 +38,8 @@ DdsWeightsSource::DdsWeightsSource(transport::Participant& participant,
     : options_(std::move(options)),
       participant_(participant),
       reader_(std::make_shared<transport::WeightsReader>(
-          participant, transport::WeightsReaderOptions{.experiment = options_.experiment})) {}
+          participant, transport::WeightsReaderOptions{.experiment = options_.experiment,
+                                                       .publisher = options_.learner})) {}
 
 std::shared_ptr<transport::WeightsReader> DdsWeightsSource::Reader() const {
   std::lock_guard lock(reader_mu_);
@@ -135,7 +136,8 @@ std::shared_ptr<const rollout::WeightsSnapshot> DdsWeightsSource::WaitNewer(
         Clock::now() - *matched_since >= rematch_wait) {
       // A writer is matched but its newest never came: start the match over with a new reader.
       auto fresh = std::make_shared<transport::WeightsReader>(
-          participant_, transport::WeightsReaderOptions{.experiment = options_.experiment});
+          participant_, transport::WeightsReaderOptions{.experiment = options_.experiment,
+                                                        .publisher = options_.learner});
       {
         std::lock_guard lock(reader_mu_);
         reader_ = std::move(fresh);

@@ -77,6 +77,9 @@ struct DdsWeightsSourceOptions {
   // reader (eProsima/Fast-DDS#3822; seen here about once in ten restarts of a learner). Zero:
   // never.
   std::chrono::milliseconds first_weights_rematch{5000};
+  // The learner process ("host:pid", from its status) whose weights to take; empty: any
+  // (transport::WeightsReaderOptions::publisher).
+  std::string learner;
 };
 
 // The newest weights of the weights topic as WeightsSnapshots (copied out of the message

@@ -15,9 +15,9 @@
 #include "actor/dds/dds_seam.hpp"
 #include "actor/rollout_worker.hpp"
 #include "common/config/resolve.hpp"
+#include "common/model/model.hpp"
 #include "common/rollout/chunk_message.hpp"
 #include "common/rollout/episode_message.hpp"
-#include "common/model/model.hpp"
 #include "common/transport/metrics_channel.hpp"
 #include "common/transport/status_channel.hpp"
 #include "common/util/rng.hpp"
@@ -217,10 +217,14 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
       watch.session_stop.store(false);
       if (watch.ended.load()) break;
       if (watch.generation.load() != generation) continue;
-      actor::DdsWeightsSource weights(
-          participant,
-          {experiment, num_params, std::chrono::milliseconds(int64_t(o.sync_patience_s * 1000)),
-           model_cfg.ToJson()});
+      actor::DdsWeightsSourceOptions weights_options{
+          experiment, num_params, std::chrono::milliseconds(int64_t(o.sync_patience_s * 1000)),
+          model_cfg.ToJson()};
+      {
+        std::lock_guard lock(watch.mu);
+        weights_options.learner = watch.learner;  // empty until the learner's status came
+      }
+      actor::DdsWeightsSource weights(participant, weights_options);
       wc.seed = config::WorkerSeed(cfg, o.worker_id, result.sessions);
       RolloutWorker worker(wc, model_cfg, episodes, &sink, &weights);
       ++result.sessions;

@@ -2,7 +2,12 @@
 #include "common/transport/participant.hpp"
 
 #include <fmt/format.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
+#include <chrono>
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
@@ -10,7 +15,9 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
+#include <set>
 #include <stdexcept>
 
 #include "common/transport/participant_impl.hpp"
@@ -18,6 +25,48 @@
 namespace srmt::transport {
 
 namespace dds = eprosima::fastdds::dds;
+
+std::vector<std::string> RemoveStaleDataSharingFiles(double min_age_s) {
+  namespace fs = std::filesystem;
+  constexpr std::string_view kPrefix = "fast_datasharing_";
+  const std::string dir = "/dev/shm";
+  const auto now = std::chrono::system_clock::now();
+  std::vector<std::string> candidates;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(kPrefix, 0) != 0) continue;
+    struct stat st {};
+    if (::stat(entry.path().c_str(), &st) != 0 || st.st_uid != ::geteuid()) continue;
+    const auto modified = std::chrono::system_clock::from_time_t(st.st_mtime);
+    if (std::chrono::duration<double>(now - modified).count() < min_age_s) continue;
+    candidates.push_back(name);
+  }
+  if (candidates.empty()) return {};
+  std::set<std::string> mapped;
+  for (const auto& entry : fs::directory_iterator("/proc", ec)) {
+    const std::string pid = entry.path().filename().string();
+    if (pid.empty() || !std::all_of(pid.begin(), pid.end(),
+                                    [](unsigned char c) { return std::isdigit(c) != 0; })) {
+      continue;
+    }
+    // A file of ours was made by a process of ours, whose maps we can read; a process we
+    // cannot look into (another user's, a container's init) did not make it.
+    std::ifstream maps(entry.path() / "maps");
+    if (!maps) continue;
+    std::string line;
+    while (std::getline(maps, line)) {
+      const auto at = line.find(dir + "/" + std::string(kPrefix));
+      if (at != std::string::npos) mapped.insert(line.substr(at + dir.size() + 1));
+    }
+  }
+  std::vector<std::string> removed;
+  for (const std::string& name : candidates) {
+    if (mapped.count(name) != 0) continue;
+    if (fs::remove(fs::path(dir) / name, ec)) removed.push_back(name);
+  }
+  return removed;
+}
 
 std::string ResolveProfilesFile(const std::string& profiles_file) {
   std::string file = profiles_file;
@@ -56,6 +105,10 @@ void UseDeploymentFile(const std::string& file) {
 
 }  // namespace
 
+namespace {
+std::once_flag stale_files_once;
+}  // namespace
+
 ParticipantImpl::ParticipantImpl(const ParticipantConfig& config)
     : domain_id_(config.domain_id), events_(config.on_event) {
   if (config.domain_id < 0 || config.domain_id > 232) {
@@ -63,6 +116,13 @@ ParticipantImpl::ParticipantImpl(const ParticipantConfig& config)
   }
   const std::string file = ResolveProfilesFile(config.profiles_file);
   UseDeploymentFile(file);
+  std::call_once(stale_files_once, [] {
+    const auto removed = RemoveStaleDataSharingFiles();
+    if (!removed.empty()) {
+      fmt::print(stderr, "dds: removed {} data-sharing file(s) of dead processes from /dev/shm\n",
+                 removed.size());
+    }
+  });
   auto* factory = dds::DomainParticipantFactory::get_instance();
   if (factory->load_XML_profiles_file(file) != ReturnCode_t::RETCODE_OK) {
     throw std::runtime_error(fmt::format("dds: cannot load profiles file {}", file));
@@ -154,6 +214,16 @@ dds::DataReader* ParticipantImpl::CreateReader(dds::Topic* topic, const std::str
         fmt::format("dds: cannot create reader on {} with profile {}", topic->get_name(), profile));
   }
   return reader;
+}
+
+bool ParticipantImpl::HasWriterProfile(const std::string& profile) const {
+  dds::DataWriterQos qos;
+  return publisher_->get_datawriter_qos_from_profile(profile, qos) == ReturnCode_t::RETCODE_OK;
+}
+
+bool ParticipantImpl::HasReaderProfile(const std::string& profile) const {
+  dds::DataReaderQos qos;
+  return subscriber_->get_datareader_qos_from_profile(profile, qos) == ReturnCode_t::RETCODE_OK;
 }
 
 void ParticipantImpl::DeleteWriter(dds::DataWriter* writer) {

@@ -38,6 +38,15 @@ inline constexpr const char* kAllStatisticsTopics =
     "RESENT_DATAS_TOPIC;SAMPLE_DATAS_TOPIC;PDP_PACKETS_TOPIC;EDP_PACKETS_TOPIC;"
     "DISCOVERY_TOPIC;PHYSICAL_DATA_TOPIC";
 
+// Removes the Fast DDS data-sharing pools (/dev/shm/fast_datasharing_*) that a process killed
+// without cleaning up left behind: files of this user, older than `min_age_s`, that no process
+// of this user maps (/proc/*/maps; a live pool's maker is a process of its owner, whose maps
+// can be read; removing the name of a dead writer's pool does not unmap it from readers).
+// Returns the names removed. Participants call it once per process at creation: a writer's
+// pool is as large as its history (the zero-copy lifelong chunks: 170 MB), and Fast DDS's own
+// `fastdds shm clean` leaves these files alone.
+std::vector<std::string> RemoveStaleDataSharingFiles(double min_age_s = 10.0);
+
 // The profiles file a config names, after the environment fallbacks; throws when none.
 std::string ResolveProfilesFile(const std::string& profiles_file);
 

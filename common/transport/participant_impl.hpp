@@ -34,6 +34,9 @@ class ParticipantImpl {
   eprosima::fastdds::dds::DataReader* CreateReader(eprosima::fastdds::dds::Topic* topic,
                                                    const std::string& profile,
                                                    eprosima::fastdds::dds::DataReaderListener* l);
+  // Whether the loaded profiles define a data_writer / data_reader profile of this name.
+  bool HasWriterProfile(const std::string& profile) const;
+  bool HasReaderProfile(const std::string& profile) const;
   void DeleteWriter(eprosima::fastdds::dds::DataWriter* writer);
   void DeleteReader(eprosima::fastdds::dds::DataReader* reader);
 

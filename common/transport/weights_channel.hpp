@@ -24,8 +24,12 @@ class WeightsWriter {
 
   // Publishes experiment, version, model_config and params of `weights` (its type_version,
   // checksum and publish_time_ns are ignored and filled in here); returns the CRC-32C sent.
-  // Throws std::runtime_error when the write fails.
+  // Throws std::runtime_error when the write fails, or on the zero-copy path when the weights
+  // do not fit its blocks (more parts than the profile's history keeps, an experiment name
+  // of 128 bytes or more, a model config over 16 KiB).
   uint32_t Publish(const WeightsMessage& weights);
+  // True when the loaded profiles chose the zero-copy blocks (topics.hpp, kZeroCopySuffix).
+  bool zero_copy() const;
   int matched_readers() const;
   bool WaitForReaders(int n, std::chrono::milliseconds timeout) const;
   // True once every matched reader acknowledged everything published.
@@ -40,6 +44,11 @@ struct WeightsReaderOptions {
   std::string topic = kWeightsTopic;
   std::string profile = kWeightsReaderProfile;
   std::string experiment;  // when not empty, samples of other experiments are refused
+  // When not empty ("host:pid"): on the zero-copy path, only weights that process wrote are
+  // taken; others are ignored. A killed learner's blocks stay readable in shared memory until
+  // its participant's lease ends, so a reader made for a restarted learner would otherwise
+  // get the dead one's newest version. (On the CDR path a dead writer sends nothing.)
+  std::string publisher;
 };
 
 // Keeps the newest valid weights. Samples with another type version, another experiment or a
@@ -57,6 +66,7 @@ class WeightsReader {
   std::shared_ptr<const WeightsMessage> WaitNewer(int64_t version,
                                                   std::chrono::milliseconds timeout) const;
   int matched_writers() const;
+  bool zero_copy() const;    // as WeightsWriter::zero_copy
   int64_t accepted() const;  // samples handed out as newest
   int64_t refused() const;   // samples that failed a check
 

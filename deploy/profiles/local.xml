@@ -178,6 +178,57 @@
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_reader>
 
+    <!-- Zero-copy weights on one host (docs/transport.md#zero-copy-on-one-host). A weights
+         writer or reader made with profile P uses P_zero_copy when the file defines it: the
+         plain block type WeightsBlock (idl/weights.idl) through Fast DDS data-sharing, the
+         learner filling its loaned shared-memory blocks in place and every actor reading them
+         where they lie. Data-sharing needs PREALLOCATED writer memory; the writer's pool is
+         max_samples + extra_samples blocks of 16 MiB in /dev/shm (a block's pages are used
+         only as far as written). Remove these two profiles to go back to the CDR path.
+         The pool rule (Fast DDS 2.9.1): a data-sharing reader acknowledges a block when it
+         enters its history, not when it is taken, so a writer may reuse a block a reader has
+         not read yet. The pool therefore holds the writer's history, every block a reader's
+         history can hold unread, and one loan: extra_samples >= the reader's depth + 1
+         (tests/transport, ZeroCopyProfiles, checks it). Trajectories stay on the CDR path:
+         docs/transport.md says why. -->
+    <!-- 6 blocks: weights of up to 24M floats (the lifelong model's 17.4M take 5); the writer
+         keeps only the newest version's blocks, which a late joiner gets. -->
+    <data_writer profile_name="srmt_weights_writer_zero_copy">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>6</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>6</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>6</max_samples_per_instance>
+          <allocated_samples>6</allocated_samples>
+          <extra_samples>7</extra_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <reliability>
+          <kind>RELIABLE</kind>
+          <max_blocking_time><sec>5</sec></max_blocking_time>
+        </reliability>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      </qos>
+      <times>
+        <heartbeatPeriod><nanosec>20000000</nanosec></heartbeatPeriod>
+      </times>
+      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="srmt_weights_reader_zero_copy">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>6</depth></historyQos>
+      </topic>
+      <qos>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_reader>
     <!-- Metrics: reliable, a short history; a slow monitor must not block anyone. -->
     <data_writer profile_name="srmt_metrics_writer">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos></topic>

@@ -147,7 +147,7 @@ wait_version() {  # wait_version RUN N S: the learner's log shows weights versio
   done
   return 1
 }
-shm_files() { ls /dev/shm 2> /dev/null | grep -E '^(sem\.)?(fastrtps|fastdds)_' | sort || true; }
+shm_files() { ls /dev/shm 2> /dev/null | grep -E '^(sem\.)?(fastrtps_|fastdds_|fast_datasharing_)' | sort || true; }
 shm_files > "$work/shm-before.txt"
 
 # ---- 1. train across the nodes; node2 dies mid-run

@@ -29,3 +29,7 @@ gtest_discover_tests(test_transport TEST_FILTER "TransportTest.*"
 gtest_discover_tests(test_transport TEST_FILTER "TransportProfiles.*"
                      PROPERTIES LABELS unit TIMEOUT 60
                      ENVIRONMENT "${SRMT_TRANSPORT_TEST_ENV}")
+# /dev/shm files: RUN_SERIAL, another test's live pools must not look stale to it.
+gtest_discover_tests(test_transport TEST_FILTER "TransportFiles.*"
+                     PROPERTIES LABELS unit TIMEOUT 60 RUN_SERIAL TRUE
+                     ENVIRONMENT "${SRMT_TRANSPORT_TEST_ENV}")

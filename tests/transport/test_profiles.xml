@@ -52,5 +52,27 @@
         <reliability><kind>RELIABLE</kind></reliability>
       </qos>
     </data_reader>
+    <!-- The zero-copy twins (deploy/profiles/local.xml defines *_zero_copy profiles, so an
+         endpoint made with profile P uses P_zero_copy when it exists): the same QoS on the
+         block topics, so these tests hold on the path local.xml chooses. -->
+    <data_writer profile_name="test_weights_writer_best_effort_volatile_zero_copy">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+      <qos>
+        <durability><kind>VOLATILE</kind></durability>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="test_weights_reader_deadline_10ms_zero_copy">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos></topic>
+      <qos>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <deadline><period><nanosec>10000000</nanosec></period></deadline>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_reader>
   </profiles>
 </dds>

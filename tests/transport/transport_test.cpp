@@ -1,7 +1,13 @@
 // Transport integration tests: real peer processes over loopback/shared memory, one DDS
 // domain per test process; unit tests of profile loading in process.
+#include <fastrtps/attributes/PublisherAttributes.h>
+#include <fastrtps/attributes/SubscriberAttributes.h>
+#include <fastrtps/xmlparser/XMLProfileManager.h>
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/mman.h>
 #include <unistd.h>
+#include <utime.h>
 
 #include <chrono>
 #include <cstdlib>
@@ -29,6 +35,8 @@ const std::string kLocalProfiles = std::string(SRMT_DDS_PROFILES_DIR) + "/local.
 const std::string kMultiHostProfiles = std::string(SRMT_DDS_PROFILES_DIR) + "/multihost.xml";
 const std::string kTestProfiles = SRMT_TRANSPORT_TEST_PROFILES;
 constexpr int64_t kSixteenMegabytes = 4 * 1024 * 1024;  // floats
+// Three zero-copy blocks (WEIGHTS_BLOCK_FLOATS = 4M floats each): a version in parts.
+constexpr int64_t kThreeBlocks = 2 * 4 * 1024 * 1024 + 12345;  // floats
 
 // A domain of this test process alone (gtest_discover_tests runs every test in its own
 // process), so parallel ctest runs do not see each other.
@@ -125,13 +133,15 @@ TEST_F(TransportTest, SuccessiveWeightsVersionsArriveByteExact) {
 }
 
 TEST_F(TransportTest, LateJoinerGetsOnlyTheNewestWeights) {
-  auto writer = Peer(
-      "writer", "weights-writer",
-      {"--floats", std::to_string(kSixteenMegabytes), "--versions", "5", "--hold-ms", "40000"});
+  auto writer =
+      Peer("writer", "weights-writer",
+           {"--floats", std::to_string(kThreeBlocks), "--versions", "5", "--hold-ms", "40000"});
   ASSERT_TRUE(writer->WaitForOutput("published_all=1", milliseconds(30000))) << writer->Output();
-  // Started only after all five versions were published (with no reader to receive them).
+  // Started only after all five versions were published (with no reader to receive them). On
+  // the zero-copy path (local.xml) a version is 3 blocks and the writer keeps 8: the late
+  // reader sees version 4's last two and version 5 whole, and assembles only 5.
   auto reader = Peer("reader", "weights-reader",
-                     {"--floats", std::to_string(kSixteenMegabytes), "--expect-version", "5",
+                     {"--floats", std::to_string(kThreeBlocks), "--expect-version", "5",
                       "--linger-ms", "1000", "--timeout-ms", "20000"});
   ExpectExit(*reader, 0, milliseconds(30000), "late reader");
   EXPECT_EQ(reader->Value("first_version"), "5");
@@ -318,5 +328,68 @@ TEST_F(TransportProfiles, MissingFileOrProfileThrows) {
                std::runtime_error);
 }
 
+// The pool rule of deploy/profiles/local.xml (Fast DDS 2.9.1's data-sharing readers acknowledge
+// a block on arrival, not when taken): each zero-copy writer's pool must hold its history,
+// every block its reader can hold unread, and a loan; otherwise a writer reuses blocks a
+// reader has not read (seen with zero-copy trajectory blocks: torn and lost chunks).
+TEST_F(TransportProfiles, ZeroCopyWritersPoolHoldsItsReadersUnreadBlocks) {
+  namespace xml = eprosima::fastrtps::xmlparser;
+  namespace rtps = eprosima::fastrtps::rtps;
+  for (const std::string& file : {kLocalProfiles, kTestProfiles}) {
+    ASSERT_EQ(xml::XMLProfileManager::loadXMLFile(file), xml::XMLP_ret::XML_OK) << file;
+  }
+  const std::vector<std::pair<std::string, std::string>> pairs = {
+      {"srmt_weights_writer_zero_copy", "srmt_weights_reader_zero_copy"}};
+  for (const auto& [writer, reader] : pairs) {
+    eprosima::fastrtps::PublisherAttributes w;
+    eprosima::fastrtps::SubscriberAttributes r;
+    ASSERT_EQ(xml::XMLProfileManager::fillPublisherAttributes(writer, w, false),
+              xml::XMLP_ret::XML_OK)
+        << writer;
+    ASSERT_EQ(xml::XMLProfileManager::fillSubscriberAttributes(reader, r, false),
+              xml::XMLP_ret::XML_OK)
+        << reader;
+    const auto held = [](const eprosima::fastrtps::TopicAttributes& t) {
+      return t.historyQos.kind == eprosima::fastrtps::KEEP_LAST_HISTORY_QOS
+                 ? t.historyQos.depth
+                 : t.resourceLimitsQos.max_samples;
+    };
+    const int32_t pool =
+        w.topic.resourceLimitsQos.max_samples + w.topic.resourceLimitsQos.extra_samples;
+    EXPECT_GE(pool, held(w.topic) + held(r.topic) + 1)
+        << writer << " (pool " << pool << ") with " << reader << " (" << held(r.topic)
+        << " unread)";
+    EXPECT_EQ(w.historyMemoryPolicy, rtps::PREALLOCATED_MEMORY_MODE)
+        << writer << ": data-sharing needs a preallocated writer history";
+  }
+}
+
 }  // namespace
 }  // namespace srmt::transport
+
+TEST(TransportFiles, OnlyOldUnmappedDataSharingPoolsOfThisUserAreRemoved) {
+  namespace fs = std::filesystem;
+  const std::string tag = std::to_string(getpid());
+  const fs::path old_unmapped = "/dev/shm/fast_datasharing_srmttest_" + tag + "_old";
+  const fs::path old_mapped = "/dev/shm/fast_datasharing_srmttest_" + tag + "_mapped";
+  const fs::path fresh = "/dev/shm/fast_datasharing_srmttest_" + tag + "_fresh";
+  for (const auto& f : {old_unmapped, old_mapped, fresh})
+    std::ofstream(f) << std::string(4096, 'x');
+  const utimbuf hour_ago{time(nullptr) - 3600, time(nullptr) - 3600};
+  ASSERT_EQ(utime(old_unmapped.c_str(), &hour_ago), 0);
+  ASSERT_EQ(utime(old_mapped.c_str(), &hour_ago), 0);
+  const int fd = open(old_mapped.c_str(), O_RDONLY);
+  ASSERT_GE(fd, 0);
+  void* map = mmap(nullptr, 4096, PROT_READ, MAP_SHARED, fd, 0);
+  ASSERT_NE(map, MAP_FAILED);
+  const auto removed = srmt::transport::RemoveStaleDataSharingFiles(10.0);
+  munmap(map, 4096);
+  close(fd);
+  EXPECT_NE(std::find(removed.begin(), removed.end(), old_unmapped.filename().string()),
+            removed.end());
+  EXPECT_FALSE(fs::exists(old_unmapped));
+  EXPECT_TRUE(fs::exists(old_mapped)) << "a file some process maps is in use";
+  EXPECT_TRUE(fs::exists(fresh)) << "a file younger than min_age_s may be about to be mapped";
+  fs::remove(old_mapped);
+  fs::remove(fresh);
+}
