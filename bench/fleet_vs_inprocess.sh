@@ -3,6 +3,7 @@
 # Fast DDS, local.xml) against srmt_train in one process (learner + 2 actor threads) on the
 # same config, budget and machine, one run each: agent-steps/s of both and their ratio.
 # Usage: bench/fleet_vs_inprocess.sh [--build DIR] [--steps N] [--actors N] [--out DIR]
+#                                    [--profile FILE]
 #   default: build/release, the launch-local short setup (corridors 3..8, batch 2048 x 4,
 #   32 envs per actor), 1.2M agent-steps, 2 actors
 set -euo pipefail
@@ -12,13 +13,15 @@ build=build/release
 steps=1200000
 actors=2
 out=""
+profile="$root/deploy/profiles/local.xml"
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --build) build="$2"; shift 2 ;;
     --steps) steps="$2"; shift 2 ;;
     --actors) actors="$2"; shift 2 ;;
     --out) out="$2"; shift 2 ;;
-    -h|--help) sed -n '2,8p' "$0"; exit 0 ;;
+    --profile) profile=$(realpath "$2"); shift 2 ;;
+    -h|--help) sed -n '2,9p' "$0"; exit 0 ;;
     *) echo "fleet_vs_inprocess: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
@@ -39,7 +42,7 @@ tail -n 2 "$out/in-process.log"
 echo "== fleet: srmt_learner + $actors srmt_actor over DDS, $steps agent-steps =="
 domain=$((100 + $$ % 100))
 common=(--config "$config" "${overrides[@]}" --experiment bench --domain "$domain"
-        --profile "$root/deploy/profiles/local.xml")
+        --profile "$profile")
 pids=()
 trap 'for p in "${pids[@]}"; do kill -INT "$p" 2>/dev/null || true; done; wait' INT TERM EXIT
 "$build/learner/fleet/srmt_learner" "${common[@]}" --max-env-steps "$steps" \
@@ -65,4 +68,10 @@ print(f"in-process srmt_train: {a:9.0f} agent-steps/s")
 print(f"fleet over DDS:        {b:9.0f} agent-steps/s")
 print(f"fleet / in-process:    {b / a:9.2f}x   (goal >= 0.9x)")
 EOF
+# With no actor giving up on waiting, the fleet trains on srmt_train's batches in its order.
+if cmp -s "$out/in-process/final.safetensors" "$out/fleet/final.safetensors"; then
+  echo "final weights: identical to srmt_train's, bit for bit"
+else
+  echo "final weights: differ from srmt_train's (an actor gave up waiting? see actor-*.log)"
+fi
 echo "logs and run folders in $out"
