@@ -138,28 +138,6 @@ class DdsReader {
     }
     return false;
   }
-  // Plain types: hands the next valid sample to `f(const Sample&, const SampleInfo&)` in place
-  // (with data-sharing, the writer's shared-memory sample: no copy) and returns the loan after
-  // f. kOverwritten: the writer reused the sample while f read it (what f took from it is
-  // torn); kNone: there was no sample.
-  enum class Loaned { kNone, kIntact, kOverwritten };
-  template <class F>
-  static Loaned TakeLoanedFrom(eprosima::fastdds::dds::DataReader* reader, F&& f) {
-    using eprosima::fastrtps::types::ReturnCode_t;
-    while (true) {
-      eprosima::fastdds::dds::LoanableSequence<Sample> samples;
-      eprosima::fastdds::dds::SampleInfoSeq infos;
-      if (reader->take(samples, infos, 1) != ReturnCode_t::RETCODE_OK) return Loaned::kNone;
-      const bool valid = infos.length() > 0 && infos[0].valid_data;
-      bool intact = true;
-      if (valid) {
-        f(samples[0], infos[0]);
-        intact = reader->is_sample_valid(&samples[0], &infos[0]);
-      }
-      reader->return_loan(samples, infos);
-      if (valid) return intact ? Loaned::kIntact : Loaned::kOverwritten;
-    }
-  }
   // Plain types: every sample there is, in order, handed to `f(samples, infos, intact)` in
   // place, where intact(i) says (after f read sample i) whether the writer left it alone;
   // returned after f. False when there was none.
@@ -172,21 +150,6 @@ class DdsReader {
     f(samples, infos, [&](int i) { return reader->is_sample_valid(&samples[i], &infos[i]); });
     reader->return_loan(samples, infos);
     return true;
-  }
-  // TakeLoanedFrom, waiting at most `timeout` for a sample.
-  template <class F>
-  Loaned TakeLoaned(std::chrono::nanoseconds timeout, F&& f) {
-    if (reader_ == nullptr) {
-      std::this_thread::sleep_for(timeout);
-      return Loaned::kNone;
-    }
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (true) {
-      if (const Loaned got = TakeLoanedFrom(reader_, f); got != Loaned::kNone) return got;
-      const auto left = deadline - std::chrono::steady_clock::now();
-      if (left <= std::chrono::nanoseconds::zero()) return Loaned::kNone;
-      reader_->wait_for_unread_message(ToDuration(left));
-    }
   }
   ReaderListener& mutable_listener() { return listener_; }
   eprosima::fastdds::dds::DataReader* raw() const { return reader_; }

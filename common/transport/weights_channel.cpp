@@ -309,17 +309,20 @@ struct WeightsReader::Impl {
   void OnBlocks(eprosima::fastdds::dds::DataReader* r) {
     std::lock_guard lock(assembly_mutex);
     while (BlockReader::TakeAllLoanedFrom(r, [this](auto& samples, auto& infos, auto intact) {
+      // The newest version there of the publisher and experiment this reader takes (a dead
+      // learner's blocks may carry higher versions than its restarted successor's).
       int64_t newest_there = std::numeric_limits<int64_t>::min();
       for (int i = 0; i < samples.length(); ++i) {
-        if (infos[i].valid_data) newest_there = std::max(newest_there, samples[i].version());
+        if (infos[i].valid_data && Wanted(HeaderOf(samples[i]))) {
+          newest_there = std::max(newest_there, samples[i].version());
+        }
       }
       for (int i = 0; i < samples.length(); ++i) {
         if (!infos[i].valid_data) continue;
-        const BlockHeader h = HeaderOf(samples[i]);
-        if (h.version < newest_there) continue;
         // Copy first, then ask whether the writer reused the block meanwhile (a reader far
         // behind); a torn block spoils its version, which a newer one replaces.
-        std::optional<std::shared_ptr<WeightsMessage>> done = OnBlock(h, samples[i]);
+        std::optional<std::shared_ptr<WeightsMessage>> done =
+            OnBlock(HeaderOf(samples[i]), samples[i], newest_there);
         if (!intact(i)) {
           assembly = Assembly{};
           continue;
@@ -352,8 +355,17 @@ struct WeightsReader::Impl {
             PaddedText(b.publisher())};
   }
 
-  // Adds block `b` (header `h`) to the assembly; the version's message when it completed it.
-  std::optional<std::shared_ptr<WeightsMessage>> OnBlock(const BlockHeader& h, const Block& b) {
+  // Whether a block is of the experiment and publisher this reader takes (when it names them).
+  bool Wanted(const BlockHeader& h) const {
+    return h.type_version == msg::WEIGHTS_BLOCK_TYPE_VERSION &&
+           (options.experiment.empty() || h.experiment == options.experiment) &&
+           (options.publisher.empty() || h.publisher == options.publisher);
+  }
+
+  // Checks block `b` (header `h`) and adds it to the assembly unless its version is older
+  // than `skip_below` (a newer one is there too); the version's message when it completed it.
+  std::optional<std::shared_ptr<WeightsMessage>> OnBlock(const BlockHeader& h, const Block& b,
+                                                         int64_t skip_below) {
     if (h.type_version != msg::WEIGHTS_BLOCK_TYPE_VERSION) {
       Refuse(fmt::format("weights version {}: block type version {}, expected {}", h.version,
                          h.type_version, msg::WEIGHTS_BLOCK_TYPE_VERSION));
@@ -382,6 +394,7 @@ struct WeightsReader::Impl {
           h.version, h.part, h.num_parts, h.part_floats, n, h.config_bytes));
       return std::nullopt;
     }
+    if (h.version < skip_below) return std::nullopt;
     {
       std::lock_guard lock(mutex);
       if (newest != nullptr && h.version <= newest->version) return std::nullopt;  // old news

@@ -1,7 +1,9 @@
 # Transport integration tests: real processes (transport_peer) over loopback, one DDS domain
 # per test process.
 add_executable(transport_peer transport_peer.cpp)
-target_link_libraries(transport_peer PRIVATE srmt_transport CLI11::CLI11 fmt::fmt srmt_warnings)
+# srmt_idl and srmt_checkpoint: the block injector writes raw zero-copy weights blocks.
+target_link_libraries(transport_peer PRIVATE srmt_transport srmt_idl srmt_checkpoint CLI11::CLI11
+                      fmt::fmt srmt_warnings)
 add_library(srmt_test_child_process STATIC child_process.cpp)
 target_include_directories(srmt_test_child_process PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(srmt_test_child_process PRIVATE srmt_warnings)

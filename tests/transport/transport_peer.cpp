@@ -18,6 +18,10 @@
 #include "common/transport/synthetic_payloads.hpp"
 #include "common/transport/trajectory_channel.hpp"
 #include "common/transport/weights_channel.hpp"
+// The injector writes raw zero-copy blocks, past WeightsWriter's own checks.
+#include "common/checkpoint/crc32c.hpp"
+#include "common/transport/dds_entities.hpp"
+#include "srmt_idl/weightsPubSubTypes.h"
 
 namespace {
 
@@ -184,6 +188,79 @@ int RunWeightsReader(const Common& c, const WeightsReaderArgs& a) {
   const bool ok = problem.empty() && first->version == a.expect_version &&
                   newest->version == a.expect_version && reader.accepted() == 1;
   return ok ? 0 : 1;
+}
+
+// Writes six malformed zero-copy weights blocks (versions 1..6, one defect each), 300 ms
+// apart, then a good version 7 through WeightsWriter; prints injected=.
+int RunWeightsBlockInjector(const Common& c, const WeightsWriterArgs& a) {
+  tr::Participant participant(c.Config("weights_block_injector"));
+  tr::DdsWriter<srmt::msg::WeightsBlockPubSubType> raw(
+      participant.impl(), std::string(tr::kWeightsTopic) + tr::kBlockTopicSuffix,
+      std::string(tr::kWeightsWriterProfile) + tr::kZeroCopySuffix);
+  if (!raw.matched().WaitAtLeast(1, milliseconds(a.timeout_ms))) {
+    Print("error=no_reader");
+    return 2;
+  }
+  const int64_t n = 1000;
+  const std::vector<float> params(n, 0.5f);
+  const uint32_t crc = srmt::checkpoint::Crc32c(params.data(), n * sizeof(float));
+  int injected = 0;
+  for (int defect = 1; defect <= 6; ++defect) {
+    eprosima::fastrtps::types::ReturnCode_t rc;
+    auto* b = raw.Loan(&rc);
+    if (b == nullptr) {
+      Print("error=no_loan");
+      return 3;
+    }
+    b->version(defect);
+    b->publish_time_ns(0);
+    b->total_floats(n);
+    b->type_version(srmt::msg::WEIGHTS_BLOCK_TYPE_VERSION);
+    b->checksum(crc);
+    b->part(0);
+    b->num_parts(1);
+    b->part_floats(static_cast<uint32_t>(n));
+    b->config_bytes(2);
+    b->experiment().fill('\0');
+    std::copy(c.experiment.begin(), c.experiment.end(), b->experiment().begin());
+    b->publisher().fill('\0');
+    std::copy_n("{}", 2, b->model_config().begin());
+    std::copy(params.begin(), params.end(), b->data().begin());
+    switch (defect) {
+      case 1:
+        b->type_version(99);
+        break;  // another block layout
+      case 2:
+        b->part(3);
+        break;  // part outside 0..n-1
+      case 3:
+        b->part_floats(n + 1);
+        break;  // more floats than the set has
+      case 4:
+        b->experiment().fill('x');
+        break;  // name without its NUL
+      case 5:
+        b->config_bytes(1u << 20);
+        break;  // config larger than its field
+      case 6:
+        b->checksum(crc ^ 1u);
+        break;  // bytes that do not match the CRC
+    }
+    if (raw.Write(*b) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      raw.Discard(b);
+      Print("error=write_failed");
+      return 3;
+    }
+    ++injected;
+    SleepFor(300);
+  }
+  tr::WeightsWriter writer(participant);
+  writer.Publish(tr::SyntheticWeights(c.experiment, 7, a.floats));
+  writer.WaitForReaders(1, milliseconds(a.timeout_ms));
+  writer.WaitForAcknowledgments(milliseconds(a.timeout_ms));
+  Print(fmt::format("injected={}", injected));
+  SleepFor(a.hold_ms);
+  return 0;
 }
 
 struct TrajWriterArgs {
@@ -362,6 +439,13 @@ int main(int argc, char** argv) {
   w->add_flag("--expect-incompatible", ww.expect_incompatible,
               "wait for an offered-incompatible-QoS report instead");
 
+  CLI::App* inj = app.add_subcommand("weights-block-injector",
+                                     "six malformed zero-copy weights blocks, then version 7");
+  AddCommon(inj, common);
+  inj->add_option("--floats", ww.floats);
+  inj->add_option("--timeout-ms", ww.timeout_ms);
+  inj->add_option("--hold-ms", ww.hold_ms);
+
   CLI::App* r = app.add_subcommand("weights-reader", "receive and check the newest weights");
   AddCommon(r, common);
   r->add_option("--floats", wr.floats);
@@ -404,6 +488,7 @@ int main(int argc, char** argv) {
     if (sw->parsed()) return RunStatusWriter(common, sa);
     if (sr->parsed()) return RunStatusReader(common, sa);
     if (w->parsed()) return RunWeightsWriter(common, ww);
+    if (inj->parsed()) return RunWeightsBlockInjector(common, ww);
     if (r->parsed()) return RunWeightsReader(common, wr);
     if (t->parsed()) return RunTrajWriter(common, tw);
     return RunTrajReader(common, trd);

@@ -151,6 +151,29 @@ TEST_F(TransportTest, LateJoinerGetsOnlyTheNewestWeights) {
   ExpectExit(*writer, 0, milliseconds(10000), "writer");
 }
 
+TEST_F(TransportTest, MalformedZeroCopyWeightsBlocksAreRefusedWithReasons) {
+  // Six raw blocks each with one defect (layout version, part index, part size, unterminated
+  // experiment, oversized config, wrong CRC), then a good version 7: each bad one is refused
+  // and reported, and the good one arrives whole.
+  auto reader = Peer(
+      "reader", "weights-reader",
+      {"--floats", "5000", "--expect-version", "7", "--linger-ms", "500", "--timeout-ms", "30000"});
+  auto injector = Peer("injector", "weights-block-injector",
+                       {"--floats", "5000", "--hold-ms", "3000", "--timeout-ms", "20000"});
+  ExpectExit(*reader, 0, milliseconds(40000), "reader");
+  EXPECT_EQ(reader->Value("refused"), "6") << reader->Output();
+  EXPECT_EQ(reader->Value("bytes_ok"), "1");
+  for (const char* reason : {"block type version 99", "inconsistent block (part 3 of 1",
+                             "inconsistent block (part 0 of 1, 1001 of 1000", "not terminated",
+                             "config 1048576 bytes", "CRC-32C"}) {
+    EXPECT_NE(reader->Output().find(reason), std::string::npos) << reason << "\n"
+                                                                << reader->Output();
+  }
+  injector->Terminate();
+  ExpectExit(*injector, 0, milliseconds(10000), "injector");
+  EXPECT_EQ(injector->Value("injected"), "6") << injector->Output();
+}
+
 TEST_F(TransportTest, TrajectoryChunkStreamArrivesInOrderByteExact) {
   auto reader = Peer("reader", "trajectory-reader", {"--chunks", "120", "--timeout-ms", "20000"});
   ASSERT_TRUE(reader->WaitForOutput("reader_ready=1", milliseconds(10000))) << reader->Output();
