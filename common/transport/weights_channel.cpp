@@ -201,8 +201,8 @@ struct WeightsReader::Impl {
   std::vector<float> spare;
   int64_t accepted = 0;
   int64_t refused = 0;
-  // Zero-copy path: the version being put together from its blocks (under assembly_mutex:
-  // the constructor's first poll may overlap the listener thread).
+  // Zero-copy path: the version being put together from its blocks (listener thread only;
+  // assembly_mutex guards it all the same).
   std::mutex assembly_mutex;
   struct Assembly {
     int64_t version = -1;
@@ -232,12 +232,12 @@ struct WeightsReader::Impl {
     }
   }
 
+  // Takes what arrived before the listener could (CDR path). Not on the zero-copy path:
+  // there the listener thread is the only taker, as it must be: Fast DDS calls it holding the
+  // reader's lock and it takes assembly_mutex, so a second taker holding assembly_mutex while
+  // it takes (or returns a loan) would deadlock with it (seen: a reader made anew hung).
   void Poll() {
-    if (blocks) {
-      OnBlocks(blocks->raw());
-    } else {
-      OnData(reader->raw());
-    }
+    if (!blocks) OnData(reader->raw());
   }
 
   void Refuse(const std::string& problem) {
