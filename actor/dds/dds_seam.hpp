@@ -79,7 +79,7 @@ struct DdsWeightsSourceOptions {
   std::chrono::milliseconds first_weights_rematch{5000};
   // The learner process ("host:pid", from its status) whose weights to take; empty: any
   // (transport::WeightsReaderOptions::publisher).
-  std::string learner;
+  std::string learner = {};
 };
 
 // The newest weights of the weights topic as WeightsSnapshots (copied out of the message

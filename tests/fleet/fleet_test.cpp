@@ -302,8 +302,11 @@ TEST_F(FleetTest, ActorServesARestartedLearner) {
       << first.Output();
   first.Kill();
   ChildProcess& second = Learner(1, {"--max-seconds", "120"}, "learner2");
-  // The actor sees a new learner process and starts over on its weights (version 0).
-  ASSERT_TRUE(actor.WaitForOutput("session=2", seconds(20))) << actor.Output();
+  // The actor sees a new learner process and starts over on its weights (version 0). Its
+  // first rollout of the new session ends with pushes that wait, like every push since the
+  // kill, for the killed learner's reader to go (its participant lease: 20 s after the kill),
+  // so "session=2" comes about 20 s after the kill: 20 s from here raced that lease.
+  ASSERT_TRUE(actor.WaitForOutput("session=2", seconds(45))) << actor.Output();
   EXPECT_EQ(Int(actor.Value("first_weights")), 0);
   // Its chunks reach the new learner once Fast DDS drops the killed one's reader (participant
   // lease, 20 s by default); then training goes on.
