@@ -37,9 +37,11 @@ DdsWeightsSource::DdsWeightsSource(transport::Participant& participant,
                                    DdsWeightsSourceOptions options)
     : options_(std::move(options)),
       participant_(participant),
-      reader_(std::make_shared<transport::WeightsReader>(
-          participant, transport::WeightsReaderOptions{.experiment = options_.experiment,
-                                                       .publisher = options_.learner})) {}
+      reader_(std::make_shared<transport::WeightsReader>(participant, ReaderOptions())) {}
+
+transport::WeightsReaderOptions DdsWeightsSource::ReaderOptions() const {
+  return {.experiment = options_.experiment, .publisher = options_.learner};
+}
 
 std::shared_ptr<transport::WeightsReader> DdsWeightsSource::Reader() const {
   std::lock_guard lock(reader_mu_);
@@ -135,9 +137,7 @@ std::shared_ptr<const rollout::WeightsSnapshot> DdsWeightsSource::WaitNewer(
     if (version < 0 && rematch_wait.count() > 0 && matched_since &&
         Clock::now() - *matched_since >= rematch_wait) {
       // A writer is matched but its newest never came: start the match over with a new reader.
-      auto fresh = std::make_shared<transport::WeightsReader>(
-          participant_, transport::WeightsReaderOptions{.experiment = options_.experiment,
-                                                        .publisher = options_.learner});
+      auto fresh = std::make_shared<transport::WeightsReader>(participant_, ReaderOptions());
       {
         std::lock_guard lock(reader_mu_);
         reader_ = std::move(fresh);

@@ -105,6 +105,8 @@ class DdsWeightsSource : public rollout::WeightsSource {
       const std::shared_ptr<const transport::WeightsMessage>& message) const;
 
   std::shared_ptr<transport::WeightsReader> Reader() const;
+  // The options every reader of this source is made with (first and after a re-match).
+  transport::WeightsReaderOptions ReaderOptions() const;
 
   DdsWeightsSourceOptions options_;
   transport::Participant& participant_;

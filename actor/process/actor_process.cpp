@@ -136,7 +136,7 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
           watch.End("duplicate worker id");
         }
       } else if (s && s->from.role == "learner" && s->from.experiment == experiment) {
-        const std::string id = fmt::format("{}:{}", s->from.host, s->from.pid);
+        const std::string id = tr::ProcessKey(s->from);
         if (s->state == "finished") {
           if (o.exit_when_learner_finishes) watch.End("learner finished");
         } else {

@@ -87,6 +87,10 @@ struct StatusMessage {
 // This process's identity (host name and pid filled in).
 ProcessIdentity ThisProcess(std::string experiment, std::string role);
 
+// "host:pid": names one process across the fleet (the monitor's rows, the learner's peers, the
+// writer named in zero-copy weights blocks, the learner an actor takes weights from).
+std::string ProcessKey(const ProcessIdentity& from);
+
 // The value of the counter `name` in a heartbeat, if it carries one.
 std::optional<int64_t> Counter(const StatusMessage& status, std::string_view name);
 

@@ -16,7 +16,6 @@
 #include "common/checkpoint/crc32c.hpp"
 #include "common/transport/dds_entities.hpp"
 #include "common/transport/idl_conversions.hpp"
-#include "common/transport/stream_copy.hpp"
 #include "srmt_idl/weightsPubSubTypes.h"
 
 namespace srmt::transport {
@@ -40,6 +39,17 @@ static_assert(sizeof(std::declval<Block&>().experiment()) == kExperimentBytes);
 
 uint64_t PartsOf(uint64_t floats) {
   return std::max<uint64_t>(1, (floats + kBlockFloats - 1) / kBlockFloats);
+}
+
+std::string ExperimentProblem(int64_t version, const std::string& got,
+                              const std::string& expected) {
+  return fmt::format("weights version {} of experiment '{}', expected '{}'", version, got,
+                     expected);
+}
+
+std::string CrcProblem(int64_t version, uint32_t crc, uint32_t header) {
+  return fmt::format("weights version {}: CRC-32C {:08x}, header says {:08x}", version, crc,
+                     header);
 }
 
 // The text of a NUL-padded char array; nullopt when no NUL ends it inside the array.
@@ -66,8 +76,7 @@ struct WeightsWriter::Impl {
     if (p.impl()->HasWriterProfile(block_profile)) {
       blocks = std::make_unique<BlockWriter>(p.impl(), o.topic + kBlockTopicSuffix, block_profile);
       block_depth = blocks->HistoryDepth();
-      const ProcessIdentity me = ThisProcess("", "");
-      publisher = fmt::format("{}:{}", me.host, me.pid).substr(0, kExperimentBytes - 1);
+      publisher = ProcessKey(ThisProcess("", "")).substr(0, kExperimentBytes - 1);
     } else {
       writer = std::make_unique<DdsWriter<msg::WeightsPubSubType>>(p.impl(), o.topic, o.profile);
     }
@@ -142,7 +151,7 @@ struct WeightsWriter::Impl {
       std::memcpy(b->publisher().data(), publisher.data(), publisher.size());
       std::memcpy(b->model_config().data(), weights.model_config.data(),
                   weights.model_config.size());
-      if (count > 0) CopyToBlock(b->data().data(), weights.params.data() + first, count * 4);
+      if (count > 0) std::memcpy(b->data().data(), weights.params.data() + first, count * 4);
       rc = blocks->Write(*b);
       if (rc != ReturnCode_t::RETCODE_OK) {
         blocks->Discard(b);
@@ -206,14 +215,12 @@ struct WeightsReader::Impl {
   std::mutex assembly_mutex;
   struct Assembly {
     int64_t version = -1;
-    uint64_t total_floats = 0;
-    uint32_t num_parts = 0;
     uint32_t checksum = 0;
     int64_t publish_time_ns = 0;
     std::string experiment, model_config;
-    std::vector<bool> have;
+    std::vector<bool> have;  // per part: arrived
     uint32_t received = 0;
-    std::vector<float> params;
+    std::vector<float> params;  // all N floats of the version
   } assembly;
   // Last: destroyed first, so no listener callback outlives the state above.
   std::unique_ptr<DdsReader<msg::WeightsPubSubType>> reader;
@@ -308,29 +315,39 @@ struct WeightsReader::Impl {
   // assembled.
   void OnBlocks(eprosima::fastdds::dds::DataReader* r) {
     std::lock_guard lock(assembly_mutex);
-    while (BlockReader::TakeAllLoanedFrom(r, [this](auto& samples, auto& infos, auto intact) {
-      // The newest version there of the publisher and experiment this reader takes (a dead
-      // learner's blocks may carry higher versions than its restarted successor's).
+    std::vector<std::optional<BlockHeader>> headers;  // per sample, read once; none: no data
+    while (BlockReader::TakeAllLoanedFrom(r, [&](auto& samples, auto& infos, auto intact) {
+      // The newest version there among sound blocks of the publisher this reader takes (a dead
+      // learner's blocks may carry higher versions than its restarted successor's, and a
+      // malformed block's version counts for nothing).
       int64_t newest_there = std::numeric_limits<int64_t>::min();
+      headers.clear();
       for (int i = 0; i < samples.length(); ++i) {
-        if (infos[i].valid_data && Wanted(HeaderOf(samples[i]))) {
-          newest_there = std::max(newest_there, samples[i].version());
+        headers.push_back(infos[i].valid_data ? std::optional(HeaderOf(samples[i])) : std::nullopt);
+        if (headers.back() && Wanted(*headers.back())) {
+          newest_there = std::max(newest_there, headers.back()->version);
         }
       }
       for (int i = 0; i < samples.length(); ++i) {
-        if (!infos[i].valid_data) continue;
+        if (!headers[i]) continue;
         // Copy first, then ask whether the writer reused the block meanwhile (a reader far
         // behind); a torn block spoils its version, which a newer one replaces.
-        std::optional<std::shared_ptr<WeightsMessage>> done =
-            OnBlock(HeaderOf(samples[i]), samples[i], newest_there);
+        std::shared_ptr<WeightsMessage> done = OnBlock(*headers[i], samples[i], newest_there);
         if (!intact(i)) {
-          assembly = Assembly{};
+          StartOver();
           continue;
         }
-        if (done && *done) Offer(std::move(*done));
+        if (done) Offer(std::move(done));
       }
     })) {
     }
+  }
+
+  // Drops the version being assembled, keeping its buffer for the next.
+  void StartOver() {
+    std::vector<float> buffer = std::move(assembly.params);
+    assembly = Assembly{};
+    assembly.params = std::move(buffer);
   }
 
   // The header of a block, read once: the writer may overwrite a block a reader is slow to
@@ -355,80 +372,85 @@ struct WeightsReader::Impl {
             PaddedText(b.publisher())};
   }
 
-  // Whether a block is of the experiment and publisher this reader takes (when it names them).
-  bool Wanted(const BlockHeader& h) const {
-    return h.type_version == msg::WEIGHTS_BLOCK_TYPE_VERSION &&
-           (options.experiment.empty() || h.experiment == options.experiment) &&
-           (options.publisher.empty() || h.publisher == options.publisher);
-  }
-
-  // Checks block `b` (header `h`) and adds it to the assembly unless its version is older
-  // than `skip_below` (a newer one is there too); the version's message when it completed it.
-  std::optional<std::shared_ptr<WeightsMessage>> OnBlock(const BlockHeader& h, const Block& b,
-                                                         int64_t skip_below) {
+  // What is wrong with a block in itself (empty: nothing): its layout version, its names, a
+  // header that does not add up.
+  std::string Problem(const BlockHeader& h) const {
     if (h.type_version != msg::WEIGHTS_BLOCK_TYPE_VERSION) {
-      Refuse(fmt::format("weights version {}: block type version {}, expected {}", h.version,
-                         h.type_version, msg::WEIGHTS_BLOCK_TYPE_VERSION));
-      return std::nullopt;
+      return fmt::format("weights version {}: block type version {}, expected {}", h.version,
+                         h.type_version, msg::WEIGHTS_BLOCK_TYPE_VERSION);
     }
-    if (!h.experiment) {
-      Refuse(fmt::format("weights version {}: experiment name not terminated", h.version));
-      return std::nullopt;
+    if (!h.experiment || !h.publisher) {
+      return fmt::format("weights version {}: experiment or publisher name not terminated",
+                         h.version);
     }
     if (!options.experiment.empty() && *h.experiment != options.experiment) {
-      Refuse(fmt::format("weights version {} of experiment '{}', expected '{}'", h.version,
-                         *h.experiment, options.experiment));
-      return std::nullopt;
-    }
-    if (!options.publisher.empty() && h.publisher != options.publisher) {
-      return std::nullopt;  // another (an earlier, dead) learner's: not an error
+      return ExperimentProblem(h.version, *h.experiment, options.experiment);
     }
     const uint64_t n = h.total_floats;
     const uint64_t first = static_cast<uint64_t>(h.part) * kBlockFloats;
     if (n > (uint64_t{1} << 36) || h.num_parts != PartsOf(n) || h.part >= h.num_parts ||
         h.part_floats != std::min(kBlockFloats, n - std::min(n, first)) ||
         h.config_bytes > msg::WEIGHTS_BLOCK_TEXT) {
-      Refuse(fmt::format(
+      return fmt::format(
           "weights version {}: inconsistent block (part {} of {}, {} of {} floats, config {} "
           "bytes)",
-          h.version, h.part, h.num_parts, h.part_floats, n, h.config_bytes));
-      return std::nullopt;
+          h.version, h.part, h.num_parts, h.part_floats, n, h.config_bytes);
     }
-    if (h.version < skip_below) return std::nullopt;
+    return {};
+  }
+
+  // A sound block of the publisher this reader takes (any, when it names none).
+  bool Wanted(const BlockHeader& h) const {
+    return Problem(h).empty() && (options.publisher.empty() || h.publisher == options.publisher);
+  }
+
+  // Checks block `b` (header `h`) and adds it to the assembly unless its version is older
+  // than `skip_below` (a newer one is there too); the version's message when it completed it,
+  // else nullptr.
+  std::shared_ptr<WeightsMessage> OnBlock(const BlockHeader& h, const Block& b,
+                                          int64_t skip_below) {
+    if (std::string problem = Problem(h); !problem.empty()) {
+      Refuse(problem);
+      return nullptr;
+    }
+    if (!options.publisher.empty() && h.publisher != options.publisher) {
+      return nullptr;  // another (an earlier, dead) learner's: not an error
+    }
+    const uint64_t n = h.total_floats;
+    const uint64_t first = static_cast<uint64_t>(h.part) * kBlockFloats;
+    if (h.version < skip_below) return nullptr;
     {
       std::lock_guard lock(mutex);
-      if (newest != nullptr && h.version <= newest->version) return std::nullopt;  // old news
+      if (newest != nullptr && h.version <= newest->version) return nullptr;  // old news
     }
     Assembly& a = assembly;
-    if (h.version < a.version) return std::nullopt;  // a part of a version given up
-    if (h.version != a.version || n != a.total_floats || h.checksum != a.checksum) {
+    if (h.version < a.version) return nullptr;  // a part of a version given up
+    if (a.have.empty() || h.version != a.version || n != a.params.size() ||
+        h.checksum != a.checksum) {
       // A new version (the one before it, if incomplete, never will be: the writer moved on).
       std::vector<float> buffer = a.params.capacity() >= n ? std::move(a.params) : TakeSpare();
       a = Assembly{};
       a.params = std::move(buffer);
       a.params.resize(n);
       a.version = h.version;
-      a.total_floats = n;
-      a.num_parts = h.num_parts;
       a.checksum = h.checksum;
       a.publish_time_ns = h.publish_time_ns;
       a.experiment = *h.experiment;
       a.model_config.assign(b.model_config().data(), h.config_bytes);
-      a.have.assign(a.num_parts, false);
+      a.have.assign(h.num_parts, false);
     }
-    if (a.have[h.part]) return std::nullopt;
+    if (a.have[h.part]) return nullptr;
     a.have[h.part] = true;
     ++a.received;
     if (h.part_floats > 0) {
       std::memcpy(a.params.data() + first, b.data().data(), h.part_floats * sizeof(float));
     }
-    if (a.received < a.num_parts) return std::nullopt;
+    if (a.received < a.have.size()) return nullptr;
     const uint32_t crc = ParamsChecksum(a.params);
     if (crc != a.checksum) {
-      Refuse(fmt::format("weights version {}: CRC-32C {:08x}, header says {:08x}", h.version, crc,
-                         a.checksum));
-      a = Assembly{};
-      return std::nullopt;
+      Refuse(CrcProblem(h.version, crc, a.checksum));
+      StartOver();
+      return nullptr;
     }
     auto w = std::make_shared<WeightsMessage>();
     w->type_version = msg::WEIGHTS_TYPE_VERSION;
@@ -453,14 +475,10 @@ struct WeightsReader::Impl {
                          s.type_version(), msg::WEIGHTS_TYPE_VERSION);
     }
     if (!options.experiment.empty() && s.experiment() != options.experiment) {
-      return fmt::format("weights version {} of experiment '{}', expected '{}'", s.version(),
-                         s.experiment(), options.experiment);
+      return ExperimentProblem(s.version(), s.experiment(), options.experiment);
     }
     const uint32_t crc = ParamsChecksum(s.params());
-    if (crc != s.checksum()) {
-      return fmt::format("weights version {}: CRC-32C {:08x}, header says {:08x}", s.version(), crc,
-                         s.checksum());
-    }
+    if (crc != s.checksum()) return CrcProblem(s.version(), crc, s.checksum());
     return {};
   }
 };

@@ -146,7 +146,7 @@ void DdsEpisodeReports::Run() {
       continue;
     }
     std::lock_guard lock(mu_);
-    actor_metrics_[fmt::format("{}:{}", m->from.host, m->from.pid)] = std::move(*m);
+    actor_metrics_[transport::ProcessKey(m->from)] = std::move(*m);
   }
 }
 

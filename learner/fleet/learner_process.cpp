@@ -120,7 +120,7 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
     std::vector<std::pair<std::string, int64_t>> workers;
     for (const tr::StatusWriterLiveliness& w : peers.writers()) {
       if (!w.alive || w.from.role != "actor" || w.from.experiment != experiment) continue;
-      const std::string key = fmt::format("{}:{}", w.from.host, w.from.pid);
+      const std::string key = tr::ProcessKey(w.from);
       const auto h = heard.find(key);
       if (h == heard.end() || Clock::now() - h->second.second > std::chrono::milliseconds(1500)) {
         continue;
@@ -165,7 +165,7 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
           continue;
         }
         if (peer->from.role != "actor") continue;
-        const std::string key = fmt::format("{}:{}", peer->from.host, peer->from.pid);
+        const std::string key = tr::ProcessKey(peer->from);
         auto& [id, at] = heard[key];
         at = Clock::now();
         if (const auto worker = tr::Counter(*peer, "worker_id")) id = *worker;

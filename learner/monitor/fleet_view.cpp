@@ -67,10 +67,6 @@ std::string DumpJson(const nlohmann::json& j) {
   return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
-std::string ProcessKey(const transport::ProcessIdentity& from) {
-  return fmt::format("{}:{}", from.host, from.pid);
-}
-
 FleetView::FleetView(std::string experiment, double stale_after_s)
     : experiment_(std::move(experiment)), stale_after_s_(stale_after_s) {}
 

@@ -81,7 +81,7 @@ class FleetView {
   bool keep_curve_ = true;
 };
 
-std::string ProcessKey(const transport::ProcessIdentity& from);
+using transport::ProcessKey;
 
 // A number for JSON: NaN and infinities are no JSON numbers and become null.
 nlohmann::json FiniteOrNull(double v);

@@ -190,7 +190,7 @@ int RunWeightsReader(const Common& c, const WeightsReaderArgs& a) {
   return ok ? 0 : 1;
 }
 
-// Writes six malformed zero-copy weights blocks (versions 1..6, one defect each), 300 ms
+// Writes six malformed zero-copy weights blocks (versions 1..6, one defect each), 500 ms
 // apart, then a good version 7 through WeightsWriter; prints injected=.
 int RunWeightsBlockInjector(const Common& c, const WeightsWriterArgs& a) {
   tr::Participant participant(c.Config("weights_block_injector"));
@@ -252,7 +252,7 @@ int RunWeightsBlockInjector(const Common& c, const WeightsWriterArgs& a) {
       return 3;
     }
     ++injected;
-    SleepFor(300);
+    SleepFor(500);  // its own batch at the reader: a valid newer block would hide a bad CRC
   }
   tr::WeightsWriter writer(participant);
   writer.Publish(tr::SyntheticWeights(c.experiment, 7, a.floats));

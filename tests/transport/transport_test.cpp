@@ -164,7 +164,7 @@ TEST_F(TransportTest, MalformedZeroCopyWeightsBlocksAreRefusedWithReasons) {
   EXPECT_EQ(reader->Value("refused"), "6") << reader->Output();
   EXPECT_EQ(reader->Value("bytes_ok"), "1");
   for (const char* reason : {"block type version 99", "inconsistent block (part 3 of 1",
-                             "inconsistent block (part 0 of 1, 1001 of 1000", "not terminated",
+                             "inconsistent block (part 0 of 1, 1001 of 1000", "name not terminated",
                              "config 1048576 bytes", "CRC-32C"}) {
     EXPECT_NE(reader->Output().find(reason), std::string::npos) << reason << "\n"
                                                                 << reader->Output();
