@@ -23,3 +23,7 @@ endif()
 add_executable(bench_data_parallel bench_data_parallel.cpp)
 target_link_libraries(bench_data_parallel PRIVATE srmt_learner_mpi srmt_config srmt_model_core
                       CLI11::CLI11 fmt::fmt srmt_warnings)
+
+# The encoder's 3x3 convolution: im2col vs Winograd F(2x2,3x3), forward and backward.
+add_executable(bench_conv bench_conv.cpp)
+target_link_libraries(bench_conv PRIVATE srmt_nn benchmark::benchmark srmt_warnings)

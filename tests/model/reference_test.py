@@ -6,6 +6,14 @@ sides), random inputs with some first-step rows, random cotangents. Compares log
 new_memory, encoding and every gradient (parameters and memory/history/shared_memory) with
 a float64 torch evaluation of the same float32 weights; fails on a relative error (max abs
 difference over max abs value, per tensor) above 1e-4, or if torch is missing.
+
+One case is not a test of the model: a ReLU input that lies within float32 rounding of zero
+(below 1e-6 of its tensor's largest value in the float64 reference; 5 rows x 17 convolutions
+x 7744 values give several at 1e-7 in a typical draw). Rounding then decides which side of the
+kink the float32 model is on, and one such element moves a convolution's weight gradient by
+up to 1e-3 of its scale (seen at the lifelong encoder's last block). When a case fails and its
+reference has such a ReLU input, the case is drawn again with new inputs (at most twice), and
+says so; a failure without one, or a failure again, fails the test.
 """
 import argparse
 import json
@@ -37,7 +45,11 @@ def run(cmd):
         raise SystemExit(f"command failed: {' '.join(cmd)}\n{r.stderr}")
 
 
+RELU_KINK = 1e-6
+
+
 def check_one(exe, preset, core, tmp, rng):
+    """Returns (failures, (ratio, layer)): the ReLU input nearest zero relative to its tensor."""
     w_path = os.path.join(tmp, f"w_{preset}_{core}.safetensors")
     run([exe, "init", "--preset", preset, "--core", core, "--seed", "3", "--out", w_path])
     weights, meta = torch_srmt.read_safetensors(w_path)
@@ -74,6 +86,11 @@ def check_one(exe, preset, core, tmp, rng):
     grads, _ = torch_srmt.read_safetensors(g_path)
 
     model = torch_srmt.ActorCritic(cfg).double().eval()
+    kinks = []
+    for layer, mod in model.named_modules():
+        if isinstance(mod, torch.nn.ReLU):
+            mod.register_forward_hook(lambda m, i, o, layer=layer: kinks.append(
+                (float(i[0].abs().min() / i[0].abs().max().clamp_min(1e-300)), layer)))
     model.load_state_dict({k: torch.from_numpy(v).double() for k, v in weights.items()}, strict=True)
     t_in = {k: torch.from_numpy(v).double().requires_grad_(k in ("memory", "history", "shared_memory"))
             for k, v in inputs.items() if k != "first_step"}
@@ -104,7 +121,7 @@ def check_one(exe, preset, core, tmp, rng):
         if e > TOL:
             failures.append(f"grad.{n}: {e:.2e}")
     print(f"{preset:10s} {core:9s} worst relative error {worst:.2e} over {len(ref)} outputs and {len(names)} gradients")
-    return failures
+    return failures, min(kinks, default=(1.0, ""))
 
 
 def main():
@@ -118,7 +135,13 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         for preset in a.presets.split(","):
             for core in a.cores.split(","):
-                failures += [f"{preset}/{core} {f}" for f in check_one(a.srmt_model, preset, core, tmp, rng)]
+                for draw in range(3):
+                    fails, (ratio, layer) = check_one(a.srmt_model, preset, core, tmp, rng)
+                    if not fails or ratio >= RELU_KINK or draw == 2:
+                        break
+                    print(f"  {preset}/{core}: a ReLU input in {layer} is {ratio:.1e} of its tensor's "
+                          "scale (float32 rounding decides its side); drawing new inputs")
+                failures += [f"{preset}/{core} {f}" for f in fails]
     if failures:
         print("FAILED:\n  " + "\n  ".join(failures))
         sys.exit(1)

@@ -3,8 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
 
 #include "common/nn/attention.hpp"
 #include "common/nn/conv.hpp"
@@ -157,29 +159,99 @@ TEST(Dropout, MaskScalesAndGradientsFollow) {
   for (int64_t i = 0; i < n; ++i) EXPECT_EQ(out[i], 1.0);
 }
 
-TEST(Conv3x3, MatchesDirectConvolutionAndGradients) {
+// Both algorithms against the direct convolution (the oracle) and finite differences, on
+// shapes with even and odd sides (Winograd's 2x2 tiles then hang over the edge) and 1x1 maps.
+struct ConvShape {
+  ConvAlgo algo;
+  int64_t B, H, W, C, OC;
+};
+class Conv3x3 : public ::testing::TestWithParam<ConvShape> {};
+
+TEST_P(Conv3x3, MatchesDirectConvolutionAndGradients) {
+  const auto [algo, B, H, W, C, OC] = GetParam();
   std::mt19937_64 rng(8);
-  const int64_t B = 2, H = 4, W = 5, C = 3, OC = 4;
   V x = RandomVector(B * C * H * W, rng), w = RandomVector(OC * C * 9, rng),
     b = RandomVector(OC, rng);
   V ref(B * OC * H * W), xl(B * H * W * C), out(B * H * W * OC), outc(B * OC * H * W);
   conv3x3_reference(ref.data(), x.data(), w.data(), b.data(), B, H, W, C, OC);
   nchw_to_nhwc(xl.data(), x.data(), B, C, H, W);
-  conv3x3_forward(out.data(), xl.data(), w.data(), b.data(), B, H, W, C, OC);
+  conv3x3_forward(out.data(), xl.data(), w.data(), b.data(), B, H, W, C, OC, algo);
   nhwc_to_nchw(outc.data(), out.data(), B, OC, H, W);
-  for (size_t i = 0; i < ref.size(); ++i) EXPECT_NEAR(outc[i], ref[i], 1e-12);
+  for (size_t i = 0; i < ref.size(); ++i) ASSERT_NEAR(outc[i], ref[i], 1e-12) << i;
 
   V cot = RandomVector(B * H * W * OC, rng);
   auto loss = [&] {
-    conv3x3_forward(out.data(), xl.data(), w.data(), b.data(), B, H, W, C, OC);
+    conv3x3_forward(out.data(), xl.data(), w.data(), b.data(), B, H, W, C, OC, algo);
     return Dot(out, cot);
   };
-  V dx(xl.size(), 0), dw(w.size(), 0), db(OC, 0);
-  conv3x3_backward(dx.data(), dw.data(), db.data(), cot.data(), xl.data(), w.data(), B, H, W, C,
-                   OC);
+  // Backward adds: start from non-zero gradients and check what was added.
+  V dx0 = RandomVector(xl.size(), rng), dw0 = RandomVector(w.size(), rng),
+    db0 = RandomVector(OC, rng);
+  V dx = dx0, dw = dw0, db = db0;
+  conv3x3_backward(dx.data(), dw.data(), db.data(), cot.data(), xl.data(), w.data(), B, H, W, C, OC,
+                   algo);
+  for (size_t i = 0; i < dx.size(); ++i) dx[i] -= dx0[i];
+  for (size_t i = 0; i < dw.size(); ++i) dw[i] -= dw0[i];
+  for (size_t i = 0; i < db.size(); ++i) db[i] -= db0[i];
   ExpectGradClose("dinp", loss, xl, dx);
   ExpectGradClose("dweight", loss, w, dw);
   ExpectGradClose("dbias", loss, b, db);
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, Conv3x3,
+                         ::testing::Values(ConvShape{ConvAlgo::kIm2col, 2, 4, 5, 3, 4},
+                                           ConvShape{ConvAlgo::kWinograd, 2, 4, 5, 3, 4},
+                                           ConvShape{ConvAlgo::kWinograd, 3, 5, 5, 4, 2},
+                                           ConvShape{ConvAlgo::kWinograd, 1, 1, 1, 2, 3},
+                                           ConvShape{ConvAlgo::kWinograd, 2, 3, 2, 5, 5},
+                                           ConvShape{ConvAlgo::kWinograd, 1, 11, 11, 6, 7}),
+                         [](const ::testing::TestParamInfo<ConvShape>& i) {
+                           const ConvShape& s = i.param;
+                           return std::string(s.algo == ConvAlgo::kIm2col ? "im2col" : "winograd") +
+                                  "_" + std::to_string(s.H) + "x" + std::to_string(s.W) + "_C" +
+                                  std::to_string(s.C);
+                         });
+
+// Winograd in fp32 at the lifelong encoder's shape (11x11, 64 filters), against the direct
+// convolution in double: its stated tolerance, 2e-6 of the output's scale (im2col's own error
+// is checked beside it, as the yardstick). Blocks of images: B spans more than one.
+TEST(Conv3x3Float, WinogradIsWithinItsToleranceAtTheLifelongShape) {
+  std::mt19937_64 rng(21);
+  const int64_t B = 12, H = 11, W = 11, C = 64, OC = 64;
+  V x = RandomVector(B * C * H * W, rng), w = RandomVector(OC * C * 9, rng, 1.0 / 24),
+    b = RandomVector(OC, rng, 0.1), cot = RandomVector(B * H * W * OC, rng);
+  V xl(x.size());
+  nchw_to_nhwc(xl.data(), x.data(), B, C, H, W);
+  auto to_f = [](const V& v) { return std::vector<float>(v.begin(), v.end()); };
+  const std::vector<float> xf = to_f(xl), wf = to_f(w), bf = to_f(b), cf = to_f(cot);
+  V out(B * H * W * OC);
+  conv3x3_forward(out.data(), xl.data(), w.data(), b.data(), B, H, W, C, OC, ConvAlgo::kIm2col);
+  V dx(xl.size(), 0), dw(w.size(), 0), db(OC, 0);
+  conv3x3_backward(dx.data(), dw.data(), db.data(), cot.data(), xl.data(), w.data(), B, H, W, C, OC,
+                   ConvAlgo::kIm2col);
+  auto rel = [](const std::vector<float>& got, const V& want) {
+    double err = 0, scale = 0;
+    for (size_t i = 0; i < want.size(); ++i) {
+      err = std::max(err, std::abs(double(got[i]) - want[i]));
+      scale = std::max(scale, std::abs(want[i]));
+    }
+    return err / scale;
+  };
+  for (ConvAlgo algo : {ConvAlgo::kIm2col, ConvAlgo::kWinograd}) {
+    SCOPED_TRACE(algo == ConvAlgo::kIm2col ? "im2col" : "winograd");
+    std::vector<float> o(out.size()), gx(dx.size(), 0), gw(dw.size(), 0), gb(OC, 0);
+    conv3x3_forward(o.data(), xf.data(), wf.data(), bf.data(), B, H, W, C, OC, algo);
+    conv3x3_backward(gx.data(), gw.data(), gb.data(), cf.data(), xf.data(), wf.data(), B, H, W, C,
+                     OC, algo);
+    EXPECT_LT(rel(o, out), 2e-6);
+    EXPECT_LT(rel(gx, dx), 2e-6);
+    EXPECT_LT(rel(gw, dw), 2e-6);
+    EXPECT_LT(rel(gb, db), 2e-6);
+  }
+  EXPECT_EQ(ResolveConvAlgo(ConvAlgo::kAuto, 64, 64), ConvAlgo::kWinograd);
+  EXPECT_EQ(ResolveConvAlgo(ConvAlgo::kAuto, 3, 64), ConvAlgo::kIm2col);
+  EXPECT_EQ(ResolveConvAlgo(ConvAlgo::kAuto, 8, 8), ConvAlgo::kWinograd);
+  EXPECT_EQ(ResolveConvAlgo(ConvAlgo::kAuto, 64, 4), ConvAlgo::kIm2col);
 }
 
 TEST(Attention, CausalSelfAttentionGradients) {
