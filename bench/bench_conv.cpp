@@ -47,14 +47,15 @@ struct Data {
 void Run(benchmark::State& state, bool backward) {
   const Shape& s = kShapes[state.range(0)];
   const ConvAlgo algo = state.range(1) ? ConvAlgo::kWinograd : ConvAlgo::kIm2col;
+  const Compute compute = state.range(1) == 2 ? Compute::kBf16 : Compute::kFp32;
   Data d(s);
   for (auto _ : state) {
     if (backward)
       conv3x3_backward(d.dx.data(), d.dw.data(), d.db.data(), d.dout.data(), d.x.data(), d.w.data(),
-                       s.B, s.H, s.H, s.C, s.OC, algo);
+                       s.B, s.H, s.H, s.C, s.OC, algo, compute);
     else
       conv3x3_forward(d.out.data(), d.x.data(), d.w.data(), d.b.data(), s.B, s.H, s.H, s.C, s.OC,
-                      algo);
+                      algo, compute);
     benchmark::ClobberMemory();
   }
   // Multiply-adds of the direct convolution (backward: dinp and dweight, twice forward's).
@@ -63,13 +64,15 @@ void Run(benchmark::State& state, bool backward) {
       benchmark::Counter(2 * macs * double(state.iterations()) / 1e9, benchmark::Counter::kIsRate);
   state.SetLabel(std::to_string(s.H) + "x" + std::to_string(s.H) + " C" + std::to_string(s.C) +
                  " OC" + std::to_string(s.OC) + " B" + std::to_string(s.B) +
-                 (state.range(1) ? " winograd" : " im2col"));
+                 (state.range(1) == 2 ? " winograd bf16"
+                  : state.range(1)    ? " winograd"
+                                      : " im2col"));
 }
 
 void BM_Forward(benchmark::State& st) { Run(st, false); }
 void BM_Backward(benchmark::State& st) { Run(st, true); }
-BENCHMARK(BM_Forward)->ArgsProduct({{0, 1, 2, 3}, {0, 1}})->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Backward)->ArgsProduct({{0, 1, 2, 3}, {0, 1}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Forward)->ArgsProduct({{0, 1, 2, 3}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Backward)->ArgsProduct({{0, 1, 2, 3}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
 
 // Collects the median times and prints im2col / Winograd per shape and pass.
 class RatioReporter : public benchmark::ConsoleReporter {
@@ -91,11 +94,13 @@ class RatioReporter : public benchmark::ConsoleReporter {
             if (name.rfind(base + std::to_string(a), 0) == 0) return t;
           return 0.0;
         };
-        const double im2col = find(0), wino = find(1);
-        if (im2col > 0 && wino > 0)
-          std::printf("%-9s %2lldx%-2lld C%-3lld OC%-3lld im2col / winograd: %.2fx\n", pass + 3,
-                      (long long)kShapes[sh].H, (long long)kShapes[sh].H, (long long)kShapes[sh].C,
-                      (long long)kShapes[sh].OC, im2col / wino);
+        const double im2col = find(0), wino = find(1), bf16 = find(2);
+        if (im2col > 0 && wino > 0 && bf16 > 0)
+          std::printf(
+              "%-9s %2lldx%-2lld C%-3lld OC%-3lld im2col / winograd: %.2fx, im2col / "
+              "winograd bf16: %.2fx\n",
+              pass + 3, (long long)kShapes[sh].H, (long long)kShapes[sh].H,
+              (long long)kShapes[sh].C, (long long)kShapes[sh].OC, im2col / wino, im2col / bf16);
       }
   }
 

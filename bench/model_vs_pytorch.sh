@@ -5,7 +5,9 @@
 # peak. Usage: bench/model_vs_pytorch.sh [path/to/srmt_model] [seconds per figure]
 # Environment: OMP_WAIT_POLICY (default PASSIVE), SRMT_TORCH_UNTUNED=1 (PyTorch with glibc's
 # malloc defaults, for comparison with older figures), SRMT_BENCH_PRESETS (default "bottleneck lifelong"), SRMT_BENCH_THREADS
-# (default "1 2"), SRMT_BENCH_CORE (default srmt), SRMT_TORCH_BLAS_DIR (a folder holding an
+# (default "1 2"), SRMT_BENCH_CORE (default srmt), SRMT_BENCH_COMPUTE (default "fp32 bf16": our
+# model's arithmetic for the encoder's Winograd products, one row each against the same
+# PyTorch figure; PyTorch runs fp32), SRMT_TORCH_BLAS_DIR (a folder holding an
 # optimised libblas.so.3, e.g. OpenBLAS's, put first on torch's LD_LIBRARY_PATH; by default
 # Debian's openblas-pthread folder when libopenblas0-pthread is installed).
 set -euo pipefail
@@ -15,6 +17,7 @@ secs=${2:-3}
 presets=${SRMT_BENCH_PRESETS:-bottleneck lifelong}
 threads=${SRMT_BENCH_THREADS:-1 2}
 core=${SRMT_BENCH_CORE:-srmt}
+computes=${SRMT_BENCH_COMPUTE:-fp32 bf16}
 blas_dir=${SRMT_TORCH_BLAS_DIR:-/usr/lib/x86_64-linux-gnu/openblas-pthread}
 # Idle OpenMP threads sleep instead of spinning (both sides), so a busy machine does not
 # turn every barrier into a lost time slice.
@@ -39,11 +42,14 @@ echo "PyTorch side: $(/usr/bin/python3 -c 'import torch; print("torch", torch.__
 results=()
 for p in $presets; do
   for t in $threads; do
-    ours=$("$exe" bench --preset "$p" --core "$core" --threads "$t" --seconds "$secs" --json)
     theirs=$(OMP_NUM_THREADS=$t OPENBLAS_NUM_THREADS=$t "${torch_env[@]}" /usr/bin/python3 \
       "$root/bench/pytorch_model_bench.py" --preset "$p" --core "$core" --threads "$t" \
       --seconds "$secs")
-    results+=("$ours" "$theirs")
+    for c in $computes; do
+      ours=$("$exe" bench --preset "$p" --core "$core" --compute "$c" --threads "$t" \
+        --seconds "$secs" --json)
+      results+=("$ours" "$theirs")
+    done
   done
 done
 

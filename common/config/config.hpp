@@ -113,6 +113,7 @@ struct ModelSection {
   int64_t history_len = 8;                  // encoder outputs kept in the FIFO history
   int64_t max_position_embeddings = 16384;  // rows of core.wpe, as the reference
   double dropout = 0.1;                     // GPT-2 dropout, training only
+  std::string compute = "fp32";             // fp32 | bf16: the encoder's Winograd products
 
   friend bool operator==(const ModelSection&, const ModelSection&) = default;
 };

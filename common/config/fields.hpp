@@ -160,6 +160,7 @@ void VisitFields(ModelSection& c, V&& v) {
   v("history_len", c.history_len, InRange<int64_t>(0, 65536, false, false));
   v("max_position_embeddings", c.max_position_embeddings, CountUpTo<int64_t>(1 << 20));
   v("dropout", c.dropout, InRange(0.0, 1.0, false, true));
+  v("compute", c.compute, OneOf({"fp32", "bf16"}));
 }
 
 // Sections in file order.

@@ -18,6 +18,7 @@ model::ModelConfig ModelConfigFrom(const Config& c) {
   m.history_len = int(c.model.history_len);
   m.max_position_embeddings = int(c.model.max_position_embeddings);
   m.dropout = c.model.dropout;
+  m.compute = model::ParseCompute(c.model.compute);
   m.Validate();
   return m;
 }

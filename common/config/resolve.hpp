@@ -6,8 +6,8 @@
 #include <cstdint>
 
 #include "common/config/config.hpp"
-#include "common/rollout/trajectory.hpp"
 #include "common/model/config.hpp"
+#include "common/rollout/trajectory.hpp"
 
 namespace srmt::config {
 

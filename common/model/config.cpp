@@ -24,6 +24,17 @@ const char* CoreName(CoreKind core) {
   return "?";
 }
 
+const char* ComputeName(nn::Compute compute) {
+  return compute == nn::Compute::kBf16 ? "bf16" : "fp32";
+}
+
+nn::Compute ParseCompute(const std::string& name) {
+  if (name == "fp32") return nn::Compute::kFp32;
+  if (name == "bf16") return nn::Compute::kBf16;
+  SRMT_CHECK(false, "compute: unknown arithmetic '{}' (fp32, bf16)", name);
+  return nn::Compute::kFp32;
+}
+
 CoreKind ParseCore(const std::string& name) {
   for (CoreKind c :
        {CoreKind::kSrmt, CoreKind::kRmt, CoreKind::kAttention, CoreKind::kEmpty, CoreKind::kGru})
@@ -77,6 +88,7 @@ std::string ModelConfig::ToJson() const {
   j["max_position_embeddings"] = max_position_embeddings;
   j["dropout"] = dropout;
   j["layer_norm_eps"] = layer_norm_eps;
+  if (compute != nn::Compute::kFp32) j["compute"] = ComputeName(compute);
   return j.dump();
 }
 
@@ -91,7 +103,7 @@ ModelConfig ModelConfig::FromJson(const std::string& text) {
   ModelConfig c;
   for (auto it = j.begin(); it != j.end(); ++it) {
     const std::string& k = it.key();
-    const bool int_key = k != "core" && k != "dropout" && k != "layer_norm_eps";
+    const bool int_key = k != "core" && k != "dropout" && k != "layer_norm_eps" && k != "compute";
     if (int_key && it->is_number_integer()) {
       const bool fits = it->is_number_unsigned()
                             ? it->get<uint64_t>() <= uint64_t(INT32_MAX)
@@ -123,6 +135,8 @@ ModelConfig ModelConfig::FromJson(const std::string& text) {
         c.dropout = it->get<double>();
       else if (k == "layer_norm_eps")
         c.layer_norm_eps = it->get<double>();
+      else if (k == "compute")
+        c.compute = ParseCompute(it->get<std::string>());
       else
         SRMT_CHECK(false, "model config: unknown key '{}'", k);
     } catch (const nlohmann::json::exception& e) {

@@ -4,6 +4,8 @@
 #include <optional>
 #include <string>
 
+#include "common/nn/conv.hpp"
+
 namespace srmt::model {
 
 // The paper's cores: SRMT (memory + shared memory), RMT (memory, not shared), Attention (no
@@ -11,7 +13,9 @@ namespace srmt::model {
 enum class CoreKind { kSrmt, kRmt, kAttention, kEmpty, kGru };
 
 const char* CoreName(CoreKind core);
-CoreKind ParseCore(const std::string& name);  // "srmt", "rmt", "attention", "empty", "gru"
+CoreKind ParseCore(const std::string& name);   // "srmt", "rmt", "attention", "empty", "gru"
+const char* ComputeName(nn::Compute compute);  // "fp32", "bf16"
+nn::Compute ParseCompute(const std::string& name);
 
 struct ModelConfig {
   CoreKind core = CoreKind::kSrmt;
@@ -26,6 +30,9 @@ struct ModelConfig {
   int max_position_embeddings = 16384;  // rows of core.wpe, as the reference
   double dropout = 0.1;                 // GPT-2 attn/resid/mlp dropout; only in training
   double layer_norm_eps = 1e-5;
+  // The encoder's Winograd products in fp32 or bf16 (nn::Compute); a float model only. In the
+  // JSON only when bf16, so fp32 models' metadata is what it was.
+  nn::Compute compute = nn::Compute::kFp32;
 
   bool transformer() const {
     return core == CoreKind::kSrmt || core == CoreKind::kRmt || core == CoreKind::kAttention;

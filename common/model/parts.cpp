@@ -61,12 +61,15 @@ void encoder_forward(EncoderActs<T>& a, const T* obs, const T* p, const EncoderP
   const int64_t C0 = c.obs_channels, m = c.obs_size, F = c.num_filters, H = c.hidden_size;
   const int64_t mm = m * m;
   nn::nchw_to_nhwc(a.x0, obs, n, C0, m, m);
-  nn::conv3x3_forward(a.c[0], a.x0, p + o.conv0_w, p + o.conv0_b, n, m, m, C0, F);
+  const nn::ConvAlgo algo = nn::ConvAlgo::kAuto;
+  nn::conv3x3_forward(a.c[0], a.x0, p + o.conv0_w, p + o.conv0_b, n, m, m, C0, F, algo, c.compute);
   for (int i = 0; i < c.num_res_blocks; ++i) {
     nn::relu_forward(a.r1[i], a.c[i], n * mm * F);
-    nn::conv3x3_forward(a.r2[i], a.r1[i], p + o.rb1_w[i], p + o.rb1_b[i], n, m, m, F, F);
+    nn::conv3x3_forward(a.r2[i], a.r1[i], p + o.rb1_w[i], p + o.rb1_b[i], n, m, m, F, F, algo,
+                        c.compute);
     nn::relu_forward(a.r2[i], a.r2[i], n * mm * F);
-    nn::conv3x3_forward(a.c[i + 1], a.r2[i], p + o.rb2_w[i], p + o.rb2_b[i], n, m, m, F, F);
+    nn::conv3x3_forward(a.c[i + 1], a.r2[i], p + o.rb2_w[i], p + o.rb2_b[i], n, m, m, F, F, algo,
+                        c.compute);
     MapMat<T>(a.c[i + 1], n, mm * F) += CMapMat<T>(a.c[i], n, mm * F);
   }
   nn::relu_forward(a.f, a.c[c.num_res_blocks], n * mm * F);
@@ -90,15 +93,15 @@ void encoder_backward(EncoderActs<T>& d, T* g, const EncoderActs<T>& a, const T*
   for (int i = k - 1; i >= 0; --i) {
     MapMat<T>(d.c[i], n, mm * F) += CMapMat<T>(d.c[i + 1], n, mm * F);
     nn::conv3x3_backward(d.r2[i], g + o.rb2_w[i], g + o.rb2_b[i], d.c[i + 1], a.r2[i],
-                         p + o.rb2_w[i], n, m, m, F, F);
+                         p + o.rb2_w[i], n, m, m, F, F, nn::ConvAlgo::kAuto, c.compute);
     std::fill_n(tmp.data(), n * mm * F, T(0));
     nn::relu_backward(tmp.data(), d.r2[i], a.r2[i], n * mm * F);
     nn::conv3x3_backward(d.r1[i], g + o.rb1_w[i], g + o.rb1_b[i], tmp.data(), a.r1[i],
-                         p + o.rb1_w[i], n, m, m, F, F);
+                         p + o.rb1_w[i], n, m, m, F, F, nn::ConvAlgo::kAuto, c.compute);
     nn::relu_backward(d.c[i], d.r1[i], a.r1[i], n * mm * F);
   }
   nn::conv3x3_backward(static_cast<T*>(nullptr), g + o.conv0_w, g + o.conv0_b, d.c[0], a.x0,
-                       p + o.conv0_w, n, m, m, c.obs_channels, F);
+                       p + o.conv0_w, n, m, m, c.obs_channels, F, nn::ConvAlgo::kAuto, c.compute);
 }
 
 // ---- Transformer core

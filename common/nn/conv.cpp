@@ -8,8 +8,13 @@
 // dg = G' dU G. The transforms are additions and exact halvings, vectorised over channels.
 #include "common/nn/conv.hpp"
 
+#if defined(__AVX512BF16__) && defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
 #include <algorithm>
 #include <cstring>
+#include <type_traits>
 #include <vector>
 
 #include "common/nn/tensor.hpp"
@@ -238,6 +243,164 @@ void wino_gemm(T* c, int64_t ldc, const T* a, int64_t ar, int64_t ak, const T* b
   }
 }
 
+// ---- bf16 products (AVX-512 BF16 where the CPU has it)
+
+// fp32 -> bf16, rounded to nearest even (NaNs stay NaNs); and back (exact).
+inline uint16_t ToBf16(float x) {
+  uint32_t u;
+  std::memcpy(&u, &x, 4);
+  if ((u & 0x7fffffffu) > 0x7f800000u) return uint16_t((u >> 16) | 0x40u);
+  return uint16_t((u + 0x7fffu + ((u >> 16) & 1u)) >> 16);
+}
+inline float FromBf16(uint32_t h) {
+  const uint32_t u = h << 16;
+  float x;
+  std::memcpy(&x, &u, 4);
+  return x;
+}
+
+template <typename O, typename T>
+O Store(T x) {
+  if constexpr (std::is_same_v<O, uint16_t>)
+    return ToBf16(float(x));
+  else
+    return x;
+}
+
+// Pairs of bf16 in one 32-bit word, the even-indexed element in the low half: the operand
+// layout of vdpbf16ps, which adds a.lo*b.lo + a.hi*b.hi to an fp32 lane.
+inline uint32_t Pair(float even, float odd) {
+  return uint32_t(ToBf16(even)) | (uint32_t(ToBf16(odd)) << 16);
+}
+
+// o[0..n) = bf16 of a[0..n): 16 at a time by vcvtneps2bf16 where the CPU has it (round to
+// nearest even, as ToBf16, which converts the rest).
+inline void ToBf16Row(uint16_t* o, const float* a, int64_t n) {
+  int64_t j = 0;
+#if defined(__AVX512BF16__) && defined(__AVX512F__)
+  for (; j + 16 <= n; j += 16)
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(o + j),
+                        (__m256i)_mm512_cvtneps_pbh(_mm512_loadu_ps(a + j)));
+#endif
+  for (; j < n; ++j) o[j] = ToBf16(a[j]);
+}
+
+// o[j] = Pair(even[j], odd[j]) (odd == nullptr: zeros) for j < n.
+inline void PairRow(uint32_t* o, const float* even, const float* odd, int64_t n) {
+  int64_t j = 0;
+#if defined(__AVX512BF16__) && defined(__AVX512F__)
+  const __m512i interleave =
+      _mm512_set_epi16(31, 15, 30, 14, 29, 13, 28, 12, 27, 11, 26, 10, 25, 9, 24, 8, 23, 7, 22, 6,
+                       21, 5, 20, 4, 19, 3, 18, 2, 17, 1, 16, 0);
+  for (; j + 16 <= n; j += 16) {
+    const __m512 e = _mm512_loadu_ps(even + j);
+    const __m512 od = odd ? _mm512_loadu_ps(odd + j) : _mm512_setzero_ps();
+    const __m512i both = (__m512i)_mm512_cvtne2ps_pbh(od, e);  // e in the low half
+    _mm512_storeu_si512(o + j, _mm512_permutexvar_epi16(interleave, both));
+  }
+#endif
+  for (; j < n; ++j) o[j] = Pair(even[j], odd ? odd[j] : 0.f);
+}
+
+// c[r][j] (+)= sum over the KP pairs kp of a(r,kp) . b[kp][j], for r < R and j < 16*NV;
+// a(r,kp) = a[r*ar + kp*ak], b[kp][j] = b[kp*ldb + j], each a pair; fp32 accumulation, one
+// chain per output in kp order (as gemm_tile, whatever the row's place in a block).
+template <int R, int NV>
+void bf16_tile(float* c, int64_t ldc, const uint32_t* a, int64_t ar, int64_t ak, const uint32_t* b,
+               int64_t ldb, int64_t KP, bool accumulate) {
+#if defined(__AVX512BF16__) && defined(__AVX512F__)
+  __m512 s[R][NV];
+  for (int r = 0; r < R; ++r)
+    for (int j = 0; j < NV; ++j)
+      s[r][j] = accumulate ? _mm512_loadu_ps(c + r * ldc + j * 16) : _mm512_setzero_ps();
+  for (int64_t kp = 0; kp < KP; ++kp) {
+    __m512bh bv[NV];
+    for (int j = 0; j < NV; ++j) bv[j] = (__m512bh)_mm512_loadu_si512(b + kp * ldb + j * 16);
+    for (int r = 0; r < R; ++r) {
+      const __m512bh av = (__m512bh)_mm512_set1_epi32(int(a[r * ar + kp * ak]));
+      for (int j = 0; j < NV; ++j) s[r][j] = _mm512_dpbf16_ps(s[r][j], av, bv[j]);
+    }
+  }
+  for (int r = 0; r < R; ++r)
+    for (int j = 0; j < NV; ++j) _mm512_storeu_ps(c + r * ldc + j * 16, s[r][j]);
+#else
+  for (int r = 0; r < R; ++r)
+    for (int j = 0; j < 16 * NV; ++j) {
+      float s = accumulate ? c[r * ldc + j] : 0.f;
+      for (int64_t kp = 0; kp < KP; ++kp) {
+        const uint32_t x = a[r * ar + kp * ak], y = b[kp * ldb + j];
+        s += FromBf16(x & 0xffffu) * FromBf16(y & 0xffffu) + FromBf16(x >> 16) * FromBf16(y >> 16);
+      }
+      c[r * ldc + j] = s;
+    }
+#endif
+}
+
+template <int R>
+void bf16_rows(float* c, int64_t ldc, const uint32_t* a, int64_t ar, int64_t ak, const uint32_t* b,
+               int64_t ldb, int64_t KP, int64_t cols, bool acc) {
+  int64_t j = 0;
+  for (; j + 64 <= cols; j += 64) bf16_tile<R, 4>(c + j, ldc, a, ar, ak, b + j, ldb, KP, acc);
+  switch ((cols - j) / 16) {
+    case 3:
+      bf16_tile<R, 3>(c + j, ldc, a, ar, ak, b + j, ldb, KP, acc);
+      break;
+    case 2:
+      bf16_tile<R, 2>(c + j, ldc, a, ar, ak, b + j, ldb, KP, acc);
+      break;
+    case 1:
+      bf16_tile<R, 1>(c + j, ldc, a, ar, ak, b + j, ldb, KP, acc);
+      break;
+    default:
+      break;
+  }
+}
+
+// c (rows x cols, fp32) (+)= a (rows x 2KP, bf16 pairs) * b (2KP x cols, pairs along k);
+// cols a multiple of 16.
+void bf16_gemm(float* c, int64_t ldc, const uint32_t* a, int64_t ar, int64_t ak, const uint32_t* b,
+               int64_t ldb, int64_t rows, int64_t KP, int64_t cols, bool acc) {
+  constexpr int64_t R = 6;
+  int64_t r = 0;
+  for (; r + R <= rows; r += R)
+    bf16_rows<R>(c + r * ldc, ldc, a + r * ar, ar, ak, b, ldb, KP, cols, acc);
+  float* cr = c + r * ldc;
+  const uint32_t* arow = a + r * ar;
+  switch (rows - r) {
+    case 5:
+      bf16_rows<5>(cr, ldc, arow, ar, ak, b, ldb, KP, cols, acc);
+      break;
+    case 4:
+      bf16_rows<4>(cr, ldc, arow, ar, ak, b, ldb, KP, cols, acc);
+      break;
+    case 3:
+      bf16_rows<3>(cr, ldc, arow, ar, ak, b, ldb, KP, cols, acc);
+      break;
+    case 2:
+      bf16_rows<2>(cr, ldc, arow, ar, ak, b, ldb, KP, cols, acc);
+      break;
+    case 1:
+      bf16_rows<1>(cr, ldc, arow, ar, ak, b, ldb, KP, cols, acc);
+      break;
+    default:
+      break;
+  }
+}
+
+// b (planes of K x cols, fp32, row stride ld) -> pairs along k, (ceil(K/2) x cols) per plane;
+// an odd K's last pair holds a zero.
+void PackPairs(std::vector<uint32_t>& out, const float* b, int64_t planes, int64_t K, int64_t ld,
+               int64_t cols) {
+  const int64_t KP = (K + 1) / 2;
+  out.resize(planes * KP * cols);
+  for (int64_t p = 0; p < planes; ++p)
+    for (int64_t kp = 0; kp < KP; ++kp) {
+      const float* even = b + (p * K + 2 * kp) * ld;
+      const float* odd = 2 * kp + 1 < K ? even + ld : nullptr;
+      PairRow(out.data() + (p * KP + kp) * cols, even, odd, cols);
+    }
+}
+
 // The filters in the transform domain, (G g G')[xi] for g = weight[oc][c], stored at
 // U[xi * plane + c * sc + oc * so]: U[xi] as (C x ld) with (sc, so) = (ld, 1), or its transpose.
 template <typename T>
@@ -291,9 +454,10 @@ struct WinoBlock {
   int64_t plane() const { return nt * ld; }
 };
 
-// V[xi][t][c] = (Bt d Bt')[xi]; pixels outside the image read `zeros` (C zeros).
-template <typename T>
-void wino_input(T* V, const T* inp, const WinoBlock& k, int64_t C, const T* zeros) {
+// V[xi][t][c] = (Bt d Bt')[xi], stored as O (T, or bf16 rounded to nearest even, its
+// columns C..ld zeroed); pixels outside the image read `zeros` (C zeros).
+template <typename T, typename O>
+void wino_input(O* V, const T* inp, const WinoBlock& k, int64_t C, const T* zeros) {
   const int64_t plane = k.plane();
   int64_t t = 0;
   for (int64_t b = 0; b < k.nb; ++b) {
@@ -306,9 +470,37 @@ void wino_input(T* V, const T* inp, const WinoBlock& k, int64_t C, const T* zero
             const int64_t y = 2 * ty - 1 + i, x = 2 * tx - 1 + j;
             px[i][j] = (y >= 0 && y < k.H && x >= 0 && x < k.W) ? img + (y * k.W + x) * C : zeros;
           }
-        T* v = V + t * k.ld;
+        O* v = V + t * k.ld;
+        int64_t c = 0;
+#if defined(__AVX512BF16__) && defined(__AVX512F__)
+        if constexpr (std::is_same_v<O, uint16_t> && std::is_same_v<T, float>) {
+          // 16 channels at a time, converted by vcvtneps2bf16.
+          for (; c + 16 <= C; c += 16) {
+            __m512 d[4][4];
+            for (int i = 0; i < 4; ++i)
+              for (int j = 0; j < 4; ++j) d[i][j] = _mm512_loadu_ps(px[i][j] + c);
+            __m512 r[4][4];
+            for (int j = 0; j < 4; ++j) {
+              r[0][j] = _mm512_sub_ps(d[0][j], d[2][j]);
+              r[1][j] = _mm512_add_ps(d[1][j], d[2][j]);
+              r[2][j] = _mm512_sub_ps(d[2][j], d[1][j]);
+              r[3][j] = _mm512_sub_ps(d[1][j], d[3][j]);
+            }
+            auto put = [&](int xi, __m512 x) {
+              _mm256_storeu_si256(reinterpret_cast<__m256i*>(v + xi * plane + c),
+                                  (__m256i)_mm512_cvtneps_pbh(x));
+            };
+            for (int i = 0; i < 4; ++i) {
+              put(i * 4 + 0, _mm512_sub_ps(r[i][0], r[i][2]));
+              put(i * 4 + 1, _mm512_add_ps(r[i][1], r[i][2]));
+              put(i * 4 + 2, _mm512_sub_ps(r[i][2], r[i][1]));
+              put(i * 4 + 3, _mm512_sub_ps(r[i][1], r[i][3]));
+            }
+          }
+        }
+#endif
 #pragma GCC ivdep
-        for (int64_t c = 0; c < C; ++c) {
+        for (; c < C; ++c) {
           T r[4][4];
           for (int j = 0; j < 4; ++j) {
             r[0][j] = px[0][j][c] - px[2][j][c];
@@ -317,12 +509,15 @@ void wino_input(T* V, const T* inp, const WinoBlock& k, int64_t C, const T* zero
             r[3][j] = px[1][j][c] - px[3][j][c];
           }
           for (int i = 0; i < 4; ++i) {
-            v[(i * 4 + 0) * plane + c] = r[i][0] - r[i][2];
-            v[(i * 4 + 1) * plane + c] = r[i][1] + r[i][2];
-            v[(i * 4 + 2) * plane + c] = r[i][2] - r[i][1];
-            v[(i * 4 + 3) * plane + c] = r[i][1] - r[i][3];
+            v[(i * 4 + 0) * plane + c] = Store<O>(r[i][0] - r[i][2]);
+            v[(i * 4 + 1) * plane + c] = Store<O>(r[i][1] + r[i][2]);
+            v[(i * 4 + 2) * plane + c] = Store<O>(r[i][2] - r[i][1]);
+            v[(i * 4 + 3) * plane + c] = Store<O>(r[i][1] - r[i][3]);
           }
         }
+        if constexpr (!std::is_same_v<O, T>)
+          for (int xi = 0; xi < 16; ++xi)
+            std::fill(v + xi * plane + C, v + xi * plane + k.ld, O(0));
       }
   }
 }
@@ -446,28 +641,60 @@ WinoBlock MakeBlock(int64_t b0, int64_t B, int64_t H, int64_t W, int64_t ld) {
   return WinoBlock{b0, nb, H, W, th, tw, nb * th * tw, ld};
 }
 
+// Rows of a (planes of rows x ld, fp32) -> bf16 rows of `lo` values, an odd count padded
+// with a zero.
+void ToBf16Rows(std::vector<uint16_t>& out, const float* a, int64_t rows, int64_t n, int64_t ld) {
+  const int64_t ne = n + (n & 1);
+  out.resize(rows * ne);
+  for (int64_t r = 0; r < rows; ++r) {
+    uint16_t* o = out.data() + r * ne;
+    ToBf16Row(o, a + r * ld, n);
+    if (ne > n) o[n] = 0;
+  }
+}
+
 template <typename T>
 void winograd_forward(T* out, const T* inp, const T* weight, const T* bias, int64_t B, int64_t H,
-                      int64_t W, int64_t C, int64_t OC) {
-  const int64_t OCp = Padded<T>(OC);
+                      int64_t W, int64_t C, int64_t OC, bool bf16) {
+  const int64_t OCp = Padded<T>(OC), Ce = C + (C & 1);
   const WinoBlock first = MakeBlock(0, B, H, W, OCp);
   std::vector<T>& U = scratch<T>(5);  // U[xi]: (C x OCp)
   U.assign(16 * C * OCp, T(0));
   wino_weights(U.data(), C * OCp, OCp, 1, weight, C, OC);
-  std::vector<T>& V = scratch<T>(6);  // V[xi]: (nt x C)
-  std::vector<T>& M = scratch<T>(7);  // M[xi]: (nt x OCp)
-  V.resize(16 * first.nt * C);
+  std::vector<T>& V = scratch<T>(6);                  // V[xi]: (nt x C)
+  std::vector<T>& M = scratch<T>(7);                  // M[xi]: (nt x OCp)
+  std::vector<uint16_t>& V16 = scratch<uint16_t>(0);  // V[xi] in bf16: (nt x Ce)
+  std::vector<uint32_t>& Up = scratch<uint32_t>(0);   // U[xi] in bf16 pairs: (Ce/2 x OCp)
+  if constexpr (std::is_same_v<T, float>) {
+    if (bf16) {
+      V16.resize(16 * first.nt * Ce);
+      PackPairs(Up, U.data(), 16, C, OCp, OCp);
+    }
+  }
+  if (!bf16) V.resize(16 * first.nt * C);
   M.resize(16 * first.nt * OCp);
   std::vector<T>& zeros = scratch<T>(8);
   zeros.assign(std::max(C, OC), T(0));
   std::vector<T>& sink = scratch<T>(9);
   sink.resize(16 * std::max(C, OC));
   for (int64_t b0 = 0; b0 < B; b0 += first.nb) {
-    WinoBlock k = MakeBlock(b0, B, H, W, C);
-    wino_input(V.data(), inp, k, C, zeros.data());
-    for (int xi = 0; xi < 16; ++xi)
-      wino_gemm(M.data() + xi * k.nt * OCp, OCp, V.data() + xi * k.nt * C, C, 1,
-                U.data() + xi * C * OCp, OCp, k.nt, C, OCp, false);
+    WinoBlock k = MakeBlock(b0, B, H, W, bf16 ? Ce : C);
+    const int64_t nt = k.nt;
+    if constexpr (std::is_same_v<T, float>) {
+      if (bf16) {
+        wino_input(V16.data(), inp, k, C, zeros.data());
+        const auto* v32 = reinterpret_cast<const uint32_t*>(V16.data());
+        for (int xi = 0; xi < 16; ++xi)
+          bf16_gemm(M.data() + xi * nt * OCp, OCp, v32 + xi * nt * Ce / 2, Ce / 2, 1,
+                    Up.data() + xi * (Ce / 2) * OCp, OCp, nt, Ce / 2, OCp, false);
+      }
+    }
+    if (!bf16) {
+      wino_input(V.data(), inp, k, C, zeros.data());
+      for (int xi = 0; xi < 16; ++xi)
+        wino_gemm(M.data() + xi * nt * OCp, OCp, V.data() + xi * nt * C, C, 1,
+                  U.data() + xi * C * OCp, OCp, nt, C, OCp, false);
+    }
     k.ld = OCp;
     wino_output(out, M.data(), bias ? bias : zeros.data(), k, OC, sink.data());
   }
@@ -475,19 +702,25 @@ void winograd_forward(T* out, const T* inp, const T* weight, const T* bias, int6
 
 template <typename T>
 void winograd_backward(T* dinp, T* dweight, T* dbias, const T* dout, const T* inp, const T* weight,
-                       int64_t B, int64_t H, int64_t W, int64_t C, int64_t OC) {
-  const int64_t Cp = Padded<T>(C), OCp = Padded<T>(OC), HW = H * W;
+                       int64_t B, int64_t H, int64_t W, int64_t C, int64_t OC, bool bf16) {
+  const int64_t Cp = Padded<T>(C), OCp = Padded<T>(OC), OCe = OC + (OC & 1), HW = H * W;
   const WinoBlock first = MakeBlock(0, B, H, W, OCp);
-  std::vector<T>& UT = scratch<T>(5);  // U[xi] transposed: (OC x Cp)
+  std::vector<T>& UT = scratch<T>(5);                 // U[xi] transposed: (OC x Cp)
+  std::vector<uint32_t>& UTp = scratch<uint32_t>(0);  // in bf16 pairs along oc: (OCe/2 x Cp)
   if (dinp) {
     UT.assign(16 * OC * Cp, T(0));
     wino_weights(UT.data(), OC * Cp, 1, Cp, weight, C, OC);
+    if constexpr (std::is_same_v<T, float>)
+      if (bf16) PackPairs(UTp, UT.data(), 16, OC, Cp, Cp);
   }
   std::vector<T>& dU = scratch<T>(10);  // dU[xi]: (C x OCp)
   if (dweight) dU.assign(16 * C * OCp, T(0));
-  std::vector<T>& V = scratch<T>(6);    // V[xi]: (nt x C)
-  std::vector<T>& dM = scratch<T>(7);   // dM[xi]: (nt x OCp)
-  std::vector<T>& dV = scratch<T>(11);  // dV[xi]: (nt x Cp)
+  std::vector<T>& V = scratch<T>(6);                   // V[xi]: (nt x C)
+  std::vector<T>& dM = scratch<T>(7);                  // dM[xi]: (nt x OCp)
+  std::vector<T>& dV = scratch<T>(11);                 // dV[xi]: (nt x Cp)
+  std::vector<uint16_t>& dM16 = scratch<uint16_t>(1);  // dM[xi] in bf16: (nt x OCe)
+  std::vector<uint32_t>& Vp = scratch<uint32_t>(1);    // V[xi] in pairs along t: (nt/2 x C)
+  std::vector<uint32_t>& dMp = scratch<uint32_t>(2);   // dM[xi] in pairs along t: (nt/2 x OCp)
   V.resize(16 * first.nt * C);
   dM.resize(16 * first.nt * OCp);
   dV.resize(16 * first.nt * Cp);
@@ -497,21 +730,45 @@ void winograd_backward(T* dinp, T* dweight, T* dbias, const T* dout, const T* in
   sink.resize(16 * std::max(C, OC));
   for (int64_t b0 = 0; b0 < B; b0 += first.nb) {
     WinoBlock k = MakeBlock(b0, B, H, W, OCp);
-    const int64_t nt = k.nt;
+    const int64_t nt = k.nt, ntp = (nt + 1) / 2;
     wino_output_backward(dM.data(), dout, k, OC, zeros.data());
     if (dweight) {
       k.ld = C;
       wino_input(V.data(), inp, k, C, zeros.data());
       // dU[xi] += V[xi]' dM[xi]: rows c, depth the block's tiles.
-      for (int xi = 0; xi < 16; ++xi)
-        wino_gemm(dU.data() + xi * C * OCp, OCp, V.data() + xi * nt * C, 1, C,
-                  dM.data() + xi * nt * OCp, OCp, C, nt, OCp, true);
+      bool done = false;
+      if constexpr (std::is_same_v<T, float>) {
+        if (bf16) {
+          PackPairs(Vp, V.data(), 16, nt, C, C);
+          PackPairs(dMp, dM.data(), 16, nt, OCp, OCp);
+          for (int xi = 0; xi < 16; ++xi)
+            bf16_gemm(dU.data() + xi * C * OCp, OCp, Vp.data() + xi * ntp * C, 1, C,
+                      dMp.data() + xi * ntp * OCp, OCp, C, ntp, OCp, true);
+          done = true;
+        }
+      }
+      if (!done)
+        for (int xi = 0; xi < 16; ++xi)
+          wino_gemm(dU.data() + xi * C * OCp, OCp, V.data() + xi * nt * C, 1, C,
+                    dM.data() + xi * nt * OCp, OCp, C, nt, OCp, true);
     }
     if (dbias) add_column_sums(dbias, dout + b0 * HW * OC, k.nb * HW, OC);
     if (dinp) {
-      for (int xi = 0; xi < 16; ++xi)
-        wino_gemm(dV.data() + xi * nt * Cp, Cp, dM.data() + xi * nt * OCp, OCp, 1,
-                  UT.data() + xi * OC * Cp, Cp, nt, OC, Cp, false);
+      bool done = false;
+      if constexpr (std::is_same_v<T, float>) {
+        if (bf16) {
+          ToBf16Rows(dM16, dM.data(), 16 * nt, OC, OCp);
+          const auto* m32 = reinterpret_cast<const uint32_t*>(dM16.data());
+          for (int xi = 0; xi < 16; ++xi)
+            bf16_gemm(dV.data() + xi * nt * Cp, Cp, m32 + xi * nt * OCe / 2, OCe / 2, 1,
+                      UTp.data() + xi * (OCe / 2) * Cp, Cp, nt, OCe / 2, Cp, false);
+          done = true;
+        }
+      }
+      if (!done)
+        for (int xi = 0; xi < 16; ++xi)
+          wino_gemm(dV.data() + xi * nt * Cp, Cp, dM.data() + xi * nt * OCp, OCp, 1,
+                    UT.data() + xi * OC * Cp, Cp, nt, OC, Cp, false);
       k.ld = Cp;
       wino_input_backward(dinp, dV.data(), k, C, sink.data());
     }
@@ -521,6 +778,13 @@ void winograd_backward(T* dinp, T* dweight, T* dbias, const T* dout, const T* in
 
 }  // namespace
 
+namespace {
+template <typename T>
+bool UsesBf16(Compute compute) {
+  return std::is_same_v<T, float> && compute == Compute::kBf16;
+}
+}  // namespace
+
 ConvAlgo ResolveConvAlgo(ConvAlgo algo, int64_t C, int64_t OC) {
   if (algo != ConvAlgo::kAuto) return algo;
   return C >= 8 && OC >= 8 ? ConvAlgo::kWinograd : ConvAlgo::kIm2col;
@@ -528,18 +792,20 @@ ConvAlgo ResolveConvAlgo(ConvAlgo algo, int64_t C, int64_t OC) {
 
 template <typename T>
 void conv3x3_forward(T* out, const T* inp, const T* weight, const T* bias, int64_t B, int64_t H,
-                     int64_t W, int64_t C, int64_t OC, ConvAlgo algo) {
+                     int64_t W, int64_t C, int64_t OC, ConvAlgo algo, Compute compute) {
   if (ResolveConvAlgo(algo, C, OC) == ConvAlgo::kWinograd)
-    winograd_forward(out, inp, weight, bias, B, H, W, C, OC);
+    winograd_forward(out, inp, weight, bias, B, H, W, C, OC, UsesBf16<T>(compute));
   else
     im2col_forward(out, inp, weight, bias, B, H, W, C, OC);
 }
 
 template <typename T>
 void conv3x3_backward(T* dinp, T* dweight, T* dbias, const T* dout, const T* inp, const T* weight,
-                      int64_t B, int64_t H, int64_t W, int64_t C, int64_t OC, ConvAlgo algo) {
+                      int64_t B, int64_t H, int64_t W, int64_t C, int64_t OC, ConvAlgo algo,
+                      Compute compute) {
   if (ResolveConvAlgo(algo, C, OC) == ConvAlgo::kWinograd)
-    winograd_backward(dinp, dweight, dbias, dout, inp, weight, B, H, W, C, OC);
+    winograd_backward(dinp, dweight, dbias, dout, inp, weight, B, H, W, C, OC,
+                      UsesBf16<T>(compute));
   else
     im2col_backward(dinp, dweight, dbias, dout, inp, weight, B, H, W, C, OC);
 }
@@ -588,9 +854,9 @@ void nhwc_to_nchw_backward(T* dinp, const T* dout, int64_t B, int64_t C, int64_t
 
 #define SRMT_INSTANTIATE(T)                                                                       \
   template void conv3x3_forward<T>(T*, const T*, const T*, const T*, int64_t, int64_t, int64_t,   \
-                                   int64_t, int64_t, ConvAlgo);                                   \
+                                   int64_t, int64_t, ConvAlgo, Compute);                          \
   template void conv3x3_backward<T>(T*, T*, T*, const T*, const T*, const T*, int64_t, int64_t,   \
-                                    int64_t, int64_t, int64_t, ConvAlgo);                         \
+                                    int64_t, int64_t, int64_t, ConvAlgo, Compute);                \
   template void conv3x3_reference<T>(T*, const T*, const T*, const T*, int64_t, int64_t, int64_t, \
                                      int64_t, int64_t);                                           \
   template void nchw_to_nhwc<T>(T*, const T*, int64_t, int64_t, int64_t, int64_t);                \

@@ -22,6 +22,13 @@ namespace srmt::nn {
 
 enum class ConvAlgo { kAuto, kIm2col, kWinograd };
 
+// Arithmetic of the Winograd products: fp32, or bf16 operands (inputs and filters in the
+// transform domain, and in backward the products' cotangents, rounded to nearest even) with
+// fp32 accumulation: AVX-512 BF16 dot products where the CPU has them, the same sums in
+// scalar code elsewhere. Everything else (transforms, im2col, biases, weights and gradients
+// as stored) stays fp32; a double model computes in double whatever this says.
+enum class Compute { kFp32, kBf16 };
+
 // The algorithm kAuto resolves to for these channel counts.
 ConvAlgo ResolveConvAlgo(ConvAlgo algo, int64_t C, int64_t OC);
 
@@ -31,7 +38,7 @@ void conv3x3_forward(T* out,           // (B,H,W,OC)
                      const T* weight,  // (OC,C,3,3)
                      const T* bias,    // (OC)
                      int64_t B, int64_t H, int64_t W, int64_t C, int64_t OC,
-                     ConvAlgo algo = ConvAlgo::kAuto);
+                     ConvAlgo algo = ConvAlgo::kAuto, Compute compute = Compute::kFp32);
 template <typename T>
 void conv3x3_backward(T* dinp,          // (B,H,W,C)
                       T* dweight,       // (OC,C,3,3)
@@ -40,7 +47,7 @@ void conv3x3_backward(T* dinp,          // (B,H,W,C)
                       const T* inp,     // (B,H,W,C)
                       const T* weight,  // (OC,C,3,3)
                       int64_t B, int64_t H, int64_t W, int64_t C, int64_t OC,
-                      ConvAlgo algo = ConvAlgo::kAuto);
+                      ConvAlgo algo = ConvAlgo::kAuto, Compute compute = Compute::kFp32);
 
 // Direct 7-loop convolution in torch's NCHW layout: the test oracle for conv3x3_forward.
 template <typename T>

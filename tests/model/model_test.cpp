@@ -4,7 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <random>
+#include <string>
 
 #include "common/nn/tensor.hpp"
 #include "tests/nn/gradcheck.hpp"
@@ -263,6 +266,94 @@ TEST(Threads, TwoWorkersGiveTheSameOutputsAndGradients) {
   for (int64_t i = 0; i < R * A; ++i) EXPECT_NEAR(l1[i], l2[i], 1e-12);
   for (size_t i = 0; i < g1.size(); ++i) EXPECT_NEAR(g1[i], g2[i], 1e-10) << i;
   for (size_t i = 0; i < gs1.size(); ++i) EXPECT_NEAR(gs1[i], gs2[i], 1e-10) << i;
+}
+
+// A float model with model.compute=bf16 (Winograd products in bf16) against the same model in
+// fp32, relative L2 errors: logits within 5e-3 (measured 8e-4), all parameter gradients within
+// 0.1 (2.7e-2) and each tensor's within 0.2 (the convolutions', 6-9e-2). The gradients' error
+// is mostly ReLU flips, not rounding: bf16 moves pre-activations by about 4e-3 of their scale
+// (the convolution's own test), which puts a fraction of a percent of the units near zero on
+// the other side of the kink, and each flip moves a gradient entry by its whole size. Whether
+// that costs learning is what the learning tests (tests/learner/trainer) check. Outputs are
+// not equal (bf16 did compute). The
+// config keeps the choice through its JSON, which for fp32 has no `compute` key.
+TEST(Compute, Bf16ModelIsWithinItsToleranceOfFp32) {
+  ModelConfig cfg = TinyConfig(CoreKind::kSrmt);
+  cfg.obs_size = 7;
+  cfg.num_filters = 16;
+  cfg.hidden_size = 16;
+  std::mt19937_64 rng(23);
+  Inputs in(cfg, rng);
+  auto to_f = [](const V& v) { return std::vector<float>(v.begin(), v.end()); };
+  const std::vector<float> obs = to_f(in.obs), mem = to_f(in.memory), hist = to_f(in.history),
+                           shared = to_f(in.shared);
+  const int64_t R = in.rows, A = cfg.num_actions;
+  const std::vector<float> dl = to_f(RandomVector(R * A, rng));
+  auto run = [&](nn::Compute compute, std::vector<float>& logits) {
+    ModelConfig c = cfg;
+    c.compute = compute;
+    SrmtModel<float> model(c);
+    model.InitWeights(3);
+    StepBatch<float> b;
+    b.rows = R;
+    b.obs = obs.data();
+    b.memory = mem.data();
+    b.history = hist.data();
+    b.first_step = in.first.data();
+    b.shared_memory = shared.data();
+    b.num_groups = in.groups;
+    b.shared_size = in.N;
+    b.group = in.group.data();
+    logits.assign(R * A, 0.f);
+    model.Forward(b, {logits.data(), nullptr, nullptr, nullptr}, false, nullptr);
+    model.ZeroGrads();
+    model.Backward(b, {dl.data(), nullptr, nullptr}, {nullptr, nullptr, nullptr});
+    return model.grads();
+  };
+  std::vector<float> l32, l16;
+  const std::vector<float> g32 = run(nn::Compute::kFp32, l32), g16 = run(nn::Compute::kBf16, l16);
+  // Relative L2 error: a ReLU input near zero may land on the other side in bf16 (its rounding
+  // is 2^-9), which moves single gradient entries by their whole size, but not the norm.
+  auto rel = [](const std::vector<float>& a, const std::vector<float>& b) {
+    double err = 0, norm = 0;
+    for (size_t i = 0; i < a.size(); ++i) {
+      err += double(a[i] - b[i]) * double(a[i] - b[i]);
+      norm += double(b[i]) * double(b[i]);
+    }
+    return std::sqrt(err / norm);
+  };
+  std::printf("bf16 vs fp32, relative L2: logits %.2e, gradients %.2e\n", rel(l16, l32),
+              rel(g16, g32));
+  // Worst tensor: the convolutions' weight gradients (ReLU flips reach them all).
+  const nn::ParamLayout layout = LayoutOf(cfg);
+  double worst = 0;
+  std::string worst_name;
+  for (const nn::TensorInfo& t : layout.tensors()) {
+    const std::vector<float> a(g16.begin() + t.offset, g16.begin() + t.offset + t.numel),
+        b(g32.begin() + t.offset, g32.begin() + t.offset + t.numel);
+    double norm = 0;
+    for (float x : b) norm += double(x) * x;
+    if (norm > 0 && rel(a, b) > worst) {
+      worst = rel(a, b);
+      worst_name = t.name;
+    }
+  }
+  std::printf("worst tensor %s: %.2e\n", worst_name.c_str(), worst);
+  EXPECT_LT(rel(l16, l32), 5e-3);
+  EXPECT_LT(rel(g16, g32), 0.1);
+  EXPECT_LT(worst, 0.2);
+  EXPECT_GT(rel(l16, l32), 0.0);
+
+  cfg.compute = nn::Compute::kBf16;
+  EXPECT_EQ(ModelConfig::FromJson(cfg.ToJson()).compute, nn::Compute::kBf16);
+  cfg.compute = nn::Compute::kFp32;
+  EXPECT_EQ(cfg.ToJson().find("compute"), std::string::npos);
+  try {
+    ModelConfig::FromJson("{\"compute\": \"fp16\"}");
+    ADD_FAILURE() << "fp16 accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("fp16"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

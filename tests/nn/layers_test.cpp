@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <string>
 
@@ -252,6 +253,62 @@ TEST(Conv3x3Float, WinogradIsWithinItsToleranceAtTheLifelongShape) {
   EXPECT_EQ(ResolveConvAlgo(ConvAlgo::kAuto, 3, 64), ConvAlgo::kIm2col);
   EXPECT_EQ(ResolveConvAlgo(ConvAlgo::kAuto, 8, 8), ConvAlgo::kWinograd);
   EXPECT_EQ(ResolveConvAlgo(ConvAlgo::kAuto, 64, 4), ConvAlgo::kIm2col);
+}
+
+// bf16 products against the double direct convolution at the lifelong shape: their own
+// tolerance (inputs, filters and cotangents rounded to 8-bit mantissas; fp32 sums), and the
+// fp32 Winograd beside it. Both arithmetics give a row the bits it gets in any batch.
+TEST(Conv3x3Float, Bf16IsWithinItsToleranceAndBatchIndependent) {
+  std::mt19937_64 rng(22);
+  const int64_t B = 12, H = 11, W = 11, C = 64, OC = 64;
+  V x = RandomVector(B * C * H * W, rng), w = RandomVector(OC * C * 9, rng, 1.0 / 24),
+    b = RandomVector(OC, rng, 0.1), cot = RandomVector(B * H * W * OC, rng);
+  V xl(x.size());
+  nchw_to_nhwc(xl.data(), x.data(), B, C, H, W);
+  auto to_f = [](const V& v) { return std::vector<float>(v.begin(), v.end()); };
+  const std::vector<float> xf = to_f(xl), wf = to_f(w), bf = to_f(b), cf = to_f(cot);
+  V out(B * H * W * OC), dx(xl.size(), 0), dw(w.size(), 0), db(OC, 0);
+  conv3x3_forward(out.data(), xl.data(), w.data(), b.data(), B, H, W, C, OC, ConvAlgo::kIm2col);
+  conv3x3_backward(dx.data(), dw.data(), db.data(), cot.data(), xl.data(), w.data(), B, H, W, C, OC,
+                   ConvAlgo::kIm2col);
+  auto rel = [](const float* got, const V& want, size_t n0, size_t n) {
+    double err = 0, scale = 0;
+    for (size_t i = n0; i < n0 + n; ++i) {
+      err = std::max(err, std::abs(double(got[i - n0]) - want[i]));
+      scale = std::max(scale, std::abs(want[i]));
+    }
+    return err / scale;
+  };
+  for (Compute compute : {Compute::kFp32, Compute::kBf16}) {
+    const bool bf16 = compute == Compute::kBf16;
+    SCOPED_TRACE(bf16 ? "bf16" : "fp32");
+    const double tol = bf16 ? 1e-2 : 2e-6;  // bf16: 4-5e-3 measured
+    std::vector<float> o(out.size()), gx(dx.size(), 0), gw(dw.size(), 0), gb(OC, 0);
+    conv3x3_forward(o.data(), xf.data(), wf.data(), bf.data(), B, H, W, C, OC, ConvAlgo::kWinograd,
+                    compute);
+    conv3x3_backward(gx.data(), gw.data(), gb.data(), cf.data(), xf.data(), wf.data(), B, H, W, C,
+                     OC, ConvAlgo::kWinograd, compute);
+    std::printf("%s: fwd %.2e dinp %.2e dweight %.2e dbias %.2e\n", bf16 ? "bf16" : "fp32",
+                rel(o.data(), out, 0, out.size()), rel(gx.data(), dx, 0, dx.size()),
+                rel(gw.data(), dw, 0, dw.size()), rel(gb.data(), db, 0, db.size()));
+    EXPECT_LT(rel(o.data(), out, 0, out.size()), tol);
+    EXPECT_LT(rel(gx.data(), dx, 0, dx.size()), tol);
+    EXPECT_LT(rel(gw.data(), dw, 0, dw.size()), tol);
+    EXPECT_LT(rel(gb.data(), db, 0, db.size()), 2e-6);  // biases stay fp32
+    if (bf16) {
+      EXPECT_GT(rel(o.data(), out, 0, out.size()), 1e-5);  // bf16 did round
+    }
+    // Image 5 alone (and its input gradient) has the bits it had in the batch of 12.
+    const int64_t px = H * W, img = 5;
+    std::vector<float> o1(px * OC), g1(px * C, 0), gw1(dw.size(), 0);
+    conv3x3_forward(o1.data(), xf.data() + img * px * C, wf.data(), bf.data(), 1, H, W, C, OC,
+                    ConvAlgo::kWinograd, compute);
+    conv3x3_backward(g1.data(), gw1.data(), static_cast<float*>(nullptr), cf.data() + img * px * OC,
+                     xf.data() + img * px * C, wf.data(), 1, H, W, C, OC, ConvAlgo::kWinograd,
+                     compute);
+    for (int64_t i = 0; i < px * OC; ++i) ASSERT_EQ(o1[i], o[img * px * OC + i]) << i;
+    for (int64_t i = 0; i < px * C; ++i) ASSERT_EQ(g1[i], gx[img * px * C + i]) << i;
+  }
 }
 
 TEST(Attention, CausalSelfAttentionGradients) {

@@ -5,11 +5,11 @@
 #include <chrono>
 #include <random>
 
+#include "common/model/cli/commands.hpp"
+#include "common/model/model.hpp"
 #include "common/nn/layers.hpp"
 #include "common/nn/params.hpp"
 #include "common/nn/tensor.hpp"
-#include "common/model/cli/commands.hpp"
-#include "common/model/model.hpp"
 #include "common/util/check.hpp"
 
 namespace srmt::model::cli {
@@ -64,7 +64,8 @@ double MatmulPeak(double seconds) {
 
 void RunBench(const BenchOptions& o) {
   nn::SetNumThreads(o.threads);
-  const ModelConfig cfg = Preset(o.preset, ParseCore(o.core));
+  ModelConfig cfg = Preset(o.preset, ParseCore(o.core));
+  cfg.compute = ParseCompute(o.compute);
   const bool big = o.preset == "lifelong";
   const int64_t rows = o.rows > 0 ? o.rows : (big ? 1024 : 512);
   const int64_t mb = o.minibatch > 0 ? o.minibatch : (big ? 1024 : 4096);
@@ -143,15 +144,16 @@ void RunBench(const BenchOptions& o) {
   const double train_gflops = train_rate * 6 * model.InferMacsPerRow(agents, 1.0) / 1e9;
   if (o.json) {
     fmt::print(
-        "{{\"preset\": \"{}\", \"core\": \"{}\", \"threads\": {}, \"rows\": {}, \"minibatch\": {}, "
+        "{{\"preset\": \"{}\", \"core\": \"{}\", \"compute\": \"{}\", \"threads\": {}, \"rows\": "
+        "{}, \"minibatch\": {}, "
         "\"agents_per_env\": {}, \"infer_agent_steps_per_s\": {:.1f}, \"train_samples_per_s\": "
         "{:.1f}, \"infer_agent_steps_per_cpu_s\": {:.1f}, \"train_samples_per_cpu_s\": {:.1f}, "
         "\"infer_gflops\": {:.2f}, \"train_gflops\": {:.2f}, \"matmul_peak_gflops\": {:.2f}}}\n",
-        o.preset, o.core, o.threads, rows, mb, agents, infer_rate, train_rate,
+        o.preset, o.core, o.compute, o.threads, rows, mb, agents, infer_rate, train_rate,
         infer_calls.cpu * double(rows), train_calls.cpu * double(mb), infer_gflops, train_gflops,
         peak);
   } else {
-    fmt::print("preset {} core {} threads {}\n", o.preset, o.core, o.threads);
+    fmt::print("preset {} core {} compute {} threads {}\n", o.preset, o.core, o.compute, o.threads);
     fmt::print("  inference ({} rows, {} agents/env): {:.0f} agent-steps/s, {:.1f} GFLOP/s\n", rows,
                agents, infer_rate, infer_gflops);
     fmt::print("  training  (minibatch {}):           {:.0f} samples/s, {:.1f} GFLOP/s\n", mb,

@@ -27,9 +27,10 @@ void RunVjp(const ForwardOptions& o);
 struct BenchOptions {
   std::string preset = "bottleneck";
   std::string core = "srmt";
-  int64_t rows = 0;            // inference batch; 0: 512 (bottleneck) or 1024 (lifelong)
-  int64_t minibatch = 0;       // training minibatch; 0: 4096 (bottleneck) or 1024 (lifelong)
-  int64_t agents_per_env = 0;  // 0: 2 (bottleneck) or 64 (lifelong)
+  std::string compute = "fp32";  // the encoder's Winograd products: fp32 or bf16
+  int64_t rows = 0;              // inference batch; 0: 512 (bottleneck) or 1024 (lifelong)
+  int64_t minibatch = 0;         // training minibatch; 0: 4096 (bottleneck) or 1024 (lifelong)
+  int64_t agents_per_env = 0;    // 0: 2 (bottleneck) or 64 (lifelong)
   int threads = 1;
   double seconds = 2.0;  // minimum measuring time per figure
   bool json = false;

@@ -3,8 +3,8 @@
 #include <cstdio>
 #include <exception>
 
-#include "common/nn/tensor.hpp"
 #include "common/model/cli/commands.hpp"
+#include "common/nn/tensor.hpp"
 #include "common/util/cli_checks.hpp"
 
 int main(int argc, char** argv) {
@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   CLI::App* cb = app.add_subcommand("bench", "inference and training throughput");
   cb->add_option("--preset", bench.preset)->required();
   cb->add_option("--core", bench.core);
+  cb->add_option("--compute", bench.compute, "fp32 or bf16: the encoder's Winograd products");
   cb->add_option("--rows", bench.rows, "inference rows (default 512 / 1024)");
   cb->add_option("--minibatch", bench.minibatch, "training minibatch (default 4096 / 1024)");
   cb->add_option("--agents-per-env", bench.agents_per_env, "default 2 / 64");

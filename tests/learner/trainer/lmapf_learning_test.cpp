@@ -1,10 +1,16 @@
 // Learning on lifelong MAPF: behaviour cloning of PIBT then a short PPO run from those weights,
 // on three training mazes with 16 agents (a few minutes on 2 cores), must give a policy whose
-// throughput on held-out seeds beats the shortest-path baseline's on the same episodes.
+// throughput on held-out seeds beats the shortest-path baseline's on the same episodes. The
+// same with the encoder's Winograd products in bf16 (model.compute=bf16, same seeds) must
+// learn as well: beat the baseline too, and not fall below fp32's throughput by more than the
+// 95% confidence interval of the paired difference over the held-out episodes.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include "actor/srmt_policy.hpp"
 #include "common/config/loader.hpp"
@@ -25,17 +31,31 @@ double MeanThroughput(std::span<const env::EpisodeResult> episodes) {
   return s / double(episodes.size());
 }
 
-TEST(LmapfLearning, ClonedAndTunedPolicyBeatsShortestPath) {
+double MeanThroughput(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v) s += x;
+  return s / double(v.size());
+}
+
+// Per-episode throughput of the cloned-and-tuned policy and of shortest-path on the held-out
+// episodes.
+struct Evaluated {
+  std::vector<double> ours, baseline;
+};
+
+Evaluated TrainAndEvaluate(const std::string& compute) {
+  std::cout << "== model.compute=" << compute << "\n";
   const std::vector<std::string> overrides = {"env.map_name_pattern=mazes-s[0-2]_.*",
                                               "env.num_agents=16",
                                               "env.max_episode_steps=128",
                                               "sampling.batch_size=2048",
                                               "sampling.num_batches_per_epoch=2",
-                                              "experiment.seed=3"};
+                                              "experiment.seed=3",
+                                              "model.compute=" + compute};
   const config::Config cfg =
       config::LoadConfigFile(std::string(SRMT_CONFIG_DIR) + "/lifelong-mazes-lite.yaml", overrides);
   const auto dir = std::filesystem::temp_directory_path() /
-                   ("srmt_lmapf_learning_" + std::to_string(::getpid()));
+                   ("srmt_lmapf_learning_" + std::to_string(::getpid()) + "_" + compute);
   std::filesystem::create_directories(dir);
 
   BehaviourCloningOptions bc;
@@ -83,10 +103,33 @@ TEST(LmapfLearning, ClonedAndTunedPolicyBeatsShortestPath) {
   const auto shortest =
       env::RunEvaluation(instances, env::BaselinePolicyFactory("shortest-path"), eval);
   const double ours = MeanThroughput(srmt), baseline = MeanThroughput(shortest);
-  std::cout << "held-out throughput: SRMT (BC + PPO) " << ours << ", shortest-path " << baseline
-            << "\n";
+  std::cout << "held-out throughput (" << compute << "): SRMT (BC + PPO) " << ours
+            << ", shortest-path " << baseline << "\n";
   EXPECT_GT(ours, baseline * 1.5);
   std::filesystem::remove_all(dir);
+  Evaluated e;
+  for (const auto& x : srmt) e.ours.push_back(x.metrics.avg_throughput);
+  for (const auto& x : shortest) e.baseline.push_back(x.metrics.avg_throughput);
+  return e;
+}
+
+TEST(LmapfLearning, ClonedAndTunedPolicyBeatsShortestPathInFp32AndBf16) {
+  const Evaluated fp32 = TrainAndEvaluate("fp32");
+  const Evaluated bf16 = TrainAndEvaluate("bf16");
+  ASSERT_EQ(fp32.ours.size(), bf16.ours.size());
+  // The same held-out episodes: the paired differences' mean and its 95% CI.
+  const double n = double(fp32.ours.size());
+  double s = 0, s2 = 0;
+  for (size_t i = 0; i < fp32.ours.size(); ++i) {
+    const double d = bf16.ours[i] - fp32.ours[i];
+    s += d;
+    s2 += d * d;
+  }
+  const double mean = s / n;
+  const double ci = 1.96 * std::sqrt(std::max(0.0, s2 / n - mean * mean) / std::max(1.0, n - 1));
+  std::cout << "held-out throughput bf16 - fp32: " << mean << " (95% CI +- " << ci << "), fp32 "
+            << MeanThroughput(fp32.ours) << ", bf16 " << MeanThroughput(bf16.ours) << "\n";
+  EXPECT_GE(mean, -ci) << "bf16 learns worse than fp32 beyond the CI";
 }
 
 }  // namespace
