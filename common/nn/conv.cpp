@@ -17,6 +17,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "common/nn/gemm.hpp"
 #include "common/nn/tensor.hpp"
 
 namespace srmt::nn {
@@ -135,112 +136,11 @@ void im2col_backward(T* dinp, T* dweight, T* dbias, const T* dout, const T* inp,
 // slower).
 constexpr int64_t kWinoBlockTiles = 128;
 
-// 512-bit vectors of GCC's vector extension (explicit, so not subject to the build's
-// -mprefer-vector-width=256, which only limits the auto-vectoriser): 2x the 256-bit rate on
-// this CPU (bench_conv: 2.2x over im2col with them, 1.4x with 256-bit ones). Without AVX-512 GCC
-// splits them into the widest vectors the target has.
-template <typename T>
-struct Simd;
-template <>
-struct Simd<float> {
-  typedef float V __attribute__((vector_size(64)));
-  static constexpr int kLanes = 16;
-};
-template <>
-struct Simd<double> {
-  typedef double V __attribute__((vector_size(64)));
-  static constexpr int kLanes = 8;
-};
-
 // Channel counts rounded up to whole vectors: the transform-domain matrices' row length.
 template <typename T>
 int64_t Padded(int64_t n) {
-  constexpr int64_t L = Simd<T>::kLanes;
+  constexpr int64_t L = kGemmLanes<T>;
   return (n + L - 1) / L * L;
-}
-
-// The transform domain's products, c[r][j] (+)= sum_k a(r,k) b[k][j] for r < R, j < NV
-// vectors, a(r,k) = a[r*ar + k*ak]. Every output is one chain of multiply-adds in k order
-// whatever its row's place in a block, so a row's result does not depend on the other rows (a
-// decentralised agent's one image gets the bits that image gets in a batch; Eigen's GEMM sums
-// a block's last rows in another order).
-template <typename T, int R, int NV>
-void gemm_tile(T* c, int64_t ldc, const T* a, int64_t ar, int64_t ak, const T* b, int64_t ldb,
-               int64_t K, bool accumulate) {
-  using V = typename Simd<T>::V;
-  constexpr int L = Simd<T>::kLanes;
-  V s[R][NV];
-  for (int r = 0; r < R; ++r)
-    for (int j = 0; j < NV; ++j) {
-      if (accumulate)
-        std::memcpy(&s[r][j], c + r * ldc + j * L, sizeof(V));
-      else
-        s[r][j] = V{};
-    }
-  for (int64_t k = 0; k < K; ++k) {
-    V bv[NV];
-    for (int j = 0; j < NV; ++j) std::memcpy(&bv[j], b + k * ldb + j * L, sizeof(V));
-    for (int r = 0; r < R; ++r) {
-      const T av = a[r * ar + k * ak];
-      for (int j = 0; j < NV; ++j) s[r][j] += av * bv[j];
-    }
-  }
-  for (int r = 0; r < R; ++r)
-    for (int j = 0; j < NV; ++j) std::memcpy(c + r * ldc + j * L, &s[r][j], sizeof(V));
-}
-
-template <typename T, int R>
-void gemm_rows(T* c, int64_t ldc, const T* a, int64_t ar, int64_t ak, const T* b, int64_t ldb,
-               int64_t K, int64_t cols, bool acc) {
-  constexpr int64_t L = Simd<T>::kLanes;
-  int64_t j = 0;
-  for (; j + 4 * L <= cols; j += 4 * L)
-    gemm_tile<T, R, 4>(c + j, ldc, a, ar, ak, b + j, ldb, K, acc);
-  switch ((cols - j) / L) {
-    case 3:
-      gemm_tile<T, R, 3>(c + j, ldc, a, ar, ak, b + j, ldb, K, acc);
-      break;
-    case 2:
-      gemm_tile<T, R, 2>(c + j, ldc, a, ar, ak, b + j, ldb, K, acc);
-      break;
-    case 1:
-      gemm_tile<T, R, 1>(c + j, ldc, a, ar, ak, b + j, ldb, K, acc);
-      break;
-    default:
-      break;
-  }
-}
-
-// c (rows x cols, row stride ldc) (+)= a (rows x K) * b (K x cols); cols a whole number of
-// vectors.
-template <typename T>
-void wino_gemm(T* c, int64_t ldc, const T* a, int64_t ar, int64_t ak, const T* b, int64_t ldb,
-               int64_t rows, int64_t K, int64_t cols, bool acc) {
-  constexpr int64_t R = 6;
-  int64_t r = 0;
-  for (; r + R <= rows; r += R)
-    gemm_rows<T, R>(c + r * ldc, ldc, a + r * ar, ar, ak, b, ldb, K, cols, acc);
-  T* cr = c + r * ldc;
-  const T* arow = a + r * ar;
-  switch (rows - r) {
-    case 5:
-      gemm_rows<T, 5>(cr, ldc, arow, ar, ak, b, ldb, K, cols, acc);
-      break;
-    case 4:
-      gemm_rows<T, 4>(cr, ldc, arow, ar, ak, b, ldb, K, cols, acc);
-      break;
-    case 3:
-      gemm_rows<T, 3>(cr, ldc, arow, ar, ak, b, ldb, K, cols, acc);
-      break;
-    case 2:
-      gemm_rows<T, 2>(cr, ldc, arow, ar, ak, b, ldb, K, cols, acc);
-      break;
-    case 1:
-      gemm_rows<T, 1>(cr, ldc, arow, ar, ak, b, ldb, K, cols, acc);
-      break;
-    default:
-      break;
-  }
 }
 
 // ---- bf16 products (AVX-512 BF16 where the CPU has it)
@@ -304,7 +204,7 @@ inline void PairRow(uint32_t* o, const float* even, const float* odd, int64_t n)
 
 // c[r][j] (+)= sum over the KP pairs kp of a(r,kp) . b[kp][j], for r < R and j < 16*NV;
 // a(r,kp) = a[r*ar + kp*ak], b[kp][j] = b[kp*ldb + j], each a pair; fp32 accumulation, one
-// chain per output in kp order (as gemm_tile, whatever the row's place in a block).
+// chain per output in kp order (as gemm_nn, whatever the row's place in a block).
 template <int R, int NV>
 void bf16_tile(float* c, int64_t ldc, const uint32_t* a, int64_t ar, int64_t ak, const uint32_t* b,
                int64_t ldb, int64_t KP, bool accumulate) {
@@ -692,8 +592,8 @@ void winograd_forward(T* out, const T* inp, const T* weight, const T* bias, int6
     if (!bf16) {
       wino_input(V.data(), inp, k, C, zeros.data());
       for (int xi = 0; xi < 16; ++xi)
-        wino_gemm(M.data() + xi * nt * OCp, OCp, V.data() + xi * nt * C, C, 1,
-                  U.data() + xi * C * OCp, OCp, nt, C, OCp, false);
+        gemm_nn(M.data() + xi * nt * OCp, OCp, V.data() + xi * nt * C, C, 1,
+                U.data() + xi * C * OCp, OCp, nt, C, OCp, false);
     }
     k.ld = OCp;
     wino_output(out, M.data(), bias ? bias : zeros.data(), k, OC, sink.data());
@@ -749,8 +649,8 @@ void winograd_backward(T* dinp, T* dweight, T* dbias, const T* dout, const T* in
       }
       if (!done)
         for (int xi = 0; xi < 16; ++xi)
-          wino_gemm(dU.data() + xi * C * OCp, OCp, V.data() + xi * nt * C, 1, C,
-                    dM.data() + xi * nt * OCp, OCp, C, nt, OCp, true);
+          gemm_nn(dU.data() + xi * C * OCp, OCp, V.data() + xi * nt * C, 1, C,
+                  dM.data() + xi * nt * OCp, OCp, C, nt, OCp, true);
     }
     if (dbias) add_column_sums(dbias, dout + b0 * HW * OC, k.nb * HW, OC);
     if (dinp) {
@@ -767,8 +667,8 @@ void winograd_backward(T* dinp, T* dweight, T* dbias, const T* dout, const T* in
       }
       if (!done)
         for (int xi = 0; xi < 16; ++xi)
-          wino_gemm(dV.data() + xi * nt * Cp, Cp, dM.data() + xi * nt * OCp, OCp, 1,
-                    UT.data() + xi * OC * Cp, Cp, nt, OC, Cp, false);
+          gemm_nn(dV.data() + xi * nt * Cp, Cp, dM.data() + xi * nt * OCp, OCp, 1,
+                  UT.data() + xi * OC * Cp, Cp, nt, OC, Cp, false);
       k.ld = Cp;
       wino_input_backward(dinp, dV.data(), k, C, sink.data());
     }

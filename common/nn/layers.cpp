@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/nn/gemm.hpp"
 #include "common/nn/tensor.hpp"
 
 namespace srmt::nn {
@@ -36,18 +37,17 @@ void linear_forward(T* out, const T* inp, const T* weight, const T* bias, int64_
 template <typename T>
 void linear_backward(T* dinp, T* dweight, T* dbias, const T* dout, const T* inp, const T* weight,
                      int64_t N, int64_t C, int64_t OC) {
-  CMapMat<T> g(dout, N, OC);
-  if (dinp) MapMat<T>(dinp, N, C).noalias() += g * CMapMat<T>(weight, OC, C);
-  if (dweight) MapMat<T>(dweight, OC, C).noalias() += g.transpose() * CMapMat<T>(inp, N, C);
+  // dinp (N,C) += dout (N,OC) * weight (OC,C); dweight (OC,C) += dout' * inp (N,C).
+  if (dinp) gemm_nn(dinp, C, dout, OC, 1, weight, C, N, OC, C, true);
+  if (dweight) gemm_nn(dweight, C, dout, 1, OC, inp, C, OC, N, C, true);
   if (dbias) add_column_sums(dbias, dout, N, OC);
 }
 
 template <typename T>
 void conv1d_forward(T* out, const T* inp, const T* weight, const T* bias, int64_t N, int64_t C,
                     int64_t OC) {
-  MapMat<T> o(out, N, OC);
-  o.noalias() = CMapMat<T>(inp, N, C) * CMapMat<T>(weight, C, OC);
-  if (bias) o.rowwise() += CMapRow<T>(bias, OC);
+  gemm_nn(out, OC, inp, C, 1, weight, OC, N, C, OC, false);  // (N,C) * (C,OC)
+  if (bias) MapMat<T>(out, N, OC).rowwise() += CMapRow<T>(bias, OC);
 }
 
 template <typename T>
@@ -55,7 +55,7 @@ void conv1d_backward(T* dinp, T* dweight, T* dbias, const T* dout, const T* inp,
                      int64_t N, int64_t C, int64_t OC) {
   CMapMat<T> g(dout, N, OC);
   if (dinp) MapMat<T>(dinp, N, C).noalias() += g * CMapMat<T>(weight, C, OC).transpose();
-  if (dweight) MapMat<T>(dweight, C, OC).noalias() += CMapMat<T>(inp, N, C).transpose() * g;
+  if (dweight) gemm_nn(dweight, OC, inp, 1, C, dout, OC, C, N, OC, true);  // inp' * dout
   if (dbias) add_column_sums(dbias, dout, N, OC);
 }
 

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -11,6 +12,7 @@
 
 #include "common/nn/attention.hpp"
 #include "common/nn/conv.hpp"
+#include "common/nn/gemm.hpp"
 #include "common/nn/params.hpp"
 #include "tests/nn/gradcheck.hpp"
 
@@ -308,6 +310,42 @@ TEST(Conv3x3Float, Bf16IsWithinItsToleranceAndBatchIndependent) {
                      compute);
     for (int64_t i = 0; i < px * OC; ++i) ASSERT_EQ(o1[i], o[img * px * OC + i]) << i;
     for (int64_t i = 0; i < px * C; ++i) ASSERT_EQ(g1[i], gx[img * px * C + i]) << i;
+  }
+}
+
+// gemm_nn against a plain triple loop, for a and for its transpose, overwriting and
+// accumulating, on shapes that cross its row block (256) and depth block (512) and leave column
+// tails; and a row computed alone has the bits it has in the full product.
+TEST(GemmNN, MatchesPlainProductAndRowsAreBatchIndependent) {
+  std::mt19937_64 rng(24);
+  for (const auto [rows, K, cols] :
+       {std::array<int64_t, 3>{1, 1, 1}, {7, 5, 17}, {13, 600, 70}, {300, 40, 33}, {6, 64, 64}}) {
+    SCOPED_TRACE(std::to_string(rows) + "x" + std::to_string(K) + "x" + std::to_string(cols));
+    const V a = RandomVector(rows * K, rng), b = RandomVector(K * cols, rng),
+            c0 = RandomVector(rows * cols, rng);
+    V at(K * rows);
+    for (int64_t r = 0; r < rows; ++r)
+      for (int64_t k = 0; k < K; ++k) at[k * rows + r] = a[r * K + k];
+    V want(rows * cols, 0.0);
+    for (int64_t r = 0; r < rows; ++r)
+      for (int64_t j = 0; j < cols; ++j)
+        for (int64_t k = 0; k < K; ++k) want[r * cols + j] += a[r * K + k] * b[k * cols + j];
+    for (bool transposed : {false, true})
+      for (bool acc : {false, true}) {
+        V c = c0;
+        if (transposed)
+          gemm_nn(c.data(), cols, at.data(), 1, rows, b.data(), cols, rows, K, cols, acc);
+        else
+          gemm_nn(c.data(), cols, a.data(), K, 1, b.data(), cols, rows, K, cols, acc);
+        for (int64_t i = 0; i < rows * cols; ++i)
+          ASSERT_NEAR(c[i], want[i] + (acc ? c0[i] : 0.0), 1e-12 * (1 + K)) << i;
+      }
+    const std::vector<float> af(a.begin(), a.end()), bf(b.begin(), b.end());
+    std::vector<float> all(rows * cols), one(cols);
+    gemm_nn(all.data(), cols, af.data(), K, 1, bf.data(), cols, rows, K, cols, false);
+    const int64_t r = rows / 2;
+    gemm_nn(one.data(), cols, af.data() + r * K, K, 1, bf.data(), cols, 1, K, cols, false);
+    for (int64_t j = 0; j < cols; ++j) ASSERT_EQ(one[j], all[r * cols + j]) << j;
   }
 }
 
