@@ -5,9 +5,13 @@
 // with these 512-bit tiles and 1.4x with 256-bit ones (bench_conv).
 #include "common/nn/gemm.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+
+#include "common/nn/tensor.hpp"
 
 namespace srmt::nn {
 namespace {
@@ -99,7 +103,15 @@ void gemm_nn(T* c, int64_t ldc, const T* a, int64_t ar, int64_t ak, const T* b, 
       for (int64_t r = 0; r < rows; ++r) std::fill_n(c + r * ldc, cols, T(0));
     return;
   }
-  for (int64_t r0 = 0; r0 < rows; r0 += kRowBlock) {
+  // Row blocks run on the model's threads when called outside a parallel region (the shared
+  // memory's keys/values, before the row workers start); each output is still one thread's
+  // one chain, so the bits do not depend on the thread count.
+  const int64_t row_blocks = (rows + kRowBlock - 1) / kRowBlock;
+  const bool parallel = !omp_in_parallel() && NumThreads() > 1 && row_blocks > 1 &&
+                        double(rows) * double(K) * double(cols) > double(1 << 22);
+  const int threads = parallel ? int(std::min<int64_t>(NumThreads(), row_blocks)) : 1;
+  auto block = [&](int64_t rb) {
+    const int64_t r0 = rb * kRowBlock;
     const int64_t nr = std::min(kRowBlock, rows - r0);
     for (int64_t k0 = 0; k0 < K; k0 += kDepthBlock) {
       const int64_t nk = std::min(kDepthBlock, K - k0);
@@ -126,6 +138,14 @@ void gemm_nn(T* c, int64_t ldc, const T* a, int64_t ar, int64_t ak, const T* b, 
       j += (cols - j) / L * L;
       if (j < cols) TailColumns(cb + j, ldc, ab, ar, ak, bb + j, ldb, nr, nk, cols - j, acc);
     }
+  };
+  // Only a real team enters OpenMP: an outlined one-thread region around every product cost
+  // the Winograd convolution 25% (bench_conv).
+  if (threads > 1) {
+#pragma omp parallel for num_threads(threads) schedule(static)
+    for (int64_t rb = 0; rb < row_blocks; ++rb) block(rb);
+  } else {
+    for (int64_t rb = 0; rb < row_blocks; ++rb) block(rb);
   }
 }
 

@@ -14,6 +14,7 @@
 #include "common/nn/conv.hpp"
 #include "common/nn/gemm.hpp"
 #include "common/nn/params.hpp"
+#include "common/nn/tensor.hpp"
 #include "tests/nn/gradcheck.hpp"
 
 namespace srmt::nn {
@@ -260,10 +261,14 @@ TEST(Conv3x3Float, WinogradIsWithinItsToleranceAtTheLifelongShape) {
 // bf16 products against the double direct convolution at the lifelong shape: their own
 // tolerance (inputs, filters and cotangents rounded to 8-bit mantissas; fp32 sums), and the
 // fp32 Winograd beside it. Both arithmetics give a row the bits it gets in any batch.
-TEST(Conv3x3Float, Bf16IsWithinItsToleranceAndBatchIndependent) {
+class Conv3x3Bf16 : public ::testing::TestWithParam<std::array<int64_t, 4>> {};
+
+TEST_P(Conv3x3Bf16, IsWithinItsToleranceAndBatchIndependent) {
   std::mt19937_64 rng(22);
-  const int64_t B = 12, H = 11, W = 11, C = 64, OC = 64;
-  V x = RandomVector(B * C * H * W, rng), w = RandomVector(OC * C * 9, rng, 1.0 / 24),
+  const auto [B, H, C, OC] = GetParam();
+  const int64_t W = H;
+  V x = RandomVector(B * C * H * W, rng),
+    w = RandomVector(OC * C * 9, rng, 1.0 / std::sqrt(9.0 * double(C))),
     b = RandomVector(OC, rng, 0.1), cot = RandomVector(B * H * W * OC, rng);
   V xl(x.size());
   nchw_to_nhwc(xl.data(), x.data(), B, C, H, W);
@@ -313,6 +318,16 @@ TEST(Conv3x3Float, Bf16IsWithinItsToleranceAndBatchIndependent) {
   }
 }
 
+// The lifelong encoder's shape and the Bottleneck's (8 channels: scalar conversions, padded
+// vectors).
+INSTANTIATE_TEST_SUITE_P(Shapes, Conv3x3Bf16,
+                         ::testing::Values(std::array<int64_t, 4>{12, 11, 64, 64},
+                                           std::array<int64_t, 4>{40, 5, 8, 8}),
+                         [](const ::testing::TestParamInfo<std::array<int64_t, 4>>& i) {
+                           return std::to_string(i.param[1]) + "x" + std::to_string(i.param[1]) +
+                                  "_C" + std::to_string(i.param[2]);
+                         });
+
 // gemm_nn against a plain triple loop, for a and for its transpose, overwriting and
 // accumulating, on shapes that cross its row block (256) and depth block (512) and leave column
 // tails; and a row computed alone has the bits it has in the full product.
@@ -347,6 +362,16 @@ TEST(GemmNN, MatchesPlainProductAndRowsAreBatchIndependent) {
     gemm_nn(one.data(), cols, af.data() + r * K, K, 1, bf.data(), cols, 1, K, cols, false);
     for (int64_t j = 0; j < cols; ++j) ASSERT_EQ(one[j], all[r * cols + j]) << j;
   }
+  // Outside a parallel region with 2 threads the row blocks run on both: the same bits.
+  const int64_t rows = 600, K = 600, cols = 40;
+  V a = RandomVector(rows * K, rng), b = RandomVector(K * cols, rng);
+  const std::vector<float> af(a.begin(), a.end()), bf(b.begin(), b.end());
+  std::vector<float> one_thread(rows * cols), two_threads(rows * cols);
+  gemm_nn(one_thread.data(), cols, af.data(), K, 1, bf.data(), cols, rows, K, cols, false);
+  SetNumThreads(2);
+  gemm_nn(two_threads.data(), cols, af.data(), K, 1, bf.data(), cols, rows, K, cols, false);
+  SetNumThreads(1);
+  EXPECT_EQ(one_thread, two_threads);
 }
 
 TEST(Attention, CausalSelfAttentionGradients) {

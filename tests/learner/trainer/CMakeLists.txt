@@ -9,8 +9,13 @@ target_compile_definitions(test_learning PRIVATE
                            SRMT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/deploy/configs")
 target_link_libraries(test_learning PRIVATE srmt_train_cli srmt_env_eval GTest::gtest_main
                       srmt_warnings)
-gtest_discover_tests(test_learning PROPERTIES LABELS learning TIMEOUT 900
-                     DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_learning TEST_FILTER "-Bf16Learning.*" PROPERTIES LABELS learning
+                     TIMEOUT 900 DISCOVERY_TIMEOUT 60)
+# bf16 against fp32 on 3 seeds each (about 4 minutes on 2 cores): label slow.
+add_test(NAME Bf16Learning.BottleneckLearnsAsWellAsFp32OverThreeSeeds
+         COMMAND test_learning --gtest_filter=Bf16Learning.*)
+set_tests_properties(Bf16Learning.BottleneckLearnsAsWellAsFp32OverThreeSeeds
+                     PROPERTIES LABELS "learning;slow" TIMEOUT 1800)
 
 # Lifelong MAPF: behaviour cloning of PIBT, then PPO, must beat shortest-path on held-out seeds.
 add_executable(test_lmapf_learning lmapf_learning_test.cpp)
@@ -18,8 +23,13 @@ target_compile_definitions(test_lmapf_learning PRIVATE
                            SRMT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/deploy/configs")
 target_link_libraries(test_lmapf_learning PRIVATE srmt_train_cli srmt_env_eval GTest::gtest_main
                       srmt_warnings)
-gtest_discover_tests(test_lmapf_learning PROPERTIES LABELS learning TIMEOUT 900
-                     DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_lmapf_learning TEST_FILTER "-Bf16Learning.*" PROPERTIES
+                     LABELS learning TIMEOUT 900 DISCOVERY_TIMEOUT 60)
+# bf16 against fp32, the same seeds (about 4.5 minutes on 2 cores): label slow.
+add_test(NAME Bf16Learning.LmapfLearnsAsWellAsFp32
+         COMMAND test_lmapf_learning --gtest_filter=Bf16Learning.*)
+set_tests_properties(Bf16Learning.LmapfLearnsAsWellAsFp32
+                     PROPERTIES LABELS "learning;slow" TIMEOUT 1800)
 
 # srmt_train's run folder, --resume keeping the run's flags, and the ETA under --max-seconds.
 add_test(NAME train_cli_run_folder

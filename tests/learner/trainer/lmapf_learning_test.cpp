@@ -1,9 +1,10 @@
 // Learning on lifelong MAPF: behaviour cloning of PIBT then a short PPO run from those weights,
 // on three training mazes with 16 agents (a few minutes on 2 cores), must give a policy whose
-// throughput on held-out seeds beats the shortest-path baseline's on the same episodes. The
-// same with the encoder's Winograd products in bf16 (model.compute=bf16, same seeds) must
-// learn as well: beat the baseline too, and not fall below fp32's throughput by more than the
-// 95% confidence interval of the paired difference over the held-out episodes.
+// throughput on held-out seeds beats the shortest-path baseline's on the same episodes.
+// Bf16Learning (label slow): the same with the encoder's Winograd products in bf16
+// (model.compute=bf16, same seeds) must beat the baseline too and not fall below fp32's
+// throughput by more than the 95% confidence interval of the paired difference over the
+// held-out episodes.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -113,7 +114,9 @@ Evaluated TrainAndEvaluate(const std::string& compute) {
   return e;
 }
 
-TEST(LmapfLearning, ClonedAndTunedPolicyBeatsShortestPathInFp32AndBf16) {
+TEST(LmapfLearning, ClonedAndTunedPolicyBeatsShortestPath) { TrainAndEvaluate("fp32"); }
+
+TEST(Bf16Learning, LmapfLearnsAsWellAsFp32) {
   const Evaluated fp32 = TrainAndEvaluate("fp32");
   const Evaluated bf16 = TrainAndEvaluate("bf16");
   ASSERT_EQ(fp32.ours.size(), bf16.ours.size());
