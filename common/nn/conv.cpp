@@ -145,18 +145,12 @@ int64_t Padded(int64_t n) {
 
 // ---- bf16 products (AVX-512 BF16 where the CPU has it)
 
-// fp32 -> bf16, rounded to nearest even (NaNs stay NaNs); and back (exact).
+// fp32 -> bf16, rounded to nearest even (NaNs stay NaNs).
 inline uint16_t ToBf16(float x) {
   uint32_t u;
   std::memcpy(&u, &x, 4);
   if ((u & 0x7fffffffu) > 0x7f800000u) return uint16_t((u >> 16) | 0x40u);
   return uint16_t((u + 0x7fffu + ((u >> 16) & 1u)) >> 16);
-}
-inline float FromBf16(uint32_t h) {
-  const uint32_t u = h << 16;
-  float x;
-  std::memcpy(&x, &u, 4);
-  return x;
 }
 
 template <typename O, typename T>
@@ -200,91 +194,6 @@ inline void PairRow(uint32_t* o, const float* even, const float* odd, int64_t n)
   }
 #endif
   for (; j < n; ++j) o[j] = Pair(even[j], odd ? odd[j] : 0.f);
-}
-
-// c[r][j] (+)= sum over the KP pairs kp of a(r,kp) . b[kp][j], for r < R and j < 16*NV;
-// a(r,kp) = a[r*ar + kp*ak], b[kp][j] = b[kp*ldb + j], each a pair; fp32 accumulation, one
-// chain per output in kp order (as gemm_nn, whatever the row's place in a block).
-template <int R, int NV>
-void bf16_tile(float* c, int64_t ldc, const uint32_t* a, int64_t ar, int64_t ak, const uint32_t* b,
-               int64_t ldb, int64_t KP, bool accumulate) {
-#if defined(__AVX512BF16__) && defined(__AVX512F__)
-  __m512 s[R][NV];
-  for (int r = 0; r < R; ++r)
-    for (int j = 0; j < NV; ++j)
-      s[r][j] = accumulate ? _mm512_loadu_ps(c + r * ldc + j * 16) : _mm512_setzero_ps();
-  for (int64_t kp = 0; kp < KP; ++kp) {
-    __m512bh bv[NV];
-    for (int j = 0; j < NV; ++j) bv[j] = (__m512bh)_mm512_loadu_si512(b + kp * ldb + j * 16);
-    for (int r = 0; r < R; ++r) {
-      const __m512bh av = (__m512bh)_mm512_set1_epi32(int(a[r * ar + kp * ak]));
-      for (int j = 0; j < NV; ++j) s[r][j] = _mm512_dpbf16_ps(s[r][j], av, bv[j]);
-    }
-  }
-  for (int r = 0; r < R; ++r)
-    for (int j = 0; j < NV; ++j) _mm512_storeu_ps(c + r * ldc + j * 16, s[r][j]);
-#else
-  for (int r = 0; r < R; ++r)
-    for (int j = 0; j < 16 * NV; ++j) {
-      float s = accumulate ? c[r * ldc + j] : 0.f;
-      for (int64_t kp = 0; kp < KP; ++kp) {
-        const uint32_t x = a[r * ar + kp * ak], y = b[kp * ldb + j];
-        s += FromBf16(x & 0xffffu) * FromBf16(y & 0xffffu) + FromBf16(x >> 16) * FromBf16(y >> 16);
-      }
-      c[r * ldc + j] = s;
-    }
-#endif
-}
-
-template <int R>
-void bf16_rows(float* c, int64_t ldc, const uint32_t* a, int64_t ar, int64_t ak, const uint32_t* b,
-               int64_t ldb, int64_t KP, int64_t cols, bool acc) {
-  int64_t j = 0;
-  for (; j + 64 <= cols; j += 64) bf16_tile<R, 4>(c + j, ldc, a, ar, ak, b + j, ldb, KP, acc);
-  switch ((cols - j) / 16) {
-    case 3:
-      bf16_tile<R, 3>(c + j, ldc, a, ar, ak, b + j, ldb, KP, acc);
-      break;
-    case 2:
-      bf16_tile<R, 2>(c + j, ldc, a, ar, ak, b + j, ldb, KP, acc);
-      break;
-    case 1:
-      bf16_tile<R, 1>(c + j, ldc, a, ar, ak, b + j, ldb, KP, acc);
-      break;
-    default:
-      break;
-  }
-}
-
-// c (rows x cols, fp32) (+)= a (rows x 2KP, bf16 pairs) * b (2KP x cols, pairs along k);
-// cols a multiple of 16.
-void bf16_gemm(float* c, int64_t ldc, const uint32_t* a, int64_t ar, int64_t ak, const uint32_t* b,
-               int64_t ldb, int64_t rows, int64_t KP, int64_t cols, bool acc) {
-  constexpr int64_t R = 6;
-  int64_t r = 0;
-  for (; r + R <= rows; r += R)
-    bf16_rows<R>(c + r * ldc, ldc, a + r * ar, ar, ak, b, ldb, KP, cols, acc);
-  float* cr = c + r * ldc;
-  const uint32_t* arow = a + r * ar;
-  switch (rows - r) {
-    case 5:
-      bf16_rows<5>(cr, ldc, arow, ar, ak, b, ldb, KP, cols, acc);
-      break;
-    case 4:
-      bf16_rows<4>(cr, ldc, arow, ar, ak, b, ldb, KP, cols, acc);
-      break;
-    case 3:
-      bf16_rows<3>(cr, ldc, arow, ar, ak, b, ldb, KP, cols, acc);
-      break;
-    case 2:
-      bf16_rows<2>(cr, ldc, arow, ar, ak, b, ldb, KP, cols, acc);
-      break;
-    case 1:
-      bf16_rows<1>(cr, ldc, arow, ar, ak, b, ldb, KP, cols, acc);
-      break;
-    default:
-      break;
-  }
 }
 
 // b (planes of K x cols, fp32, row stride ld) -> pairs along k, (ceil(K/2) x cols) per plane;
@@ -585,8 +494,8 @@ void winograd_forward(T* out, const T* inp, const T* weight, const T* bias, int6
         wino_input(V16.data(), inp, k, C, zeros.data());
         const auto* v32 = reinterpret_cast<const uint32_t*>(V16.data());
         for (int xi = 0; xi < 16; ++xi)
-          bf16_gemm(M.data() + xi * nt * OCp, OCp, v32 + xi * nt * Ce / 2, Ce / 2, 1,
-                    Up.data() + xi * (Ce / 2) * OCp, OCp, nt, Ce / 2, OCp, false);
+          gemm_nn_bf16(M.data() + xi * nt * OCp, OCp, v32 + xi * nt * Ce / 2, Ce / 2, 1,
+                       Up.data() + xi * (Ce / 2) * OCp, OCp, nt, Ce / 2, OCp, false);
       }
     }
     if (!bf16) {
@@ -642,8 +551,8 @@ void winograd_backward(T* dinp, T* dweight, T* dbias, const T* dout, const T* in
           PackPairs(Vp, V.data(), 16, nt, C, C);
           PackPairs(dMp, dM.data(), 16, nt, OCp, OCp);
           for (int xi = 0; xi < 16; ++xi)
-            bf16_gemm(dU.data() + xi * C * OCp, OCp, Vp.data() + xi * ntp * C, 1, C,
-                      dMp.data() + xi * ntp * OCp, OCp, C, ntp, OCp, true);
+            gemm_nn_bf16(dU.data() + xi * C * OCp, OCp, Vp.data() + xi * ntp * C, 1, C,
+                         dMp.data() + xi * ntp * OCp, OCp, C, ntp, OCp, true);
           done = true;
         }
       }
@@ -660,8 +569,8 @@ void winograd_backward(T* dinp, T* dweight, T* dbias, const T* dout, const T* in
           ToBf16Rows(dM16, dM.data(), 16 * nt, OC, OCp);
           const auto* m32 = reinterpret_cast<const uint32_t*>(dM16.data());
           for (int xi = 0; xi < 16; ++xi)
-            bf16_gemm(dV.data() + xi * nt * Cp, Cp, m32 + xi * nt * OCe / 2, OCe / 2, 1,
-                      UTp.data() + xi * (OCe / 2) * Cp, Cp, nt, OCe / 2, Cp, false);
+            gemm_nn_bf16(dV.data() + xi * nt * Cp, Cp, m32 + xi * nt * OCe / 2, OCe / 2, 1,
+                         UTp.data() + xi * (OCe / 2) * Cp, Cp, nt, OCe / 2, Cp, false);
           done = true;
         }
       }

@@ -5,6 +5,9 @@
 // with these 512-bit tiles and 1.4x with 256-bit ones (bench_conv).
 #include "common/nn/gemm.hpp"
 
+#if defined(__AVX512BF16__) && defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 #include <omp.h>
 
 #include <algorithm>
@@ -62,34 +65,93 @@ void TailColumns(T* c, int64_t ldc, const T* a, int64_t ar, int64_t ak, const T*
     }
 }
 
-template <typename T, int NV>
-void Panel(T* c, int64_t ldc, const T* a, int64_t ar, int64_t ak, const T* b, int64_t ldb,
-           int64_t rows, int64_t K, bool acc) {
-  constexpr int R = 6;
+// Calls f.template operator()<R, NV>(r, j) for the register tiles covering rows x cols: rows
+// in tiles of 6 (then one of the remainder), columns in tiles of 4 vectors of `lanes` (then one
+// of 1-3 vectors), column tile by column tile. Returns the columns covered (whole vectors).
+template <int NV, typename F>
+void TileRows(int64_t rows, int64_t j, F& f) {
   int64_t r = 0;
-  for (; r + R <= rows; r += R)
-    Tile<T, R, NV>(c + r * ldc, ldc, a + r * ar, ar, ak, b, ldb, K, acc);
-  T* cr = c + r * ldc;
-  const T* arow = a + r * ar;
+  for (; r + 6 <= rows; r += 6) f.template operator()<6, NV>(r, j);
   switch (rows - r) {
     case 5:
-      Tile<T, 5, NV>(cr, ldc, arow, ar, ak, b, ldb, K, acc);
+      f.template operator()<5, NV>(r, j);
       break;
     case 4:
-      Tile<T, 4, NV>(cr, ldc, arow, ar, ak, b, ldb, K, acc);
+      f.template operator()<4, NV>(r, j);
       break;
     case 3:
-      Tile<T, 3, NV>(cr, ldc, arow, ar, ak, b, ldb, K, acc);
+      f.template operator()<3, NV>(r, j);
       break;
     case 2:
-      Tile<T, 2, NV>(cr, ldc, arow, ar, ak, b, ldb, K, acc);
+      f.template operator()<2, NV>(r, j);
       break;
     case 1:
-      Tile<T, 1, NV>(cr, ldc, arow, ar, ak, b, ldb, K, acc);
+      f.template operator()<1, NV>(r, j);
       break;
     default:
       break;
   }
+}
+
+template <typename F>
+int64_t ForEachTile(int64_t rows, int64_t cols, int64_t lanes, F&& f) {
+  int64_t j = 0;
+  for (; j + 4 * lanes <= cols; j += 4 * lanes) TileRows<4>(rows, j, f);
+  switch ((cols - j) / lanes) {
+    case 3:
+      TileRows<3>(rows, j, f);
+      break;
+    case 2:
+      TileRows<2>(rows, j, f);
+      break;
+    case 1:
+      TileRows<1>(rows, j, f);
+      break;
+    default:
+      break;
+  }
+  return j + (cols - j) / lanes * lanes;
+}
+
+inline float FromBf16(uint32_t h) {
+  const uint32_t u = h << 16;
+  float x;
+  std::memcpy(&x, &u, 4);
+  return x;
+}
+
+// c[r][j] (+)= sum over the KP pairs kp of a(r,kp) . b[kp][j], for r < R and j < 16*NV;
+// a(r,kp) = a[r*ar + kp*ak], b[kp][j] = b[kp*ldb + j], each a pair; fp32 accumulation, one
+// chain per output in kp order (as gemm_nn, whatever the row's place in a block).
+template <int R, int NV>
+void bf16_tile(float* c, int64_t ldc, const uint32_t* a, int64_t ar, int64_t ak, const uint32_t* b,
+               int64_t ldb, int64_t KP, bool accumulate) {
+#if defined(__AVX512BF16__) && defined(__AVX512F__)
+  __m512 s[R][NV];
+  for (int r = 0; r < R; ++r)
+    for (int j = 0; j < NV; ++j)
+      s[r][j] = accumulate ? _mm512_loadu_ps(c + r * ldc + j * 16) : _mm512_setzero_ps();
+  for (int64_t kp = 0; kp < KP; ++kp) {
+    __m512bh bv[NV];
+    for (int j = 0; j < NV; ++j) bv[j] = (__m512bh)_mm512_loadu_si512(b + kp * ldb + j * 16);
+    for (int r = 0; r < R; ++r) {
+      const __m512bh av = (__m512bh)_mm512_set1_epi32(int(a[r * ar + kp * ak]));
+      for (int j = 0; j < NV; ++j) s[r][j] = _mm512_dpbf16_ps(s[r][j], av, bv[j]);
+    }
+  }
+  for (int r = 0; r < R; ++r)
+    for (int j = 0; j < NV; ++j) _mm512_storeu_ps(c + r * ldc + j * 16, s[r][j]);
+#else
+  for (int r = 0; r < R; ++r)
+    for (int j = 0; j < 16 * NV; ++j) {
+      float s = accumulate ? c[r * ldc + j] : 0.f;
+      for (int64_t kp = 0; kp < KP; ++kp) {
+        const uint32_t x = a[r * ar + kp * ak], y = b[kp * ldb + j];
+        s += FromBf16(x & 0xffffu) * FromBf16(y & 0xffffu) + FromBf16(x >> 16) * FromBf16(y >> 16);
+      }
+      c[r * ldc + j] = s;
+    }
+#endif
 }
 
 }  // namespace
@@ -119,23 +181,9 @@ void gemm_nn(T* c, int64_t ldc, const T* a, int64_t ar, int64_t ak, const T* b, 
       T* cb = c + r0 * ldc;
       const T* ab = a + r0 * ar + k0 * ak;
       const T* bb = b + k0 * ldb;
-      int64_t j = 0;
-      for (; j + 4 * L <= cols; j += 4 * L)
-        Panel<T, 4>(cb + j, ldc, ab, ar, ak, bb + j, ldb, nr, nk, acc);
-      switch ((cols - j) / L) {
-        case 3:
-          Panel<T, 3>(cb + j, ldc, ab, ar, ak, bb + j, ldb, nr, nk, acc);
-          break;
-        case 2:
-          Panel<T, 2>(cb + j, ldc, ab, ar, ak, bb + j, ldb, nr, nk, acc);
-          break;
-        case 1:
-          Panel<T, 1>(cb + j, ldc, ab, ar, ak, bb + j, ldb, nr, nk, acc);
-          break;
-        default:
-          break;
-      }
-      j += (cols - j) / L * L;
+      const int64_t j = ForEachTile(nr, cols, L, [&]<int R, int NV>(int64_t r, int64_t jj) {
+        Tile<T, R, NV>(cb + r * ldc + jj, ldc, ab + r * ar, ar, ak, bb + jj, ldb, nk, acc);
+      });
       if (j < cols) TailColumns(cb + j, ldc, ab, ar, ak, bb + j, ldb, nr, nk, cols - j, acc);
     }
   };
@@ -147,6 +195,14 @@ void gemm_nn(T* c, int64_t ldc, const T* a, int64_t ar, int64_t ak, const T* b, 
   } else {
     for (int64_t rb = 0; rb < row_blocks; ++rb) block(rb);
   }
+}
+
+void gemm_nn_bf16(float* c, int64_t ldc, const uint32_t* a, int64_t ar, int64_t ak,
+                  const uint32_t* b, int64_t ldb, int64_t rows, int64_t KP, int64_t cols,
+                  bool accumulate) {
+  ForEachTile(rows, cols, 16, [&]<int R, int NV>(int64_t r, int64_t j) {
+    bf16_tile<R, NV>(c + r * ldc + j, ldc, a + r * ar, ar, ak, b + j, ldb, KP, accumulate);
+  });
 }
 
 template void gemm_nn<float>(float*, int64_t, const float*, int64_t, int64_t, const float*, int64_t,

@@ -21,4 +21,14 @@ template <typename T>
 void gemm_nn(T* c, int64_t ldc, const T* a, int64_t ar, int64_t ak, const T* b, int64_t ldb,
              int64_t rows, int64_t K, int64_t cols, bool accumulate);
 
+// The same product of bf16 operands with fp32 sums: a and b hold pairs of bf16 in 32-bit words
+// (the even-indexed element in the low half; b's pairs run along k: b[kp][j] holds
+// b[2kp][j] and b[2kp+1][j]), KP pairs deep; cols a multiple of 16. AVX-512 BF16 dot products
+// (vdpbf16ps) where the CPU has them, the same sums in scalar code elsewhere; one chain per
+// output in kp order, as gemm_nn. No cache blocking: its callers' operands are small (a
+// Winograd block).
+void gemm_nn_bf16(float* c, int64_t ldc, const uint32_t* a, int64_t ar, int64_t ak,
+                  const uint32_t* b, int64_t ldb, int64_t rows, int64_t KP, int64_t cols,
+                  bool accumulate);
+
 }  // namespace srmt::nn
