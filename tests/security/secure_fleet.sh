@@ -55,8 +55,10 @@ learner_pid=$!
 pids+=($!)
 for _ in $(seq 1 60); do [[ "$(version)" -ge 3 ]] 2> /dev/null && break; sleep 1; done
 check "a secure learner + actor train (weights v$(version))" '[[ "$(version)" -ge 3 ]]'
+# 10 s: a secure participant's discovery includes the authentication handshakes; 4 s missed
+# the actor once in a clean run on the loaded 2-core machine (the learner was seen).
 "$monitor_bin" --domain "$domain" --profile "$(profile monitor)" --experiment secure-test --once \
-  --json --once-wait 4 > "$work/monitor.log" 2>&1 || true
+  --json --once-wait 10 > "$work/monitor.log" 2>&1 || true
 check "a secure monitor sees the learner and the worker" \
   'grep -q "\"role\":\"actor\"" "$work/monitor.log" && grep -q "\"role\":\"learner\"" "$work/monitor.log"'
 
