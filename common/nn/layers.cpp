@@ -69,28 +69,79 @@ void relu_backward(T* dinp, const T* dout, const T* out, int64_t n) {
   for (int64_t i = 0; i < n; ++i) dinp[i] += out[i] > T(0) ? dout[i] : T(0);
 }
 
-// gelu_new(x) = 0.5 x (1 + tanh(sqrt(2/pi) (x + 0.044715 x^3)))
+// gelu_new(x) = 0.5 x (1 + tanh(u)), u = sqrt(2/pi) (x + 0.044715 x^3), computed as x s with
+// s = sigmoid(2u) = 0.5 (1 + tanh(u)): one exp, and accurate to a few ulp of the result in
+// the negative tail too, where 1 + tanh(u) would cancel. Blocks of 16 values go through
+// Eigen's vectorised exp; the last partial block is padded to a whole one, so every value
+// gets the same arithmetic whatever its position or the buffer's alignment.
 constexpr double kGeluScale = 0.7978845608028654;  // sqrt(2/pi)
+constexpr int kGeluBlock = 16;
 
 template <typename T>
-void gelu_forward(T* out, const T* inp, int64_t n) {
-  for (int64_t i = 0; i < n; ++i) {
-    const T x = inp[i];
-    const T u = T(kGeluScale) * (x + T(0.044715) * x * x * x);
-    out[i] = T(0.5) * x * (T(1) + std::tanh(u));
+using GeluArray = Eigen::Array<T, kGeluBlock, 1>;
+
+template <typename T>
+GeluArray<T> GeluU(const GeluArray<T>& x) {
+  return T(kGeluScale) * (x + T(0.044715) * x * x * x);
+}
+
+// GCC 12 flags the AVX-512 intrinsics' deliberately undefined start values inside Eigen's
+// vectorised exp (_mm512_undefined_*), a known false positive.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+template <typename T>
+GeluArray<T> GeluS(const GeluArray<T>& x) {  // sigmoid(2u)
+  return T(1) / (T(1) + (T(-2) * GeluU(x)).exp());
+}
+#pragma GCC diagnostic pop
+
+// Calls f(start, length) on blocks of kGeluBlock values, the last one possibly shorter.
+template <typename F>
+void ForEachGeluBlock(int64_t n, F&& f) {
+  int64_t i = 0;
+  for (; i + kGeluBlock <= n; i += kGeluBlock) f(i, kGeluBlock);
+  if (i < n) f(i, n - i);
+}
+
+template <typename T>
+GeluArray<T> LoadBlock(const T* p, int64_t len) {
+  GeluArray<T> v = GeluArray<T>::Zero();
+  if (len == kGeluBlock)
+    v = Eigen::Map<const GeluArray<T>, Eigen::Unaligned>(p);
+  else
+    std::copy_n(p, len, v.data());
+  return v;
+}
+
+template <typename T>
+void StoreBlock(T* p, const GeluArray<T>& v, int64_t len) {
+  if (len == kGeluBlock) {
+    Eigen::Map<GeluArray<T>, Eigen::Unaligned> m(p);
+    m = v;
+  } else {
+    std::copy_n(v.data(), len, p);
   }
 }
 
 template <typename T>
+void gelu_forward(T* out, const T* inp, int64_t n) {
+  ForEachGeluBlock(n, [&](int64_t i, int64_t len) {
+    const GeluArray<T> x = LoadBlock(inp + i, len);
+    StoreBlock(out + i, GeluArray<T>(x * GeluS(x)), len);
+  });
+}
+
+// d/dx (x s) = s + x s' with s' = 2 s (1 - s) du/dx.
+template <typename T>
 void gelu_backward(T* dinp, const T* dout, const T* inp, int64_t n) {
-  for (int64_t i = 0; i < n; ++i) {
-    const T x = inp[i];
-    const T u = T(kGeluScale) * (x + T(0.044715) * x * x * x);
-    const T t = std::tanh(u);
-    const T du = T(kGeluScale) * (T(1) + T(3 * 0.044715) * x * x);
-    const T g = T(0.5) * (T(1) + t) + T(0.5) * x * (T(1) - t * t) * du;
-    dinp[i] += g * dout[i];
-  }
+  ForEachGeluBlock(n, [&](int64_t i, int64_t len) {
+    const GeluArray<T> x = LoadBlock(inp + i, len), s = GeluS(x);
+    const GeluArray<T> du = T(kGeluScale) * (T(1) + T(3 * 0.044715) * x * x);
+    const GeluArray<T> g = s + T(2) * x * s * (T(1) - s) * du;
+    StoreBlock(dinp + i, GeluArray<T>(LoadBlock(dinp + i, len) + g * LoadBlock(dout + i, len)),
+               len);
+  });
 }
 
 template <typename T>

@@ -7,6 +7,8 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <iostream>
+#include <limits>
 #include <random>
 #include <string>
 
@@ -86,6 +88,45 @@ TEST(Pointwise, ReluGeluGradients) {
   V rx(n, 0);
   relu_backward(rx.data(), cot.data(), out.data(), n);
   ExpectGradClose("relu", relu_loss, x, rx);
+}
+
+// float gelu (vectorised exp in blocks of 16) against gelu_new's definition in double,
+// relative to the value, over [-12, 12] including the negative tail where 1 + tanh cancels;
+// and every value's bits independent of where it sits in the buffer.
+TEST(Pointwise, FloatGeluMatchesItsDefinitionAndIgnoresPosition) {
+  const int64_t n = 24001;
+  std::vector<float> x(n), y(n), dx(n, 0.f), ones(n, 1.f);
+  for (int64_t i = 0; i < n; ++i) x[i] = -12.f + 24.f * float(i) / float(n - 1);
+  gelu_forward(y.data(), x.data(), n);
+  gelu_backward(dx.data(), ones.data(), x.data(), n);
+  const double c = std::sqrt(2 / M_PI);
+  double worst = 0, worst_d = 0;
+  for (int64_t i = 0; i < n; ++i) {
+    // In double, with 0.5 (1 + tanh u) = 1 / (1 + e) and 0.5 (1 - tanh u) = e / (1 + e),
+    // e = exp(-2u): written with tanh itself, double cancels too (below x = -7).
+    const double v = x[i], u = c * (v + 0.044715 * v * v * v), e = std::exp(-2 * u);
+    const double hp = 1 / (1 + e), hm = e / (1 + e);  // 0.5 (1 + t), 0.5 (1 - t)
+    const double ref = v * hp;
+    const double dref = hp + 2 * v * hp * hm * c * (1 + 3 * 0.044715 * v * v);
+    // In ulp of the value, over the conditioning of exp(-2u) (a float's u is good to an ulp,
+    // which exp magnifies |2u| times); the derivative also absolutely, as it crosses zero.
+    const double ulp = std::numeric_limits<float>::epsilon(), cond = 1 + std::abs(2 * u);
+    if (std::abs(ref) > 1e-30)
+      worst = std::max(worst, std::abs(y[i] - ref) / std::abs(ref) / (ulp * cond));
+    worst_d =
+        std::max(worst_d, std::abs(dx[i] - dref) / std::max(1.0, std::abs(dref)) / (ulp * cond));
+  }
+  std::cout << "float gelu: worst error " << worst << " ulp x conditioning, derivative " << worst_d
+            << "\n";
+  EXPECT_LT(worst, 4);
+  EXPECT_LT(worst_d, 4);
+  for (int64_t off : {1, 5, 15, 16, 17}) {
+    std::vector<float> x2(size_t(off), 0.5f), y2(size_t(off) + 100);
+    x2.insert(x2.end(), x.begin() + 1000, x.begin() + 1100);
+    gelu_forward(y2.data(), x2.data(), int64_t(x2.size()));
+    for (int64_t i = 0; i < 100; ++i)
+      ASSERT_EQ(y2[size_t(off + i)], y[size_t(1000 + i)]) << "offset " << off << " value " << i;
+  }
 }
 
 TEST(LayerNorm, GradientsMatchFiniteDifferences) {

@@ -11,10 +11,10 @@ target_link_libraries(test_learning PRIVATE srmt_train_cli srmt_env_eval GTest::
                       srmt_warnings)
 gtest_discover_tests(test_learning TEST_FILTER "-Bf16Learning.*" PROPERTIES LABELS learning
                      TIMEOUT 900 DISCOVERY_TIMEOUT 60)
-# bf16 against fp32 on 3 seeds each (about 4 minutes on 2 cores): label slow.
-add_test(NAME Bf16Learning.BottleneckLearnsAsWellAsFp32OverThreeSeeds
+# bf16 against fp32 on 10 seeds each (about 12 minutes on 2 cores): label slow.
+add_test(NAME Bf16Learning.BottleneckLearnsAsWellAsFp32
          COMMAND test_learning --gtest_filter=Bf16Learning.*)
-set_tests_properties(Bf16Learning.BottleneckLearnsAsWellAsFp32OverThreeSeeds
+set_tests_properties(Bf16Learning.BottleneckLearnsAsWellAsFp32
                      PROPERTIES LABELS "learning;slow" TIMEOUT 1800)
 
 # Lifelong MAPF: behaviour cloning of PIBT, then PPO, must beat shortest-path on held-out seeds.

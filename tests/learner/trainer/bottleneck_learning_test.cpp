@@ -1,16 +1,19 @@
 // Learning on Bottleneck: a short in-process run (corridors 3..8, directional reward, srmt
 // core, fixed seeds) must give a policy whose evaluation (sampled actions, as it acts in
 // training) reaches CSR >= 0.9; the greedy evaluation is printed beside it.
-// Bf16Learning (label slow): the same run on seeds 1, 2 and 3 with the encoder's Winograd
-// products in fp32 and in bf16 (model.compute); bf16's mean CSR over the seeds must not be
-// below fp32's by more than the 95% confidence interval of the difference (t, 4 degrees of
-// freedom). One seed per arithmetic is not enough: when the policy finds the corridor's rule
-// differs by a few hundred thousand steps from run to run (seen: 0.875 and 1.000 for bf16
-// on the same seed before and after an fp32 rounding change elsewhere in the model).
+// Bf16Learning (label slow): the same run on seeds 1..10 (SRMT_BF16_SEEDS overrides) with the
+// encoder's Winograd products in fp32 and in bf16 (model.compute); bf16's mean CSR over the
+// seeds must not be below fp32's by more than the 95% confidence interval of the difference
+// (t, 2n - 2 degrees of freedom). Few seeds say little: this short run either finds the
+// corridor's rule within its budget or does not (CSR near 1 or near 0), for either
+// arithmetic (fp32 gave 0 on seeds 4 and 8, bf16 0.108 on seed 2), and any change of
+// rounding anywhere in the model moves which seeds find it.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <iostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -82,9 +85,28 @@ TEST(BottleneckLearning, ShortCorridorsReachCsr90) {
   EXPECT_GE(TrainAndEvaluate("fp32", 1).mean, 0.9);
 }
 
-TEST(Bf16Learning, BottleneckLearnsAsWellAsFp32OverThreeSeeds) {
+// Seeds from SRMT_BF16_SEEDS (1..10 when unset).
+std::vector<int> Bf16Seeds() {
+  std::vector<int> seeds;
+  if (const char* env = std::getenv("SRMT_BF16_SEEDS")) {
+    std::istringstream in(env);
+    for (int s; in >> s;) seeds.push_back(s);
+  }
+  if (seeds.size() < 2) seeds = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
+  return seeds;
+}
+
+// Two-sided 95% t quantile for df degrees of freedom (df >= 1).
+double T95(int df) {
+  static const double kTable[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365,
+                                  2.306,  2.262, 2.228, 2.201, 2.179, 2.160, 2.145,
+                                  2.131,  2.120, 2.110, 2.101, 2.093, 2.086};
+  return df <= 20 ? kTable[df - 1] : df <= 30 ? 2.042 : 1.96;
+}
+
+TEST(Bf16Learning, BottleneckLearnsAsWellAsFp32) {
   double sum[2] = {0, 0}, sum2[2] = {0, 0};
-  const int seeds[] = {1, 2, 3};
+  const std::vector<int> seeds = Bf16Seeds();
   for (int seed : seeds)
     for (int bf16 = 0; bf16 < 2; ++bf16) {
       const double csr = TrainAndEvaluate(bf16 ? "bf16" : "fp32", seed).mean;
@@ -92,12 +114,12 @@ TEST(Bf16Learning, BottleneckLearnsAsWellAsFp32OverThreeSeeds) {
       sum2[bf16] += csr * csr;
       std::cout << "seed " << seed << (bf16 ? " bf16" : " fp32") << ": sampled CSR " << csr << "\n";
     }
-  const double n = 3, m32 = sum[0] / n, m16 = sum[1] / n;
+  const double n = double(seeds.size()), m32 = sum[0] / n, m16 = sum[1] / n;
   const double v32 = std::max(0.0, (sum2[0] - n * m32 * m32) / (n - 1));
   const double v16 = std::max(0.0, (sum2[1] - n * m16 * m16) / (n - 1));
-  const double ci = 2.776 * std::sqrt(v32 / n + v16 / n);
-  std::cout << "mean sampled CSR over 3 seeds: fp32 " << m32 << ", bf16 " << m16 << ", difference "
-            << m16 - m32 << " (95% CI +- " << ci << ")\n";
+  const double ci = T95(2 * int(seeds.size()) - 2) * std::sqrt(v32 / n + v16 / n);
+  std::cout << "mean sampled CSR over " << seeds.size() << " seeds: fp32 " << m32 << ", bf16 "
+            << m16 << ", difference " << m16 - m32 << " (95% CI +- " << ci << ")\n";
   EXPECT_GE(m16, m32 - ci) << "bf16 learns worse than fp32 beyond the CI";
 }
 
