@@ -104,13 +104,12 @@ void ForEachGeluBlock(int64_t n, F&& f) {
   if (i < n) f(i, n - i);
 }
 
+// A block of len values; a short one padded with zeros.
 template <typename T>
 GeluArray<T> LoadBlock(const T* p, int64_t len) {
+  if (len == kGeluBlock) return Eigen::Map<const GeluArray<T>, Eigen::Unaligned>(p);
   GeluArray<T> v = GeluArray<T>::Zero();
-  if (len == kGeluBlock)
-    v = Eigen::Map<const GeluArray<T>, Eigen::Unaligned>(p);
-  else
-    std::copy_n(p, len, v.data());
+  std::copy_n(p, len, v.data());
   return v;
 }
 

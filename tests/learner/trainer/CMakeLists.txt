@@ -25,7 +25,7 @@ target_link_libraries(test_lmapf_learning PRIVATE srmt_train_cli srmt_env_eval G
                       srmt_warnings)
 gtest_discover_tests(test_lmapf_learning TEST_FILTER "-Bf16Learning.*" PROPERTIES
                      LABELS learning TIMEOUT 900 DISCOVERY_TIMEOUT 60)
-# bf16 against fp32, the same seeds (about 4.5 minutes on 2 cores): label slow.
+# bf16 against fp32, the same seeds (about 3.5 minutes on 2 cores): label slow.
 add_test(NAME Bf16Learning.LmapfLearnsAsWellAsFp32
          COMMAND test_lmapf_learning --gtest_filter=Bf16Learning.*)
 set_tests_properties(Bf16Learning.LmapfLearnsAsWellAsFp32

@@ -20,6 +20,7 @@
 #include "actor/srmt_policy.hpp"
 #include "common/config/loader.hpp"
 #include "env_server/eval/eval_sets.hpp"
+#include "env_server/eval/stats.hpp"
 #include "learner/trainer/cli/local_training.hpp"
 
 namespace srmt::learner {
@@ -85,28 +86,24 @@ TEST(BottleneckLearning, ShortCorridorsReachCsr90) {
   EXPECT_GE(TrainAndEvaluate("fp32", 1).mean, 0.9);
 }
 
-// Seeds from SRMT_BF16_SEEDS (1..10 when unset).
+// Seeds from SRMT_BF16_SEEDS (1..10 when unset); anything but two or more integers fails.
 std::vector<int> Bf16Seeds() {
+  const char* env = std::getenv("SRMT_BF16_SEEDS");
+  if (!env) return {1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
+  std::istringstream in(env);
   std::vector<int> seeds;
-  if (const char* env = std::getenv("SRMT_BF16_SEEDS")) {
-    std::istringstream in(env);
-    for (int s; in >> s;) seeds.push_back(s);
+  for (int s; in >> s;) seeds.push_back(s);
+  if (!in.eof() || seeds.size() < 2) {
+    ADD_FAILURE() << "SRMT_BF16_SEEDS=\"" << env << "\": want two or more integer seeds";
+    return {};
   }
-  if (seeds.size() < 2) seeds = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
   return seeds;
-}
-
-// Two-sided 95% t quantile for df degrees of freedom (df >= 1).
-double T95(int df) {
-  static const double kTable[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365,
-                                  2.306,  2.262, 2.228, 2.201, 2.179, 2.160, 2.145,
-                                  2.131,  2.120, 2.110, 2.101, 2.093, 2.086};
-  return df <= 20 ? kTable[df - 1] : df <= 30 ? 2.042 : 1.96;
 }
 
 TEST(Bf16Learning, BottleneckLearnsAsWellAsFp32) {
   double sum[2] = {0, 0}, sum2[2] = {0, 0};
   const std::vector<int> seeds = Bf16Seeds();
+  if (seeds.empty()) return;
   for (int seed : seeds)
     for (int bf16 = 0; bf16 < 2; ++bf16) {
       const double csr = TrainAndEvaluate(bf16 ? "bf16" : "fp32", seed).mean;
@@ -117,7 +114,7 @@ TEST(Bf16Learning, BottleneckLearnsAsWellAsFp32) {
   const double n = double(seeds.size()), m32 = sum[0] / n, m16 = sum[1] / n;
   const double v32 = std::max(0.0, (sum2[0] - n * m32 * m32) / (n - 1));
   const double v16 = std::max(0.0, (sum2[1] - n * m16 * m16) / (n - 1));
-  const double ci = T95(2 * int(seeds.size()) - 2) * std::sqrt(v32 / n + v16 / n);
+  const double ci = env::StudentT95(2 * int(seeds.size()) - 2) * std::sqrt(v32 / n + v16 / n);
   std::cout << "mean sampled CSR over " << seeds.size() << " seeds: fp32 " << m32 << ", bf16 "
             << m16 << ", difference " << m16 - m32 << " (95% CI +- " << ci << ")\n";
   EXPECT_GE(m16, m32 - ci) << "bf16 learns worse than fp32 beyond the CI";

@@ -19,6 +19,7 @@
 #include "common/model/checkpoint.hpp"
 #include "env_server/env/episodes.hpp"
 #include "env_server/eval/evaluation.hpp"
+#include "env_server/eval/stats.hpp"
 #include "learner/trainer/behaviour_cloning.hpp"
 #include "learner/trainer/cli/local_training.hpp"
 #include "learner/trainer/learner_loop.hpp"
@@ -120,16 +121,11 @@ TEST(Bf16Learning, LmapfLearnsAsWellAsFp32) {
   const Evaluated fp32 = TrainAndEvaluate("fp32");
   const Evaluated bf16 = TrainAndEvaluate("bf16");
   ASSERT_EQ(fp32.ours.size(), bf16.ours.size());
-  // The same held-out episodes: the paired differences' mean and its 95% CI.
-  const double n = double(fp32.ours.size());
-  double s = 0, s2 = 0;
-  for (size_t i = 0; i < fp32.ours.size(); ++i) {
-    const double d = bf16.ours[i] - fp32.ours[i];
-    s += d;
-    s2 += d * d;
-  }
-  const double mean = s / n;
-  const double ci = 1.96 * std::sqrt(std::max(0.0, s2 / n - mean * mean) / std::max(1.0, n - 1));
+  // The same held-out episodes: the paired differences' mean and its 95% CI (t, n - 1 df).
+  std::vector<double> diff;
+  for (size_t i = 0; i < fp32.ours.size(); ++i) diff.push_back(bf16.ours[i] - fp32.ours[i]);
+  const env::MeanCi d = env::MeanWithCi(diff);
+  const double mean = d.mean, ci = d.ci95;
   std::cout << "held-out throughput bf16 - fp32: " << mean << " (95% CI +- " << ci << "), fp32 "
             << MeanThroughput(fp32.ours) << ", bf16 " << MeanThroughput(bf16.ours) << "\n";
   EXPECT_GE(mean, -ci) << "bf16 learns worse than fp32 beyond the CI";
