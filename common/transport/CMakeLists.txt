@@ -11,6 +11,8 @@ add_library(srmt_transport STATIC
   idl_conversions.cpp
   weights_channel.cpp
   trajectory_channel.cpp
+  trajectory_blocks.cpp
+  chunk_encoding.cpp
   status_channel.cpp
   metrics_channel.cpp
   decentralised_channel.cpp

@@ -59,6 +59,10 @@ class DdsWriter {
                                                                       : nullptr;
   }
   int32_t HistoryDepth() const { return writer_->get_qos().history().depth; }
+  // The pool a data-sharing writer loans from: max_samples (its history) + extra_samples.
+  int32_t MaxSamples() const { return writer_->get_qos().resource_limits().max_samples; }
+  int32_t ExtraSamples() const { return writer_->get_qos().resource_limits().extra_samples; }
+  EndpointGuid Guid() const { return GuidOf(writer_->guid()); }
   // Drops every sample from the writer's history (readers keep what they already have).
   void ClearHistory() {
     size_t removed = 0;
@@ -152,6 +156,8 @@ class DdsReader {
     return true;
   }
   ReaderListener& mutable_listener() { return listener_; }
+  // Not after Detach.
+  EndpointGuid Guid() const { return GuidOf(reader_->guid()); }
   eprosima::fastdds::dds::DataReader* raw() const { return reader_; }
   const ReaderListener& listener() const { return listener_; }
   TransportEvents& events() { return participant_->events(); }

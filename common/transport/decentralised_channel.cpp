@@ -58,7 +58,7 @@ ParticipantConfig DecentralisedParticipant(std::string profiles_file, int domain
 }
 
 struct EnvServerChannels::Impl {
-  using Guid = WriterGuid;
+  using Guid = EndpointGuid;
   std::string server;
   uint64_t session = std::random_device{}() * 0x9E3779B97F4A7C15ull ^ uint64_t(NowNs());
   // Declared before the reader: its callback uses them until the reader is deleted.

@@ -10,10 +10,12 @@ namespace srmt::transport {
 
 namespace dds = eprosima::fastdds::dds;
 
-void MatchedCount::Set(int count) {
+void MatchedCount::Set(int count, const EndpointGuid& peer, int change) {
   {
     std::lock_guard lock(mutex_);
     count_ = count;
+    if (change > 0) peers_.insert(peer);
+    if (change < 0) peers_.erase(peer);
   }
   changed_.notify_all();
 }
@@ -21,6 +23,11 @@ void MatchedCount::Set(int count) {
 int MatchedCount::Get() const {
   std::lock_guard lock(mutex_);
   return count_;
+}
+
+std::vector<EndpointGuid> MatchedCount::Peers() const {
+  std::lock_guard lock(mutex_);
+  return {peers_.begin(), peers_.end()};
 }
 
 bool MatchedCount::WaitAtLeast(int n, std::chrono::milliseconds timeout) const {
@@ -63,7 +70,7 @@ WriterListener::WriterListener(TransportEvents& events, std::string topic)
 
 void WriterListener::on_publication_matched(dds::DataWriter*,
                                             const dds::PublicationMatchedStatus& s) {
-  matched_.Set(s.current_count);
+  matched_.Set(s.current_count, GuidOf(s.last_subscription_handle), s.current_count_change);
   events_.Report(EventKind::kPublicationMatched, topic_,
                  fmt::format("writer now matches {} reader(s)", s.current_count),
                  s.current_count_change > 0 ? s.current_count_change : 0);
@@ -100,7 +107,7 @@ void ReaderListener::on_data_available(dds::DataReader* reader) {
 
 void ReaderListener::on_subscription_matched(dds::DataReader*,
                                              const dds::SubscriptionMatchedStatus& s) {
-  matched_.Set(s.current_count);
+  matched_.Set(s.current_count, GuidOf(s.last_publication_handle), s.current_count_change);
   events_.Report(EventKind::kSubscriptionMatched, topic_,
                  fmt::format("reader now matches {} writer(s)", s.current_count),
                  s.current_count_change > 0 ? s.current_count_change : 0);

@@ -9,35 +9,49 @@
 #include <cstdint>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/rtps/common/Guid.h>
 #include <functional>
 #include <mutex>
+#include <set>
 #include <string>
+#include <vector>
 
 #include "common/transport/transport_events.hpp"
 
 namespace srmt::transport {
 
-// A remote writer's GUID: the 16 bytes of its instance handle (SampleInfo::publication_handle,
+// An endpoint's GUID: the 16 bytes of its instance handle (SampleInfo::publication_handle,
 // a status's last_publication_handle).
-using WriterGuid = std::array<uint8_t, 16>;
-inline WriterGuid GuidOf(const eprosima::fastdds::dds::InstanceHandle_t& handle) {
-  WriterGuid guid{};
+using EndpointGuid = std::array<uint8_t, 16>;
+inline EndpointGuid GuidOf(const eprosima::fastdds::dds::InstanceHandle_t& handle) {
+  EndpointGuid guid{};
   for (size_t i = 0; i < guid.size(); ++i) guid[i] = handle.value[i];
   return guid;
 }
+// The same bytes from a local endpoint's own GUID (DataWriter::guid()): prefix, then entity id.
+inline EndpointGuid GuidOf(const eprosima::fastrtps::rtps::GUID_t& g) {
+  EndpointGuid guid{};
+  for (size_t i = 0; i < 12; ++i) guid[i] = g.guidPrefix.value[i];
+  for (size_t i = 0; i < 4; ++i) guid[12 + i] = g.entityId.value[i];
+  return guid;
+}
 
-// Matched peer count with a bounded wait for it to reach a value.
+// Matched peers: their count, with a bounded wait for it to reach a value, and their GUIDs.
 class MatchedCount {
  public:
-  void Set(int count);
+  // A match status: the new count, and the peer that matched (change > 0) or left (< 0).
+  void Set(int count, const EndpointGuid& peer, int change);
   int Get() const;
   // True when the count reached at least `n` within `timeout`.
   bool WaitAtLeast(int n, std::chrono::milliseconds timeout) const;
+  // The GUIDs of the peers matched now.
+  std::vector<EndpointGuid> Peers() const;
 
  private:
   mutable std::mutex mutex_;
   mutable std::condition_variable changed_;
   int count_ = 0;
+  std::set<EndpointGuid> peers_;
 };
 
 class WriterListener : public eprosima::fastdds::dds::DataWriterListener {
@@ -90,12 +104,12 @@ class ReaderListener : public eprosima::fastdds::dds::DataReaderListener {
   int alive_writers() const { return alive_writers_.load(); }
   // Called (on the DDS thread) with the 16 GUID bytes of the writer whose liveliness changed
   // and whether it is now alive; set it before any writer can match.
-  using WriterLivelinessHandler = std::function<void(const WriterGuid&, bool)>;
+  using WriterLivelinessHandler = std::function<void(const EndpointGuid&, bool)>;
   void set_on_writer_liveliness(WriterLivelinessHandler h);
   // Called (on the DDS thread) with the GUID bytes of a writer that no longer matches (its
   // participant was removed, e.g. after its lease, or it was deleted): the loss of a writer
   // that has no liveliness lease of its own. Set it before any writer can match.
-  using WriterUnmatchedHandler = std::function<void(const WriterGuid&)>;
+  using WriterUnmatchedHandler = std::function<void(const EndpointGuid&)>;
   void set_on_writer_unmatched(WriterUnmatchedHandler h);
 
  private:

@@ -47,7 +47,7 @@ double WallNow() { return static_cast<double>(NowNs()) * 1e-9; }
 }  // namespace
 
 struct StatusReader::Impl {
-  using Guid = WriterGuid;
+  using Guid = EndpointGuid;
   StatusChannelOptions options;
   DdsReader<msg::StatusPubSubType> reader;
   mutable std::mutex mutex;

@@ -44,6 +44,9 @@ class TrajectoryWriter {
   bool Push(TrajectoryMessage chunk, const std::atomic<bool>* stop = nullptr);
   TrajectoryWriterStats stats() const;
   int matched_readers() const;
+  // Whether this writer took the zero-copy path (the profiles file defines profile +
+  // kZeroCopySuffix); the reader must have taken it too.
+  bool zero_copy() const;
   bool WaitForReaders(int n, std::chrono::milliseconds timeout) const;
   bool WaitForAcknowledgments(std::chrono::milliseconds timeout);
 
@@ -84,6 +87,7 @@ class TrajectoryReader {
   std::optional<TrajectoryMessage> Take(std::chrono::milliseconds timeout);
   TrajectoryReaderStats stats() const;
   int matched_writers() const;
+  bool zero_copy() const;
   // Fault injection (tests): deletes the DDS reader, so that nothing arrives any more while
   // the participant's other readers and the writers go on: a reader gone deaf. Call it from
   // the thread that takes.

@@ -25,7 +25,7 @@ if(SRMT_SANITIZE STREQUAL "thread")
   set(SRMT_TRANSPORT_TEST_ENV
       "TSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/tsan_fastdds.supp")
 endif()
-gtest_discover_tests(test_transport TEST_FILTER "TransportTest.*"
+gtest_discover_tests(test_transport TEST_FILTER "TransportTest.*:TrajectoryTest.*"
                      PROPERTIES LABELS integration TIMEOUT 60
                      ENVIRONMENT "${SRMT_TRANSPORT_TEST_ENV}")
 gtest_discover_tests(test_transport TEST_FILTER "TransportProfiles.*"

@@ -298,9 +298,10 @@ int RunTrajWriter(const Common& c, const TrajWriterArgs& a) {
   const auto st = writer.stats();
   Print(
       fmt::format("sent={} dropped={} retries={} failed={} max_push_ms={:.1f} acked={} "
-                  "chunk_dropped_events={}",
+                  "chunk_dropped_events={} zero_copy={}",
                   st.sent, st.dropped, st.retries, failed, max_push_ms, acked ? 1 : 0,
-                  participant.events().Count(tr::EventKind::kChunkDropped)));
+                  participant.events().Count(tr::EventKind::kChunkDropped),
+                  writer.zero_copy() ? 1 : 0));
   if (a.allow_drops) return 0;
   return failed == 0 && st.sent == a.chunks && acked ? 0 : 1;
 }
@@ -343,10 +344,11 @@ int RunTrajReader(const Common& c, const TrajReaderArgs& a) {
   if (a.stop_after >= 0) SleepFor(a.hold_ms);
   const auto st = reader.stats();
   Print(
-      fmt::format("received={} bad={} out_of_order={} missing={} sample_lost={} "
-                  "max_latency_ms={:.3f}",
+      fmt::format("received={} bad={} out_of_order={} missing={} sample_lost={} refused={} "
+                  "max_latency_ms={:.3f} zero_copy={}",
                   received, bad, out_of_order, st.missing,
-                  participant.events().Count(tr::EventKind::kSampleLost), max_latency_ms));
+                  participant.events().Count(tr::EventKind::kSampleLost), st.refused,
+                  max_latency_ms, reader.zero_copy() ? 1 : 0));
   return received == want && bad == 0 && out_of_order == 0 && st.missing == 0 ? 0 : 1;
 }
 

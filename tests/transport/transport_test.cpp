@@ -174,59 +174,103 @@ TEST_F(TransportTest, MalformedZeroCopyWeightsBlocksAreRefusedWithReasons) {
   EXPECT_EQ(injector->Value("injected"), "6") << injector->Output();
 }
 
-TEST_F(TransportTest, TrajectoryChunkStreamArrivesInOrderByteExact) {
-  auto reader = Peer("reader", "trajectory-reader", {"--chunks", "120", "--timeout-ms", "20000"});
-  ASSERT_TRUE(reader->WaitForOutput("reader_ready=1", milliseconds(10000))) << reader->Output();
-  auto writer = Peer("writer", "trajectory-writer", {"--chunks", "120"});
-  ExpectExit(*writer, 0, milliseconds(40000), "writer");
-  ExpectExit(*reader, 0, milliseconds(40000), "reader");
-  EXPECT_EQ(reader->Value("received"), "120");
-  EXPECT_EQ(reader->Value("bad"), "0");
-  EXPECT_EQ(reader->Value("missing"), "0");
-  EXPECT_EQ(writer->Value("dropped"), "0");
-}
+// The trajectory scenarios run on both paths: local.xml's profiles take the zero-copy one
+// (they have *_zero_copy twins); test_profiles.xml's *_cdr profiles have none.
+struct TrajectoryPath {
+  std::string writer, reader, small_writer, small_reader, zero_copy;
+};
+const TrajectoryPath kZeroCopyPath{"srmt_trajectory_writer", "srmt_trajectory_reader",
+                                   "test_trajectory_writer_small", "test_trajectory_reader_small",
+                                   "1"};
+const TrajectoryPath kCdrPath{"test_trajectory_writer_cdr", "test_trajectory_reader_cdr",
+                              "test_trajectory_writer_small_cdr", "test_trajectory_reader_small_cdr",
+                              "0"};
 
-TEST_F(TransportTest, BackPressureBlocksTheWriterInsteadOfLosingChunks) {
-  // Histories of 2 chunks each and a reader taking one chunk per 40 ms: the writer must wait.
-  auto reader = Peer("reader", "trajectory-reader",
-                     {"--profile", "test_trajectory_reader_small", "--chunks", "30",
-                      "--take-delay-ms", "40", "--timeout-ms", "20000"});
-  ASSERT_TRUE(reader->WaitForOutput("reader_ready=1", milliseconds(10000))) << reader->Output();
-  auto writer = Peer(
-      "writer", "trajectory-writer",
-      {"--profile", "test_trajectory_writer_small", "--chunks", "30", "--push-bound-ms", "20000"});
-  ExpectExit(*writer, 0, milliseconds(40000), "writer");
-  ExpectExit(*reader, 0, milliseconds(40000), "reader");
-  EXPECT_EQ(writer->Value("sent"), "30");
-  EXPECT_EQ(writer->Value("dropped"), "0");
-  EXPECT_GT(std::stoll(writer->Value("retries")), 0) << writer->Output();
-  EXPECT_GE(std::stod(writer->Value("max_push_ms")), 40.0) << writer->Output();
-  EXPECT_EQ(reader->Value("received"), "30");
-  EXPECT_EQ(reader->Value("missing"), "0");
-  EXPECT_EQ(reader->Value("sample_lost"), "0");
-}
+class TrajectoryTest : public TransportTest {
+ protected:
+  void StreamArrivesInOrderByteExact(const TrajectoryPath& path, const std::string& take_delay_ms) {
+    auto reader = Peer("reader", "trajectory-reader",
+                       {"--profile", path.reader, "--chunks", "120", "--timeout-ms", "20000",
+                        "--take-delay-ms", take_delay_ms});
+    ASSERT_TRUE(reader->WaitForOutput("reader_ready=1", milliseconds(10000))) << reader->Output();
+    auto writer = Peer("writer", "trajectory-writer", {"--profile", path.writer, "--chunks", "120"});
+    ExpectExit(*writer, 0, milliseconds(40000), "writer");
+    ExpectExit(*reader, 0, milliseconds(40000), "reader");
+    EXPECT_EQ(reader->Value("received"), "120");
+    EXPECT_EQ(reader->Value("bad"), "0");
+    EXPECT_EQ(reader->Value("missing"), "0");
+    EXPECT_EQ(writer->Value("dropped"), "0");
+    EXPECT_EQ(writer->Value("zero_copy"), path.zero_copy);
+    EXPECT_EQ(reader->Value("zero_copy"), path.zero_copy);
+  }
 
-TEST_F(TransportTest, ChunksGivenUpOnAreCountedAndReported) {
-  // The reader takes 3 chunks and then stops taking: with 2-chunk histories and a 300 ms push
-  // bound the writer must give up on some chunks, and say so.
-  auto reader = Peer("reader", "trajectory-reader",
-                     {"--profile", "test_trajectory_reader_small", "--chunks", "12", "--stop-after",
-                      "3", "--hold-ms", "8000", "--timeout-ms", "20000"});
-  ASSERT_TRUE(reader->WaitForOutput("reader_ready=1", milliseconds(10000))) << reader->Output();
-  auto writer = Peer("writer", "trajectory-writer",
-                     {"--profile", "test_trajectory_writer_small", "--chunks", "12",
-                      "--push-bound-ms", "300", "--ack-timeout-ms", "500", "--allow-drops"});
-  ExpectExit(*writer, 0, milliseconds(30000), "writer");
-  const int64_t sent = std::stoll(writer->Value("sent"));
-  const int64_t dropped = std::stoll(writer->Value("dropped"));
-  EXPECT_GT(dropped, 0) << writer->Output();
-  EXPECT_EQ(sent + dropped, 12);
-  EXPECT_EQ(writer->Value("failed"), writer->Value("dropped"));
-  EXPECT_EQ(writer->Value("chunk_dropped_events"), writer->Value("dropped"));
-  EXPECT_NE(writer->Output().find("chunk_dropped"), std::string::npos) << "no warning logged";
-  reader->Terminate();
-  ExpectExit(*reader, 0, milliseconds(10000), "reader");
-  EXPECT_EQ(reader->Value("received"), "3");
+  void BackPressureBlocksTheWriter(const TrajectoryPath& path) {
+    // Room for 2 chunks and a reader taking one chunk per 40 ms: the writer must wait.
+    auto reader = Peer("reader", "trajectory-reader",
+                       {"--profile", path.small_reader, "--chunks", "30", "--take-delay-ms", "40",
+                        "--timeout-ms", "20000"});
+    ASSERT_TRUE(reader->WaitForOutput("reader_ready=1", milliseconds(10000))) << reader->Output();
+    auto writer = Peer("writer", "trajectory-writer",
+                       {"--profile", path.small_writer, "--chunks", "30", "--push-bound-ms", "20000"});
+    ExpectExit(*writer, 0, milliseconds(40000), "writer");
+    ExpectExit(*reader, 0, milliseconds(40000), "reader");
+    EXPECT_EQ(writer->Value("zero_copy"), path.zero_copy);
+    EXPECT_EQ(writer->Value("sent"), "30");
+    EXPECT_EQ(writer->Value("dropped"), "0");
+    EXPECT_GT(std::stoll(writer->Value("retries")), 0) << writer->Output();
+    EXPECT_GE(std::stod(writer->Value("max_push_ms")), 40.0) << writer->Output();
+    EXPECT_EQ(reader->Value("received"), "30");
+    EXPECT_EQ(reader->Value("missing"), "0");
+    EXPECT_EQ(reader->Value("sample_lost"), "0");
+  }
+
+  void ChunksGivenUpOnAreCounted(const TrajectoryPath& path) {
+    // The reader takes 3 chunks and then stops taking: with room for 2 chunks and a 300 ms
+    // push bound the writer must give up on some chunks, and say so.
+    auto reader = Peer("reader", "trajectory-reader",
+                       {"--profile", path.small_reader, "--chunks", "12", "--stop-after", "3",
+                        "--hold-ms", "8000", "--timeout-ms", "20000"});
+    ASSERT_TRUE(reader->WaitForOutput("reader_ready=1", milliseconds(10000))) << reader->Output();
+    auto writer = Peer("writer", "trajectory-writer",
+                       {"--profile", path.small_writer, "--chunks", "12", "--push-bound-ms", "300",
+                        "--ack-timeout-ms", "500", "--allow-drops"});
+    ExpectExit(*writer, 0, milliseconds(30000), "writer");
+    EXPECT_EQ(writer->Value("zero_copy"), path.zero_copy);
+    const int64_t sent = std::stoll(writer->Value("sent"));
+    const int64_t dropped = std::stoll(writer->Value("dropped"));
+    EXPECT_GT(dropped, 0) << writer->Output();
+    EXPECT_EQ(sent + dropped, 12);
+    EXPECT_EQ(writer->Value("failed"), writer->Value("dropped"));
+    EXPECT_EQ(writer->Value("chunk_dropped_events"), writer->Value("dropped"));
+    EXPECT_NE(writer->Output().find("chunk_dropped"), std::string::npos) << "no warning logged";
+    reader->Terminate();
+    ExpectExit(*reader, 0, milliseconds(10000), "reader");
+    EXPECT_EQ(reader->Value("received"), "3");
+  }
+};
+
+TEST_F(TrajectoryTest, ChunkStreamArrivesInOrderByteExact) {
+  StreamArrivesInOrderByteExact(kZeroCopyPath, "0");
+}
+TEST_F(TrajectoryTest, CdrChunkStreamArrivesInOrderByteExact) {
+  StreamArrivesInOrderByteExact(kCdrPath, "0");
+}
+// The writer finishes (and exits) long before the slow reader has taken its last chunks: on
+// the zero-copy path they were copied out of the writer's shared memory as they came.
+TEST_F(TrajectoryTest, ChunksOfAWriterThatExitedAreStillTakenWhole) {
+  StreamArrivesInOrderByteExact(kZeroCopyPath, "25");
+}
+TEST_F(TrajectoryTest, BackPressureBlocksTheWriterInsteadOfLosingChunks) {
+  BackPressureBlocksTheWriter(kZeroCopyPath);
+}
+TEST_F(TrajectoryTest, CdrBackPressureBlocksTheWriterInsteadOfLosingChunks) {
+  BackPressureBlocksTheWriter(kCdrPath);
+}
+TEST_F(TrajectoryTest, ChunksGivenUpOnAreCountedAndReported) {
+  ChunksGivenUpOnAreCounted(kZeroCopyPath);
+}
+TEST_F(TrajectoryTest, CdrChunksGivenUpOnAreCountedAndReported) {
+  ChunksGivenUpOnAreCounted(kCdrPath);
 }
 
 TEST_F(TransportTest, IncompatibleDeadlineIsReported) {

@@ -1,0 +1,225 @@
+// Encoding and decoding of trajectory chunks for the zero-copy path.
+#include "common/transport/chunk_encoding.hpp"
+
+#include <fmt/format.h>
+
+#include <array>
+#include <cstring>
+
+namespace srmt::transport {
+
+// No padding: 8-byte fields first, then an even number of 4-byte ones, then the counts.
+struct EncodedChunkHeader {
+  uint64_t magic;
+  uint64_t total_bytes;
+  int64_t sequence_number, weights_version, publish_time_ns;
+  uint32_t type_version;
+  int32_t worker_id, env_id, rollout, num_agents, hidden_size, history_len, shared_memory_size,
+      num_actions;
+  uint32_t experiment_bytes, obs_dims, reserved;
+  // Elements of obs_shape, then of the twelve arrays in TrajectoryMessage's order.
+  std::array<uint64_t, 13> counts;
+};
+static_assert(sizeof(EncodedChunkHeader) == 5 * 8 + 12 * 4 + 13 * 8);
+
+namespace {
+
+constexpr uint64_t kMagic = 0x314b4843544d5253;  // "SRMTCHK1"
+constexpr uint64_t kMaxExperimentBytes = 4096;
+constexpr uint64_t kMaxObsDims = 16;
+constexpr std::array<uint8_t, 8> kZeros{};
+
+uint64_t Padded(uint64_t n) { return (n + 7) / 8 * 8; }
+
+// Appends `bytes` (whole elements) to the vector or string at `target`. Inserting at the end
+// of a reserved vector copies without the zeroing pass a resize would make.
+template <class C>
+void Append(void* target, const uint8_t* src, uint64_t bytes) {
+  auto& c = *static_cast<C*>(target);
+  using T = typename C::value_type;
+  const T* first = reinterpret_cast<const T*>(src);
+  c.insert(c.end(), first, first + bytes / sizeof(T));
+}
+
+}  // namespace
+
+// A region of `count` elements of container `c`, reserved now.
+template <class C>
+ChunkDecoder::Region ChunkDecoder::RegionOf(C& c, uint64_t count) {
+  using T = typename C::value_type;
+  c.reserve(count);
+  return {&Append<C>, &c, sizeof(T), count * sizeof(T), Padded(count * sizeof(T))};
+}
+
+namespace {
+
+// The arrays in encoding order with their element sizes; `F` gets (vector&, element bytes).
+template <class M, class F>
+void ForEachArray(M& m, F&& f) {
+  f(m.observations, 4);
+  f(m.history, 4);
+  f(m.shared_memory, 4);
+  f(m.first_step, 1);
+  f(m.actions, 4);
+  f(m.log_probs, 4);
+  f(m.logits, 4);
+  f(m.values, 4);
+  f(m.rewards, 4);
+  f(m.dones, 1);
+  f(m.time_outs, 1);
+  f(m.valids, 1);
+}
+
+}  // namespace
+
+ChunkEncoder::ChunkEncoder(const TrajectoryMessage& c)
+    : header_(std::make_unique<EncodedChunkHeader>()) {
+  EncodedChunkHeader& h = *header_;
+  h = {};
+  h.magic = kMagic;
+  h.sequence_number = c.sequence_number;
+  h.weights_version = c.weights_version;
+  h.publish_time_ns = c.publish_time_ns;
+  h.type_version = c.type_version;
+  h.worker_id = c.worker_id;
+  h.env_id = c.env_id;
+  h.rollout = c.rollout;
+  h.num_agents = c.num_agents;
+  h.hidden_size = c.hidden_size;
+  h.history_len = c.history_len;
+  h.shared_memory_size = c.shared_memory_size;
+  h.num_actions = c.num_actions;
+  h.experiment_bytes = static_cast<uint32_t>(c.experiment.size());
+  h.obs_dims = static_cast<uint32_t>(c.obs_shape.size());
+  const auto add = [&](const void* p, uint64_t n) {
+    if (n > 0) spans_.emplace_back(static_cast<const uint8_t*>(p), n);
+    if (Padded(n) > n) spans_.emplace_back(kZeros.data(), Padded(n) - n);
+    total_ += Padded(n);
+  };
+  add(&h, sizeof(h));
+  add(c.experiment.data(), c.experiment.size());
+  h.counts[0] = c.obs_shape.size();
+  add(c.obs_shape.data(), c.obs_shape.size() * 4);
+  size_t i = 1;
+  ForEachArray(c, [&](const auto& v, uint64_t element) {
+    h.counts[i++] = v.size();
+    add(v.data(), v.size() * element);
+  });
+  h.total_bytes = total_;  // the header's span points at h: it is copied as it is now
+}
+
+ChunkEncoder::~ChunkEncoder() = default;
+
+void ChunkEncoder::Next(uint8_t* dst, uint64_t n) {
+  while (n > 0 && span_ < spans_.size()) {
+    const auto& [p, len] = spans_[span_];
+    const uint64_t k = std::min(n, len - offset_);
+    std::memcpy(dst, p + offset_, k);
+    dst += k;
+    n -= k;
+    offset_ += k;
+    if (offset_ == len) {
+      ++span_;
+      offset_ = 0;
+    }
+  }
+}
+
+ChunkDecoder::ChunkDecoder(uint64_t bytes)
+    : header_(std::make_unique<EncodedChunkHeader>()), bytes_(bytes) {
+  if (bytes_ > kMaxEncodedChunkBytes) {
+    failed_ = fmt::format("chunk of {} bytes (at most {})", bytes_, kMaxEncodedChunkBytes);
+  } else if (bytes_ < sizeof(EncodedChunkHeader)) {
+    failed_ = fmt::format("chunk of {} bytes is shorter than its header", bytes_);
+  }
+}
+
+ChunkDecoder::~ChunkDecoder() = default;
+
+std::string ChunkDecoder::SetUp() {
+  const EncodedChunkHeader& h = *header_;
+  if (h.magic != kMagic) return "not an encoded chunk (bad magic)";
+  if (h.total_bytes != bytes_) {
+    return fmt::format("header says {} bytes, the blocks {}", h.total_bytes, bytes_);
+  }
+  if (h.experiment_bytes > kMaxExperimentBytes || h.obs_dims > kMaxObsDims) {
+    return fmt::format("experiment name of {} bytes or {} observation dimensions", h.experiment_bytes,
+                       h.obs_dims);
+  }
+  if (h.counts[0] != h.obs_dims) return "obs_shape count differs from obs_dims";
+  // Every count is at most the chunk's size, so no sum or product below overflows.
+  uint64_t sum = Padded(sizeof(h)) + Padded(h.experiment_bytes);
+  for (uint64_t c : h.counts) {
+    if (c > bytes_) return fmt::format("an array of {} elements in a chunk of {} bytes", c, bytes_);
+  }
+  sum += Padded(h.counts[0] * 4);
+  size_t i = 1;
+  ForEachArray(message_, [&](auto&, uint64_t element) { sum += Padded(h.counts[i++] * element); });
+  if (sum != bytes_) return fmt::format("arrays add up to {} bytes, the chunk has {}", sum, bytes_);
+
+  TrajectoryMessage& m = message_;
+  m.type_version = h.type_version;
+  m.worker_id = h.worker_id;
+  m.env_id = h.env_id;
+  m.sequence_number = h.sequence_number;
+  m.weights_version = h.weights_version;
+  m.publish_time_ns = h.publish_time_ns;
+  m.rollout = h.rollout;
+  m.num_agents = h.num_agents;
+  m.hidden_size = h.hidden_size;
+  m.history_len = h.history_len;
+  m.shared_memory_size = h.shared_memory_size;
+  m.num_actions = h.num_actions;
+  regions_.push_back(RegionOf(m.experiment, h.experiment_bytes));
+  regions_.push_back(RegionOf(m.obs_shape, h.counts[0]));
+  i = 1;
+  ForEachArray(m, [&](auto& v, uint64_t) { regions_.push_back(RegionOf(v, h.counts[i++])); });
+  return {};
+}
+
+std::string ChunkDecoder::Feed(const uint8_t* src, uint64_t n) {
+  if (!failed_.empty()) return failed_;
+  if (n > bytes_ - received_) {
+    failed_ = fmt::format("more than the announced {} bytes", bytes_);
+    return failed_;
+  }
+  received_ += n;
+  if (!header_done_) {
+    const uint64_t k = std::min<uint64_t>(n, sizeof(EncodedChunkHeader) - offset_);
+    std::memcpy(reinterpret_cast<uint8_t*>(header_.get()) + offset_, src, k);
+    offset_ += k;
+    src += k;
+    n -= k;
+    if (offset_ < sizeof(EncodedChunkHeader)) return {};
+    header_done_ = true;
+    offset_ = 0;
+    if (std::string problem = SetUp(); !problem.empty()) {
+      failed_ = problem;
+      return failed_;
+    }
+  }
+  while (n > 0 && region_ < regions_.size()) {
+    Region& r = regions_[region_];
+    const uint64_t k = std::min(n, r.padded - offset_);
+    if (offset_ < r.bytes) {
+      const uint64_t data = std::min(k, r.bytes - offset_);
+      if (data % r.element != 0) {
+        failed_ = "an element split between blocks (misaligned block)";
+        return failed_;
+      }
+      r.append(r.target, src, data);
+    }
+    src += k;
+    n -= k;
+    offset_ += k;
+    if (offset_ == r.padded) {
+      ++region_;
+      offset_ = 0;
+    }
+  }
+  return {};
+}
+
+TrajectoryMessage ChunkDecoder::Take() { return std::move(message_); }
+
+}  // namespace srmt::transport

@@ -1,0 +1,354 @@
+// The zero-copy trajectory path: block writer with credits, block reader with its credit thread.
+#include "common/transport/trajectory_blocks.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cstring>
+
+namespace srmt::transport {
+
+namespace {
+
+using eprosima::fastrtps::types::ReturnCode_t;
+using Block = msg::TrajectoryBlock;
+constexpr uint64_t kBlockBytes = msg::TRAJECTORY_BLOCK_BYTES;
+static_assert(sizeof(Block) == 2 * 8 + 4 * 4 + msg::TRAJECTORY_BLOCK_BYTES,
+              "TrajectoryBlock must have no padding (its C++ layout is its CDR layout)");
+// A reader holds at most this many untaken chunks of one writer, whatever the writer thinks.
+constexpr int64_t kMaxQueuedPerWriter = 4096;
+
+int64_t PartsOf(uint64_t bytes) {
+  return static_cast<int64_t>(std::max<uint64_t>(1, (bytes + kBlockBytes - 1) / kBlockBytes));
+}
+
+// A block's header, read once: a writer may rewrite a block, so every check and use below goes
+// by this copy.
+struct BlockHeader {
+  int64_t chunk;
+  uint64_t chunk_bytes;
+  uint32_t type_version, part, num_parts, part_bytes;
+};
+
+BlockHeader HeaderOf(const Block& b) {
+  return {b.chunk(), b.chunk_bytes(), b.type_version(), b.part(), b.num_parts(), b.part_bytes()};
+}
+
+std::string Problem(const BlockHeader& h) {
+  if (h.type_version != msg::TRAJECTORY_BLOCK_TYPE_VERSION) {
+    return fmt::format("trajectory block of chunk {}: block type version {}, expected {}", h.chunk,
+                       h.type_version, msg::TRAJECTORY_BLOCK_TYPE_VERSION);
+  }
+  if (h.chunk_bytes > kMaxEncodedChunkBytes || h.chunk < 0 ||
+      h.num_parts != static_cast<uint64_t>(PartsOf(h.chunk_bytes)) || h.part >= h.num_parts ||
+      h.part_bytes != std::min<uint64_t>(kBlockBytes, h.chunk_bytes - uint64_t{h.part} * kBlockBytes)) {
+    return fmt::format(
+        "trajectory block of chunk {}: inconsistent (part {} of {}, {} bytes of a {}-byte chunk)",
+        h.chunk, h.part, h.num_parts, h.part_bytes, h.chunk_bytes);
+  }
+  return {};
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+
+ChunkBlockWriter::ChunkBlockWriter(std::shared_ptr<ParticipantImpl> participant,
+                                   const std::string& topic, const std::string& profile)
+    : blocks_(participant, topic + kBlockTopicSuffix, profile),
+      guid_(blocks_.Guid()),
+      pool_(blocks_.MaxSamples() + blocks_.ExtraSamples()),
+      history_(blocks_.MaxSamples()),
+      credit_reader_(participant, topic + kBlockTopicSuffix + kCreditsTopicSuffix,
+                     kCreditsReaderProfile,
+                     [this](eprosima::fastdds::dds::DataReader* r) { OnCredits(r); }) {}
+
+ChunkBlockWriter::~ChunkBlockWriter() {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+  std::unique_lock lock(mutex_);
+  const auto all_copied = [&] {
+    for (const EndpointGuid& r : blocks_.matched().Peers()) {
+      const auto it = credits_.find(r);
+      if (it != credits_.end() && it->second.finished < next_chunk_ - 1) return false;
+    }
+    return true;
+  };
+  while (next_chunk_ > 0 && !all_copied() && std::chrono::steady_clock::now() < deadline) {
+    changed_.wait_for(lock, std::chrono::milliseconds(10));
+  }
+}
+
+int64_t ChunkBlockWriter::Window(int64_t parts) const {
+  // The pool rule: a block freed (acknowledged on arrival) is reused only after every other
+  // free block, so pool - history - 1 blocks pass between; a window of W chunks needs W * parts
+  // of them, and a second history's worth covers blocks another reader's credits let through.
+  return (pool_ - 2 * history_ - 2) / std::max<int64_t>(1, parts);
+}
+
+bool ChunkBlockWriter::Allowed(int64_t chunk, int64_t window) const {
+  const std::vector<EndpointGuid> readers = blocks_.matched().Peers();
+  if (readers.empty()) return false;
+  for (const EndpointGuid& r : readers) {
+    const auto it = credits_.find(r);
+    if (it == credits_.end()) return false;  // not heard from yet
+    const ReaderCredit& c = it->second;
+    const int64_t in_flight = chunk - 1 - std::max(c.finished, c.baseline);
+    if (in_flight + c.queued >= window) return false;
+  }
+  return true;
+}
+
+void ChunkBlockWriter::OnCredits(eprosima::fastdds::dds::DataReader* r) {
+  msg::TrajectoryCredits s;
+  bool any = false;
+  while (DdsReader<msg::TrajectoryCreditsPubSubType>::TakeNowFrom(r, s)) {
+    if (s.type_version() != msg::TRAJECTORY_CREDITS_TYPE_VERSION) continue;
+    std::lock_guard lock(mutex_);
+    for (const msg::TrajectoryCredit& c : s.credits()) {
+      if (c.writer() != guid_) continue;
+      auto [it, inserted] = credits_.try_emplace(s.reader());
+      if (inserted) it->second.baseline = next_chunk_ - 1;
+      it->second.finished = std::max(it->second.finished, c.finished());
+      it->second.queued = std::max<int64_t>(0, c.queued());
+      any = true;
+    }
+  }
+  if (any) changed_.notify_all();
+}
+
+std::string ChunkBlockWriter::Write(const TrajectoryMessage& chunk,
+                                    std::chrono::steady_clock::time_point deadline,
+                                    const std::function<bool()>& stopped, int64_t* waits) {
+  ChunkEncoder encoder(chunk);
+  const uint64_t bytes = encoder.bytes();
+  const int64_t parts = PartsOf(bytes);
+  int64_t n = 0;
+  {
+    std::unique_lock lock(mutex_);
+    max_parts_ = std::max(max_parts_, parts);
+    const int64_t window = Window(max_parts_);
+    if (window < 1) {
+      return fmt::format(
+          "profile's pool of {} shared-memory blocks (max_samples {} + extra_samples) holds no "
+          "chunk of {} blocks: extra_samples must be at least {}",
+          pool_, history_, parts, history_ + 2 + max_parts_);
+    }
+    bool waited = false;
+    while (!Allowed(next_chunk_, window)) {
+      if (!waited) ++*waits;
+      waited = true;
+      if (stopped()) return "stopped while waiting for the reader's credits";
+      if (std::chrono::steady_clock::now() >= deadline) {
+        return "no credit from the reader (it holds its window of chunks untaken, or has not "
+               "spoken) within the push bound";
+      }
+      changed_.wait_for(lock, std::chrono::milliseconds(20));
+      // Forget readers that went (their credits no longer count).
+      const std::vector<EndpointGuid> readers = blocks_.matched().Peers();
+      std::erase_if(credits_, [&](const auto& kv) {
+        return std::find(readers.begin(), readers.end(), kv.first) == readers.end();
+      });
+    }
+    n = next_chunk_++;
+  }
+  for (int64_t part = 0; part < parts; ++part) {
+    ReturnCode_t rc;
+    Block* b = nullptr;
+    while ((b = blocks_.Loan(&rc)) == nullptr) {
+      if (stopped() || std::chrono::steady_clock::now() >= deadline) {
+        return fmt::format("no free shared-memory block for part {} of {} (code {})", part, parts,
+                           rc());
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    const uint64_t part_bytes =
+        std::min<uint64_t>(kBlockBytes, bytes - static_cast<uint64_t>(part) * kBlockBytes);
+    b->chunk(n);
+    b->chunk_bytes(bytes);
+    b->type_version(msg::TRAJECTORY_BLOCK_TYPE_VERSION);
+    b->part(static_cast<uint32_t>(part));
+    b->num_parts(static_cast<uint32_t>(parts));
+    b->part_bytes(static_cast<uint32_t>(part_bytes));
+    encoder.Next(b->data().data(), part_bytes);  // the chunk's one copy on this side
+    while ((rc = blocks_.Write(*b)) != ReturnCode_t::RETCODE_OK) {
+      const bool full =
+          rc == ReturnCode_t::RETCODE_TIMEOUT || rc == ReturnCode_t::RETCODE_OUT_OF_RESOURCES;
+      if (!full || stopped() || std::chrono::steady_clock::now() >= deadline) {
+        blocks_.Discard(b);
+        return fmt::format("writing part {} of {} failed (code {})", part, parts, rc());
+      }
+    }
+  }
+  return {};
+}
+
+// ---------------------------------------------------------------------------------------------
+
+ChunkBlockReader::ChunkBlockReader(std::shared_ptr<ParticipantImpl> participant,
+                                   const std::string& topic, const std::string& profile,
+                                   std::string experiment, std::function<void()> on_delivery,
+                                   std::function<void(const std::string&)> refuse)
+    : experiment_(std::move(experiment)),
+      on_delivery_(std::move(on_delivery)),
+      refuse_(std::move(refuse)),
+      credit_writer_(participant, topic + kBlockTopicSuffix + kCreditsTopicSuffix,
+                     kCreditsWriterProfile) {
+  blocks_ = std::make_unique<DdsReader<msg::TrajectoryBlockPubSubType>>(
+      participant, topic + kBlockTopicSuffix, profile,
+      [this](eprosima::fastdds::dds::DataReader* r) { OnBlocks(r); });
+  guid_ = blocks_->Guid();
+  credit_thread_ = std::thread([this] { CreditLoop(); });
+}
+
+ChunkBlockReader::~ChunkBlockReader() {
+  {
+    std::lock_guard lock(mutex_);
+    stop_ = true;
+  }
+  changed_.notify_all();
+  credit_thread_.join();
+  blocks_.reset();  // no listener call after this
+}
+
+void ChunkBlockReader::Detach() {
+  {
+    std::lock_guard lock(mutex_);
+    detached_ = true;
+  }
+  blocks_->Detach();
+}
+
+void ChunkBlockReader::Finish(FromWriter& w, int64_t chunk) {
+  w.finished = std::max(w.finished, chunk);
+  w.decoder.reset();
+  dirty_ = true;
+}
+
+void ChunkBlockReader::OnBlocks(eprosima::fastdds::dds::DataReader* r) {
+  bool arrived = false;
+  std::unique_lock lock(mutex_);
+  while (DdsReader<msg::TrajectoryBlockPubSubType>::TakeAllLoanedFrom(
+      r, [&](auto& samples, auto& infos, auto intact) {
+        for (int i = 0; i < samples.length(); ++i) {
+          if (!infos[i].valid_data) continue;
+          if (on_delivery_) on_delivery_();
+          arrived |= OnBlock(GuidOf(infos[i].publication_handle), samples[i], [&] { return intact(i); });
+        }
+      })) {
+  }
+  const bool credits = dirty_;
+  lock.unlock();
+  if (arrived) arrived_.notify_all();
+  if (credits) changed_.notify_all();
+}
+
+bool ChunkBlockReader::OnBlock(const EndpointGuid& from, const msg::TrajectoryBlock& b,
+                               const std::function<bool()>& intact) {
+  const BlockHeader h = HeaderOf(b);
+  FromWriter& w = writers_[from];
+  if (std::string problem = Problem(h); !problem.empty()) {
+    refuse_(problem);
+    if (w.decoder && w.chunk == h.chunk) Finish(w, w.chunk);
+    return false;
+  }
+  if (h.part == 0) {
+    if (w.decoder) {
+      refuse_(fmt::format("trajectory chunk {}: parts {} to {} never came (the writer gave up)",
+                          w.chunk, w.next_part, w.num_parts - 1));
+      Finish(w, w.chunk);
+    }
+    w.chunk = h.chunk;
+    w.next_part = 0;
+    w.num_parts = h.num_parts;
+    w.decoder = std::make_unique<ChunkDecoder>(h.chunk_bytes);
+  } else if (!w.decoder || h.chunk != w.chunk || h.part != w.next_part) {
+    refuse_(fmt::format("trajectory block part {} of chunk {} out of order", h.part, h.chunk));
+    return false;
+  }
+  // The chunk's one copy on this side, straight into the message's arrays; then ask whether the
+  // writer reused the block meanwhile.
+  const std::string problem = w.decoder->Feed(b.data().data(), h.part_bytes);
+  if (!intact()) {
+    refuse_(fmt::format("trajectory chunk {}: a block was reused before it was copied (torn)",
+                        h.chunk));
+    Finish(w, h.chunk);
+    return false;
+  }
+  if (!problem.empty()) {
+    refuse_(fmt::format("trajectory chunk {}: {}", h.chunk, problem));
+    Finish(w, h.chunk);
+    return false;
+  }
+  if (++w.next_part < w.num_parts) return false;
+  TrajectoryMessage m = w.decoder->Take();
+  Finish(w, h.chunk);
+  if (m.type_version != msg::TRAJECTORY_TYPE_VERSION) {
+    refuse_(fmt::format("chunk worker {} env {} sequence {}: type version {}, expected {}",
+                        m.worker_id, m.env_id, m.sequence_number, m.type_version,
+                        msg::TRAJECTORY_TYPE_VERSION));
+    return false;
+  }
+  if (!experiment_.empty() && m.experiment != experiment_) {
+    refuse_(fmt::format("chunk of experiment '{}', expected '{}'", m.experiment, experiment_));
+    return false;
+  }
+  if (w.queued >= kMaxQueuedPerWriter) {
+    refuse_(fmt::format("chunk worker {} env {} sequence {}: its writer has {} chunks untaken "
+                        "here (past its credits)",
+                        m.worker_id, m.env_id, m.sequence_number, w.queued));
+    return false;
+  }
+  ++w.queued;
+  queue_.emplace_back(from, std::move(m));
+  return true;
+}
+
+std::optional<TrajectoryMessage> ChunkBlockReader::Take(std::chrono::nanoseconds timeout) {
+  std::unique_lock lock(mutex_);
+  if (!arrived_.wait_for(lock, timeout, [&] { return !queue_.empty(); })) return std::nullopt;
+  auto [from, m] = std::move(queue_.front());
+  queue_.pop_front();
+  if (auto it = writers_.find(from); it != writers_.end() && it->second.queued > 0) {
+    --it->second.queued;
+  }
+  dirty_ = true;
+  lock.unlock();
+  changed_.notify_all();
+  return std::move(m);
+}
+
+void ChunkBlockReader::CreditLoop() {
+  std::unique_lock lock(mutex_);
+  while (!stop_) {
+    // Now when something changed, else every 100 ms (a writer that matched since hears us).
+    changed_.wait_for(lock, std::chrono::milliseconds(100), [&] { return stop_ || dirty_; });
+    if (stop_) break;
+    dirty_ = false;
+    if (detached_) continue;
+    msg::TrajectoryCredits s;
+    s.type_version(msg::TRAJECTORY_CREDITS_TYPE_VERSION);
+    s.reader(guid_);
+    const std::vector<EndpointGuid> matched_writers = blocks_->listener().matched().Peers();
+    for (const EndpointGuid& g : matched_writers) writers_.try_emplace(g);
+    std::erase_if(writers_, [&](const auto& kv) {
+      return kv.second.queued == 0 &&
+             std::find(matched_writers.begin(), matched_writers.end(), kv.first) ==
+                 matched_writers.end();
+    });
+    for (const auto& [g, w] : writers_) {
+      msg::TrajectoryCredit c;
+      c.writer(g);
+      c.finished(w.finished);
+      c.queued(w.queued);
+      s.credits().push_back(c);
+    }
+    lock.unlock();
+    if (!s.credits().empty()) credit_writer_.Write(s);
+    // Credits at most every half millisecond: a learner taking small chunks fast sends one
+    // message for several.
+    std::this_thread::sleep_for(std::chrono::microseconds(500));
+    lock.lock();
+  }
+}
+
+}  // namespace srmt::transport
