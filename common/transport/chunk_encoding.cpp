@@ -5,6 +5,9 @@
 
 #include <array>
 #include <cstring>
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 
 namespace srmt::transport {
 
@@ -39,6 +42,31 @@ void Append(void* target, const uint8_t* src, uint64_t bytes) {
   using T = typename C::value_type;
   const T* first = reinterpret_cast<const T*>(src);
   c.insert(c.end(), first, first + bytes / sizeof(T));
+}
+
+// memcpy with streaming (non-temporal) stores where the CPU has them: the destination is a
+// shared-memory block that another process reads next, out of a pool far larger than the
+// caches, so the writer need not read its lines into cache first (a plain memcpy does).
+void StreamCopy(uint8_t* dst, const uint8_t* src, uint64_t n) {
+#if defined(__AVX512F__)
+  const uint64_t head = std::min<uint64_t>(n, (64 - reinterpret_cast<uintptr_t>(dst) % 64) % 64);
+  std::memcpy(dst, src, head);
+  dst += head;
+  src += head;
+  n -= head;
+  for (; n >= 256; n -= 256, dst += 256, src += 256) {
+    const __m512i a = _mm512_loadu_si512(src), b = _mm512_loadu_si512(src + 64),
+                  c = _mm512_loadu_si512(src + 128), d = _mm512_loadu_si512(src + 192);
+    _mm512_stream_si512(reinterpret_cast<__m512i*>(dst), a);
+    _mm512_stream_si512(reinterpret_cast<__m512i*>(dst + 64), b);
+    _mm512_stream_si512(reinterpret_cast<__m512i*>(dst + 128), c);
+    _mm512_stream_si512(reinterpret_cast<__m512i*>(dst + 192), d);
+  }
+  std::memcpy(dst, src, n);
+  _mm_sfence();  // the stores are visible before the block is handed to DDS
+#else
+  std::memcpy(dst, src, n);
+#endif
 }
 
 }  // namespace
@@ -114,7 +142,11 @@ void ChunkEncoder::Next(uint8_t* dst, uint64_t n) {
   while (n > 0 && span_ < spans_.size()) {
     const auto& [p, len] = spans_[span_];
     const uint64_t k = std::min(n, len - offset_);
-    std::memcpy(dst, p + offset_, k);
+    if (k >= 4096) {
+      StreamCopy(dst, p + offset_, k);
+    } else {
+      std::memcpy(dst, p + offset_, k);
+    }
     dst += k;
     n -= k;
     offset_ += k;
@@ -143,8 +175,8 @@ std::string ChunkDecoder::SetUp() {
     return fmt::format("header says {} bytes, the blocks {}", h.total_bytes, bytes_);
   }
   if (h.experiment_bytes > kMaxExperimentBytes || h.obs_dims > kMaxObsDims) {
-    return fmt::format("experiment name of {} bytes or {} observation dimensions", h.experiment_bytes,
-                       h.obs_dims);
+    return fmt::format("experiment name of {} bytes or {} observation dimensions",
+                       h.experiment_bytes, h.obs_dims);
   }
   if (h.counts[0] != h.obs_dims) return "obs_shape count differs from obs_dims";
   // Every count is at most the chunk's size, so no sum or product below overflows.

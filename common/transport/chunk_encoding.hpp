@@ -1,7 +1,8 @@
-// The byte form of a trajectory chunk on the zero-copy path (docs/transport.md#zero-copy-on-one-host):
-// a fixed header, the experiment's bytes, obs_shape, then the twelve arrays in the order of
-// TrajectoryMessage, each as the host lays it out (one host only). The writer encodes straight
-// into its shared-memory blocks and the reader decodes straight out of them: one copy a side.
+// The byte form of a trajectory chunk on the zero-copy path
+// (docs/transport.md#zero-copy-on-one-host): a fixed header, the experiment's bytes, obs_shape,
+// then the twelve arrays in the order of TrajectoryMessage, each as the host lays it out (one host
+// only). The writer encodes straight into its shared-memory blocks and the reader decodes straight
+// out of them: one copy a side.
 #pragma once
 
 #include <cstdint>

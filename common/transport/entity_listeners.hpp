@@ -2,6 +2,8 @@
 // TransportEvents and keep matched counts for bounded waits.
 #pragma once
 
+#include <fastdds/rtps/common/Guid.h>
+
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -9,7 +11,6 @@
 #include <cstdint>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
-#include <fastdds/rtps/common/Guid.h>
 #include <functional>
 #include <mutex>
 #include <set>

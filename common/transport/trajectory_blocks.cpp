@@ -41,7 +41,8 @@ std::string Problem(const BlockHeader& h) {
   }
   if (h.chunk_bytes > kMaxEncodedChunkBytes || h.chunk < 0 ||
       h.num_parts != static_cast<uint64_t>(PartsOf(h.chunk_bytes)) || h.part >= h.num_parts ||
-      h.part_bytes != std::min<uint64_t>(kBlockBytes, h.chunk_bytes - uint64_t{h.part} * kBlockBytes)) {
+      h.part_bytes !=
+          std::min<uint64_t>(kBlockBytes, h.chunk_bytes - uint64_t{h.part} * kBlockBytes)) {
     return fmt::format(
         "trajectory block of chunk {}: inconsistent (part {} of {}, {} bytes of a {}-byte chunk)",
         h.chunk, h.part, h.num_parts, h.part_bytes, h.chunk_bytes);
@@ -218,89 +219,92 @@ void ChunkBlockReader::Detach() {
   blocks_->Detach();
 }
 
-void ChunkBlockReader::Finish(FromWriter& w, int64_t chunk) {
-  w.finished = std::max(w.finished, chunk);
-  w.decoder.reset();
-  dirty_ = true;
+void ChunkBlockReader::Finish(const EndpointGuid& from, int64_t chunk,
+                              std::optional<TrajectoryMessage> m) {
+  {
+    std::lock_guard lock(mutex_);
+    FromWriter& w = writers_[from];
+    w.finished = std::max(w.finished, chunk);
+    dirty_ = true;
+    if (m && w.queued >= kMaxQueuedPerWriter) {
+      refuse_(
+          fmt::format("chunk worker {} env {} sequence {}: its writer has {} chunks untaken "
+                      "here (past its credits)",
+                      m->worker_id, m->env_id, m->sequence_number, w.queued));
+      m.reset();
+    }
+    if (m) {
+      ++w.queued;
+      queue_.emplace_back(from, std::move(*m));
+    }
+  }
+  if (m) arrived_.notify_all();
+  changed_.notify_all();
 }
 
 void ChunkBlockReader::OnBlocks(eprosima::fastdds::dds::DataReader* r) {
-  bool arrived = false;
-  std::unique_lock lock(mutex_);
+  std::lock_guard lock(assembly_mutex_);
   while (DdsReader<msg::TrajectoryBlockPubSubType>::TakeAllLoanedFrom(
       r, [&](auto& samples, auto& infos, auto intact) {
         for (int i = 0; i < samples.length(); ++i) {
           if (!infos[i].valid_data) continue;
           if (on_delivery_) on_delivery_();
-          arrived |= OnBlock(GuidOf(infos[i].publication_handle), samples[i], [&] { return intact(i); });
+          OnBlock(GuidOf(infos[i].publication_handle), samples[i], [&] { return intact(i); });
         }
       })) {
   }
-  const bool credits = dirty_;
-  lock.unlock();
-  if (arrived) arrived_.notify_all();
-  if (credits) changed_.notify_all();
 }
 
-bool ChunkBlockReader::OnBlock(const EndpointGuid& from, const msg::TrajectoryBlock& b,
+void ChunkBlockReader::OnBlock(const EndpointGuid& from, const msg::TrajectoryBlock& b,
                                const std::function<bool()>& intact) {
   const BlockHeader h = HeaderOf(b);
-  FromWriter& w = writers_[from];
+  Assembly& a = assemblies_[from];
+  const auto give_up = [&](const std::string& why) {
+    refuse_(why);
+    a.decoder.reset();
+    Finish(from, a.chunk);
+  };
   if (std::string problem = Problem(h); !problem.empty()) {
     refuse_(problem);
-    if (w.decoder && w.chunk == h.chunk) Finish(w, w.chunk);
-    return false;
+    if (a.decoder && a.chunk == h.chunk)
+      give_up(fmt::format("trajectory chunk {}: dropped", h.chunk));
+    return;
   }
   if (h.part == 0) {
-    if (w.decoder) {
-      refuse_(fmt::format("trajectory chunk {}: parts {} to {} never came (the writer gave up)",
-                          w.chunk, w.next_part, w.num_parts - 1));
-      Finish(w, w.chunk);
+    if (a.decoder) {
+      give_up(fmt::format("trajectory chunk {}: parts {} to {} never came (the writer gave up)",
+                          a.chunk, a.next_part, a.num_parts - 1));
     }
-    w.chunk = h.chunk;
-    w.next_part = 0;
-    w.num_parts = h.num_parts;
-    w.decoder = std::make_unique<ChunkDecoder>(h.chunk_bytes);
-  } else if (!w.decoder || h.chunk != w.chunk || h.part != w.next_part) {
+    a.chunk = h.chunk;
+    a.next_part = 0;
+    a.num_parts = h.num_parts;
+    a.decoder = std::make_unique<ChunkDecoder>(h.chunk_bytes);
+  } else if (!a.decoder || h.chunk != a.chunk || h.part != a.next_part) {
     refuse_(fmt::format("trajectory block part {} of chunk {} out of order", h.part, h.chunk));
-    return false;
+    return;
   }
   // The chunk's one copy on this side, straight into the message's arrays; then ask whether the
   // writer reused the block meanwhile.
-  const std::string problem = w.decoder->Feed(b.data().data(), h.part_bytes);
+  const std::string problem = a.decoder->Feed(b.data().data(), h.part_bytes);
   if (!intact()) {
-    refuse_(fmt::format("trajectory chunk {}: a block was reused before it was copied (torn)",
-                        h.chunk));
-    Finish(w, h.chunk);
-    return false;
+    return give_up(fmt::format(
+        "trajectory chunk {}: a block was reused before it was copied (torn)", h.chunk));
   }
-  if (!problem.empty()) {
-    refuse_(fmt::format("trajectory chunk {}: {}", h.chunk, problem));
-    Finish(w, h.chunk);
-    return false;
-  }
-  if (++w.next_part < w.num_parts) return false;
-  TrajectoryMessage m = w.decoder->Take();
-  Finish(w, h.chunk);
+  if (!problem.empty()) return give_up(fmt::format("trajectory chunk {}: {}", h.chunk, problem));
+  if (++a.next_part < a.num_parts) return;
+  TrajectoryMessage m = a.decoder->Take();
+  a.decoder.reset();
   if (m.type_version != msg::TRAJECTORY_TYPE_VERSION) {
     refuse_(fmt::format("chunk worker {} env {} sequence {}: type version {}, expected {}",
                         m.worker_id, m.env_id, m.sequence_number, m.type_version,
                         msg::TRAJECTORY_TYPE_VERSION));
-    return false;
+    return Finish(from, h.chunk);
   }
   if (!experiment_.empty() && m.experiment != experiment_) {
     refuse_(fmt::format("chunk of experiment '{}', expected '{}'", m.experiment, experiment_));
-    return false;
+    return Finish(from, h.chunk);
   }
-  if (w.queued >= kMaxQueuedPerWriter) {
-    refuse_(fmt::format("chunk worker {} env {} sequence {}: its writer has {} chunks untaken "
-                        "here (past its credits)",
-                        m.worker_id, m.env_id, m.sequence_number, w.queued));
-    return false;
-  }
-  ++w.queued;
-  queue_.emplace_back(from, std::move(m));
-  return true;
+  Finish(from, h.chunk, std::move(m));
 }
 
 std::optional<TrajectoryMessage> ChunkBlockReader::Take(std::chrono::nanoseconds timeout) {
@@ -330,10 +334,13 @@ void ChunkBlockReader::CreditLoop() {
     s.reader(guid_);
     const std::vector<EndpointGuid> matched_writers = blocks_->listener().matched().Peers();
     for (const EndpointGuid& g : matched_writers) writers_.try_emplace(g);
+    std::vector<EndpointGuid> gone;
     std::erase_if(writers_, [&](const auto& kv) {
-      return kv.second.queued == 0 &&
-             std::find(matched_writers.begin(), matched_writers.end(), kv.first) ==
-                 matched_writers.end();
+      const bool erase = kv.second.queued == 0 &&
+                         std::find(matched_writers.begin(), matched_writers.end(), kv.first) ==
+                             matched_writers.end();
+      if (erase) gone.push_back(kv.first);
+      return erase;
     });
     for (const auto& [g, w] : writers_) {
       msg::TrajectoryCredit c;
@@ -343,6 +350,10 @@ void ChunkBlockReader::CreditLoop() {
       s.credits().push_back(c);
     }
     lock.unlock();
+    if (!gone.empty()) {  // their unfinished chunks never will be
+      std::lock_guard assembly_lock(assembly_mutex_);
+      for (const EndpointGuid& g : gone) assemblies_.erase(g);
+    }
     if (!s.credits().empty()) credit_writer_.Write(s);
     // Credits at most every half millisecond: a learner taking small chunks fast sends one
     // message for several.

@@ -87,26 +87,33 @@ class ChunkBlockReader {
   void Detach();
 
  private:
+  // What the reader holds of one writer (mutex_): the credits it reports.
   struct FromWriter {
     int64_t finished = -1, queued = 0;
-    int64_t chunk = -1;  // being assembled
+  };
+  // The chunk of one writer being put together (assembly_mutex_: the listener thread's).
+  struct Assembly {
+    int64_t chunk = -1;
     uint32_t next_part = 0, num_parts = 0;
     std::unique_ptr<ChunkDecoder> decoder;
   };
   void OnBlocks(eprosima::fastdds::dds::DataReader* r);
-  // Under mutex_: one block from writer `from`; intact() says, after it was copied, whether the
-  // writer left it alone. True when it completed a chunk that was queued.
-  bool OnBlock(const EndpointGuid& from, const msg::TrajectoryBlock& b,
+  // Under assembly_mutex_: one block from writer `from`, copied out without holding mutex_ (so
+  // Take goes on meanwhile); intact() says, after the copy, whether the writer left it alone.
+  void OnBlock(const EndpointGuid& from, const msg::TrajectoryBlock& b,
                const std::function<bool()>& intact);
-  void Finish(FromWriter& w, int64_t chunk);  // under mutex_: done with `chunk`, one way or another
+  // Done with chunk `chunk` of `from`, one way or another; `m` is queued when given.
+  void Finish(const EndpointGuid& from, int64_t chunk, std::optional<TrajectoryMessage> m = {});
   void CreditLoop();
 
   std::string experiment_;
   std::function<void()> on_delivery_;
   std::function<void(const std::string&)> refuse_;
+  std::mutex assembly_mutex_;
+  std::map<EndpointGuid, Assembly> assemblies_;
   std::mutex mutex_;
-  std::condition_variable arrived_;   // queue_ grew
-  std::condition_variable changed_;   // credits to send
+  std::condition_variable arrived_;  // queue_ grew
+  std::condition_variable changed_;  // credits to send
   bool dirty_ = true, stop_ = false, detached_ = false;
   std::map<EndpointGuid, FromWriter> writers_;
   std::deque<std::pair<EndpointGuid, TrajectoryMessage>> queue_;

@@ -19,7 +19,7 @@ struct TrajectoryWriter::Impl {
   TrajectoryWriterOptions options;
   TransportEvents& events;
   std::unique_ptr<DdsWriter<msg::TrajectoryPubSubType>> writer;  // CDR path
-  std::unique_ptr<ChunkBlockWriter> blocks;                       // zero-copy path
+  std::unique_ptr<ChunkBlockWriter> blocks;                      // zero-copy path
   msg::Trajectory sample;
   std::mutex push_mutex;  // one Push at a time
   mutable std::mutex stats_mutex;
@@ -138,7 +138,7 @@ struct TrajectoryReader::Impl {
   std::map<std::pair<int32_t, int32_t>, int64_t> next_sequence;  // per (worker, env)
   // Last: destroyed first, so no callback outlives the state above.
   std::unique_ptr<DdsReader<msg::TrajectoryPubSubType>> reader;  // CDR path
-  std::unique_ptr<ChunkBlockReader> blocks;                       // zero-copy path
+  std::unique_ptr<ChunkBlockReader> blocks;                      // zero-copy path
 
   Impl(Participant& p, TrajectoryReaderOptions o) : options(std::move(o)), events(p.events()) {
     const std::string block_profile = options.profile + kZeroCopySuffix;
@@ -241,8 +241,7 @@ void TrajectoryReader::Deafen() {
 bool TrajectoryReader::zero_copy() const { return impl_->blocks != nullptr; }
 
 int TrajectoryReader::matched_writers() const {
-  return impl_->blocks ? impl_->blocks->matched().Get()
-                       : impl_->reader->listener().matched().Get();
+  return impl_->blocks ? impl_->blocks->matched().Get() : impl_->reader->listener().matched().Get();
 }
 
 }  // namespace srmt::transport

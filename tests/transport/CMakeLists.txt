@@ -35,3 +35,8 @@ gtest_discover_tests(test_transport TEST_FILTER "TransportProfiles.*"
 gtest_discover_tests(test_transport TEST_FILTER "TransportFiles.*"
                      PROPERTIES LABELS unit TIMEOUT 60 RUN_SERIAL TRUE
                      ENVIRONMENT "${SRMT_TRANSPORT_TEST_ENV}")
+
+# The zero-copy chunk encoding, in process.
+add_executable(test_chunk_encoding chunk_encoding_test.cpp)
+target_link_libraries(test_chunk_encoding PRIVATE srmt_transport GTest::gtest_main srmt_warnings)
+gtest_discover_tests(test_chunk_encoding PROPERTIES LABELS unit TIMEOUT 60)

@@ -22,6 +22,9 @@
 #include "common/checkpoint/crc32c.hpp"
 #include "common/transport/dds_entities.hpp"
 #include "srmt_idl/weightsPubSubTypes.h"
+// ... and raw zero-copy trajectory blocks.
+#include "common/transport/chunk_encoding.hpp"
+#include "srmt_idl/trajectoryPubSubTypes.h"
 
 namespace {
 
@@ -296,14 +299,94 @@ int RunTrajWriter(const Common& c, const TrajWriterArgs& a) {
   }
   const bool acked = writer.WaitForAcknowledgments(milliseconds(a.ack_timeout_ms));
   const auto st = writer.stats();
-  Print(
-      fmt::format("sent={} dropped={} retries={} failed={} max_push_ms={:.1f} acked={} "
-                  "chunk_dropped_events={} zero_copy={}",
-                  st.sent, st.dropped, st.retries, failed, max_push_ms, acked ? 1 : 0,
-                  participant.events().Count(tr::EventKind::kChunkDropped),
-                  writer.zero_copy() ? 1 : 0));
+  Print(fmt::format(
+      "sent={} dropped={} retries={} failed={} max_push_ms={:.1f} acked={} "
+      "chunk_dropped_events={} zero_copy={}",
+      st.sent, st.dropped, st.retries, failed, max_push_ms, acked ? 1 : 0,
+      participant.events().Count(tr::EventKind::kChunkDropped), writer.zero_copy() ? 1 : 0));
   if (a.allow_drops) return 0;
   return failed == 0 && st.sent == a.chunks && acked ? 0 : 1;
+}
+
+// Writes seven malformed zero-copy trajectory blocks (one defect each), 200 ms apart, then a
+// good chunk (sequence 0) as a raw block and a good one (sequence 1) through TrajectoryWriter;
+// prints injected=.
+int RunTrajBlockInjector(const Common& c, const TrajWriterArgs& a) {
+  using Block = srmt::msg::TrajectoryBlock;
+  tr::Participant participant(c.Config("trajectory_block_injector"));
+  tr::DdsWriter<srmt::msg::TrajectoryBlockPubSubType> raw(
+      participant.impl(), std::string(tr::kTrajectoryTopic) + tr::kBlockTopicSuffix,
+      std::string(tr::kTrajectoryWriterProfile) + tr::kZeroCopySuffix);
+  if (!raw.matched().WaitAtLeast(1, milliseconds(a.timeout_ms))) {
+    Print("error=no_reader");
+    return 2;
+  }
+  const auto encoded = [](const tr::TrajectoryMessage& m) {
+    tr::ChunkEncoder e(m);
+    std::vector<uint8_t> bytes(e.bytes());
+    e.Next(bytes.data(), bytes.size());
+    return bytes;
+  };
+  auto good = tr::SyntheticChunk(c.experiment, a.worker, a.env, 0, a.shape);
+  good.type_version = srmt::msg::TRAJECTORY_TYPE_VERSION;
+  const std::vector<uint8_t> bytes = encoded(good);
+  // Two blocks' worth: observations padded past TRAJECTORY_BLOCK_BYTES.
+  auto big = good;
+  big.observations.resize(srmt::msg::TRAJECTORY_BLOCK_BYTES / 4 + 1000);
+  const std::vector<uint8_t> big_bytes = encoded(big);
+  int injected = 0;
+  const auto send = [&](int64_t chunk, uint32_t part, uint32_t parts,
+                        const std::vector<uint8_t>& data, uint64_t offset, uint64_t n,
+                        uint64_t chunk_bytes, uint32_t type_version) {
+    eprosima::fastrtps::types::ReturnCode_t rc;
+    Block* b = raw.Loan(&rc);
+    if (b == nullptr) return false;
+    b->chunk(chunk);
+    b->chunk_bytes(chunk_bytes);
+    b->type_version(type_version);
+    b->part(part);
+    b->num_parts(parts);
+    b->part_bytes(static_cast<uint32_t>(n));
+    std::copy_n(data.begin() + static_cast<std::ptrdiff_t>(offset),
+                std::min<uint64_t>(n, data.size() - offset), b->data().begin());
+    if (raw.Write(*b) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      raw.Discard(b);
+      return false;
+    }
+    SleepFor(200);
+    return true;
+  };
+  const uint32_t v = srmt::msg::TRAJECTORY_BLOCK_TYPE_VERSION;
+  const uint64_t n = bytes.size();
+  std::vector<uint8_t> bad_magic = bytes;
+  bad_magic[0] ^= 0xff;
+  const uint64_t block = srmt::msg::TRAJECTORY_BLOCK_BYTES;
+  bool ok = send(0, 0, 1, bytes, 0, n, n, 99)                    // another block layout
+            && send(1, 3, 1, bytes, 0, n, n, v)                  // part outside 0..n-1
+            && send(2, 0, 1, bytes, 0, n - 8, n, v)              // part size that is not its own
+            && send(3, 0, 1, bytes, 0, n, uint64_t{1} << 31, v)  // chunk past the reader's bound
+            && send(4, 0, 1, bad_magic, 0, n, n, v)              // not an encoded chunk
+            && send(5, 1, 2, big_bytes, block, big_bytes.size() - block, big_bytes.size(),
+                    v)                                                   // a part without its first
+            && send(6, 0, 2, big_bytes, 0, block, big_bytes.size(), v);  // ... and one whose
+                                                                         // second never comes
+  injected = ok ? 7 : injected;
+  ok = ok && send(7, 0, 1, bytes, 0, n, n, v);  // good: sequence 0
+  if (!ok) {
+    Print("error=write_failed");
+    return 3;
+  }
+  tr::TrajectoryWriterOptions options;
+  options.push_bound = milliseconds(a.push_bound_ms);
+  tr::TrajectoryWriter writer(participant, options);
+  if (!writer.WaitForReaders(1, milliseconds(a.timeout_ms)) ||
+      !writer.Push(tr::SyntheticChunk(c.experiment, a.worker, a.env, 1, a.shape))) {
+    Print("error=push_failed");
+    return 3;
+  }
+  Print(fmt::format("injected={}", injected));
+  SleepFor(a.ack_timeout_ms);
+  return 0;
 }
 
 struct TrajReaderArgs {
@@ -467,6 +550,13 @@ int main(int argc, char** argv) {
   t->add_option("--wait-readers", tw.wait_readers, "readers to wait for before pushing");
   t->add_flag("--allow-drops", tw.allow_drops);
 
+  CLI::App* tinj = app.add_subcommand("trajectory-block-injector",
+                                      "seven malformed zero-copy trajectory blocks, then 2 chunks");
+  AddCommon(tinj, common);
+  AddShape(tinj, tw.shape);
+  tinj->add_option("--timeout-ms", tw.timeout_ms);
+  tinj->add_option("--hold-ms", tw.ack_timeout_ms, "stay alive this long after the last chunk");
+
   CLI::App* u = app.add_subcommand("trajectory-reader", "take and check chunks");
   AddCommon(u, common);
   AddShape(u, trd.shape);
@@ -493,6 +583,7 @@ int main(int argc, char** argv) {
     if (inj->parsed()) return RunWeightsBlockInjector(common, ww);
     if (r->parsed()) return RunWeightsReader(common, wr);
     if (t->parsed()) return RunTrajWriter(common, tw);
+    if (tinj->parsed()) return RunTrajBlockInjector(common, tw);
     return RunTrajReader(common, trd);
   } catch (const std::exception& e) {
     Print(fmt::format("error={}", e.what()));

@@ -15,6 +15,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "common/transport/metrics_channel.hpp"
@@ -183,8 +184,8 @@ const TrajectoryPath kZeroCopyPath{"srmt_trajectory_writer", "srmt_trajectory_re
                                    "test_trajectory_writer_small", "test_trajectory_reader_small",
                                    "1"};
 const TrajectoryPath kCdrPath{"test_trajectory_writer_cdr", "test_trajectory_reader_cdr",
-                              "test_trajectory_writer_small_cdr", "test_trajectory_reader_small_cdr",
-                              "0"};
+                              "test_trajectory_writer_small_cdr",
+                              "test_trajectory_reader_small_cdr", "0"};
 
 class TrajectoryTest : public TransportTest {
  protected:
@@ -193,7 +194,8 @@ class TrajectoryTest : public TransportTest {
                        {"--profile", path.reader, "--chunks", "120", "--timeout-ms", "20000",
                         "--take-delay-ms", take_delay_ms});
     ASSERT_TRUE(reader->WaitForOutput("reader_ready=1", milliseconds(10000))) << reader->Output();
-    auto writer = Peer("writer", "trajectory-writer", {"--profile", path.writer, "--chunks", "120"});
+    auto writer =
+        Peer("writer", "trajectory-writer", {"--profile", path.writer, "--chunks", "120"});
     ExpectExit(*writer, 0, milliseconds(40000), "writer");
     ExpectExit(*reader, 0, milliseconds(40000), "reader");
     EXPECT_EQ(reader->Value("received"), "120");
@@ -210,8 +212,9 @@ class TrajectoryTest : public TransportTest {
                        {"--profile", path.small_reader, "--chunks", "30", "--take-delay-ms", "40",
                         "--timeout-ms", "20000"});
     ASSERT_TRUE(reader->WaitForOutput("reader_ready=1", milliseconds(10000))) << reader->Output();
-    auto writer = Peer("writer", "trajectory-writer",
-                       {"--profile", path.small_writer, "--chunks", "30", "--push-bound-ms", "20000"});
+    auto writer =
+        Peer("writer", "trajectory-writer",
+             {"--profile", path.small_writer, "--chunks", "30", "--push-bound-ms", "20000"});
     ExpectExit(*writer, 0, milliseconds(40000), "writer");
     ExpectExit(*reader, 0, milliseconds(40000), "reader");
     EXPECT_EQ(writer->Value("zero_copy"), path.zero_copy);
@@ -271,6 +274,46 @@ TEST_F(TrajectoryTest, ChunksGivenUpOnAreCountedAndReported) {
 }
 TEST_F(TrajectoryTest, CdrChunksGivenUpOnAreCountedAndReported) {
   ChunksGivenUpOnAreCounted(kCdrPath);
+}
+
+TEST_F(TrajectoryTest, MalformedZeroCopyBlocksAreRefusedWithReasons) {
+  auto reader = Peer("reader", "trajectory-reader", {"--chunks", "2", "--timeout-ms", "20000"});
+  ASSERT_TRUE(reader->WaitForOutput("reader_ready=1", milliseconds(10000))) << reader->Output();
+  auto injector = Peer("injector", "trajectory-block-injector", {"--hold-ms", "1000"});
+  ExpectExit(*reader, 0, milliseconds(30000), "reader");
+  ExpectExit(*injector, 0, milliseconds(30000), "injector");
+  EXPECT_EQ(injector->Value("injected"), "7") << injector->Output();
+  // The two good chunks (one after all seven defects) arrive whole; each defect is refused and
+  // named.
+  EXPECT_EQ(reader->Value("received"), "2");
+  EXPECT_EQ(reader->Value("bad"), "0");
+  EXPECT_EQ(reader->Value("zero_copy"), "1");
+  EXPECT_EQ(reader->Value("refused"), "7") << reader->Output();
+  for (const char* reason :
+       {"block type version 99", "part 3 of 1", "inconsistent (part 0 of 1",
+        "2147483648-byte chunk", "not an encoded chunk", "out of order", "never came"}) {
+    EXPECT_NE(reader->Output().find(reason), std::string::npos) << reason << "\n"
+                                                                << reader->Output();
+  }
+}
+
+TEST_F(TrajectoryTest, AWriterKilledMidStreamLeavesTheReaderWhole) {
+  // The reader takes slowly, so chunks wait in its queue and blocks in flight when the writer
+  // is SIGKILLed: what arrived is whole and in order, the reader neither crashes nor hangs.
+  auto reader = Peer("reader", "trajectory-reader",
+                     {"--chunks", "1000", "--take-delay-ms", "5", "--timeout-ms", "3000"});
+  ASSERT_TRUE(reader->WaitForOutput("reader_ready=1", milliseconds(10000))) << reader->Output();
+  auto writer = Peer("writer", "trajectory-writer", {"--chunks", "1000"});
+  std::this_thread::sleep_for(milliseconds(1500));
+  writer->Kill();
+  ExpectExit(*reader, 1, milliseconds(30000), "reader");  // 1: fewer than 1000, as it should
+  const int64_t received = std::stoll(reader->Value("received"));
+  EXPECT_GT(received, 0) << reader->Output();
+  EXPECT_LT(received, 1000);
+  EXPECT_EQ(reader->Value("bad"), "0");
+  EXPECT_EQ(reader->Value("out_of_order"), "0");
+  EXPECT_EQ(reader->Value("missing"), "0");
+  EXPECT_EQ(reader->Value("zero_copy"), "1");
 }
 
 TEST_F(TransportTest, IncompatibleDeadlineIsReported) {
@@ -428,6 +471,24 @@ TEST_F(TransportProfiles, ZeroCopyWritersPoolHoldsItsReadersUnreadBlocks) {
         << " unread)";
     EXPECT_EQ(w.historyMemoryPolicy, rtps::PREALLOCATED_MEMORY_MODE)
         << writer << ": data-sharing needs a preallocated writer history";
+  }
+  // Trajectory writers: the window of one-block chunks a reader may hold untaken, by the pool
+  // rule of common/transport/trajectory_blocks.cpp (pool = 2 x history + 2 + window), is the
+  // one each profile's comment promises (and the CDR writer of the same name had in flight).
+  const std::vector<std::pair<std::string, int32_t>> windows = {
+      {"srmt_trajectory_writer_zero_copy", 8},
+      {"srmt_trajectory_writer_small_zero_copy", 64},
+      {"test_trajectory_writer_small_zero_copy", 2}};
+  for (const auto& [writer, window] : windows) {
+    eprosima::fastrtps::PublisherAttributes w;
+    ASSERT_EQ(xml::XMLProfileManager::fillPublisherAttributes(writer, w, false),
+              xml::XMLP_ret::XML_OK)
+        << writer;
+    const auto& limits = w.topic.resourceLimitsQos;
+    EXPECT_EQ(limits.max_samples + limits.extra_samples - 2 * limits.max_samples - 2, window)
+        << writer;
+    EXPECT_EQ(w.historyMemoryPolicy, rtps::PREALLOCATED_MEMORY_MODE) << writer;
+    EXPECT_EQ(w.qos.m_durability.kind, eprosima::fastrtps::VOLATILE_DURABILITY_QOS) << writer;
   }
 }
 
