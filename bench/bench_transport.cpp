@@ -263,19 +263,23 @@ void BenchTrajectories(const Options& o, const std::filesystem::path& dir) {
   tr::TrajectoryWriterOptions options;
   // Latency: one chunk at a time, each acknowledged before the next.
   {
-    const int n = 50;
+    // The first 30 are not timed: a fresh writer's first pass through its pool page-faults
+    // (the zero-copy path's pool is 26 blocks), as in the throughput run below.
+    const int n = 50, warm = 30;
     tr::Participant participant(Config(o, "bench_traj_writer"));
     tr::TrajectoryWriter writer(participant, options);
-    Child reader = Spawn(ReaderArgv(o, "trajectory", n), (dir / "traj_latency.log").string());
+    Child reader =
+        Spawn(ReaderArgv(o, "trajectory", warm + n), (dir / "traj_latency.log").string());
     if (!writer.WaitForReaders(1, milliseconds(30000))) throw std::runtime_error("no reader");
     std::this_thread::sleep_for(milliseconds(300));
-    for (int s = 0; s < n; ++s) {
+    for (int s = 0; s < warm + n; ++s) {
       writer.Push(tr::SyntheticChunk("bench", 1, 0, s, o.shape));
       writer.WaitForAcknowledgments(milliseconds(10000));
       std::this_thread::sleep_for(milliseconds(10));
     }
     auto lat = Values(Reap(reader, milliseconds(30000)), "lat_ms");
-    if (lat.size() > 1) lat.erase(lat.begin());
+    lat.erase(lat.begin(), lat.begin() + std::min<ptrdiff_t>(warm, std::ssize(lat)));
+    std::printf("trajectory path: %s\n", writer.zero_copy() ? "zero-copy" : "CDR");
     std::printf(
         "trajectory chunk %5.2f MB: latency median %6.2f ms (min %6.2f) | memcpy %5.3f ms "
         "| ratio %5.1fx\n",

@@ -19,7 +19,10 @@ DdsChunkSink::DdsChunkSink(transport::Participant& participant, DdsChunkSinkOpti
                            const std::atomic<bool>* stop)
     : options_(std::move(options)),
       stop_(stop),
-      writer_(participant, {.profile = options_.profile, .push_bound = options_.push_bound}) {}
+      writer_(participant, {.profile = options_.profile, .push_bound = options_.push_bound}) {
+  spdlog::info("trajectory chunks: {} path (profile {})",
+               writer_.zero_copy() ? "zero-copy" : "CDR", options_.profile);
+}
 
 bool DdsChunkSink::Push(rollout::TrajectoryChunk chunk) {
   if (stop_ && stop_->load()) return false;

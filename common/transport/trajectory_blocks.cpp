@@ -13,7 +13,7 @@ namespace {
 using eprosima::fastrtps::types::ReturnCode_t;
 using Block = msg::TrajectoryBlock;
 constexpr uint64_t kBlockBytes = msg::TRAJECTORY_BLOCK_BYTES;
-static_assert(sizeof(Block) == 2 * 8 + 4 * 4 + msg::TRAJECTORY_BLOCK_BYTES,
+static_assert(sizeof(Block) == 2 * 8 + 6 * 4 + msg::TRAJECTORY_BLOCK_BYTES,
               "TrajectoryBlock must have no padding (its C++ layout is its CDR layout)");
 // A reader holds at most this many untaken chunks of one writer, whatever the writer thinks.
 constexpr int64_t kMaxQueuedPerWriter = 4096;
@@ -27,11 +27,12 @@ int64_t PartsOf(uint64_t bytes) {
 struct BlockHeader {
   int64_t chunk;
   uint64_t chunk_bytes;
-  uint32_t type_version, part, num_parts, part_bytes;
+  uint32_t type_version, part, num_parts, part_bytes, window;
 };
 
 BlockHeader HeaderOf(const Block& b) {
-  return {b.chunk(), b.chunk_bytes(), b.type_version(), b.part(), b.num_parts(), b.part_bytes()};
+  return {b.chunk(),     b.chunk_bytes(), b.type_version(), b.part(),
+          b.num_parts(), b.part_bytes(),  b.window()};
 }
 
 std::string Problem(const BlockHeader& h) {
@@ -39,13 +40,15 @@ std::string Problem(const BlockHeader& h) {
     return fmt::format("trajectory block of chunk {}: block type version {}, expected {}", h.chunk,
                        h.type_version, msg::TRAJECTORY_BLOCK_TYPE_VERSION);
   }
-  if (h.chunk_bytes > kMaxEncodedChunkBytes || h.chunk < 0 ||
+  if (h.chunk_bytes > kMaxEncodedChunkBytes || h.chunk < 0 || h.window < 1 ||
+      h.window > kMaxQueuedPerWriter ||
       h.num_parts != static_cast<uint64_t>(PartsOf(h.chunk_bytes)) || h.part >= h.num_parts ||
       h.part_bytes !=
           std::min<uint64_t>(kBlockBytes, h.chunk_bytes - uint64_t{h.part} * kBlockBytes)) {
     return fmt::format(
-        "trajectory block of chunk {}: inconsistent (part {} of {}, {} bytes of a {}-byte chunk)",
-        h.chunk, h.part, h.num_parts, h.part_bytes, h.chunk_bytes);
+        "trajectory block of chunk {}: inconsistent (part {} of {}, {} bytes of a {}-byte chunk, "
+        "window {})",
+        h.chunk, h.part, h.num_parts, h.part_bytes, h.chunk_bytes, h.window);
   }
   return {};
 }
@@ -123,11 +126,11 @@ std::string ChunkBlockWriter::Write(const TrajectoryMessage& chunk,
   ChunkEncoder encoder(chunk);
   const uint64_t bytes = encoder.bytes();
   const int64_t parts = PartsOf(bytes);
-  int64_t n = 0;
+  int64_t n = 0, window = 0;
   {
     std::unique_lock lock(mutex_);
     max_parts_ = std::max(max_parts_, parts);
-    const int64_t window = Window(max_parts_);
+    window = Window(max_parts_);
     if (window < 1) {
       return fmt::format(
           "profile's pool of {} shared-memory blocks (max_samples {} + extra_samples) holds no "
@@ -170,6 +173,8 @@ std::string ChunkBlockWriter::Write(const TrajectoryMessage& chunk,
     b->part(static_cast<uint32_t>(part));
     b->num_parts(static_cast<uint32_t>(parts));
     b->part_bytes(static_cast<uint32_t>(part_bytes));
+    b->window(static_cast<uint32_t>(window));
+    b->reserved(0);
     encoder.Next(b->data().data(), part_bytes);  // the chunk's one copy on this side
     while ((rc = blocks_.Write(*b)) != ReturnCode_t::RETCODE_OK) {
       const bool full =
@@ -219,13 +224,16 @@ void ChunkBlockReader::Detach() {
   blocks_->Detach();
 }
 
-void ChunkBlockReader::Finish(const EndpointGuid& from, int64_t chunk,
+void ChunkBlockReader::Finish(const EndpointGuid& from, int64_t chunk, uint32_t window,
                               std::optional<TrajectoryMessage> m) {
   {
     std::lock_guard lock(mutex_);
     FromWriter& w = writers_[from];
     w.finished = std::max(w.finished, chunk);
-    dirty_ = true;
+    if (window > 0) w.window = window;
+    // A chunk queued leaves the writer's outstanding count as it was (one less in flight, one
+    // more queued): only a chunk dropped here changes it now.
+    if (!m) dirty_ = true;
     if (m && w.queued >= kMaxQueuedPerWriter) {
       refuse_(
           fmt::format("chunk worker {} env {} sequence {}: its writer has {} chunks untaken "
@@ -238,8 +246,11 @@ void ChunkBlockReader::Finish(const EndpointGuid& from, int64_t chunk,
       queue_.emplace_back(from, std::move(*m));
     }
   }
-  if (m) arrived_.notify_all();
-  changed_.notify_all();
+  if (m) {
+    arrived_.notify_all();
+  } else {
+    changed_.notify_all();
+  }
 }
 
 void ChunkBlockReader::OnBlocks(eprosima::fastdds::dds::DataReader* r) {
@@ -262,7 +273,7 @@ void ChunkBlockReader::OnBlock(const EndpointGuid& from, const msg::TrajectoryBl
   const auto give_up = [&](const std::string& why) {
     refuse_(why);
     a.decoder.reset();
-    Finish(from, a.chunk);
+    Finish(from, a.chunk, 0);
   };
   if (std::string problem = Problem(h); !problem.empty()) {
     refuse_(problem);
@@ -278,6 +289,7 @@ void ChunkBlockReader::OnBlock(const EndpointGuid& from, const msg::TrajectoryBl
     a.chunk = h.chunk;
     a.next_part = 0;
     a.num_parts = h.num_parts;
+    a.window = h.window;
     a.decoder = std::make_unique<ChunkDecoder>(h.chunk_bytes);
   } else if (!a.decoder || h.chunk != a.chunk || h.part != a.next_part) {
     refuse_(fmt::format("trajectory block part {} of chunk {} out of order", h.part, h.chunk));
@@ -298,13 +310,13 @@ void ChunkBlockReader::OnBlock(const EndpointGuid& from, const msg::TrajectoryBl
     refuse_(fmt::format("chunk worker {} env {} sequence {}: type version {}, expected {}",
                         m.worker_id, m.env_id, m.sequence_number, m.type_version,
                         msg::TRAJECTORY_TYPE_VERSION));
-    return Finish(from, h.chunk);
+    return Finish(from, h.chunk, a.window);
   }
   if (!experiment_.empty() && m.experiment != experiment_) {
     refuse_(fmt::format("chunk of experiment '{}', expected '{}'", m.experiment, experiment_));
-    return Finish(from, h.chunk);
+    return Finish(from, h.chunk, a.window);
   }
-  Finish(from, h.chunk, std::move(m));
+  Finish(from, h.chunk, a.window, std::move(m));
 }
 
 std::optional<TrajectoryMessage> ChunkBlockReader::Take(std::chrono::nanoseconds timeout) {
@@ -312,12 +324,17 @@ std::optional<TrajectoryMessage> ChunkBlockReader::Take(std::chrono::nanoseconds
   if (!arrived_.wait_for(lock, timeout, [&] { return !queue_.empty(); })) return std::nullopt;
   auto [from, m] = std::move(queue_.front());
   queue_.pop_front();
+  bool report = false;
   if (auto it = writers_.find(from); it != writers_.end() && it->second.queued > 0) {
-    --it->second.queued;
+    FromWriter& w = it->second;
+    --w.queued;
+    // Credits every window / 2 chunks taken: the writer, at most that far behind the truth,
+    // still has the other half of its window to write meanwhile.
+    report = 2 * ++w.untold >= w.window;
   }
-  dirty_ = true;
+  if (report) dirty_ = true;
   lock.unlock();
-  changed_.notify_all();
+  if (report) changed_.notify_all();
   return std::move(m);
 }
 
@@ -342,7 +359,8 @@ void ChunkBlockReader::CreditLoop() {
       if (erase) gone.push_back(kv.first);
       return erase;
     });
-    for (const auto& [g, w] : writers_) {
+    for (auto& [g, w] : writers_) {
+      w.untold = 0;
       msg::TrajectoryCredit c;
       c.writer(g);
       c.finished(w.finished);
@@ -355,9 +373,9 @@ void ChunkBlockReader::CreditLoop() {
       for (const EndpointGuid& g : gone) assemblies_.erase(g);
     }
     if (!s.credits().empty()) credit_writer_.Write(s);
-    // Credits at most every half millisecond: a learner taking small chunks fast sends one
-    // message for several.
-    std::this_thread::sleep_for(std::chrono::microseconds(500));
+    // Credits at most every 0.2 ms: a learner taking small chunks fast sends one message for
+    // several writers' reports.
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
     lock.lock();
   }
 }

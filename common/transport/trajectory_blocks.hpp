@@ -90,11 +90,13 @@ class ChunkBlockReader {
   // What the reader holds of one writer (mutex_): the credits it reports.
   struct FromWriter {
     int64_t finished = -1, queued = 0;
+    int64_t window = 1;  // as its blocks say
+    int64_t untold = 0;  // chunks taken since the last credits sent
   };
   // The chunk of one writer being put together (assembly_mutex_: the listener thread's).
   struct Assembly {
     int64_t chunk = -1;
-    uint32_t next_part = 0, num_parts = 0;
+    uint32_t next_part = 0, num_parts = 0, window = 0;
     std::unique_ptr<ChunkDecoder> decoder;
   };
   void OnBlocks(eprosima::fastdds::dds::DataReader* r);
@@ -102,8 +104,10 @@ class ChunkBlockReader {
   // Take goes on meanwhile); intact() says, after the copy, whether the writer left it alone.
   void OnBlock(const EndpointGuid& from, const msg::TrajectoryBlock& b,
                const std::function<bool()>& intact);
-  // Done with chunk `chunk` of `from`, one way or another; `m` is queued when given.
-  void Finish(const EndpointGuid& from, int64_t chunk, std::optional<TrajectoryMessage> m = {});
+  // Done with chunk `chunk` of `from` (whose blocks gave `window`; 0: unknown), one way or
+  // another; `m` is queued when given.
+  void Finish(const EndpointGuid& from, int64_t chunk, uint32_t window,
+              std::optional<TrajectoryMessage> m = {});
   void CreditLoop();
 
   std::string experiment_;

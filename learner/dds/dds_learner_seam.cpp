@@ -21,7 +21,9 @@ DdsChunkSource::DdsChunkSource(transport::Participant& participant, ChunkExpecta
       heal_config_(std::move(heal_participant)),
       // No experiment filter: ValidateChunk counts strangers.
       reader_(std::make_unique<transport::TrajectoryReader>(participant)),
-      t0_(Clock::now()) {}
+      t0_(Clock::now()) {
+  spdlog::info("trajectory chunks: {} path", reader_->zero_copy() ? "zero-copy" : "CDR");
+}
 
 transport::TrajectoryReaderStats DdsChunkSource::reader_stats() const {
   std::lock_guard lock(reader_mu_);

@@ -347,6 +347,8 @@ int RunTrajBlockInjector(const Common& c, const TrajWriterArgs& a) {
     b->part(part);
     b->num_parts(parts);
     b->part_bytes(static_cast<uint32_t>(n));
+    b->window(1);
+    b->reserved(0);
     std::copy_n(data.begin() + static_cast<std::ptrdiff_t>(offset),
                 std::min<uint64_t>(n, data.size() - offset), b->data().begin());
     if (raw.Write(*b) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
