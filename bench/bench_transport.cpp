@@ -137,6 +137,7 @@ struct Options {
   int domain = 0;
   int64_t floats = 4 * 1024 * 1024;
   int rounds = 10;
+  int warm_rounds = 3;
   std::vector<int> readers = {2, 8};
   srmt::rollout::ChunkShape shape{.rollout = 32,
                                   .num_agents = 64,
@@ -239,14 +240,18 @@ void BenchWeights(const Options& o, const std::filesystem::path& dir, int n) {
     }
     broadcast.push_back(worst);
   }
-  // Drop the first round (allocations, page faults in fresh processes).
-  if (broadcast.size() > 1) broadcast.erase(broadcast.begin());
+  // Drop the first rounds: allocations and page faults in fresh processes, and on the
+  // zero-copy path the first pass through the writer's pool (13 blocks, 5 a version of the
+  // lifelong model: 3 versions).
+  broadcast.erase(broadcast.begin(),
+                  broadcast.begin() + std::min<ptrdiff_t>(o.warm_rounds, std::ssize(broadcast) - 1));
   const size_t bytes = static_cast<size_t>(o.floats) * sizeof(float);
   const double memcpy_ms = MemcpyMs(bytes);
   const double bcast = Median(broadcast);
   std::string each;
   for (double b : broadcast) each += fmt::format(" {:.1f}", b);
-  std::printf("weights to %d readers, each round after the first (ms):%s\n", n, each.c_str());
+  std::printf("weights to %d readers, each round after the first %d (ms):%s\n", n, o.warm_rounds,
+              each.c_str());
   std::printf("weights path: %s\n", writer.zero_copy() ? "zero-copy" : "CDR");
   std::printf(
       "weights %6.2f MB to %d readers: publish->all verified median %7.2f ms "
@@ -391,6 +396,8 @@ int main(int argc, char** argv) {
   app.add_option("--preset", preset,
                  "weights of this model preset (bottleneck, lifelong) instead of --floats");
   app.add_option("--rounds", o.rounds, "weights publications per reader count");
+  app.add_option("--warm-rounds", o.warm_rounds,
+                 "first publications not counted (fresh memory and pool page-faults)");
   app.add_option("--readers", o.readers, "reader process counts");
   app.add_option("--chunks", o.chunks, "chunks for the throughput run");
   app.add_option("--warm-chunks", o.warm_chunks,

@@ -276,6 +276,7 @@ struct TrajWriterArgs {
   int64_t ack_timeout_ms = 10000;
   int wait_readers = 1;
   bool allow_drops = false;
+  int64_t progress_every = 0;  // print pushed=K every this many chunks (0: never)
 };
 
 int RunTrajWriter(const Common& c, const TrajWriterArgs& a) {
@@ -294,6 +295,8 @@ int RunTrajWriter(const Common& c, const TrajWriterArgs& a) {
     auto chunk = tr::SyntheticChunk(c.experiment, a.worker, a.env, s, a.shape);
     const auto start = Clock::now();
     if (!writer.Push(std::move(chunk), &g_stop)) ++failed;
+    if (a.progress_every > 0 && (s + 1) % a.progress_every == 0)
+      Print(fmt::format("pushed={}", s + 1));
     max_push_ms = std::max(max_push_ms,
                            std::chrono::duration<double, std::milli>(Clock::now() - start).count());
   }
@@ -551,6 +554,7 @@ int main(int argc, char** argv) {
   t->add_option("--ack-timeout-ms", tw.ack_timeout_ms);
   t->add_option("--wait-readers", tw.wait_readers, "readers to wait for before pushing");
   t->add_flag("--allow-drops", tw.allow_drops);
+  t->add_option("--progress-every", tw.progress_every);
 
   CLI::App* tinj = app.add_subcommand("trajectory-block-injector",
                                       "seven malformed zero-copy trajectory blocks, then 2 chunks");

@@ -15,7 +15,6 @@
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "common/transport/metrics_channel.hpp"
@@ -301,10 +300,10 @@ TEST_F(TrajectoryTest, AWriterKilledMidStreamLeavesTheReaderWhole) {
   // The reader takes slowly, so chunks wait in its queue and blocks in flight when the writer
   // is SIGKILLed: what arrived is whole and in order, the reader neither crashes nor hangs.
   auto reader = Peer("reader", "trajectory-reader",
-                     {"--chunks", "1000", "--take-delay-ms", "5", "--timeout-ms", "3000"});
+                     {"--chunks", "1000", "--take-delay-ms", "5", "--timeout-ms", "8000"});
   ASSERT_TRUE(reader->WaitForOutput("reader_ready=1", milliseconds(10000))) << reader->Output();
-  auto writer = Peer("writer", "trajectory-writer", {"--chunks", "1000"});
-  std::this_thread::sleep_for(milliseconds(1500));
+  auto writer = Peer("writer", "trajectory-writer", {"--chunks", "1000", "--progress-every", "20"});
+  ASSERT_TRUE(writer->WaitForOutput("pushed=40", milliseconds(20000))) << writer->Output();
   writer->Kill();
   ExpectExit(*reader, 1, milliseconds(30000), "reader");  // 1: fewer than 1000, as it should
   const int64_t received = std::stoll(reader->Value("received"));
