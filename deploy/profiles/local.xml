@@ -235,8 +235,9 @@
          each block out as it arrives. Credits (the small credits topic below) bound what an
          actor has outstanding: a window of W chunks the learner has not taken, where the pool
          (max_samples + extra_samples blocks) = 2 x max_samples + 2 + W x blocks per chunk
-         (trajectory_blocks.cpp says why). Here W = 8 chunks of one block (8 MiB; the lifelong
-         chunk is 4.6 MB), as the CDR writer's 8 in flight. A block's pages are used only as far
+         (trajectory_blocks.cpp says why). Here W = 8 chunks of one block (8 MiB), as the CDR
+         writer's 8 in flight; the lifelong model's chunk (rollout 8, 64 agents: about 11 MB) takes
+         two blocks, so W = 4 for it. A block's pages are used only as far
          as written. VOLATILE: a writer writes only to readers whose credits it has. -->
     <data_writer profile_name="srmt_trajectory_writer_zero_copy">
       <topic>
