@@ -81,21 +81,45 @@ ChunkDecoder::Region ChunkDecoder::RegionOf(C& c, uint64_t count) {
 
 namespace {
 
-// The arrays in encoding order with their element sizes; `F` gets (vector&, element bytes).
+// The arrays in encoding order; `f` gets (their slot in EncodedChunkHeader::counts, vector).
 template <class M, class F>
 void ForEachArray(M& m, F&& f) {
-  f(m.observations, 4);
-  f(m.history, 4);
-  f(m.shared_memory, 4);
-  f(m.first_step, 1);
-  f(m.actions, 4);
-  f(m.log_probs, 4);
-  f(m.logits, 4);
-  f(m.values, 4);
-  f(m.rewards, 4);
-  f(m.dones, 1);
-  f(m.time_outs, 1);
-  f(m.valids, 1);
+  size_t k = 1;  // counts[0] is obs_shape's
+  f(k++, m.observations);
+  f(k++, m.history);
+  f(k++, m.shared_memory);
+  f(k++, m.first_step);
+  f(k++, m.actions);
+  f(k++, m.log_probs);
+  f(k++, m.logits);
+  f(k++, m.values);
+  f(k++, m.rewards);
+  f(k++, m.dones);
+  f(k++, m.time_outs);
+  f(k++, m.valids);
+}
+
+// The header's scalars beside the message's, for both directions: `f(header field, message
+// field)`.
+template <class H, class M, class F>
+void ForEachScalar(H& h, M& m, F&& f) {
+  f(h.sequence_number, m.sequence_number);
+  f(h.weights_version, m.weights_version);
+  f(h.publish_time_ns, m.publish_time_ns);
+  f(h.type_version, m.type_version);
+  f(h.worker_id, m.worker_id);
+  f(h.env_id, m.env_id);
+  f(h.rollout, m.rollout);
+  f(h.num_agents, m.num_agents);
+  f(h.hidden_size, m.hidden_size);
+  f(h.history_len, m.history_len);
+  f(h.shared_memory_size, m.shared_memory_size);
+  f(h.num_actions, m.num_actions);
+}
+
+template <class V>
+constexpr uint64_t ElementBytes(const V&) {
+  return sizeof(typename V::value_type);
 }
 
 }  // namespace
@@ -103,20 +127,8 @@ void ForEachArray(M& m, F&& f) {
 ChunkEncoder::ChunkEncoder(const TrajectoryMessage& c)
     : header_(std::make_unique<EncodedChunkHeader>()) {
   EncodedChunkHeader& h = *header_;
-  h = {};
   h.magic = kMagic;
-  h.sequence_number = c.sequence_number;
-  h.weights_version = c.weights_version;
-  h.publish_time_ns = c.publish_time_ns;
-  h.type_version = c.type_version;
-  h.worker_id = c.worker_id;
-  h.env_id = c.env_id;
-  h.rollout = c.rollout;
-  h.num_agents = c.num_agents;
-  h.hidden_size = c.hidden_size;
-  h.history_len = c.history_len;
-  h.shared_memory_size = c.shared_memory_size;
-  h.num_actions = c.num_actions;
+  ForEachScalar(h, c, [](auto& to, const auto& from) { to = from; });
   h.experiment_bytes = static_cast<uint32_t>(c.experiment.size());
   h.obs_dims = static_cast<uint32_t>(c.obs_shape.size());
   const auto add = [&](const void* p, uint64_t n) {
@@ -128,10 +140,9 @@ ChunkEncoder::ChunkEncoder(const TrajectoryMessage& c)
   add(c.experiment.data(), c.experiment.size());
   h.counts[0] = c.obs_shape.size();
   add(c.obs_shape.data(), c.obs_shape.size() * 4);
-  size_t i = 1;
-  ForEachArray(c, [&](const auto& v, uint64_t element) {
-    h.counts[i++] = v.size();
-    add(v.data(), v.size() * element);
+  ForEachArray(c, [&](size_t k, const auto& v) {
+    h.counts[k] = v.size();
+    add(v.data(), v.size() * ElementBytes(v));
   });
   h.total_bytes = total_;  // the header's span points at h: it is copied as it is now
 }
@@ -185,27 +196,14 @@ std::string ChunkDecoder::SetUp() {
     if (c > bytes_) return fmt::format("an array of {} elements in a chunk of {} bytes", c, bytes_);
   }
   sum += Padded(h.counts[0] * 4);
-  size_t i = 1;
-  ForEachArray(message_, [&](auto&, uint64_t element) { sum += Padded(h.counts[i++] * element); });
+  ForEachArray(message_, [&](size_t k, auto& v) { sum += Padded(h.counts[k] * ElementBytes(v)); });
   if (sum != bytes_) return fmt::format("arrays add up to {} bytes, the chunk has {}", sum, bytes_);
 
   TrajectoryMessage& m = message_;
-  m.type_version = h.type_version;
-  m.worker_id = h.worker_id;
-  m.env_id = h.env_id;
-  m.sequence_number = h.sequence_number;
-  m.weights_version = h.weights_version;
-  m.publish_time_ns = h.publish_time_ns;
-  m.rollout = h.rollout;
-  m.num_agents = h.num_agents;
-  m.hidden_size = h.hidden_size;
-  m.history_len = h.history_len;
-  m.shared_memory_size = h.shared_memory_size;
-  m.num_actions = h.num_actions;
+  ForEachScalar(h, m, [](const auto& from, auto& to) { to = from; });
   regions_.push_back(RegionOf(m.experiment, h.experiment_bytes));
   regions_.push_back(RegionOf(m.obs_shape, h.counts[0]));
-  i = 1;
-  ForEachArray(m, [&](auto& v, uint64_t) { regions_.push_back(RegionOf(v, h.counts[i++])); });
+  ForEachArray(m, [&](size_t k, auto& v) { regions_.push_back(RegionOf(v, h.counts[k])); });
   return {};
 }
 

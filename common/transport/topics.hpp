@@ -21,12 +21,17 @@ inline constexpr const char* kStatusReaderProfile = "srmt_status_reader";
 inline constexpr const char* kDecentWriterProfile = "srmt_decent_writer";
 inline constexpr const char* kDecentReaderProfile = "srmt_decent_reader";
 
-// Zero-copy weights on one host (docs/transport.md#zero-copy-on-one-host): a weights writer
-// (reader) made with profile P uses the plain block type over data-sharing, on the topic's
-// name + kBlockTopicSuffix, when the loaded file also defines P + kZeroCopySuffix
+// Zero-copy weights and trajectory chunks on one host (docs/transport.md#zero-copy-on-one-host):
+// a writer (reader) made with profile P uses the plain block type over data-sharing, on the
+// topic's name + kBlockTopicSuffix, when the loaded file also defines P + kZeroCopySuffix
 // (deploy/profiles/local.xml does); otherwise the CDR type.
 inline constexpr const char* kZeroCopySuffix = "_zero_copy";
 inline constexpr const char* kBlockTopicSuffix = "/blocks";
+// Zero-copy trajectory chunks: the learner's credits to the actors, on the block topic's name
+// + kCreditsTopicSuffix, with these profiles (only files with zero-copy profiles define them).
+inline constexpr const char* kCreditsTopicSuffix = "/credits";
+inline constexpr const char* kCreditsWriterProfile = "srmt_trajectory_credits_writer";
+inline constexpr const char* kCreditsReaderProfile = "srmt_trajectory_credits_reader";
 
 // Only files with a shared-memory transport define this one: a participant of a process whose
 // samples are small (a decentralised agent or env server) with a small segment, where 64 of

@@ -106,7 +106,12 @@ void ChunkBlockWriter::OnCredits(eprosima::fastdds::dds::DataReader* r) {
   msg::TrajectoryCredits s;
   bool any = false;
   while (DdsReader<msg::TrajectoryCreditsPubSubType>::TakeNowFrom(r, s)) {
-    if (s.type_version() != msg::TRAJECTORY_CREDITS_TYPE_VERSION) continue;
+    if (s.type_version() != msg::TRAJECTORY_CREDITS_TYPE_VERSION) {
+      blocks_.events().Report(EventKind::kSampleInvalid, blocks_.topic() + kCreditsTopicSuffix,
+                              fmt::format("trajectory credits: type version {}, expected {}",
+                                          s.type_version(), msg::TRAJECTORY_CREDITS_TYPE_VERSION));
+      continue;
+    }
     std::lock_guard lock(mutex_);
     for (const msg::TrajectoryCredit& c : s.credits()) {
       if (c.writer() != guid_) continue;
@@ -254,12 +259,12 @@ void ChunkBlockReader::Finish(const EndpointGuid& from, int64_t chunk, uint32_t 
 }
 
 void ChunkBlockReader::OnBlocks(eprosima::fastdds::dds::DataReader* r) {
+  if (on_delivery_) on_delivery_();
   std::lock_guard lock(assembly_mutex_);
   while (DdsReader<msg::TrajectoryBlockPubSubType>::TakeAllLoanedFrom(
       r, [&](auto& samples, auto& infos, auto intact) {
         for (int i = 0; i < samples.length(); ++i) {
           if (!infos[i].valid_data) continue;
-          if (on_delivery_) on_delivery_();
           OnBlock(GuidOf(infos[i].publication_handle), samples[i], [&] { return intact(i); });
         }
       })) {
@@ -270,16 +275,15 @@ void ChunkBlockReader::OnBlock(const EndpointGuid& from, const msg::TrajectoryBl
                                const std::function<bool()>& intact) {
   const BlockHeader h = HeaderOf(b);
   Assembly& a = assemblies_[from];
+  // Drops the chunk being assembled, with the reason it is refused.
   const auto give_up = [&](const std::string& why) {
     refuse_(why);
     a.decoder.reset();
     Finish(from, a.chunk, 0);
   };
   if (std::string problem = Problem(h); !problem.empty()) {
-    refuse_(problem);
-    if (a.decoder && a.chunk == h.chunk)
-      give_up(fmt::format("trajectory chunk {}: dropped", h.chunk));
-    return;
+    if (a.decoder && a.chunk == h.chunk) return give_up(problem);  // that chunk is spoilt
+    return refuse_(problem);
   }
   if (h.part == 0) {
     if (a.decoder) {

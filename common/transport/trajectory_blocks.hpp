@@ -22,14 +22,10 @@
 #include "common/transport/chunk_encoding.hpp"
 #include "common/transport/dds_entities.hpp"
 #include "common/transport/messages.hpp"
+#include "common/transport/topics.hpp"
 #include "srmt_idl/trajectoryPubSubTypes.h"
 
 namespace srmt::transport {
-
-// The credits topic beside the block topic: `topic + kBlockTopicSuffix + kCreditsTopicSuffix`.
-inline constexpr const char* kCreditsTopicSuffix = "/credits";
-inline constexpr const char* kCreditsWriterProfile = "srmt_trajectory_credits_writer";
-inline constexpr const char* kCreditsReaderProfile = "srmt_trajectory_credits_reader";
 
 class ChunkBlockWriter {
  public:

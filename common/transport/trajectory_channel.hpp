@@ -28,7 +28,8 @@ struct TrajectoryWriterOptions {
 struct TrajectoryWriterStats {
   int64_t sent = 0;             // chunks the writer accepted
   int64_t dropped = 0;          // chunks given up on after push_bound (each reported)
-  int64_t retries = 0;          // writes that timed out on a full history and were retried
+  int64_t retries = 0;          // writes that timed out on a full history and were retried;
+                                // on the zero-copy path, pushes that waited for credits
   int64_t no_reader_waits = 0;  // pushes that had to wait for a reader to match
 };
 
@@ -65,8 +66,9 @@ struct TrajectoryReaderStats {
   int64_t taken = 0;    // chunks handed out
   int64_t refused = 0;  // chunks that failed a check (reported as kSampleInvalid)
   int64_t missing = 0;  // sequence numbers skipped per (worker, env) (reported as kSequenceGap)
-  // DDS's data-available notifications: what arrives, whether or not anyone takes it (a
-  // learner busy updating still sees this grow; a deaf reader does not).
+  // DDS's data-available notifications (of chunks, or of zero-copy blocks): what arrives,
+  // whether or not anyone takes it (a learner busy updating still sees this grow; a deaf
+  // reader does not).
   int64_t deliveries = 0;
 
   TrajectoryReaderStats& operator+=(const TrajectoryReaderStats& o) {
