@@ -60,7 +60,8 @@ Scenario ParseScenario(const nlohmann::json& j, const std::string& source) {
   static const std::set<std::string> kKeys = {
       "grid",      "agents_xy",  "targets_xy",        "collision_system",
       "on_target", "obs_radius", "max_episode_steps", "seed",
-      "actions",   "num_agents", "observation_type",  "reward_type"};
+      "actions",   "num_agents", "observation_type",  "reward_type",
+      "pogema_version"};
   if (!j.is_object()) Fail(source, "scenario must be a JSON object");
   for (const auto& [key, value] : j.items()) {
     if (!kKeys.count(key)) Fail(source, fmt::format("unknown key '{}'", key));
@@ -83,6 +84,9 @@ Scenario ParseScenario(const nlohmann::json& j, const std::string& source) {
     }
     if (j.contains("reward_type"))
       c.reward_type = ParseRewardType(GetString(j, "reward_type", source));
+    if (j.contains("pogema_version")) {
+      c.pogema_version = ParsePogemaVersion(GetString(j, "pogema_version", source));
+    }
   } catch (const std::invalid_argument& e) {
     Fail(source, e.what());
   }

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "env_server/env/placement.hpp"
 #include "env_server/map/components.hpp"
 
 namespace srmt::env {
@@ -54,6 +55,11 @@ constexpr std::array<std::pair<std::string_view, PathPlanner>, 2> kPlannerNames{
     {"follower", PathPlanner::kFollower},
 }};
 
+constexpr std::array<std::pair<std::string_view, PogemaVersion>, 2> kPogemaVersionNames{{
+    {"1.3", PogemaVersion::k1_3},
+    {"2.0", PogemaVersion::k2_0},
+}};
+
 template <typename E, size_t N>
 std::string_view NameOf(E v, const std::array<std::pair<std::string_view, E>, N>& names) {
   for (const auto& [name, e] : names) {
@@ -95,6 +101,10 @@ PathPlanner ParsePathPlanner(std::string_view value, std::string_view key) {
   return ParseEnum(value, key, kPlannerNames);
 }
 std::string_view ToString(PathPlanner v) { return NameOf(v, kPlannerNames); }
+PogemaVersion ParsePogemaVersion(std::string_view value, std::string_view key) {
+  return ParseEnum(value, key, kPogemaVersionNames);
+}
+std::string_view ToString(PogemaVersion v) { return NameOf(v, kPogemaVersionNames); }
 
 int EnvConfig::ResolvedNumAgents() const {
   if (num_agents > 0) return num_agents;
@@ -115,6 +125,17 @@ void EnvConfig::Validate(const Grid& grid) const {
   if (agents_xy.empty() != targets_xy.empty()) {
     throw std::invalid_argument(agents_xy.empty() ? "targets_xy is given without agents_xy"
                                                   : "agents_xy is given without targets_xy");
+  }
+  if (agents_xy.empty() && UsesPossiblePositions(grid)) {
+    // Drawn from the map's '@' and '$' cells (letters and '.' count as both).
+    const size_t n = size_t(ResolvedNumAgents());
+    if (grid.possible_agents_xy().size() < n || grid.possible_targets_xy().size() < n) {
+      throw std::invalid_argument(fmt::format(
+          "num_agents = {}: the {}x{} map marks only {} possible starts and {} possible goals",
+          n, grid.rows(), grid.cols(), grid.possible_agents_xy().size(),
+          grid.possible_targets_xy().size()));
+    }
+    return;
   }
   if (agents_xy.empty()) {
     // Generated at reset: each start reserves itself and its goal in one component, so the map

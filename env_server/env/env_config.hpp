@@ -27,6 +27,11 @@ enum class RewardType {
   kLifelongPath
 };
 
+// Whose episodes: POGEMA 1.3.0 (which made the benchmark's published results) or 2.0. They
+// differ in one draw: a lifelong goal drawn from the agent's component onto the agent's own
+// cell is drawn again in 2.0 and kept in 1.3 (the agent then stands on its goal at once).
+enum class PogemaVersion { k1_3, k2_0 };
+
 // Which planner draws the SRMT observation's path channel and judges the path rewards:
 // shortest paths (BFS, the reference) or Follower's planner (SRMT-FlwrPlan).
 enum class PathPlanner { kShortest, kFollower };
@@ -48,11 +53,13 @@ ObservationType ParseObservationType(std::string_view value,
                                      std::string_view key = "observation_type");
 RewardType ParseRewardType(std::string_view value, std::string_view key = "reward_type");
 PathPlanner ParsePathPlanner(std::string_view value, std::string_view key = "path_planner");
+PogemaVersion ParsePogemaVersion(std::string_view value, std::string_view key = "pogema_version");
 std::string_view ToString(CollisionSystem v);
 std::string_view ToString(OnTarget v);
 std::string_view ToString(ObservationType v);
 std::string_view ToString(RewardType v);
 std::string_view ToString(PathPlanner v);
+std::string_view ToString(PogemaVersion v);
 
 struct EnvConfig {
   int obs_radius = 5;
@@ -63,7 +70,8 @@ struct EnvConfig {
   // 0: inferred, len(agents_xy) when given, else 1 (POGEMA). With agents_xy given, a smaller
   // positive value keeps the first num_agents agents.
   int num_agents = 0;
-  // Starts as (row, col) on the unpadded map; empty: generated from the seed (POGEMA placing).
+  // Starts as (row, col) on the unpadded map; empty: generated from the seed exactly as POGEMA
+  // generates them (env_server/env/placement.hpp), or taken from the map's letters.
   std::vector<Pos> agents_xy;
   // Per agent either one goal or a goal sequence (lifelong runs: each reached goal is replaced by
   // the next one, cycling when used up). Under finish/nothing only the first goal is used. Under
@@ -75,6 +83,7 @@ struct EnvConfig {
   // leaves the window) and a path reward is paid for reaching the previous step's next path cell.
   PathPlanner path_planner = PathPlanner::kShortest;
   FollowerPlannerOptions follower;
+  PogemaVersion pogema_version = PogemaVersion::k2_0;
 
   int window() const { return 2 * obs_radius + 1; }
   // Agents after inference (see num_agents).

@@ -34,8 +34,22 @@ std::span<const float> EnvBuffers::obs(int agent) const {
 
 namespace {
 
-// The config after inference of num_agents, validated against the grid.
+constexpr int64_t kInt32Max = 2147483647;  // np.iinfo(np.int32).max
+
+// The config after inference of num_agents, validated against the grid. Agents marked by
+// letters in the map take the place of agents_xy/targets_xy, and fix num_agents (POGEMA).
 EnvConfig Validated(const Grid& grid, EnvConfig config) {
+  if (!grid.marked_agents_xy().empty()) {
+    if (!config.agents_xy.empty()) {
+      throw std::invalid_argument(
+          "the map marks agents with letters and agents_xy is given too: provide agents_xy and "
+          "targets_xy only once, either as parameters or in the map");
+    }
+    config.agents_xy = grid.marked_agents_xy();
+    config.targets_xy.clear();
+    for (Pos g : grid.marked_targets_xy()) config.targets_xy.push_back({g});
+    config.num_agents = 0;
+  }
   config.Validate(grid);
   config.num_agents = config.ResolvedNumAgents();
   return config;
@@ -95,7 +109,7 @@ Environment::Environment(Grid grid, EnvConfig config, DistanceCache* cache)
   targets_.assign(n, -1);
   active_.assign(n, 0);
   goal_index_.assign(n, 0);
-  goal_rngs_.assign(n, util::Rng(0));
+  goal_rngs_.assign(n, util::NumpyGenerator(0));
   fields_.assign(n, nullptr);
   prev_positions_.assign(n, 0);
   on_goal_.assign(n, 0);
@@ -157,12 +171,27 @@ int Environment::NextTarget(int agent) {
     goal_index_[i] = (goal_index_[i] + 1) % int32_t(sequence.size());
     return sequence[size_t(goal_index_[i])];
   }
-  // Uniform over the agent's component, never its own cell (POGEMA's generate_new_target).
-  const int here = padded_.inner(positions_[i]);
-  const auto cells = components_.Cells(components_.labels()[size_t(here)]);
-  SRMT_DCHECK(cells.size() >= 2);
-  int next = here;
-  while (next == here) next = cells[size_t(goal_rngs_[i].Below(cells.size()))];
+  const Pos here = position(agent);
+  if (!possible_targets_.empty()) {
+    // generate_from_possible_targets. POGEMA compares the drawn (unpadded) cell with the agent's
+    // padded position, so the redraw only fires for the cell obs_radius rows and columns past
+    // the agent, and the agent's own cell can come again; both as POGEMA does it.
+    const Pos padded_here{here.r + config_.obs_radius, here.c + config_.obs_radius};
+    Pos next;
+    do {
+      next = possible_targets_[goal_rngs_[i].ChoiceIndex(possible_targets_.size())];
+    } while (next == padded_here && possible_targets_.size() > 1);
+    return padded_.Pad(next);
+  }
+  // generate_new_target: uniform over the agent's component (its cells in row-major order);
+  // 2.0 draws again while the goal is the agent's own cell, 1.3 keeps it.
+  const int here_cell = grid_.Index(here);
+  const auto cells = components_.Cells(components_.labels()[size_t(here_cell)]);
+  SRMT_DCHECK(cells.size() >= 2 || config_.pogema_version == PogemaVersion::k1_3);
+  int next = cells[goal_rngs_[i].ChoiceIndex(cells.size())];
+  if (config_.pogema_version == PogemaVersion::k2_0) {
+    while (next == here_cell) next = cells[goal_rngs_[i].ChoiceIndex(cells.size())];
+  }
   return padded_.Pad(grid_.At(next));
 }
 
@@ -170,6 +199,8 @@ void Environment::PlaceAgents() {
   const size_t n = size_t(num_agents_);
   std::vector<Pos> starts;
   if (!config_.agents_xy.empty()) {
+    // Given positions: POGEMA keeps no possible lists, so goals come from the components.
+    possible_targets_.clear();
     starts.assign(config_.agents_xy.begin(), config_.agents_xy.begin() + long(n));
     for (size_t i = 0; i < n; ++i) {
       const auto& goals = config_.targets_xy[i];
@@ -182,6 +213,12 @@ void Environment::PlaceAgents() {
     Placement placed = GeneratePlacement(grid_, components_, num_agents_, episode_seed_);
     starts = std::move(placed.starts);
     for (size_t i = 0; i < n; ++i) goal_sequences_[i] = {padded_.Pad(placed.targets[i])};
+    possible_targets_ = std::move(placed.possible_targets);
+  }
+  // PogemaLifeLong._initialize_grid: one int32 seed per agent from default_rng(seed).
+  util::NumpyGenerator main_rng(episode_seed_);
+  for (size_t i = 0; i < n; ++i) {
+    goal_rngs_[i] = util::NumpyGenerator(uint64_t(main_rng.Integers(0, kInt32Max)));
   }
   std::fill(occupancy_.begin(), occupancy_.end(), 0.0f);
   std::fill(target_marks_.begin(), target_marks_.end(), 0.0f);
@@ -191,7 +228,6 @@ void Environment::PlaceAgents() {
     occupancy_[size_t(positions_[i])] = 1.0f;
     active_[i] = 1;
     goal_index_[i] = 0;
-    goal_rngs_[i].Seed(util::DeriveSeed(episode_seed_, i));
     targets_[i] = -1;
     SetTarget(int(i), goal_sequences_[i][0]);
   }

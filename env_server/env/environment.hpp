@@ -8,7 +8,7 @@
 #include <span>
 #include <vector>
 
-#include "common/util/rng.hpp"
+#include "common/util/numpy_random.hpp"
 #include "env_server/env/collision.hpp"
 #include "env_server/env/env_config.hpp"
 #include "env_server/env/follower_planner.hpp"
@@ -112,7 +112,12 @@ class Environment {
   std::vector<int32_t> targets_;      // (A) padded cell indices
   std::vector<uint8_t> active_;       // (A)
   std::vector<int32_t> goal_index_;   // (A) position in the agent's goal sequence
-  std::vector<util::Rng> goal_rngs_;  // (A) lifelong goal sampling, seeded from (seed, agent)
+  // (A) lifelong goal draws: POGEMA's per-agent generators, np.random.default_rng of the int32
+  // seeds that default_rng(seed) hands out in agent order.
+  std::vector<util::NumpyGenerator> goal_rngs_;
+  // Generated episodes on a map with '@'/'$' markers: the possible goals in the order the
+  // placement shuffle left them, which lifelong goals are drawn from (as POGEMA draws them).
+  std::vector<Pos> possible_targets_;
   std::vector<std::shared_ptr<const DistanceField>> fields_;  // (A) null until needed
   std::vector<int32_t> prev_positions_;                       // (A)
   std::vector<uint8_t> on_goal_;                              // (A) this step's POGEMA was_on_goal

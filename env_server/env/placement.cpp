@@ -1,4 +1,4 @@
-// POGEMA-style seeded placement of starts and goals.
+// POGEMA's seeded placement of starts and goals (pogema/generator.py), on numpy's streams.
 #include "env_server/env/placement.hpp"
 
 #include <fmt/format.h>
@@ -6,24 +6,43 @@
 #include <stdexcept>
 #include <utility>
 
-#include "common/util/rng.hpp"
+#include "common/util/numpy_random.hpp"
 
 namespace srmt::env {
 
-Placement GeneratePlacement(const Grid& grid, const Components& components, int num_agents,
-                            uint64_t seed) {
-  if (num_agents < 1) {
-    throw std::invalid_argument(fmt::format("num_agents must be >= 1, got {}", num_agents));
+bool UsesPossiblePositions(const Grid& grid) {
+  return !grid.possible_agents_xy().empty() && !grid.possible_targets_xy().empty();
+}
+
+namespace {
+
+Placement FromPossiblePositions(const Grid& grid, int num_agents, uint64_t seed) {
+  const size_t n = size_t(num_agents);
+  if (grid.possible_agents_xy().size() < n || grid.possible_targets_xy().size() < n) {
+    throw std::invalid_argument(fmt::format(
+        "num_agents = {}: the map marks only {} possible starts and {} possible goals", n,
+        grid.possible_agents_xy().size(), grid.possible_targets_xy().size()));
   }
+  util::NumpyGenerator rng(seed);
+  std::vector<Pos> starts = grid.possible_agents_xy();
+  std::vector<Pos> targets = grid.possible_targets_xy();
+  rng.Shuffle(starts);
+  rng.Shuffle(targets);
+  Placement out;
+  out.starts.assign(starts.begin(), starts.begin() + long(n));
+  out.targets.assign(targets.begin(), targets.begin() + long(n));
+  out.possible_targets = std::move(targets);
+  return out;
+}
+
+Placement FromComponents(const Grid& grid, const Components& components, int num_agents,
+                         uint64_t seed) {
   std::vector<int32_t> order;
   order.reserve(size_t(grid.size()));
   for (int v = 0; v < grid.size(); ++v) {
     if (components.labels()[size_t(v)] != kNoComponent) order.push_back(v);
   }
-  util::Rng rng(seed);
-  for (size_t i = order.size(); i > 1; --i) {
-    std::swap(order[i - 1], order[rng.Below(i)]);
-  }
+  util::NumpyGenerator(seed).Shuffle(order);
 
   // A start reserves two cells of its component (itself and a future goal); a later cell of the
   // same component answers the most recent open request (POGEMA pops the last one).
@@ -61,6 +80,17 @@ Placement GeneratePlacement(const Grid& grid, const Components& components, int 
   out.targets.reserve(size_t(num_agents));
   for (int32_t g : goal_of) out.targets.push_back(grid.At(g));
   return out;
+}
+
+}  // namespace
+
+Placement GeneratePlacement(const Grid& grid, const Components& components, int num_agents,
+                            uint64_t seed) {
+  if (num_agents < 1) {
+    throw std::invalid_argument(fmt::format("num_agents must be >= 1, got {}", num_agents));
+  }
+  if (UsesPossiblePositions(grid)) return FromPossiblePositions(grid, num_agents, seed);
+  return FromComponents(grid, components, num_agents, seed);
 }
 
 }  // namespace srmt::env

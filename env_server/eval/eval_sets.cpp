@@ -85,6 +85,8 @@ std::vector<EvalInstance> BenchmarkInstances(const std::filesystem::path& config
     inst.config.num_agents = bi.num_agents;
     inst.config.agents_xy = std::move(bi.agents_xy);
     inst.config.targets_xy = std::move(bi.targets_xy);
+    // The published results ran on POGEMA 1.3.0 (pinned by the benchmark when they were made).
+    inst.config.pogema_version = PogemaVersion::k1_3;
     if (bi.seed) {
       inst.config.seed = uint64_t(*bi.seed);
       inst.fixed_seed = true;

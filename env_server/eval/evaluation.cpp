@@ -76,23 +76,31 @@ void WrapperMetricsTracker::Record(const Environment& env, std::span<const int32
 }
 
 void WrapperMetricsTracker::AddDensity(const Environment& env) {
-  // Per agent: the agents channel of its window over the window's non-obstacle cells, both
-  // read from the padded map the observations are cut from.
+  // Per agent: the agents in its window over the window's non-obstacle cells, on the map as
+  // POGEMA pads it for radius r: the map, a ring of obstacles around it, free cells beyond.
+  const Grid& grid = env.grid();
   const PaddedMap& padded = env.padded_map();
   const std::vector<float>& occupancy = env.occupancy();
-  const int n = env.num_agents(), r = env.obs_radius(), cols = padded.cols();
+  const int n = env.num_agents(), r = density_radius_;
+  auto ring = [&grid](Pos q) {
+    return q.r >= -1 && q.r <= grid.rows() && q.c >= -1 && q.c <= grid.cols();
+  };
   double sum = 0.0;
   int counted = 0;
   for (int i = 0; i < n; ++i) {
     if (!env.is_active(i)) continue;
-    const int corner = padded.Pad(env.position(i)) - r * cols - r;
+    const Pos p = env.position(i);
     int agents = 0, free = 0;
-    for (int dr = 0; dr <= 2 * r; ++dr) {
-      for (int dc = 0; dc <= 2 * r; ++dc) {
-        const int cell = corner + dr * cols + dc;
-        if (padded.IsObstacle(cell)) continue;
-        ++free;
-        agents += occupancy[size_t(cell)] != 0.0f;
+    for (int dr = -r; dr <= r; ++dr) {
+      for (int dc = -r; dc <= r; ++dc) {
+        const Pos q{p.r + dr, p.c + dc};
+        if (grid.InBounds(q)) {
+          if (grid.IsObstacle(q)) continue;
+          ++free;
+          agents += occupancy[size_t(padded.Pad(q))] != 0.0f;
+        } else if (!ring(q)) {
+          ++free;
+        }
       }
     }
     sum += double(agents) / double(std::max(1, free));

@@ -62,7 +62,8 @@ struct WrapperMetrics {
   int64_t a_collisions = 0;
   int64_t o_collisions = 0;
   // Per step, the mean over agents of (agents in its window, itself included) / (cells of its
-  // window that are not obstacles), averaged over the reset and every step.
+  // window that are not obstacles), averaged over the reset and every step. The window is that
+  // of the benchmark's observation radius (5), whatever radius the environment runs with.
   double avg_agents_density = 0.0;
   // Seconds spent choosing actions (BeginEpisode and every Act) in the episode.
   double runtime = 0.0;
@@ -79,6 +80,11 @@ struct EpisodeResult {
 // RunEvaluation).
 class WrapperMetricsTracker {
  public:
+  // The benchmark's environments keep POGEMA's default obs_radius, which its density counts in.
+  static constexpr int kBenchmarkObsRadius = 5;
+  explicit WrapperMetricsTracker(int density_radius = kBenchmarkObsRadius)
+      : density_radius_(density_radius) {}
+
   // After Reset: the starting positions.
   void Begin(const Environment& env);
   // After Step(actions).
@@ -87,6 +93,7 @@ class WrapperMetricsTracker {
 
  private:
   void AddDensity(const Environment& env);
+  int density_radius_;
   std::vector<Pos> previous_;
   int64_t a_collisions_ = 0, o_collisions_ = 0;
   double density_sum_ = 0.0;

@@ -216,16 +216,18 @@ class ConfigReader {
 
 }  // namespace
 
-BenchmarkSet BenchmarkSet::Load(const std::filesystem::path& config, const MapRegistry& maps) {
-  return FromDocument(LoadYamlFile(config), maps);
+BenchmarkSet BenchmarkSet::Load(const std::filesystem::path& config, const MapRegistry& maps,
+                                BenchmarkEpisodes episodes) {
+  return FromDocument(LoadYamlFile(config), maps, episodes);
 }
 
 BenchmarkSet BenchmarkSet::Parse(std::string_view yaml_text, std::string source,
-                                 const MapRegistry& maps) {
-  return FromDocument(ParseYaml(yaml_text, std::move(source)), maps);
+                                 const MapRegistry& maps, BenchmarkEpisodes episodes) {
+  return FromDocument(ParseYaml(yaml_text, std::move(source)), maps, episodes);
 }
 
-BenchmarkSet BenchmarkSet::FromDocument(const YamlDocument& doc, const MapRegistry& maps) {
+BenchmarkSet BenchmarkSet::FromDocument(const YamlDocument& doc, const MapRegistry& maps,
+                                        BenchmarkEpisodes episodes) {
   ConfigReader reader(doc);
   if (!doc.root.IsMap()) reader.Fail(doc.root, "a benchmark config must be a YAML dict");
   BenchmarkSet set;
@@ -241,7 +243,8 @@ BenchmarkSet BenchmarkSet::FromDocument(const YamlDocument& doc, const MapRegist
       set.scenarios_.push_back(reader.Scenario(name, node, maps));
     }
   }
-  const bool with_scenarios = !set.scenarios_.empty();
+  set.with_scenarios_ = episodes == BenchmarkEpisodes::kScenarios && !set.scenarios_.empty();
+  const bool with_scenarios = set.with_scenarios_;
 
   // Which grid searches are expanded (see the class comment), then their product.
   std::vector<size_t> expanded;
@@ -268,7 +271,9 @@ BenchmarkSet BenchmarkSet::FromDocument(const YamlDocument& doc, const MapRegist
 
   // Copy the maps the instances use; without scenarios they come from environment.map_name.
   for (const BenchmarkScenario& s : set.scenarios_) {
-    if (!set.grids_.count(s.map_name)) set.grids_.emplace(s.map_name, maps.Get(s.map_name));
+    if (with_scenarios && !set.grids_.count(s.map_name)) {
+      set.grids_.emplace(s.map_name, maps.Get(s.map_name));
+    }
   }
   if (!with_scenarios) {
     const EnvironmentParam* map_name = set.FindParam("map_name");
@@ -297,12 +302,12 @@ const EnvironmentParam* BenchmarkSet::FindParam(std::string_view key) const {
 }
 
 size_t BenchmarkSet::size() const {
-  return variants_.size() * (scenarios_.empty() ? 1 : scenarios_.size());
+  return variants_.size() * (with_scenarios_ ? scenarios_.size() : 1);
 }
 
 BenchmarkInstance BenchmarkSet::Instance(size_t index) const {
   SRMT_CHECK_LT(index, size());
-  const size_t per_variant = scenarios_.empty() ? 1 : scenarios_.size();
+  const size_t per_variant = with_scenarios_ ? scenarios_.size() : 1;
   const Assignment& variant = variants_[index / per_variant];
 
   // Plain values first, then this variant's grid_search choices.
@@ -334,7 +339,7 @@ BenchmarkInstance BenchmarkSet::Instance(size_t index) const {
     apply(environment_[param].key, environment_[param].values[value]);
   }
 
-  if (!scenarios_.empty()) {
+  if (with_scenarios_) {
     const BenchmarkScenario& s = scenarios_[index % per_variant];
     inst.scenario = s.name;
     inst.map_name = s.map_name;

@@ -52,20 +52,33 @@ struct BenchmarkInstance {
   int obs_radius = 5;
 };
 
-// Enumerates instances as pogema-toolbox's `evaluation` does: with scenarios, `seed` and
-// `map_name` grid searches are dropped, the other grid_search keys are expanded (product in key
-// order, last key fastest), and for each such variant every scenario runs in file order with its
-// own map and seed, its agents cut to the variant's num_agents (num_agents then is the number
-// kept). Without scenarios every grid_search key is expanded and starts come from the seed.
-// map_name is an exact name here (the toolbox also takes a regex; the benchmark sets never do).
+// Which episodes a config's instances are.
+enum class BenchmarkEpisodes {
+  // The benchmark's published results: every grid_search key is expanded (map_name, num_agents,
+  // seed, ...) and POGEMA generates starts and goals from (map, num_agents, seed); the
+  // config's `scenarios` are not used. (A scenario holds the episode POGEMA generates for its
+  // own agent count only: cut to fewer agents, its goals are not that count's episode.)
+  kGenerated,
+  // The 2025 toolbox's scenario mode: `seed` and `map_name` grid searches are dropped, and for
+  // each variant of the other keys every scenario runs in file order with its own map and
+  // seed, its agents cut to the variant's num_agents (num_agents then is the number kept).
+  kScenarios,
+};
+
+// Enumerates instances as pogema-toolbox's `evaluation` does: grid_search keys are expanded as
+// a product in key order, last key fastest; see BenchmarkEpisodes for the scenarios. A config
+// without scenarios enumerates the same instances in either mode. map_name is an exact name here
+// (the toolbox also takes a regex; the benchmark sets never do).
 class BenchmarkSet {
  public:
   // Throws std::invalid_argument naming file, line and key on a missing file, a missing or
   // malformed key, a non-integer where one is needed, an unknown map name, or a scenario
   // position outside the map or on an obstacle.
-  static BenchmarkSet Load(const std::filesystem::path& config, const MapRegistry& maps);
+  static BenchmarkSet Load(const std::filesystem::path& config, const MapRegistry& maps,
+                           BenchmarkEpisodes episodes = BenchmarkEpisodes::kGenerated);
   static BenchmarkSet Parse(std::string_view yaml_text, std::string source,
-                            const MapRegistry& maps);
+                            const MapRegistry& maps,
+                            BenchmarkEpisodes episodes = BenchmarkEpisodes::kGenerated);
 
   const std::string& source() const { return source_; }
   const std::vector<EnvironmentParam>& environment() const { return environment_; }
@@ -80,7 +93,8 @@ class BenchmarkSet {
   BenchmarkInstance Instance(size_t index) const;
 
  private:
-  static BenchmarkSet FromDocument(const YamlDocument& doc, const MapRegistry& maps);
+  static BenchmarkSet FromDocument(const YamlDocument& doc, const MapRegistry& maps,
+                                   BenchmarkEpisodes episodes);
 
   // (index into environment_, index into its values) for each expanded grid_search key.
   using Assignment = std::vector<std::pair<size_t, size_t>>;
@@ -88,6 +102,7 @@ class BenchmarkSet {
   std::string source_;
   std::vector<EnvironmentParam> environment_;
   std::vector<BenchmarkScenario> scenarios_;
+  bool with_scenarios_ = false;  // instances run the scenarios (kScenarios and some given)
   std::vector<std::string> notes_;
   std::vector<Assignment> variants_;
   std::map<std::string, Grid, std::less<>> grids_;  // the maps the set uses, copied

@@ -3,6 +3,8 @@
 
 #include <fmt/format.h>
 
+#include <array>
+#include <optional>
 #include <stdexcept>
 
 namespace srmt::env {
@@ -38,7 +40,9 @@ Grid Grid::FromString(std::string_view text) {
   const int rows = int(lines.size());
   const int cols = int(lines[0].size());
   std::vector<uint8_t> obstacles(size_t(rows) * cols, 0);
-  std::vector<Pos> starts, targets;
+  std::vector<Pos> possible_agents, possible_targets;
+  std::array<std::optional<Pos>, 26> agent_letter, target_letter;
+  bool possible_markers = false;
   for (int r = 0; r < rows; ++r) {
     if (int(lines[r].size()) != cols) {
       throw std::invalid_argument(
@@ -46,31 +50,47 @@ Grid Grid::FromString(std::string_view text) {
     }
     for (int c = 0; c < cols; ++c) {
       const char ch = lines[r][c];
-      switch (ch) {
-        case '.':
-          break;
-        case '#':
-          obstacles[size_t(r) * cols + c] = 1;
-          break;
-        case '@':
-          starts.push_back({r, c});
-          break;
-        case '$':
-          targets.push_back({r, c});
-          break;
-        case '!':
-          starts.push_back({r, c});
-          targets.push_back({r, c});
-          break;
-        default:
-          throw std::invalid_argument(
-              fmt::format("map has unknown character '{}' at row {}, col {}", ch, r, c));
+      const Pos p{r, c};
+      if (ch == '#') {
+        obstacles[size_t(r) * cols + c] = 1;
+      } else if (ch == '.') {
+        possible_agents.push_back(p);
+        possible_targets.push_back(p);
+      } else if (ch == '@' || ch == '$' || ch == '!') {
+        possible_markers = true;
+        if (ch == '@') possible_agents.push_back(p);
+        if (ch == '$') possible_targets.push_back(p);
+      } else if ((ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z')) {
+        // A later cell of the same letter replaces an earlier one (POGEMA's dict).
+        const bool goal = ch <= 'Z';
+        (goal ? target_letter : agent_letter)[size_t(goal ? ch - 'A' : ch - 'a')] = p;
+        possible_agents.push_back(p);
+        possible_targets.push_back(p);
+      } else {
+        throw std::invalid_argument(
+            fmt::format("map has unknown character '{}' at row {}, col {}", ch, r, c));
       }
     }
   }
   Grid g(rows, cols, std::move(obstacles));
-  g.start_markers_ = std::move(starts);
-  g.target_markers_ = std::move(targets);
+  for (size_t k = 0; k < agent_letter.size(); ++k) {
+    if (agent_letter[k]) g.marked_agents_xy_.push_back(*agent_letter[k]);
+    if (target_letter[k]) g.marked_targets_xy_.push_back(*target_letter[k]);
+  }
+  if (g.marked_agents_xy_.size() != g.marked_targets_xy_.size()) {
+    throw std::invalid_argument(fmt::format(
+        "map marks {} agents ('a'..'z') but {} goals ('A'..'Z'); every agent letter needs its goal",
+        g.marked_agents_xy_.size(), g.marked_targets_xy_.size()));
+  }
+  if (possible_markers) {
+    if (!g.marked_agents_xy_.empty()) {
+      throw std::invalid_argument(
+          "map mixes agent letters with '@', '$' or '!': mark either possible locations or "
+          "precise ones");
+    }
+    g.possible_agents_xy_ = std::move(possible_agents);
+    g.possible_targets_xy_ = std::move(possible_targets);
+  }
   return g;
 }
 

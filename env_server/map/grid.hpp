@@ -22,10 +22,13 @@ class Grid {
   Grid(int rows, int cols);  // all free
   Grid(int rows, int cols, std::vector<uint8_t> obstacles);
 
-  // POGEMA string map: rows separated by '\n' (blank lines and surrounding spaces ignored);
-  // '.' free, '#' obstacle, and the benchmark markers '@' (possible start), '$' (possible
-  // target), '!' (both), which are free cells. Throws std::invalid_argument naming the
-  // offending row/column on any other character or ragged rows.
+  // POGEMA string map, read as GridConfig.str_map_to_list reads it: rows separated by '\n'
+  // (blank lines and surrounding spaces ignored); '#' obstacle; every other symbol a free cell:
+  // '.' a possible start and target, '@' a possible start only, '$' a possible target only,
+  // '!' neither, 'a'..'z' the start and 'A'..'Z' the goal of the agent of that letter (both
+  // also possible starts and targets). Throws std::invalid_argument naming the offending
+  // row/column on any other character or ragged rows, and, as POGEMA, when start and goal
+  // letters do not pair up or letters are mixed with '@', '$' or '!'.
   static Grid FromString(std::string_view text);
   std::string ToString() const;  // '.' and '#', rows joined by '\n'
 
@@ -41,9 +44,15 @@ class Grid {
   const std::vector<uint8_t>& obstacles() const { return obstacles_; }
   void SetObstacle(Pos p, bool obstacle) { obstacles_[Index(p)] = obstacle ? 1 : 0; }
 
-  // Benchmark markers kept from FromString (empty when the map had none).
-  const std::vector<Pos>& start_markers() const { return start_markers_; }
-  const std::vector<Pos>& target_markers() const { return target_markers_; }
+  // POGEMA's possible_agents_xy / possible_targets_xy, row-major: the cells a generated start
+  // or goal may take. Empty unless the map string had a '@', '$' or '!' (POGEMA's None: then
+  // starts and goals come from the connected components).
+  const std::vector<Pos>& possible_agents_xy() const { return possible_agents_xy_; }
+  const std::vector<Pos>& possible_targets_xy() const { return possible_targets_xy_; }
+  // Starts and goals fixed by letters in the map ('a' with 'A', ...), in letter order; empty
+  // when the map had none.
+  const std::vector<Pos>& marked_agents_xy() const { return marked_agents_xy_; }
+  const std::vector<Pos>& marked_targets_xy() const { return marked_targets_xy_; }
 
   // 64-bit content hash (dimensions and obstacles), used as a cache key.
   uint64_t Hash() const;
@@ -56,8 +65,10 @@ class Grid {
   int rows_ = 0;
   int cols_ = 0;
   std::vector<uint8_t> obstacles_;
-  std::vector<Pos> start_markers_;
-  std::vector<Pos> target_markers_;
+  std::vector<Pos> possible_agents_xy_;
+  std::vector<Pos> possible_targets_xy_;
+  std::vector<Pos> marked_agents_xy_;
+  std::vector<Pos> marked_targets_xy_;
 };
 
 // The five actions in POGEMA's order: 0 stay, 1 up, 2 down, 3 left, 4 right.

@@ -44,11 +44,15 @@ Grid GenerateWarehouse(const WarehouseConfig& cfg) {
       if (rows[r][c] == '#') continue;
       const bool target =
           cfg.vertical_gap == 2 ? (r > 0 && wall(r - 1, c)) : (wall(r - 1, c) || wall(r + 1, c));
-      if (target) marked[r][c] = marked[r][c] == '@' ? '!' : '$';
+      if (target) marked[r][c] = '$';  // a goal cell is a goal only, even on a side column
     }
   }
+  // The toolbox writes every other free cell as '!': free, but neither a start nor a goal.
   std::string text;
-  for (const std::string& row : marked) text += row + '\n';
+  for (std::string& row : marked) {
+    for (char& ch : row) ch = ch == '.' ? '!' : ch;
+    text += row + '\n';
+  }
   return Grid::FromString(text);
 }
 

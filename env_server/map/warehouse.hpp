@@ -17,9 +17,10 @@ struct WarehouseConfig {
 
 // Rows of shelf blocks; height = vertical_gap * (walls_rows + 1) + wall_height * walls_rows,
 // width = 2 * bottom_gap + wall_width * walls_in_row + horizontal_gap * (walls_in_row - 1).
-// As in the toolbox's WFI instances, start markers ('@', Grid::start_markers) fill the side
-// columns except every third row, and target markers ('$', Grid::target_markers) are the free
-// cells next to a shelf (only above one when vertical_gap == 2). Throws std::invalid_argument
+// As in the toolbox's WFI instances (generate_wfi_warehouse), possible starts ('@',
+// Grid::possible_agents_xy) fill the side columns except every third row, possible goals ('$',
+// Grid::possible_targets_xy) are the free cells next to a shelf (only above one when
+// vertical_gap == 2), and every other free cell is '!' (neither). Throws std::invalid_argument
 // on non-positive sizes or vertical_gap == 1 (no room for targets).
 Grid GenerateWarehouse(const WarehouseConfig& config = {});
 

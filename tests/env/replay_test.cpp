@@ -176,7 +176,7 @@ INSTANTIATE_TEST_SUITE_P(
                       BadCase{"unknown_collision_system.json", "collision_system 'bounce'"},
                       BadCase{"unknown_on_target.json", "on_target 'vanish'"},
                       BadCase{"ragged_map.json", "map row 1 has 2 cells"},
-                      BadCase{"bad_map_character.json", "unknown character 'x'"},
+                      BadCase{"bad_map_character.json", "unknown character '%'"},
                       BadCase{"agent_on_obstacle.json", "agents_xy[0] = [0, 2] is on an obstacle"},
                       BadCase{"action_out_of_range.json", "actions[1][0]"},
                       BadCase{"action_row_length.json", "actions[0]"},

@@ -19,7 +19,8 @@ using testing::DataDir;
 MapRegistry MiniMaps() { return MapRegistry::FromFile(AssetDir() / "mini-maps.yaml"); }
 
 TEST(BenchmarkSet, ExpandsGridSearchAroundScenarios) {
-  const BenchmarkSet set = BenchmarkSet::Load(AssetDir() / "mini-lmapf.yaml", MiniMaps());
+  const BenchmarkSet set = BenchmarkSet::Load(AssetDir() / "mini-lmapf.yaml", MiniMaps(),
+                                              BenchmarkEpisodes::kScenarios);
   ASSERT_EQ(set.scenarios().size(), 2u);
   const EnvironmentParam* seeds = set.FindParam("seed");
   ASSERT_NE(seeds, nullptr);
@@ -52,6 +53,24 @@ TEST(BenchmarkSet, ExpandsGridSearchAroundScenarios) {
   EXPECT_EQ(last.agents_xy, (std::vector<Pos>{{0, 4}, {0, 0}}));
   EXPECT_EQ(last.targets_xy, (std::vector<std::vector<Pos>>{{{0, 1}}, {{0, 2}, {0, 3}}}));
   EXPECT_EQ(set.Instance(0).targets_xy, (std::vector<std::vector<Pos>>{{{2, 0}, {0, 3}, {1, 0}}}));
+}
+
+TEST(BenchmarkSet, GeneratedEpisodesIgnoreScenariosAndExpandEveryGridSearch) {
+  const BenchmarkSet set = BenchmarkSet::Load(AssetDir() / "mini-lmapf.yaml", MiniMaps());
+  ASSERT_EQ(set.scenarios().size(), 2u);  // parsed and checked, not used
+  // map_name x num_agents x obs_radius x seed, last fastest.
+  ASSERT_EQ(set.size(), 16u);
+  for (size_t i = 0; i < set.size(); ++i) {
+    const BenchmarkInstance inst = set.Instance(i);
+    SCOPED_TRACE(i);
+    EXPECT_TRUE(inst.scenario.empty());
+    EXPECT_EQ(inst.map_name, i < 8 ? "corner" : "line");
+    EXPECT_EQ(inst.num_agents, (i / 4) % 2 == 0 ? 1 : 3);
+    EXPECT_EQ(inst.obs_radius, (i / 2) % 2 == 0 ? 2 : 5);
+    EXPECT_EQ(inst.seed, int64_t(i % 2));
+    EXPECT_TRUE(inst.agents_xy.empty());
+    EXPECT_TRUE(inst.targets_xy.empty());
+  }
 }
 
 TEST(BenchmarkSet, WithoutScenariosExpandsEveryGridSearch) {
@@ -176,7 +195,8 @@ TEST(BenchmarkSet, LoadsEveryPogemaBenchmarkConfig) {
     SCOPED_TRACE(c.config);
     const MapRegistry maps = MapRegistry::FromFile(dir / (std::string(c.maps) + "-maps.yaml"));
     const auto t0 = std::chrono::steady_clock::now();
-    const BenchmarkSet set = BenchmarkSet::Load(dir / (std::string(c.config) + ".yaml"), maps);
+    const BenchmarkSet set = BenchmarkSet::Load(dir / (std::string(c.config) + ".yaml"), maps,
+                                                BenchmarkEpisodes::kScenarios);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("%-22s %4zu instances, loaded in %.3f s\n", c.config, set.size(), seconds);
@@ -209,13 +229,23 @@ TEST(BenchmarkSet, LoadsEveryPogemaBenchmarkConfig) {
         }
       }
     }
+    // The published results' episodes: as many instances, every one generated from its seed.
+    const BenchmarkSet generated = BenchmarkSet::Load(dir / (std::string(c.config) + ".yaml"), maps);
+    ASSERT_EQ(generated.size(), c.instances);
+    for (size_t i = 0; i < generated.size(); i += 97) {
+      const BenchmarkInstance inst = generated.Instance(i);
+      EXPECT_TRUE(inst.agents_xy.empty());
+      EXPECT_TRUE(inst.seed.has_value());
+      EXPECT_EQ(inst.grid, maps.Get(inst.map_name));
+    }
   }
 }
 
 TEST(BenchmarkSet, MatchesKnownScenarioValues) {
   const auto dir = DataDir() / "pogema-benchmark";
   const MapRegistry maps = MapRegistry::FromFile(dir / "04-movingai-maps.yaml");
-  const BenchmarkSet set = BenchmarkSet::Load(dir / "04-movingai-lmapf.yaml", maps);
+  const BenchmarkSet set =
+      BenchmarkSet::Load(dir / "04-movingai-lmapf.yaml", maps, BenchmarkEpisodes::kScenarios);
   // Values read from the YAML file with PyYAML.
   const BenchmarkScenario& s = set.scenarios()[5];
   EXPECT_EQ(s.name, "Scenario-389");

@@ -99,19 +99,19 @@ TEST(Warehouse, DefaultLayoutAndMarkers) {
   EXPECT_TRUE(g.IsObstacle({3, 5}));
   EXPECT_TRUE(g.IsFree({3, 10}));  // horizontal gap between shelves
   EXPECT_EQ(Components(g).count(), 1);
-  ASSERT_FALSE(g.start_markers().empty());
-  ASSERT_FALSE(g.target_markers().empty());
-  for (Pos p : g.start_markers()) {
+  ASSERT_FALSE(g.possible_agents_xy().empty());
+  ASSERT_FALSE(g.possible_targets_xy().empty());
+  for (Pos p : g.possible_agents_xy()) {
     EXPECT_TRUE(g.IsFree(p));
     EXPECT_TRUE(p.c < cfg.bottom_gap - 1 || p.c >= g.cols() - cfg.bottom_gap + 1);
     EXPECT_NE(p.r % 3, 0);
   }
-  for (Pos p : g.target_markers()) {
+  for (Pos p : g.possible_targets_xy()) {
     EXPECT_TRUE((p.r > 0 && g.IsObstacle({p.r - 1, p.c})) ||
                 (p.r + 1 < g.rows() && g.IsObstacle({p.r + 1, p.c})));
   }
   // Each shelf row has free cells above and below along its whole length.
-  EXPECT_EQ(g.target_markers().size(), size_t(5 * 5 * 5 * 2));
+  EXPECT_EQ(g.possible_targets_xy().size(), size_t(5 * 5 * 5 * 2));
   EXPECT_INVALID_ARGUMENT(GenerateWarehouse({.vertical_gap = 1}), "vertical_gap");
 }
 

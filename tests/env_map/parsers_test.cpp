@@ -1,6 +1,7 @@
 // Map sources: POGEMA string maps, MovingAI files and the named map sets.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <set>
 
 #include "env_server/map/grid.hpp"
@@ -20,14 +21,39 @@ TEST(StringMap, ParsesObstaclesAndMarkers) {
   EXPECT_EQ(g.cols(), 3);
   EXPECT_TRUE(g.IsObstacle({0, 1}));
   EXPECT_TRUE(g.IsFree({0, 2}));
-  EXPECT_EQ(g.start_markers(), (std::vector<Pos>{{0, 2}, {1, 1}}));
-  EXPECT_EQ(g.target_markers(), (std::vector<Pos>{{1, 0}, {1, 1}}));
+  // As POGEMA's str_map_to_list: '.' both, '@' start only, '$' goal only, '!' neither.
+  EXPECT_EQ(g.possible_agents_xy(), (std::vector<Pos>{{0, 0}, {0, 2}, {1, 2}}));
+  EXPECT_EQ(g.possible_targets_xy(), (std::vector<Pos>{{0, 0}, {1, 0}, {1, 2}}));
   EXPECT_EQ(g.ToString(), ".#.\n...");
+  // Without '@', '$' or '!' there are no possible lists (POGEMA's None).
+  EXPECT_TRUE(Grid::FromString("..\n.#").possible_agents_xy().empty());
+  EXPECT_TRUE(Grid::FromString("..\n.#").possible_targets_xy().empty());
+}
+
+TEST(StringMap, LettersFixStartsAndGoalsInLetterOrder) {
+  const Grid g = Grid::FromString("b.A\n#aB");
+  EXPECT_EQ(g.marked_agents_xy(), (std::vector<Pos>{{1, 1}, {0, 0}}));
+  EXPECT_EQ(g.marked_targets_xy(), (std::vector<Pos>{{0, 2}, {1, 2}}));
+  EXPECT_TRUE(g.IsFree({0, 0}));
+  EXPECT_TRUE(g.possible_agents_xy().empty());
+  EXPECT_INVALID_ARGUMENT(Grid::FromString("a..\n..."), "1 agents", "0 goals");
+  EXPECT_INVALID_ARGUMENT(Grid::FromString("aA@"), "mark either possible locations");
+}
+
+TEST(StringMap, WfiWarehouseCorridorsAreNeitherStartsNorGoals) {
+  const MapRegistry reg =
+      MapRegistry::FromFile(DataDir() / "pogema-benchmark/03-warehouse-maps.yaml");
+  const Grid& w = reg.Get("wfi_warehouse");
+  // 192 '@', 480 '$' and 606 '!' cells in the benchmark's string.
+  EXPECT_EQ(w.possible_agents_xy().size(), 192u);
+  EXPECT_EQ(w.possible_targets_xy().size(), 480u);
+  for (Pos p : w.possible_agents_xy()) EXPECT_TRUE(p.c < 6 || p.c >= 40) << p.r << "," << p.c;
+  EXPECT_EQ(std::count(w.obstacles().begin(), w.obstacles().end(), 0), 192 + 480 + 606);
 }
 
 TEST(StringMap, RejectsBadInput) {
   EXPECT_INVALID_ARGUMENT(Grid::FromString("...\n..\n"), "row 1", "2 cells");
-  EXPECT_INVALID_ARGUMENT(Grid::FromString("..x\n"), "unknown character 'x'", "row 0", "col 2");
+  EXPECT_INVALID_ARGUMENT(Grid::FromString("..%\n"), "unknown character '%'", "row 0", "col 2");
   EXPECT_INVALID_ARGUMENT(Grid::FromString("\n \n"), "empty");
 }
 
@@ -94,8 +120,8 @@ TEST(MapRegistry, LoadsEveryBenchmarkMapSet) {
   const Grid& w = warehouse.Get("wfi_warehouse");
   EXPECT_EQ(w.rows(), 33);
   EXPECT_EQ(w.cols(), 46);
-  EXPECT_FALSE(w.start_markers().empty());
-  EXPECT_FALSE(w.target_markers().empty());
+  EXPECT_FALSE(w.possible_agents_xy().empty());
+  EXPECT_FALSE(w.possible_targets_xy().empty());
 
   const MapRegistry city =
       MapRegistry::FromFile(DataDir() / "pogema-benchmark/06-pathfinding-maps.yaml");

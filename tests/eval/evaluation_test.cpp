@@ -174,7 +174,7 @@ TEST(WrapperMetrics, CollisionsAndDensityAsPogemaCountsThem) {
   Environment env(grid, config);
   EnvBuffers buffers(2, 1);
   env.Reset(buffers.view());
-  WrapperMetricsTracker tracker;
+  WrapperMetricsTracker tracker(1);
   tracker.Begin(env);
   // Agent 0 up (off the map), agent 1 right (into '#'): two obstacle collisions.
   env.Step(std::vector<int32_t>{1, 4}, buffers.view());
@@ -189,11 +189,16 @@ TEST(WrapperMetrics, CollisionsAndDensityAsPogemaCountsThem) {
   EXPECT_EQ(m.o_collisions, 2);
   EXPECT_EQ(m.a_collisions, 2);
   EXPECT_GT(m.avg_agents_density, 0.0);
-  WrapperMetricsTracker start_only;
+  WrapperMetricsTracker start_only(1);
   start_only.Begin(env);  // agents now at (1,0) and (0,1)
   // (1,0): window rows 0..2 x cols -1..1: ring column (3 cells) and ring row below (2 more
   // inside cols 0..1): free (0,0),(0,1),(1,0),(1,1) -> 2 agents / 4. (0,1): as above, 2/5.
   EXPECT_DOUBLE_EQ(start_only.result().avg_agents_density, (0.5 + 0.4) / 2);
+  // The benchmark's radius 5, though this environment runs with radius 1: each 11 x 11 window
+  // holds the whole 4 x 5 ring (14 cells) and the '#', so 2 agents / 106 free cells.
+  WrapperMetricsTracker benchmark;
+  benchmark.Begin(env);
+  EXPECT_DOUBLE_EQ(benchmark.result().avg_agents_density, 2.0 / 106.0);
 }
 
 }  // namespace
