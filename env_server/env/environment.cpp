@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 
@@ -106,6 +107,7 @@ Environment::Environment(Grid grid, EnvConfig config, DistanceCache* cache)
                      RewardNeedsPath(config_.reward_type))) {
   const size_t n = size_t(num_agents_);
   positions_.assign(n, 0);
+  initial_positions_.assign(n, 0);
   targets_.assign(n, -1);
   active_.assign(n, 0);
   goal_index_.assign(n, 0);
@@ -171,7 +173,10 @@ int Environment::NextTarget(int agent) {
     goal_index_[i] = (goal_index_[i] + 1) % int32_t(sequence.size());
     return sequence[size_t(goal_index_[i])];
   }
-  const Pos here = position(agent);
+  return padded_.Pad(DrawGoal(goal_rngs_[i], position(agent)));
+}
+
+Pos Environment::DrawGoal(util::NumpyGenerator& rng, Pos here) const {
   if (!possible_targets_.empty()) {
     // generate_from_possible_targets. POGEMA compares the drawn (unpadded) cell with the agent's
     // padded position, so the redraw only fires for the cell obs_radius rows and columns past
@@ -179,20 +184,49 @@ int Environment::NextTarget(int agent) {
     const Pos padded_here{here.r + config_.obs_radius, here.c + config_.obs_radius};
     Pos next;
     do {
-      next = possible_targets_[goal_rngs_[i].ChoiceIndex(possible_targets_.size())];
+      next = possible_targets_[rng.ChoiceIndex(possible_targets_.size())];
     } while (next == padded_here && possible_targets_.size() > 1);
-    return padded_.Pad(next);
+    return next;
   }
   // generate_new_target: uniform over the agent's component (its cells in row-major order);
   // 2.0 draws again while the goal is the agent's own cell, 1.3 keeps it.
   const int here_cell = grid_.Index(here);
   const auto cells = components_.Cells(components_.labels()[size_t(here_cell)]);
-  SRMT_DCHECK(cells.size() >= 2 || config_.pogema_version == PogemaVersion::k1_3);
-  int next = cells[goal_rngs_[i].ChoiceIndex(cells.size())];
-  if (config_.pogema_version == PogemaVersion::k2_0) {
-    while (next == here_cell) next = cells[goal_rngs_[i].ChoiceIndex(cells.size())];
+  int next = cells[rng.ChoiceIndex(cells.size())];
+  if (config_.pogema_version == PogemaVersion::k2_0 && cells.size() > 1) {
+    while (next == here_cell) next = cells[rng.ChoiceIndex(cells.size())];
   }
-  return padded_.Pad(grid_.At(next));
+  return grid_.At(next);
+}
+
+std::vector<std::vector<Pos>> Environment::LifelongTargets() const {
+  SRMT_CHECK(started_, "LifelongTargets before Reset");
+  const size_t n = size_t(num_agents_);
+  std::vector<std::vector<Pos>> out(n);
+  if (config_.on_target != OnTarget::kRestart) {
+    for (size_t i = 0; i < n; ++i) out[i] = {padded_.Unpad(goal_sequences_[i][0])};
+    return out;
+  }
+  // Fresh generators, seeded as the episode's own (get_lifelong_targets_xy's temp_generators).
+  util::NumpyGenerator main_rng(episode_seed_);
+  for (size_t i = 0; i < n; ++i) {
+    util::NumpyGenerator rng(uint64_t(main_rng.Integers(0, kInt32Max)));
+    if (goal_sequences_[i].size() > 1) {
+      for (int32_t g : goal_sequences_[i]) out[i].push_back(padded_.Unpad(g));
+      continue;
+    }
+    Pos current = padded_.Unpad(goal_sequences_[i][0]);
+    const Pos start = padded_.Unpad(initial_positions_[i]);
+    int64_t total = std::abs(start.r - current.r) + std::abs(start.c - current.c);
+    out[i].push_back(current);
+    while (total < config_.max_episode_steps) {
+      const Pos next = DrawGoal(rng, current);
+      total += std::abs(current.r - next.r) + std::abs(current.c - next.c);
+      out[i].push_back(next);
+      current = next;
+    }
+  }
+  return out;
 }
 
 void Environment::PlaceAgents() {
@@ -225,6 +259,7 @@ void Environment::PlaceAgents() {
   std::fill(target_counts_.begin(), target_counts_.end(), int16_t{0});
   for (size_t i = 0; i < n; ++i) {
     positions_[i] = padded_.Pad(starts[i]);
+    initial_positions_[i] = positions_[i];
     occupancy_[size_t(positions_[i])] = 1.0f;
     active_[i] = 1;
     goal_index_[i] = 0;

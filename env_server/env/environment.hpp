@@ -84,11 +84,18 @@ class Environment {
   const FollowerPlanner& follower_planner(int agent) const { return planners_[agent]; }
   // Episode metrics; final once done().
   const rollout::EpisodeMetrics& metrics() const { return metrics_.result(); }
+  // POGEMA 2.0's get_lifelong_targets_xy(ignore_borders=True): after Reset, each agent's goals
+  // as this episode's goal draws hand them out, from the first goal on, until the Manhattan
+  // lengths start -> goal -> goal ... reach max_episode_steps (what the benchmark's scenario
+  // files hold). A given goal sequence is returned as it is; under finish/nothing the one goal.
+  std::vector<std::vector<Pos>> LifelongTargets() const;
 
  private:
   void PlaceAgents();
   void SetTarget(int agent, int padded_cell);
   int NextTarget(int agent);
+  // One lifelong goal draw for an agent standing on `here` (unpadded), as POGEMA draws it.
+  Pos DrawGoal(util::NumpyGenerator& rng, Pos here) const;
   const DistanceField& Field(int agent);
   void WriteObservations(const StepOutput& out);
   void UpdatePlanners();
@@ -109,6 +116,7 @@ class Environment {
   bool done_ = false;
   int elapsed_steps_ = 0;
   std::vector<int32_t> positions_;    // (A) padded cell indices
+  std::vector<int32_t> initial_positions_;  // (A) padded, at reset
   std::vector<int32_t> targets_;      // (A) padded cell indices
   std::vector<uint8_t> active_;       // (A)
   std::vector<int32_t> goal_index_;   // (A) position in the agent's goal sequence

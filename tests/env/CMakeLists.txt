@@ -8,6 +8,7 @@ add_executable(test_env
   pibt_test.cpp
   follower_planner_test.cpp
   episodes_test.cpp
+  benchmark_episodes_test.cpp
 )
 target_link_libraries(test_env PRIVATE srmt_env_core GTest::gtest_main srmt_warnings)
 target_compile_definitions(test_env PRIVATE SRMT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
