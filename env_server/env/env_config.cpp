@@ -119,6 +119,10 @@ void EnvConfig::Validate(const Grid& grid) const {
     throw std::invalid_argument(
         fmt::format("max_episode_steps must be >= 1, got {}", max_episode_steps));
   }
+  if (episode_obs_radius < 0) {
+    throw std::invalid_argument(
+        fmt::format("episode_obs_radius must be >= 0, got {}", episode_obs_radius));
+  }
   if (num_agents < 0) {
     throw std::invalid_argument(fmt::format("num_agents must be >= 0, got {}", num_agents));
   }

@@ -84,6 +84,11 @@ struct EnvConfig {
   PathPlanner path_planner = PathPlanner::kShortest;
   FollowerPlannerOptions follower;
   PogemaVersion pogema_version = PogemaVersion::k2_0;
+  // The obs_radius of the POGEMA environment whose episode this is, when a policy with another
+  // view runs it (0: obs_radius). POGEMA's goal draw from possible targets compares the drawn
+  // cell with the agent's position padded by it (environment.cpp), so the episode depends on it.
+  int episode_obs_radius = 0;
+  int EpisodeObsRadius() const { return episode_obs_radius > 0 ? episode_obs_radius : obs_radius; }
 
   int window() const { return 2 * obs_radius + 1; }
   // Agents after inference (see num_agents).

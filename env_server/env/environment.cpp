@@ -179,9 +179,10 @@ int Environment::NextTarget(int agent) {
 Pos Environment::DrawGoal(util::NumpyGenerator& rng, Pos here) const {
   if (!possible_targets_.empty()) {
     // generate_from_possible_targets. POGEMA compares the drawn (unpadded) cell with the agent's
-    // padded position, so the redraw only fires for the cell obs_radius rows and columns past
-    // the agent, and the agent's own cell can come again; both as POGEMA does it.
-    const Pos padded_here{here.r + config_.obs_radius, here.c + config_.obs_radius};
+    // padded position, so the redraw only fires for the cell r rows and columns past the
+    // agent, and the agent's own cell can come again; both as POGEMA does it.
+    const int r = config_.EpisodeObsRadius();
+    const Pos padded_here{here.r + r, here.c + r};
     Pos next;
     do {
       next = possible_targets_[rng.ChoiceIndex(possible_targets_.size())];

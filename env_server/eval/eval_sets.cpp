@@ -82,6 +82,7 @@ std::vector<EvalInstance> BenchmarkInstances(const std::filesystem::path& config
     inst.config.on_target = ParseOnTarget(bi.on_target);
     inst.config.max_episode_steps = bi.max_episode_steps;
     inst.config.obs_radius = bi.obs_radius;
+    inst.config.episode_obs_radius = bi.obs_radius;  // kept when a policy's view resizes obs_radius
     inst.config.num_agents = bi.num_agents;
     inst.config.agents_xy = std::move(bi.agents_xy);
     inst.config.targets_xy = std::move(bi.targets_xy);

@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -61,6 +62,70 @@ TEST(BenchmarkEpisodes, EveryScenarioFileEpisodeIsTheOneGeneratedFromItsSeed) {
   }
   EXPECT_EQ(scenarios, 128u * 3 + 160u);
   std::printf("%zu scenarios, %zu goals equal\n", scenarios, goals);
+}
+
+// Every recorded step of POGEMA on benchmark instances given only by map, agent count and
+// seed: starts and goals at t = 0, then positions and current goals after each action row.
+void ExpectRecordedEpisodesMatch(const std::string& file, PogemaVersion version) {
+  std::ifstream in(kSource / "tests" / "assets" / "pogema-episodes" / file);
+  ASSERT_TRUE(in) << file;
+  std::map<std::string, int> per_set;
+  size_t steps = 0, goal_changes = 0;
+  std::string text;
+  while (std::getline(in, text)) {
+    const auto line = nlohmann::json::parse(text);
+    const auto& sc = line.at("scenario");
+    SCOPED_TRACE(line.at("set").get<std::string>() + " " + line.at("map_name").get<std::string>() +
+                 " agents " + std::to_string(sc.at("num_agents").get<int>()) + " seed " +
+                 std::to_string(sc.at("seed").get<uint64_t>()));
+    ASSERT_EQ(line.at("pogema_version").get<std::string>(), ToString(version));
+    EnvConfig c;
+    c.collision_system = ParseCollisionSystem(sc.at("collision_system").get<std::string>());
+    c.on_target = ParseOnTarget(sc.at("on_target").get<std::string>());
+    c.obs_radius = sc.at("obs_radius").get<int>();
+    c.max_episode_steps = sc.at("max_episode_steps").get<int>();
+    c.num_agents = sc.at("num_agents").get<int>();
+    c.seed = sc.at("seed").get<uint64_t>();
+    c.pogema_version = version;
+    Environment env(Grid::FromString(sc.at("grid").get<std::string>()), c);
+    EnvBuffers buffers(env.num_agents(), env.obs_radius());
+    env.Reset(buffers.view());
+    auto as_pos = [](const nlohmann::json& v) {
+      std::vector<Pos> out;
+      for (const auto& p : v) out.push_back({p.at(0).get<int>(), p.at(1).get<int>()});
+      return out;
+    };
+    const auto& want = line.at("pogema");
+    const auto& actions = sc.at("actions");
+    ASSERT_GE(want.size(), 2u);
+    std::vector<Pos> last_targets;
+    for (size_t t = 0; t < want.size(); ++t) {
+      SCOPED_TRACE("t = " + std::to_string(t));
+      if (t > 0) {
+        env.Step(actions.at(t - 1).get<std::vector<int32_t>>(), buffers.view());
+        ++steps;
+      }
+      ASSERT_EQ(env.positions(), as_pos(want[t].at("positions"))) << Str(env.positions());
+      ASSERT_EQ(env.targets(), as_pos(want[t].at("targets"))) << Str(env.targets());
+      for (size_t a = 0; a < last_targets.size(); ++a) {
+        goal_changes += last_targets[a] != env.targets()[a];
+      }
+      last_targets = env.targets();
+    }
+    ++per_set[line.at("set").get<std::string>()];
+  }
+  EXPECT_EQ(per_set.size(), 6u);
+  for (const auto& [set, count] : per_set) EXPECT_GE(count, 3) << set;
+  EXPECT_GT(goal_changes, 1000u);
+  std::printf("%s: %zu steps, %zu new goals equal\n", file.c_str(), steps, goal_changes);
+}
+
+TEST(BenchmarkEpisodes, RecordedPogema20EpisodesReplayExactly) {
+  ExpectRecordedEpisodesMatch("pogema-2.0.jsonl", PogemaVersion::k2_0);
+}
+
+TEST(BenchmarkEpisodes, RecordedPogema13EpisodesReplayExactly) {
+  ExpectRecordedEpisodesMatch("pogema-1.3.jsonl", PogemaVersion::k1_3);
 }
 
 }  // namespace
