@@ -6,6 +6,7 @@
 #include <fmt/ranges.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -163,6 +164,86 @@ void WriteMethodTables(const SuiteResults& suite, const std::string& method,
   WriteFile(out_dir / fmt::format("tables-{}.txt", method), tables);
 }
 
+const char* MainMetric(const LmapfSet& set) { return set.one_shot ? "ep_length" : "avg_throughput"; }
+
+// Per set, each of our methods against each published one on the instances both have: the
+// mean paired difference of throughput (ep_length on Pathfinding) with its 95% t-interval.
+std::string PairedDifferences(const SuiteResults& suite, const std::vector<std::string>& ours) {
+  std::string out =
+      "Paired differences, ours - published, over the instances both have: mean ± 95% CI (t); "
+      "average throughput (Pathfinding: episode length, lower is better)\n";
+  for (const LmapfSet& set : LmapfSets()) {
+    auto it = suite.find(set.id);
+    if (it == suite.end()) continue;
+    for (const std::string& m : ours) {
+      if (!it->second.count(m)) continue;
+      out += fmt::format("\n{} — {}\n{:<10} {:>5} {:>20}\n", set.title, m, "vs", "n", "difference");
+      for (const std::string& p : kPublished) {
+        if (!it->second.count(p)) continue;
+        const std::vector<std::string> pair = {m, p};
+        std::vector<double> a, b;
+        for (const auto& row : JoinInstances(it->second, pair)) {
+          a.push_back(row[0]->Metric(MainMetric(set)));
+          b.push_back(row[1]->Metric(MainMetric(set)));
+        }
+        if (a.empty()) continue;
+        const MeanCi d = PairedDifference(a, b);
+        out += fmt::format("{:<10} {:>5} {:>+9.3f} ± {:<8.3f}\n", p, d.n, d.mean, d.ci95);
+      }
+    }
+  }
+  return out;
+}
+
+// Whether two methods ran the same episodes shows in how their per-instance results go
+// together: Pearson's r over the instances of each agent count (so that the count's own effect
+// is left out), averaged over the counts. Per set: each method's mean r with the published
+// methods (other than itself), and its range.
+std::string Correlations(const SuiteResults& suite, const std::vector<std::string>& methods) {
+  std::string out =
+      "Per-instance correlation of throughput (Pathfinding: episode length) with the published "
+      "methods: Pearson r within each agent count, averaged over the counts; per method the "
+      "mean over the published methods other than itself [min, max]\n";
+  for (const LmapfSet& set : LmapfSets()) {
+    auto it = suite.find(set.id);
+    if (it == suite.end()) continue;
+    out += fmt::format("\n{}\n", set.title);
+    for (const std::string& m : methods) {
+      if (!it->second.count(m)) continue;
+      std::vector<double> rs;
+      for (const std::string& p : kPublished) {
+        if (p == m || !it->second.count(p)) continue;
+        const std::vector<std::string> pair = {m, p};
+        std::map<int64_t, std::pair<std::vector<double>, std::vector<double>>> by_count;
+        for (const auto& row : JoinInstances(it->second, pair)) {
+          auto& [x, y] = by_count[row[0]->num_agents.value_or(1)];
+          x.push_back(row[0]->Metric(MainMetric(set)));
+          y.push_back(row[1]->Metric(MainMetric(set)));
+        }
+        double sum = 0.0;
+        int used = 0;
+        for (const auto& [n, xy] : by_count) {
+          const double r = Pearson(xy.first, xy.second);
+          if (std::isnan(r)) continue;
+          sum += r;
+          ++used;
+        }
+        if (used > 0) rs.push_back(sum / used);
+      }
+      if (rs.empty()) continue;
+      double mean = 0.0;
+      for (double r : rs) mean += r;
+      mean /= double(rs.size());
+      const auto [lo, hi] = std::minmax_element(rs.begin(), rs.end());
+      const bool published =
+          std::find(kPublished.begin(), kPublished.end(), m) != kPublished.end();
+      out += fmt::format("{:<20} {:>6.3f} [{:.3f}, {:.3f}]{}\n", m, mean, *lo, *hi,
+                         published ? "  (published)" : "");
+    }
+  }
+  return out;
+}
+
 SixMetrics Summarize(const std::filesystem::path& data_dir, const std::filesystem::path& out_dir,
                      std::ostream& os) {
   std::vector<std::string> ours;
@@ -209,6 +290,10 @@ SixMetrics Summarize(const std::filesystem::path& data_dir, const std::filesyste
   PrintSixMetrics(table, metrics, methods);
   os << table.str();
   WriteFile(out_dir / "six-metrics.txt", table.str());
+  WriteFile(out_dir / "paired-differences.txt", PairedDifferences(suite, ours));
+  WriteFile(out_dir / "correlations.txt", Correlations(suite, methods));
+  os << "Paired differences: " << (out_dir / "paired-differences.txt").string()
+     << "; correlations: " << (out_dir / "correlations.txt").string() << "\n";
   WriteFile(out_dir / "six-metrics.json", SixMetricsJson(metrics));
   const std::vector<std::string> dashed = {"RHCR"};
   WriteFile(out_dir / "six-metrics.svg",

@@ -2,6 +2,7 @@
 #include "env_server/eval/stats.hpp"
 
 #include <cmath>
+#include <vector>
 
 namespace srmt::env {
 
@@ -31,6 +32,32 @@ MeanCi MeanWithCi(std::span<const double> samples) {
   const double sd = std::sqrt(ss / double(samples.size() - 1));
   out.ci95 = StudentT95(out.n - 1) * sd / std::sqrt(double(samples.size()));
   return out;
+}
+
+MeanCi PairedDifference(std::span<const double> a, std::span<const double> b) {
+  std::vector<double> d(a.size());
+  for (size_t i = 0; i < a.size(); ++i) d[i] = a[i] - b[i];
+  return MeanWithCi(d);
+}
+
+double Pearson(std::span<const double> x, std::span<const double> y) {
+  const size_t n = x.size();
+  if (n < 2 || y.size() != n) return std::nan("");
+  double mx = 0.0, my = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    mx += x[i];
+    my += y[i];
+  }
+  mx /= double(n);
+  my /= double(n);
+  double sxy = 0.0, sxx = 0.0, syy = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    sxy += (x[i] - mx) * (y[i] - my);
+    sxx += (x[i] - mx) * (x[i] - mx);
+    syy += (y[i] - my) * (y[i] - my);
+  }
+  if (sxx <= 0.0 || syy <= 0.0) return std::nan("");
+  return sxy / std::sqrt(sxx * syy);
 }
 
 }  // namespace srmt::env

@@ -16,4 +16,10 @@ MeanCi MeanWithCi(std::span<const double> samples);
 // Two-sided 95% quantile of Student's t with `dof` degrees of freedom.
 double StudentT95(int dof);
 
+// Mean of the paired differences a[i] - b[i] with its 95% t-interval (a and b of equal size).
+MeanCi PairedDifference(std::span<const double> a, std::span<const double> b);
+
+// Pearson's correlation of x and y (equal sizes); NaN when fewer than 2 pairs or a constant.
+double Pearson(std::span<const double> x, std::span<const double> y);
+
 }  // namespace srmt::env

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <vector>
 
 namespace srmt::env {
@@ -34,6 +36,28 @@ TEST(Stats, TQuantiles) {
   EXPECT_NEAR(StudentT95(9), 2.262, 1e-9);
   EXPECT_NEAR(StudentT95(1000), 1.960, 1e-9);
   EXPECT_GT(StudentT95(31), StudentT95(100));
+}
+
+TEST(Stats, PairedDifferenceIsTheIntervalOfTheDifferences) {
+  const std::vector<double> a = {1.0, 2.0, 4.0, 7.0};
+  const std::vector<double> b = {0.5, 2.5, 3.0, 6.0};
+  // Differences 0.5, -0.5, 1, 1: mean 0.5, sd sqrt(0.5), t(3) = 3.182.
+  const MeanCi d = PairedDifference(a, b);
+  EXPECT_EQ(d.n, 4);
+  EXPECT_DOUBLE_EQ(d.mean, 0.5);
+  EXPECT_NEAR(d.ci95, 3.182 * std::sqrt(0.5) / 2.0, 1e-12);
+}
+
+TEST(Stats, PearsonOfLinearNoisyAndConstantData) {
+  const std::vector<double> x = {1, 2, 3, 4, 5};
+  const std::vector<double> up = {3, 5, 7, 9, 11};
+  const std::vector<double> down = {-1, -2, -3, -4, -5};
+  EXPECT_NEAR(Pearson(x, up), 1.0, 1e-12);
+  EXPECT_NEAR(Pearson(x, down), -1.0, 1e-12);
+  // numpy.corrcoef([1,2,3,4,5], [2,1,4,3,5])[0,1] = 0.8
+  EXPECT_NEAR(Pearson(x, std::vector<double>{2, 1, 4, 3, 5}), 0.8, 1e-12);
+  EXPECT_TRUE(std::isnan(Pearson(x, std::vector<double>(5, 2.0))));
+  EXPECT_TRUE(std::isnan(Pearson(std::vector<double>{1}, std::vector<double>{1})));
 }
 
 }  // namespace
