@@ -66,7 +66,10 @@ TEST(BenchmarkEpisodes, EveryScenarioFileEpisodeIsTheOneGeneratedFromItsSeed) {
 
 // Every recorded step of POGEMA on benchmark instances given only by map, agent count and
 // seed: starts and goals at t = 0, then positions and current goals after each action row.
-void ExpectRecordedEpisodesMatch(const std::string& file, PogemaVersion version) {
+// `view_radius` > 0 runs the episodes with that obs_radius (a policy's smaller view, as
+// srmt_eval sets it) and the recorded one as episode_obs_radius.
+void ExpectRecordedEpisodesMatch(const std::string& file, PogemaVersion version,
+                                 int view_radius = 0) {
   std::ifstream in(kSource / "tests" / "assets" / "pogema-episodes" / file);
   ASSERT_TRUE(in) << file;
   std::map<std::string, int> per_set;
@@ -87,6 +90,10 @@ void ExpectRecordedEpisodesMatch(const std::string& file, PogemaVersion version)
     c.num_agents = sc.at("num_agents").get<int>();
     c.seed = sc.at("seed").get<uint64_t>();
     c.pogema_version = version;
+    if (view_radius > 0) {
+      c.episode_obs_radius = c.obs_radius;
+      c.obs_radius = view_radius;
+    }
     Environment env(Grid::FromString(sc.at("grid").get<std::string>()), c);
     EnvBuffers buffers(env.num_agents(), env.obs_radius());
     env.Reset(buffers.view());
@@ -126,6 +133,40 @@ TEST(BenchmarkEpisodes, RecordedPogema20EpisodesReplayExactly) {
 
 TEST(BenchmarkEpisodes, RecordedPogema13EpisodesReplayExactly) {
   ExpectRecordedEpisodesMatch("pogema-1.3.jsonl", PogemaVersion::k1_3);
+}
+
+// On a marker map POGEMA redraws a goal that equals the agent's cell shifted by the padding
+// (environment.cpp), so the goal stream depends on the radius: a smaller view keeps the
+// episode's radius as episode_obs_radius and so its goals.
+TEST(BenchmarkEpisodes, PossibleTargetDrawsDependOnTheEpisodeRadiusOnly) {
+  std::string map;
+  for (int r = 0; r < 12; ++r) map += std::string(r == 0 ? "!" : ".") + std::string(11, '.') + "\n";
+  auto goals = [&map](int obs_radius, int episode_radius, uint64_t seed) {
+    EnvConfig c;
+    c.on_target = OnTarget::kRestart;
+    c.num_agents = 3;
+    c.seed = seed;
+    c.max_episode_steps = 4000;
+    c.obs_radius = obs_radius;
+    c.episode_obs_radius = episode_radius;
+    Environment env(Grid::FromString(map), c);
+    EnvBuffers buffers(env.num_agents(), env.obs_radius());
+    env.Reset(buffers.view());
+    return env.LifelongTargets();
+  };
+  int differ = 0;
+  for (uint64_t seed = 0; seed < 8; ++seed) {
+    const auto at5 = goals(5, 0, seed);
+    EXPECT_EQ(goals(3, 5, seed), at5) << seed;
+    differ += goals(3, 0, seed) != at5;
+  }
+  EXPECT_GE(differ, 6);
+}
+
+// srmt_eval runs the lite SRMT with a 7x7 view (obs_radius 3) on the benchmark's radius-5
+// episodes: the same episodes.
+TEST(BenchmarkEpisodes, ASmallerViewRunsTheSameEpisodes) {
+  ExpectRecordedEpisodesMatch("pogema-1.3.jsonl", PogemaVersion::k1_3, 3);
 }
 
 }  // namespace
