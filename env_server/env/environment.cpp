@@ -35,7 +35,16 @@ std::span<const float> EnvBuffers::obs(int agent) const {
 
 namespace {
 
-constexpr int64_t kInt32Max = 2147483647;  // np.iinfo(np.int32).max
+// PogemaLifeLong._initialize_grid: one generator per agent, np.random.default_rng of the int32
+// seeds that default_rng(seed).integers(np.iinfo(np.int32).max, size=n) hands out.
+std::vector<util::NumpyGenerator> AgentGoalGenerators(uint64_t seed, size_t n) {
+  constexpr int64_t kInt32Max = 2147483647;
+  util::NumpyGenerator main_rng(seed);
+  std::vector<util::NumpyGenerator> out;
+  out.reserve(n);
+  for (size_t i = 0; i < n; ++i) out.emplace_back(uint64_t(main_rng.Integers(0, kInt32Max)));
+  return out;
+}
 
 // The config after inference of num_agents, validated against the grid. Agents marked by
 // letters in the map take the place of agents_xy/targets_xy, and fix num_agents (POGEMA).
@@ -111,7 +120,6 @@ Environment::Environment(Grid grid, EnvConfig config, DistanceCache* cache)
   targets_.assign(n, -1);
   active_.assign(n, 0);
   goal_index_.assign(n, 0);
-  goal_rngs_.assign(n, util::NumpyGenerator(0));
   fields_.assign(n, nullptr);
   prev_positions_.assign(n, 0);
   on_goal_.assign(n, 0);
@@ -209,9 +217,9 @@ std::vector<std::vector<Pos>> Environment::LifelongTargets() const {
     return out;
   }
   // Fresh generators, seeded as the episode's own (get_lifelong_targets_xy's temp_generators).
-  util::NumpyGenerator main_rng(episode_seed_);
+  std::vector<util::NumpyGenerator> rngs = AgentGoalGenerators(episode_seed_, n);
   for (size_t i = 0; i < n; ++i) {
-    util::NumpyGenerator rng(uint64_t(main_rng.Integers(0, kInt32Max)));
+    util::NumpyGenerator& rng = rngs[i];
     if (goal_sequences_[i].size() > 1) {
       for (int32_t g : goal_sequences_[i]) out[i].push_back(padded_.Unpad(g));
       continue;
@@ -250,11 +258,7 @@ void Environment::PlaceAgents() {
     for (size_t i = 0; i < n; ++i) goal_sequences_[i] = {padded_.Pad(placed.targets[i])};
     possible_targets_ = std::move(placed.possible_targets);
   }
-  // PogemaLifeLong._initialize_grid: one int32 seed per agent from default_rng(seed).
-  util::NumpyGenerator main_rng(episode_seed_);
-  for (size_t i = 0; i < n; ++i) {
-    goal_rngs_[i] = util::NumpyGenerator(uint64_t(main_rng.Integers(0, kInt32Max)));
-  }
+  goal_rngs_ = AgentGoalGenerators(episode_seed_, n);
   std::fill(occupancy_.begin(), occupancy_.end(), 0.0f);
   std::fill(target_marks_.begin(), target_marks_.end(), 0.0f);
   std::fill(target_counts_.begin(), target_counts_.end(), int16_t{0});

@@ -120,9 +120,7 @@ class Environment {
   std::vector<int32_t> targets_;      // (A) padded cell indices
   std::vector<uint8_t> active_;       // (A)
   std::vector<int32_t> goal_index_;   // (A) position in the agent's goal sequence
-  // (A) lifelong goal draws: POGEMA's per-agent generators, np.random.default_rng of the int32
-  // seeds that default_rng(seed) hands out in agent order.
-  std::vector<util::NumpyGenerator> goal_rngs_;
+  std::vector<util::NumpyGenerator> goal_rngs_;  // (A) lifelong goal draws, POGEMA's per agent
   // Generated episodes on a map with '@'/'$' markers: the possible goals in the order the
   // placement shuffle left them, which lifelong goals are drawn from (as POGEMA draws them).
   std::vector<Pos> possible_targets_;
