@@ -164,7 +164,9 @@ void WriteMethodTables(const SuiteResults& suite, const std::string& method,
   WriteFile(out_dir / fmt::format("tables-{}.txt", method), tables);
 }
 
-const char* MainMetric(const LmapfSet& set) { return set.one_shot ? "ep_length" : "avg_throughput"; }
+const char* MainMetric(const LmapfSet& set) {
+  return set.one_shot ? "ep_length" : "avg_throughput";
+}
 
 // Per set, each of our methods against each published one on the instances both have: the
 // mean paired difference of throughput (ep_length on Pathfinding) with its 95% t-interval.
@@ -235,8 +237,7 @@ std::string Correlations(const SuiteResults& suite, const std::vector<std::strin
       for (double r : rs) mean += r;
       mean /= double(rs.size());
       const auto [lo, hi] = std::minmax_element(rs.begin(), rs.end());
-      const bool published =
-          std::find(kPublished.begin(), kPublished.end(), m) != kPublished.end();
+      const bool published = std::find(kPublished.begin(), kPublished.end(), m) != kPublished.end();
       out += fmt::format("{:<20} {:>6.3f} [{:.3f}, {:.3f}]{}\n", m, mean, *lo, *hi,
                          published ? "  (published)" : "");
     }

@@ -58,9 +58,9 @@ std::string GetString(const nlohmann::json& j, const char* key, const std::strin
 
 Scenario ParseScenario(const nlohmann::json& j, const std::string& source) {
   static const std::set<std::string> kKeys = {
-      "grid",      "agents_xy",  "targets_xy",        "collision_system",
-      "on_target", "obs_radius", "max_episode_steps", "seed",
-      "actions",   "num_agents", "observation_type",  "reward_type",
+      "grid",          "agents_xy",  "targets_xy",        "collision_system",
+      "on_target",     "obs_radius", "max_episode_steps", "seed",
+      "actions",       "num_agents", "observation_type",  "reward_type",
       "pogema_version"};
   if (!j.is_object()) Fail(source, "scenario must be a JSON object");
   for (const auto& [key, value] : j.items()) {

@@ -135,8 +135,8 @@ void EnvConfig::Validate(const Grid& grid) const {
     const size_t n = size_t(ResolvedNumAgents());
     if (grid.possible_agents_xy().size() < n || grid.possible_targets_xy().size() < n) {
       throw std::invalid_argument(fmt::format(
-          "num_agents = {}: the {}x{} map marks only {} possible starts and {} possible goals",
-          n, grid.rows(), grid.cols(), grid.possible_agents_xy().size(),
+          "num_agents = {}: the {}x{} map marks only {} possible starts and {} possible goals", n,
+          grid.rows(), grid.cols(), grid.possible_agents_xy().size(),
           grid.possible_targets_xy().size()));
     }
     return;

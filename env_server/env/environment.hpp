@@ -115,11 +115,11 @@ class Environment {
   bool started_ = false;
   bool done_ = false;
   int elapsed_steps_ = 0;
-  std::vector<int32_t> positions_;    // (A) padded cell indices
-  std::vector<int32_t> initial_positions_;  // (A) padded, at reset
-  std::vector<int32_t> targets_;      // (A) padded cell indices
-  std::vector<uint8_t> active_;       // (A)
-  std::vector<int32_t> goal_index_;   // (A) position in the agent's goal sequence
+  std::vector<int32_t> positions_;               // (A) padded cell indices
+  std::vector<int32_t> initial_positions_;       // (A) padded, at reset
+  std::vector<int32_t> targets_;                 // (A) padded cell indices
+  std::vector<uint8_t> active_;                  // (A)
+  std::vector<int32_t> goal_index_;              // (A) position in the agent's goal sequence
   std::vector<util::NumpyGenerator> goal_rngs_;  // (A) lifelong goal draws, POGEMA's per agent
   // Generated episodes on a map with '@'/'$' markers: the possible goals in the order the
   // placement shuffle left them, which lifelong goals are drawn from (as POGEMA draws them).

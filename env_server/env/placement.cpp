@@ -19,9 +19,9 @@ namespace {
 Placement FromPossiblePositions(const Grid& grid, int num_agents, uint64_t seed) {
   const size_t n = size_t(num_agents);
   if (grid.possible_agents_xy().size() < n || grid.possible_targets_xy().size() < n) {
-    throw std::invalid_argument(fmt::format(
-        "num_agents = {}: the map marks only {} possible starts and {} possible goals", n,
-        grid.possible_agents_xy().size(), grid.possible_targets_xy().size()));
+    throw std::invalid_argument(
+        fmt::format("num_agents = {}: the map marks only {} possible starts and {} possible goals",
+                    n, grid.possible_agents_xy().size(), grid.possible_targets_xy().size()));
   }
   util::NumpyGenerator rng(seed);
   std::vector<Pos> starts = grid.possible_agents_xy();

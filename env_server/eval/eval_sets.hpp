@@ -23,8 +23,9 @@ std::vector<EvalInstance> BottleneckInstances(const std::vector<int>& lengths, i
 // Every instance of a pogema-benchmark config (`NN-name-mapf.yaml` / `-lmapf.yaml`), with its
 // maps read from `NN-name-maps.yaml` beside it: the episodes of the published results, generated
 // from (map, num_agents, seed) as POGEMA 1.3.0 generates them (BenchmarkEpisodes::kGenerated).
-// Instances with a seed of their own run once with it. Grouped by agent count ("agents=32", x = 32). `limit` > 0 keeps only the first `limit`
-// instances of each group (quick runs). `base` supplies observation and reward types.
+// Instances with a seed of their own run once with it. Grouped by agent count ("agents=32",
+// x = 32). `limit` > 0 keeps only the first `limit` instances of each group (quick runs).
+// `base` supplies observation and reward types.
 std::vector<EvalInstance> BenchmarkInstances(const std::filesystem::path& config, int limit = 0,
                                              const EnvConfig& base = {});
 

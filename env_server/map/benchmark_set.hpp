@@ -76,8 +76,7 @@ class BenchmarkSet {
   // position outside the map or on an obstacle.
   static BenchmarkSet Load(const std::filesystem::path& config, const MapRegistry& maps,
                            BenchmarkEpisodes episodes = BenchmarkEpisodes::kGenerated);
-  static BenchmarkSet Parse(std::string_view yaml_text, std::string source,
-                            const MapRegistry& maps,
+  static BenchmarkSet Parse(std::string_view yaml_text, std::string source, const MapRegistry& maps,
                             BenchmarkEpisodes episodes = BenchmarkEpisodes::kGenerated);
 
   const std::string& source() const { return source_; }

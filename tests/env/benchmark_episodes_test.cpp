@@ -4,11 +4,11 @@
 // get_lifelong_targets_xy writes them), and POGEMA 2.0 / 1.3 runs recorded step by step by
 // tests/tools/record_pogema_episodes.py.
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 

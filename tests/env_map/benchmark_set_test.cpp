@@ -19,8 +19,8 @@ using testing::DataDir;
 MapRegistry MiniMaps() { return MapRegistry::FromFile(AssetDir() / "mini-maps.yaml"); }
 
 TEST(BenchmarkSet, ExpandsGridSearchAroundScenarios) {
-  const BenchmarkSet set = BenchmarkSet::Load(AssetDir() / "mini-lmapf.yaml", MiniMaps(),
-                                              BenchmarkEpisodes::kScenarios);
+  const BenchmarkSet set =
+      BenchmarkSet::Load(AssetDir() / "mini-lmapf.yaml", MiniMaps(), BenchmarkEpisodes::kScenarios);
   ASSERT_EQ(set.scenarios().size(), 2u);
   const EnvironmentParam* seeds = set.FindParam("seed");
   ASSERT_NE(seeds, nullptr);
@@ -230,7 +230,8 @@ TEST(BenchmarkSet, LoadsEveryPogemaBenchmarkConfig) {
       }
     }
     // The published results' episodes: as many instances, every one generated from its seed.
-    const BenchmarkSet generated = BenchmarkSet::Load(dir / (std::string(c.config) + ".yaml"), maps);
+    const BenchmarkSet generated =
+        BenchmarkSet::Load(dir / (std::string(c.config) + ".yaml"), maps);
     ASSERT_EQ(generated.size(), c.instances);
     for (size_t i = 0; i < generated.size(); i += 97) {
       const BenchmarkInstance inst = generated.Instance(i);
