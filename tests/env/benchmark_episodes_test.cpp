@@ -164,7 +164,9 @@ TEST(BenchmarkEpisodes, PossibleTargetDrawsDependOnTheEpisodeRadiusOnly) {
 }
 
 // srmt_eval runs the lite SRMT with a 7x7 view (obs_radius 3) on the benchmark's radius-5
-// episodes: the same episodes.
+// episodes: moves, collisions and goal draws must not depend on the view. (These recordings
+// never hit the radius-dependent possible-target redraw, so episode_obs_radius itself is
+// checked by PossibleTargetDrawsDependOnTheEpisodeRadiusOnly above.)
 TEST(BenchmarkEpisodes, ASmallerViewRunsTheSameEpisodes) {
   ExpectRecordedEpisodesMatch("pogema-1.3.jsonl", PogemaVersion::k1_3, 3);
 }
