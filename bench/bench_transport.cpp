@@ -243,8 +243,9 @@ void BenchWeights(const Options& o, const std::filesystem::path& dir, int n) {
   // Drop the first rounds: allocations and page faults in fresh processes, and on the
   // zero-copy path the first pass through the writer's pool (13 blocks, 5 a version of the
   // lifelong model: 3 versions).
-  broadcast.erase(broadcast.begin(),
-                  broadcast.begin() + std::min<ptrdiff_t>(o.warm_rounds, std::ssize(broadcast) - 1));
+  broadcast.erase(
+      broadcast.begin(),
+      broadcast.begin() + std::min<ptrdiff_t>(o.warm_rounds, std::ssize(broadcast) - 1));
   const size_t bytes = static_cast<size_t>(o.floats) * sizeof(float);
   const double memcpy_ms = MemcpyMs(bytes);
   const double bcast = Median(broadcast);
@@ -388,7 +389,8 @@ int main(int argc, char** argv) {
   CLI::App app{"SRMT transport benchmark (one host)"};
   srmt::util::StandardCommandLine(app);
   app.add_option("--profile,--profiles", o.profiles,
-                 "Fast DDS XML profiles (deploy/profiles/local.xml)")
+                 "Fast DDS XML profiles (deploy/profiles/local.xml: CDR; "
+                 "local-zero-copy.xml: zero-copy, and both with --side-by-side)")
       ->required();
   app.add_option("--domain", o.domain, "DDS domain id (default: from the pid)");
   app.add_option("--floats", o.floats, "weights size in float32");

@@ -1,12 +1,16 @@
 // Participant creation from XML profiles, every entity checked on creation.
 #include "common/transport/participant.hpp"
 
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <chrono>
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -66,6 +70,72 @@ std::vector<std::string> RemoveStaleDataSharingFiles(double min_age_s) {
     if (fs::remove(fs::path(dir) / name, ec)) removed.push_back(name);
   }
   return removed;
+}
+
+namespace {
+
+// Every /dev/shm file name (under `shm_dir`) some process we can look into maps.
+std::set<std::string> MappedShmNames(const std::string& shm_dir) {
+  namespace fs = std::filesystem;
+  std::set<std::string> mapped;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator("/proc", ec)) {
+    const std::string pid = entry.path().filename().string();
+    if (pid.empty() || !std::all_of(pid.begin(), pid.end(),
+                                    [](unsigned char c) { return std::isdigit(c) != 0; })) {
+      continue;
+    }
+    std::ifstream maps(entry.path() / "maps");
+    if (!maps) continue;
+    std::string line;
+    while (std::getline(maps, line)) {
+      const auto at = line.find(shm_dir + "/");
+      if (at == std::string::npos) continue;
+      std::string name = line.substr(at + shm_dir.size() + 1);
+      if (const auto end = name.find(' '); end != std::string::npos) name.resize(end);
+      mapped.insert(name);
+    }
+  }
+  return mapped;
+}
+
+// True when a live process holds the port's lock file (Fast DDS's listener holds "_el" with
+// flock while its port is open).
+bool LockHeld(const std::string& file) {
+  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool held = ::flock(fd, LOCK_EX | LOCK_NB) != 0 && errno == EWOULDBLOCK;
+  ::close(fd);  // releases the lock if we took it
+  return held;
+}
+
+}  // namespace
+
+int FreshSharedMemoryParticipantId(int domain, const std::string& shm_dir) {
+  namespace fs = std::filesystem;
+  const std::set<std::string> mapped = MappedShmNames(shm_dir);
+  for (int id = 0; id < 120; ++id) {
+    const int first = 7410 + 250 * domain + 2 * id;
+    std::vector<std::string> files;
+    bool in_use = false;
+    for (int port : {first, first + 1}) {
+      const std::string base = "fastrtps_port" + std::to_string(port);
+      for (const std::string& name : {base, base + "_el", "sem." + base + "_mutex"}) {
+        std::error_code ec;
+        if (!fs::exists(fs::path(shm_dir) / name, ec)) continue;
+        files.push_back(name);
+        if (mapped.count(name) != 0) in_use = true;
+      }
+      if (LockHeld((fs::path(shm_dir) / (base + "_el")).string())) in_use = true;
+    }
+    if (in_use) continue;
+    for (const std::string& name : files) {
+      std::error_code ec;
+      fs::remove(fs::path(shm_dir) / name, ec);
+    }
+    return id;
+  }
+  return -1;
 }
 
 std::string ResolveProfilesFile(const std::string& profiles_file) {
@@ -144,6 +214,15 @@ ParticipantImpl::ParticipantImpl(const ParticipantConfig& config)
         fmt::format("dds: profiles file {} has no participant profile {}", file, profile));
   }
   qos.name(config.name);
+  if (qos.wire_protocol().participant_id < 0) {
+    const auto& transports = qos.transport().user_transports;
+    const bool shared_memory = std::any_of(transports.begin(), transports.end(), [](auto& t) {
+      return std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(t) !=
+             nullptr;
+    });
+    if (shared_memory)
+      qos.wire_protocol().participant_id = FreshSharedMemoryParticipantId(config.domain_id);
+  }
   if (!config.statistics.empty()) {
     const std::string topics =
         config.statistics == "all" ? std::string(kAllStatisticsTopics) : config.statistics;

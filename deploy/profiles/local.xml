@@ -1,8 +1,11 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!-- SRMT fleet DDS profiles for one host: shared-memory transport sized for a 16-20 MB
      weights sample, UDP bound to loopback (discovery fallback) with 4 MB socket buffers.
-     Every profiles file defines the same profile names (common/transport/topics.hpp);
-     docs/transport.md says how to pick one. -->
+     Weights and chunks are serialised (CDR) into the shared-memory transport. Fast DDS's
+     shared-memory transport survives a SIGKILLed peer (it marks the port broken and makes it
+     anew); its data-sharing does not, so the zero-copy twins live in local-zero-copy.xml,
+     opt-in (docs/transport.md#a-killed-peer). Every profiles file defines the same profile
+     names (common/transport/topics.hpp); docs/transport.md says how to pick one. -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
     <transport_descriptors>
@@ -178,136 +181,6 @@
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_reader>
 
-    <!-- Zero-copy weights on one host (docs/transport.md#zero-copy-on-one-host). A weights
-         writer or reader made with profile P uses P_zero_copy when the file defines it: the
-         plain block type WeightsBlock (idl/weights.idl) through Fast DDS data-sharing, the
-         learner filling its loaned shared-memory blocks in place and every actor reading them
-         where they lie. Data-sharing needs PREALLOCATED writer memory; the writer's pool is
-         max_samples + extra_samples blocks of 16 MiB in /dev/shm (a block's pages are used
-         only as far as written). Remove these two profiles to go back to the CDR path.
-         The pool rule (Fast DDS 2.9.1): a data-sharing reader acknowledges a block when it
-         enters its history, not when it is taken, so a writer may reuse a block a reader has
-         not read yet. The pool therefore holds the writer's history, every block a reader's
-         history can hold unread, and one loan: extra_samples >= the reader's depth + 1
-         (tests/transport, ZeroCopyProfiles, checks it). Trajectory chunks have their own
-         zero-copy profiles below. -->
-    <!-- 6 blocks: weights of up to 24M floats (the lifelong model's 17.4M take 5); the writer
-         keeps only the newest version's blocks, which a late joiner gets. -->
-    <data_writer profile_name="srmt_weights_writer_zero_copy">
-      <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>6</depth></historyQos>
-        <resourceLimitsQos>
-          <max_samples>6</max_samples>
-          <max_instances>1</max_instances>
-          <max_samples_per_instance>6</max_samples_per_instance>
-          <allocated_samples>6</allocated_samples>
-          <extra_samples>7</extra_samples>
-        </resourceLimitsQos>
-      </topic>
-      <qos>
-        <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <reliability>
-          <kind>RELIABLE</kind>
-          <max_blocking_time><sec>5</sec></max_blocking_time>
-        </reliability>
-        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
-        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
-      </qos>
-      <times>
-        <heartbeatPeriod><nanosec>20000000</nanosec></heartbeatPeriod>
-      </times>
-      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
-    </data_writer>
-    <data_reader profile_name="srmt_weights_reader_zero_copy">
-      <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>6</depth></historyQos>
-      </topic>
-      <qos>
-        <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <reliability><kind>RELIABLE</kind></reliability>
-        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
-      </qos>
-      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
-    </data_reader>
-    <!-- Zero-copy trajectory chunks on one host (docs/transport.md#zero-copy-on-one-host): the
-         plain TrajectoryBlock (idl/trajectory.idl, 8 MiB) through data-sharing, the actor
-         encoding each chunk into loaned shared-memory blocks, the learner's listener copying
-         each block out as it arrives. Credits (the small credits topic below) bound what an
-         actor has outstanding: a window of W chunks the learner has not taken, where the pool
-         (max_samples + extra_samples blocks) = 2 x max_samples + 2 + W x blocks per chunk
-         (trajectory_blocks.cpp says why). Here W = 8 chunks of one block (8 MiB), as the CDR
-         writer's 8 in flight; the lifelong model's chunk (rollout 8, 64 agents: about 11 MB) takes
-         two blocks, so W = 4 for it. A block's pages are used only as far
-         as written. VOLATILE: a writer writes only to readers whose credits it has. -->
-    <data_writer profile_name="srmt_trajectory_writer_zero_copy">
-      <topic>
-        <historyQos><kind>KEEP_ALL</kind></historyQos>
-        <resourceLimitsQos>
-          <max_samples>8</max_samples>
-          <max_instances>1</max_instances>
-          <max_samples_per_instance>8</max_samples_per_instance>
-          <allocated_samples>8</allocated_samples>
-          <extra_samples>18</extra_samples>
-        </resourceLimitsQos>
-      </topic>
-      <qos>
-        <durability><kind>VOLATILE</kind></durability>
-        <reliability>
-          <kind>RELIABLE</kind>
-          <max_blocking_time><nanosec>100000000</nanosec></max_blocking_time>
-        </reliability>
-        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
-        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
-      </qos>
-      <times>
-        <heartbeatPeriod><nanosec>20000000</nanosec></heartbeatPeriod>
-      </times>
-      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
-    </data_writer>
-    <!-- Small chunks (the Bottleneck's 17 KB): W = 64, as the CDR small writer's 64 in flight;
-         82 blocks of 8 MiB of address space, 17 KB of each used. -->
-    <data_writer profile_name="srmt_trajectory_writer_small_zero_copy">
-      <topic>
-        <historyQos><kind>KEEP_ALL</kind></historyQos>
-        <resourceLimitsQos>
-          <max_samples>8</max_samples>
-          <max_instances>1</max_instances>
-          <max_samples_per_instance>8</max_samples_per_instance>
-          <allocated_samples>8</allocated_samples>
-          <extra_samples>74</extra_samples>
-        </resourceLimitsQos>
-      </topic>
-      <qos>
-        <durability><kind>VOLATILE</kind></durability>
-        <reliability>
-          <kind>RELIABLE</kind>
-          <max_blocking_time><nanosec>100000000</nanosec></max_blocking_time>
-        </reliability>
-        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
-        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
-      </qos>
-      <times>
-        <heartbeatPeriod><nanosec>20000000</nanosec></heartbeatPeriod>
-      </times>
-      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
-    </data_writer>
-    <data_reader profile_name="srmt_trajectory_reader_zero_copy">
-      <topic>
-        <historyQos><kind>KEEP_ALL</kind></historyQos>
-        <resourceLimitsQos>
-          <max_samples>8</max_samples>
-          <max_instances>1</max_instances>
-          <max_samples_per_instance>8</max_samples_per_instance>
-          <allocated_samples>8</allocated_samples>
-        </resourceLimitsQos>
-      </topic>
-      <qos>
-        <durability><kind>VOLATILE</kind></durability>
-        <reliability><kind>RELIABLE</kind></reliability>
-        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
-      </qos>
-      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
-    </data_reader>
     <!-- Credits, learner -> actors: a small sample per change (at most one per 0.5 ms). -->
     <data_writer profile_name="srmt_trajectory_credits_writer">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos></topic>

@@ -1,8 +1,9 @@
 // The fleet as real processes over loopback (local.xml, a DDS domain of this test process):
 // srmt_learner + 2 srmt_actor train Bottleneck short corridors to CSR >= 0.9 (evaluated on the
 // final weights); a SIGKILLed actor leaves the learner training and a restarted one rejoins on
-// the newest weights; an actor goes on serving a learner restarted after SIGKILL; malformed
-// chunks from a hostile publisher are refused and counted while training goes on.
+// the newest weights; twelve SIGKILLs in a row take nobody else down; an actor goes on serving
+// a learner restarted after SIGKILL; malformed chunks from a hostile publisher are refused and
+// counted while training goes on.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
@@ -220,6 +221,44 @@ TEST_F(FleetTest, KilledActorLeavesLearnerTrainingAndRestartedActorRejoins) {
   EXPECT_GT(fleet["workers"]["1"]["chunks"].get<int64_t>(),
             rejoined["chunks_sent"].get<int64_t>() - 1);
   EXPECT_EQ(fleet["rejected_chunks"].get<int64_t>(), 0);
+}
+
+// SIGKILL at any moment, again and again: an actor killed while it holds a lock its peers
+// share must not take them down. With Fast DDS 2.9.1's data-sharing (local-zero-copy.xml) a
+// learner aborted at the 12th of 40 such kills ("Interprocess mutex timeout ... owner died");
+// local.xml's shared-memory transport survives them (docs/transport.md#a-killed-peer).
+TEST_F(FleetTest, RepeatedSigkillsOfAnActorNeverTakeTheLearnerOrTheOtherActorDown) {
+  ChildProcess& learner = Learner(2, {"--max-env-steps", "100000000", "--max-seconds", "200"});
+  ChildProcess& survivor = Actor(2, 0, "actor0");
+  auto version = [&] { return Int(learner.Value("version")); };
+  ASSERT_TRUE(Eventually([&] { return version() >= 2; }, seconds(60))) << learner.Output();
+  const int64_t at_first_kill = version();
+  constexpr int kKills = 12;
+  for (int i = 0; i < kKills; ++i) {
+    ChildProcess& victim = Actor(2, 1, "actor1-" + std::to_string(i));
+    ASSERT_TRUE(victim.WaitForOutput("first_weights=", seconds(30))) << victim.Output();
+    // Mid-stream, at a different moment each time: 0.1 to 1.2 s of chunks and weights.
+    std::this_thread::sleep_for(milliseconds(100 + 370 * (i % 4)));
+    victim.Kill();
+    std::this_thread::sleep_for(milliseconds(300));
+    ASSERT_TRUE(learner.Running()) << "kill " << i + 1 << " took the learner down:\n"
+                                   << learner.Output();
+    ASSERT_TRUE(survivor.Running()) << "kill " << i + 1 << " took actor 0 down:\n"
+                                    << survivor.Output();
+  }
+  // A lock a dead process left held times out after a second; the survivors are still training.
+  const int64_t after_kills = version();
+  ASSERT_TRUE(Eventually([&] { return version() >= after_kills + 2; }, seconds(60)))
+      << "learner stalled at v" << version();
+  EXPECT_TRUE(learner.Running());
+  EXPECT_TRUE(survivor.Running());
+  std::cout << kKills << " SIGKILLs of actor 1 between v" << at_first_kill << " and v"
+            << after_kills << "; learner at v" << version() << "\n";
+  learner.Terminate();
+  EXPECT_EQ(learner.Wait(seconds(30)), 0) << learner.Output();
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "learner" / "final.safetensors"));
+  EXPECT_TRUE(survivor.WaitForOutput("done (learner finished)", seconds(30))) << survivor.Output();
+  EXPECT_EQ(survivor.Wait(seconds(10)), 0) << survivor.Output();
 }
 
 // A stopped actor (SIGSTOP, as a swapped-out or debugged process) does not stall the fleet: the

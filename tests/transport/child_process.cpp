@@ -66,6 +66,14 @@ std::optional<int> ChildProcess::Wait(std::chrono::milliseconds timeout) {
   }
 }
 
+bool ChildProcess::Running() {
+  if (status_.has_value() || pid_ <= 0) return false;
+  int status = 0;
+  if (waitpid(pid_, &status, WNOHANG) != pid_) return true;
+  status_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return false;
+}
+
 void ChildProcess::Terminate() {
   if (!status_.has_value() && pid_ > 0) kill(pid_, SIGTERM);
 }

@@ -43,6 +43,8 @@ class ChildProcess {
 
   // The exit status, or nullopt if it still ran after `timeout` (it is then killed).
   std::optional<int> Wait(std::chrono::milliseconds timeout);
+  // True while the child runs; once it has exited, its status is kept for Wait.
+  bool Running();
   // Sends SIGTERM (the peers stop at once and exit cleanly).
   void Terminate();
   // Sends SIGKILL (a crash: no clean shutdown) and reaps the child.

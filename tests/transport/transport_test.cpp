@@ -5,6 +5,7 @@
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/file.h>
 #include <sys/mman.h>
 #include <unistd.h>
 #include <utime.h>
@@ -13,6 +14,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -31,7 +33,10 @@ using srmt::testing::ChildProcess;
 using std::chrono::milliseconds;
 
 const std::string kPeer = SRMT_TRANSPORT_PEER;
-const std::string kLocalProfiles = std::string(SRMT_DDS_PROFILES_DIR) + "/local.xml";
+// The one-host file with the zero-copy twins: these tests take both paths. local.xml, the
+// default, is this file less its *_zero_copy profiles (LocalXmlIsTheZeroCopyFileLessItsTwins).
+const std::string kLocalProfiles = std::string(SRMT_DDS_PROFILES_DIR) + "/local-zero-copy.xml";
+const std::string kDefaultLocalProfiles = std::string(SRMT_DDS_PROFILES_DIR) + "/local.xml";
 const std::string kMultiHostProfiles = std::string(SRMT_DDS_PROFILES_DIR) + "/multihost.xml";
 const std::string kTestProfiles = SRMT_TRANSPORT_TEST_PROFILES;
 constexpr int64_t kSixteenMegabytes = 4 * 1024 * 1024;  // floats
@@ -138,7 +143,7 @@ TEST_F(TransportTest, LateJoinerGetsOnlyTheNewestWeights) {
            {"--floats", std::to_string(kThreeBlocks), "--versions", "5", "--hold-ms", "40000"});
   ASSERT_TRUE(writer->WaitForOutput("published_all=1", milliseconds(30000))) << writer->Output();
   // Started only after all five versions were published (with no reader to receive them). On
-  // the zero-copy path (local.xml) a version is 3 blocks and the writer keeps 8: the late
+  // the zero-copy path (local-zero-copy.xml) a version is 3 blocks and the writer keeps 8: the late
   // reader sees version 4's last two and version 5 whole, and assembles only 5.
   auto reader = Peer("reader", "weights-reader",
                      {"--floats", std::to_string(kThreeBlocks), "--expect-version", "5",
@@ -174,7 +179,7 @@ TEST_F(TransportTest, MalformedZeroCopyWeightsBlocksAreRefusedWithReasons) {
   EXPECT_EQ(injector->Value("injected"), "6") << injector->Output();
 }
 
-// The trajectory scenarios run on both paths: local.xml's profiles take the zero-copy one
+// The trajectory scenarios run on both paths: local-zero-copy.xml's profiles take the zero-copy one
 // (they have *_zero_copy twins); test_profiles.xml's *_cdr profiles have none.
 struct TrajectoryPath {
   std::string writer, reader, small_writer, small_reader, zero_copy;
@@ -297,12 +302,16 @@ TEST_F(TrajectoryTest, MalformedZeroCopyBlocksAreRefusedWithReasons) {
 }
 
 TEST_F(TrajectoryTest, AWriterKilledMidStreamLeavesTheReaderWhole) {
-  // The reader takes slowly, so chunks wait in its queue and blocks in flight when the writer
-  // is SIGKILLed: what arrived is whole and in order, the reader neither crashes nor hangs.
+  // The reader takes slowly, so chunks wait in its queue when the writer is SIGKILLed: what
+  // arrived is whole and in order, the reader neither crashes nor hangs. On the CDR path, the
+  // default's (local.xml): a data-sharing reader can abort when its writer dies holding the
+  // reader's notification mutex (Fast DDS 2.9.1; docs/transport.md#a-killed-peer).
   auto reader = Peer("reader", "trajectory-reader",
-                     {"--chunks", "1000", "--take-delay-ms", "5", "--timeout-ms", "8000"});
+                     {"--profile", kCdrPath.reader, "--chunks", "1000", "--take-delay-ms", "5",
+                      "--timeout-ms", "8000"});
   ASSERT_TRUE(reader->WaitForOutput("reader_ready=1", milliseconds(10000))) << reader->Output();
-  auto writer = Peer("writer", "trajectory-writer", {"--chunks", "1000", "--progress-every", "20"});
+  auto writer = Peer("writer", "trajectory-writer",
+                     {"--profile", kCdrPath.writer, "--chunks", "1000", "--progress-every", "20"});
   ASSERT_TRUE(writer->WaitForOutput("pushed=40", milliseconds(20000))) << writer->Output();
   writer->Kill();
   ExpectExit(*reader, 1, milliseconds(30000), "reader");  // 1: fewer than 1000, as it should
@@ -312,7 +321,7 @@ TEST_F(TrajectoryTest, AWriterKilledMidStreamLeavesTheReaderWhole) {
   EXPECT_EQ(reader->Value("bad"), "0");
   EXPECT_EQ(reader->Value("out_of_order"), "0");
   EXPECT_EQ(reader->Value("missing"), "0");
-  EXPECT_EQ(reader->Value("zero_copy"), "1");
+  EXPECT_EQ(reader->Value("zero_copy"), "0");
 }
 
 TEST_F(TransportTest, IncompatibleDeadlineIsReported) {
@@ -423,6 +432,47 @@ TEST_F(TransportProfiles, LocalProfilesCreateEveryChannelAndASecondDeploymentFil
   EXPECT_THROW(Participant{config}, std::runtime_error);
 }
 
+// local.xml, the default, is local-zero-copy.xml less its *_zero_copy profiles: the same
+// profiles otherwise (comments and layout aside), so the two cannot drift apart.
+TEST(TransportFiles, LocalXmlIsTheZeroCopyFileLessItsTwins) {
+  const auto read = [](const std::string& file) {
+    std::ifstream in(file);
+    std::stringstream text;
+    text << in.rdbuf();
+    return text.str();
+  };
+  const auto normalised = [](std::string text) {
+    static const std::regex comment(R"(<!--[\s\S]*?-->)");
+    static const std::regex twin(
+        R"(<(data_writer|data_reader) profile_name="[A-Za-z0-9_]*_zero_copy">[\s\S]*?</\1>)");
+    static const std::regex space(R"(\s+)");
+    text = std::regex_replace(text, comment, "");
+    text = std::regex_replace(text, twin, "");
+    return std::regex_replace(text, space, " ");
+  };
+  const std::string plain = read(kDefaultLocalProfiles);
+  const std::string zero_copy = read(kLocalProfiles);
+  ASSERT_FALSE(plain.empty());
+  EXPECT_EQ(plain.find("_zero_copy\""), std::string::npos) << "local.xml has a zero-copy twin";
+  EXPECT_NE(zero_copy.find("srmt_trajectory_writer_zero_copy\""), std::string::npos);
+  EXPECT_NE(zero_copy.find("srmt_weights_writer_zero_copy\""), std::string::npos);
+  EXPECT_EQ(normalised(plain), normalised(zero_copy));
+}
+
+// The default one-host file takes the CDR path on every channel.
+TEST_F(TransportProfiles, DefaultLocalProfilesTakeTheCdrPath) {
+  ParticipantConfig config;
+  config.profiles_file = kDefaultLocalProfiles;
+  config.domain_id = TestDomain();
+  Participant participant(config);
+  EXPECT_FALSE(WeightsWriter(participant).zero_copy());
+  EXPECT_FALSE(WeightsReader(participant).zero_copy());
+  EXPECT_FALSE(TrajectoryWriter(participant).zero_copy());
+  EXPECT_FALSE(TrajectoryReader(participant).zero_copy());
+  EXPECT_FALSE(
+      TrajectoryWriter(participant, {.profile = "srmt_trajectory_writer_small"}).zero_copy());
+}
+
 TEST_F(TransportProfiles, MissingFileOrProfileThrows) {
   ParticipantConfig config;
   config.domain_id = TestDomain();
@@ -437,9 +487,9 @@ TEST_F(TransportProfiles, MissingFileOrProfileThrows) {
                std::runtime_error);
 }
 
-// The pool rule of deploy/profiles/local.xml (Fast DDS 2.9.1's data-sharing readers acknowledge
-// a block on arrival, not when taken): each zero-copy writer's pool must hold its history,
-// every block its reader can hold unread, and a loan; otherwise a writer reuses blocks a
+// The pool rule of deploy/profiles/local-zero-copy.xml (Fast DDS 2.9.1's data-sharing readers
+// acknowledge a block on arrival, not when taken): each zero-copy writer's pool must hold its
+// history, every block its reader can hold unread, and a loan; otherwise a writer reuses blocks a
 // reader has not read (seen with zero-copy trajectory blocks: torn and lost chunks).
 TEST_F(TransportProfiles, ZeroCopyWritersPoolHoldsItsReadersUnreadBlocks) {
   namespace xml = eprosima::fastrtps::xmlparser;
@@ -519,4 +569,45 @@ TEST(TransportFiles, OnlyOldUnmappedDataSharingPoolsOfThisUserAreRemoved) {
   EXPECT_TRUE(fs::exists(fresh)) << "a file younger than min_age_s may be about to be mapped";
   fs::remove(old_mapped);
   fs::remove(fresh);
+}
+
+// A participant id is fresh when no live process maps or locks its two ports' files: a port a
+// process still maps is skipped (a dead owner's port another process maps can stay deaf), the
+// files of a port nobody uses any more are removed and the id taken.
+TEST(TransportFiles, FreshParticipantIdSkipsPortsInUseAndTakesDeadOnes) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("srmt_ports_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const int domain = 3;
+  const auto port_file = [&](int id, int which, const std::string& suffix = "") {
+    return dir / ("fastrtps_port" + std::to_string(7410 + 250 * domain + 2 * id + which) + suffix);
+  };
+  EXPECT_EQ(srmt::transport::FreshSharedMemoryParticipantId(domain, dir.string()), 0);
+  // id 0: its user port is mapped (a live participant, or a sender still holding a dead one's);
+  // id 1: its metatraffic port's lock is held (a live listener); id 2: a dead process's files.
+  for (int id : {0, 1, 2}) {
+    for (int which : {0, 1}) {
+      std::ofstream(port_file(id, which)) << std::string(4096, 'x');
+      std::ofstream(port_file(id, which, "_el"));
+    }
+  }
+  const int mapped_fd = open(port_file(0, 1).c_str(), O_RDONLY);
+  ASSERT_GE(mapped_fd, 0);
+  void* map = mmap(nullptr, 4096, PROT_READ, MAP_SHARED, mapped_fd, 0);
+  ASSERT_NE(map, MAP_FAILED);
+  const int lock_fd = open(port_file(1, 0, "_el").c_str(), O_RDONLY);
+  ASSERT_GE(lock_fd, 0);
+  ASSERT_EQ(flock(lock_fd, LOCK_EX | LOCK_NB), 0);
+  EXPECT_EQ(srmt::transport::FreshSharedMemoryParticipantId(domain, dir.string()), 2);
+  EXPECT_TRUE(fs::exists(port_file(0, 0))) << "a port whose twin is mapped stays";
+  EXPECT_TRUE(fs::exists(port_file(1, 1)));
+  EXPECT_FALSE(fs::exists(port_file(2, 0))) << "a dead process's port is removed";
+  EXPECT_FALSE(fs::exists(port_file(2, 1, "_el")));
+  munmap(map, 4096);
+  close(mapped_fd);
+  close(lock_fd);
+  // Nothing holds ids 0 and 1 any more: the lowest is taken.
+  EXPECT_EQ(srmt::transport::FreshSharedMemoryParticipantId(domain, dir.string()), 0);
+  fs::remove_all(dir);
 }
