@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The same SRMT model in PyTorch (tests/model/torch_srmt.py), timed like `srmt_model bench`.
+"""The same SRMT model in PyTorch (python/srmt_fleet/torch_srmt.py), timed like `srmt_model bench`.
 
 Inference: eval mode, no_grad, a batch of rows (agents of envs), each row with its own copy
 of its environment's shared memory (the reference computes cross-attention keys per agent).
@@ -13,7 +13,8 @@ import os
 import sys
 import time
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests", "model"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python",
+                                "srmt_fleet"))
 import torch  # noqa: E402
 
 import torch_srmt  # noqa: E402

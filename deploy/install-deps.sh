@@ -17,7 +17,7 @@ packages=(
   libcpp-httplib-dev
   libopenmpi-dev openmpi-bin
   libssl-dev openssl
-  python3 python3-numpy
+  python3 python3-numpy python3-dev pybind11-dev python3-pytest
   iproute2 nftables
 )
 if [[ "${1:-}" == "--with-reference" || "${SRMT_WITH_REFERENCE:-0}" == "1" ]]; then

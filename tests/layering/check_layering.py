@@ -2,8 +2,8 @@
 """Checks that the libraries of a source tree point down only.
 
 Layers: common (and idl) < env_server < actor, learner; actor and learner never link each other;
-commands (executables, and the libraries of commands, named *_cli) and tests sit on top and may
-link anything. Two checks:
+commands (executables, and the libraries of commands, named *_cli), the Python package's module
+(python/) and tests sit on top and may link anything. Two checks:
   - targets: configures the tree (cmake, with dump_targets.cmake injected) and reads every
     target's own links (LINK_LIBRARIES and INTERFACE_LINK_LIBRARIES);
   - sources: every #include "<folder>/..." of a library's source file names a folder of its
@@ -28,7 +28,7 @@ def layer_of(name, kind, folder):
     if kind == "EXECUTABLE" or name.endswith("_cli"):
         return "command"
     top = folder.split("/")[0] if folder else ""
-    if top in ("tests", "bench"):
+    if top in ("tests", "bench", "python"):
         return "command"
     return top if top in RANK else None  # None: build support (srmt_warnings), not a layer
 

@@ -22,7 +22,10 @@ import subprocess
 import sys
 import tempfile
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+# The PyTorch module ships in the Python package (python/srmt_fleet/torch_srmt.py); it needs
+# only torch and numpy, so it is imported here from the source tree.
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "python",
+                                "srmt_fleet"))
 import numpy as np  # noqa: E402
 import torch  # noqa: E402 (a missing torch fails the test, as it should)
 
