@@ -21,9 +21,21 @@ namespace fs = std::filesystem;
   throw ConfigError(key + ": " + what);
 }
 
-// yaml-cpp keeps both entries of a repeated key; a config must say each key once.
-void RefuseDuplicateKeys(const YAML::Node& node, const std::string& origin,
-                         const std::string& path) {
+// A config, its aliases expanded, has at most this many nodes (the largest shipped one has a
+// few hundred): a "billion laughs" document of a few hundred bytes whose aliases nest ten
+// levels deep would otherwise be walked (and merged, cloned) for minutes.
+constexpr int64_t kMaxConfigNodes = 100000;
+
+// yaml-cpp keeps both entries of a repeated key; a config must say each key once. Counts the
+// nodes visited, aliases expanded, into `budget`.
+void RefuseDuplicateKeys(const YAML::Node& node, const std::string& origin, const std::string& path,
+                         int64_t& budget) {
+  if (--budget < 0) {
+    throw ConfigError(fmt::format(
+        "{}: more than {} YAML nodes once aliases are expanded (at '{}', line {}): a config "
+        "this large is refused (nested aliases?)",
+        origin, kMaxConfigNodes, path, node.Mark().line + 1));
+  }
   if (node.IsMap()) {
     std::set<std::string> seen;
     for (const auto& item : node) {
@@ -33,17 +45,18 @@ void RefuseDuplicateKeys(const YAML::Node& node, const std::string& origin,
         throw ConfigError(fmt::format("{}: duplicate key '{}' (line {}): say each key once", origin,
                                       where, item.first.Mark().line + 1));
       }
-      RefuseDuplicateKeys(item.second, origin, where);
+      RefuseDuplicateKeys(item.second, origin, where, budget);
     }
   } else if (node.IsSequence()) {
-    for (const auto& item : node) RefuseDuplicateKeys(item, origin, path);
+    for (const auto& item : node) RefuseDuplicateKeys(item, origin, path, budget);
   }
 }
 
 YAML::Node ParseYaml(std::string_view text, const std::string& origin) {
   try {
     YAML::Node doc = YAML::Load(std::string(text));
-    RefuseDuplicateKeys(doc, origin, "");
+    int64_t budget = kMaxConfigNodes;
+    RefuseDuplicateKeys(doc, origin, "", budget);
     return doc;
   } catch (const YAML::Exception& e) {
     throw ConfigError(fmt::format("{}: YAML error at line {}, column {}: {}", origin,

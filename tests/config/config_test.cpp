@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -309,5 +310,27 @@ TEST(Config, EveryDeployConfigLoads) {
   EXPECT_GE(count, 26);  // 5 rewards x 5 cores, lifelong-mazes (and their bases)
 }
 
+// A "billion laughs" config (ten levels of aliases, each ten times the one below: 10^10 nodes
+// once expanded, 600 bytes) is refused at once, not walked for minutes; a small alias works.
+TEST(Config, NestedAliasesAreRefusedQuicklyAndSmallOnesWork) {
+  std::string yaml = "a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n";
+  for (int i = 1; i <= 10; ++i) {
+    yaml += "a" + std::to_string(i) + ": &a" + std::to_string(i) + " [";
+    for (int j = 0; j < 10; ++j) yaml += (j ? ", *a" : "*a") + std::to_string(i - 1);
+    yaml += "]\n";
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string error = ErrorOfYaml(yaml);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_NE(error.find("more than 100000 YAML nodes once aliases are expanded"), std::string::npos)
+      << error;
+  EXPECT_LT(seconds, 2.0);
+  const srmt::config::Config c =
+      srmt::config::LoadConfigString("ppo: &p\n  gamma: 0.9\nexperiment:\n  seed: 3\n");
+  EXPECT_DOUBLE_EQ(c.ppo.gamma, 0.9);
+}
+
 }  // namespace
 }  // namespace srmt::config
+

@@ -14,7 +14,7 @@ set(A ${PROJECT_SOURCE_DIR}/tests/assets)
 set(srmt_fuzz_cases
     "safetensors"
     "scenario|${A}/replay/issue1_block_both.json|${A}/replay/lifelong_goal_sequence.json|${A}/replay/custom_positions_num_agents.json"
-    "config|${PROJECT_SOURCE_DIR}/deploy/configs/bottleneck-base.yaml|${PROJECT_SOURCE_DIR}/deploy/configs/lifelong-mazes.yaml"
+    "config|${PROJECT_SOURCE_DIR}/deploy/configs/bottleneck-base.yaml|${PROJECT_SOURCE_DIR}/deploy/configs/lifelong-mazes.yaml|${A}/config/aliases.yaml"
     "benchmark|--maps|${A}/env_map/mini-maps.yaml|${A}/env_map/mini-lmapf.yaml|${A}/env_map/mini-mapf.yaml"
     "maps|${A}/env_map/mini-maps.yaml"
     "movingai|${A}/env_map/tiny.map"
