@@ -14,6 +14,7 @@
 
 #include "common/checkpoint/checkpoint_error.hpp"
 #include "common/checkpoint/crc32c.hpp"
+#include "common/util/regular_file.hpp"
 
 namespace srmt::checkpoint {
 namespace {
@@ -106,6 +107,9 @@ void WriteFileAtomic(const fs::path& path, std::string_view content) {
 }
 
 std::string ReadFile(const fs::path& path) {
+  if (const std::string why = util::NotAReadableFile(path, "file"); !why.empty()) {
+    throw CheckpointError(why);
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) FailErrno(path, "cannot open", errno);
   std::ostringstream out;

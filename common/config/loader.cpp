@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "common/config/fields.hpp"
+#include "common/util/regular_file.hpp"
 
 namespace srmt::config {
 namespace {
@@ -92,6 +93,13 @@ YAML::Node ResolveFile(const fs::path& path, std::vector<fs::path>& chain) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) {
     throw ConfigError(fmt::format("{}: is a folder, not a config file", path.string()));
+  }
+  // A FIFO would block here, a device be read without end: regular files of up to 16 MiB.
+  if (fs::exists(path, ec)) {
+    if (const std::string why = util::NotAReadableFile(path, "config file", uint64_t(16) << 20);
+        !why.empty()) {
+      throw ConfigError(why);
+    }
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(fmt::format("{}: cannot open config file", path.string()));

@@ -9,11 +9,13 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <stdexcept>
 #include <nlohmann/json.hpp>
 
 #include "common/util/check.hpp"
 #include "common/util/checked.hpp"
 #include "common/util/json_input.hpp"
+#include "common/util/regular_file.hpp"
 
 namespace srmt::safetensors {
 
@@ -119,6 +121,9 @@ template std::vector<int32_t> Tensor::ToVector<int32_t>() const;
 template std::vector<int64_t> Tensor::ToVector<int64_t>() const;
 
 File File::Read(const std::string& path) {
+  if (const std::string why = util::NotAReadableFile(path, "safetensors file"); !why.empty()) {
+    throw util::CheckError(why);  // the type every other refusal of File::Read has
+  }
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   SRMT_CHECK(in.good(), "cannot open safetensors file '{}'", path);
   const auto size = static_cast<std::size_t>(in.tellg());

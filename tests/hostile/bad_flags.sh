@@ -57,5 +57,21 @@ expect "no observations from env server 'nobody'" "$B/actor/agent/srmt_agent" \
   --weights "$S/data/weights/srmt-lmapf-lite-bc/weights.safetensors" --env-server nobody \
   --agent-id 0 --domain 231 --profiles "$S/deploy/profiles/local.xml" --idle-exit-s 2
 if (( $(date +%s) - start > 20 )); then echo "FAIL: the agent took $(( $(date +%s) - start )) s"; fails=$((fails + 1)); fi
+# A FIFO where a file is expected used to block open() (the program then ignored SIGTERM), and
+# /dev/zero as a map list was read until memory ran out: refused at once by name.
+fifo=$(mktemp -u /tmp/srmt-fifo.XXXXXX)
+mkfifo "$fifo"
+expect "config file '$fifo' is a FIFO (named pipe), not a regular file" timeout 20 "$T" \
+  --config "$fifo" --max-env-steps 10
+expect "safetensors file '$fifo' is a FIFO (named pipe), not a regular file" timeout 20 "$E" \
+  --checkpoint "$fifo" --set bottleneck
+expect "safetensors file '$fifo' is a FIFO (named pipe), not a regular file" timeout 20 \
+  "$B/actor/agent/srmt_agent" --weights "$fifo" --env-server nobody --agent-id 0 --domain 231 \
+  --profiles "$S/deploy/profiles/local.xml" --idle-exit-s 2
+expect "'/dev/zero' is a character device, not a regular file" timeout 20 "$T" --config "$C" \
+  --set env.map_source=map_list --set env.map_list=/dev/zero --max-env-steps 10
+expect "input file '$fifo' is a FIFO (named pipe), not a regular file" timeout 20 \
+  "$B/env_server/cli/srmt_env" replay --scenario "$fifo"
+rm -f "$fifo"
 echo "$fails failure(s)"
 [[ $fails -eq 0 ]]
