@@ -9,11 +9,13 @@
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
+#include <stdexcept>
 #include <thread>
 #include <tuple>
 
 #include "actor/dds/dds_seam.hpp"
 #include "actor/rollout_worker.hpp"
+#include "common/config/config.hpp"
 #include "common/config/resolve.hpp"
 #include "common/model/model.hpp"
 #include "common/rollout/chunk_message.hpp"
@@ -57,6 +59,9 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
   config::Validate(cfg);
   const model::ModelConfig model_cfg = config::ModelConfigFrom(cfg);
   const std::string experiment = o.experiment.empty() ? cfg.experiment.name : o.experiment;
+  if (const std::string why = config::BadExperimentName(experiment); !why.empty()) {
+    throw std::invalid_argument("--experiment: " + why);
+  }
   const int num_envs = o.num_envs > 0 ? o.num_envs : int(cfg.sampling.num_envs_per_worker);
   const int num_actors = o.num_actors > 0 ? o.num_actors : int(cfg.sampling.num_workers);
   const int64_t num_params = int64_t(model::SrmtModel<float>(model_cfg).params().size());

@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <cctype>
 #include <regex>
 
 #include "common/config/fields.hpp"
@@ -33,7 +34,27 @@ namespace {
 
 }  // namespace
 
+std::string BadExperimentName(const std::string& name) {
+  if (name.empty() || name.size() > 100) {
+    return fmt::format("must have 1 to 100 characters, got {}", name.size());
+  }
+  for (const char ch : name) {
+    const auto u = static_cast<unsigned char>(ch);
+    if (!(std::isalnum(u) || ch == '.' || ch == '_' || ch == '-')) {
+      return fmt::format("may use only A-Z a-z 0-9 . _ - (it names run folders), got '{}'",
+                         std::isprint(u) ? std::string(1, ch) : fmt::format("\\x{:02x}", u));
+    }
+  }
+  if (name[0] == '.' || name[0] == '-') {
+    return fmt::format("must not start with '{}', got '{}'", name[0], name);
+  }
+  return "";
+}
+
 void Validate(const Config& config) {
+  if (const std::string why = BadExperimentName(config.experiment.name); !why.empty()) {
+    Fail("experiment.name", why);
+  }
   Config c = config;  // the visitors take mutable references
   detail::VisitSections(c, [](const char* section, auto& s) {
     detail::VisitFields(s, [section](const char* key, auto& value, const auto& rule) {

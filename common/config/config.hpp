@@ -136,4 +136,10 @@ void ApplyModelPreset(ModelSection& model, const std::string& preset);
 // Checks every value and the relations between values; throws ConfigError naming the key.
 void Validate(const Config& config);
 
+// Why `name` cannot name an experiment ("" when it can): 1 to 100 characters of A-Z a-z 0-9
+// . _ -, not starting with '.' or '-'. The name goes into run folder names (runs/<name>-<time>)
+// and DDS samples; "../escape" once put a run folder outside runs/, a '/' or a newline into
+// folder names.
+std::string BadExperimentName(const std::string& name);
+
 }  // namespace srmt::config

@@ -12,11 +12,13 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <thread>
 #include <tuple>
 #include <utility>
 #include <vector>
 
+#include "common/config/config.hpp"
 #include "common/config/resolve.hpp"
 #include "common/transport/metrics_channel.hpp"
 #include "common/transport/status_channel.hpp"
@@ -52,6 +54,9 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
   config::Validate(cfg);
   const model::ModelConfig model_cfg = config::ModelConfigFrom(cfg);
   const std::string experiment = o.experiment.empty() ? cfg.experiment.name : o.experiment;
+  if (const std::string why = config::BadExperimentName(experiment); !why.empty()) {
+    throw std::invalid_argument("--experiment: " + why);
+  }
 
   tr::ParticipantConfig pc;
   pc.profiles_file = o.profiles_file;

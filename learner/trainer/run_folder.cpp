@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "common/checkpoint/atomic_file.hpp"
+#include "common/config/config.hpp"
 #include "common/config/loader.hpp"
 #include "common/model/checkpoint.hpp"
 #include "env_server/render/learning_curves.hpp"
@@ -124,6 +125,10 @@ nlohmann::json ReadCommandFlags(const std::string& dir) {
 }
 
 std::string DefaultRunDir(const std::string& experiment) {
+  // --experiment as much as experiment.name: the folder must stay inside runs/.
+  if (const std::string why = config::BadExperimentName(experiment); !why.empty()) {
+    throw std::invalid_argument("experiment name: " + why);
+  }
   const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
   const std::string stamp = fmt::format("{:%Y%m%d-%H%M%S}", fmt::localtime(now));
   std::string dir = fmt::format("runs/{}-{}", experiment, stamp);

@@ -73,5 +73,16 @@ expect "'/dev/zero' is a character device, not a regular file" timeout 20 "$T" -
 expect "input file '$fifo' is a FIFO (named pipe), not a regular file" timeout 20 \
   "$B/env_server/cli/srmt_env" replay --scenario "$fifo"
 rm -f "$fifo"
+# Experiment names go into run folder names: "../escape" once wrote outside runs/.
+expect "experiment.name: may use only A-Z a-z 0-9 . _ - (it names run folders), got '/'" "$T" \
+  --config "$C" --set experiment.name=../escape --max-env-steps 10
+expect "experiment name: may use only A-Z a-z 0-9 . _ - (it names run folders), got '/'" "$L" \
+  --config "$C" --experiment ../escape --max-env-steps 10 --domain 232 \
+  --profile "$S/deploy/profiles/local.xml"
+expect "--experiment: must not start with '.', got '.hidden'" "$A" --config "$C" \
+  --experiment .hidden --worker-id 0 --domain 232 --profile "$S/deploy/profiles/local.xml"
+if [[ -e "$(dirname "$PWD")/escape" ]] || compgen -G "$PWD/escape-*" > /dev/null; then
+  echo "FAIL: a run folder escaped runs/"; fails=$((fails + 1))
+fi
 echo "$fails failure(s)"
 [[ $fails -eq 0 ]]
