@@ -52,9 +52,6 @@ std::string BadExperimentName(const std::string& name) {
 }
 
 void Validate(const Config& config) {
-  if (const std::string why = BadExperimentName(config.experiment.name); !why.empty()) {
-    Fail("experiment.name", why);
-  }
   Config c = config;  // the visitors take mutable references
   detail::VisitSections(c, [](const char* section, auto& s) {
     detail::VisitFields(s, [section](const char* key, auto& value, const auto& rule) {
@@ -62,6 +59,9 @@ void Validate(const Config& config) {
       if (!error.empty()) Fail(std::string(section) + "." + key, error);
     });
   });
+  if (const std::string why = BadExperimentName(config.experiment.name); !why.empty()) {
+    Fail("experiment.name", why);
+  }
 
   const SamplingSection& s = c.sampling;
   if (s.rollout % s.recurrence != 0) {

@@ -256,7 +256,7 @@ TEST(Config, YamlRoundTrips) {
   c.env.map_list = "learn-to-follow/training-maps.yaml";
   c.env.map_name_pattern = "mazes-.+";
   c.env.benchmark = "";
-  c.experiment.name = "a name: with colon";
+  c.experiment.name = "a-name_with.dots";  // names are restricted (BadExperimentName)
   c.model.core = "rmt";
   c.sampling.shuffle_minibatches = true;
   c.experiment.train_for_env_steps = 1'000'000'000;
@@ -333,4 +333,3 @@ TEST(Config, NestedAliasesAreRefusedQuicklyAndSmallOnesWork) {
 
 }  // namespace
 }  // namespace srmt::config
-
