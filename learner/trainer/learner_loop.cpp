@@ -16,8 +16,8 @@
 #include "common/checkpoint/checkpoint_error.hpp"
 #include "common/config/loader.hpp"
 #include "common/config/resolve.hpp"
-#include "common/nn/tensor.hpp"
 #include "common/model/checkpoint.hpp"
+#include "common/nn/tensor.hpp"
 #include "common/util/check.hpp"
 #include "learner/trainer/data_parallel.hpp"
 #include "learner/trainer/ppo_learner.hpp"
@@ -271,20 +271,28 @@ class CheckpointSchedule {
   // Whether the update just made needs a snapshot (Take), given Due() of that moment.
   bool WantsSnapshot(bool due) const { return enabled_ && (due || keep_every_update_); }
 
-  // After an update: writes the snapshot when `due` (a failure is logged and the next try
-  // comes a period later), else keeps it for the end.
+  // After an update: writes the snapshot when `due`, else keeps it for the end. A checkpoint
+  // that cannot be written (disk full, a read-only folder) ends the run with an error: training
+  // on with nothing to resume from would lose it all at the next crash. The write is atomic,
+  // so the last good checkpoint stays as it was.
   void Take(Snapshot snap, bool due, std::ostream* log) {
     unsaved_.reset();
     if (!due) {
       unsaved_ = std::move(snap);
       return;
     }
+    const int64_t version = snap.learner.version;
     try {
       Write(std::move(snap));
-    } catch (const checkpoint::CheckpointError& e) {
-      // A failed periodic checkpoint (disk full) does not end the run.
-      last_write_ = Clock::now();
-      if (log) *log << "checkpoint failed: " << e.what() << "\n";
+    } catch (const std::exception& e) {
+      const std::string last =
+          result_.last_checkpoint.empty()
+              ? std::string("none was written; nothing to resume from")
+              : "the last good one, " + result_.last_checkpoint + ", is kept: resume from it";
+      if (log) *log << "checkpoint of version " << version << " failed: " << e.what() << "\n";
+      throw checkpoint::CheckpointError(
+          fmt::format("the checkpoint of version {} failed ({}); training stops ({})", version,
+                      e.what(), last));
     }
   }
 

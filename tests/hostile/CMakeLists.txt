@@ -27,3 +27,9 @@ foreach(case ${srmt_fuzz_cases})
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(fuzz_${format} PROPERTIES LABELS "unit;fuzz" TIMEOUT 120)
 endforeach()
+
+# Disk full mid-run (root: a tmpfs in a private mount namespace): non-zero exit, the last good
+# checkpoint kept and resumable.
+add_test(NAME hostile_disk_full
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/disk_full.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(hostile_disk_full PROPERTIES LABELS integration TIMEOUT 300)
