@@ -88,27 +88,28 @@ void VisitFields(PpoSection& c, V&& v) {
   v("gae_lambda", c.gae_lambda, InRange(0.0, 1.0, false, false));
   v("ppo_clip_ratio", c.ppo_clip_ratio, Positive<double>());
   v("ppo_clip_value", c.ppo_clip_value, Positive<double>());
-  v("value_loss_coeff", c.value_loss_coeff, AtLeast(0.0));
-  v("exploration_loss_coeff", c.exploration_loss_coeff, AtLeast(0.0));
+  v("value_loss_coeff", c.value_loss_coeff, InRange(0.0, 1e6, false, false));
+  v("exploration_loss_coeff", c.exploration_loss_coeff, InRange(0.0, 1e6, false, false));
   v("normalize_returns", c.normalize_returns, AnyValue<bool>());
   v("value_bootstrap", c.value_bootstrap, AnyValue<bool>());
-  v("reward_scale", c.reward_scale, Positive<double>());
+  v("reward_scale", c.reward_scale, InRange(0.0, 1e6, true, false));
   v("reward_clip", c.reward_clip, Positive<double>());
 }
 
 template <typename V>
 void VisitFields(OptimizerSection& c, V&& v) {
   v("optimizer", c.optimizer, OneOf({"adam"}));
-  v("learning_rate", c.learning_rate, Positive<double>());
+  // Upper bounds: 1e308 once turned 9,574 weights into inf in one update (saved, exit 0).
+  v("learning_rate", c.learning_rate, InRange(0.0, 1.0, true, false));
   v("lr_schedule", c.lr_schedule,
     OneOf({"constant", "kl_adaptive_minibatch", "kl_adaptive_epoch"}));
   v("lr_schedule_kl_threshold", c.lr_schedule_kl_threshold, Positive<double>());
-  v("lr_adaptive_min", c.lr_adaptive_min, Positive<double>());
-  v("lr_adaptive_max", c.lr_adaptive_max, Positive<double>());
+  v("lr_adaptive_min", c.lr_adaptive_min, InRange(0.0, 1.0, true, false));
+  v("lr_adaptive_max", c.lr_adaptive_max, InRange(0.0, 1.0, true, false));
   v("adam_eps", c.adam_eps, Positive<double>());
   v("adam_beta1", c.adam_beta1, InRange(0.0, 1.0, false, true));
   v("adam_beta2", c.adam_beta2, InRange(0.0, 1.0, false, true));
-  v("max_grad_norm", c.max_grad_norm, AtLeast(0.0));
+  v("max_grad_norm", c.max_grad_norm, InRange(0.0, 1e6, false, false));
 }
 
 template <typename V>

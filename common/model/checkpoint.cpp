@@ -64,6 +64,12 @@ void LoadParams(const safetensors::File& file, const std::string& what, SrmtMode
                "checkpoint '{}': tensor '{}' element {} is {}: weights must be finite (a run "
                "that diverged? load an earlier checkpoint)",
                what, t.name, bad - v.begin(), *bad);
+    const auto huge =
+        std::find_if(v.begin(), v.end(), [](float w) { return std::fabs(w) > kMaxAbsWeight; });
+    SRMT_CHECK(huge == v.end(),
+               "checkpoint '{}': tensor '{}' element {} is {}: weights beyond +-{:g} are refused "
+               "(they give non-finite outputs; a run that diverged?)",
+               what, t.name, huge - v.begin(), *huge, double(kMaxAbsWeight));
     std::copy(v.begin(), v.end(), model.params().begin() + t.offset);
   }
   for (const auto& [name, t] : file.tensors()) {

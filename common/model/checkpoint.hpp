@@ -5,10 +5,14 @@
 #include <map>
 #include <string>
 
-#include "common/safetensors/safetensors.hpp"
 #include "common/model/model.hpp"
+#include "common/safetensors/safetensors.hpp"
 
 namespace srmt::model {
+
+// No trained weight comes near this; a checkpoint with one (a 3e38 once loaded and gave NaN
+// logits) is refused on load, and an update that makes one is refused (ppo_learner.cpp).
+inline constexpr float kMaxAbsWeight = 1e6f;
 
 inline constexpr const char* kConfigKey = "srmt_model_config";
 inline constexpr const char* kFormatKey = "format";

@@ -25,6 +25,10 @@
 #include "learner/trainer/training_checkpoint.hpp"
 
 namespace srmt::learner {
+
+// Updates refused one after another (non-finite inputs, losses or weights) before training
+// stops with an error instead of going on unchanged.
+constexpr int kMaxRefusedInARow = 20;
 namespace {
 
 int RankWorkers(const LearnerRunSettings& s) {
@@ -438,6 +442,8 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, rollout::Chu
               options.command_flags);
 
   std::optional<TrainStats> last;
+
+  int refused_in_a_row = 0;
   const auto t0 = Clock::now() - std::chrono::duration_cast<Clock::duration>(
                                      std::chrono::duration<double>(elapsed_before));
   ProgressPrinter printer(options.progress, options.progress_every_s, max_steps, max_seconds,
@@ -478,6 +484,14 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, rollout::Chu
     const bool over_budget = steps >= max_steps || elapsed >= max_seconds;
     if (!over_budget && learner.Ready()) {
       last = learner.Train();
+      refused_in_a_row = last->refused ? refused_in_a_row + 1 : 0;
+      if (refused_in_a_row >= kMaxRefusedInARow) {
+        // Training that cannot make a good update any more: stop, non-zero, weights untouched.
+        throw std::runtime_error(fmt::format(
+            "{} updates in a row were refused (the last: {}): training stops with the weights "
+            "of version {} (lower optimizer.learning_rate, or check what the actors send)",
+            refused_in_a_row, last->refusal, learner.version()));
+      }
       if (last->refused || last->skipped_minibatches > 0) {
         result.refused_updates += last->refused ? 1 : 0;
         result.skipped_minibatches += last->skipped_minibatches;

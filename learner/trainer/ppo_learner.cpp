@@ -16,6 +16,7 @@
 #include <tuple>
 #include <type_traits>
 
+#include "common/model/checkpoint.hpp"
 #include "common/util/check.hpp"
 #include "learner/core/from_config.hpp"
 #include "learner/core/minibatches.hpp"
@@ -512,6 +513,12 @@ TrainStats PpoLearner::TrainOn(std::vector<rollout::TrajectoryChunk> taken,
       parallel_->OrderedSum(sums, add_own);
     };
   }
+  // What the update may change, kept so that an update that leaves a weight non-finite or
+  // beyond model::kMaxAbsWeight (an exploding step) is refused whole, as bad inputs are.
+  const std::vector<float> params_before = model_.params();
+  const std::vector<float> adam_m_before = adam_.m(), adam_v_before = adam_.v();
+  const int64_t adam_step_before = adam_.step();
+  const LrScheduler scheduler_before = scheduler_;
   scheduler_.BeginTrainingIteration();
   double kl_sum = 0.0;
   int64_t num_minibatches = 0;
@@ -567,6 +574,27 @@ TrainStats PpoLearner::TrainOn(std::vector<rollout::TrajectoryChunk> taken,
   if (parallel()) CheckRanksAgree(*parallel_, model_.params(), version_);
   // Every step skipped: nothing changed, so no new version (and no new returns statistics).
   if (num_minibatches == 0) return refuse({});
+  {
+    const std::vector<float>& w = model_.params();
+    const auto bad = std::find_if(w.begin(), w.begin() + trainable, [](float v) {
+      return !std::isfinite(v) || std::fabs(v) > model::kMaxAbsWeight;
+    });
+    if (bad != w.begin() + trainable) {
+      const auto count = std::count_if(w.begin(), w.begin() + trainable, [](float v) {
+        return !std::isfinite(v) || std::fabs(v) > model::kMaxAbsWeight;
+      });
+      std::string why = fmt::format(
+          "{} weight(s) non-finite or beyond +-{:g} after the update (weight {} = {}; learning "
+          "rate {:g})",
+          count, double(model::kMaxAbsWeight), bad - w.begin(), *bad, scheduler_.lr());
+      model_.params() = params_before;
+      adam_.m() = adam_m_before;
+      adam_.v() = adam_v_before;
+      adam_.set_step(adam_step_before);
+      scheduler_ = scheduler_before;
+      return refuse(std::move(why));
+    }
+  }
   ++version_;
   st.version = version_;
   st.kl_mean = num_minibatches ? kl_sum / double(num_minibatches) : 0.0;

@@ -161,6 +161,11 @@ TEST(Config, ErrorsNameTheFullKey) {
   EXPECT_EQ(ErrorOfYaml("optimizer:\n  adam_beta1: 1.0\n"),
             "optimizer.adam_beta1: must be in [0, 1), got 1");
   EXPECT_EQ(ErrorOfYaml("experiment:\n  name: ''\n"), "experiment.name: must not be empty");
+  // Rates and scales have upper bounds (1e308 once turned weights into inf, exit 0).
+  EXPECT_EQ(ErrorOfYaml("optimizer:\n  learning_rate: 1e308\n"),
+            "optimizer.learning_rate: must be in (0, 1], got 1e+308");
+  EXPECT_EQ(ErrorOfYaml("ppo:\n  reward_scale: 1e9\n"),
+            "ppo.reward_scale: must be in (0, 1000000], got 1000000000");
 }
 
 // Sizes a typo or a hostile file makes huge are refused naming the key and the limit, before

@@ -84,6 +84,28 @@ TEST(Checkpoint, NonFiniteWeightsAreRefused) {
   }
 }
 
+// A finite but absurd weight (3e38 once loaded and gave NaN logits, exit 0) is refused too;
+// the largest allowed, kMaxAbsWeight, loads.
+TEST(Checkpoint, WeightsBeyondTheMagnitudeBoundAreRefused) {
+  SrmtModel<float> m(Preset("bottleneck", CoreKind::kSrmt));
+  m.InitWeights(3);
+  const std::string p = TempPath("ckpt_huge");
+  m.params()[7] = kMaxAbsWeight;
+  SaveCheckpoint(m, p);
+  EXPECT_NO_THROW(LoadCheckpoint<float>(p));
+  m.params()[7] = 3e38f;
+  SaveCheckpoint(m, p);
+  try {
+    LoadCheckpoint<float>(p);
+    ADD_FAILURE() << "loaded a weight of 3e38";
+  } catch (const util::CheckError& e) {
+    EXPECT_NE(std::string(e.what()).find("element 7 is 3e+38: weights beyond +-1e+06 are refused"),
+              std::string::npos)
+        << e.what();
+  }
+  std::filesystem::remove(p);
+}
+
 // A checkpoint whose metadata claims a huge model (hidden_size 4096 over a Bottleneck model's
 // tensors) is refused before the model is allocated, at once.
 TEST(Checkpoint, MetadataClaimingAHugeModelIsRefusedBeforeAllocating) {

@@ -199,5 +199,27 @@ TEST(PpoLearner, RefusesAnUpdateThatIsNotFinite) {
   EXPECT_TRUE(AllFinite(good.model().params()));
 }
 
+// An update that would leave weights non-finite or beyond model::kMaxAbsWeight (an exploding
+// step: here a learning rate of 1e30, which the config refuses but a program could set) is
+// refused whole: weights, Adam's moments and step, and the version stay as they were.
+TEST(PpoLearner, RefusesAnUpdateThatExplodesTheWeights) {
+  PpoLearnerConfig config = SmallConfig();
+  config.lr.learning_rate = 1e30;
+  PpoLearner learner(model::Preset("bottleneck"), config);
+  const auto chunks = Chunks(learner, 2, 1);
+  const PpoLearnerState before = learner.ExportState();
+  for (auto c : chunks) ASSERT_TRUE(learner.Add(std::move(c)));
+  const TrainStats st = learner.Train();
+  EXPECT_TRUE(st.refused);
+  EXPECT_NE(st.refusal.find("non-finite or beyond +-1e+06 after the update"), std::string::npos)
+      << st.refusal;
+  const PpoLearnerState after = learner.ExportState();
+  EXPECT_EQ(after.params, before.params);  // bit for bit
+  EXPECT_EQ(after.adam_m, before.adam_m);
+  EXPECT_EQ(after.adam_v, before.adam_v);
+  EXPECT_EQ(after.adam_step, before.adam_step);
+  EXPECT_EQ(learner.version(), 0);
+}
+
 }  // namespace
 }  // namespace srmt::learner
