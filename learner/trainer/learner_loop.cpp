@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
+#include <cmath>
 #include <deque>
 #include <exception>
 #include <functional>
@@ -132,7 +133,19 @@ double ResumeProgress(const ResumePoint& resume, LearnerLoopResult& r, EpisodeWi
     }
     for (const auto& m : p.at("window")) window.Add(MetricsFromJson(m));
     window.total = p.at("episodes").get<int64_t>();
-    return p.at("seconds").get<double>();
+    const double seconds = p.at("seconds").get<double>();
+    // Counters that cannot be (negative, or time not finite) once made a resumed run ignore
+    // every budget.
+    if (r.received_samples < 0 || r.received_chunks < 0 || r.trained_samples < 0 ||
+        window.total < 0 || !std::isfinite(seconds) || seconds < 0 ||
+        !std::isfinite(r.learning_seconds) || r.learning_seconds < 0) {
+      throw checkpoint::CheckpointError(fmt::format(
+          "{}: progress counters that cannot be (agent-steps {}, chunks {}, trained {}, episodes "
+          "{}, seconds {}, learning seconds {}): refusing to resume from it",
+          (resume.checkpoint_dir / kCheckpointStateFile).string(), r.received_samples,
+          r.received_chunks, r.trained_samples, window.total, seconds, r.learning_seconds));
+    }
+    return seconds;
   } catch (const nlohmann::json::exception& e) {
     throw checkpoint::CheckpointError((resume.checkpoint_dir / kCheckpointStateFile).string() +
                                       ": malformed progress: " + e.what());

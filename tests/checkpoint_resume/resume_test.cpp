@@ -158,6 +158,32 @@ TEST(Resume, WithABudgetAlreadyReachedChangesNothing) {
   EXPECT_EQ(read(run / "metrics.jsonl"), metrics);
 }
 
+// Progress counters that cannot be (a negative agent-step count once made the resumed run
+// ignore every budget) are refused by name before anything is trained or written.
+TEST(Resume, CountersThatCannotBeAreRefused) {
+  TempDir dir;
+  const fs::path run = dir.path() / "run";
+  const LocalTrainingResult first = Train(run, kFirstBudget);
+  ASSERT_GE(first.version, 2);
+  for (const char* key : {"received_samples", "seconds"}) {
+    ResumePoint point = FindResumePoint(run, nullptr);
+    point.checkpoint.progress[key] = -5;
+    LocalTrainingOptions opt;
+    opt.config = SmallConfig();
+    opt.max_env_steps = kFirstBudget * 2;
+    opt.max_seconds = 300;
+    opt.run_dir = run.string();
+    opt.resume = std::make_shared<const ResumePoint>(point);
+    try {
+      RunLocalTraining(opt);
+      ADD_FAILURE() << "resumed with " << key << " = -5";
+    } catch (const checkpoint::CheckpointError& e) {
+      EXPECT_NE(std::string(e.what()).find("progress counters that cannot be"), std::string::npos)
+          << e.what();
+    }
+  }
+}
+
 // A second trainer on a run folder in use is refused before it writes anything there.
 TEST(Resume, ARunFolderInUseIsRefused) {
   TempDir dir;
