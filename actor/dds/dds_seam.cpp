@@ -20,8 +20,8 @@ DdsChunkSink::DdsChunkSink(transport::Participant& participant, DdsChunkSinkOpti
     : options_(std::move(options)),
       stop_(stop),
       writer_(participant, {.profile = options_.profile, .push_bound = options_.push_bound}) {
-  spdlog::info("trajectory chunks: {} path (profile {})",
-               writer_.zero_copy() ? "zero-copy" : "CDR", options_.profile);
+  spdlog::info("trajectory chunks: {} path (profile {})", writer_.zero_copy() ? "zero-copy" : "CDR",
+               options_.profile);
 }
 
 bool DdsChunkSink::Push(rollout::TrajectoryChunk chunk) {
@@ -89,7 +89,8 @@ std::shared_ptr<const rollout::WeightsSnapshot> DdsWeightsSource::Convert(
     if (refused_version_ != message->version) {
       refused_version_ = message->version;
       refused_.fetch_add(1);
-      spdlog::warn("weights version {} refused: {}", message->version, problem);
+      last_refusal_ = fmt::format("weights version {} refused: {}", message->version, problem);
+      spdlog::warn("{}", last_refusal_);
     }
     return cached_;
   }
@@ -146,10 +147,16 @@ std::shared_ptr<const rollout::WeightsSnapshot> DdsWeightsSource::WaitNewer(
         reader_ = std::move(fresh);
       }
       rematches_.fetch_add(1);
-      spdlog::info(
-          "no first weights {:.1f} s after a learner's writer matched: weights reader made "
-          "anew (Fast DDS can miss a late joiner's sample)",
-          std::chrono::duration<double>(rematch_wait).count());
+      const std::string refusal = last_refusal();
+      if (!refusal.empty()) {
+        spdlog::warn("no first weights {:.1f} s after a learner's writer matched: {}",
+                     std::chrono::duration<double>(rematch_wait).count(), refusal);
+      } else {
+        spdlog::info(
+            "no first weights {:.1f} s after a learner's writer matched: weights reader made "
+            "anew (Fast DDS can miss a late joiner's sample)",
+            std::chrono::duration<double>(rematch_wait).count());
+      }
       matched_since.reset();
       rematch_wait = std::min<Clock::duration>(2 * rematch_wait, std::chrono::seconds(80));
     }

@@ -97,6 +97,11 @@ class DdsWeightsSource : public rollout::WeightsSource {
   int64_t rematches() const { return rematches_.load(); }
   // Versions refused: wrong parameter count, another model config, or weights not finite.
   int64_t refused() const { return refused_.load(); }
+  // Why the last one was refused ("" before any).
+  std::string last_refusal() const {
+    std::lock_guard lock(mu_);
+    return last_refusal_;
+  }
   int64_t patience_expired() const { return patience_expired_.load(); }
 
  private:
@@ -117,6 +122,7 @@ class DdsWeightsSource : public rollout::WeightsSource {
   mutable std::shared_ptr<const rollout::WeightsSnapshot> cached_;
   mutable int64_t refused_version_ = -1;
   mutable std::atomic<int64_t> refused_{0};
+  mutable std::string last_refusal_;               // guarded by mu_
   int64_t patience_spent_on_ = -1;                 // the version WaitNewer stopped waiting beyond
   int64_t free_run_below_ = -1;                    // no waiting on versions below this
   std::chrono::duration<double> usual_wait_{0.0};  // moving average of successful waits

@@ -156,6 +156,9 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
         }
         last_learner = Clock::now();
       }
+      // The time budget holds while the actor waits for weights too (it once waited on
+      // weights it refused past --max-seconds).
+      if (o.max_seconds > 0 && Since(t0) >= o.max_seconds) watch.End("time budget");
       if (Since(last_learner) > o.learner_timeout_s) {
         watch.End(fmt::format("learner gone (no status for {:.0f} s)", o.learner_timeout_s));
       }
@@ -269,6 +272,8 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
       }
       const std::vector<rollout::EpisodeMetrics> rest = worker.DrainEpisodes();
       result.episodes += int64_t(rest.size());
+      result.refused_weights += weights.refused();
+      if (const std::string why = weights.last_refusal(); !why.empty()) result.last_refusal = why;
       total += worker.timings();
       steps_before = total.agent_steps;
     }

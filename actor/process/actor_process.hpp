@@ -48,7 +48,9 @@ struct ActorProcessResult {
   int sessions = 0;  // learners served (1 + restarts seen)
   int64_t last_version = -1;
   double seconds = 0.0;
-  std::string reason;  // why it ended: stopped, budget, learner finished, learner gone
+  std::string reason;           // why it ended: stopped, budget, learner finished, learner gone
+  int64_t refused_weights = 0;  // weights versions refused (another model, not finite, ...)
+  std::string last_refusal;     // why the last one was
 };
 
 ActorProcessResult RunActorProcess(const ActorProcessOptions& options);

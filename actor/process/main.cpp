@@ -89,6 +89,12 @@ int main(int argc, char** argv) {
                     ("actor-" + std::to_string(o.worker_id) + ".json"))
           << j.dump(2) << "\n";
     }
+    if (r.last_version < 0 && r.refused_weights > 0) {
+      // Weights came, none it could run: exit 3 with the reason, however it was stopped.
+      std::fprintf(stderr, "srmt_actor: no weights it could run were received (%s; %s)\n",
+                   r.last_refusal.c_str(), r.reason.c_str());
+      return 3;
+    }
     if (r.last_version < 0 && r.reason != "stopped") {
       // It never ran a policy: no learner answered, or every weights message was refused.
       std::fprintf(stderr,

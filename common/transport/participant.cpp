@@ -23,6 +23,7 @@
 #include <mutex>
 #include <set>
 #include <stdexcept>
+#include <utility>
 
 #include "common/transport/participant_impl.hpp"
 
@@ -111,10 +112,42 @@ bool LockHeld(const std::string& file) {
 
 }  // namespace
 
-int FreshSharedMemoryParticipantId(int domain, const std::string& shm_dir) {
+SharedMemoryIdReservation::~SharedMemoryIdReservation() {
+  if (fd_ >= 0) ::close(fd_);  // releases the lock
+}
+
+SharedMemoryIdReservation::SharedMemoryIdReservation(SharedMemoryIdReservation&& other) noexcept
+    : id_(std::exchange(other.id_, -1)), fd_(std::exchange(other.fd_, -1)) {}
+
+SharedMemoryIdReservation& SharedMemoryIdReservation::operator=(
+    SharedMemoryIdReservation&& other) noexcept {
+  if (this != &other) {
+    if (fd_ >= 0) ::close(fd_);
+    id_ = std::exchange(other.id_, -1);
+    fd_ = std::exchange(other.fd_, -1);
+  }
+  return *this;
+}
+
+SharedMemoryIdReservation ReserveSharedMemoryParticipantId(int domain, const std::string& shm_dir) {
   namespace fs = std::filesystem;
-  const std::set<std::string> mapped = MappedShmNames(shm_dir);
+  std::set<std::string> mapped;
+  bool scanned = false;
   for (int id = 0; id < 120; ++id) {
+    // First the reservation (another SRMT process starting now may be on this id), then the
+    // ports (a process of any kind may hold them).
+    const std::string lock_file =
+        (fs::path(shm_dir) / fmt::format("srmt_participant_d{}_id{}.lock", domain, id)).string();
+    const int fd = ::open(lock_file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0600);
+    if (fd < 0) return {};  // cannot reserve at all: let Fast DDS pick
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd);
+      continue;
+    }
+    if (!scanned) {
+      mapped = MappedShmNames(shm_dir);
+      scanned = true;
+    }
     const int first = 7410 + 250 * domain + 2 * id;
     std::vector<std::string> files;
     bool in_use = false;
@@ -128,14 +161,17 @@ int FreshSharedMemoryParticipantId(int domain, const std::string& shm_dir) {
       }
       if (LockHeld((fs::path(shm_dir) / (base + "_el")).string())) in_use = true;
     }
-    if (in_use) continue;
+    if (in_use) {
+      ::close(fd);
+      continue;
+    }
     for (const std::string& name : files) {
       std::error_code ec;
       fs::remove(fs::path(shm_dir) / name, ec);
     }
-    return id;
+    return {id, fd};
   }
-  return -1;
+  return {};
 }
 
 std::string ResolveProfilesFile(const std::string& profiles_file) {
@@ -220,8 +256,10 @@ ParticipantImpl::ParticipantImpl(const ParticipantConfig& config)
       return std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(t) !=
              nullptr;
     });
-    if (shared_memory)
-      qos.wire_protocol().participant_id = FreshSharedMemoryParticipantId(config.domain_id);
+    if (shared_memory) {
+      reservation_ = ReserveSharedMemoryParticipantId(config.domain_id);
+      qos.wire_protocol().participant_id = reservation_.id();
+    }
   }
   if (!config.statistics.empty()) {
     const std::string topics =

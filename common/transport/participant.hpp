@@ -48,15 +48,33 @@ inline constexpr const char* kAllStatisticsTopics =
 std::vector<std::string> RemoveStaleDataSharingFiles(double min_age_s = 10.0);
 
 // A participant id on `domain` whose Fast DDS shared-memory ports (/dev/shm/fastrtps_port<N>
-// for the RTPS unicast ports N = 7410 + 250 domain + 2 id and N + 1) are unused: no such files,
-// or files of a process that died that no live process still maps (those are removed first).
-// -1 when none of the first 120 ids is (Fast DDS then picks, as it does by default). Why: a
-// participant made on a killed process's port that another process still maps can stay deaf
-// to that process for good (Fast DDS 2.9.1: an actor restarted after SIGKILLs on the port of a
-// killed one got no weights from the learner in 30 s, 3 times in 4 runs of 12 kills;
-// docs/transport.md#a-killed-peer). Participants whose profile has a shared-memory transport
-// and no fixed id take it.
-int FreshSharedMemoryParticipantId(int domain, const std::string& shm_dir = "/dev/shm");
+// for the RTPS unicast ports N = 7410 + 250 domain + 2 id and N + 1) are unused, reserved for
+// as long as the reservation lives: an exclusive lock on <shm_dir>/srmt_participant_d<domain>_
+// id<id>.lock, so that processes starting at once (64 agents) take different ids. Unused: no
+// such port files, or files of a process that died that no live process still maps or locks
+// (those are removed first). id() is -1 when none of the first 120 ids is free (Fast DDS then
+// picks, as it does by default). Why: a participant made on a killed process's port that
+// another process still maps can stay deaf to that process for good (Fast DDS 2.9.1: an actor
+// restarted after SIGKILLs on the port of a killed one got no weights from the learner in
+// 30 s, 3 times in 4 runs of 12 kills; docs/transport.md#a-killed-peer). Participants whose
+// profile has a shared-memory transport and no fixed id take one.
+class SharedMemoryIdReservation {
+ public:
+  SharedMemoryIdReservation() = default;
+  SharedMemoryIdReservation(int id, int fd) : id_(id), fd_(fd) {}
+  ~SharedMemoryIdReservation();
+  SharedMemoryIdReservation(SharedMemoryIdReservation&& other) noexcept;
+  SharedMemoryIdReservation& operator=(SharedMemoryIdReservation&& other) noexcept;
+  SharedMemoryIdReservation(const SharedMemoryIdReservation&) = delete;
+  SharedMemoryIdReservation& operator=(const SharedMemoryIdReservation&) = delete;
+  int id() const { return id_; }
+
+ private:
+  int id_ = -1;
+  int fd_ = -1;
+};
+SharedMemoryIdReservation ReserveSharedMemoryParticipantId(int domain,
+                                                           const std::string& shm_dir = "/dev/shm");
 
 // The profiles file a config names, after the environment fallbacks; throws when none.
 std::string ResolveProfilesFile(const std::string& profiles_file);

@@ -48,6 +48,7 @@ class ParticipantImpl {
  private:
   int domain_id_;
   TransportEvents events_;
+  SharedMemoryIdReservation reservation_;  // released after the participant is deleted
   std::mutex mutex_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;

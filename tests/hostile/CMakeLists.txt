@@ -1,7 +1,7 @@
 # Careless and hostile input to the commands (issue "hostile input"): bad flags and values.
 add_test(NAME hostile_bad_flags
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_flags.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-set_tests_properties(hostile_bad_flags PROPERTIES LABELS unit TIMEOUT 60)
+set_tests_properties(hostile_bad_flags PROPERTIES LABELS unit TIMEOUT 180)
 
 # Seeded mutation fuzzing of every input format, a few seconds each (longer: run srmt_fuzz by
 # hand, or under the asan preset: cmake --preset asan && cmake --build --preset asan --target

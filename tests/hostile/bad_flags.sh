@@ -84,5 +84,20 @@ expect "--experiment: must not start with '.', got '.hidden'" "$A" --config "$C"
 if [[ -e "$(dirname "$PWD")/escape" ]] || compgen -G "$PWD/escape-*" > /dev/null; then
   echo "FAIL: a run folder escaped runs/"; fails=$((fails + 1))
 fi
+# An actor whose model the learner's weights do not fit (another core) exits 3 within its
+# --max-seconds, naming the refusal (it once waited past its budget and exited 0).
+"$L" --config "$C" --set sampling.num_workers=1 --experiment refusal --domain 232 \
+  --profile "$S/deploy/profiles/local.xml" --max-env-steps 100000000 --max-seconds 60 \
+  --no-run-dir > /dev/null 2>&1 &
+learner=$!
+start=$(date +%s)
+expect "no weights it could run were received (weights version 0 refused: another model: core" \
+  timeout 40 "$A" --config "$C" --set sampling.num_workers=1 --set model.core=rmt \
+  --experiment refusal --worker-id 0 --domain 232 --profile "$S/deploy/profiles/local.xml" \
+  --max-seconds 6
+took=$(( $(date +%s) - start ))
+if (( took > 20 )); then echo "FAIL: the refused actor took $took s (--max-seconds 6)"; fails=$((fails + 1)); fi
+kill -INT "$learner" 2>/dev/null
+wait "$learner" 2>/dev/null
 echo "$fails failure(s)"
 [[ $fails -eq 0 ]]

@@ -571,11 +571,13 @@ TEST(TransportFiles, OnlyOldUnmappedDataSharingPoolsOfThisUserAreRemoved) {
   fs::remove(fresh);
 }
 
-// A participant id is fresh when no live process maps or locks its two ports' files: a port a
-// process still maps is skipped (a dead owner's port another process maps can stay deaf), the
-// files of a port nobody uses any more are removed and the id taken.
+// A participant id is fresh when no live process maps or locks its two ports' files and no
+// other reservation holds it: a port a process still maps is skipped (a dead owner's port
+// another process maps can stay deaf), the files of a port nobody uses any more are removed
+// and the id taken; processes starting at once get different ids.
 TEST(TransportFiles, FreshParticipantIdSkipsPortsInUseAndTakesDeadOnes) {
   namespace fs = std::filesystem;
+  using srmt::transport::ReserveSharedMemoryParticipantId;
   const fs::path dir = fs::temp_directory_path() / ("srmt_ports_" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
@@ -583,7 +585,12 @@ TEST(TransportFiles, FreshParticipantIdSkipsPortsInUseAndTakesDeadOnes) {
   const auto port_file = [&](int id, int which, const std::string& suffix = "") {
     return dir / ("fastrtps_port" + std::to_string(7410 + 250 * domain + 2 * id + which) + suffix);
   };
-  EXPECT_EQ(srmt::transport::FreshSharedMemoryParticipantId(domain, dir.string()), 0);
+  {
+    const auto first = ReserveSharedMemoryParticipantId(domain, dir.string());
+    EXPECT_EQ(first.id(), 0);
+    const auto second = ReserveSharedMemoryParticipantId(domain, dir.string());
+    EXPECT_EQ(second.id(), 1) << "an id reserved by a process starting now is skipped";
+  }
   // id 0: its user port is mapped (a live participant, or a sender still holding a dead one's);
   // id 1: its metatraffic port's lock is held (a live listener); id 2: a dead process's files.
   for (int id : {0, 1, 2}) {
@@ -599,7 +606,10 @@ TEST(TransportFiles, FreshParticipantIdSkipsPortsInUseAndTakesDeadOnes) {
   const int lock_fd = open(port_file(1, 0, "_el").c_str(), O_RDONLY);
   ASSERT_GE(lock_fd, 0);
   ASSERT_EQ(flock(lock_fd, LOCK_EX | LOCK_NB), 0);
-  EXPECT_EQ(srmt::transport::FreshSharedMemoryParticipantId(domain, dir.string()), 2);
+  {
+    const auto r = ReserveSharedMemoryParticipantId(domain, dir.string());
+    EXPECT_EQ(r.id(), 2);
+  }
   EXPECT_TRUE(fs::exists(port_file(0, 0))) << "a port whose twin is mapped stays";
   EXPECT_TRUE(fs::exists(port_file(1, 1)));
   EXPECT_FALSE(fs::exists(port_file(2, 0))) << "a dead process's port is removed";
@@ -608,6 +618,6 @@ TEST(TransportFiles, FreshParticipantIdSkipsPortsInUseAndTakesDeadOnes) {
   close(mapped_fd);
   close(lock_fd);
   // Nothing holds ids 0 and 1 any more: the lowest is taken.
-  EXPECT_EQ(srmt::transport::FreshSharedMemoryParticipantId(domain, dir.string()), 0);
+  EXPECT_EQ(ReserveSharedMemoryParticipantId(domain, dir.string()).id(), 0);
   fs::remove_all(dir);
 }
