@@ -1,11 +1,13 @@
 // Participant creation from XML profiles, every entity checked on creation.
 #include "common/transport/participant.hpp"
 
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <sys/file.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -26,6 +28,7 @@
 #include <utility>
 
 #include "common/transport/participant_impl.hpp"
+#include "common/transport/topics.hpp"
 
 namespace srmt::transport {
 
@@ -215,6 +218,54 @@ namespace {
 std::once_flag stale_files_once;
 }  // namespace
 
+uint64_t FreeSharedMemoryBytes(const std::string& dir) {
+  struct statvfs st {};
+  if (::statvfs(dir.c_str(), &st) != 0) return 0;
+  return uint64_t(st.f_bavail) * uint64_t(st.f_frsize);
+}
+
+void ParticipantImpl::FitSharedMemory(dds::DomainParticipantQos& qos, const std::string& profile) {
+  namespace rtps = eprosima::fastdds::rtps;
+  auto& transports = qos.transport().user_transports;
+  uint64_t segment = 0;
+  for (const auto& t : transports) {
+    if (auto shm = std::dynamic_pointer_cast<rtps::SharedMemTransportDescriptor>(t)) {
+      segment += shm->segment_size();
+    }
+  }
+  const uint64_t free = FreeSharedMemoryBytes("/dev/shm");
+  constexpr uint64_t kMiB = uint64_t(1) << 20;
+  if (segment > 0 && free < segment + kShmHeadroomBytes) {
+    // Its segment would be made but not backed: the first write past what /dev/shm holds is a
+    // SIGBUS. UDP instead (more copies, no signal).
+    transports.erase(
+        std::remove_if(transports.begin(), transports.end(),
+                       [](const auto& t) {
+                         return std::dynamic_pointer_cast<rtps::SharedMemTransportDescriptor>(t) !=
+                                nullptr;
+                       }),
+        transports.end());
+    const bool has_udp = std::any_of(transports.begin(), transports.end(), [](const auto& t) {
+      return std::dynamic_pointer_cast<rtps::UDPv4TransportDescriptor>(t) != nullptr;
+    });
+    if (!has_udp) transports.push_back(std::make_shared<rtps::UDPv4TransportDescriptor>());
+    zero_copy_allowed_ = false;
+    fmt::print(stderr,
+               "dds: /dev/shm has {} MiB free, less than the {} MiB the shared-memory transport "
+               "of profile {} needs: using UDP instead, without zero-copy (enlarge /dev/shm, e.g. "
+               "docker run --shm-size=1g)\n",
+               free / kMiB, (segment + kShmHeadroomBytes) / kMiB, profile);
+    return;
+  }
+  if (free < segment + kZeroCopyPoolBytes) {
+    zero_copy_allowed_ = false;
+    zero_copy_refusal_ = fmt::format(
+        "dds: /dev/shm has {} MiB free, less than the {} MiB zero-copy pools may take: "
+        "weights and chunks go the CDR path (enlarge /dev/shm, e.g. docker run --shm-size=1g)",
+        free / kMiB, (segment + kZeroCopyPoolBytes) / kMiB);
+  }
+}
+
 ParticipantImpl::ParticipantImpl(const ParticipantConfig& config)
     : domain_id_(config.domain_id), events_(config.on_event) {
   if (config.domain_id < 0 || config.domain_id > 232) {
@@ -250,6 +301,7 @@ ParticipantImpl::ParticipantImpl(const ParticipantConfig& config)
         fmt::format("dds: profiles file {} has no participant profile {}", file, profile));
   }
   qos.name(config.name);
+  FitSharedMemory(qos, profile);
   if (qos.wire_protocol().participant_id < 0) {
     const auto& transports = qos.transport().user_transports;
     const bool shared_memory = std::any_of(transports.begin(), transports.end(), [](auto& t) {
@@ -333,12 +385,22 @@ dds::DataReader* ParticipantImpl::CreateReader(dds::Topic* topic, const std::str
   return reader;
 }
 
+bool ParticipantImpl::ZeroCopyRefused(const std::string& profile) const {
+  if (zero_copy_allowed_ || !profile.ends_with(kZeroCopySuffix)) return false;
+  std::call_once(zero_copy_warned_, [this] {
+    if (!zero_copy_refusal_.empty()) fmt::print(stderr, "{}\n", zero_copy_refusal_);
+  });
+  return true;
+}
+
 bool ParticipantImpl::HasWriterProfile(const std::string& profile) const {
+  if (ZeroCopyRefused(profile)) return false;
   dds::DataWriterQos qos;
   return publisher_->get_datawriter_qos_from_profile(profile, qos) == ReturnCode_t::RETCODE_OK;
 }
 
 bool ParticipantImpl::HasReaderProfile(const std::string& profile) const {
+  if (ZeroCopyRefused(profile)) return false;
   dds::DataReaderQos qos;
   return subscriber_->get_datareader_qos_from_profile(profile, qos) == ReturnCode_t::RETCODE_OK;
 }

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -35,6 +36,8 @@ class ParticipantImpl {
                                                    const std::string& profile,
                                                    eprosima::fastdds::dds::DataReaderListener* l);
   // Whether the loaded profiles define a data_writer / data_reader profile of this name.
+  // Whether the loaded files define `profile`; a *_zero_copy profile counts as undefined when
+  // /dev/shm is too small for zero-copy pools (said once).
   bool HasWriterProfile(const std::string& profile) const;
   bool HasReaderProfile(const std::string& profile) const;
   void DeleteWriter(eprosima::fastdds::dds::DataWriter* writer);
@@ -46,6 +49,18 @@ class ParticipantImpl {
   int StatisticsTopicCount() const;
 
  private:
+  // /dev/shm must hold the shared-memory transport's segment plus this, or the participant
+  // goes over UDP; and the segment plus the zero-copy pools (a learner's weights pool and an
+  // actor's chunk pool are up to 208 MiB each), or the channels take the CDR path.
+  static constexpr uint64_t kShmHeadroomBytes = uint64_t(16) << 20;
+  static constexpr uint64_t kZeroCopyPoolBytes = uint64_t(448) << 20;
+  void FitSharedMemory(eprosima::fastdds::dds::DomainParticipantQos& qos,
+                       const std::string& profile);
+  bool ZeroCopyRefused(const std::string& profile) const;
+
+  bool zero_copy_allowed_ = true;
+  std::string zero_copy_refusal_;
+  mutable std::once_flag zero_copy_warned_;
   int domain_id_;
   TransportEvents events_;
   SharedMemoryIdReservation reservation_;  // released after the participant is deleted

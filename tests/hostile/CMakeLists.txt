@@ -33,3 +33,9 @@ endforeach()
 add_test(NAME hostile_disk_full
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/disk_full.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(hostile_disk_full PROPERTIES LABELS integration TIMEOUT 300)
+
+# A small /dev/shm (root: a tmpfs in a private mount namespace): UDP or the CDR path, said
+# once, both processes exit 0, no SIGBUS.
+add_test(NAME hostile_small_shm
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/small_shm.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(hostile_small_shm PROPERTIES LABELS integration TIMEOUT 300)
