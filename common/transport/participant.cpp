@@ -385,8 +385,9 @@ dds::DataReader* ParticipantImpl::CreateReader(dds::Topic* topic, const std::str
   return reader;
 }
 
-bool ParticipantImpl::ZeroCopyRefused(const std::string& profile) const {
-  if (zero_copy_allowed_ || !profile.ends_with(kZeroCopySuffix)) return false;
+bool ParticipantImpl::ZeroCopyRefused(const std::string& profile, bool defined) const {
+  if (!defined || zero_copy_allowed_ || !profile.ends_with(kZeroCopySuffix)) return false;
+  // Said only where the file does offer zero-copy (local.xml has no such profiles).
   std::call_once(zero_copy_warned_, [this] {
     if (!zero_copy_refusal_.empty()) fmt::print(stderr, "{}\n", zero_copy_refusal_);
   });
@@ -394,15 +395,17 @@ bool ParticipantImpl::ZeroCopyRefused(const std::string& profile) const {
 }
 
 bool ParticipantImpl::HasWriterProfile(const std::string& profile) const {
-  if (ZeroCopyRefused(profile)) return false;
   dds::DataWriterQos qos;
-  return publisher_->get_datawriter_qos_from_profile(profile, qos) == ReturnCode_t::RETCODE_OK;
+  const bool defined =
+      publisher_->get_datawriter_qos_from_profile(profile, qos) == ReturnCode_t::RETCODE_OK;
+  return defined && !ZeroCopyRefused(profile, defined);
 }
 
 bool ParticipantImpl::HasReaderProfile(const std::string& profile) const {
-  if (ZeroCopyRefused(profile)) return false;
   dds::DataReaderQos qos;
-  return subscriber_->get_datareader_qos_from_profile(profile, qos) == ReturnCode_t::RETCODE_OK;
+  const bool defined =
+      subscriber_->get_datareader_qos_from_profile(profile, qos) == ReturnCode_t::RETCODE_OK;
+  return defined && !ZeroCopyRefused(profile, defined);
 }
 
 void ParticipantImpl::DeleteWriter(dds::DataWriter* writer) {

@@ -56,7 +56,9 @@ class ParticipantImpl {
   static constexpr uint64_t kZeroCopyPoolBytes = uint64_t(448) << 20;
   void FitSharedMemory(eprosima::fastdds::dds::DomainParticipantQos& qos,
                        const std::string& profile);
-  bool ZeroCopyRefused(const std::string& profile) const;
+  // True (and said once) when `profile` is a zero-copy one the file defines but /dev/shm
+  // cannot hold.
+  bool ZeroCopyRefused(const std::string& profile, bool defined) const;
 
   bool zero_copy_allowed_ = true;
   std::string zero_copy_refusal_;

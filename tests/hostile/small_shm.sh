@@ -44,5 +44,10 @@ run_fleet() {  # run_fleet SHM_SIZE PROFILE WANT
 }
 run_fleet 64m local.xml "using UDP instead, without zero-copy"
 run_fleet 300m local-zero-copy.xml "weights and chunks go the CDR path"
+# local.xml has no zero-copy profiles: nothing to say about them on a mid-sized /dev/shm.
+run_fleet 300m local.xml "trajectory chunks: CDR path"
+if grep -q "zero-copy pools" "$logs/learner.log" "$logs/actor.log"; then
+  echo "FAIL: a zero-copy warning with local.xml"; fails=$((fails + 1))
+fi
 echo "$fails failure(s)"
 [[ $fails -eq 0 ]]
