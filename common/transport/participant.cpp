@@ -34,48 +34,6 @@ namespace srmt::transport {
 
 namespace dds = eprosima::fastdds::dds;
 
-std::vector<std::string> RemoveStaleDataSharingFiles(double min_age_s) {
-  namespace fs = std::filesystem;
-  constexpr std::string_view kPrefix = "fast_datasharing_";
-  const std::string dir = "/dev/shm";
-  const auto now = std::chrono::system_clock::now();
-  std::vector<std::string> candidates;
-  std::error_code ec;
-  for (const auto& entry : fs::directory_iterator(dir, ec)) {
-    const std::string name = entry.path().filename().string();
-    if (name.rfind(kPrefix, 0) != 0) continue;
-    struct stat st {};
-    if (::stat(entry.path().c_str(), &st) != 0 || st.st_uid != ::geteuid()) continue;
-    const auto modified = std::chrono::system_clock::from_time_t(st.st_mtime);
-    if (std::chrono::duration<double>(now - modified).count() < min_age_s) continue;
-    candidates.push_back(name);
-  }
-  if (candidates.empty()) return {};
-  std::set<std::string> mapped;
-  for (const auto& entry : fs::directory_iterator("/proc", ec)) {
-    const std::string pid = entry.path().filename().string();
-    if (pid.empty() || !std::all_of(pid.begin(), pid.end(),
-                                    [](unsigned char c) { return std::isdigit(c) != 0; })) {
-      continue;
-    }
-    // A file of ours was made by a process of ours, whose maps we can read; a process we
-    // cannot look into (another user's, a container's init) did not make it.
-    std::ifstream maps(entry.path() / "maps");
-    if (!maps) continue;
-    std::string line;
-    while (std::getline(maps, line)) {
-      const auto at = line.find(dir + "/" + std::string(kPrefix));
-      if (at != std::string::npos) mapped.insert(line.substr(at + dir.size() + 1));
-    }
-  }
-  std::vector<std::string> removed;
-  for (const std::string& name : candidates) {
-    if (mapped.count(name) != 0) continue;
-    if (fs::remove(fs::path(dir) / name, ec)) removed.push_back(name);
-  }
-  return removed;
-}
-
 namespace {
 
 // Every /dev/shm file name (under `shm_dir`) some process we can look into maps.
@@ -114,6 +72,34 @@ bool LockHeld(const std::string& file) {
 }
 
 }  // namespace
+
+std::vector<std::string> RemoveStaleDataSharingFiles(double min_age_s) {
+  namespace fs = std::filesystem;
+  constexpr std::string_view kPrefix = "fast_datasharing_";
+  const std::string dir = "/dev/shm";
+  const auto now = std::chrono::system_clock::now();
+  std::vector<std::string> candidates;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(kPrefix, 0) != 0) continue;
+    struct stat st {};
+    if (::stat(entry.path().c_str(), &st) != 0 || st.st_uid != ::geteuid()) continue;
+    const auto modified = std::chrono::system_clock::from_time_t(st.st_mtime);
+    if (std::chrono::duration<double>(now - modified).count() < min_age_s) continue;
+    candidates.push_back(name);
+  }
+  if (candidates.empty()) return {};
+  // A file of ours was made by a process of ours, whose maps we can read; a process we cannot
+  // look into (another user's, a container's init) did not make it.
+  const std::set<std::string> mapped = MappedShmNames(dir);
+  std::vector<std::string> removed;
+  for (const std::string& name : candidates) {
+    if (mapped.count(name) != 0) continue;
+    if (fs::remove(fs::path(dir) / name, ec)) removed.push_back(name);
+  }
+  return removed;
+}
 
 SharedMemoryIdReservation::~SharedMemoryIdReservation() {
   if (fd_ >= 0) ::close(fd_);  // releases the lock
