@@ -5,6 +5,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -42,12 +43,16 @@ std::vector<Pos> ToPositions(const py::handle& value, const std::string& key) {
   return out;
 }
 
-// The EnvConfig of POGEMA's GridConfig keys (and ours); an unknown key is refused by name.
-env::EnvConfig ConfigFromDict(const py::dict& options) {
-  env::EnvConfig c;
+// `base` with POGEMA's GridConfig keys (and ours) set from `options`; an unknown key, or one
+// outside `only` when it is given, is refused by name.
+env::EnvConfig ApplyOptions(env::EnvConfig c, const py::dict& options,
+                            const std::vector<std::string>& only = {}) {
   for (const auto& [key_handle, value] : options) {
     const auto key = key_handle.cast<std::string>();
     if (value.is_none()) continue;
+    if (!only.empty() && std::find(only.begin(), only.end(), key) == only.end()) {
+      throw py::value_error("an instance's option '" + key + "' cannot be changed");
+    }
     if (key == "obs_radius") {
       c.obs_radius = value.cast<int>();
     } else if (key == "collision_system") {
@@ -90,6 +95,8 @@ env::EnvConfig ConfigFromDict(const py::dict& options) {
   }
   return c;
 }
+
+env::EnvConfig ConfigFromDict(const py::dict& options) { return ApplyOptions({}, options); }
 
 py::dict MetricsDict(const rollout::EpisodeMetrics& m) {
   py::dict d;
@@ -187,22 +194,10 @@ class Env {
   env::EnvBuffers& buffers() { return buffers_; }
 
  private:
-  static env::EnvConfig Overridden(env::EnvConfig base, const py::dict& overrides) {
-    for (const auto& [k, v] : overrides) {
-      const auto key = k.cast<std::string>();
-      if (key == "obs_radius") {
-        base.obs_radius = v.cast<int>();
-      } else if (key == "observation_type") {
-        base.observation_type = env::ParseObservationType(v.cast<std::string>());
-      } else if (key == "path_planner") {
-        base.path_planner = env::ParsePathPlanner(v.cast<std::string>());
-      } else if (key == "reward_type") {
-        base.reward_type = env::ParseRewardType(v.cast<std::string>());
-      } else {
-        throw py::value_error("an instance's option '" + key + "' cannot be changed");
-      }
-    }
-    return base;
+  // A policy's view of an instance: only what the policy sees may change, not the episode.
+  static env::EnvConfig Overridden(const env::EnvConfig& base, const py::dict& overrides) {
+    return ApplyOptions(base, overrides,
+                        {"obs_radius", "observation_type", "path_planner", "reward_type"});
   }
 
   env::Environment env_;
@@ -219,6 +214,7 @@ class BatchEnv {
   env::EnvPool& pool() { return pool_; }
   void Step(const py::handle& actions) {
     const auto a = ToActions(actions, size_t(pool_.num_envs()) * size_t(pool_.num_agents()));
+    py::gil_scoped_release release;  // the pool's threads step; Python threads may run
     pool_.Step(a);
   }
 
@@ -454,13 +450,7 @@ PYBIND11_MODULE(_core, m) {
            py::arg("maps"), py::arg("options"), py::arg("num_envs"), py::arg("num_threads") = 1,
            py::arg("seed") = 0, py::arg("auto_reset") = true)
       .def("reset", [](BatchEnv& b) { b.pool().Reset(); })
-      .def("step",
-           [](BatchEnv& b, const py::handle& actions) {
-             const auto a =
-                 ToActions(actions, size_t(b.pool().num_envs()) * size_t(b.pool().num_agents()));
-             py::gil_scoped_release release;
-             b.pool().Step(a);
-           })
+      .def("step", &BatchEnv::Step)
       .def_property_readonly("num_envs", [](BatchEnv& b) { return b.pool().num_envs(); })
       .def_property_readonly("num_agents", [](BatchEnv& b) { return b.pool().num_agents(); })
       .def_property_readonly("observations",

@@ -7,10 +7,8 @@
 set -u
 B=$(realpath "$1")
 S=$(realpath "$2")
-if [[ $(id -u) -ne 0 ]]; then echo "disk_full.sh: needs root (a tmpfs mount)"; exit 1; fi
-if [[ -z "${SRMT_IN_NAMESPACE:-}" ]]; then
-  exec env SRMT_IN_NAMESPACE=1 unshare -m --propagation private bash "$0" "$@"
-fi
+source "$(dirname "$0")/mount_namespace.sh"
+in_private_mount_namespace "$0" "$@"
 disk=$(mktemp -d /tmp/srmt-disk-full.XXXXXX)
 logs=$(mktemp -d /tmp/srmt-disk-full-logs.XXXXXX)  # not on the full disk
 trap 'umount "$disk" 2>/dev/null; rm -rf "$disk" "$logs"' EXIT

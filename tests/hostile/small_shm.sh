@@ -7,10 +7,8 @@
 set -u
 B=$(realpath "$1")
 S=$(realpath "$2")
-if [[ $(id -u) -ne 0 ]]; then echo "small_shm.sh: needs root (a tmpfs on /dev/shm)"; exit 1; fi
-if [[ -z "${SRMT_IN_NAMESPACE:-}" ]]; then
-  exec env SRMT_IN_NAMESPACE=1 unshare -m --propagation private bash "$0" "$@"
-fi
+source "$(dirname "$0")/mount_namespace.sh"
+in_private_mount_namespace "$0" "$@"
 logs=$(mktemp -d /tmp/srmt-small-shm.XXXXXX)
 trap 'umount /dev/shm 2>/dev/null; rm -rf "$logs"' EXIT
 fails=0
