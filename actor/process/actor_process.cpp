@@ -256,7 +256,8 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
         RolloutTimings now_total = total;
         now_total += worker.timings();
         agent_steps.store(now_total.agent_steps);
-        if (!done.empty()) publish(rollout::EpisodesMessage(me, now_total.agent_steps, done));
+        if (!done.empty())
+          publish(rollout::EpisodesMessage(me, now_total.agent_steps, {o.worker_id, done}));
         if (Clock::now() >= next_metrics || Clock::now() >= next_progress) {
           const bool line = Clock::now() >= next_progress;
           report(now_total, line);

@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <string_view>
 
 namespace srmt::rollout {
@@ -20,13 +21,14 @@ constexpr std::array<std::string_view, 8> kFields = {"ep.isr",
 }  // namespace
 
 transport::MetricsMessage EpisodesMessage(const transport::ProcessIdentity& from, int64_t step,
-                                          const std::vector<EpisodeMetrics>& episodes) {
+                                          const WorkerEpisodes& episodes) {
   transport::MetricsMessage m;
   m.from = from;
   m.step = step;
-  m.values.reserve(1 + kFields.size() * episodes.size());
-  m.values.emplace_back("episodes", double(episodes.size()));
-  for (const EpisodeMetrics& e : episodes) {
+  m.values.reserve(2 + kFields.size() * episodes.episodes.size());
+  m.values.emplace_back("episodes", double(episodes.episodes.size()));
+  m.values.emplace_back("worker_id", double(episodes.worker_id));
+  for (const EpisodeMetrics& e : episodes.episodes) {
     const std::array<double, 8> v = {e.isr,
                                      e.csr,
                                      double(e.soc),
@@ -40,17 +42,26 @@ transport::MetricsMessage EpisodesMessage(const transport::ProcessIdentity& from
   return m;
 }
 
-std::optional<std::vector<EpisodeMetrics>> EpisodesOf(const transport::MetricsMessage& m) {
-  if (m.values.empty() || m.values[0].first != "episodes") return std::nullopt;
+std::optional<WorkerEpisodes> EpisodesOf(const transport::MetricsMessage& m) {
+  if (m.values.size() < 2 || m.values[0].first != "episodes") return std::nullopt;
   const double n = m.values[0].second;
-  if (!(n >= 0) || n != std::floor(n) || m.values.size() != 1 + kFields.size() * size_t(n)) {
+  if (!(n >= 0) || n != std::floor(n) || n > double(m.values.size()) ||
+      m.values.size() != 2 + kFields.size() * size_t(n)) {
     return std::nullopt;
   }
-  std::vector<EpisodeMetrics> out(static_cast<size_t>(n));
+  const auto& [id_name, id] = m.values[1];
+  if (id_name != "worker_id" || !(id >= 0) || id != std::floor(id) ||
+      id > double(std::numeric_limits<int32_t>::max())) {
+    return std::nullopt;
+  }
+  WorkerEpisodes result;
+  result.worker_id = int32_t(id);
+  std::vector<EpisodeMetrics>& out = result.episodes;
+  out.resize(static_cast<size_t>(n));
   for (size_t k = 0; k < out.size(); ++k) {
     std::array<double, 8> v{};
     for (size_t i = 0; i < kFields.size(); ++i) {
-      const auto& [name, value] = m.values[1 + k * kFields.size() + i];
+      const auto& [name, value] = m.values[2 + k * kFields.size() + i];
       if (name != kFields[i] || !std::isfinite(value)) return std::nullopt;
       v[i] = value;
     }
@@ -65,7 +76,7 @@ std::optional<std::vector<EpisodeMetrics>> EpisodesOf(const transport::MetricsMe
     e.steps = int(v[7]);
     e.final = true;
   }
-  return out;
+  return result;
 }
 
 }  // namespace srmt::rollout

@@ -2,6 +2,7 @@
 // one metrics sample, the learner turns such samples back into EpisodeMetrics.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -10,13 +11,21 @@
 
 namespace srmt::rollout {
 
-// values: ("episodes", n), then per episode, in this order, "ep.isr", "ep.csr", "ep.soc",
-// "ep.makespan", "ep.ep_length", "ep.goals_reached", "ep.avg_throughput", "ep.steps".
+// The episodes one rollout worker finished, and which worker ran them: the learner counts them
+// only while it accepts that worker's chunks.
+struct WorkerEpisodes {
+  int32_t worker_id = 0;
+  std::vector<EpisodeMetrics> episodes;
+};
+
+// values: ("episodes", n), ("worker_id", id), then per episode, in this order, "ep.isr",
+// "ep.csr", "ep.soc", "ep.makespan", "ep.ep_length", "ep.goals_reached", "ep.avg_throughput",
+// "ep.steps".
 transport::MetricsMessage EpisodesMessage(const transport::ProcessIdentity& from, int64_t step,
-                                          const std::vector<EpisodeMetrics>& episodes);
+                                          const WorkerEpisodes& episodes);
 
 // The episodes of a sample EpisodesMessage made; nullopt for any other sample (other
-// metrics, or a malformed one: wrong names, count or non-finite values).
-std::optional<std::vector<EpisodeMetrics>> EpisodesOf(const transport::MetricsMessage& m);
+// metrics, or a malformed one: wrong names, count, worker id or non-finite values).
+std::optional<WorkerEpisodes> EpisodesOf(const transport::MetricsMessage& m);
 
 }  // namespace srmt::rollout

@@ -13,6 +13,18 @@ namespace srmt::learner {
 
 using Clock = std::chrono::steady_clock;
 
+void WorkerStanding::Record(int32_t worker, bool accepted) {
+  std::lock_guard lock(mu_);
+  accepted_[worker] = accepted;
+}
+
+std::optional<bool> WorkerStanding::Accepted(int32_t worker) const {
+  std::lock_guard lock(mu_);
+  const auto it = accepted_.find(worker);
+  if (it == accepted_.end()) return std::nullopt;
+  return it->second;
+}
+
 DdsChunkSource::DdsChunkSource(transport::Participant& participant, ChunkExpectation expected,
                                const std::atomic<int64_t>* learner_version,
                                std::optional<transport::ParticipantConfig> heal_participant)
@@ -82,6 +94,8 @@ std::optional<rollout::TrajectoryChunk> DdsChunkSource::Pop(std::chrono::millise
     if (!message) return std::nullopt;
     const int64_t version = learner_version_->load();
     const ChunkVerdict verdict = ValidateChunk(*message, expected_, version);
+    if (verdict.fault != ChunkFault::kExperiment)
+      standing_.Record(message->worker_id, verdict.ok());
     if (!verdict.ok()) {
       Refuse(*message, verdict);
       if (Clock::now() >= deadline) return std::nullopt;
@@ -122,8 +136,12 @@ void DdsWeightsPublisher::Publish(int64_t version, const std::vector<float>& par
   writer_.Publish(message_);
 }
 
-DdsEpisodeReports::DdsEpisodeReports(transport::Participant& participant, std::string experiment)
-    : experiment_(std::move(experiment)), reader_(participant), thread_([this] { Run(); }) {}
+DdsEpisodeReports::DdsEpisodeReports(transport::Participant& participant, std::string experiment,
+                                     const WorkerStanding* standing)
+    : experiment_(std::move(experiment)),
+      standing_(standing),
+      reader_(participant),
+      thread_([this] { Run(); }) {}
 
 DdsEpisodeReports::~DdsEpisodeReports() {
   stop_.store(true);
@@ -142,8 +160,12 @@ void DdsEpisodeReports::Run() {
         continue;
       }
       std::lock_guard lock(mu_);
-      if (episodes_.size() + episodes->size() <= kMaxQueued) {
-        episodes_.insert(episodes_.end(), episodes->begin(), episodes->end());
+      std::vector<rollout::EpisodeMetrics>& queue = pending_[episodes->worker_id];
+      const size_t bound = standing_ ? kMaxPendingPerWorker : kMaxQueued;
+      if (queue.size() + episodes->episodes.size() <= bound) {
+        queue.insert(queue.end(), episodes->episodes.begin(), episodes->episodes.end());
+      } else {
+        refused_.fetch_add(int64_t(episodes->episodes.size()));
       }
       continue;
     }
@@ -154,7 +176,27 @@ void DdsEpisodeReports::Run() {
 
 std::vector<rollout::EpisodeMetrics> DdsEpisodeReports::DrainEpisodes() {
   std::lock_guard lock(mu_);
-  return std::exchange(episodes_, {});
+  std::vector<rollout::EpisodeMetrics> out;
+  for (auto it = pending_.begin(); it != pending_.end();) {
+    const std::optional<bool> accepted =
+        standing_ ? standing_->Accepted(it->first) : std::optional<bool>(true);
+    if (!accepted) {  // no chunk of this worker yet: its episodes wait for the verdict
+      ++it;
+      continue;
+    }
+    if (*accepted) {
+      out.insert(out.end(), it->second.begin(), it->second.end());
+    } else {
+      refused_.fetch_add(int64_t(it->second.size()));
+      if (warned_.insert(it->first).second) {
+        spdlog::warn(
+            "episodes of worker {} are not counted in CSR/ISR: the learner refuses its chunks",
+            it->first);
+      }
+    }
+    it = pending_.erase(it);
+  }
+  return out;
 }
 
 std::map<std::string, transport::MetricsMessage> DdsEpisodeReports::actor_metrics() const {

@@ -11,6 +11,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -43,6 +44,20 @@ struct ChunkSourceStats {
   double lag_mean() const { return accepted > 0 ? double(lag_sum) / double(accepted) : 0.0; }
 };
 
+// The verdict on each worker's latest chunk of this experiment (another experiment's chunk says
+// nothing of ours): whether the learner takes that worker's chunks now. Written by the chunk
+// source, read by the episode reports (any threads).
+class WorkerStanding {
+ public:
+  void Record(int32_t worker, bool accepted);
+  // nullopt while no chunk of `worker` has come.
+  std::optional<bool> Accepted(int32_t worker) const;
+
+ private:
+  mutable std::mutex mu_;
+  std::map<int32_t, bool> accepted_;
+};
+
 // Takes chunks off the trajectory topic and hands out only those ValidateChunk accepts (against
 // the version `learner_version` holds: the last one published); a refused chunk is counted and
 // logged (the first at once, then at most one line a second with the count left unsaid).
@@ -64,6 +79,7 @@ class DdsChunkSource : public rollout::ChunkSource {
   int matched_writers() const;
   void RequestHeal() { heal_requested_.store(true); }
   int64_t heals() const { return heals_.load(); }
+  const WorkerStanding& standing() const { return standing_; }
   // Fault injection (tests): `after` from construction the first reader goes deaf
   // (TrajectoryReader::Deafen). Set from SRMT_FAULT_DEAF_READER_S by the learner process.
   void DeafenAfter(std::chrono::milliseconds after) { deafen_after_ = after; }
@@ -86,6 +102,7 @@ class DdsChunkSource : public rollout::ChunkSource {
   const std::chrono::steady_clock::time_point t0_;
   mutable std::mutex mu_;
   ChunkSourceStats stats_;
+  WorkerStanding standing_;
   std::chrono::steady_clock::time_point last_log_{};
   int64_t unlogged_ = 0;
 };
@@ -109,24 +126,38 @@ class DdsWeightsPublisher : public rollout::WeightsPublisher {
 // Reads the metrics topic on a thread of its own: finished-episode samples of this
 // experiment's actors are queued for DrainEpisodes, the actors' other samples kept (newest
 // per process) for the fleet's progress line.
+//
+// Statistics only from accepted chunks: with a `standing`, a worker's episodes are handed out
+// only while the learner accepts its chunks (its latest chunk's verdict). Episodes of a worker
+// whose chunks are refused (another config, a hostile publisher) are dropped and counted; those
+// of a worker with no chunk yet wait (up to kMaxPendingPerWorker) for its first verdict, since
+// the metrics and trajectory topics race.
 class DdsEpisodeReports : public rollout::EpisodeReports {
  public:
-  DdsEpisodeReports(transport::Participant& participant, std::string experiment);
+  static constexpr size_t kMaxPendingPerWorker = 4096;
+
+  DdsEpisodeReports(transport::Participant& participant, std::string experiment,
+                    const WorkerStanding* standing = nullptr);
   ~DdsEpisodeReports() override;
 
   std::vector<rollout::EpisodeMetrics> DrainEpisodes() override;
   // The newest non-episode metrics sample of every actor process, by "host:pid".
   std::map<std::string, transport::MetricsMessage> actor_metrics() const;
   int64_t malformed() const { return malformed_.load(); }
+  // Episodes dropped because their worker's chunks were refused (or overflowed the queues).
+  int64_t refused() const { return refused_.load(); }
 
  private:
   void Run();
 
   std::string experiment_;
+  const WorkerStanding* standing_;
   transport::MetricsReader reader_;
   std::atomic<bool> stop_{false};
   mutable std::mutex mu_;
-  std::vector<rollout::EpisodeMetrics> episodes_;
+  std::map<int32_t, std::vector<rollout::EpisodeMetrics>> pending_;  // by worker id
+  std::atomic<int64_t> refused_{0};
+  std::set<int32_t> warned_;  // workers whose refused episodes were logged (under mu_)
   std::map<std::string, transport::MetricsMessage> actor_metrics_;
   std::atomic<int64_t> malformed_{0};
   std::thread thread_;

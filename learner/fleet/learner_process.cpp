@@ -31,7 +31,7 @@ using Clock = std::chrono::steady_clock;
 namespace tr = srmt::transport;
 
 nlohmann::json ChunkStatsJson(const ChunkSourceStats& s, const tr::TrajectoryReaderStats& r,
-                              int64_t heals) {
+                              int64_t heals, int64_t refused_episodes) {
   nlohmann::json rejected = nlohmann::json::object();
   for (size_t f = 1; f < s.rejected_by.size(); ++f) {
     rejected[ChunkFaultName(ChunkFault(f))] = s.rejected_by[f];
@@ -40,11 +40,17 @@ nlohmann::json ChunkStatsJson(const ChunkSourceStats& s, const tr::TrajectoryRea
   for (const auto& [id, w] : s.workers) {
     workers[std::to_string(id)] = {{"chunks", w.chunks}, {"agent_steps", w.agent_steps}};
   }
-  return {{"accepted_chunks", s.accepted},     {"rejected_chunks", s.rejected},
-          {"rejected_by", rejected},           {"policy_lag_mean", s.lag_mean()},
-          {"policy_lag_max", s.lag_max},       {"workers", workers},
-          {"reader_refused", r.refused},       {"reader_missing", r.missing},
-          {"reader_deliveries", r.deliveries}, {"reader_heals", heals}};
+  return {{"accepted_chunks", s.accepted},
+          {"rejected_chunks", s.rejected},
+          {"rejected_by", rejected},
+          {"policy_lag_mean", s.lag_mean()},
+          {"policy_lag_max", s.lag_max},
+          {"workers", workers},
+          {"reader_refused", r.refused},
+          {"reader_missing", r.missing},
+          {"reader_deliveries", r.deliveries},
+          {"reader_heals", heals},
+          {"refused_episodes", refused_episodes}};
 }
 
 }  // namespace
@@ -75,7 +81,8 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
                  deaf, after_s);
     chunks.DeafenAfter(std::chrono::milliseconds(int64_t(after_s * 1000)));
   }
-  DdsEpisodeReports reports(participant, experiment);
+  // Episodes count only from workers whose chunks the learner takes.
+  DdsEpisodeReports reports(participant, experiment, &chunks.standing());
   tr::StatusWriter status_writer(participant);
   tr::MetricsWriter metrics_writer(participant);
   tr::StatusReader peers(participant);  // the actors' heartbeats: which workers are alive
@@ -292,9 +299,13 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
   result.reader = chunks.reader_stats();
   result.reader_heals = chunks.heals();
   result.malformed_episode_samples = reports.malformed();
+  result.refused_episodes = reports.refused();
   if (!o.run_dir.empty()) {
     std::ofstream(std::filesystem::path(o.run_dir) / "fleet.json")
-        << ChunkStatsJson(result.chunks, result.reader, result.reader_heals).dump(2) << '\n';
+        << ChunkStatsJson(result.chunks, result.reader, result.reader_heals,
+                          result.refused_episodes)
+               .dump(2)
+        << '\n';
   }
   return result;
 }

@@ -44,6 +44,7 @@ struct LearnerProcessResult {
   ChunkSourceStats chunks;
   transport::TrajectoryReaderStats reader;
   int64_t malformed_episode_samples = 0;
+  int64_t refused_episodes = 0;  // reported by workers whose chunks were refused: not counted
   int64_t reader_heals = 0;
 };
 

@@ -6,7 +6,7 @@ target_link_libraries(test_fleet_unit PRIVATE srmt_learner_dds srmt_actor_dds GT
 gtest_discover_tests(test_fleet_unit PROPERTIES LABELS unit)
 
 add_executable(fleet_injector fleet_injector.cpp)
-target_link_libraries(fleet_injector PRIVATE srmt_transport CLI11::CLI11 fmt::fmt srmt_warnings)
+target_link_libraries(fleet_injector PRIVATE srmt_transport srmt_rollout_messages CLI11::CLI11 fmt::fmt srmt_warnings)
 
 find_program(SRMT_FASTDDS_TOOL fastdds)
 add_executable(test_fleet fleet_test.cpp)

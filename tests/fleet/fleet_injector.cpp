@@ -1,5 +1,6 @@
 // A hostile trajectory publisher for the fleet tests: sends malformed chunks of every kind the
-// learner must refuse (each kind `--count` times) on the trajectory topic, then exits.
+// learner must refuse (each kind `--count` times) on the trajectory topic, then `--episodes`
+// perfect episodes (CSR 1) under the same worker id on the metrics topic, then exits.
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -7,8 +8,11 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <thread>
 #include <vector>
 
+#include "common/rollout/episode_message.hpp"
+#include "common/transport/metrics_channel.hpp"
 #include "common/transport/participant.hpp"
 #include "common/transport/trajectory_channel.hpp"
 
@@ -17,11 +21,12 @@ namespace tr = srmt::transport;
 int main(int argc, char** argv) {
   CLI::App app{"fleet_injector: malformed trajectory chunks"};
   std::string profiles, experiment;
-  int domain = 0, count = 3;
+  int domain = 0, count = 3, episodes = 0;
   app.add_option("--profile", profiles)->required();
   app.add_option("--domain", domain)->required();
   app.add_option("--experiment", experiment)->required();
   app.add_option("--count", count, "chunks of each kind");
+  app.add_option("--episodes", episodes, "perfect episodes reported after the chunks");
   CLI11_PARSE(app, argc, argv);
 
   tr::ParticipantConfig pc;
@@ -90,6 +95,24 @@ int main(int argc, char** argv) {
     }
   }
   writer.WaitForAcknowledgments(std::chrono::seconds(10));
-  fmt::print("injected={} kinds={}\n", sent, kinds.size());
+  int reported = 0;
+  if (episodes > 0) {
+    tr::MetricsWriter metrics(participant);
+    if (!metrics.WaitForReaders(1, std::chrono::seconds(20))) {
+      fmt::print("no metrics reader matched\n");
+      return 1;
+    }
+    srmt::rollout::EpisodeMetrics perfect;
+    perfect.isr = perfect.csr = 1.0;
+    perfect.steps = perfect.makespan = 5;
+    perfect.final = true;
+    for (; reported < episodes; reported += 10) {
+      metrics.Publish(srmt::rollout::EpisodesMessage(tr::ThisProcess(experiment, "actor"), 0,
+                                                     {900, std::vector(10, perfect)}));
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));  // within the history depth
+    }
+    std::this_thread::sleep_for(std::chrono::seconds(1));  // best effort: let them arrive
+  }
+  fmt::print("injected={} kinds={} episodes={}\n", sent, kinds.size(), reported);
   return sent == count * int(kinds.size()) ? 0 : 1;
 }

@@ -365,9 +365,10 @@ TEST_F(FleetTest, MalformedChunksAreRejectedCountedAndTrainingContinues) {
   ASSERT_TRUE(Eventually([&] { return version() >= 2; }, seconds(60))) << learner.Output();
   ChildProcess& injector =
       Start("injector", {kInjector, "--profile", kProfiles, "--domain", domain_, "--experiment",
-                         "fleet-test", "--count", "3"});
+                         "fleet-test", "--count", "3", "--episodes", "200"});
   ASSERT_EQ(injector.Wait(seconds(60)), 0) << injector.Output();
   const int64_t injected = Int(injector.Value("injected"));
+  EXPECT_EQ(Int(injector.Value("episodes")), 200);
   EXPECT_EQ(injected, 39);
   ASSERT_TRUE(
       Eventually([&] { return Int(learner.Value("rejected"), 0) >= injected; }, seconds(20)))
@@ -385,6 +386,14 @@ TEST_F(FleetTest, MalformedChunksAreRejectedCountedAndTrainingContinues) {
     EXPECT_EQ(fleet["rejected_by"][kind].get<int64_t>(), 3) << kind;
   }
   EXPECT_EQ(fleet["rejected_by"]["range"].get<int64_t>(), 12);
+  // The injector's 200 perfect episodes (worker 900, whose every chunk was refused) stayed out
+  // of the CSR/ISR window (nearly all arrive: the metrics topic keeps a history of 16); the
+  // real actor's episodes are in it.
+  const int64_t refused_episodes = fleet["refused_episodes"].get<int64_t>();
+  EXPECT_GT(refused_episodes, 150);
+  EXPECT_LE(refused_episodes, 200);
+  EXPECT_GT(Json("summary.json")["episodes"].get<int64_t>(), 0);
+  EXPECT_NE(learner.Output().find("episodes of worker 900 are not counted"), std::string::npos);
   // The extreme chunks poisoned nothing: the final weights are finite.
   const auto final_model =
       model::LoadCheckpoint<float>((dir_ / "learner" / "final.safetensors").string());

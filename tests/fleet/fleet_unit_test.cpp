@@ -168,28 +168,40 @@ TEST(EpisodeMetricsMessage, RoundTripAndMalformedSamples) {
     eps[size_t(i)].steps = 20 + i;
   }
   const transport::ProcessIdentity who{"exp", "actor", "host", 42};
-  const transport::MetricsMessage m = rollout::EpisodesMessage(who, 1000, eps);
+  const transport::MetricsMessage m = rollout::EpisodesMessage(who, 1000, {7, eps});
   const auto back = rollout::EpisodesOf(m);
   ASSERT_TRUE(back.has_value());
-  ASSERT_EQ(back->size(), 3u);
+  EXPECT_EQ(back->worker_id, 7);
+  ASSERT_EQ(back->episodes.size(), 3u);
   for (size_t i = 0; i < 3; ++i) {
-    EXPECT_EQ((*back)[i].isr, eps[i].isr);
-    EXPECT_EQ((*back)[i].csr, eps[i].csr);
-    EXPECT_EQ((*back)[i].soc, eps[i].soc);
-    EXPECT_EQ((*back)[i].makespan, eps[i].makespan);
-    EXPECT_EQ((*back)[i].goals_reached, eps[i].goals_reached);
-    EXPECT_EQ((*back)[i].avg_throughput, eps[i].avg_throughput);
-    EXPECT_EQ((*back)[i].steps, eps[i].steps);
+    const rollout::EpisodeMetrics& e = back->episodes[i];
+    EXPECT_EQ(e.isr, eps[i].isr);
+    EXPECT_EQ(e.csr, eps[i].csr);
+    EXPECT_EQ(e.soc, eps[i].soc);
+    EXPECT_EQ(e.makespan, eps[i].makespan);
+    EXPECT_EQ(e.goals_reached, eps[i].goals_reached);
+    EXPECT_EQ(e.avg_throughput, eps[i].avg_throughput);
+    EXPECT_EQ(e.steps, eps[i].steps);
   }
-  EXPECT_TRUE(rollout::EpisodesOf(rollout::EpisodesMessage(who, 0, {}))->empty());
+  EXPECT_TRUE(rollout::EpisodesOf(rollout::EpisodesMessage(who, 0, {3, {}}))->episodes.empty());
   transport::MetricsMessage bad = m;
   bad.values[0].second = 4;  // count disagrees with the values
   EXPECT_FALSE(rollout::EpisodesOf(bad).has_value());
+  bad.values[0].second = 1e300;  // absurd count
+  EXPECT_FALSE(rollout::EpisodesOf(bad).has_value());
+  for (double id : {-1.0, 2.5, 1e12, std::nan("")}) {  // no worker id an actor can have
+    bad = m;
+    bad.values[1].second = id;
+    EXPECT_FALSE(rollout::EpisodesOf(bad).has_value()) << id;
+  }
   bad = m;
-  bad.values[3].second = std::nan("");
+  bad.values[1].first = "worker";
   EXPECT_FALSE(rollout::EpisodesOf(bad).has_value());
   bad = m;
-  bad.values[2].first = "ep.soc";  // names out of order
+  bad.values[4].second = std::nan("");
+  EXPECT_FALSE(rollout::EpisodesOf(bad).has_value());
+  bad = m;
+  bad.values[3].first = "ep.soc";  // names out of order
   EXPECT_FALSE(rollout::EpisodesOf(bad).has_value());
   bad.values = {{"agent_steps_per_s", 5.0}};  // another kind of sample
   EXPECT_FALSE(rollout::EpisodesOf(bad).has_value());
