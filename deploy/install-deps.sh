@@ -14,7 +14,7 @@ packages=(
   libsuitesparse-dev libgraphblas-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev libzstd-dev
-  libcpp-httplib-dev
+  libcpp-httplib-dev libboost-dev
   libopenmpi-dev openmpi-bin
   libssl-dev openssl
   python3 python3-numpy python3-dev pybind11-dev python3-pytest

@@ -6,8 +6,10 @@ target_include_directories(srmt_monitor_view PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(srmt_monitor_view PUBLIC srmt_transport nlohmann_json::nlohmann_json
                       PRIVATE fmt::fmt srmt_warnings)
 
-# cpp-httplib for the dashboard (Debian ships a shared library and a pkg-config file); GLOBAL
-# so that tests/monitor links it too.
+# Boost.Beast (header-only, Debian's libboost-dev) for the dashboard's server; cpp-httplib (a
+# shared library and a pkg-config file) as the HTTP client of the tests, GLOBAL for them.
+find_package(Boost 1.74 REQUIRED)
+find_package(Threads REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 
 # The page, its script and the vendored uPlot, compiled in (web/embed.cmake).
@@ -27,7 +29,9 @@ add_custom_command(
 add_library(srmt_monitor_dashboard STATIC dashboard.cpp ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp)
 target_include_directories(srmt_monitor_dashboard PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(srmt_monitor_dashboard PUBLIC srmt_monitor_view
-                      PRIVATE PkgConfig::HTTPLIB srmt_warnings)
+                      PRIVATE Boost::headers Threads::Threads srmt_warnings)
+# Beast on std::string_view, like the rest of the project.
+target_compile_definitions(srmt_monitor_dashboard PRIVATE BOOST_BEAST_USE_STD_STRING_VIEW)
 
 add_library(srmt_monitor_lib STATIC monitor.cpp)
 target_include_directories(srmt_monitor_lib PUBLIC ${PROJECT_SOURCE_DIR})
