@@ -22,6 +22,7 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <set>
 #include <stdexcept>
@@ -73,30 +74,65 @@ bool LockHeld(const std::string& file) {
 
 }  // namespace
 
-std::vector<std::string> RemoveStaleDataSharingFiles(double min_age_s) {
-  namespace fs = std::filesystem;
-  constexpr std::string_view kPrefix = "fast_datasharing_";
-  const std::string dir = "/dev/shm";
-  const auto now = std::chrono::system_clock::now();
-  std::vector<std::string> candidates;
-  std::error_code ec;
-  for (const auto& entry : fs::directory_iterator(dir, ec)) {
-    const std::string name = entry.path().filename().string();
-    if (name.rfind(kPrefix, 0) != 0) continue;
-    struct stat st {};
-    if (::stat(entry.path().c_str(), &st) != 0 || st.st_uid != ::geteuid()) continue;
-    const auto modified = std::chrono::system_clock::from_time_t(st.st_mtime);
-    if (std::chrono::duration<double>(now - modified).count() < min_age_s) continue;
-    candidates.push_back(name);
+namespace {
+
+// The group a Fast DDS file belongs to (the names of one segment, port or pool), or "" for a
+// file that is not Fast DDS's: "sem.fastrtps_port7410_mutex", "fastrtps_port7410_el" ->
+// "fastrtps_port7410"; a data-sharing file is its own group.
+std::string FastDdsGroup(std::string name) {
+  if (name.rfind("fast_datasharing_", 0) == 0) return name;
+  if (name.rfind("sem.", 0) == 0) {
+    name.erase(0, 4);
+    if (name.size() <= 6 || name.compare(name.size() - 6, 6, "_mutex") != 0) return "";
+    name.resize(name.size() - 6);
   }
-  if (candidates.empty()) return {};
-  // A file of ours was made by a process of ours, whose maps we can read; a process we cannot
-  // look into (another user's, a container's init) did not make it.
-  const std::set<std::string> mapped = MappedShmNames(dir);
+  if (name.rfind("fastrtps_", 0) != 0) return "";
+  for (const char* suffix : {"_el", "_sl"}) {
+    if (name.size() > 3 && name.compare(name.size() - 3, 3, suffix) == 0)
+      name.resize(name.size() - 3);
+  }
+  return name.size() > 9 ? name : "";
+}
+
+}  // namespace
+
+std::vector<std::string> RemoveStaleSharedMemoryFiles(double min_age_s, const std::string& shm_dir,
+                                                      uint64_t* bytes) {
+  namespace fs = std::filesystem;
+  const auto now = std::chrono::system_clock::now();
+  // group -> its files; a group with any file too young or another user's is left whole.
+  std::map<std::string, std::vector<std::pair<std::string, uint64_t>>> groups;
+  std::set<std::string> keep;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(shm_dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    const std::string group = FastDdsGroup(name);
+    if (group.empty()) continue;
+    struct stat st {};
+    if (::lstat(entry.path().c_str(), &st) != 0 || !S_ISREG(st.st_mode) ||
+        st.st_uid != ::geteuid() ||
+        std::chrono::duration<double>(now - std::chrono::system_clock::from_time_t(st.st_mtime))
+                .count() < min_age_s) {
+      keep.insert(group);
+      continue;
+    }
+    groups[group].emplace_back(name, uint64_t(st.st_size));
+  }
+  for (const std::string& g : keep) groups.erase(g);
+  if (groups.empty()) return {};
+  const std::set<std::string> mapped = MappedShmNames(shm_dir);
   std::vector<std::string> removed;
-  for (const std::string& name : candidates) {
-    if (mapped.count(name) != 0) continue;
-    if (fs::remove(fs::path(dir) / name, ec)) removed.push_back(name);
+  for (const auto& [group, files] : groups) {
+    const bool in_use = std::any_of(files.begin(), files.end(),
+                                    [&](const auto& f) { return mapped.count(f.first) != 0; }) ||
+                        LockHeld((fs::path(shm_dir) / (group + "_el")).string()) ||
+                        LockHeld((fs::path(shm_dir) / (group + "_sl")).string());
+    if (in_use) continue;
+    for (const auto& [name, size] : files) {
+      if (!fs::remove(fs::path(shm_dir) / name, ec)) continue;
+      removed.push_back(name);
+      if (bytes) *bytes += size;
+    }
   }
   return removed;
 }
@@ -260,10 +296,13 @@ ParticipantImpl::ParticipantImpl(const ParticipantConfig& config)
   const std::string file = ResolveProfilesFile(config.profiles_file);
   UseDeploymentFile(file);
   std::call_once(stale_files_once, [] {
-    const auto removed = RemoveStaleDataSharingFiles();
+    uint64_t bytes = 0;
+    const auto removed = RemoveStaleSharedMemoryFiles(10.0, "/dev/shm", &bytes);
     if (!removed.empty()) {
-      fmt::print(stderr, "dds: removed {} data-sharing file(s) of dead processes from /dev/shm\n",
-                 removed.size());
+      fmt::print(stderr,
+                 "dds: removed {} Fast DDS file(s) ({:.1f} MiB) that dead processes left in "
+                 "/dev/shm\n",
+                 removed.size(), double(bytes) / double(1 << 20));
     }
   });
   auto* factory = dds::DomainParticipantFactory::get_instance();

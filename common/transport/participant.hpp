@@ -38,14 +38,21 @@ inline constexpr const char* kAllStatisticsTopics =
     "RESENT_DATAS_TOPIC;SAMPLE_DATAS_TOPIC;PDP_PACKETS_TOPIC;EDP_PACKETS_TOPIC;"
     "DISCOVERY_TOPIC;PHYSICAL_DATA_TOPIC";
 
-// Removes the Fast DDS data-sharing pools (/dev/shm/fast_datasharing_*) that a process killed
-// without cleaning up left behind: files of this user, older than `min_age_s`, that no process
-// of this user maps (/proc/*/maps; a live pool's maker is a process of its owner, whose maps
-// can be read; removing the name of a dead writer's pool does not unmap it from readers).
-// Returns the names removed. Participants call it once per process at creation: a writer's
-// pool is as large as its history (the zero-copy lifelong chunks: 170 MB), and Fast DDS's own
-// `fastdds shm clean` leaves these files alone.
-std::vector<std::string> RemoveStaleDataSharingFiles(double min_age_s = 10.0);
+// Removes the Fast DDS shared-memory files that processes killed without cleaning up left in
+// `shm_dir`: data-sharing pools (fast_datasharing_*), shared-memory transport segments
+// (fastrtps_<id>, 128 MiB each with local.xml) and ports (fastrtps_port<N>), with their lock
+// files (_el, _sl) and mutexes (sem.fastrtps_*_mutex), whole or damaged alike. A file goes with
+// its group (the names of one segment or port) when every file of the group belongs to this
+// user and is older than `min_age_s`, no process of this user maps any of them (/proc/*/maps; a
+// live owner is a process of the files' user, whose maps can be read) and no live process holds
+// the group's lock file. Removing the name of a dead writer's file does not unmap it from
+// readers. Returns the names removed and adds their bytes to `*bytes`. Participants call it
+// once per process at creation: a SIGKILLed process used to leave its 128 MiB segment for good,
+// so a few kills filled a small /dev/shm; `fastdds shm clean` would remove the transport files
+// but leaves the data-sharing pools alone.
+std::vector<std::string> RemoveStaleSharedMemoryFiles(double min_age_s = 10.0,
+                                                      const std::string& shm_dir = "/dev/shm",
+                                                      uint64_t* bytes = nullptr);
 
 // A participant id on `domain` whose Fast DDS shared-memory ports (/dev/shm/fastrtps_port<N>
 // for the RTPS unicast ports N = 7410 + 250 domain + 2 id and N + 1) are unused, reserved for

@@ -405,6 +405,7 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, rollout::Chu
   RunFolder folder(options.run_dir);  // locked for the whole run
   PpoLearner learner(model_cfg, learner_cfg);
   learner.SetDataParallel(options.parallel, RankWorkers(options));
+  learner.set_stop(options.stop);  // a stop signal ends an update between minibatches
   // The other ranks follow until this function returns (on an exception the command aborts
   // the whole job instead: they may be inside a collective).
   struct ReleaseFollowers {
@@ -496,7 +497,16 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, rollout::Chu
     const double elapsed = Since(t0);
     const bool over_budget = steps >= max_steps || elapsed >= max_seconds;
     if (!over_budget && learner.Ready()) {
-      last = learner.Train();
+      TrainStats update = learner.Train();
+      if (update.interrupted) {  // stopped: nothing applied, the run ends on the last version
+        if (options.progress) {
+          *options.progress << fmt::format(
+              "stopped during update {}: it is not applied; the run ends on version {}\n",
+              learner.version() + 1, learner.version());
+        }
+        break;
+      }
+      last = std::move(update);
       refused_in_a_row = last->refused ? refused_in_a_row + 1 : 0;
       if (refused_in_a_row >= kMaxRefusedInARow) {
         // Training that cannot make a good update any more: stop, non-zero, weights untouched.

@@ -519,6 +519,14 @@ TrainStats PpoLearner::TrainOn(std::vector<rollout::TrajectoryChunk> taken,
   const std::vector<float> adam_m_before = adam_.m(), adam_v_before = adam_.v();
   const int64_t adam_step_before = adam_.step();
   const LrScheduler scheduler_before = scheduler_;
+  const std::mt19937_64 rng_before = rng_;
+  auto restore = [&] {
+    model_.params() = params_before;
+    adam_.m() = adam_m_before;
+    adam_.v() = adam_v_before;
+    adam_.set_step(adam_step_before);
+    scheduler_ = scheduler_before;
+  };
   scheduler_.BeginTrainingIteration();
   double kl_sum = 0.0;
   int64_t num_minibatches = 0;
@@ -526,6 +534,12 @@ TrainStats PpoLearner::TrainOn(std::vector<rollout::TrajectoryChunk> taken,
     const auto minibatches =
         make_minibatches(x.rows, B, config_.recurrence, config_.shuffle_minibatches, rng_);
     for (const auto& idx : minibatches) {
+      if (stop_ != nullptr && stop_->load() && !parallel()) {
+        restore();
+        rng_ = rng_before;
+        st.interrupted = true;
+        return refuse("stopped during the update");
+      }
       SRMT_CHECK_EQ(int64_t(idx.size()), B);
       GatherMinibatch(x, idx, in, mb);
       x.CompactSharedMemory(in);
@@ -587,11 +601,7 @@ TrainStats PpoLearner::TrainOn(std::vector<rollout::TrajectoryChunk> taken,
           "{} weight(s) non-finite or beyond +-{:g} after the update (weight {} = {}; learning "
           "rate {:g})",
           count, double(model::kMaxAbsWeight), bad - w.begin(), *bad, scheduler_.lr());
-      model_.params() = params_before;
-      adam_.m() = adam_m_before;
-      adam_.v() = adam_v_before;
-      adam_.set_step(adam_step_before);
-      scheduler_ = scheduler_before;
+      restore();
       return refuse(std::move(why));
     }
   }

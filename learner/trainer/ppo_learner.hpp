@@ -4,6 +4,7 @@
 // and Adam, steps the adaptive-KL learning rate, and versions the weights after each update.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -13,9 +14,9 @@
 #include <vector>
 
 #include "common/config/config.hpp"
+#include "common/model/model.hpp"
 #include "common/nn/params.hpp"
 #include "common/rollout/trajectory.hpp"
-#include "common/model/model.hpp"
 #include "learner/core/gae.hpp"
 #include "learner/core/lr_scheduler.hpp"
 #include "learner/core/ppo_loss.hpp"
@@ -66,6 +67,10 @@ struct TrainStats {
   bool refused = false;
   int64_t skipped_minibatches = 0;
   std::string refusal;  // what was not finite, for the log
+  // Stopped between two minibatches (set_stop's flag): nothing applied, as if the update had
+  // never begun (weights, Adam, scheduler, returns normaliser and generator as they were);
+  // its samples are dropped.
+  bool interrupted = false;
 };
 
 // Everything an update depends on besides the chunks, for checkpoints: ImportState of an
@@ -96,6 +101,10 @@ class PpoLearner {
   bool Ready() const;
   // One update on experience_size samples (the oldest chunks held); the version increases.
   TrainStats Train();
+  // A flag (a stop signal's) that interrupts an update between two minibatches, so that a
+  // stop never waits out a whole update (seconds on a large model). Not under data
+  // parallelism: every rank must finish the update it began.
+  void set_stop(const std::atomic<bool>* stop) { stop_ = stop; }
 
   int64_t version() const { return version_; }
   int64_t dropped_chunks() const { return dropped_chunks_; }
@@ -147,6 +156,7 @@ class PpoLearner {
   LrScheduler scheduler_;
   RunningMeanStd returns_normalizer_;
   std::mt19937_64 rng_;
+  const std::atomic<bool>* stop_ = nullptr;
   int64_t version_ = 0;
   int64_t dropped_chunks_ = 0, dropped_samples_ = 0;
   int64_t refused_chunks_ = 0;

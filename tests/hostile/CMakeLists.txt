@@ -39,3 +39,10 @@ set_tests_properties(hostile_disk_full PROPERTIES LABELS integration TIMEOUT 300
 add_test(NAME hostile_small_shm
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/small_shm.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(hostile_small_shm PROPERTIES LABELS integration TIMEOUT 300)
+
+# Stale and damaged Fast DDS files in /dev/shm (root: a tmpfs in a private mount namespace):
+# damaged port files and mutexes, segments of SIGKILLed processes; both processes exit 0, the
+# leftovers removed with a message, SIGTERM ends a learner within a second.
+add_test(NAME hostile_stale_shm
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/stale_shm.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(hostile_stale_shm PROPERTIES LABELS integration TIMEOUT 300)

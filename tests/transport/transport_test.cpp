@@ -559,7 +559,7 @@ TEST(TransportFiles, OnlyOldUnmappedDataSharingPoolsOfThisUserAreRemoved) {
   ASSERT_GE(fd, 0);
   void* map = mmap(nullptr, 4096, PROT_READ, MAP_SHARED, fd, 0);
   ASSERT_NE(map, MAP_FAILED);
-  const auto removed = srmt::transport::RemoveStaleDataSharingFiles(10.0);
+  const auto removed = srmt::transport::RemoveStaleSharedMemoryFiles(10.0);
   munmap(map, 4096);
   close(fd);
   EXPECT_NE(std::find(removed.begin(), removed.end(), old_unmapped.filename().string()),
@@ -569,6 +569,70 @@ TEST(TransportFiles, OnlyOldUnmappedDataSharingPoolsOfThisUserAreRemoved) {
   EXPECT_TRUE(fs::exists(fresh)) << "a file younger than min_age_s may be about to be mapped";
   fs::remove(old_mapped);
   fs::remove(fresh);
+}
+
+// The files a SIGKILLed process leaves (its 128 MiB transport segment, its ports, their lock
+// files and mutexes), whole or damaged (0 bytes, zero-filled, garbage), are removed group by
+// group once old; a group any file of which a live process maps, or whose lock file is held,
+// stays whole, as does a group with a young file (about to be mapped), and so do other files.
+TEST(TransportFiles, StaleTransportSegmentsAndPortsAreRemovedGroupByGroup) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("srmt_stale_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const auto make = [&](const std::string& name, const std::string& bytes, bool old = true) {
+    std::ofstream(dir / name) << bytes;
+    const utimbuf hour_ago{time(nullptr) - 3600, time(nullptr) - 3600};
+    if (old) utime((dir / name).c_str(), &hour_ago);
+  };
+  const std::string garbage = "\x13\x99garbage-not-a-semaphore-32-byt";
+  // Dead: a segment with its lock, a port with a damaged mutex, a 0-byte port, a zeroed one.
+  make("fastrtps_0123456789abcdef", std::string(8192, 'x'));
+  make("fastrtps_0123456789abcdef_el", "");
+  make("fastrtps_port7410", std::string(4096, 'x'));
+  make("fastrtps_port7410_el", "");
+  make("sem.fastrtps_port7410_mutex", garbage);
+  make("fastrtps_port7411", "");
+  make("sem.fastrtps_port7411_mutex", "");
+  make("fastrtps_port7412", std::string(4096, '\0'));
+  // Live: a segment a process maps (its lock file is not mapped), a port whose lock is held.
+  make("fastrtps_fedcba9876543210", std::string(4096, 'x'));
+  make("fastrtps_fedcba9876543210_el", "");
+  make("fastrtps_port7414", std::string(4096, 'x'));
+  make("fastrtps_port7414_el", "");
+  make("sem.fastrtps_port7414_mutex", garbage);
+  // Young: a port whose mutex was just made. Not Fast DDS's: kept whatever its age.
+  make("fastrtps_port7416", std::string(4096, 'x'));
+  make("sem.fastrtps_port7416_mutex", garbage, /*old=*/false);
+  make("srmt_participant_d0_id0.lock", "");
+  make("other_program_segment", "x");
+  const int mapped_fd = open((dir / "fastrtps_fedcba9876543210").c_str(), O_RDONLY);
+  ASSERT_GE(mapped_fd, 0);
+  void* map = mmap(nullptr, 4096, PROT_READ, MAP_SHARED, mapped_fd, 0);
+  ASSERT_NE(map, MAP_FAILED);
+  const int lock_fd = open((dir / "fastrtps_port7414_el").c_str(), O_RDONLY);
+  ASSERT_GE(lock_fd, 0);
+  ASSERT_EQ(flock(lock_fd, LOCK_EX | LOCK_NB), 0);
+  uint64_t bytes = 0;
+  const auto removed = srmt::transport::RemoveStaleSharedMemoryFiles(10.0, dir.string(), &bytes);
+  munmap(map, 4096);
+  close(mapped_fd);
+  close(lock_fd);
+  EXPECT_EQ(removed.size(), 8u);
+  EXPECT_EQ(bytes, 8192u + 4096u + 4096u + garbage.size());
+  for (const char* gone :
+       {"fastrtps_0123456789abcdef", "fastrtps_0123456789abcdef_el", "fastrtps_port7410",
+        "fastrtps_port7410_el", "sem.fastrtps_port7410_mutex", "fastrtps_port7411",
+        "sem.fastrtps_port7411_mutex", "fastrtps_port7412"}) {
+    EXPECT_FALSE(fs::exists(dir / gone)) << gone;
+  }
+  for (const char* kept :
+       {"fastrtps_fedcba9876543210", "fastrtps_fedcba9876543210_el", "fastrtps_port7414",
+        "fastrtps_port7414_el", "sem.fastrtps_port7414_mutex", "fastrtps_port7416",
+        "sem.fastrtps_port7416_mutex", "srmt_participant_d0_id0.lock", "other_program_segment"}) {
+    EXPECT_TRUE(fs::exists(dir / kept)) << kept;
+  }
+  fs::remove_all(dir);
 }
 
 // A participant id is fresh when no live process maps or locks its two ports' files and no

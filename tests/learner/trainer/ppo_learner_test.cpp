@@ -5,7 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <thread>
 
 #include "actor/rollout_worker.hpp"
 #include "common/rollout/in_process.hpp"
@@ -219,6 +222,58 @@ TEST(PpoLearner, RefusesAnUpdateThatExplodesTheWeights) {
   EXPECT_EQ(after.adam_v, before.adam_v);
   EXPECT_EQ(after.adam_step, before.adam_step);
   EXPECT_EQ(learner.version(), 0);
+}
+
+// A stop flag raised during an update interrupts it between two minibatches, long before the
+// update would end, and undoes what its first minibatches applied: the state is the one before
+// the update bit for bit (weights, Adam, scheduler, normaliser, generator), the version too.
+// The next update, the flag down again, is the one an uninterrupted learner makes.
+TEST(PpoLearner, AStopDuringAnUpdateEndsItAndUndoesIt) {
+  PpoLearnerConfig config = SmallConfig();
+  config.num_epochs = 4000;  // long enough to be caught in the middle (seconds)
+  PpoLearner learner(model::Preset("bottleneck"), config);
+  const auto chunks = Chunks(learner, 2, 1);
+  std::atomic<bool> stop{false};
+  learner.set_stop(&stop);
+  const PpoLearnerState before = learner.ExportState();
+  for (auto c : chunks) ASSERT_TRUE(learner.Add(c));
+  std::thread raise([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    stop.store(true);
+  });
+  const auto t0 = std::chrono::steady_clock::now();
+  const TrainStats st = learner.Train();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  raise.join();
+  EXPECT_TRUE(st.interrupted);
+  EXPECT_TRUE(st.refused);
+  EXPECT_LT(seconds, 1.0) << "the stop waited for the update";
+  const PpoLearnerState after = learner.ExportState();
+  EXPECT_EQ(after.params, before.params);
+  EXPECT_EQ(after.adam_m, before.adam_m);
+  EXPECT_EQ(after.adam_v, before.adam_v);
+  EXPECT_EQ(after.adam_step, before.adam_step);
+  EXPECT_EQ(after.scheduler, before.scheduler);
+  EXPECT_EQ(after.rng, before.rng);
+  EXPECT_EQ(learner.version(), 0);
+  // Flag down: the same chunks give the update an uninterrupted twin makes, bit for bit.
+  stop.store(false);
+  config.num_epochs = 1;
+  PpoLearner one(model::Preset("bottleneck"), config);
+  PpoLearner one_twin(model::Preset("bottleneck"), config);
+  one.set_stop(&stop);
+  stop.store(true);
+  for (auto c : chunks) ASSERT_TRUE(one.Add(c));
+  EXPECT_TRUE(one.Train().interrupted);  // flag up before the first minibatch
+  stop.store(false);
+  for (auto c : chunks) {
+    ASSERT_TRUE(one.Add(c));
+    ASSERT_TRUE(one_twin.Add(c));
+  }
+  EXPECT_EQ(one.Train().version, 1);
+  EXPECT_EQ(one_twin.Train().version, 1);
+  EXPECT_EQ(one.model().params(), one_twin.model().params());
 }
 
 }  // namespace
