@@ -64,7 +64,7 @@ rollout::ChunkShape RolloutWorker::chunk_shape() const {
           m.hidden_size,   m.history_len,      m.num_actions};
 }
 
-RolloutTimings RolloutWorker::timings() const {
+rollout::RolloutTimings RolloutWorker::timings() const {
   std::lock_guard lock(stats_mu_);
   return timings_;
 }
@@ -141,7 +141,7 @@ bool RolloutWorker::CollectRollout(const std::atomic<bool>& stop) {
   const model::StepBatch<float> batch = memory_.Batch(envs_.observations().data());
   const model::StepOutputs<float> out{logits_.data(), values_.data(), new_memory_.data(),
                                       encoding_.data()};
-  RolloutTimings local;
+  rollout::RolloutTimings local;
   std::vector<rollout::EpisodeMetrics> finished;
   std::vector<uint8_t> active_before(size_t(E) * A);
   for (int t = 0; t < T; ++t) {
@@ -253,7 +253,7 @@ void RolloutWorker::LoadState(checkpoint::ByteReader& in) {
   for (uint64_t& w : rng) w = in.Get<uint64_t>();
   const int64_t version = in.Get<int64_t>(), on_version = in.Get<int64_t>(),
                 sequence = in.Get<int64_t>();
-  RolloutTimings tm;
+  rollout::RolloutTimings tm;
   for (double* x : {&tm.env, &tm.inference, &tm.assembly, &tm.waiting, &tm.pushing})
     *x = in.Get<double>();
   for (int64_t* x : {&tm.env_steps, &tm.agent_steps, &tm.chunks}) *x = in.Get<int64_t>();

@@ -11,10 +11,11 @@
 
 #include "common/checkpoint/byte_io.hpp"
 #include "common/config/config.hpp"
-#include "common/rollout/seam.hpp"
-#include "common/rollout/trajectory.hpp"
 #include "common/model/agent_memory.hpp"
 #include "common/model/model.hpp"
+#include "common/rollout/local_actors.hpp"
+#include "common/rollout/seam.hpp"
+#include "common/rollout/trajectory.hpp"
 #include "common/util/rng.hpp"
 #include "env_server/env/env_pool.hpp"
 #include "env_server/env/episodes.hpp"
@@ -43,30 +44,6 @@ struct RolloutWorkerConfig {
 RolloutWorkerConfig RolloutWorkerConfigFrom(const config::Config& config, int num_envs,
                                             int num_actors);
 
-// Where a worker's time went (seconds) and how much it did.
-struct RolloutTimings {
-  double env = 0.0;        // EnvPool::Step (incl. episode starts)
-  double inference = 0.0;  // SrmtModel::Infer
-  double assembly = 0.0;   // batch, sampling, chunk filling, memory update
-  double waiting = 0.0;    // for weights (synchronous mode)
-  double pushing = 0.0;    // in ChunkSink::Push (back-pressure)
-  int64_t env_steps = 0;   // environment steps (one per env per step)
-  int64_t agent_steps = 0;
-  int64_t chunks = 0;
-
-  RolloutTimings& operator+=(const RolloutTimings& o) {
-    env += o.env;
-    inference += o.inference;
-    assembly += o.assembly;
-    waiting += o.waiting;
-    pushing += o.pushing;
-    env_steps += o.env_steps;
-    agent_steps += o.agent_steps;
-    chunks += o.chunks;
-    return *this;
-  }
-};
-
 class RolloutWorker {
  public:
   // `sink` and `weights` must outlive the worker.
@@ -87,7 +64,7 @@ class RolloutWorker {
   const model::AgentMemory& agent_memory() const { return memory_; }
   rollout::ChunkShape chunk_shape() const;
   // Thread-safe snapshot of the timings.
-  RolloutTimings timings() const;
+  rollout::RolloutTimings timings() const;
   // Metrics of the episodes finished since the last call (thread-safe).
   std::vector<rollout::EpisodeMetrics> DrainEpisodes();
 
@@ -135,7 +112,7 @@ class RolloutWorker {
   std::vector<int32_t> actions_;   // (E*A)
 
   mutable std::mutex stats_mu_;
-  RolloutTimings timings_;
+  rollout::RolloutTimings timings_;
   std::vector<rollout::EpisodeMetrics> finished_;
 };
 

@@ -1,5 +1,6 @@
-# srmt_eval: a checkpoint or a baseline evaluated with tables and plots.
-add_library(srmt_policy_eval STATIC policy_eval.cpp)
+# srmt_eval: a checkpoint or a baseline evaluated with tables and plots; srmt_train's
+# end-of-run Bottleneck evaluation.
+add_library(srmt_policy_eval STATIC policy_eval.cpp bottleneck_eval.cpp)
 target_include_directories(srmt_policy_eval PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(srmt_policy_eval PUBLIC srmt_actor_core srmt_model_core srmt_env_eval srmt_benchmark fmt::fmt
                       PRIVATE srmt_warnings)

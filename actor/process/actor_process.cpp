@@ -191,11 +191,11 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
       spdlog::warn("actor {}: metrics not published: {}", o.worker_id, e.what());
     }
   };
-  int64_t steps_before = 0;  // agent-steps of the sessions before this one
-  RolloutTimings total;      // of the finished sessions
+  int64_t steps_before = 0;       // agent-steps of the sessions before this one
+  rollout::RolloutTimings total;  // of the finished sessions
   auto next_progress = Clock::now() + std::chrono::duration<double>(o.progress_every_s);
   auto next_metrics = Clock::now() + std::chrono::seconds(2);
-  auto report = [&](const RolloutTimings& now_total, bool progress_line) {
+  auto report = [&](const rollout::RolloutTimings& now_total, bool progress_line) {
     const double s = Since(t0);
     const double rate = s > 0 ? double(now_total.agent_steps) / s : 0.0;
     const tr::TrajectoryWriterStats ws = sink.stats();
@@ -253,7 +253,7 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
         first = false;
         const std::vector<rollout::EpisodeMetrics> done = worker.DrainEpisodes();
         result.episodes += int64_t(done.size());
-        RolloutTimings now_total = total;
+        rollout::RolloutTimings now_total = total;
         now_total += worker.timings();
         agent_steps.store(now_total.agent_steps);
         if (!done.empty())

@@ -78,7 +78,7 @@ Collected Collect(uint64_t seed, int rollouts, int max_episode_steps = 12, int n
   std::atomic<bool> stop{false};
   for (int i = 0; i < rollouts; ++i) EXPECT_TRUE(worker.CollectRollout(stop));
   EXPECT_EQ(worker.weights_version(), 7);
-  const RolloutTimings tm = worker.timings();
+  const rollout::RolloutTimings tm = worker.timings();
   EXPECT_EQ(tm.agent_steps, int64_t(rollouts) * num_envs * 2 * 4);
   EXPECT_EQ(tm.chunks, int64_t(rollouts) * num_envs);
   return {std::move(sink.chunks), init.params()};

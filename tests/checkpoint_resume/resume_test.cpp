@@ -12,10 +12,11 @@
 #include <sstream>
 #include <thread>
 
+#include "actor/local_actors.hpp"
 #include "common/checkpoint/checkpoint_error.hpp"
 #include "common/checkpoint/run_lock.hpp"
 #include "common/config/loader.hpp"
-#include "learner/trainer/cli/local_training.hpp"
+#include "learner/trainer/local_training.hpp"
 #include "learner/trainer/training_checkpoint.hpp"
 #include "tests/checkpoint_resume/test_util.hpp"
 
@@ -57,6 +58,7 @@ LocalTrainingResult Train(const fs::path& run_dir, int64_t budget,
   opt.run_dir = run_dir.string();
   opt.checkpoint_every_s = checkpoint_every_s;
   opt.resume = std::move(resume);
+  opt.make_actors = actor::LocalActorsFor(opt.config);
   return RunLocalTraining(opt);
 }
 
@@ -149,6 +151,7 @@ TEST(Resume, WithABudgetAlreadyReachedChangesNothing) {
   opt.run_dir = run.string();
   opt.resume = point;
   opt.progress = &progress;
+  opt.make_actors = actor::LocalActorsFor(opt.config);
   const LocalTrainingResult again = RunLocalTraining(opt);
   EXPECT_TRUE(again.budget_already_reached);
   EXPECT_EQ(again.version, first.version);
@@ -175,6 +178,7 @@ TEST(Resume, CountersThatCannotBeAreRefused) {
     opt.run_dir = run.string();
     opt.resume = std::make_shared<const ResumePoint>(point);
     try {
+      opt.make_actors = actor::LocalActorsFor(opt.config);
       RunLocalTraining(opt);
       ADD_FAILURE() << "resumed with " << key << " = -5";
     } catch (const checkpoint::CheckpointError& e) {
@@ -259,6 +263,7 @@ TEST(Resume, RefusesAnotherModelConfig) {
   opt.max_env_steps = 900;
   opt.resume = std::make_shared<const ResumePoint>(FindResumePoint(run, nullptr));
   try {
+    opt.make_actors = actor::LocalActorsFor(opt.config);
     RunLocalTraining(opt);
     FAIL() << "a checkpoint of another model was resumed";
   } catch (const checkpoint::CheckpointError& e) {

@@ -2,12 +2,13 @@
 """Checks that the libraries of a source tree point down only.
 
 Layers: common (and idl) < env_server < actor, learner; actor and learner never link each other;
-commands (executables, and the libraries of commands, named *_cli), the Python package's module
-(python/) and tests sit on top and may link anything. Two checks:
+executables (the programs), the Python package's module (python/), tests and benchmarks sit on
+top and may link anything. A library is of its folder's layer whatever its name: a library
+that needs both actor and learner has no layer (the program joins the two). Two checks:
   - targets: configures the tree (cmake, with dump_targets.cmake injected) and reads every
     target's own links (LINK_LIBRARIES and INTERFACE_LINK_LIBRARIES);
   - sources: every #include "<folder>/..." of a library's source file names a folder of its
-    layer or below (files under a cli/ folder and main.cpp files are commands).
+    layer or below (main.cpp files are programs).
 Prints each violation and exits 1 when there is one.
 
     check_layering.py --source DIR [--work DIR] [--cmake-arg ARG ...]
@@ -25,7 +26,7 @@ LIBRARY_FOLDERS = ("common", "env_server", "actor", "learner")
 
 
 def layer_of(name, kind, folder):
-    if kind == "EXECUTABLE" or name.endswith("_cli"):
+    if kind == "EXECUTABLE":
         return "command"
     top = folder.split("/")[0] if folder else ""
     if top in ("tests", "bench", "python"):
@@ -86,9 +87,6 @@ def check_sources(source):
     include = re.compile(r'^\s*#\s*include\s+"([A-Za-z_]+)/')
     for top in LIBRARY_FOLDERS:
         for root, _, names in os.walk(os.path.join(source, top)):
-            rel_root = os.path.relpath(root, source)
-            if "/cli/" in "/" + rel_root.replace(os.sep, "/") + "/":
-                continue  # a command's folder
             for n in names:
                 if not n.endswith((".cpp", ".hpp", ".h")) or n == "main.cpp" or n.endswith("_main.cpp"):
                     continue

@@ -15,14 +15,15 @@
 #include <string>
 #include <vector>
 
+#include "actor/eval/bottleneck_eval.hpp"
+#include "actor/local_actors.hpp"
 #include "common/config/cli_flags.hpp"
 #include "common/config/loader.hpp"
 #include "common/nn/tensor.hpp"
 #include "common/util/cli_checks.hpp"
 #include "common/util/stop_signal.hpp"
 #include "learner/mpi/mpi_world.hpp"
-#include "learner/trainer/cli/bottleneck_eval.hpp"
-#include "learner/trainer/cli/local_training.hpp"
+#include "learner/trainer/local_training.hpp"
 #include "learner/trainer/run_flags.hpp"
 #include "learner/trainer/run_folder.hpp"
 #include "learner/trainer/training_checkpoint.hpp"
@@ -150,15 +151,18 @@ int main(int argc, char** argv) {
     opt.progress = &std::cout;
     opt.progress_every_s = progress_every_s;
     if (threads > 0) srmt::nn::SetNumThreads(threads);
+    // This program joins the two halves: the actor's workers, the learner's loop.
+    opt.make_actors = srmt::actor::LocalActorsFor(opt.config);
     const auto result = srmt::learner::RunLocalTraining(opt);
     if (result.budget_already_reached) return 0;  // said so; nothing to report or evaluate
     srmt::learner::PrintThroughputSplit(std::cout, result);
     if (eval_seeds > 0) {
-      const srmt::learner::BottleneckEvalOptions eval{eval_seeds, eval_greedy, 2};
-      const auto groups = srmt::learner::EvaluateOnBottleneck(result, opt.config, eval);
-      const srmt::env::EvalContext context = srmt::learner::BottleneckEvalContext(
-          result, eval,
-          run_dir.empty() ? "" : (std::filesystem::path(run_dir) / "final.safetensors").string());
+      const srmt::actor::BottleneckEvalOptions eval{eval_seeds, eval_greedy, 2};
+      const srmt::actor::TrainedWeights trained{
+          result.model, result.params, result.version, result.received_samples,
+          run_dir.empty() ? "" : (std::filesystem::path(run_dir) / "final.safetensors").string()};
+      const auto groups = srmt::actor::EvaluateOnBottleneck(trained, opt.config, eval);
+      const srmt::env::EvalContext context = srmt::actor::BottleneckEvalContext(trained, eval);
       std::cout << "evaluation, mean and 95% CI over seeds (where n >= 2):\n";
       srmt::env::PrintTable(std::cout, groups, context);
       if (!run_dir.empty()) {

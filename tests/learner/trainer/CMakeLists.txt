@@ -1,13 +1,13 @@
 # The PPO learner over chunks (unit) and a short Bottleneck training run that must learn
 # (learning: fixed seeds, a few minutes on 2 cores, CSR >= 0.9 on an evaluation).
 add_executable(test_trainer ppo_learner_test.cpp)
-target_link_libraries(test_trainer PRIVATE srmt_train_cli GTest::gtest_main srmt_warnings)
+target_link_libraries(test_trainer PRIVATE srmt_trainer srmt_actor_core GTest::gtest_main srmt_warnings)
 gtest_discover_tests(test_trainer PROPERTIES LABELS unit)
 
 add_executable(test_learning bottleneck_learning_test.cpp)
 target_compile_definitions(test_learning PRIVATE
                            SRMT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/deploy/configs")
-target_link_libraries(test_learning PRIVATE srmt_train_cli srmt_env_eval GTest::gtest_main
+target_link_libraries(test_learning PRIVATE srmt_trainer srmt_actor_core srmt_env_eval GTest::gtest_main
                       srmt_warnings)
 gtest_discover_tests(test_learning TEST_FILTER "-Bf16Learning.*" PROPERTIES LABELS learning
                      TIMEOUT 900 DISCOVERY_TIMEOUT 60)
@@ -21,7 +21,7 @@ set_tests_properties(Bf16Learning.BottleneckLearnsAsWellAsFp32
 add_executable(test_lmapf_learning lmapf_learning_test.cpp)
 target_compile_definitions(test_lmapf_learning PRIVATE
                            SRMT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/deploy/configs")
-target_link_libraries(test_lmapf_learning PRIVATE srmt_train_cli srmt_env_eval GTest::gtest_main
+target_link_libraries(test_lmapf_learning PRIVATE srmt_trainer srmt_actor_core srmt_env_eval GTest::gtest_main
                       srmt_warnings)
 gtest_discover_tests(test_lmapf_learning TEST_FILTER "-Bf16Learning.*" PROPERTIES
                      LABELS learning TIMEOUT 900 DISCOVERY_TIMEOUT 60)
@@ -38,5 +38,5 @@ set_tests_properties(train_cli_run_folder PROPERTIES LABELS integration TIMEOUT 
 
 # The data-parallel learner over in-process ranks: bitwise the one-process learner.
 add_executable(test_data_parallel data_parallel_test.cpp)
-target_link_libraries(test_data_parallel PRIVATE srmt_train_cli GTest::gtest_main srmt_warnings)
+target_link_libraries(test_data_parallel PRIVATE srmt_trainer srmt_actor_core GTest::gtest_main srmt_warnings)
 gtest_discover_tests(test_data_parallel PROPERTIES LABELS unit)

@@ -17,11 +17,12 @@
 #include <string>
 #include <vector>
 
+#include "actor/local_actors.hpp"
 #include "actor/srmt_policy.hpp"
 #include "common/config/loader.hpp"
 #include "env_server/eval/eval_sets.hpp"
 #include "env_server/eval/stats.hpp"
-#include "learner/trainer/cli/local_training.hpp"
+#include "learner/trainer/local_training.hpp"
 
 namespace srmt::learner {
 namespace {
@@ -46,6 +47,7 @@ Evaluated TrainAndEvaluate(const std::string& compute, int seed) {
   opt.max_seconds = 600;
   opt.csr_window = 1000;
   opt.progress = &std::cout;
+  opt.make_actors = actor::LocalActorsFor(opt.config);
   const LocalTrainingResult r = RunLocalTraining(opt);
   PrintThroughputSplit(std::cout, r);
   EXPECT_FALSE(r.curve.empty());

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "actor/local_actors.hpp"
 #include "actor/srmt_policy.hpp"
 #include "common/config/loader.hpp"
 #include "common/config/resolve.hpp"
@@ -21,8 +22,8 @@
 #include "env_server/eval/evaluation.hpp"
 #include "env_server/eval/stats.hpp"
 #include "learner/trainer/behaviour_cloning.hpp"
-#include "learner/trainer/cli/local_training.hpp"
 #include "learner/trainer/learner_loop.hpp"
+#include "learner/trainer/local_training.hpp"
 
 namespace srmt::learner {
 namespace {
@@ -79,6 +80,7 @@ Evaluated TrainAndEvaluate(const std::string& compute) {
   ppo.init_weights = bc.out;
   ppo.run_dir = (dir / "ppo").string();
   ppo.progress = &std::cout;
+  ppo.make_actors = actor::LocalActorsFor(ppo.config);
   const LocalTrainingResult tuned = RunLocalTraining(ppo);
 
   // Held-out episodes: the same mazes, seeds the training never drew.

@@ -1,6 +1,8 @@
 // An in-process training run: the learner loop (learner_loop.hpp) in the calling thread and N
-// rollout workers in threads of their own, joined by the in-process seam; live progress, a run
-// folder (resolved config, metrics JSONL, final weights) and the split of time.
+// rollout workers in threads of their own (rollout::LocalActors, which the program makes with
+// actor::LocalActorsFor: this library does not link the actor), joined by the in-process seam;
+// live progress, a run folder (resolved config, metrics JSONL, final weights) and the split of
+// time.
 #pragma once
 
 #include <atomic>
@@ -10,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "actor/rollout_worker.hpp"
 #include "common/config/config.hpp"
 #include "common/model/config.hpp"
+#include "common/rollout/local_actors.hpp"
 #include "learner/trainer/learner_loop.hpp"
 
 namespace srmt::learner {
@@ -28,12 +30,14 @@ struct LocalTrainingOptions : LearnerRunSettings {
   // Set from outside (a signal handler) to end the run early; the workers and the learner loop
   // share it (a failing worker sets it too). nullptr: a flag of the run's own.
   std::atomic<bool>* stop = nullptr;
+  // Makes the rollout workers on the run's queue and weights (actor::LocalActorsFor(config)).
+  rollout::LocalActorsFactory make_actors;
 };
 
 // The learner loop's result (weights, counters, curve; `received_samples` are the agent-steps
 // budgets count) and the workers' side: their collection counts and time split summed.
 struct LocalTrainingResult : LearnerLoopResult {
-  actor::RolloutTimings workers;
+  rollout::RolloutTimings workers;
   int num_actors = 0;
   // Collected agent-steps per second of the run.
   double agent_steps_per_second() const {

@@ -1,5 +1,5 @@
-// The in-process actor-learner run: rollout-worker threads around the learner loop.
-#include "learner/trainer/cli/local_training.hpp"
+// The in-process actor-learner run: the local actors around the learner loop.
+#include "learner/trainer/local_training.hpp"
 
 #include <fmt/format.h>
 #include <fmt/ostream.h>
@@ -13,72 +13,13 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "actor/rollout_worker.hpp"
-#include "common/checkpoint/atomic_file.hpp"
-#include "common/checkpoint/byte_io.hpp"
-#include "common/checkpoint/checkpoint_error.hpp"
-#include "common/config/loader.hpp"
 #include "common/config/resolve.hpp"
 #include "common/rollout/in_process.hpp"
-#include "common/util/rng.hpp"
-#include "env_server/env/episodes.hpp"
 #include "learner/trainer/ppo_learner.hpp"
 #include "learner/trainer/run_folder.hpp"
 #include "learner/trainer/training_checkpoint.hpp"
 
 namespace srmt::learner {
-namespace {
-
-class WorkerReports : public rollout::EpisodeReports {
- public:
-  explicit WorkerReports(std::vector<std::unique_ptr<actor::RolloutWorker>>& w) : w_(w) {}
-  std::vector<rollout::EpisodeMetrics> DrainEpisodes() override {
-    std::vector<rollout::EpisodeMetrics> all;
-    for (auto& w : w_) {
-      auto m = w->DrainEpisodes();
-      all.insert(all.end(), m.begin(), m.end());
-    }
-    return all;
-  }
-
- private:
-  std::vector<std::unique_ptr<actor::RolloutWorker>>& w_;
-};
-
-// The workers' states, one after the other (checkpoints' actors.bin).
-std::string SaveWorkers(const std::vector<std::unique_ptr<actor::RolloutWorker>>& workers) {
-  checkpoint::ByteWriter out;
-  out.PutTag("ACTS");
-  out.Put<uint32_t>(uint32_t(workers.size()));
-  for (const auto& w : workers) {
-    checkpoint::ByteWriter one;
-    w->SaveState(one);
-    out.PutString(one.bytes());
-  }
-  return out.Take();
-}
-
-void RestoreWorkers(std::vector<std::unique_ptr<actor::RolloutWorker>>& workers,
-                    const std::string& state, const std::string& what) {
-  checkpoint::ByteReader in(state, what);
-  in.ExpectTag("ACTS");
-  const uint32_t n = in.Get<uint32_t>();
-  if (n != workers.size()) {
-    throw checkpoint::CheckpointError(
-        fmt::format("{}: the checkpoint holds {} actor states, this run has {} actors (--actors / "
-                    "sampling.num_workers must be as when it was saved)",
-                    what, n, workers.size()));
-  }
-  for (auto& w : workers) {
-    const std::string one = in.GetString();
-    checkpoint::ByteReader r(one, what);
-    w->LoadState(r);
-    r.ExpectEnd();
-  }
-  in.ExpectEnd();
-}
-
-}  // namespace
 
 LocalTrainingResult RunLocalTraining(const LocalTrainingOptions& options) {
   const config::Config& cfg = options.config;
@@ -86,25 +27,19 @@ LocalTrainingResult RunLocalTraining(const LocalTrainingOptions& options) {
   const model::ModelConfig model_cfg = config::ModelConfigFrom(cfg);
   const int num_actors = int(cfg.sampling.num_workers);
   const int num_envs = int(cfg.sampling.num_envs_per_worker);
+  if (!options.make_actors) {
+    throw std::invalid_argument("RunLocalTraining: no make_actors (actor::LocalActorsFor)");
+  }
 
-  std::shared_ptr<const env::EpisodeSource> episodes = env::EpisodeSourceFrom(cfg.env);
   rollout::ChunkQueue queue(size_t(std::max(4, 2 * num_actors * num_envs)));
   rollout::InProcessWeights weights;
-
-  actor::RolloutWorkerConfig wc = actor::RolloutWorkerConfigFrom(cfg, num_envs, num_actors);
-  std::vector<std::unique_ptr<actor::RolloutWorker>> workers;
-  for (int i = 0; i < num_actors; ++i) {
-    wc.worker_id = i;
-    wc.seed = config::WorkerSeed(cfg, i);
-    workers.push_back(
-        std::make_unique<actor::RolloutWorker>(wc, model_cfg, episodes, &queue, &weights));
-  }
+  const std::unique_ptr<rollout::LocalActors> actors = options.make_actors(&queue, &weights);
 
   if (options.resume)
     CheckCheckpointModel(options.resume->checkpoint, model_cfg, options.resume->checkpoint_dir);
   if (options.resume && options.resume->checkpoint.actors) {
-    RestoreWorkers(workers, *options.resume->checkpoint.actors,
-                   (options.resume->checkpoint_dir / kCheckpointActorsFile).string());
+    actors->LoadState(*options.resume->checkpoint.actors,
+                      (options.resume->checkpoint_dir / kCheckpointActorsFile).string());
   } else if (options.resume && options.progress) {
     *options.progress << "note: " << options.resume->checkpoint_dir.string()
                       << " holds no actor states; the actors start afresh\n";
@@ -112,26 +47,12 @@ LocalTrainingResult RunLocalTraining(const LocalTrainingOptions& options) {
   // One flag stops workers and loop: the caller's (a signal handler), set too on a worker error.
   std::atomic<bool> own_stop{false};
   std::atomic<bool>& stop = options.stop ? *options.stop : own_stop;
-  std::vector<std::thread> threads;
-  std::exception_ptr worker_error;
-  std::mutex error_mu;
-  for (auto& w : workers) {
-    threads.emplace_back([&, wp = w.get()] {
-      try {
-        wp->Run(stop);
-      } catch (...) {
-        std::lock_guard lock(error_mu);
-        if (!worker_error) worker_error = std::current_exception();
-        stop.store(true);
-      }
-    });
-  }
+  actors->Start(stop);
   auto shut_down = [&] {
     stop.store(true);
     queue.Close();
     weights.NotifyAll();
-    for (auto& t : threads)
-      if (t.joinable()) t.join();
+    actors->Join();  // rethrows a worker's error
   };
 
   LearnerLoopOptions lo;
@@ -139,24 +60,25 @@ LocalTrainingResult RunLocalTraining(const LocalTrainingOptions& options) {
   if (options.run_dir.empty() && options.resume) lo.run_dir = options.resume->run_dir.string();
   // Synchronous workers wait for weights after each batch, so their state can be taken then;
   // asynchronous ones may be blocked pushing into the queue the loop is not draining.
-  if (!cfg.sampling.async_rl) lo.save_actors = [&] { return SaveWorkers(workers); };
+  if (!cfg.sampling.async_rl) lo.save_actors = [&] { return actors->SaveState(); };
   lo.stop = &stop;
   lo.write_summary = false;  // written below, with the workers' time split
-  WorkerReports reports(workers);
   LearnerLoopResult loop;
   try {
-    loop = RunLearnerLoop(lo, queue, weights, &reports);
+    loop = RunLearnerLoop(lo, queue, weights, actors.get());
   } catch (...) {
-    shut_down();
+    try {
+      shut_down();
+    } catch (...) {  // the loop's error is the one to report
+    }
     throw;
   }
   shut_down();
-  if (worker_error) std::rethrow_exception(worker_error);
 
   LocalTrainingResult result;
   static_cast<LearnerLoopResult&>(result) = std::move(loop);
   result.num_actors = num_actors;
-  for (auto& w : workers) result.workers += w->timings();
+  result.workers = actors->timings();
   if (!lo.run_dir.empty() && !result.budget_already_reached) {
     // The loop's summary plus the workers' side of the time split.
     nlohmann::json summary = LoopSummary(result);
@@ -175,7 +97,7 @@ LocalTrainingResult RunLocalTraining(const LocalTrainingOptions& options) {
 
 void PrintThroughputSplit(std::ostream& os, const LocalTrainingResult& r) {
   // Worker-side seconds are summed over workers; shares are of all accounted time.
-  const actor::RolloutTimings& w = r.workers;
+  const rollout::RolloutTimings& w = r.workers;
   const double busy = w.env + w.inference + w.assembly;
   const double total = busy + r.learning_seconds;
   auto pct = [&](double x) { return total > 0 ? 100.0 * x / total : 0.0; };

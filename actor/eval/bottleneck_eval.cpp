@@ -1,5 +1,5 @@
 // srmt_train's evaluation of the final weights on the Bottleneck training lengths.
-#include "learner/trainer/cli/bottleneck_eval.hpp"
+#include "actor/eval/bottleneck_eval.hpp"
 
 #include <fmt/format.h>
 
@@ -10,31 +10,29 @@
 #include "env_server/env/episodes.hpp"
 #include "env_server/eval/eval_sets.hpp"
 
-namespace srmt::learner {
+namespace srmt::actor {
 namespace {
 constexpr uint64_t kActionSeed = 0;  // the evaluation's action-sampling seed
 }  // namespace
 
-std::vector<env::GroupResult> EvaluateOnBottleneck(const LocalTrainingResult& result,
+std::vector<env::GroupResult> EvaluateOnBottleneck(const TrainedWeights& weights,
                                                    const config::Config& config,
                                                    const BottleneckEvalOptions& options) {
   const std::vector<int> lengths = env::BottleneckTrainingLengths(
       int(config.env.bottleneck_min_length), int(config.env.bottleneck_max_length));
   const env::EnvConfig base = env::EnvConfigFrom(config.env);
-  return actor::EvaluateSrmt(result.model,
-                             std::make_shared<const std::vector<float>>(result.params),
-                             env::BottleneckInstances(lengths, options.num_seeds, base),
-                             options.greedy, kActionSeed, options.num_threads);
+  return EvaluateSrmt(weights.model, std::make_shared<const std::vector<float>>(weights.params),
+                      env::BottleneckInstances(lengths, options.num_seeds, base), options.greedy,
+                      kActionSeed, options.num_threads);
 }
 
-env::EvalContext BottleneckEvalContext(const LocalTrainingResult& result,
-                                       const BottleneckEvalOptions& options,
-                                       const std::string& weights_file) {
+env::EvalContext BottleneckEvalContext(const TrainedWeights& weights,
+                                       const BottleneckEvalOptions& options) {
   env::EvalContext c;
-  c.policy = weights_file.empty() ? std::string("the trained weights") : weights_file;
+  c.policy = weights.file.empty() ? std::string("the trained weights") : weights.file;
   // As the final weights' metadata says them (RunFolder::WriteFinalWeights).
   c.weights =
-      fmt::format("weights version {}, {} agent-steps", result.version, result.received_samples);
+      fmt::format("weights version {}, {} agent-steps", weights.version, weights.agent_steps);
   c.actions =
       options.greedy ? std::string("greedy") : fmt::format("sampled, action seed {}", kActionSeed);
   c.set = "bottleneck (the training lengths)";
@@ -42,4 +40,4 @@ env::EvalContext BottleneckEvalContext(const LocalTrainingResult& result,
   return c;
 }
 
-}  // namespace srmt::learner
+}  // namespace srmt::actor

@@ -1,0 +1,1 @@
+int Work() { return 1; }

@@ -1,0 +1,4 @@
+add_library(srmt_train_cli STATIC local_training.cpp)
+target_link_libraries(srmt_train_cli PUBLIC srmt_actor_core)
+add_executable(srmt_train main.cpp)
+target_link_libraries(srmt_train PRIVATE srmt_train_cli srmt_actor_core)

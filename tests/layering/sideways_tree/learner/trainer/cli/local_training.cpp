@@ -1,0 +1,2 @@
+#include "actor/worker.hpp"
+int Train() { return 2; }
