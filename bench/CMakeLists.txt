@@ -8,7 +8,7 @@ target_link_libraries(bench_map_bfs PRIVATE srmt_map benchmark::benchmark srmt_w
 # DDS transport vs memcpy on one host (weights broadcast to N reader processes, trajectory chunks).
 if(TARGET srmt_transport)
   add_executable(bench_transport bench_transport.cpp)
-  target_link_libraries(bench_transport PRIVATE srmt_transport srmt_checkpoint srmt_model_core CLI11::CLI11 fmt::fmt
+  target_link_libraries(bench_transport PRIVATE srmt_transport srmt_rollout_messages srmt_checkpoint srmt_model_core CLI11::CLI11 fmt::fmt
                         srmt_warnings)
 endif()
 

@@ -27,8 +27,8 @@
 
 #include "common/checkpoint/crc32c.hpp"
 #include "common/model/model.hpp"
+#include "common/rollout/synthetic_payloads.hpp"
 #include "common/transport/participant.hpp"
-#include "common/transport/synthetic_payloads.hpp"
 #include "common/transport/trajectory_channel.hpp"
 #include "common/transport/weights_channel.hpp"
 #include "common/util/cli_checks.hpp"
@@ -223,7 +223,7 @@ void BenchWeights(const Options& o, const std::filesystem::path& dir, int n) {
   std::vector<tr::WeightsMessage> samples;
   std::vector<double> acked_ms;
   for (int r = 1; r <= o.rounds; ++r) {
-    auto w = tr::SyntheticWeights("bench", r, o.floats);
+    auto w = srmt::rollout::SyntheticWeights("bench", r, o.floats);
     const auto start = Clock::now();
     writer.Publish(w);
     writer.WaitForAcknowledgments(milliseconds(30000));
@@ -263,7 +263,7 @@ void BenchWeights(const Options& o, const std::filesystem::path& dir, int n) {
 }
 
 void BenchTrajectories(const Options& o, const std::filesystem::path& dir) {
-  const auto probe = tr::SyntheticChunk("bench", 0, 0, 0, o.shape);
+  const auto probe = srmt::rollout::SyntheticChunk("bench", 0, 0, 0, o.shape);
   const size_t bytes = static_cast<size_t>(probe.payload_bytes());
   const double memcpy_ms = MemcpyMs(bytes);
   tr::TrajectoryWriterOptions options;
@@ -279,7 +279,7 @@ void BenchTrajectories(const Options& o, const std::filesystem::path& dir) {
     if (!writer.WaitForReaders(1, milliseconds(30000))) throw std::runtime_error("no reader");
     std::this_thread::sleep_for(milliseconds(300));
     for (int s = 0; s < warm + n; ++s) {
-      writer.Push(tr::SyntheticChunk("bench", 1, 0, s, o.shape));
+      writer.Push(srmt::rollout::SyntheticChunk("bench", 1, 0, s, o.shape));
       writer.WaitForAcknowledgments(milliseconds(10000));
       std::this_thread::sleep_for(milliseconds(10));
     }
@@ -301,7 +301,7 @@ void BenchTrajectories(const Options& o, const std::filesystem::path& dir) {
     const int warm = o.warm_chunks;
     std::vector<tr::TrajectoryMessage> chunks;
     for (int s = 0; s < warm + o.chunks; ++s)
-      chunks.push_back(tr::SyntheticChunk("bench", 2, 0, s, o.shape));
+      chunks.push_back(srmt::rollout::SyntheticChunk("bench", 2, 0, s, o.shape));
     Child reader =
         Spawn(ReaderArgv(o, "trajectory", warm + o.chunks, warm), (dir / "traj_tput.log").string());
     if (!writer.WaitForReaders(1, milliseconds(30000))) throw std::runtime_error("no reader");

@@ -15,11 +15,10 @@ add_library(srmt_transport STATIC
   chunk_encoding.cpp
   status_channel.cpp
   metrics_channel.cpp
-  decentralised_channel.cpp
-  synthetic_payloads.cpp)
+  decentralised_channel.cpp)
 target_include_directories(srmt_transport PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(srmt_transport
-  PUBLIC srmt_rollout Threads::Threads
+  PUBLIC Threads::Threads
   PRIVATE srmt_idl srmt_checkpoint fastrtps fastcdr fmt::fmt spdlog::spdlog srmt_warnings)
 # The profiles shipped in deploy/profiles, for tests, benchmarks and launchers.
 set(SRMT_DDS_PROFILES_DIR "${PROJECT_SOURCE_DIR}/deploy/profiles" CACHE INTERNAL "")

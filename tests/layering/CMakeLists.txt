@@ -8,9 +8,10 @@ add_test(NAME layering_points_down_only
 set_tests_properties(layering_points_down_only PROPERTIES LABELS unit TIMEOUT 300)
 
 # The checker itself: a tree with a learner library named *_cli in a cli/ folder that links and
-# includes the actor (what the old exemption for command libraries let through) is refused.
+# includes the actor (what the old exemption for command libraries let through), and with
+# common/rollout and common/transport including each other (as they once did), is refused.
 add_test(NAME layering_refuses_a_sideways_cli_library
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.py
                  --source ${CMAKE_CURRENT_SOURCE_DIR}/sideways_tree)
 set_tests_properties(layering_refuses_a_sideways_cli_library PROPERTIES LABELS unit TIMEOUT 120
-  PASS_REGULAR_EXPRESSION "target srmt_train_cli [(]learner, learner/trainer/cli[)] links srmt_actor_core.*1 links and 1 includes against the layers")
+  PASS_REGULAR_EXPRESSION "target srmt_train_cli [(]learner, learner/trainer/cli[)] links srmt_actor_core.*include circle: common/rollout <-> common/transport.*1 links and 1 includes against the layers, 1 include circles")

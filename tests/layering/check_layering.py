@@ -8,7 +8,9 @@ that needs both actor and learner has no layer (the program joins the two). Two 
   - targets: configures the tree (cmake, with dump_targets.cmake injected) and reads every
     target's own links (LINK_LIBRARIES and INTERFACE_LINK_LIBRARIES);
   - sources: every #include "<folder>/..." of a library's source file names a folder of its
-    layer or below (main.cpp files are programs).
+    layer or below (main.cpp files are programs);
+  - cycles: the folders two levels down (common/rollout, learner/trainer, ...) whose library
+    sources include each other, directly or around a circle, within a layer too.
 Prints each violation and exits 1 when there is one.
 
     check_layering.py --source DIR [--work DIR] [--cmake-arg ARG ...]
@@ -100,6 +102,52 @@ def check_sources(source):
     return bad, files
 
 
+def check_cycles(source):
+    """Circles of includes between folders two levels down (common/rollout <-> common/transport)."""
+    include = re.compile(r'^\s*#\s*include\s+"((?:common|env_server|actor|learner|idl)/[A-Za-z_]+)/')
+    edges = {}
+    for top in LIBRARY_FOLDERS:
+        for root, _, names in os.walk(os.path.join(source, top)):
+            parts = os.path.relpath(root, source).split(os.sep)
+            folder = "/".join(parts[:2])
+            for n in names:
+                if not n.endswith((".cpp", ".hpp", ".h")) or n == "main.cpp" or n.endswith("_main.cpp"):
+                    continue
+                for line in open(os.path.join(root, n), errors="replace"):
+                    m = include.match(line)
+                    if m and m.group(1) != folder:
+                        edges.setdefault(folder, set()).add(m.group(1))
+    # Tarjan's strongly connected components; any with two or more folders is a circle.
+    index, low, stack, on, circles, counter = {}, {}, [], set(), [], [0]
+
+    def visit(v):
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on.add(v)
+        for w in sorted(edges.get(v, ())):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                circles.append(sorted(component))
+
+    for v in sorted(edges):
+        if v not in index:
+            visit(v)
+    return [f"include circle: {' <-> '.join(c)}" for c in circles]
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--source", required=True, help="the source tree (its CMakeLists.txt)")
@@ -112,11 +160,13 @@ def main():
         os.makedirs(work, exist_ok=True)
         target_bad, n_targets, n_edges = check_targets(source, work, a.cmake_arg)
     source_bad, n_files = check_sources(source)
-    for line in target_bad + source_bad:
+    circles = check_cycles(source)
+    for line in target_bad + source_bad + circles:
         print(line)
     print(f"layering: {n_targets} targets, {n_edges} links between them, {n_files} library "
-          f"sources; {len(target_bad)} links and {len(source_bad)} includes against the layers")
-    return 1 if target_bad or source_bad else 0
+          f"sources; {len(target_bad)} links and {len(source_bad)} includes against the layers, "
+          f"{len(circles)} include circles")
+    return 1 if target_bad or source_bad or circles else 0
 
 
 if __name__ == "__main__":

@@ -2,7 +2,7 @@
 # per test process.
 add_executable(transport_peer transport_peer.cpp)
 # srmt_idl and srmt_checkpoint: the block injector writes raw zero-copy weights blocks.
-target_link_libraries(transport_peer PRIVATE srmt_transport srmt_idl srmt_checkpoint CLI11::CLI11
+target_link_libraries(transport_peer PRIVATE srmt_transport srmt_rollout_messages srmt_idl srmt_checkpoint CLI11::CLI11
                       fmt::fmt srmt_warnings)
 add_library(srmt_test_child_process STATIC child_process.cpp)
 target_include_directories(srmt_test_child_process PUBLIC ${PROJECT_SOURCE_DIR})
@@ -38,5 +38,5 @@ gtest_discover_tests(test_transport TEST_FILTER "TransportFiles.*"
 
 # The zero-copy chunk encoding, in process.
 add_executable(test_chunk_encoding chunk_encoding_test.cpp)
-target_link_libraries(test_chunk_encoding PRIVATE srmt_transport GTest::gtest_main srmt_warnings)
+target_link_libraries(test_chunk_encoding PRIVATE srmt_transport srmt_rollout_messages GTest::gtest_main srmt_warnings)
 gtest_discover_tests(test_chunk_encoding PROPERTIES LABELS unit TIMEOUT 60)

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "common/transport/synthetic_payloads.hpp"
+#include "common/rollout/synthetic_payloads.hpp"
 
 namespace srmt::transport {
 namespace {
@@ -63,7 +63,7 @@ void ExpectSameChunk(const TrajectoryMessage& a, const TrajectoryMessage& b) {
 
 TrajectoryMessage Chunk() {
   // Odd sizes everywhere (a 5-byte experiment, 7 agents, 3 actions), so padding is exercised.
-  TrajectoryMessage m = SyntheticChunk("odd-x", 3, 4, 17, {5, 7, 3, 5, 6, 3, 3});
+  TrajectoryMessage m = rollout::SyntheticChunk("odd-x", 3, 4, 17, {5, 7, 3, 5, 6, 3, 3});
   m.type_version = 2;
   m.weights_version = 41;
   m.publish_time_ns = 1234567890123;
@@ -117,8 +117,7 @@ TEST(ChunkEncoding, HostileHeadersAreRefusedWithTheirReason) {
     return b;
   };
   EXPECT_NE(Decode(with(0, 42, 8), 8, nullptr).find("magic"), std::string::npos);
-  EXPECT_NE(Decode(with(8, good.size() + 8, 8), 8, nullptr).find("header says"),
-            std::string::npos);
+  EXPECT_NE(Decode(with(8, good.size() + 8, 8), 8, nullptr).find("header says"), std::string::npos);
   EXPECT_NE(Decode(with(kExperimentBytesAt, 1 << 20, 4), 8, nullptr).find("experiment name"),
             std::string::npos);
   // One more observation float than the bytes hold: the arrays no longer add up.

@@ -12,10 +12,10 @@
 #include <thread>
 #include <vector>
 
+#include "common/rollout/synthetic_payloads.hpp"
 #include "common/transport/metrics_channel.hpp"
 #include "common/transport/participant.hpp"
 #include "common/transport/status_channel.hpp"
-#include "common/transport/synthetic_payloads.hpp"
 #include "common/transport/trajectory_channel.hpp"
 #include "common/transport/weights_channel.hpp"
 // The injector writes raw zero-copy blocks, past WeightsWriter's own checks.
@@ -111,7 +111,7 @@ int RunWeightsWriter(const Common& c, const WeightsWriterArgs& a) {
     return 2;
   }
   for (int64_t v = a.first_version; v < a.first_version + a.versions; ++v) {
-    const uint32_t crc = writer.Publish(tr::SyntheticWeights(c.experiment, v, a.floats));
+    const uint32_t crc = writer.Publish(srmt::rollout::SyntheticWeights(c.experiment, v, a.floats));
     Print(fmt::format("published version={} checksum={:08x}", v, crc));
     if (v + 1 < a.first_version + a.versions) SleepFor(a.period_ms);
   }
@@ -162,7 +162,7 @@ int RunWeightsReader(const Common& c, const WeightsReaderArgs& a) {
     return 2;
   }
   const double latency_ms = MsSince(first->publish_time_ns);
-  const std::string problem = tr::CheckSyntheticWeights(*first, a.floats);
+  const std::string problem = srmt::rollout::CheckSyntheticWeights(*first, a.floats);
   if (a.follow_until > 0) {
     // Each snapshot is dropped before the next arrives, so the reader recycles its buffer.
     int64_t version = first->version, followed = 1, bad = problem.empty() ? 0 : 1;
@@ -172,7 +172,7 @@ int RunWeightsReader(const Common& c, const WeightsReaderArgs& a) {
       if (w == nullptr || w->version <= version) break;
       version = w->version;
       ++followed;
-      if (const std::string p = tr::CheckSyntheticWeights(*w, a.floats); !p.empty()) {
+      if (const std::string p = srmt::rollout::CheckSyntheticWeights(*w, a.floats); !p.empty()) {
         ++bad;
         Print("problem=" + p);
       }
@@ -258,7 +258,7 @@ int RunWeightsBlockInjector(const Common& c, const WeightsWriterArgs& a) {
     SleepFor(500);  // its own batch at the reader: a valid newer block would hide a bad CRC
   }
   tr::WeightsWriter writer(participant);
-  writer.Publish(tr::SyntheticWeights(c.experiment, 7, a.floats));
+  writer.Publish(srmt::rollout::SyntheticWeights(c.experiment, 7, a.floats));
   writer.WaitForReaders(1, milliseconds(a.timeout_ms));
   writer.WaitForAcknowledgments(milliseconds(a.timeout_ms));
   Print(fmt::format("injected={}", injected));
@@ -267,7 +267,7 @@ int RunWeightsBlockInjector(const Common& c, const WeightsWriterArgs& a) {
 }
 
 struct TrajWriterArgs {
-  srmt::rollout::ChunkShape shape = tr::kSyntheticChunkShape;
+  srmt::rollout::ChunkShape shape = srmt::rollout::kSyntheticChunkShape;
   int64_t chunks = 10;
   int32_t worker = 7;
   int32_t env = 3;
@@ -292,7 +292,7 @@ int RunTrajWriter(const Common& c, const TrajWriterArgs& a) {
   double max_push_ms = 0.0;
   int64_t failed = 0;
   for (int64_t s = 0; s < a.chunks && !g_stop.load(); ++s) {
-    auto chunk = tr::SyntheticChunk(c.experiment, a.worker, a.env, s, a.shape);
+    auto chunk = srmt::rollout::SyntheticChunk(c.experiment, a.worker, a.env, s, a.shape);
     const auto start = Clock::now();
     if (!writer.Push(std::move(chunk), &g_stop)) ++failed;
     if (a.progress_every > 0 && (s + 1) % a.progress_every == 0)
@@ -330,7 +330,7 @@ int RunTrajBlockInjector(const Common& c, const TrajWriterArgs& a) {
     e.Next(bytes.data(), bytes.size());
     return bytes;
   };
-  auto good = tr::SyntheticChunk(c.experiment, a.worker, a.env, 0, a.shape);
+  auto good = srmt::rollout::SyntheticChunk(c.experiment, a.worker, a.env, 0, a.shape);
   good.type_version = srmt::msg::TRAJECTORY_TYPE_VERSION;
   const std::vector<uint8_t> bytes = encoded(good);
   // Two blocks' worth: observations padded past TRAJECTORY_BLOCK_BYTES.
@@ -385,7 +385,7 @@ int RunTrajBlockInjector(const Common& c, const TrajWriterArgs& a) {
   options.push_bound = milliseconds(a.push_bound_ms);
   tr::TrajectoryWriter writer(participant, options);
   if (!writer.WaitForReaders(1, milliseconds(a.timeout_ms)) ||
-      !writer.Push(tr::SyntheticChunk(c.experiment, a.worker, a.env, 1, a.shape))) {
+      !writer.Push(srmt::rollout::SyntheticChunk(c.experiment, a.worker, a.env, 1, a.shape))) {
     Print("error=push_failed");
     return 3;
   }
@@ -395,7 +395,7 @@ int RunTrajBlockInjector(const Common& c, const TrajWriterArgs& a) {
 }
 
 struct TrajReaderArgs {
-  srmt::rollout::ChunkShape shape = tr::kSyntheticChunkShape;
+  srmt::rollout::ChunkShape shape = srmt::rollout::kSyntheticChunkShape;
   int64_t chunks = 10;
   int64_t timeout_ms = 10000;
   int64_t take_delay_ms = 0;
@@ -422,7 +422,7 @@ int RunTrajReader(const Common& c, const TrajReaderArgs& a) {
     max_latency_ms = std::max(max_latency_ms, MsSince(chunk->publish_time_ns));
     if (chunk->sequence_number != expected) ++out_of_order;
     expected = chunk->sequence_number + 1;
-    if (const std::string p = tr::CheckSyntheticChunk(*chunk, a.shape); !p.empty()) {
+    if (const std::string p = srmt::rollout::CheckSyntheticChunk(*chunk, a.shape); !p.empty()) {
       ++bad;
       Print("problem=" + p);
     }

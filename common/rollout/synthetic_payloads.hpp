@@ -8,23 +8,25 @@
 #include "common/rollout/trajectory.hpp"
 #include "common/transport/messages.hpp"
 
-namespace srmt::transport {
+namespace srmt::rollout {
 
 // Value i of synthetic parameter set `version`: exact in float32 (24-bit integers).
 float SyntheticParam(int64_t version, int64_t i);
-WeightsMessage SyntheticWeights(const std::string& experiment, int64_t version, int64_t floats);
+transport::WeightsMessage SyntheticWeights(const std::string& experiment, int64_t version,
+                                           int64_t floats);
 // Empty when `w` is exactly SyntheticWeights(w.experiment, w.version, floats) (checksum
 // aside), else a description of the first difference.
-std::string CheckSyntheticWeights(const WeightsMessage& w, int64_t floats);
+std::string CheckSyntheticWeights(const transport::WeightsMessage& w, int64_t floats);
 
 // The default synthetic chunk: T 16, A 64, 3 x 11 x 11 observations, H 16, L 8, N 5.
-inline constexpr rollout::ChunkShape kSyntheticChunkShape{16, 64, 3, 11, 16, 8, 5};
+inline constexpr ChunkShape kSyntheticChunkShape{16, 64, 3, 11, 16, 8, 5};
 
 // Array sizes from the chunk's layout table (common/rollout/trajectory.hpp).
 
-TrajectoryMessage SyntheticChunk(const std::string& experiment, int32_t worker_id, int32_t env_id,
-                                 int64_t sequence, const rollout::ChunkShape& shape);
+transport::TrajectoryMessage SyntheticChunk(const std::string& experiment, int32_t worker_id,
+                                            int32_t env_id, int64_t sequence,
+                                            const ChunkShape& shape);
 // Empty when `c` equals SyntheticChunk of its own header fields, else the first difference.
-std::string CheckSyntheticChunk(const TrajectoryMessage& c, const rollout::ChunkShape& shape);
+std::string CheckSyntheticChunk(const transport::TrajectoryMessage& c, const ChunkShape& shape);
 
-}  // namespace srmt::transport
+}  // namespace srmt::rollout

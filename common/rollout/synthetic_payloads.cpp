@@ -1,12 +1,12 @@
 // Synthetic payload generation and checks.
-#include "common/transport/synthetic_payloads.hpp"
+#include "common/rollout/synthetic_payloads.hpp"
 
 #include <fmt/format.h>
 
 #include <type_traits>
 #include <vector>
 
-namespace srmt::transport {
+namespace srmt::rollout {
 
 namespace {
 
@@ -45,8 +45,9 @@ float SyntheticParam(int64_t version, int64_t i) {
          8388608.0f;
 }
 
-WeightsMessage SyntheticWeights(const std::string& experiment, int64_t version, int64_t floats) {
-  WeightsMessage w;
+transport::WeightsMessage SyntheticWeights(const std::string& experiment, int64_t version,
+                                           int64_t floats) {
+  transport::WeightsMessage w;
   w.experiment = experiment;
   w.version = version;
   w.model_config = fmt::format("{{\"synthetic\": true, \"floats\": {}}}", floats);
@@ -55,7 +56,7 @@ WeightsMessage SyntheticWeights(const std::string& experiment, int64_t version, 
   return w;
 }
 
-std::string CheckSyntheticWeights(const WeightsMessage& w, int64_t floats) {
+std::string CheckSyntheticWeights(const transport::WeightsMessage& w, int64_t floats) {
   if (static_cast<int64_t>(w.params.size()) != floats) {
     return fmt::format("version {}: {} params, expected {}", w.version, w.params.size(), floats);
   }
@@ -68,9 +69,9 @@ std::string CheckSyntheticWeights(const WeightsMessage& w, int64_t floats) {
   return {};
 }
 
-TrajectoryMessage SyntheticChunk(const std::string& experiment, int32_t worker_id, int32_t env_id,
-                                 int64_t sequence, const rollout::ChunkShape& s) {
-  TrajectoryMessage c;
+transport::TrajectoryMessage SyntheticChunk(const std::string& experiment, int32_t worker_id,
+                                            int32_t env_id, int64_t sequence, const ChunkShape& s) {
+  transport::TrajectoryMessage c;
   c.experiment = experiment;
   c.worker_id = worker_id;
   c.env_id = env_id;
@@ -91,8 +92,8 @@ TrajectoryMessage SyntheticChunk(const std::string& experiment, int32_t worker_i
   return c;
 }
 
-std::string CheckSyntheticChunk(const TrajectoryMessage& c, const rollout::ChunkShape& shape) {
-  TrajectoryMessage e =
+std::string CheckSyntheticChunk(const transport::TrajectoryMessage& c, const ChunkShape& shape) {
+  transport::TrajectoryMessage e =
       SyntheticChunk(c.experiment, c.worker_id, c.env_id, c.sequence_number, shape);
   const std::string where =
       fmt::format("chunk worker {} env {} sequence {}", c.worker_id, c.env_id, c.sequence_number);
@@ -120,4 +121,4 @@ std::string CheckSyntheticChunk(const TrajectoryMessage& c, const rollout::Chunk
   return {};
 }
 
-}  // namespace srmt::transport
+}  // namespace srmt::rollout

@@ -1,0 +1,1 @@
+#include "common/transport/messages.hpp"

@@ -1,0 +1,1 @@
+#include "common/rollout/chunk.hpp"
