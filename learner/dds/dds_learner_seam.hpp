@@ -81,7 +81,7 @@ class DdsChunkSource : public rollout::ChunkSource {
   int64_t heals() const { return heals_.load(); }
   const WorkerStanding& standing() const { return standing_; }
   // Fault injection (tests): `after` from construction the first reader goes deaf
-  // (TrajectoryReader::Deafen). Set from SRMT_FAULT_DEAF_READER_S by the learner process.
+  // (TrajectoryReader::Deafen); tests set it through LearnerCommandHooks.
   void DeafenAfter(std::chrono::milliseconds after) { deafen_after_ = after; }
 
  private:

@@ -75,12 +75,7 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
   expected.experiment = experiment;
   expected.shape = config::ChunkShapeFrom(cfg, model_cfg);
   DdsChunkSource chunks(participant, expected, &weights.version(), pc);
-  if (const char* deaf = std::getenv("SRMT_FAULT_DEAF_READER_S")) {  // fault injection, tests
-    const double after_s = std::atof(deaf);
-    spdlog::warn("learner: SRMT_FAULT_DEAF_READER_S={}: the trajectory reader goes deaf {} s in",
-                 deaf, after_s);
-    chunks.DeafenAfter(std::chrono::milliseconds(int64_t(after_s * 1000)));
-  }
+  if (o.on_chunk_source) o.on_chunk_source(chunks);
   // Episodes count only from workers whose chunks the learner takes.
   DdsEpisodeReports reports(participant, experiment, &chunks.standing());
   tr::StatusWriter status_writer(participant);

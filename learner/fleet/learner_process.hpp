@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <ostream>
 #include <string>
@@ -37,6 +38,8 @@ struct LearnerProcessOptions : LearnerRunSettings {
   // long, the trajectory reader is replaced by one on a new participant
   // (DdsChunkSource::RequestHeal), said in the log and counted (reader_heals). 0: never.
   double heal_deaf_after_s = 20.0;
+  // Called with the chunk source once it exists, before training (tests inject faults).
+  std::function<void(DdsChunkSource&)> on_chunk_source;
 };
 
 struct LearnerProcessResult {

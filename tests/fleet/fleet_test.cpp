@@ -36,6 +36,7 @@ using std::chrono::seconds;
 const std::string kLearner = SRMT_LEARNER_BIN;
 const std::string kActor = SRMT_ACTOR_BIN;
 const std::string kInjector = SRMT_INJECTOR_BIN;
+const std::string kDeafLearner = SRMT_DEAF_LEARNER_BIN;
 const std::string kConfig = std::string(SRMT_CONFIG_DIR) + "/bottleneck-directional-srmt.yaml";
 const std::string kProfiles = std::string(SRMT_DDS_PROFILES_DIR) + "/local.xml";
 
@@ -114,9 +115,11 @@ class FleetTest : public ::testing::Test {
         std::make_unique<ChildProcess>(std::move(argv), (dir_ / (log + ".log")).string()));
     return *processes_.back();
   }
+  // `program`: srmt_learner, or the test's fleet_deaf_learner with its fault's argument.
   ChildProcess& Learner(int workers, std::vector<std::string> extra,
-                        const std::string& name = "learner") {
-    std::vector<std::string> argv = {kLearner};
+                        const std::string& name = "learner",
+                        std::vector<std::string> program = {kLearner}) {
+    std::vector<std::string> argv = std::move(program);
     for (auto& a : Common(workers)) argv.push_back(a);
     argv.insert(argv.end(), {"--run-dir", (dir_ / name).string(), "--progress-every", "1"});
     for (auto& a : extra) argv.push_back(a);
@@ -312,10 +315,10 @@ TEST_F(FleetTest, StoppedActorDoesNotStallTheLearner) {
 // sees live actors that keep collecting and no chunk delivered, replaces the reader with one
 // on a new participant, says so, counts it, and trains on.
 TEST_F(FleetTest, DeafLearnerHealsItself) {
-  ::setenv("SRMT_FAULT_DEAF_READER_S", "8", 1);
-  ChildProcess& learner = Learner(
-      1, {"--max-env-steps", "100000000", "--max-seconds", "150", "--heal-deaf-after", "5"});
-  ::unsetenv("SRMT_FAULT_DEAF_READER_S");
+  // The learner's trajectory reader goes deaf 8 s in (fleet_deaf_learner).
+  ChildProcess& learner =
+      Learner(1, {"--max-env-steps", "100000000", "--max-seconds", "150", "--heal-deaf-after", "5"},
+              "learner", {kDeafLearner, "8"});
   // As in the soak, the actor keeps working and drops what it cannot send (its push bound
   // short here, so that a drop comes every second rather than every 30 s).
   Actor(1, 0, "actor0", "2", {"--push-bound", "1"});
