@@ -24,6 +24,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <utility>
@@ -94,6 +95,39 @@ std::string FastDdsGroup(std::string name) {
   return name.size() > 9 ? name : "";
 }
 
+// The (domain, participant id) whose RTPS unicast port a group "fastrtps_port<N>" is
+// (N = 7410 + 250 domain + 2 id, or one more); nullopt for other groups.
+std::optional<std::pair<int, int>> ParticipantOfPort(const std::string& group) {
+  constexpr std::string_view kPort = "fastrtps_port";
+  if (group.rfind(kPort, 0) != 0) return std::nullopt;
+  const std::string digits = group.substr(kPort.size());
+  if (digits.empty() || digits.size() > 5 ||
+      !std::all_of(digits.begin(), digits.end(), [](unsigned char c) { return std::isdigit(c); })) {
+    return std::nullopt;
+  }
+  const int port = std::stoi(digits);
+  if (port < 7410) return std::nullopt;
+  const int domain = (port - 7400) / 250, offset = (port - 7400) % 250;
+  if (offset < 10 || domain > 232) return std::nullopt;
+  return std::make_pair(domain, (offset - 10) / 2);
+}
+
+// Participant id `id` on `domain` reserved for this process (an exclusive lock on its file in
+// `shm_dir`, held as long as the result lives); id() -1 when another process holds it (or the
+// file cannot be made).
+SharedMemoryIdReservation ReserveParticipantId(int domain, int id, const std::string& shm_dir) {
+  const std::string lock_file =
+      (std::filesystem::path(shm_dir) / fmt::format("srmt_participant_d{}_id{}.lock", domain, id))
+          .string();
+  const int fd = ::open(lock_file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0600);
+  if (fd < 0) return {};
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    ::close(fd);
+    return {};
+  }
+  return {id, fd};
+}
+
 }  // namespace
 
 std::vector<std::string> RemoveStaleSharedMemoryFiles(double min_age_s, const std::string& shm_dir,
@@ -101,7 +135,13 @@ std::vector<std::string> RemoveStaleSharedMemoryFiles(double min_age_s, const st
   namespace fs = std::filesystem;
   const auto now = std::chrono::system_clock::now();
   // group -> its files; a group with any file too young or another user's is left whole.
-  std::map<std::string, std::vector<std::pair<std::string, uint64_t>>> groups;
+  struct Seen {
+    std::string name;
+    uint64_t size;
+    ino_t inode;
+    time_t mtime;
+  };
+  std::map<std::string, std::vector<Seen>> groups;
   std::set<std::string> keep;
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(shm_dir, ec)) {
@@ -116,7 +156,7 @@ std::vector<std::string> RemoveStaleSharedMemoryFiles(double min_age_s, const st
       keep.insert(group);
       continue;
     }
-    groups[group].emplace_back(name, uint64_t(st.st_size));
+    groups[group].push_back({name, uint64_t(st.st_size), st.st_ino, st.st_mtime});
   }
   for (const std::string& g : keep) groups.erase(g);
   if (groups.empty()) return {};
@@ -124,14 +164,29 @@ std::vector<std::string> RemoveStaleSharedMemoryFiles(double min_age_s, const st
   std::vector<std::string> removed;
   for (const auto& [group, files] : groups) {
     const bool in_use = std::any_of(files.begin(), files.end(),
-                                    [&](const auto& f) { return mapped.count(f.first) != 0; }) ||
+                                    [&](const Seen& f) { return mapped.count(f.name) != 0; }) ||
                         LockHeld((fs::path(shm_dir) / (group + "_el")).string()) ||
                         LockHeld((fs::path(shm_dir) / (group + "_sl")).string());
     if (in_use) continue;
-    for (const auto& [name, size] : files) {
-      if (!fs::remove(fs::path(shm_dir) / name, ec)) continue;
-      removed.push_back(name);
-      if (bytes) *bytes += size;
+    // A participant port's files are removed under that participant id's reservation: a
+    // process reserving the id now (ReserveSharedMemoryParticipantId) makes its port files
+    // afresh under the same names, which must not go with the dead one's.
+    SharedMemoryIdReservation hold;
+    if (const std::optional<std::pair<int, int>> owner = ParticipantOfPort(group)) {
+      hold = ReserveParticipantId(owner->first, owner->second, shm_dir);
+      if (hold.id() < 0) continue;  // reserved by a live process
+    }
+    for (const Seen& f : files) {
+      // Still the file looked at (not one made since under its name).
+      struct stat again {};
+      const fs::path path = fs::path(shm_dir) / f.name;
+      if (::lstat(path.c_str(), &again) != 0 || again.st_ino != f.inode ||
+          again.st_mtime != f.mtime) {
+        continue;
+      }
+      if (!fs::remove(path, ec)) continue;
+      removed.push_back(f.name);
+      if (bytes) *bytes += f.size;
     }
   }
   return removed;
@@ -161,14 +216,8 @@ SharedMemoryIdReservation ReserveSharedMemoryParticipantId(int domain, const std
   for (int id = 0; id < 120; ++id) {
     // First the reservation (another SRMT process starting now may be on this id), then the
     // ports (a process of any kind may hold them).
-    const std::string lock_file =
-        (fs::path(shm_dir) / fmt::format("srmt_participant_d{}_id{}.lock", domain, id)).string();
-    const int fd = ::open(lock_file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0600);
-    if (fd < 0) return {};  // cannot reserve at all: let Fast DDS pick
-    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
-      ::close(fd);
-      continue;
-    }
+    SharedMemoryIdReservation reservation = ReserveParticipantId(domain, id, shm_dir);
+    if (reservation.id() < 0) continue;
     if (!scanned) {
       mapped = MappedShmNames(shm_dir);
       scanned = true;
@@ -186,15 +235,12 @@ SharedMemoryIdReservation ReserveSharedMemoryParticipantId(int domain, const std
       }
       if (LockHeld((fs::path(shm_dir) / (base + "_el")).string())) in_use = true;
     }
-    if (in_use) {
-      ::close(fd);
-      continue;
-    }
+    if (in_use) continue;  // the reservation goes with it
     for (const std::string& name : files) {
       std::error_code ec;
       fs::remove(fs::path(shm_dir) / name, ec);
     }
-    return {id, fd};
+    return reservation;
   }
   return {};
 }

@@ -606,6 +606,14 @@ TEST(TransportFiles, StaleTransportSegmentsAndPortsAreRemovedGroupByGroup) {
   make("sem.fastrtps_port7416_mutex", garbage, /*old=*/false);
   make("srmt_participant_d0_id0.lock", "");
   make("other_program_segment", "x");
+  // Dead, but its participant id (domain 0, id 4) reserved by a live process, which is making
+  // its port files afresh under these names: kept.
+  make("fastrtps_port7418", std::string(4096, 'x'));
+  make("sem.fastrtps_port7418_mutex", garbage);
+  const int reserved_fd =
+      open((dir / "srmt_participant_d0_id4.lock").c_str(), O_RDWR | O_CREAT, 0600);
+  ASSERT_GE(reserved_fd, 0);
+  ASSERT_EQ(flock(reserved_fd, LOCK_EX | LOCK_NB), 0);
   const int mapped_fd = open((dir / "fastrtps_fedcba9876543210").c_str(), O_RDONLY);
   ASSERT_GE(mapped_fd, 0);
   void* map = mmap(nullptr, 4096, PROT_READ, MAP_SHARED, mapped_fd, 0);
@@ -618,6 +626,7 @@ TEST(TransportFiles, StaleTransportSegmentsAndPortsAreRemovedGroupByGroup) {
   munmap(map, 4096);
   close(mapped_fd);
   close(lock_fd);
+  close(reserved_fd);
   EXPECT_EQ(removed.size(), 8u);
   EXPECT_EQ(bytes, 8192u + 4096u + 4096u + garbage.size());
   for (const char* gone :
