@@ -7,11 +7,7 @@
 
 #include "actor/agent/agent_process.hpp"
 #include "common/util/cli_checks.hpp"
-
-namespace {
-std::atomic<bool> g_stop{false};
-void OnSignal(int) { g_stop.store(true); }
-}  // namespace
+#include "common/util/stop_signal.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"srmt_agent: one agent's SRMT controller over DDS"};
@@ -42,23 +38,18 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--max-steps", o.max_steps, "exit after this many steps (0: no bound)")
       ->check(CLI::NonNegativeNumber);
-  try {
+  return srmt::util::RunProgram(app, "srmt_agent", [&] {
     app.parse(argc, argv);
     // Sampling unless --greedy: CLI11 flags only set true.
     o.agent.greedy = app.count("--greedy") > 0;
     o.agent.batching = single_row ? srmt::actor::AgentBatching::kSingleRow
                                   : srmt::actor::AgentBatching::kCentralised;
-    std::signal(SIGINT, OnSignal);
-    std::signal(SIGTERM, OnSignal);
-    const auto s = srmt::actor::RunAgentProcess(o, g_stop);
+    // SIGINT/SIGTERM: the first stops the run as a budget does, a second kills at once.
+    std::atomic<bool>& stop = srmt::util::InstallStopSignals();
+    const auto s = srmt::actor::RunAgentProcess(o, stop);
     fmt::print(stderr,
                "srmt_agent {}: {} steps answered, {} skipped, {} answered again, {} stale\n",
                o.agent.agent_id, s.steps, s.skipped, s.repeated, s.stale);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "srmt_agent: error: {}\n", e.what());
-    return 1;
-  }
-  return 0;
+    return 0;
+  });
 }

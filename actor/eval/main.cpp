@@ -80,7 +80,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"lmapf"}));
   auto* suite_group = app.add_option_group("LMAPF suite", "with --suite lmapf");
   srmt::env::AddLmapfSuiteOptions(*suite_group, suite_options);
-  try {
+  return srmt::util::RunProgram(app, "srmt_eval", [&] {
     app.parse(argc, argv);
     if (!suite.empty()) {
       if (decentralised) throw std::invalid_argument("--suite runs centralised only");
@@ -135,11 +135,6 @@ int main(int argc, char** argv) {
                       fmt::format("{} on {}", srmt::env::MetricTitle(metric), o.set), x_label));
       }
     }
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "srmt_eval: error: {}\n", e.what());
-    return 1;
-  }
-  return 0;
+    return 0;
+  });
 }

@@ -13,11 +13,7 @@
 #include "common/config/loader.hpp"
 #include "common/nn/tensor.hpp"
 #include "common/util/cli_checks.hpp"
-
-namespace {
-std::atomic<bool> g_stop{false};
-void OnSignal(int) { g_stop.store(true); }
-}  // namespace
+#include "common/util/stop_signal.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"SRMT actor: rollout worker over DDS (trajectories out, weights in)"};
@@ -62,8 +58,8 @@ int main(int argc, char** argv) {
   app.add_option("--dds-statistics", o.dds_statistics,
                  "publish Fast DDS statistics topics: all, or a ;-separated list (default none)");
   CLI11_PARSE(app, argc, argv);
-  std::signal(SIGINT, OnSignal);
-  std::signal(SIGTERM, OnSignal);
+  // SIGINT/SIGTERM: the first stops the run as a budget does, a second kills at once.
+  std::atomic<bool>& stop = srmt::util::InstallStopSignals();
   std::signal(SIGPIPE, SIG_IGN);  // a closed progress pipe must not kill the run
   try {
     srmt::nn::TuneAllocator();
@@ -71,7 +67,7 @@ int main(int argc, char** argv) {
     o.config = srmt::config::LoadConfig(config_flags);
     o.exit_when_learner_finishes = !stay;
     o.progress = &std::cout;
-    o.stop = &g_stop;
+    o.stop = &stop;
     const auto r = srmt::actor::RunActorProcess(o);
     std::cout << "actor " << o.worker_id << " done (" << r.reason << "): " << r.agent_steps
               << " agent-steps in " << r.seconds << " s, " << r.chunks_sent << " chunks sent, "

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <string>
 #include <vector>
@@ -114,6 +115,20 @@ inline void StandardCommandLine(CLI::App& app) {
     return run_with == std::string::npos ? msg + hints
                                          : msg.substr(0, run_with) + hints + msg.substr(run_with);
   });
+}
+
+// The shape of every program's main: runs `body` (which parses `app` and does the work,
+// returning the exit status); a bad command line ends as CLI11 ends it (its message, its code),
+// any other exception as "<program>: error: <what>" on stderr and status 1.
+inline int RunProgram(CLI::App& app, const char* program, const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: error: %s\n", program, e.what());
+    return 1;
+  }
 }
 
 }  // namespace srmt::util

@@ -19,13 +19,8 @@ int main(int argc, char** argv) {
   srmt::env::AddEvalCommand(app);
   srmt::env::AddRenderCommand(app);
   srmt::env::AddLmapfCommand(app);
-  try {
+  return srmt::util::RunProgram(app, "srmt_env", [&] {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "srmt_env: error: {}\n", e.what());
-    return 1;
-  }
-  return 0;
+    return 0;
+  });
 }

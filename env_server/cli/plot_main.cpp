@@ -81,7 +81,7 @@ int main(int argc, char** argv) {
   eval->add_option("--x-label", x_label, "the x axis' title (default from the tables' set)");
   eval->add_option("--title", title, "the chart's title");
 
-  try {
+  return srmt::util::RunProgram(app, "srmt_plot", [&] {
     app.parse(argc, argv);
     if (curves->parsed()) {
       std::vector<srmt::env::RunCurves> runs;
@@ -125,11 +125,6 @@ int main(int argc, char** argv) {
       WriteText(file, srmt::env::RenderMetricPlot(series, m, t, x_label));
       fmt::print("wrote {}\n", file.string());
     }
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "srmt_plot: error: {}\n", e.what());
-    return 1;
-  }
-  return 0;
+    return 0;
+  });
 }

@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
   app.add_option("--episode", q.episode, "render: episode index in the server's log (-1: newest)");
   app.add_option("--out", out, "write the reply's body here (default: standard output)");
   app.add_option("--timeout-s", timeout_s, "give up after this long")->check(CLI::PositiveNumber);
-  try {
+  return srmt::util::RunProgram(app, "srmt_env_client", [&] {
     app.parse(argc, argv);
     srmt::transport::Participant participant(srmt::transport::DecentralisedParticipant(
         profiles, domain, fmt::format("env-client-{}", ::getpid())));
@@ -51,11 +51,6 @@ int main(int argc, char** argv) {
       if (!f) throw std::runtime_error(fmt::format("cannot write '{}'", out));
       f << reply->body;
     }
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "srmt_env_client: error: {}\n", e.what());
-    return 1;
-  }
-  return 0;
+    return 0;
+  });
 }

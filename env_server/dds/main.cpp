@@ -62,7 +62,7 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--json", json, "write the table as JSON");
   app.add_option("--render", render, "write every episode as an SVG animation into this folder");
-  try {
+  return srmt::util::RunProgram(app, "srmt_env_server", [&] {
     app.parse(argc, argv);
     remote.deadline = std::chrono::milliseconds(deadline_ms);
     set.path_planner = srmt::env::ParsePathPlanner(path_planner, "--path-planner");
@@ -120,11 +120,6 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
       std::this_thread::sleep_for(std::chrono::seconds(linger_s));
     }
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "srmt_env_server: error: {}\n", e.what());
-    return 1;
-  }
-  return 0;
+    return 0;
+  });
 }

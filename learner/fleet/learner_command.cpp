@@ -13,6 +13,7 @@
 #include "common/config/loader.hpp"
 #include "common/nn/tensor.hpp"
 #include "common/util/cli_checks.hpp"
+#include "common/util/stop_signal.hpp"
 #include "learner/fleet/learner_process.hpp"
 #include "learner/mpi/mpi_world.hpp"
 #include "learner/trainer/run_flags.hpp"
@@ -21,8 +22,6 @@
 
 namespace srmt::learner {
 namespace {
-std::atomic<bool> g_stop{false};
-void OnSignal(int) { g_stop.store(true); }
 
 // The flags a run keeps: --resume without one of them continues with the run's value.
 const std::vector<std::string> kKeptFlags = {"--max-env-steps",  "--max-seconds",
@@ -102,8 +101,8 @@ int LearnerCommand(int argc, char** argv, const LearnerCommandHooks& hooks) {
   }
   const bool parallel = mpi && mpi->size() > 1;
   if (parallel && mpi->rank() > 0) return srmt::learner::FollowRankZero(*mpi, "srmt_learner");
-  std::signal(SIGINT, OnSignal);
-  std::signal(SIGTERM, OnSignal);
+  // SIGINT/SIGTERM: the first stops the run as a budget does, a second kills at once.
+  std::atomic<bool>& stop = srmt::util::InstallStopSignals();
   std::signal(SIGPIPE, SIG_IGN);  // a closed progress pipe must not kill the run
   try {
     srmt::nn::TuneAllocator();
@@ -135,11 +134,11 @@ int LearnerCommand(int argc, char** argv, const LearnerCommandHooks& hooks) {
     }
     if (!o.run_dir.empty()) std::cout << "run folder: " << o.run_dir << "\n";
     o.progress = &std::cout;
-    o.stop = &g_stop;
+    o.stop = &stop;
     o.on_chunk_source = hooks.on_chunk_source;
     const auto r = srmt::learner::RunLearnerProcess(o);
     const auto& l = r.loop;
-    std::cout << "learner done" << (g_stop.load() ? " (stopped by signal)" : "") << ": "
+    std::cout << "learner done" << (stop.load() ? " (stopped by signal)" : "") << ": "
               << l.received_samples << " agent-steps in " << l.seconds << " s ("
               << (l.seconds > 0 ? double(l.received_samples) / l.seconds : 0.0)
               << " agent-steps/s), " << l.version << " updates, " << r.chunks.accepted

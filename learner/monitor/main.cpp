@@ -10,12 +10,8 @@
 #include <iostream>
 
 #include "common/util/cli_checks.hpp"
+#include "common/util/stop_signal.hpp"
 #include "learner/monitor/monitor.hpp"
-
-namespace {
-std::atomic<bool> g_stop{false};
-void OnSignal(int) { g_stop.store(true); }
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"SRMT monitor: joins a fleet's DDS domain read-only and shows the run live"};
@@ -49,12 +45,12 @@ int main(int argc, char** argv) {
       ->needs("--http");
   CLI11_PARSE(app, argc, argv);
   o.clear_screen = !o.once && !o.json && isatty(STDOUT_FILENO);
-  std::signal(SIGINT, OnSignal);
-  std::signal(SIGTERM, OnSignal);
+  // SIGINT/SIGTERM: the first stops the run as a budget does, a second kills at once.
+  std::atomic<bool>& stop = srmt::util::InstallStopSignals();
   std::signal(SIGPIPE, SIG_IGN);
   o.out = &std::cout;
   o.notes = &std::cerr;
-  o.stop = &g_stop;
+  o.stop = &stop;
   try {
     const auto r = srmt::monitor::RunMonitor(o);
     if (!o.plot_dir.empty()) {
