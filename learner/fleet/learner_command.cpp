@@ -16,6 +16,7 @@
 #include "common/util/stop_signal.hpp"
 #include "learner/fleet/learner_process.hpp"
 #include "learner/mpi/mpi_world.hpp"
+#include "learner/trainer/resolve_run.hpp"
 #include "learner/trainer/run_flags.hpp"
 #include "learner/trainer/run_folder.hpp"
 #include "learner/trainer/training_checkpoint.hpp"
@@ -93,38 +94,19 @@ int LearnerCommand(int argc, char** argv, const LearnerCommandHooks& hooks) {
   // Under mpirun with several ranks: rank 0 is the learner the fleet sees (DDS, run folder,
   // checkpoints); the others only share its training and never touch DDS.
   std::unique_ptr<srmt::learner::MpiWorld> mpi;
-  try {
-    mpi = srmt::learner::MpiWorld::FromEnvironment();
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "srmt_learner: %s\n", e.what());
-    return 1;
-  }
+  if (const auto status = srmt::learner::JoinMpiRanks(mpi, "srmt_learner")) return *status;
   const bool parallel = mpi && mpi->size() > 1;
-  if (parallel && mpi->rank() > 0) return srmt::learner::FollowRankZero(*mpi, "srmt_learner");
   // SIGINT/SIGTERM: the first stops the run as a budget does, a second kills at once.
   std::atomic<bool>& stop = srmt::util::InstallStopSignals();
   std::signal(SIGPIPE, SIG_IGN);  // a closed progress pipe must not kill the run
   try {
     srmt::nn::TuneAllocator();
-    if (!resume.empty()) {
-      auto point = std::make_shared<srmt::learner::ResumePoint>(
-          srmt::learner::FindResumePoint(resume, &std::cerr));
-      std::cout << "resuming " << point->checkpoint_dir.string() << " (weights version "
-                << point->checkpoint.learner.version << ")\n";
-      if (o.run_dir.empty()) o.run_dir = point->run_dir.string();
-      o.command_flags = srmt::learner::ParseWithStoredFlags(
-          app, args, srmt::learner::ReadCommandFlags(point->run_dir.string()), kKeptFlags,
-          (point->run_dir / "options.json").string(), std::cout);
-      o.config = srmt::config::LoadConfig(config_flags, &point->checkpoint.config_yaml);
-      o.resume = std::move(point);
-    } else {
-      o.command_flags = srmt::learner::GivenFlags(app, kKeptFlags);
-      o.config = srmt::config::LoadConfig(config_flags);
-      if (o.run_dir.empty() && !no_run_dir) {
-        o.run_dir = srmt::learner::DefaultRunDir(o.experiment.empty() ? o.config.experiment.name
-                                                                      : o.experiment);
-      }
-    }
+    srmt::learner::ResolvedRun run = srmt::learner::ResolveRun(
+        app, args, config_flags, resume, o.run_dir, no_run_dir, kKeptFlags, o.experiment);
+    o.config = std::move(run.config);
+    o.resume = std::move(run.resume);
+    o.run_dir = run.run_dir;
+    o.command_flags = std::move(run.command_flags);
     if (threads > 0) srmt::nn::SetNumThreads(threads);  // after the run's own --threads
     if (parallel) {
       o.config = srmt::learner::ShareRun(mpi->parallel(), {o.config, threads, rank_workers}).config;

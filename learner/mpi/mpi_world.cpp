@@ -174,4 +174,15 @@ void MpiWorld::Abort(int code) {
   std::_Exit(code);
 }
 
+std::optional<int> JoinMpiRanks(std::unique_ptr<MpiWorld>& world, const char* command) {
+  try {
+    world = MpiWorld::FromEnvironment();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", command, e.what());
+    return 1;
+  }
+  if (world && world->size() > 1 && world->rank() > 0) return FollowRankZero(*world, command);
+  return std::nullopt;
+}
+
 }  // namespace srmt::learner

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 
 #include "learner/trainer/data_parallel.hpp"
 
@@ -35,5 +36,11 @@ class MpiWorld {
 // rank (ShareRun), train as rank 0 says until it ends (RunLearnerFollower), write nothing.
 // Returns the exit code; an error is printed and aborts the whole job.
 int FollowRankZero(MpiWorld& world, const char* command);
+
+// A training command's start under mpirun with several ranks: rank 0 is the run (the fleet,
+// run folder and checkpoints are its); the others share its training only. Sets `world` (null
+// without a launcher) and returns nullopt for the process that goes on as the run, or the exit
+// status a rank > 0 (after following rank 0) or a failed MPI start ends with.
+std::optional<int> JoinMpiRanks(std::unique_ptr<MpiWorld>& world, const char* command);
 
 }  // namespace srmt::learner

@@ -24,6 +24,7 @@
 #include "common/util/stop_signal.hpp"
 #include "learner/mpi/mpi_world.hpp"
 #include "learner/trainer/local_training.hpp"
+#include "learner/trainer/resolve_run.hpp"
 #include "learner/trainer/run_flags.hpp"
 #include "learner/trainer/run_folder.hpp"
 #include "learner/trainer/training_checkpoint.hpp"
@@ -104,34 +105,15 @@ int main(int argc, char** argv) {
   // Under mpirun with several ranks: rank 0 is this run (actors, run folder, checkpoints);
   // the others only share its training.
   std::unique_ptr<srmt::learner::MpiWorld> mpi;
-  try {
-    mpi = srmt::learner::MpiWorld::FromEnvironment();
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "srmt_train: %s\n", e.what());
-    return 1;
-  }
+  if (const auto status = srmt::learner::JoinMpiRanks(mpi, "srmt_train")) return *status;
   const bool parallel = mpi && mpi->size() > 1;
-  if (parallel && mpi->rank() > 0) return srmt::learner::FollowRankZero(*mpi, "srmt_train");
   try {
     srmt::learner::LocalTrainingOptions opt;
-    nlohmann::json kept = srmt::learner::GivenFlags(app, kKeptFlags);
-    if (!resume.empty()) {
-      auto point = std::make_shared<srmt::learner::ResumePoint>(
-          srmt::learner::FindResumePoint(resume, &std::cerr));
-      std::cout << "resuming " << point->checkpoint_dir.string() << " (weights version "
-                << point->checkpoint.learner.version << ")\n";
-      if (run_dir.empty()) run_dir = point->run_dir.string();
-      // The run's own flags first, those given now over them.
-      kept = srmt::learner::ParseWithStoredFlags(
-          app, args, srmt::learner::ReadCommandFlags(point->run_dir.string()), kKeptFlags,
-          (point->run_dir / "options.json").string(), std::cout);
-      opt.config = srmt::config::LoadConfig(config_flags, &point->checkpoint.config_yaml);
-      opt.resume = std::move(point);
-    } else {
-      opt.config = srmt::config::LoadConfig(config_flags);
-      if (run_dir.empty() && !no_run_dir)
-        run_dir = srmt::learner::DefaultRunDir(opt.config.experiment.name);
-    }
+    srmt::learner::ResolvedRun run = srmt::learner::ResolveRun(app, args, config_flags, resume,
+                                                               run_dir, no_run_dir, kKeptFlags, "");
+    opt.config = std::move(run.config);
+    opt.resume = std::move(run.resume);
+    run_dir = run.run_dir;
     if (!run_dir.empty()) std::cout << "run folder: " << run_dir << "\n";
     if (parallel) {
       opt.config =
@@ -140,7 +122,7 @@ int main(int argc, char** argv) {
       opt.rank_workers = rank_workers;
       std::cout << "data parallel: " << mpi->size() << " ranks\n";
     }
-    opt.command_flags = kept;
+    opt.command_flags = std::move(run.command_flags);
     opt.checkpoint_every_s = checkpoint_every_s;
     opt.init_weights = init_weights;
     // SIGINT/SIGTERM end the run like a budget (what was trained so far is written).
