@@ -77,19 +77,11 @@ int LearnerCommand(int argc, char** argv, const LearnerCommandHooks& hooks) {
                  "publish Fast DDS statistics topics: all, or a ;-separated list such as "
                  "HISTORY_LATENCY_TOPIC;PUBLICATION_THROUGHPUT_TOPIC (default none)");
   int rank_workers = 0;
-  app.add_option("--rank-workers", rank_workers,
-                 "under mpirun: this rank's share of every minibatch, in workers (default "
-                 "--threads); N ranks train bit for bit as one process with the sum as threads")
-      ->check(srmt::util::CountUpTo(1024));
+  srmt::learner::AddRankWorkersFlag(app, rank_workers);
   std::vector<std::string> args;
-  try {
-    args = srmt::learner::ParseCommandLine(app, argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
-  if (config_flags.path.empty() && resume.empty()) {
-    std::fprintf(stderr, "srmt_learner: --config is required (or --resume RUN_DIR)\n");
-    return 2;
+  if (const auto status = srmt::learner::ParseTrainingCommandLine(app, argc, argv, config_flags,
+                                                                  resume, "srmt_learner", args)) {
+    return *status;
   }
   // Under mpirun with several ranks: rank 0 is the learner the fleet sees (DDS, run folder,
   // checkpoints); the others only share its training and never touch DDS.

@@ -4,19 +4,50 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cstdio>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "common/config/cli_flags.hpp"
+#include "common/util/cli_checks.hpp"
 #include "learner/trainer/run_flags.hpp"
 #include "learner/trainer/run_folder.hpp"
 #include "learner/trainer/training_checkpoint.hpp"
 
 namespace srmt::learner {
+
+// --rank-workers: a rank's share of every minibatch under mpirun (ShareRun).
+inline CLI::Option* AddRankWorkersFlag(CLI::App& app, int& rank_workers) {
+  return app
+      .add_option("--rank-workers", rank_workers,
+                  "under mpirun: this rank's share of every minibatch, in workers (default "
+                  "--threads); N ranks train bit for bit as one process with the sum as threads")
+      ->check(util::CountUpTo(1024));
+}
+
+// Parses a training command's line into `args` (ParseCommandLine). nullopt: go on; else the
+// exit status: a bad command line as CLI11 ends it, neither --config nor --resume a usage
+// error (2).
+inline std::optional<int> ParseTrainingCommandLine(CLI::App& app, int argc, char** argv,
+                                                   const config::ConfigFlags& config_flags,
+                                                   const std::string& resume, const char* program,
+                                                   std::vector<std::string>& args) {
+  try {
+    args = ParseCommandLine(app, argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  if (config_flags.path.empty() && resume.empty()) {
+    std::fprintf(stderr, "%s: --config is required (or --resume RUN_DIR)\n", program);
+    return 2;
+  }
+  return std::nullopt;
+}
 
 struct ResolvedRun {
   config::Config config;

@@ -88,19 +88,11 @@ int main(int argc, char** argv) {
                  "start a new run from these weights (e.g. srmt_bc's behaviour cloning)")
       ->check(CLI::ExistingFile);
   int rank_workers = 0;
-  app.add_option("--rank-workers", rank_workers,
-                 "under mpirun: this rank's share of every minibatch, in workers (default "
-                 "--threads); N ranks train bit for bit as one process with the sum as threads")
-      ->check(srmt::util::CountUpTo(1024));
+  srmt::learner::AddRankWorkersFlag(app, rank_workers);
   std::vector<std::string> args;
-  try {
-    args = srmt::learner::ParseCommandLine(app, argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
-  if (config_flags.path.empty() && resume.empty()) {
-    std::fprintf(stderr, "srmt_train: --config is required (or --resume RUN_DIR)\n");
-    return 2;
+  if (const auto status = srmt::learner::ParseTrainingCommandLine(app, argc, argv, config_flags,
+                                                                  resume, "srmt_train", args)) {
+    return *status;
   }
   // Under mpirun with several ranks: rank 0 is this run (actors, run folder, checkpoints);
   // the others only share its training.
