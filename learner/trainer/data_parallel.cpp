@@ -11,6 +11,7 @@
 
 #include "common/config/loader.hpp"
 #include "learner/trainer/ppo_learner.hpp"
+#include "learner/trainer/training_checkpoint.hpp"
 
 namespace srmt::learner {
 namespace {
@@ -123,36 +124,17 @@ SharedRun ShareRun(DataParallel& parallel, const SharedRun& run) {
 std::vector<uint8_t> EncodeState(const PpoLearnerState& s) {
   Writer w(ParallelCommand::kState);
   w.PutVector(s.params);
-  w.PutVector(s.adam_m);
-  w.PutVector(s.adam_v);
-  w.Put(s.adam_step);
-  w.PutString(s.scheduler.dump());
-  w.Put(s.returns_normalizer);
-  w.PutString(s.rng);
-  w.Put(s.version);
-  w.Put(s.dropped_chunks);
-  w.Put(s.dropped_samples);
-  w.Put(s.held_chunks);
-  w.Put(s.held_samples);
+  w.PutString(EncodeLearnerState(s));  // the rest as a checkpoint holds it
   return w.Take();
 }
 
 PpoLearnerState DecodeState(const std::vector<uint8_t>& message) {
   Reader r(message, ParallelCommand::kState);
-  PpoLearnerState s;
-  s.params = r.GetVector<float>();
-  s.adam_m = r.GetVector<float>();
-  s.adam_v = r.GetVector<float>();
-  s.adam_step = r.Get<int64_t>();
-  s.scheduler = nlohmann::json::parse(r.GetString());
-  s.returns_normalizer = r.Get<RunningMeanStdState>();
-  s.rng = r.GetString();
-  s.version = r.Get<int64_t>();
-  s.dropped_chunks = r.Get<int64_t>();
-  s.dropped_samples = r.Get<int64_t>();
-  s.held_chunks = r.Get<int64_t>();
-  s.held_samples = r.Get<int64_t>();
+  std::vector<float> params = r.GetVector<float>();
+  const std::string rest = r.GetString();
   r.End();
+  PpoLearnerState s = DecodeLearnerState(rest, "data-parallel state message");
+  s.params = std::move(params);
   return s;
 }
 

@@ -53,6 +53,19 @@ void RemoveTree(const fs::path& p) {
   fs::remove_all(p, ec);  // best effort: a leftover is ignored by readers and retried later
 }
 
+// Renames `from` to `to`; an existing `to` is exchanged atomically and then deleted.
+void RenameIntoPlace(const fs::path& from, const fs::path& to) {
+  if (::rename(from.c_str(), to.c_str()) == 0) return;
+  const int err = errno;
+  if (err != EEXIST && err != ENOTEMPTY)
+    FailErrno(to, "cannot rename the checkpoint into place", err);
+  if (::renameat2(AT_FDCWD, from.c_str(), AT_FDCWD, to.c_str(), RENAME_EXCHANGE) != 0)
+    FailErrno(to, "cannot replace the checkpoint of the same version", errno);
+  RemoveTree(from);  // now the old folder
+}
+
+}  // namespace
+
 std::string EncodeLearnerState(const PpoLearnerState& s) {
   checkpoint::ByteWriter w;
   w.PutTag("PPOL");
@@ -73,14 +86,13 @@ std::string EncodeLearnerState(const PpoLearnerState& s) {
   return w.Take();
 }
 
-// Everything but params.
-PpoLearnerState DecodeLearnerState(const std::string& bytes, const fs::path& path) {
-  checkpoint::ByteReader r(bytes, path.string());
+PpoLearnerState DecodeLearnerState(const std::string& bytes, const std::string& what) {
+  checkpoint::ByteReader r(bytes, what);
   r.ExpectTag("PPOL");
   const uint32_t format = r.Get<uint32_t>();
   if (format != kLearnerFormat) {
-    throw CheckpointError(fmt::format("{}: learner state format {}, this build reads {}",
-                                      path.string(), format, kLearnerFormat));
+    throw CheckpointError(fmt::format("{}: learner state format {}, this build reads {}", what,
+                                      format, kLearnerFormat));
   }
   PpoLearnerState s;
   s.adam_m = r.GetVector<float>();
@@ -89,7 +101,7 @@ PpoLearnerState DecodeLearnerState(const std::string& bytes, const fs::path& pat
   try {
     s.scheduler = nlohmann::json::parse(r.GetString());
   } catch (const nlohmann::json::exception& e) {
-    throw CheckpointError(path.string() + ": malformed scheduler state: " + e.what());
+    throw CheckpointError(what + ": malformed scheduler state: " + e.what());
   }
   s.returns_normalizer.mean = r.Get<double>();
   s.returns_normalizer.var = r.Get<double>();
@@ -103,19 +115,6 @@ PpoLearnerState DecodeLearnerState(const std::string& bytes, const fs::path& pat
   r.ExpectEnd();
   return s;
 }
-
-// Renames `from` to `to`; an existing `to` is exchanged atomically and then deleted.
-void RenameIntoPlace(const fs::path& from, const fs::path& to) {
-  if (::rename(from.c_str(), to.c_str()) == 0) return;
-  const int err = errno;
-  if (err != EEXIST && err != ENOTEMPTY)
-    FailErrno(to, "cannot rename the checkpoint into place", err);
-  if (::renameat2(AT_FDCWD, from.c_str(), AT_FDCWD, to.c_str(), RENAME_EXCHANGE) != 0)
-    FailErrno(to, "cannot replace the checkpoint of the same version", errno);
-  RemoveTree(from);  // now the old folder
-}
-
-}  // namespace
 
 fs::path CheckpointsDir(const fs::path& run_dir) { return run_dir / "checkpoints"; }
 
@@ -259,7 +258,8 @@ TrainingCheckpoint ReadTrainingCheckpoint(const fs::path& dir) {
     throw CheckpointError(state_path.string() + ": malformed training state: " + e.what());
   }
   const fs::path learner_path = dir / kCheckpointLearnerFile;
-  ck.learner = DecodeLearnerState(checkpoint::ReadChecksummedFile(learner_path), learner_path);
+  ck.learner =
+      DecodeLearnerState(checkpoint::ReadChecksummedFile(learner_path), learner_path.string());
   if (ck.learner.version != state.value("version", int64_t(-1))) {
     throw CheckpointError(fmt::format("{}: version {}, {} says {}", learner_path.string(),
                                       ck.learner.version, state_path.string(),

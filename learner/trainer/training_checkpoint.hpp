@@ -71,6 +71,12 @@ struct ResumePoint {
 // (which must verify). Throws CheckpointError when nothing loadable is there.
 ResumePoint FindResumePoint(const std::filesystem::path& path, std::ostream* log);
 
+// A learner's state less its params, in one byte form: a checkpoint's learner.bin and the
+// data-parallel state message (which sends the params beside it). Decode throws
+// checkpoint::CheckpointError naming `what` on bytes of another form or format.
+std::string EncodeLearnerState(const PpoLearnerState& state);
+PpoLearnerState DecodeLearnerState(const std::string& bytes, const std::string& what);
+
 // Throws CheckpointError unless the checkpoint's model config equals `run_model`, naming the
 // differing fields.
 void CheckCheckpointModel(const TrainingCheckpoint& checkpoint, const model::ModelConfig& run_model,
