@@ -2,7 +2,7 @@
 # the status topic).
 add_library(srmt_actor_process STATIC actor_process.cpp)
 target_include_directories(srmt_actor_process PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(srmt_actor_process PUBLIC srmt_config
+target_link_libraries(srmt_actor_process PUBLIC srmt_config srmt_fleet_member
                       PRIVATE srmt_actor_core srmt_actor_dds srmt_transport
                       spdlog::spdlog fmt::fmt srmt_warnings)
 add_executable(srmt_actor main.cpp)

@@ -56,12 +56,10 @@ struct LearnerWatch {
 
 ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
   const config::Config& cfg = o.config;
-  config::Validate(cfg);
-  const model::ModelConfig model_cfg = config::ModelConfigFrom(cfg);
-  const std::string experiment = o.experiment.empty() ? cfg.experiment.name : o.experiment;
-  if (const std::string why = config::BadExperimentName(experiment); !why.empty()) {
-    throw std::invalid_argument("--experiment: " + why);
-  }
+  const fleet::FleetMember member =
+      fleet::ResolveFleetMember(o, cfg, fmt::format("srmt-actor-{}", o.worker_id));
+  const model::ModelConfig& model_cfg = member.model;
+  const std::string& experiment = member.experiment;
   const int num_envs = o.num_envs > 0 ? o.num_envs : int(cfg.sampling.num_envs_per_worker);
   const int num_actors = o.num_actors > 0 ? o.num_actors : int(cfg.sampling.num_workers);
   const int64_t num_params = int64_t(model::SrmtModel<float>(model_cfg).params().size());
@@ -72,11 +70,7 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
   RolloutWorkerConfig wc = RolloutWorkerConfigFrom(cfg, num_envs, num_actors);
   wc.worker_id = o.worker_id;
 
-  tr::ParticipantConfig pc;
-  pc.profiles_file = o.profiles_file;
-  pc.domain_id = o.domain_id;
-  pc.statistics = o.dds_statistics;
-  pc.name = fmt::format("srmt-actor-{}", o.worker_id);
+  const tr::ParticipantConfig& pc = member.participant;
   tr::Participant participant(pc);
   LearnerWatch watch;
   // Small chunks (the Bottleneck model's are 17 KB) need more of them in flight.

@@ -10,14 +10,12 @@
 #include <string>
 
 #include "common/config/config.hpp"
+#include "common/fleet/fleet_member.hpp"
 
 namespace srmt::actor {
 
-struct ActorProcessOptions {
+struct ActorProcessOptions : fleet::FleetMemberOptions {
   config::Config config;
-  std::string experiment;  // empty: experiment.name
-  int domain_id = 0;
-  std::string profiles_file;  // empty: $SRMT_DDS_PROFILES
   int worker_id = 0;
   int num_envs = 0;  // <= 0: sampling.num_envs_per_worker
   // Actors of the fleet, for synchronous sampling's share of a batch per version
@@ -36,8 +34,6 @@ struct ActorProcessOptions {
   std::ostream* progress = nullptr;
   double progress_every_s = 10.0;
   const std::atomic<bool>* stop = nullptr;  // signal handler's flag
-  // Fast DDS statistics topics to publish ("" none, "all", or a ';'-separated list).
-  std::string dds_statistics;
 };
 
 struct ActorProcessResult {

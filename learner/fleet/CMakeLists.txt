@@ -2,7 +2,7 @@
 # metrics).
 add_library(srmt_learner_process STATIC learner_process.cpp)
 target_include_directories(srmt_learner_process PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(srmt_learner_process PUBLIC srmt_learner_dds srmt_trainer srmt_config
+target_link_libraries(srmt_learner_process PUBLIC srmt_learner_dds srmt_trainer srmt_config srmt_fleet_member
                       PRIVATE srmt_transport nlohmann_json::nlohmann_json spdlog::spdlog fmt::fmt
                       srmt_warnings)
 # The program as a function (LearnerCommand), so that tests run it with faults injected.

@@ -57,18 +57,10 @@ nlohmann::json ChunkStatsJson(const ChunkSourceStats& s, const tr::TrajectoryRea
 
 LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
   const config::Config& cfg = o.config;
-  config::Validate(cfg);
-  const model::ModelConfig model_cfg = config::ModelConfigFrom(cfg);
-  const std::string experiment = o.experiment.empty() ? cfg.experiment.name : o.experiment;
-  if (const std::string why = config::BadExperimentName(experiment); !why.empty()) {
-    throw std::invalid_argument("--experiment: " + why);
-  }
-
-  tr::ParticipantConfig pc;
-  pc.profiles_file = o.profiles_file;
-  pc.domain_id = o.domain_id;
-  pc.name = "srmt-learner";
-  pc.statistics = o.dds_statistics;
+  const fleet::FleetMember member = fleet::ResolveFleetMember(o, cfg, "srmt-learner");
+  const model::ModelConfig& model_cfg = member.model;
+  const std::string& experiment = member.experiment;
+  const tr::ParticipantConfig& pc = member.participant;
   tr::Participant participant(pc);
   DdsWeightsPublisher weights(participant, experiment, model_cfg);
   ChunkExpectation expected;

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "common/config/config.hpp"
+#include "common/fleet/fleet_member.hpp"
 #include "common/transport/trajectory_channel.hpp"
 #include "learner/dds/dds_learner_seam.hpp"
 #include "learner/trainer/learner_loop.hpp"
@@ -20,19 +21,13 @@ namespace srmt::learner {
 
 // The run's settings (LearnerRunSettings; run_dir also gets fleet.json; a resumed run has no
 // actor states: the actors start over on the resumed weights) and the fleet's.
-struct LearnerProcessOptions : LearnerRunSettings {
-  std::string experiment;  // empty: experiment.name
-  int domain_id = 0;
-  std::string profiles_file;     // empty: $SRMT_DDS_PROFILES
+struct LearnerProcessOptions : LearnerRunSettings, fleet::FleetMemberOptions {
   double metrics_every_s = 2.0;  // fleet metrics on the metrics topic
   // Before training: listen this long for another learner of the experiment on the domain
   // (both would take the same chunks and the actors would switch between them): if one is
   // heard, refuse to start. 0: do not look.
   double rival_probe_s = 2.0;
   const std::atomic<bool>* stop = nullptr;  // signal handler's flag
-  // Fast DDS statistics topics to publish ("" none, "all", or a ';'-separated list; see
-  // transport::ParticipantConfig::statistics).
-  std::string dds_statistics;
   // A deaf learner heals itself: when live actors' heartbeats say they keep working
   // (DeafWatch: agent_steps or chunks_dropped grow) but DDS has delivered no chunk for this
   // long, the trajectory reader is replaced by one on a new participant
