@@ -464,6 +464,53 @@ int64_t PpoLearner::Follow() {
   }
 }
 
+namespace {
+
+// The update's valid samples, and their mean value and advantage, into `st`.
+void SetValidSampleStats(const Experience& x, TrainStats& st) {
+  int64_t num_valid = 0;
+  double vsum = 0.0, asum = 0.0;
+  for (int64_t i = 0; i < x.rows; ++i) {
+    if (!x.valids[size_t(i)]) continue;
+    ++num_valid;
+    vsum += x.value(i);
+    asum += x.advantages[size_t(i)];
+  }
+  st.valid_samples = num_valid;
+  st.value_mean = num_valid ? vsum / double(num_valid) : 0.0;
+  st.advantage_mean = num_valid ? asum / double(num_valid) : 0.0;
+}
+
+// Why the first `trainable` weights cannot be kept (one non-finite or beyond
+// model::kMaxAbsWeight: an exploding step), or "".
+std::string ExplodedWeights(const std::vector<float>& w, int64_t trainable, double lr) {
+  const auto bad_weight = [](float v) {
+    return !std::isfinite(v) || std::fabs(v) > model::kMaxAbsWeight;
+  };
+  const auto bad = std::find_if(w.begin(), w.begin() + trainable, bad_weight);
+  if (bad == w.begin() + trainable) return "";
+  return fmt::format(
+      "{} weight(s) non-finite or beyond +-{:g} after the update (weight {} = {}; learning rate "
+      "{:g})",
+      std::count_if(w.begin(), w.begin() + trainable, bad_weight), double(model::kMaxAbsWeight),
+      bad - w.begin(), *bad, lr);
+}
+
+}  // namespace
+
+PpoLearner::UpdateUndo PpoLearner::KeepForUndo() {
+  return {model_.params(), adam_.m(), adam_.v(), adam_.step(), scheduler_, rng_};
+}
+
+void PpoLearner::Undo(const UpdateUndo& undo) {
+  model_.params() = undo.params;
+  adam_.m() = undo.adam_m;
+  adam_.v() = undo.adam_v;
+  adam_.set_step(undo.adam_step);
+  scheduler_ = undo.scheduler;
+  rng_ = undo.rng;
+}
+
 TrainStats PpoLearner::TrainOn(std::vector<rollout::TrajectoryChunk> taken,
                                std::chrono::steady_clock::time_point t_begin) {
   SRMT_CHECK(!taken.empty(), "an update without chunks");
@@ -490,17 +537,8 @@ TrainStats PpoLearner::TrainOn(std::vector<rollout::TrajectoryChunk> taken,
     return st;
   };
   if (std::string bad = FirstNonFiniteTarget(x); !bad.empty()) return refuse(std::move(bad));
-  int64_t num_valid = 0;
-  double vsum = 0.0, asum = 0.0;
-  for (int64_t i = 0; i < x.rows; ++i) {
-    if (!x.valids[size_t(i)]) continue;
-    ++num_valid;
-    vsum += x.value(i);
-    asum += x.advantages[size_t(i)];
-  }
-  st.valid_samples = num_valid;
-  st.value_mean = num_valid ? vsum / double(num_valid) : 0.0;
-  st.advantage_mean = num_valid ? asum / double(num_valid) : 0.0;
+  SetValidSampleStats(x, st);
+  const int64_t num_valid = st.valid_samples;
 
   const int64_t B = config_.batch_size, N = x.N;
   BatchInputs in(B, x.O, x.H, x.L);
@@ -513,20 +551,9 @@ TrainStats PpoLearner::TrainOn(std::vector<rollout::TrajectoryChunk> taken,
       parallel_->OrderedSum(sums, add_own);
     };
   }
-  // What the update may change, kept so that an update that leaves a weight non-finite or
-  // beyond model::kMaxAbsWeight (an exploding step) is refused whole, as bad inputs are.
-  const std::vector<float> params_before = model_.params();
-  const std::vector<float> adam_m_before = adam_.m(), adam_v_before = adam_.v();
-  const int64_t adam_step_before = adam_.step();
-  const LrScheduler scheduler_before = scheduler_;
-  const std::mt19937_64 rng_before = rng_;
-  auto restore = [&] {
-    model_.params() = params_before;
-    adam_.m() = adam_m_before;
-    adam_.v() = adam_v_before;
-    adam_.set_step(adam_step_before);
-    scheduler_ = scheduler_before;
-  };
+  // Kept so that an update that leaves a weight non-finite or beyond model::kMaxAbsWeight (an
+  // exploding step) is refused whole, as bad inputs are, and a stop undoes it.
+  const UpdateUndo undo = KeepForUndo();
   scheduler_.BeginTrainingIteration();
   double kl_sum = 0.0;
   int64_t num_minibatches = 0;
@@ -535,8 +562,7 @@ TrainStats PpoLearner::TrainOn(std::vector<rollout::TrajectoryChunk> taken,
         make_minibatches(x.rows, B, config_.recurrence, config_.shuffle_minibatches, rng_);
     for (const auto& idx : minibatches) {
       if (stop_ != nullptr && stop_->load() && !parallel()) {
-        restore();
-        rng_ = rng_before;
+        Undo(undo);
         st.interrupted = true;
         return refuse("stopped during the update");
       }
@@ -588,22 +614,10 @@ TrainStats PpoLearner::TrainOn(std::vector<rollout::TrajectoryChunk> taken,
   if (parallel()) CheckRanksAgree(*parallel_, model_.params(), version_);
   // Every step skipped: nothing changed, so no new version (and no new returns statistics).
   if (num_minibatches == 0) return refuse({});
-  {
-    const std::vector<float>& w = model_.params();
-    const auto bad = std::find_if(w.begin(), w.begin() + trainable, [](float v) {
-      return !std::isfinite(v) || std::fabs(v) > model::kMaxAbsWeight;
-    });
-    if (bad != w.begin() + trainable) {
-      const auto count = std::count_if(w.begin(), w.begin() + trainable, [](float v) {
-        return !std::isfinite(v) || std::fabs(v) > model::kMaxAbsWeight;
-      });
-      std::string why = fmt::format(
-          "{} weight(s) non-finite or beyond +-{:g} after the update (weight {} = {}; learning "
-          "rate {:g})",
-          count, double(model::kMaxAbsWeight), bad - w.begin(), *bad, scheduler_.lr());
-      restore();
-      return refuse(std::move(why));
-    }
+  if (std::string why = ExplodedWeights(model_.params(), trainable, scheduler_.lr());
+      !why.empty()) {
+    Undo(undo);
+    return refuse(std::move(why));
   }
   ++version_;
   st.version = version_;

@@ -147,6 +147,16 @@ class PpoLearner {
   // The update on `taken` (Train's body; every rank's in data-parallel training).
   TrainStats TrainOn(std::vector<rollout::TrajectoryChunk> taken,
                      std::chrono::steady_clock::time_point t_begin);
+  // What an update's steps change (weights, Adam, scheduler, generator), kept to undo the
+  // update whole: an exploding step, or a stop in its middle.
+  struct UpdateUndo {
+    std::vector<float> params, adam_m, adam_v;
+    int64_t adam_step = 0;
+    LrScheduler scheduler;
+    std::mt19937_64 rng;
+  };
+  UpdateUndo KeepForUndo();
+  void Undo(const UpdateUndo& undo);
   bool parallel() const;
   void Send(std::vector<uint8_t> message);
 
