@@ -1,4 +1,15 @@
-import os,re,sys
+#!/usr/bin/env python3
+"""Lists the longest functions of the product code (common, env_server, actor, learner).
+
+A function is a brace-balanced body whose opening brace follows a parameter list at namespace
+or class level (lambdas count within their function); comments and string literals are
+stripped first. Prints the N longest, in lines from signature's last line to closing brace,
+and how many are over 120 lines.
+
+    function_lengths.py SOURCE_DIR [N]
+"""
+import os, re, sys
+
 def strip(text):
     # remove comments, strings, char literals (keep newlines)
     out=[];i=0;n=len(text)
@@ -23,6 +34,7 @@ def strip(text):
     return ''.join(out)
 res=[]
 root=sys.argv[1]
+top_n=int(sys.argv[2]) if len(sys.argv)>2 else 10
 for top in ("common","env_server","actor","learner"):
     for r,_,names in os.walk(os.path.join(root,top)):
         for nm in names:
@@ -53,5 +65,5 @@ for top in ("common","env_server","actor","learner"):
                             if kind=='fn': res.append((line-l0+1,os.path.relpath(p,root),l0,name))
                     last=k+1
 res.sort(reverse=True)
-for x in res[:int(sys.argv[2])]: print(x[0], f"{x[1]}:{x[2]}", x[3][-70:])
+for x in res[:top_n]: print(x[0], f"{x[1]}:{x[2]}", x[3][-70:])
 print("over 120:",sum(1 for x in res if x[0]>120))
