@@ -154,10 +154,14 @@ void RunBench(const BenchOptions& o) {
         peak);
   } else {
     fmt::print("preset {} core {} compute {} threads {}\n", o.preset, o.core, o.compute, o.threads);
-    fmt::print("  inference ({} rows, {} agents/env): {:.0f} agent-steps/s, {:.1f} GFLOP/s\n", rows,
-               agents, infer_rate, infer_gflops);
-    fmt::print("  training  (minibatch {}):           {:.0f} samples/s, {:.1f} GFLOP/s\n", mb,
-               train_rate, train_gflops);
+    if (o.infer) {
+      fmt::print("  inference ({} rows, {} agents/env): {:.0f} agent-steps/s, {:.1f} GFLOP/s\n",
+                 rows, agents, infer_rate, infer_gflops);
+    }
+    if (o.train) {
+      fmt::print("  training  (minibatch {}):           {:.0f} samples/s, {:.1f} GFLOP/s\n", mb,
+                 train_rate, train_gflops);
+    }
     fmt::print("  Eigen SGEMM 1024^3 peak:            {:.1f} GFLOP/s\n", peak);
   }
 }

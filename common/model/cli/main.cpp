@@ -4,6 +4,7 @@
 #include <exception>
 
 #include "common/model/cli/commands.hpp"
+#include "common/model/config.hpp"
 #include "common/nn/tensor.hpp"
 #include "common/util/cli_checks.hpp"
 
@@ -13,10 +14,20 @@ int main(int argc, char** argv) {
   srmt::util::StandardCommandLine(app);
   app.require_subcommand(1);
 
+  // Names checked as the command line is read, with the other programs' words.
+  const CLI::Validator preset_name(
+      [](std::string& name) {
+        return srmt::model::FindPreset(name)
+                   ? std::string()
+                   : "unknown preset '" + name + "' (" + srmt::model::PresetNames() + ")";
+      },
+      "PRESET");
+  const auto core_name = CLI::IsMember({"srmt", "rmt", "attention", "empty", "gru"});
+
   InitOptions init;
   CLI::App* ci = app.add_subcommand("init", "write freshly initialised weights");
-  ci->add_option("--preset", init.preset, "bottleneck or lifelong")->required();
-  ci->add_option("--core", init.core, "srmt, rmt, attention, empty or gru");
+  ci->add_option("--preset", init.preset, "bottleneck or lifelong")->check(preset_name);
+  ci->add_option("--core", init.core, "srmt, rmt, attention, empty or gru")->check(core_name);
   ci->add_option("--config", init.config_json, "JSON object overriding preset fields");
   ci->add_option("--seed", init.seed, "initialisation seed");
   ci->add_option("--out", init.out, "output .safetensors")->required();
@@ -36,9 +47,10 @@ int main(int argc, char** argv) {
 
   BenchOptions bench;
   CLI::App* cb = app.add_subcommand("bench", "inference and training throughput");
-  cb->add_option("--preset", bench.preset)->required();
-  cb->add_option("--core", bench.core);
-  cb->add_option("--compute", bench.compute, "fp32 or bf16: the encoder's Winograd products");
+  cb->add_option("--preset", bench.preset, "bottleneck or lifelong")->check(preset_name);
+  cb->add_option("--core", bench.core, "srmt, rmt, attention, empty or gru")->check(core_name);
+  cb->add_option("--compute", bench.compute, "fp32 or bf16: the encoder's Winograd products")
+      ->check(CLI::IsMember({"fp32", "bf16"}));
   cb->add_option("--rows", bench.rows, "inference rows (default 512 / 1024)");
   cb->add_option("--minibatch", bench.minibatch, "training minibatch (default 4096 / 1024)");
   cb->add_option("--agents-per-env", bench.agents_per_env, "default 2 / 64");
@@ -49,18 +61,15 @@ int main(int argc, char** argv) {
   cb->add_flag("--no-infer", no_infer, "skip the inference figure");
   cb->add_flag("--no-train", no_train, "skip the training figure");
 
-  CLI11_PARSE(app, argc, argv);
-  srmt::nn::TuneAllocator();
-  bench.infer = !no_infer;
-  bench.train = !no_train;
-  try {
+  return srmt::util::RunProgram(app, "srmt_model", [&] {
+    app.parse(argc, argv);
+    srmt::nn::TuneAllocator();
+    bench.infer = !no_infer;
+    bench.train = !no_train;
     if (*ci) RunInit(init);
     if (*cf) RunForward(fwd);
     if (*cv) RunVjp(vjp);
     if (*cb) RunBench(bench);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "srmt_model: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+    return 0;
+  });
 }
