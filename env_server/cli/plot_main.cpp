@@ -39,11 +39,21 @@ void WriteText(const fs::path& path, const std::string& text) {
   out << text;
 }
 
+// A run's metrics.jsonl: the file given, or in the folder given, or in its train/ or learner/
+// (the folders deploy/launch-local.sh and the fleet launchers make around the run folder).
 srmt::env::RunCurves ReadRun(const fs::path& dir, const std::string& label) {
-  const fs::path file = fs::is_directory(dir) ? dir / "metrics.jsonl" : dir;
-  if (!fs::exists(file))
-    throw std::runtime_error(fmt::format("no metrics.jsonl at '{}'", file.string()));
-  return {label, srmt::env::ReadMetricsJsonl(file.string(), /*strict=*/true)};
+  if (!fs::is_directory(dir)) {
+    if (!fs::exists(dir)) throw std::runtime_error(fmt::format("no such file: '{}'", dir.string()));
+    return {label, srmt::env::ReadMetricsJsonl(dir.string(), /*strict=*/true)};
+  }
+  for (const fs::path& file : {dir / "metrics.jsonl", dir / "train" / "metrics.jsonl",
+                               dir / "learner" / "metrics.jsonl"}) {
+    if (fs::exists(file)) return {label, srmt::env::ReadMetricsJsonl(file.string(), true)};
+  }
+  throw std::runtime_error(fmt::format(
+      "no metrics.jsonl in '{}' (nor in its train/ or learner/): give a run folder of srmt_train "
+      "or srmt_learner, or the metrics.jsonl itself",
+      dir.string()));
 }
 
 // The label of the i-th input: --label's, else the folder's (or file's) name.

@@ -23,6 +23,12 @@ done
 "$P" curves "$W/a" "$W/b" --out "$W/curves" > "$W/curves.log" || fail "srmt_plot curves"
 [[ -f "$W/curves/csr.svg" && -f "$W/curves/loss.svg" ]] || fail "curves missing: $(ls "$W/curves")"
 grep -q ">b</text>" "$W/curves/csr.svg" || fail "no legend entry for run b"
+# The folder deploy/launch-local.sh makes: the run's files in its train/.
+mkdir -p "$W/launch/train" && cp "$W/a/metrics.jsonl" "$W/launch/train/"
+"$P" curves "$W/launch" "$W/b" --out "$W/launch-curves" > /dev/null || fail "srmt_plot curves on a launch-local folder"
+grep -q ">launch</text>" "$W/launch-curves/csr.svg" || fail "the launch-local run is not labelled by its folder"
+out=$("$P" curves "$W/curves" --out "$W/none" 2>&1) && fail "a folder without metrics was taken"
+[[ "$out" == *"no metrics.jsonl in"*"train/ or learner/"* ]] || fail "no hint where metrics are looked for: $out"
 out=$("$P" eval "$W/a/metrics.jsonl" --metric csr --out "$W/x.svg" 2>&1) && fail "a metrics file was taken for a table"
 [[ "$out" == *"metrics.jsonl"* ]] || fail "the error does not name the file: $out"
 echo PASSED
