@@ -27,6 +27,10 @@ constexpr CurveSpec kSpecs[] = {
     {"agent_steps_per_s", "agent-steps/s (mean since the start)"},
 };
 
+bool IsEpisodeMetric(const std::string& key) {
+  return key == "csr" || key == "isr" || key == "soc" || key == "avg_throughput";
+}
+
 const char* TitleOf(const std::string& key) {
   for (const CurveSpec& s : kSpecs) {
     if (key == s.key) return s.title;
@@ -83,12 +87,23 @@ std::string RenderLearningCurve(std::span<const RunCurves> runs, const std::stri
                                 const std::string& title) {
   std::vector<ChartSeries> series;
   bool any = false;
+  // Episode metrics are the learner's means over its last `episode_window` episodes: a point
+  // whose window held fewer than kMinEpisodesPerPoint is not drawn (one episode made CSR jump to
+  // 0 or 1), nor one with no episode at all (no value).
+  const bool episode_metric = IsEpisodeMetric(metric);
+  double window = 0.0;
   for (const RunCurves& run : runs) {
     ChartSeries s;
     s.label = runs.size() > 1 ? run.label : "";
     for (const MetricsLine& line : run.lines) {
       const auto x = line.find("agent_steps"), y = line.find(metric);
       if (x == line.end() || y == line.end()) continue;
+      if (episode_metric) {
+        if (const auto n = line.find("episodes_in_window"); n != line.end()) {
+          if (n->second < kMinEpisodesPerPoint) continue;
+        }
+        if (const auto w = line.find("episode_window"); w != line.end()) window = w->second;
+      }
       s.x.push_back(x->second);
       s.y.push_back(y->second);
       any = any || std::isfinite(y->second);
@@ -101,6 +116,10 @@ std::string RenderLearningCurve(std::span<const RunCurves> runs, const std::stri
   options.x_label = "agent-steps";
   const char* named = TitleOf(metric);
   options.y_label = named != nullptr ? named : metric;
+  if (episode_metric && window > 0) {
+    options.title += fmt::format(" (mean of the last {:.0f} episodes; windows under {} not drawn)",
+                                 window, kMinEpisodesPerPoint);
+  }
   if (metric == "csr" || metric == "isr") {
     options.y_min = 0.0;
     options.y_max = 1.0;

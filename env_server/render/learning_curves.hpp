@@ -23,6 +23,10 @@ MetricsLine FlattenMetrics(const nlohmann::json& line);
 // partial last line). A missing file throws when strict and gives no lines otherwise.
 std::vector<MetricsLine> ReadMetricsJsonl(const std::string& path, bool strict);
 
+// Episode-metric points (CSR, ISR, SoC, throughput) whose episode window held fewer episodes
+// are not drawn.
+inline constexpr int kMinEpisodesPerPoint = 20;
+
 // The curves worth a picture, in file order: (key, axis title).
 struct CurveSpec {
   const char* key;

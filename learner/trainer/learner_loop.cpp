@@ -226,6 +226,9 @@ class ProgressPrinter {
 nlohmann::json UpdateMetrics(const TrainStats& last, int64_t steps, double now, double csr,
                              double isr, const EpisodeWindow& window, const PpoLearner& learner,
                              const LearnerLoopResult& r) {
+  const auto episode_mean = [&](double v) {
+    return window.window.empty() ? nlohmann::json(nullptr) : nlohmann::json(v);
+  };
   return {{"version", last.version},
           {"agent_steps", steps},
           {"seconds", now},
@@ -244,10 +247,13 @@ nlohmann::json UpdateMetrics(const TrainStats& last, int64_t steps, double now, 
           {"advantage_mean", last.advantage_mean},
           {"update_seconds", last.seconds},
           {"prepare_seconds", last.prepare_seconds},
-          {"csr", csr},
-          {"isr", isr},
-          {"soc", window.MeanSoc()},
-          {"avg_throughput", window.Mean(&rollout::EpisodeMetrics::avg_throughput)},
+          // Means over the episode window; null while it holds no episode (not 0).
+          {"csr", episode_mean(csr)},
+          {"isr", episode_mean(isr)},
+          {"soc", episode_mean(window.MeanSoc())},
+          {"avg_throughput", episode_mean(window.Mean(&rollout::EpisodeMetrics::avg_throughput))},
+          {"episodes_in_window", window.window.size()},
+          {"episode_window", window.capacity},
           {"episodes", window.total},
           {"dropped_chunks", learner.dropped_chunks()},
           {"refused_chunks", learner.refused_chunks()},

@@ -91,5 +91,26 @@ TEST(LearningCurves, RunsOverlaidWithLegend) {
   EXPECT_THROW(RenderLearningCurve(runs, "kl", "KL"), std::invalid_argument);
 }
 
+// CSR is the learner's mean over its episode window: an update whose window held under
+// kMinEpisodesPerPoint episodes is not drawn (one episode made the curve jump to 1.0), nor one
+// with no episode (null in metrics.jsonl, so no value); the chart says over what it averages.
+// Other metrics keep every update.
+TEST(LearningCurves, EpisodeMetricsOnlyWhereTheWindowHoldsEnough) {
+  std::vector<RunCurves> runs = {{"run", {}}};
+  for (double n : {0.0, 1.0, 5.0, 19.0, 20.0, 150.0, 200.0}) {
+    MetricsLine line = {{"agent_steps", 1000.0 * n}, {"loss", 0.5}, {"episodes_in_window", n},
+                        {"episode_window", 200.0}};
+    if (n > 0) line["csr"] = n == 1.0 ? 1.0 : 0.4;  // null (absent) with no episode
+    runs[0].lines.push_back(line);
+  }
+  const std::string csr = RenderLearningCurve(runs, "csr", "CSR");
+  EXPECT_EQ(Count(csr, "<circle"), 3u);  // the windows of 20, 150 and 200 episodes
+  EXPECT_NE(csr.find("mean of the last 200 episodes; windows under 20 not drawn"),
+            std::string::npos);
+  const std::string loss = RenderLearningCurve(runs, "loss", "loss");
+  EXPECT_EQ(Count(loss, "<circle"), 7u);
+  EXPECT_EQ(loss.find("mean of the last"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace srmt::env
