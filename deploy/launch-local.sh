@@ -53,10 +53,10 @@ fi
 deploy/install-deps.sh
 build_dir=${SRMT_BUILD_DIR:-build/release}
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-# Every program the README uses (the tests and benchmarks are tests/run.sh's).
+# Every program the README uses (the tests and the other benchmarks are tests/run.sh's).
 cmake --build "$build_dir" -j "$(nproc)" --target srmt_env srmt_train srmt_eval \
   srmt_learner srmt_actor srmt_monitor srmt_model srmt_bc srmt_plot srmt_agent \
-  srmt_env_server srmt_env_client srmt_fleet_core
+  srmt_env_server srmt_env_client srmt_fleet_core bench_conv
 
 run_dir="runs/$name"
 mkdir -p "$run_dir"

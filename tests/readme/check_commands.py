@@ -14,8 +14,8 @@ into its later commands (`$M --http 8080`); flags held in bash arrays (`CFG=(...
 followed. A script's flags are its `case` labels (`--name)`) or argparse options; `sbatch ...
 deploy/slurm-fleet.sbatch ARGS` checks ARGS against deploy/launch-fleet.sh, which gets them.
 
-With --launcher SCRIPT, every program a document runs from build/release (but bench/ and
-tests/) must be among the targets SCRIPT builds (`--target a b ...`, a program's target being
+With --launcher SCRIPT, every program a document runs from build/release (benchmarks too, but
+not tests/) must be among the targets SCRIPT builds (`--target a b ...`, a program's target being
 its name): the README's programs exist after deploy/launch-local.sh alone.
 
 Usage: check_commands.py --repo SRC --build BUILD_DIR [--doc README.md ...] [--allow-none]
@@ -157,8 +157,7 @@ class Checker:
                 re.match(r"^(deploy|bench|tests)/[\w./-]+\.(sh|py)$", program)):
             return
         self.checked += 1
-        if program.startswith("build/release/") and not program.startswith(
-                ("build/release/bench/", "build/release/tests/")):
+        if program.startswith("build/release/") and not program.startswith("build/release/tests/"):
             self.built.add(os.path.basename(program))
         path = self.resolve(program)
         if not os.path.isfile(path):
