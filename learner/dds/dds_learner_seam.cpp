@@ -15,7 +15,12 @@ using Clock = std::chrono::steady_clock;
 
 void WorkerStanding::Record(int32_t worker, bool accepted) {
   std::lock_guard lock(mu_);
-  accepted_[worker] = accepted;
+  const auto it = accepted_.find(worker);
+  if (it != accepted_.end()) {
+    it->second = accepted;
+  } else if (accepted_.size() < kMaxWorkers) {  // beyond: a flood of made-up ids
+    accepted_.emplace(worker, accepted);
+  }
 }
 
 std::optional<bool> WorkerStanding::Accepted(int32_t worker) const {
@@ -160,13 +165,18 @@ void DdsEpisodeReports::Run() {
         continue;
       }
       std::lock_guard lock(mu_);
-      std::vector<rollout::EpisodeMetrics>& queue = pending_[episodes->worker_id];
+      // Bounded per worker and in all (a publisher can name any number of workers).
+      const size_t n = episodes->episodes.size();
+      auto it = pending_.find(episodes->worker_id);
+      const size_t queued = it == pending_.end() ? 0 : it->second.size();
       const size_t bound = standing_ ? kMaxPendingPerWorker : kMaxQueued;
-      if (queue.size() + episodes->episodes.size() <= bound) {
-        queue.insert(queue.end(), episodes->episodes.begin(), episodes->episodes.end());
-      } else {
-        refused_.fetch_add(int64_t(episodes->episodes.size()));
+      if (queued + n > bound || pending_total_ + n > kMaxQueued) {
+        refused_.fetch_add(int64_t(n));
+        continue;
       }
+      std::vector<rollout::EpisodeMetrics>& queue = pending_[episodes->worker_id];
+      queue.insert(queue.end(), episodes->episodes.begin(), episodes->episodes.end());
+      pending_total_ += n;
       continue;
     }
     std::lock_guard lock(mu_);
@@ -184,6 +194,7 @@ std::vector<rollout::EpisodeMetrics> DdsEpisodeReports::DrainEpisodes() {
       ++it;
       continue;
     }
+    pending_total_ -= it->second.size();
     if (*accepted) {
       out.insert(out.end(), it->second.begin(), it->second.end());
     } else {

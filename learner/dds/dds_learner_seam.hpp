@@ -49,6 +49,8 @@ struct ChunkSourceStats {
 // source, read by the episode reports (any threads).
 class WorkerStanding {
  public:
+  static constexpr size_t kMaxWorkers = 1 << 16;  // workers remembered; later ones stay unknown
+
   void Record(int32_t worker, bool accepted);
   // nullopt while no chunk of `worker` has come.
   std::optional<bool> Accepted(int32_t worker) const;
@@ -156,6 +158,7 @@ class DdsEpisodeReports : public rollout::EpisodeReports {
   std::atomic<bool> stop_{false};
   mutable std::mutex mu_;
   std::map<int32_t, std::vector<rollout::EpisodeMetrics>> pending_;  // by worker id
+  size_t pending_total_ = 0;                                         // episodes in pending_
   std::atomic<int64_t> refused_{0};
   std::set<int32_t> warned_;  // workers whose refused episodes were logged (under mu_)
   std::map<std::string, transport::MetricsMessage> actor_metrics_;

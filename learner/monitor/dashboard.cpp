@@ -220,12 +220,14 @@ struct Dashboard::Server {
     });
   }
 
+  // Declared before `io`, so that they outlive it: destroying the io context destroys the
+  // sessions still queued in it, which use them.
   DashboardLimits limits;
-  asio::io_context io{1};
-  tcp::acceptor acceptor{io};
   std::function<Reply(const http::request<http::empty_body>&)> route;
   int open = 0;  // sessions alive (the io thread only)
   std::atomic<int64_t> refused{0};
+  asio::io_context io{1};
+  tcp::acceptor acceptor{io};  // after `io`, which it needs until it is gone
 };
 
 Dashboard::Dashboard(const std::string& bind, int port, DashboardLimits limits)
