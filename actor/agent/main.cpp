@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
     o.agent.greedy = app.count("--greedy") > 0;
     o.agent.batching = single_row ? srmt::actor::AgentBatching::kSingleRow
                                   : srmt::actor::AgentBatching::kCentralised;
-    // SIGINT/SIGTERM: the first stops the run as a budget does, a second kills at once.
+    // SIGINT/SIGTERM: the first stops the run as a budget does; a repeat 2 s or more later kills.
     std::atomic<bool>& stop = srmt::util::InstallStopSignals();
     const auto s = srmt::actor::RunAgentProcess(o, stop);
     fmt::print(stderr,

@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
   app.add_option("--dds-statistics", o.dds_statistics,
                  "publish Fast DDS statistics topics: all, or a ;-separated list (default none)");
   CLI11_PARSE(app, argc, argv);
-  // SIGINT/SIGTERM: the first stops the run as a budget does, a second kills at once.
+  // SIGINT/SIGTERM: the first stops the run as a budget does; a repeat 2 s or more later kills.
   std::atomic<bool>& stop = srmt::util::InstallStopSignals();
   std::signal(SIGPIPE, SIG_IGN);  // a closed progress pipe must not kill the run
   try {

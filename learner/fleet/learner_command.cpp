@@ -88,7 +88,7 @@ int LearnerCommand(int argc, char** argv, const LearnerCommandHooks& hooks) {
   std::unique_ptr<srmt::learner::MpiWorld> mpi;
   if (const auto status = srmt::learner::JoinMpiRanks(mpi, "srmt_learner")) return *status;
   const bool parallel = mpi && mpi->size() > 1;
-  // SIGINT/SIGTERM: the first stops the run as a budget does, a second kills at once.
+  // SIGINT/SIGTERM: the first stops the run as a budget does; a repeat 2 s or more later kills.
   std::atomic<bool>& stop = srmt::util::InstallStopSignals();
   std::signal(SIGPIPE, SIG_IGN);  // a closed progress pipe must not kill the run
   try {

@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
       ->needs("--http");
   CLI11_PARSE(app, argc, argv);
   o.clear_screen = !o.once && !o.json && isatty(STDOUT_FILENO);
-  // SIGINT/SIGTERM: the first stops the run as a budget does, a second kills at once.
+  // SIGINT/SIGTERM: the first stops the run as a budget does; a repeat 2 s or more later kills.
   std::atomic<bool>& stop = srmt::util::InstallStopSignals();
   std::signal(SIGPIPE, SIG_IGN);
   o.out = &std::cout;
