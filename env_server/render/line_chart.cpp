@@ -86,7 +86,17 @@ std::vector<double> Ticks(double lo, double hi, bool log_axis) {
   return out;
 }
 
-std::string RenderLineChart(std::span<const ChartSeries> series, const ChartOptions& options) {
+namespace {
+
+// The ranges and scales of a chart: the finite points of every series (and bands), widened
+// as the options and an empty range ask.
+struct ChartFrame {
+  double xlo, xhi, ylo, yhi;
+  bool log_x, log_y;
+  Scale sx, sy;
+};
+
+ChartFrame FrameOf(std::span<const ChartSeries> series, const ChartOptions& options) {
   double xlo = std::numeric_limits<double>::infinity(), xhi = -xlo, ylo = xlo, yhi = -xlo;
   for (const ChartSeries& s : series) {
     if (s.y.size() != s.x.size() || (!s.low.empty() && s.low.size() != s.x.size()) ||
@@ -126,10 +136,20 @@ std::string RenderLineChart(std::span<const ChartSeries> series, const ChartOpti
     yhi += pad;
   }
   if (!log_y && std::isnan(options.y_max)) yhi += (yhi - ylo) * 0.04;  // room above the top line
-  const Scale sx{xlo, xhi, log_x, kLeft, kWidth - kRight};
-  const Scale sy{ylo, yhi, log_y, kHeight - kBottom, kTop};
+  return {xlo,
+          xhi,
+          ylo,
+          yhi,
+          log_x,
+          log_y,
+          Scale{xlo, xhi, log_x, kLeft, kWidth - kRight},
+          Scale{ylo, yhi, log_y, kHeight - kBottom, kTop}};
+}
 
-  std::string s = fmt::format(
+// The SVG's head, title, grid, ticks, plot frame and axis titles.
+void AppendAxes(std::string& s, const ChartFrame& f, const ChartOptions& options) {
+  const auto& [xlo, xhi, ylo, yhi, log_x, log_y, sx, sy] = f;
+  s = fmt::format(
       R"(<svg xmlns="http://www.w3.org/2000/svg" width="{0}" height="{1}" viewBox="0 0 {0} {1}" )"
       R"(font-family="sans-serif">)"
       "\n<rect width=\"{0}\" height=\"{1}\" fill=\"white\"/>\n",
@@ -169,6 +189,14 @@ std::string RenderLineChart(std::span<const ChartSeries> series, const ChartOpti
       R"svg(<text x="18" y="{0}" font-size="13" text-anchor="middle" transform="rotate(-90 18 {0})">{1}{2}</text>)svg"
       "\n",
       (kTop + kHeight - kBottom) / 2, EscapeXml(options.y_label), log_y ? " (log scale)" : "");
+}
+
+// Every series' band, then its line and markers.
+void AppendSeries(std::string& s, std::span<const ChartSeries> series, const ChartFrame& f) {
+  const auto& [xlo, xhi, ylo, yhi, log_x, log_y, sx, sy] = f;
+  (void)xlo;
+  (void)xhi;
+  (void)log_x;
   // Bands under the lines, then the lines.
   const size_t nc = sizeof(kColours) / sizeof(kColours[0]);
   for (size_t k = 0; k < series.size(); ++k) {
@@ -212,7 +240,11 @@ std::string RenderLineChart(std::span<const ChartSeries> series, const ChartOpti
       s += "\n";
     }
   }
-  // Legend, top right inside the plot.
+}
+
+// The legend of the labelled series, top right inside the plot.
+void AppendLegend(std::string& s, std::span<const ChartSeries> series) {
+  const size_t nc = sizeof(kColours) / sizeof(kColours[0]);
   std::vector<size_t> listed;
   for (size_t k = 0; k < series.size(); ++k) {
     if (!series[k].label.empty()) listed.push_back(k);
@@ -237,6 +269,16 @@ std::string RenderLineChart(std::span<const ChartSeries> series, const ChartOpti
           c.dashed ? R"( stroke-dasharray="6 4")" : "", lx + 36, y, EscapeXml(c.label));
     }
   }
+}
+
+}  // namespace
+
+std::string RenderLineChart(std::span<const ChartSeries> series, const ChartOptions& options) {
+  const ChartFrame frame = FrameOf(series, options);
+  std::string s;
+  AppendAxes(s, frame, options);
+  AppendSeries(s, series, frame);
+  AppendLegend(s, series);
   s += "</svg>\n";
   return s;
 }
