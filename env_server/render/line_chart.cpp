@@ -193,10 +193,9 @@ void AppendAxes(std::string& s, const ChartFrame& f, const ChartOptions& options
 
 // Every series' band, then its line and markers.
 void AppendSeries(std::string& s, std::span<const ChartSeries> series, const ChartFrame& f) {
-  const auto& [xlo, xhi, ylo, yhi, log_x, log_y, sx, sy] = f;
-  (void)xlo;
-  (void)xhi;
-  (void)log_x;
+  const double ylo = f.ylo, yhi = f.yhi;
+  const bool log_y = f.log_y;
+  const Scale &sx = f.sx, &sy = f.sy;
   // Bands under the lines, then the lines.
   const size_t nc = sizeof(kColours) / sizeof(kColours[0]);
   for (size_t k = 0; k < series.size(); ++k) {
