@@ -7,6 +7,7 @@
 # Usage: deploy/launch-fleet.sh HOSTS [--name NAME] [--config YAML] [--set key=value]...
 #          [--domain D] [--port P] [--max-env-steps N] [--max-seconds S] [--monitor]
 #          [--secure] [--restart-learner] [--max-message-size BYTES]
+#          [--weights-multicast GROUP[:PORT]]
 #          [--learner-arg ARG]... [--actor-arg ARG]...
 #   --restart-learner: a learner that dies by a signal (kill -9, a crash) is started again
 #     with --resume (its newest verified checkpoint); the actors carry on with the new one
@@ -14,6 +15,11 @@
 #     use the link's MTU less 28 (1472 for 1500): a 64 KB datagram is ~45 IP fragments and is
 #     lost when any one is, so 10% frame loss loses ~99% of them (measured: the lossy actor
 #     delivered nothing); costs CPU on clean links (docs/operations.md has both figures)
+#   --weights-multicast GROUP[:PORT]: the actors read the weights on this IPv4 multicast group
+#     (224.0.0.0/4; port default 7401 + 250 x domain, Fast DDS's user multicast port), so the
+#     learner sends each version once for all of them instead of once per actor (unicast
+#     stays for repairs and a lone reader). Needs a network that carries multicast between the
+#     hosts (one L2 segment, or multicast routing); docs/scale.md has the figures
 # HOSTS: one process group per line, '#' comments:
 #   <host> <role> <processes> <envs per actor> [<address>]
 #   role learner (processes = 1) or actor; address: the IPv4 address the others reach the host
@@ -48,6 +54,7 @@ monitor=0
 secure=0
 restart_learner=0
 max_message_size=0
+weights_multicast=""
 learner_args=()
 actor_args=()
 while [[ $# -gt 0 ]]; do
@@ -63,11 +70,29 @@ while [[ $# -gt 0 ]]; do
     --secure) secure=1; shift ;;
     --restart-learner) restart_learner=1; shift ;;
     --max-message-size) max_message_size="$2"; shift 2 ;;
+    --weights-multicast) weights_multicast="$2"; shift 2 ;;
     --learner-arg) learner_args+=("$2"); shift 2 ;;
     --actor-arg) actor_args+=("$2"); shift 2 ;;
     *) echo "launch-fleet: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
+multicast_rule=()
+if [[ -n $weights_multicast ]]; then
+  group=${weights_multicast%%:*} mport=$((7401 + 250 * domain))
+  [[ $weights_multicast == *:* ]] && mport=${weights_multicast#*:}
+  IFS=. read -r o1 o2 o3 o4 extra <<< "$group"
+  for o in "$o1" "$o2" "$o3" "$o4"; do
+    [[ $o =~ ^[0-9]+$ && $o -le 255 ]] || o1=0
+  done
+  [[ -z $extra && $o1 -ge 224 && $o1 -le 239 ]] ||
+    { echo "launch-fleet: --weights-multicast: '$group' is not an IPv4 multicast group (224.0.0.0 to 239.255.255.255)" >&2; exit 2; }
+  [[ $mport =~ ^[0-9]+$ && $mport -ge 1 && $mport -le 65535 ]] ||
+    { echo "launch-fleet: --weights-multicast: port must be 1..65535, not '$mport'" >&2; exit 2; }
+  # Into the weights reader profile: every actor announces the group, so the writer sends
+  # each sample to the group once (Fast DDS picks a multicast locator that two or more
+  # readers share) and repairs to the reader that asked.
+  multicast_rule=(-e "s|<data_reader profile_name=\"srmt_weights_reader\">|&<multicastLocatorList><locator><udpv4><address>$group</address><port>$mport</port></udpv4></locator></multicastLocatorList>|")
+fi
 read -r -a run_on <<< "${SRMT_FLEET_RUN_ON:-ssh -o BatchMode=yes}"
 build_dir=$(cd "${SRMT_BUILD_DIR:-build/release}" && pwd)
 [[ "$config" = /* ]] || config="$root/$config"
@@ -107,7 +132,12 @@ if [[ $max_message_size -gt 0 ]]; then
   size_rule=(-e "s|</receiveBufferSize>|&<maxMessageSize>$max_message_size</maxMessageSize>|")
 fi
 sed -e "s|<address>127.0.0.1</address>|<address>$learner_addr</address>|" \
-    -e "s|<port>11811</port>|<port>$port</port>|" "${size_rule[@]}" "$source_profile" > "$profile"
+    -e "s|<port>11811</port>|<port>$port</port>|" "${size_rule[@]}" "${multicast_rule[@]}" \
+    "$source_profile" > "$profile"
+if [[ -n $weights_multicast ]] && ! grep -q "<multicastLocatorList><locator><udpv4><address>$group<" "$profile"; then
+  echo "launch-fleet: --weights-multicast: $source_profile has no srmt_weights_reader profile to put the group in" >&2
+  exit 2
+fi
 security_dir=$(cd "${SRMT_FLEET_SECURITY_DIR:-deploy/security/out}" 2>/dev/null && pwd || true)
 
 common=(--config "$config" "${sets[@]}" --set "sampling.num_workers=$total" --experiment "$name"

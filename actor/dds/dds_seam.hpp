@@ -13,8 +13,8 @@
 
 #include "common/rollout/seam.hpp"
 #include "common/transport/participant.hpp"
-#include "common/transport/trajectory_channel.hpp"
 #include "common/transport/weights_channel.hpp"
+#include "common/transport/trajectory_channel.hpp"
 
 namespace srmt::actor {
 
@@ -80,6 +80,9 @@ struct DdsWeightsSourceOptions {
   // The learner process ("host:pid", from its status) whose weights to take; empty: any
   // (transport::WeightsReaderOptions::publisher).
   std::string learner = {};
+  // Each version's arrival (transport::WeightsReaderOptions::on_newest), for every reader of
+  // this source.
+  transport::WeightsArrival on_newest = {};
 };
 
 // The newest weights of the weights topic as WeightsSnapshots (copied out of the message

@@ -11,7 +11,6 @@
 #include <mutex>
 #include <stdexcept>
 #include <thread>
-#include <tuple>
 
 #include "actor/dds/dds_seam.hpp"
 #include "actor/rollout_worker.hpp"
@@ -83,57 +82,78 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
   }
   actor::DdsChunkSink sink(participant, sink_options, &watch.session_stop);
   tr::StatusWriter status_writer(participant);
-  tr::StatusReader status_reader(participant);
+  // The learner's status only (topics.hpp, kLearnerStatusTopic): actors never discover each
+  // other, so the learner tells an actor whose worker id another live actor had first.
+  tr::StatusReader status_reader(participant, {.topic = tr::kLearnerStatusTopic});
   tr::MetricsWriter metrics_writer(participant);
   const tr::ProcessIdentity me = tr::ThisProcess(experiment, "actor");
-  if (o.rival_probe_s > 0) {
-    const auto rival = tr::FindRival(
-        status_reader, me,
-        [&](const tr::StatusMessage& st) {
-          return st.from.role == "actor" && st.from.experiment == experiment &&
-                 tr::Counter(st, "worker_id") == o.worker_id;
-        },
-        std::chrono::milliseconds(int64_t(o.rival_probe_s * 1000)));
-    if (rival) {
-      throw std::runtime_error(fmt::format(
-          "another actor ({}:{}) already runs as worker {} of experiment '{}': their seeds and "
-          "chunk sequence numbers would collide; give this one another --worker-id",
-          rival->from.host, rival->from.pid, o.worker_id, experiment));
-    }
-  }
-
-  ActorProcessResult result;
-  std::atomic<int64_t> agent_steps{0}, version{-1};
-  const auto t0 = Clock::now();
-
+  const std::string duplicate_counter = "duplicate_worker." + tr::ProcessKey(me);
   const int64_t started_at_ms = std::chrono::duration_cast<std::chrono::milliseconds>(
                                     std::chrono::system_clock::now().time_since_epoch())
                                     .count();
+  // Why this actor must leave ("" when it need not): the learner lists it as the later of two
+  // live actors with one worker id (their seeds and chunk sequence numbers would collide).
+  auto duplicate_in = [&](const tr::StatusMessage& st) -> std::string {
+    if (st.from.role != "learner" || st.from.experiment != experiment ||
+        !tr::Counter(st, duplicate_counter)) {
+      return "";
+    }
+    return fmt::format(
+        "another actor, started before this one, runs as worker {} of experiment '{}' (the "
+        "learner {} hears both): give this one another --worker-id",
+        o.worker_id, experiment, tr::ProcessKey(st.from));
+  };
+
+  ActorProcessResult result;
+  std::mutex arrivals_mu;  // guards result.weights_arrivals (the weights listener adds to it)
+  std::atomic<int64_t> agent_steps{0}, version{-1};
+  const auto t0 = Clock::now();
+  int64_t heartbeat = 0;  // the main thread's during the probe, then the watcher's
+  auto publish_heartbeat = [&](const char* state) {
+    tr::StatusMessage st;
+    st.from = me;
+    st.state = state;
+    st.heartbeat = heartbeat++;
+    st.counters = {{"agent_steps", agent_steps.load()},
+                   {"chunks_dropped", sink.stats().dropped},
+                   {"weights_version", version.load()},
+                   {"worker_id", o.worker_id},
+                   {"num_envs", num_envs},
+                   {"started_at_ms", started_at_ms}};
+    try {
+      status_writer.Publish(st);
+    } catch (const std::exception& e) {
+      spdlog::warn("actor {}: status not published: {}", o.worker_id, e.what());
+    }
+  };
+  // Before collecting: heartbeats for rival_probe_s, so that a learner already there hears this
+  // actor and says whether its worker id is taken.
+  const auto probe_end =
+      Clock::now() + std::chrono::milliseconds(int64_t(o.rival_probe_s * 1000));
+  for (auto next = Clock::now(); Clock::now() < probe_end && !(o.stop && o.stop->load());) {
+    if (Clock::now() >= next) {
+      publish_heartbeat("starting");
+      next = Clock::now() + std::chrono::milliseconds(500);
+    }
+    if (auto st = status_reader.Take(std::chrono::milliseconds(100))) {
+      if (const std::string why = duplicate_in(*st); !why.empty()) throw std::runtime_error(why);
+    }
+  }
+
   std::string duplicate;  // set by the watcher (read after it is joined)
   std::thread watcher([&] {
     auto last_learner = Clock::now();
     auto next_heartbeat = Clock::now();
-    int64_t heartbeat = 0;
     while (!watch.ended.load()) {
       if (o.stop && o.stop->load()) {
         watch.End("stopped");
         break;
       }
       auto s = status_reader.Take(std::chrono::milliseconds(100));
-      if (s && s->from.role == "actor" && s->from.experiment == experiment &&
-          (s->from.host != me.host || s->from.pid != me.pid)) {
-        // Another live actor with this worker id (started at the same time as this one, so
-        // the probe missed it): the one started later leaves.
-        const int64_t started = tr::Counter(*s, "started_at_ms").value_or(0);
-        if (tr::Counter(*s, "worker_id") == o.worker_id &&
-            std::tie(started, s->from.host, s->from.pid) <
-                std::tie(started_at_ms, me.host, me.pid)) {
-          duplicate = fmt::format(
-              "another actor ({}:{}) runs as worker {} of experiment '{}', "
-              "started before this one: give this one another --worker-id",
-              s->from.host, s->from.pid, o.worker_id, experiment);
-          watch.End("duplicate worker id");
-        }
+      if (const std::string why = s ? duplicate_in(*s) : ""; !why.empty()) {
+        // Started at about the same time as the other one, so the probe missed it.
+        duplicate = why;
+        watch.End("duplicate worker id");
       } else if (s && s->from.role == "learner" && s->from.experiment == experiment) {
         const std::string id = tr::ProcessKey(s->from);
         if (s->state == "finished") {
@@ -158,21 +178,7 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
       }
       if (Clock::now() >= next_heartbeat) {
         next_heartbeat = Clock::now() + std::chrono::milliseconds(500);
-        tr::StatusMessage st;
-        st.from = me;
-        st.state = version.load() < 0 ? "waiting" : "collecting";
-        st.heartbeat = heartbeat++;
-        st.counters = {{"agent_steps", agent_steps.load()},
-                       {"chunks_dropped", sink.stats().dropped},
-                       {"weights_version", version.load()},
-                       {"worker_id", o.worker_id},
-                       {"num_envs", num_envs},
-                       {"started_at_ms", started_at_ms}};
-        try {
-          status_writer.Publish(st);
-        } catch (const std::exception& e) {
-          spdlog::warn("actor {}: status not published: {}", o.worker_id, e.what());
-        }
+        publish_heartbeat(version.load() < 0 ? "waiting" : "collecting");
       }
     }
     watch.session_stop.store(true);
@@ -226,6 +232,13 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
         std::lock_guard lock(watch.mu);
         weights_options.learner = watch.learner;  // empty until the learner's status came
       }
+      weights_options.on_newest = [&](int64_t v, int64_t published_ns, int64_t arrived_ns) {
+        std::lock_guard lock(arrivals_mu);
+        if (result.weights_arrivals.size() < ActorProcessResult::kMaxWeightsArrivals) {
+          result.weights_arrivals.push_back({v, double(published_ns) * 1e-6,
+                                             double(arrived_ns) * 1e-6});
+        }
+      };
       actor::DdsWeightsSource weights(participant, weights_options);
       wc.seed = config::WorkerSeed(cfg, o.worker_id, result.sessions);
       RolloutWorker worker(wc, model_cfg, episodes, &sink, &weights);
@@ -285,8 +298,10 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
   result.agent_steps = steps_before;
   result.chunks_sent = ws.sent;
   result.chunks_dropped = ws.dropped;
+  result.chunks_dropped_at_stop = ws.dropped_at_stop;
   result.last_version = version.load();
   result.seconds = Since(t0);
+  result.started_at_ms = started_at_ms;
   {
     std::lock_guard lock(watch.mu);
     result.reason = watch.reason;

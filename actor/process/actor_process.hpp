@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include "common/config/config.hpp"
 #include "common/fleet/fleet_member.hpp"
@@ -40,6 +41,7 @@ struct ActorProcessResult {
   int64_t agent_steps = 0;
   int64_t chunks_sent = 0;
   int64_t chunks_dropped = 0;
+  int64_t chunks_dropped_at_stop = 0;  // of those, still waiting for room at the stop (unsent)
   int64_t episodes = 0;
   int sessions = 0;  // learners served (1 + restarts seen)
   int64_t last_version = -1;
@@ -47,6 +49,15 @@ struct ActorProcessResult {
   std::string reason;           // why it ended: stopped, budget, learner finished, learner gone
   int64_t refused_weights = 0;  // weights versions refused (another model, not finite, ...)
   std::string last_refusal;     // why the last one was
+  int64_t started_at_ms = 0;    // system_clock at the start
+  // Each weights version's way here, system_clock in ms: when the learner published it and
+  // when this actor's reader had it whole (the first kMaxWeightsArrivals versions).
+  struct WeightsArrival {
+    int64_t version = 0;
+    double published_ms = 0.0, arrived_ms = 0.0;
+  };
+  static constexpr size_t kMaxWeightsArrivals = 100000;
+  std::vector<WeightsArrival> weights_arrivals;
 };
 
 ActorProcessResult RunActorProcess(const ActorProcessOptions& options);

@@ -7,6 +7,10 @@ inline constexpr const char* kWeightsTopic = "srmt/weights";
 inline constexpr const char* kTrajectoryTopic = "srmt/trajectories";
 inline constexpr const char* kMetricsTopic = "srmt/metrics";
 inline constexpr const char* kStatusTopic = "srmt/status";
+// The learner's status again, for its actors only: actors read this, not kStatusTopic, so no
+// actor reads what another actor writes and, through the Discovery Server, actors never
+// discover each other (a fleet of N actors costs N matches, not N^2; docs/scale.md).
+inline constexpr const char* kLearnerStatusTopic = "srmt/status/learner";
 
 // Every profiles file defines these names, so choosing a deployment is choosing a file.
 inline constexpr const char* kParticipantProfile = "srmt_participant";

@@ -96,7 +96,10 @@ bool TrajectoryWriter::Push(TrajectoryMessage chunk, const std::atomic<bool>* st
   if (impl_->matched().Get() == 0) {
     impl_->Count(&TrajectoryWriterStats::no_reader_waits);
     while (!impl_->matched().WaitAtLeast(1, kSlice)) {
-      if (stopped()) return impl_->Drop(chunk, "stopped while waiting for a reader");
+      if (stopped()) {
+        impl_->Count(&TrajectoryWriterStats::dropped_at_stop);
+        return impl_->Drop(chunk, "stopped while waiting for a reader");
+      }
       if (std::chrono::steady_clock::now() >= deadline) {
         return impl_->Drop(chunk, fmt::format("no reader matched within {} ms",
                                               impl_->options.push_bound.count()));
@@ -105,8 +108,10 @@ bool TrajectoryWriter::Push(TrajectoryMessage chunk, const std::atomic<bool>* st
   }
   chunk.type_version = msg::TRAJECTORY_TYPE_VERSION;
   chunk.publish_time_ns = NowNs();
-  return impl_->blocks ? impl_->PushBlocks(chunk, deadline, stopped)
-                       : impl_->PushCdr(chunk, deadline, stopped);
+  const bool sent = impl_->blocks ? impl_->PushBlocks(chunk, deadline, stopped)
+                                  : impl_->PushCdr(chunk, deadline, stopped);
+  if (!sent && stopped()) impl_->Count(&TrajectoryWriterStats::dropped_at_stop);
+  return sent;
 }
 
 TrajectoryWriterStats TrajectoryWriter::stats() const {

@@ -28,6 +28,8 @@ struct TrajectoryWriterOptions {
 struct TrajectoryWriterStats {
   int64_t sent = 0;             // chunks the writer accepted
   int64_t dropped = 0;          // chunks given up on after push_bound (each reported)
+  int64_t dropped_at_stop = 0;  // of those, the ones still waiting for room when the run
+                                // stopped (never sent, so not lost on the way)
   int64_t retries = 0;          // writes that timed out on a full history and were retried;
                                 // on the zero-copy path, pushes that waited for credits
   int64_t no_reader_waits = 0;  // pushes that had to wait for a reader to match

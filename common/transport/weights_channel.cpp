@@ -257,6 +257,8 @@ struct WeightsReader::Impl {
 
   // Makes `w` the newest unless a newer one is there already.
   void Offer(std::shared_ptr<WeightsMessage> w) {
+    const int64_t arrival_ns = NowNs();
+    const int64_t version = w->version, published_ns = w->publish_time_ns;
     {
       std::lock_guard lock(mutex);
       if (newest != nullptr && w->version <= newest->version) {
@@ -273,6 +275,7 @@ struct WeightsReader::Impl {
       }
     }
     changed.notify_all();
+    if (options.on_newest) options.on_newest(version, published_ns, arrival_ns);
   }
 
   std::vector<float> TakeSpare() {

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -40,6 +41,11 @@ class WeightsWriter {
   std::unique_ptr<Impl> impl_;
 };
 
+// A version's arrival at a reader: its number, the writer's publish time and the arrival time
+// (system_clock, ns).
+using WeightsArrival =
+    std::function<void(int64_t version, int64_t publish_time_ns, int64_t arrival_time_ns)>;
+
 struct WeightsReaderOptions {
   std::string topic = kWeightsTopic;
   std::string profile = kWeightsReaderProfile;
@@ -49,6 +55,10 @@ struct WeightsReaderOptions {
   // its participant's lease ends, so a reader made for a restarted learner would otherwise
   // get the dead one's newest version. (On the CDR path a dead writer sends nothing.)
   std::string publisher;
+  // Called on the listener thread for each version that becomes the newest, with the
+  // writer's publish time and this reader's arrival time (system_clock, ns): how long a version
+  // takes to reach the actors (tests/multihost/netns_scale.sh). Must not block.
+  WeightsArrival on_newest;
 };
 
 // Keeps the newest valid weights. Samples with another type version, another experiment or a

@@ -65,6 +65,10 @@
       </times>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
+    <!-- Weights by multicast (deploy/launch-fleet.sh, option weights-multicast GROUP[:PORT], writes it
+         into the run's copy of this file): a multicastLocatorList with the group's udpv4
+         address and port as this profile's first element; the learner then sends a version
+         once for all actors rather than once per actor (docs/scale.md). -->
     <data_reader profile_name="srmt_weights_reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>

@@ -2,8 +2,8 @@
 # DDS Security material for a fleet (Fast DDS builtin plugins PKI-DH, Access-Permissions,
 # AES-GCM-GMAC): a CA, one certificate and key per role (learner, actor, monitor), and the
 # governance and permissions documents signed by the CA:
-#   learner: publishes weights, status, metrics; reads trajectories, status, metrics
-#   actor:   publishes trajectories, status, metrics; reads weights, status, metrics
+#   learner: publishes weights, status (and its status for the actors), metrics; reads trajectories, status, metrics
+#   actor:   publishes trajectories, status, metrics; reads weights, the learner's status, metrics
 #   monitor: reads status and metrics only; publishes nothing
 # Every domain 0..232: unauthenticated participants refused, join and topic access control on,
 # discovery, liveliness and data encrypted (AES-GCM).
@@ -96,8 +96,8 @@ grant() {  # grant ROLE "PUBLISH TOPICS" "SUBSCRIBE TOPICS"
   echo '<dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"'
   echo '     xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_permissions.xsd">'
   echo '  <permissions>'
-  grant learner "srmt/weights srmt/status srmt/metrics" "srmt/trajectories srmt/status srmt/metrics"
-  grant actor "srmt/trajectories srmt/status srmt/metrics" "srmt/weights srmt/status srmt/metrics"
+  grant learner "srmt/weights srmt/status srmt/status/learner srmt/metrics" "srmt/trajectories srmt/status srmt/metrics"
+  grant actor "srmt/trajectories srmt/status srmt/metrics" "srmt/weights srmt/status/learner srmt/metrics"
   grant monitor "" "srmt/status srmt/metrics"
   echo '  </permissions>'
   echo '</dds>'
@@ -118,7 +118,7 @@ if [[ $intruder -eq 1 ]]; then
     make_cert ca intruder
     cp ../governance.xml governance.xml
     sed -e 's|CN=learner, O=SRMT fleet|CN=intruder, O=SRMT fleet|' \
-        -e 's|<topic>srmt/[a-z]*</topic>|<topic>*</topic>|g' ../permissions.xml > permissions.xml
+        -e 's|<topic>srmt/[a-z/]*</topic>|<topic>*</topic>|g' ../permissions.xml > permissions.xml
     for doc in governance permissions; do
       openssl smime -sign -in "$doc.xml" -text -out "$doc.smime" -signer ca.pem -inkey ca-key.pem
     done

@@ -71,6 +71,8 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
   // Episodes count only from workers whose chunks the learner takes.
   DdsEpisodeReports reports(participant, experiment, &chunks.standing());
   tr::StatusWriter status_writer(participant);
+  // The same status for the actors, on their own topic (topics.hpp, kLearnerStatusTopic).
+  tr::StatusWriter actors_status_writer(participant, {.topic = tr::kLearnerStatusTopic});
   tr::MetricsWriter metrics_writer(participant);
   tr::StatusReader peers(participant);  // the actors' heartbeats: which workers are alive
   const tr::ProcessIdentity me = tr::ThisProcess(experiment, "learner");
@@ -98,8 +100,13 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
   // probe above missed it), or the signal handler's stop; ends the loop.
   std::atomic<bool> stop_all{false};
   std::string rival_learner;
-  // host:pid -> (worker id, last heartbeat), from the actors' status (fleet thread only).
-  std::map<std::string, std::pair<int64_t, Clock::time_point>> heard;
+  // host:pid -> the actor's worker id, start and last heartbeat, from its status (fleet thread
+  // only).
+  struct Heard {
+    int64_t worker_id = 0, started_at_ms = 0;
+    Clock::time_point first_at, at;  // its first and its latest heartbeat
+  };
+  std::map<std::string, Heard> heard;
   DeafWatch deaf(std::chrono::duration<double>(o.heal_deaf_after_s), Clock::now());  // fleet thread
   auto status = [&](const std::string& state, int64_t heartbeat) {
     const ChunkSourceStats s = chunks.stats();
@@ -117,22 +124,46 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
     // writers matched). live_worker.<host>:<pid> = worker id.
     int64_t live = 0;
     std::vector<std::pair<std::string, int64_t>> workers;
+    // worker id -> its live actors (started_at_ms, host:pid), for the duplicates below.
+    std::map<int64_t, std::vector<std::pair<int64_t, std::string>>> by_id;
     for (const tr::StatusWriterLiveliness& w : peers.writers()) {
       if (!w.alive || w.from.role != "actor" || w.from.experiment != experiment) continue;
       const std::string key = tr::ProcessKey(w.from);
       const auto h = heard.find(key);
-      if (h == heard.end() || Clock::now() - h->second.second > std::chrono::milliseconds(1500)) {
+      if (h == heard.end() || Clock::now() - h->second.at > std::chrono::milliseconds(1500)) {
         continue;
       }
       ++live;
-      workers.emplace_back("live_worker." + key, h->second.first);
+      workers.emplace_back("live_worker." + key, h->second.worker_id);
+      by_id[h->second.worker_id].emplace_back(h->second.started_at_ms, key);
     }
     st.counters.emplace_back("live_workers", live);
+    // The actors' copy: without the list of live workers (its size grows with the fleet and
+    // every actor gets it twice a second), with the actors that must leave: of two live actors
+    // with one worker id (their seeds and chunk sequence numbers would collide), the one
+    // started later, once the other was heard after it came (so a SIGKILLed actor, whose last
+    // heartbeat is still recent, does not turn its successor away).
+    // duplicate_worker.<host:pid> = worker id.
+    tr::StatusMessage for_actors = st;
+    for (auto& [id, actors] : by_id) {
+      std::sort(actors.begin(), actors.end());
+      for (size_t i = 1; i < actors.size(); ++i) {
+        const Heard& later = heard.at(actors[i].second);
+        const bool other_alive = std::any_of(actors.begin(), actors.begin() + i, [&](auto& a) {
+          return heard.at(a.second).at > later.first_at;
+        });
+        if (other_alive) {
+          for_actors.counters.emplace_back("duplicate_worker." + actors[i].second, id);
+        }
+      }
+    }
     st.counters.insert(st.counters.end(), workers.begin(), workers.end());
-    try {
-      status_writer.Publish(st);
-    } catch (const std::exception& e) {
-      spdlog::warn("learner: status not published: {}", e.what());
+    for (auto [w, message] : {std::pair{&status_writer, &st}, {&actors_status_writer, &for_actors}}) {
+      try {
+        w->Publish(*message);
+      } catch (const std::exception& e) {
+        spdlog::warn("learner: status not published: {}", e.what());
+      }
     }
   };
 
@@ -165,11 +196,13 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
         }
         if (peer->from.role != "actor") continue;
         const std::string key = tr::ProcessKey(peer->from);
-        auto& [id, at] = heard[key];
-        at = Clock::now();
-        if (const auto worker = tr::Counter(*peer, "worker_id")) id = *worker;
+        Heard& h = heard[key];
+        h.at = Clock::now();
+        if (h.first_at == Clock::time_point{}) h.first_at = h.at;
+        if (const auto worker = tr::Counter(*peer, "worker_id")) h.worker_id = *worker;
+        if (const auto since = tr::Counter(*peer, "started_at_ms")) h.started_at_ms = *since;
         if (const auto steps = tr::Counter(*peer, "agent_steps")) {
-          deaf.Heard(key, *steps + tr::Counter(*peer, "chunks_dropped").value_or(0), at);
+          deaf.Heard(key, *steps + tr::Counter(*peer, "chunks_dropped").value_or(0), h.at);
         }
       }
       const auto now = Clock::now();

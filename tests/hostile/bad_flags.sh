@@ -84,6 +84,20 @@ expect "--experiment: must not start with '.', got '.hidden'" "$A" --config "$C"
 if [[ -e "$(dirname "$PWD")/escape" ]] || compgen -G "$PWD/escape-*" > /dev/null; then
   echo "FAIL: a run folder escaped runs/"; fails=$((fails + 1))
 fi
+# A fleet's multicast group that is none, or a port out of range: refused before anything
+# starts or any run folder is made.
+hosts=$(mktemp)
+printf 'localhost learner 1 0\nlocalhost actor 1 1\n' > "$hosts"
+expect "--weights-multicast: '10.1.2.3' is not an IPv4 multicast group" \
+  "$S/deploy/launch-fleet.sh" "$hosts" --name bad-multicast --weights-multicast 10.1.2.3
+expect "--weights-multicast: '239.1.2' is not an IPv4 multicast group" \
+  "$S/deploy/launch-fleet.sh" "$hosts" --name bad-multicast --weights-multicast 239.1.2
+expect "--weights-multicast: port must be 1..65535, not '70000'" \
+  "$S/deploy/launch-fleet.sh" "$hosts" --name bad-multicast --weights-multicast 239.1.2.3:70000
+rm -f "$hosts"
+if [[ -e "$S/runs/bad-multicast" ]]; then
+  echo "FAIL: a refused --weights-multicast left runs/bad-multicast"; fails=$((fails + 1))
+fi
 # An actor whose model the learner's weights do not fit (another core) exits 3 within its
 # --max-seconds, naming the refusal (it once waited past its budget and exited 0).
 "$L" --config "$C" --set sampling.num_workers=1 --experiment refusal --domain 232 \

@@ -25,6 +25,8 @@ netns_join() {
   ip -n "$ns" addr add "$addr/24" dev eth0
   ip -n "$ns" link set eth0 up
   ip -n "$ns" link set lo up
+  # Multicast out of eth0 (hosts have no default route here).
+  ip -n "$ns" route add 224.0.0.0/4 dev eth0
 }
 # netns_delete_all: whatever still runs in the namespaces ends (TERM, then KILL), then they go.
 netns_delete_all() {

@@ -10,10 +10,12 @@
 #include <unistd.h>
 #include <utime.h>
 
+#include <array>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -471,6 +473,46 @@ TEST_F(TransportProfiles, DefaultLocalProfilesTakeTheCdrPath) {
   EXPECT_FALSE(TrajectoryReader(participant).zero_copy());
   EXPECT_FALSE(
       TrajectoryWriter(participant, {.profile = "srmt_trajectory_writer_small"}).zero_copy());
+}
+
+// Each version that becomes the newest is reported once, with the writer's publish time and
+// the arrival time (system_clock): how tests/multihost/netns_scale.sh times a version's way to
+// every actor.
+TEST_F(TransportProfiles, EachNewestWeightsVersionReportsItsPublishAndArrivalTimes) {
+  ParticipantConfig config;
+  config.profiles_file = kDefaultLocalProfiles;
+  config.domain_id = TestDomain();
+  Participant participant(config);
+  std::mutex mu;
+  std::vector<std::array<int64_t, 3>> arrivals;
+  WeightsReaderOptions ro;
+  ro.on_newest = [&](int64_t version, int64_t published_ns, int64_t arrived_ns) {
+    std::lock_guard lock(mu);
+    arrivals.push_back({version, published_ns, arrived_ns});
+  };
+  WeightsReader reader(participant, ro);
+  WeightsWriter writer(participant);
+  ASSERT_TRUE(writer.WaitForReaders(1, std::chrono::seconds(10)));
+  const int64_t before_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                std::chrono::system_clock::now().time_since_epoch())
+                                .count();
+  for (int64_t v = 1; v <= 3; ++v) {
+    WeightsMessage w;
+    w.version = v;
+    w.params.assign(1000, float(v));
+    writer.Publish(w);
+    ASSERT_NE(reader.WaitNewer(v - 1, std::chrono::seconds(10)), nullptr);
+    ASSERT_EQ(reader.Newest()->version, v);
+  }
+  std::lock_guard lock(mu);
+  ASSERT_EQ(arrivals.size(), 3u);
+  for (size_t i = 0; i < arrivals.size(); ++i) {
+    const auto [version, published_ns, arrived_ns] = arrivals[i];
+    EXPECT_EQ(version, int64_t(i) + 1);
+    EXPECT_GE(published_ns, before_ns);
+    EXPECT_GE(arrived_ns, published_ns);
+    EXPECT_LT(arrived_ns - published_ns, int64_t(10e9));
+  }
 }
 
 TEST_F(TransportProfiles, MissingFileOrProfileThrows) {
