@@ -7,7 +7,7 @@
 # Usage: deploy/launch-fleet.sh HOSTS [--name NAME] [--config YAML] [--set key=value]...
 #          [--domain D] [--port P] [--max-env-steps N] [--max-seconds S] [--monitor]
 #          [--secure] [--restart-learner] [--max-message-size BYTES]
-#          [--weights-multicast GROUP[:PORT]]
+#          [--weights-multicast GROUP[:PORT] | --weights-relay]
 #          [--learner-arg ARG]... [--actor-arg ARG]...
 #   --restart-learner: a learner that dies by a signal (kill -9, a crash) is started again
 #     with --resume (its newest verified checkpoint); the actors carry on with the new one
@@ -20,6 +20,11 @@
 #     learner sends each version once for all of them instead of once per actor (unicast
 #     stays for repairs and a lone reader). Needs a network that carries multicast between the
 #     hosts (one L2 segment, or multicast routing); docs/scale.md has the figures
+#   --weights-relay: where the network carries no multicast: on each actor host the first actor
+#     takes the weights from the learner and passes them to the host's other actors over the
+#     host's loopback interface (DDS domain + 1), so the learner sends each version once per
+#     host; an actor whose relay is gone for 20 s (60 s if it never came) takes them from the
+#     learner
 # HOSTS: one process group per line, '#' comments:
 #   <host> <role> <processes> <envs per actor> [<address>]
 #   role learner (processes = 1) or actor; address: the IPv4 address the others reach the host
@@ -55,6 +60,7 @@ secure=0
 restart_learner=0
 max_message_size=0
 weights_multicast=""
+weights_relay=0
 learner_args=()
 actor_args=()
 while [[ $# -gt 0 ]]; do
@@ -71,11 +77,16 @@ while [[ $# -gt 0 ]]; do
     --restart-learner) restart_learner=1; shift ;;
     --max-message-size) max_message_size="$2"; shift 2 ;;
     --weights-multicast) weights_multicast="$2"; shift 2 ;;
+    --weights-relay) weights_relay=1; shift ;;
     --learner-arg) learner_args+=("$2"); shift 2 ;;
     --actor-arg) actor_args+=("$2"); shift 2 ;;
     *) echo "launch-fleet: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
+[[ $weights_relay -eq 1 && -n $weights_multicast ]] &&
+  { echo "launch-fleet: --weights-relay and --weights-multicast: choose one" >&2; exit 2; }
+[[ $weights_relay -eq 1 && $secure -eq 1 ]] &&
+  { echo "launch-fleet: --weights-relay is not available with --secure (its profile has no host participant)" >&2; exit 2; }
 multicast_rule=()
 if [[ -n $weights_multicast ]]; then
   group=${weights_multicast%%:*} mport=$((7401 + 250 * domain))
@@ -131,9 +142,11 @@ if [[ $max_message_size -gt 0 ]]; then
   # Into the UDP transport descriptor (the only receiveBufferSize element of the file).
   size_rule=(-e "s|</receiveBufferSize>|&<maxMessageSize>$max_message_size</maxMessageSize>|")
 fi
-sed -e "s|<address>127.0.0.1</address>|<address>$learner_addr</address>|" \
-    -e "s|<port>11811</port>|<port>$port</port>|" "${size_rule[@]}" "${multicast_rule[@]}" \
-    "$source_profile" > "$profile"
+# The server's address and port: only inside <RemoteServer> (the relay's participant has
+# loopback addresses of its own).
+sed -e "/<RemoteServer/,/<\/RemoteServer>/s|<address>127.0.0.1</address>|<address>$learner_addr</address>|" \
+    -e "/<RemoteServer/,/<\/RemoteServer>/s|<port>11811</port>|<port>$port</port>|" \
+    "${size_rule[@]}" "${multicast_rule[@]}" "$source_profile" > "$profile"
 if [[ -n $weights_multicast ]] && ! grep -q "<multicastLocatorList><locator><udpv4><address>$group<" "$profile"; then
   echo "launch-fleet: --weights-multicast: $source_profile has no srmt_weights_reader profile to put the group in" >&2
   exit 2
@@ -199,7 +212,9 @@ stop_all() {
     [[ "${names[$i]}" == discovery-server ]] && continue
     alive "$i" && signal_remote TERM "$i"
   done
-  for _ in $(seq 1 100); do
+  # 10 s, and 0.1 s more per actor: 128 actors stopping at once on two cores took over 10 s
+  # (tests/multihost/netns_scale.sh).
+  for _ in $(seq 1 $((100 + total))); do
     local running=0
     for i in "${!names[@]}"; do
       [[ "${names[$i]}" != discovery-server ]] && alive "$i" && running=1
@@ -249,6 +264,11 @@ for h in "${!actor_hosts[@]}"; do
           --worker-id "$worker" --learner-timeout 60 --progress-every 10
           --run-dir "$run_dir/actors")
     [[ "${actor_envs[$h]}" -gt 0 ]] && args+=(--envs "${actor_envs[$h]}")
+    if [[ $weights_relay -eq 1 ]]; then
+      role=follow
+      [[ $k -eq 1 ]] && role=forward
+      args+=(--weights-relay "$role" --relay-domain $(( (domain + 1) % 233 )))
+    fi
     start "${actor_hosts[$h]}" "actor-${actor_hosts[$h]}-$k" "${args[@]}" "${actor_args[@]}"
     worker=$((worker + 1))
   done

@@ -43,7 +43,8 @@ DdsWeightsSource::DdsWeightsSource(transport::Participant& participant,
       reader_(std::make_shared<transport::WeightsReader>(participant, ReaderOptions())) {}
 
 transport::WeightsReaderOptions DdsWeightsSource::ReaderOptions() const {
-  return {.experiment = options_.experiment,
+  return {.topic = options_.topic,
+          .experiment = options_.experiment,
           .publisher = options_.learner,
           .on_newest = options_.on_newest};
 }

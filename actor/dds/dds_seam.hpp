@@ -83,6 +83,8 @@ struct DdsWeightsSourceOptions {
   // Each version's arrival (transport::WeightsReaderOptions::on_newest), for every reader of
   // this source.
   transport::WeightsArrival on_newest = {};
+  // The topic to read (transport::kRelayWeightsTopic: from this host's relay).
+  std::string topic = transport::kWeightsTopic;
 };
 
 // The newest weights of the weights topic as WeightsSnapshots (copied out of the message

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "actor/dds/dds_seam.hpp"
+#include "actor/dds/weights_relay.hpp"
 #include "actor/rollout_worker.hpp"
 #include "common/config/config.hpp"
 #include "common/config/resolve.hpp"
@@ -71,6 +72,10 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
 
   const tr::ParticipantConfig& pc = member.participant;
   tr::Participant participant(pc);
+  // The host's weights relay (docs/scale.md): its participant, on this host's loopback only.
+  std::unique_ptr<tr::Participant> host_participant;
+  if (o.weights_relay != "none")
+    host_participant = std::make_unique<tr::Participant>(HostParticipantConfig(pc, o.relay_domain));
   LearnerWatch watch;
   // Small chunks (the Bottleneck model's are 17 KB) need more of them in flight.
   const rollout::ChunkShape shape = config::ChunkShapeFrom(cfg, model_cfg);
@@ -239,9 +244,12 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
                                              double(arrived_ns) * 1e-6});
         }
       };
-      actor::DdsWeightsSource weights(participant, weights_options);
+      // From the learner, or through the host's relay (this actor's own when it forwards).
+      SessionWeights weights(participant, host_participant.get(), o.weights_relay, experiment,
+                             weights_options,
+                             std::chrono::milliseconds(int64_t(o.relay_fallback_s * 1000)));
       wc.seed = config::WorkerSeed(cfg, o.worker_id, result.sessions);
-      RolloutWorker worker(wc, model_cfg, episodes, &sink, &weights);
+      RolloutWorker worker(wc, model_cfg, episodes, &sink, &weights.source());
       ++result.sessions;
       bool first = true;
       while (!watch.session_stop.load() && worker.CollectRollout(watch.session_stop)) {
@@ -282,6 +290,8 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
       result.episodes += int64_t(rest.size());
       result.refused_weights += weights.refused();
       if (const std::string why = weights.last_refusal(); !why.empty()) result.last_refusal = why;
+      result.relay_fallbacks += weights.fell_back();
+      result.versions_forwarded += weights.forwarded();
       total += worker.timings();
       steps_before = total.agent_steps;
     }

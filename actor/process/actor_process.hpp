@@ -32,6 +32,15 @@ struct ActorProcessOptions : fleet::FleetMemberOptions {
   // worker id (their seeds and chunk sequence numbers would collide): if one is heard, refuse
   // to start. 0: do not look.
   double rival_probe_s = 2.0;
+  // Weights through this host's relay (docs/scale.md): "forward" = this actor is the relay,
+  // "follow" = takes them from it, "none" = from the learner. The relay's participant is on
+  // `relay_domain` (transport::kHostParticipantProfile).
+  std::string weights_relay = "none";
+  int relay_domain = -1;
+  // A follower whose relay's writer is not matched for this long reads the learner directly
+  // (for the rest of the session; 3x as long for a relay never seen): a dead relay does not
+  // starve its host.
+  double relay_fallback_s = 20.0;
   std::ostream* progress = nullptr;
   double progress_every_s = 10.0;
   const std::atomic<bool>* stop = nullptr;  // signal handler's flag
@@ -50,6 +59,8 @@ struct ActorProcessResult {
   int64_t refused_weights = 0;  // weights versions refused (another model, not finite, ...)
   std::string last_refusal;     // why the last one was
   int64_t started_at_ms = 0;    // system_clock at the start
+  int64_t relay_fallbacks = 0;     // sessions that turned from the relay to the learner
+  int64_t versions_forwarded = 0;  // as the host's relay
   // Each weights version's way here, system_clock in ms: when the learner published it and
   // when this actor's reader had it whole (the first kMaxWeightsArrivals versions).
   struct WeightsArrival {

@@ -50,6 +50,16 @@ int main(int argc, char** argv) {
                  "before it is dropped and counted")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  app.add_option("--weights-relay", o.weights_relay,
+                 "weights from this host's relay (docs/scale.md): forward = this actor is the "
+                 "host's relay (takes them from the learner, passes them on over the loopback "
+                 "interface), follow = take them from the relay; none = from the learner")
+      ->check(CLI::IsMember({"none", "forward", "follow"}))
+      ->capture_default_str();
+  app.add_option("--relay-domain", o.relay_domain,
+                 "DDS domain of the host's relay (launch-fleet.sh: the fleet's + 1); required "
+                 "with --weights-relay forward or follow")
+      ->check(CLI::Range(0, 232));
   app.add_flag("--stay", stay, "keep running when the learner announces it finished");
   app.add_option("--run-dir", run_dir, "folder for this actor's summary (actor-<id>.json)");
   app.add_option("--threads", threads, "threads of the model's kernels (default: as built)")
@@ -58,6 +68,11 @@ int main(int argc, char** argv) {
   app.add_option("--dds-statistics", o.dds_statistics,
                  "publish Fast DDS statistics topics: all, or a ;-separated list (default none)");
   CLI11_PARSE(app, argc, argv);
+  if (o.weights_relay != "none" && o.relay_domain < 0) {
+    std::fprintf(stderr, "srmt_actor: --weights-relay %s needs --relay-domain (0..232)\n",
+                 o.weights_relay.c_str());
+    return 2;
+  }
   // SIGINT/SIGTERM: the first stops the run as a budget does; a repeat 2 s or more later kills.
   std::atomic<bool>& stop = srmt::util::InstallStopSignals();
   std::signal(SIGPIPE, SIG_IGN);  // a closed progress pipe must not kill the run
@@ -85,6 +100,9 @@ int main(int argc, char** argv) {
           {"episodes", r.episodes},           {"last_version", r.last_version},
           {"sessions", r.sessions},           {"started_at_ms", r.started_at_ms},
           {"chunks_dropped_at_stop", r.chunks_dropped_at_stop},
+          {"weights_relay", o.weights_relay},
+          {"relay_fallbacks", r.relay_fallbacks},
+          {"versions_forwarded", r.versions_forwarded},
           {"weights_arrivals", arrivals}};
       std::ofstream(std::filesystem::path(run_dir) /
                     ("actor-" + std::to_string(o.worker_id) + ".json"))

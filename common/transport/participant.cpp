@@ -209,11 +209,31 @@ SharedMemoryIdReservation& SharedMemoryIdReservation::operator=(
   return *this;
 }
 
+namespace {
+// Participant ids of this process's live participants: Fast DDS refuses a fixed id that another
+// participant of the process has, in whatever domain ("RTPSParticipant with the same ID already
+// exists"; seen: an actor's relay participant after its fleet participant took id 0).
+std::mutex ids_mutex;
+std::multiset<int32_t> ids_in_process;
+
+bool IdInThisProcess(int id) {
+  std::lock_guard lock(ids_mutex);
+  return ids_in_process.count(id) != 0;
+}
+
+int32_t IdOf(const dds::DomainParticipant& p) {
+  const auto& v = p.guid().guidPrefix.value;  // bytes 8..11: the id, little-endian
+  return int32_t(uint32_t(v[8]) | uint32_t(v[9]) << 8 | uint32_t(v[10]) << 16 |
+                 uint32_t(v[11]) << 24);
+}
+}  // namespace
+
 SharedMemoryIdReservation ReserveSharedMemoryParticipantId(int domain, const std::string& shm_dir) {
   namespace fs = std::filesystem;
   std::set<std::string> mapped;
   bool scanned = false;
   for (int id = 0; id < 120; ++id) {
+    if (IdInThisProcess(id)) continue;
     // First the reservation (another SRMT process starting now may be on this id), then the
     // ports (a process of any kind may hold them).
     SharedMemoryIdReservation reservation = ReserveParticipantId(domain, id, shm_dir);
@@ -395,6 +415,11 @@ ParticipantImpl::ParticipantImpl(const ParticipantConfig& config)
         fmt::format("dds: cannot create participant {} (profile {}, domain {})", config.name,
                     profile, config.domain_id));
   }
+  rtps_id_ = IdOf(*participant_);
+  {
+    std::lock_guard lock(ids_mutex);
+    ids_in_process.insert(rtps_id_);
+  }
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   if (publisher_ == nullptr || subscriber_ == nullptr) {
@@ -407,6 +432,9 @@ ParticipantImpl::ParticipantImpl(const ParticipantConfig& config)
 ParticipantImpl::~ParticipantImpl() {
   participant_->delete_contained_entities();
   dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  std::lock_guard lock(ids_mutex);
+  if (const auto it = ids_in_process.find(rtps_id_); it != ids_in_process.end())
+    ids_in_process.erase(it);
 }
 
 dds::Topic* ParticipantImpl::TopicFor(const std::string& name, dds::TopicDataType* type) {

@@ -68,6 +68,7 @@ class ParticipantImpl {
   SharedMemoryIdReservation reservation_;  // released after the participant is deleted
   std::mutex mutex_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  int32_t rtps_id_ = -1;  // its participant id, in this process's registry while it lives
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;

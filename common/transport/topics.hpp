@@ -11,9 +11,14 @@ inline constexpr const char* kStatusTopic = "srmt/status";
 // actor reads what another actor writes and, through the Discovery Server, actors never
 // discover each other (a fleet of N actors costs N matches, not N^2; docs/scale.md).
 inline constexpr const char* kLearnerStatusTopic = "srmt/status/learner";
+// The weights again, on one actor host, from its relay actor to the others (docs/scale.md).
+inline constexpr const char* kRelayWeightsTopic = "srmt/weights/host";
 
 // Every profiles file defines these names, so choosing a deployment is choosing a file.
 inline constexpr const char* kParticipantProfile = "srmt_participant";
+// The weights relay's shared-memory participant on an actor host (deploy/profiles/multihost.xml
+// only).
+inline constexpr const char* kHostParticipantProfile = "srmt_host_participant";
 inline constexpr const char* kWeightsWriterProfile = "srmt_weights_writer";
 inline constexpr const char* kWeightsReaderProfile = "srmt_weights_reader";
 inline constexpr const char* kTrajectoryWriterProfile = "srmt_trajectory_writer";

@@ -71,7 +71,9 @@ struct WeightsWriter::Impl {
   std::mutex mutex;         // one Publish at a time
   msg::Weights sample;      // reused: its params buffer keeps its capacity between publishes
 
-  Impl(Participant& p, const WeightsWriterOptions& o) {
+  bool keep_publish_time = false;
+
+  Impl(Participant& p, const WeightsWriterOptions& o) : keep_publish_time(o.keep_publish_time) {
     block_profile = o.profile + kZeroCopySuffix;
     if (p.impl()->HasWriterProfile(block_profile)) {
       blocks = std::make_unique<BlockWriter>(p.impl(), o.topic + kBlockTopicSuffix, block_profile);
@@ -90,7 +92,7 @@ struct WeightsWriter::Impl {
     s.model_config(weights.model_config);
     s.params().assign(weights.params.begin(), weights.params.end());
     s.checksum(ParamsChecksum(s.params()));
-    s.publish_time_ns(NowNs());
+    s.publish_time_ns(keep_publish_time ? weights.publish_time_ns : NowNs());
     const auto rc = writer->Write(s);
     if (rc != ReturnCode_t::RETCODE_OK) {
       throw std::runtime_error(

@@ -16,6 +16,9 @@ namespace srmt::transport {
 struct WeightsWriterOptions {
   std::string topic = kWeightsTopic;
   std::string profile = kWeightsWriterProfile;
+  // Publish keeps the message's publish_time_ns instead of stamping its own: a relay passes
+  // on the learner's time (CDR path).
+  bool keep_publish_time = false;
 };
 
 class WeightsWriter {
@@ -24,7 +27,8 @@ class WeightsWriter {
   ~WeightsWriter();
 
   // Publishes experiment, version, model_config and params of `weights` (its type_version,
-  // checksum and publish_time_ns are ignored and filled in here); returns the CRC-32C sent.
+  // checksum and, unless keep_publish_time, publish_time_ns are ignored and filled in here);
+  // returns the CRC-32C sent.
   // Throws std::runtime_error when the write fails, or on the zero-copy path when the weights
   // do not fit its blocks (more parts than the profile's history keeps, an experiment name
   // of 128 bytes or more, a model config over 16 KiB).

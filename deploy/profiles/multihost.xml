@@ -14,6 +14,21 @@
         <sendBufferSize>4194304</sendBufferSize>
         <receiveBufferSize>4194304</receiveBufferSize>
       </transport_descriptor>
+      <!-- The host's relay of the weights (launch-fleet.sh, option weights-relay): UDP on the
+           loopback interface only, so it never leaves the host (shared memory was tried: with
+           128 actors at nice 19 on two cores a process aborted on Fast DDS's interprocess
+           mutex timeout, and network namespaces share /dev/shm). Discovery by unicast to the
+           loopback ports of the first 64 participant ids. -->
+      <transport_descriptor>
+        <transport_id>srmt_host_loopback</transport_id>
+        <type>UDPv4</type>
+        <sendBufferSize>4194304</sendBufferSize>
+        <receiveBufferSize>4194304</receiveBufferSize>
+        <maxInitialPeersRange>64</maxInitialPeersRange>
+        <interfaceWhiteList>
+          <address>127.0.0.1</address>
+        </interfaceWhiteList>
+      </transport_descriptor>
     </transport_descriptors>
 
     <participant profile_name="srmt_participant">
@@ -42,6 +57,36 @@
             </discoveryServersList>
           </discovery_config>
         </builtin>
+      </rtps>
+    </participant>
+
+    <!-- The weights relay's participant on each actor host (topics.hpp, kHostParticipantProfile):
+         one actor forwards each version from the learner to the host's other actors over the
+         loopback interface (docs/scale.md), on the fleet's domain + 1. -->
+    <participant profile_name="srmt_host_participant">
+      <rtps>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>srmt_host_loopback</transport_id>
+        </userTransports>
+        <builtin>
+          <discovery_config>
+            <discoveryProtocol>SIMPLE</discoveryProtocol>
+            <!-- A killed relay is unmatched within 3 s (the default lease is 20 s), so its
+                 host's actors turn to the learner soon after (srmt_actor's relay_fallback_s). -->
+            <leaseDuration><sec>3</sec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+          </discovery_config>
+          <initialPeersList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </initialPeersList>
+          <metatrafficUnicastLocatorList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </metatrafficUnicastLocatorList>
+        </builtin>
+        <defaultUnicastLocatorList>
+          <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+        </defaultUnicastLocatorList>
       </rtps>
     </participant>
 

@@ -53,6 +53,37 @@ nlohmann::json ChunkStatsJson(const ChunkSourceStats& s, const tr::TrajectoryRea
           {"refused_episodes", refused_episodes}};
 }
 
+// What the learner heard of one actor process.
+struct HeardActor {
+  int64_t worker_id = 0, started_at_ms = 0;
+  Clock::time_point at;  // when its latest heartbeat came
+  // Its first and its latest heartbeat's send time (the sender's wall clock: the order in
+  // which heartbeats of two processes are taken says nothing).
+  double first_sent_s = 0.0, sent_s = 0.0;
+};
+
+// Of two live actors with one worker id (their seeds and chunk sequence numbers would
+// collide), the one started later must leave, once the other sent a heartbeat after the later
+// one's first (so a SIGKILLed actor, whose last heartbeat is still recent, does not turn its
+// successor away):
+// duplicate_worker.<host:pid> = worker id, added to `counters`. `by_id`: worker id -> its live
+// actors (started_at_ms, host:pid).
+void AddDuplicateWorkers(
+    const std::map<std::string, HeardActor>& heard,
+    std::map<int64_t, std::vector<std::pair<int64_t, std::string>>>& by_id,
+    std::vector<std::pair<std::string, int64_t>>& counters) {
+  for (auto& [id, actors] : by_id) {
+    std::sort(actors.begin(), actors.end());
+    for (size_t i = 1; i < actors.size(); ++i) {
+      const HeardActor& later = heard.at(actors[i].second);
+      const bool other_alive = std::any_of(actors.begin(), actors.begin() + i, [&](auto& a) {
+        return heard.at(a.second).sent_s > later.first_sent_s;
+      });
+      if (other_alive) counters.emplace_back("duplicate_worker." + actors[i].second, id);
+    }
+  }
+}
+
 }  // namespace
 
 LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
@@ -100,13 +131,9 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
   // probe above missed it), or the signal handler's stop; ends the loop.
   std::atomic<bool> stop_all{false};
   std::string rival_learner;
-  // host:pid -> the actor's worker id, start and last heartbeat, from its status (fleet thread
+  // host:pid -> the actor's worker id, start and heartbeats, from its status (fleet thread
   // only).
-  struct Heard {
-    int64_t worker_id = 0, started_at_ms = 0;
-    Clock::time_point first_at, at;  // its first and its latest heartbeat
-  };
-  std::map<std::string, Heard> heard;
+  std::map<std::string, HeardActor> heard;
   DeafWatch deaf(std::chrono::duration<double>(o.heal_deaf_after_s), Clock::now());  // fleet thread
   auto status = [&](const std::string& state, int64_t heartbeat) {
     const ChunkSourceStats s = chunks.stats();
@@ -139,24 +166,9 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
     }
     st.counters.emplace_back("live_workers", live);
     // The actors' copy: without the list of live workers (its size grows with the fleet and
-    // every actor gets it twice a second), with the actors that must leave: of two live actors
-    // with one worker id (their seeds and chunk sequence numbers would collide), the one
-    // started later, once the other was heard after it came (so a SIGKILLed actor, whose last
-    // heartbeat is still recent, does not turn its successor away).
-    // duplicate_worker.<host:pid> = worker id.
+    // every actor gets it twice a second), with the actors that must leave.
     tr::StatusMessage for_actors = st;
-    for (auto& [id, actors] : by_id) {
-      std::sort(actors.begin(), actors.end());
-      for (size_t i = 1; i < actors.size(); ++i) {
-        const Heard& later = heard.at(actors[i].second);
-        const bool other_alive = std::any_of(actors.begin(), actors.begin() + i, [&](auto& a) {
-          return heard.at(a.second).at > later.first_at;
-        });
-        if (other_alive) {
-          for_actors.counters.emplace_back("duplicate_worker." + actors[i].second, id);
-        }
-      }
-    }
+    AddDuplicateWorkers(heard, by_id, for_actors.counters);
     st.counters.insert(st.counters.end(), workers.begin(), workers.end());
     for (auto [w, message] : {std::pair{&status_writer, &st}, {&actors_status_writer, &for_actors}}) {
       try {
@@ -196,9 +208,10 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
         }
         if (peer->from.role != "actor") continue;
         const std::string key = tr::ProcessKey(peer->from);
-        Heard& h = heard[key];
+        HeardActor& h = heard[key];
         h.at = Clock::now();
-        if (h.first_at == Clock::time_point{}) h.first_at = h.at;
+        h.sent_s = std::max(h.sent_s, peer->wall_time_s);
+        if (h.first_sent_s == 0.0) h.first_sent_s = peer->wall_time_s;
         if (const auto worker = tr::Counter(*peer, "worker_id")) h.worker_id = *worker;
         if (const auto since = tr::Counter(*peer, "started_at_ms")) h.started_at_ms = *since;
         if (const auto steps = tr::Counter(*peer, "agent_steps")) {

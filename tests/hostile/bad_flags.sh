@@ -94,6 +94,10 @@ expect "--weights-multicast: '239.1.2' is not an IPv4 multicast group" \
   "$S/deploy/launch-fleet.sh" "$hosts" --name bad-multicast --weights-multicast 239.1.2
 expect "--weights-multicast: port must be 1..65535, not '70000'" \
   "$S/deploy/launch-fleet.sh" "$hosts" --name bad-multicast --weights-multicast 239.1.2.3:70000
+expect "--weights-relay and --weights-multicast: choose one" \
+  "$S/deploy/launch-fleet.sh" "$hosts" --name bad-multicast --weights-relay --weights-multicast 239.1.2.3
+expect "--weights-relay forward needs --relay-domain" "$A" --config "$C" --worker-id 0 --weights-relay forward
+expect "--weights-relay: relay not in {none,forward,follow}" "$A" --config "$C" --worker-id 0 --weights-relay relay
 rm -f "$hosts"
 if [[ -e "$S/runs/bad-multicast" ]]; then
   echo "FAIL: a refused --weights-multicast left runs/bad-multicast"; fails=$((fails + 1))

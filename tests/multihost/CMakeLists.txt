@@ -41,11 +41,12 @@ add_test(NAME mpi_learner_two_namespace_hosts
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_learner.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(mpi_learner_two_namespace_hosts PROPERTIES LABELS "integration;netns;mpi"
                      SKIP_RETURN_CODE 77 TIMEOUT 400 RUN_SERIAL TRUE)
-# Past one rack (label scale, not in the default run; ~12 min): 16 namespace hosts with 8
-# actors each and a learner host (learner, Discovery Server, monitor), weights by unicast then
-# by multicast; every actor matched, no chunk lost, the monitor lists all 128, a weights
-# version to every actor timed, the learner's bytes per version counted on its link, an actor
-# host cut off and rejoining (docs/scale.md).
+# Past one rack (label scale, not in the default run; ~15 min): 16 namespace hosts with 8
+# actors each and a learner host (learner, Discovery Server, monitor), weights by unicast, by
+# multicast and through a relay actor per host; every actor matched, no chunk lost, the
+# monitor lists all 128, a weights version to every actor timed, the learner's bytes per
+# version counted on its link, an actor host cut off and rejoining, a relay killed and its
+# host's actors turning to the learner (docs/scale.md).
 add_test(NAME netns_scale_128_actors_16_hosts
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/netns_scale.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(netns_scale_128_actors_16_hosts PROPERTIES

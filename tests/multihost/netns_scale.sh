@@ -3,8 +3,9 @@
 # each (tiny Bottleneck environments, so two cores carry 128 of them), and a learner host with
 # srmt_learner, the Discovery Server and srmt_monitor, all on one bridge (a "switch"
 # namespace, multicast snooping on, as a managed L2 switch), started by deploy/launch-fleet.sh.
-# The same hosts run the fleet twice: weights by unicast (one copy per actor), then by
-# multicast (deploy/launch-fleet.sh --weights-multicast). Each run measures
+# The same hosts run the fleet three times: weights by unicast (one copy per actor), by
+# multicast (deploy/launch-fleet.sh --weights-multicast), and through a relay actor per host
+# (--weights-relay: one copy per host, passed on through shared memory). Each run measures
 #   - the time until every actor had its first weights (discovery and matching done),
 #   - chunks per second into the learner, and chunks lost (sequence gaps at the learner plus
 #     chunks the actors gave up on: none allowed),
@@ -14,18 +15,19 @@
 #     per host and per actor (counted from the learner's interface over a window with every
 #     actor matched),
 #   - the monitor listing every actor,
-# and in the multicast run one actor host is cut off (link down) and must rejoin: its actors
-# get weights again and send chunks again, without a restart.
+# in the multicast run one actor host is cut off (link down) and must rejoin: its actors get
+# weights again and send chunks again, without a restart; in the relay run one host's relay
+# actor is killed and the host's other actors must take the weights from the learner.
 #
 # Usage: tests/multihost/netns_scale.sh BUILD_DIR [--hosts H] [--per-host P] [--seconds S]
-#          [--window W] [--cut-for D] [--modes "unicast multicast"] [--keep]
+#          [--window W] [--cut-for D] [--modes "unicast multicast relay"] [--keep]
 # Prints a table and RESULT lines; exit 1 on a failed check, 77 (skipped) when not root or
 # without network namespaces.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 build_dir=${1:?build dir}; shift
 build_dir=$(cd "$build_dir" && pwd)
-hosts=16 per_host=8 seconds=150 window=20 cut_for=15 modes="unicast multicast" keep=0
+hosts=16 per_host=8 seconds=150 window=20 cut_for=15 modes="unicast multicast relay" keep=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --hosts) hosts=$2; shift 2 ;;
@@ -98,6 +100,7 @@ for mode in $modes; do
   mkdir -p "$run"
   extra=()
   [[ $mode == multicast ]] && extra=(--weights-multicast 239.255.$((tag % 250)).1)
+  [[ $mode == relay ]] && extra=(--weights-relay)
   echo "netns_scale: $mode run: $actors actors on $hosts hosts, $seconds s"
   t_launch=$(date +%s.%N)
   SRMT_FLEET_RUN_ON="$run_on" SRMT_BUILD_DIR="$build_dir" \
@@ -129,18 +132,26 @@ for mode in $modes; do
     t_up=$(date +%s.%N)
     echo "netns_scale: $cut_ns back"
   fi
+  t_kill=0
+  if [[ $mode == relay ]]; then
+    # The first host's relay actor killed: its host's other actors must turn to the learner.
+    kill -9 "$(cat "$run/actor-srmt${tag}h1-1.pid")"
+    t_kill=$(date +%s.%N)
+    echo "netns_scale: the relay actor of srmt${tag}h1 killed (kill -9)"
+  fi
   rc=0
   wait "$launcher" || rc=$?
   check "$mode: the launcher exited 0 (it exited $rc)" '[[ $rc -eq 0 ]]'
   check "$mode: every actor had weights before the window ($matched of $actors)" '[[ $matched -ge $actors ]]'
   read -r line < <(python3 - "$run" "$actors" "$per_host" "$hosts" "$t_launch" "$t_a" "$t_b" \
-      "$tx_a" "$tx_b" "${t_down:-0}" "${t_up:-0}" "$mode" <<'PY'
+      "$tx_a" "$tx_b" "${t_down:-0}" "${t_up:-0}" "$mode" "$t_kill" <<'PY'
 import glob, json, os, statistics, sys
 run, actors, per_host, hosts = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4])
 t_launch, t_a, t_b = (float(x) * 1e3 for x in sys.argv[5:8])
 tx_a, tx_b = int(sys.argv[8]), int(sys.argv[9])
 t_down, t_up = float(sys.argv[10]) * 1e3, float(sys.argv[11]) * 1e3
 mode = sys.argv[12]
+t_kill = float(sys.argv[13]) * 1e3
 summ = {}
 for f in glob.glob(os.path.join(run, "actors", "actor-*.json")):
     j = json.load(open(f))
@@ -148,7 +159,7 @@ for f in glob.glob(os.path.join(run, "actors", "actor-*.json")):
 fleet = json.load(open(os.path.join(run, "learner", "fleet.json")))
 learner_summary = json.load(open(os.path.join(run, "learner", "summary.json")))
 first = [min(a[2] for a in j["weights_arrivals"]) for j in summ.values() if j["weights_arrivals"]]
-match_s = (max(first) - t_launch) / 1e3 if len(first) == actors else float("nan")
+match_s = (max(first) - t_launch) / 1e3 if first and len(first) == len(summ) else float("nan")
 # Per version: arrival at the last actor that got it, against its publish time (versions
 # published in the window, when every actor was matched and none cut off).
 by_version = {}
@@ -157,7 +168,7 @@ for j in summ.values():
         d = by_version.setdefault(v, [pub, []])
         d[1].append(arr)
 window = {v: d for v, d in by_version.items() if t_a <= d[0] <= t_b}
-reach = [max(d[1]) - d[0] for v, d in window.items() if len(d[1]) == actors]
+reach = [max(d[1]) - d[0] for v, d in window.items() if len(d[1]) == len(summ)]
 med = lambda xs: statistics.median(xs) if xs else float("nan")
 # Bytes per version on the learner's link; one copy of the weights: the final weights file.
 weights_bytes = os.path.getsize(os.path.join(run, "learner", "final.safetensors"))
@@ -190,26 +201,45 @@ if t_up > 0:
         if r["t"] * 1e3 <= t_up: at_up[w] = steps
         last[w] = steps
     rejoined_c = sum(last.get(w, 0) > at_up.get(w, 0) for w in cut)
-out = dict(mode=mode, actors=actors, hosts=hosts, with_summary=len(summ), match_s=match_s,
+# The killed relay's host: its other actors (workers 1 .. per_host - 1) turned to the learner
+# and had weights again after the kill.
+after_kill = -1
+if t_kill > 0:
+    after_kill = sum(any(a[2] > t_kill for a in summ[w]["weights_arrivals"])
+                     for w in range(1, per_host) if w in summ)
+out = dict(mode=mode, after_kill=after_kill, actors=actors, hosts=hosts, with_summary=len(summ), match_s=match_s,
            versions_in_window=len(window), reach_median_ms=med(reach),
            reach_max_ms=max(reach) if reach else float("nan"),
            bytes_per_version=per_version, weights_bytes=weights_bytes,
            copies_per_version=per_version / weights_bytes, missing=missing, dropped=dropped, unsent_at_stop=unsent_at_stop,
            accepted=accepted, chunks_per_s=accepted / max(1e-9, seconds), updates=learner_summary.get("version", 0),
-           monitor_actors=len(seen), rejoined_weights=rejoined_w, rejoined_chunks=rejoined_c)
+           monitor_actors=len(seen), rejoined_weights=rejoined_w, rejoined_chunks=rejoined_c,
+           relay_fallbacks=sum(j.get("relay_fallbacks", 0) for j in summ.values()),
+           versions_forwarded=sum(j.get("versions_forwarded", 0) for j in summ.values()))
 print(json.dumps(out))
 PY
 )
   echo "$line" > "$run/scale.json"
   summary+=("$line")
   get() { python3 -c "import json,sys; print(json.loads(sys.argv[1])[sys.argv[2]])" "$line" "$1"; }
-  check "$mode: every actor wrote its summary ($(get with_summary) of $actors)" "[[ $(get with_summary) -eq $actors ]]"
+  expect_summaries=$actors
+  [[ $mode == relay ]] && expect_summaries=$((actors - 1))  # the killed relay wrote none
+  check "$mode: every actor wrote its summary ($(get with_summary) of $expect_summaries)" "[[ $(get with_summary) -eq $expect_summaries ]]"
   check "$mode: no chunk lost (sequence gaps $(get missing), dropped $(get dropped))" "[[ $(get missing) -eq 0 && $(get dropped) -eq 0 ]]"
   check "$mode: the monitor listed every actor ($(get monitor_actors))" "[[ $(get monitor_actors) -eq $actors ]]"
   check "$mode: versions reached every actor in the window ($(get versions_in_window))" "[[ $(get versions_in_window) -ge 2 ]]"
-  if [[ $mode == multicast ]]; then
-    check "multicast: the learner sent at most 2 copies per host per version ($(get copies_per_version) copies)" \
+  if [[ $mode != unicast ]]; then
+    check "$mode: the learner sent at most 2 copies per host per version ($(get copies_per_version) copies)" \
       "python3 -c 'import sys; sys.exit(0 if $(get copies_per_version) <= 2 * $hosts else 1)'"
+  fi
+  if [[ $mode == relay ]]; then
+    check "relay: the relays passed versions on ($(get versions_forwarded))" "[[ $(get versions_forwarded) -gt 0 ]]"
+    check "relay: only the killed relay's host turned to the learner ($(get relay_fallbacks) of $((per_host - 1)))" \
+      "[[ $(get relay_fallbacks) -eq $((per_host - 1)) ]]"
+    check "relay: its actors had weights again after the kill ($(get after_kill) of $((per_host - 1)))" \
+      "[[ $(get after_kill) -eq $((per_host - 1)) ]]"
+  fi
+  if [[ $mode == multicast ]]; then
     if [[ $cut_for -gt 0 ]]; then
       check "multicast: the cut-off host's actors got weights again ($(get rejoined_weights) of $per_host)" "[[ $(get rejoined_weights) -eq $per_host ]]"
       check "multicast: the cut-off host's actors sent chunks again ($(get rejoined_chunks) of $per_host)" "[[ $(get rejoined_chunks) -eq $per_host ]]"

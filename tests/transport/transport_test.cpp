@@ -515,6 +515,38 @@ TEST_F(TransportProfiles, EachNewestWeightsVersionReportsItsPublishAndArrivalTim
   }
 }
 
+// An actor's relay participant (shared memory, a fixed id) beside its fleet participant (UDP,
+// an id Fast DDS picks): Fast DDS refuses a fixed id that another participant of the process
+// has, in any domain, so the reservation skips the ids this process uses. The relay passes
+// the learner's publish time on.
+TEST_F(TransportProfiles, RelayParticipantBesideTheFleetParticipantPassesWeightsOn) {
+  ParticipantConfig fleet;
+  fleet.profiles_file = kMultiHostProfiles;
+  fleet.domain_id = TestDomain();
+  Participant fleet_participant(fleet);
+  ParticipantConfig host = fleet;
+  host.participant_profile = kHostParticipantProfile;
+  host.domain_id = (TestDomain() + 1) % 233;
+  {
+    Participant host_participant(host);
+    WeightsWriter writer(host_participant,
+                         {.topic = kRelayWeightsTopic, .keep_publish_time = true});
+    WeightsReader reader(host_participant, {.topic = kRelayWeightsTopic});
+    ASSERT_TRUE(writer.WaitForReaders(1, std::chrono::seconds(10)));
+    WeightsMessage w;
+    w.version = 7;
+    w.publish_time_ns = 123456789;
+    w.params.assign(5000, 0.5f);
+    writer.Publish(w);
+    const auto got = reader.WaitNewer(-1, std::chrono::seconds(10));
+    ASSERT_NE(got, nullptr);
+    EXPECT_EQ(got->version, 7);
+    EXPECT_EQ(got->publish_time_ns, 123456789);
+    EXPECT_EQ(got->params, w.params);
+  }
+  RemoveDomainShmFiles(host.domain_id);
+}
+
 TEST_F(TransportProfiles, MissingFileOrProfileThrows) {
   ParticipantConfig config;
   config.domain_id = TestDomain();
