@@ -276,8 +276,8 @@ struct WeightsReader::Impl {
         spare = std::move(old->params);
       }
     }
-    changed.notify_all();
     if (options.on_newest) options.on_newest(version, published_ns, arrival_ns);
+    changed.notify_all();
   }
 
   std::vector<float> TakeSpare() {

@@ -19,6 +19,7 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "common/transport/metrics_channel.hpp"
@@ -503,6 +504,15 @@ TEST_F(TransportProfiles, EachNewestWeightsVersionReportsItsPublishAndArrivalTim
     writer.Publish(w);
     ASSERT_NE(reader.WaitNewer(v - 1, std::chrono::seconds(10)), nullptr);
     ASSERT_EQ(reader.Newest()->version, v);
+  }
+  // The listener reports after it made the version the newest: wait for the third report.
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (std::chrono::steady_clock::now() < until) {
+    {
+      std::lock_guard lock(mu);
+      if (arrivals.size() >= 3) break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   std::lock_guard lock(mu);
   ASSERT_EQ(arrivals.size(), 3u);
