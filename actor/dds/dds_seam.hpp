@@ -13,8 +13,8 @@
 
 #include "common/rollout/seam.hpp"
 #include "common/transport/participant.hpp"
-#include "common/transport/weights_channel.hpp"
 #include "common/transport/trajectory_channel.hpp"
+#include "common/transport/weights_channel.hpp"
 
 namespace srmt::actor {
 

@@ -61,9 +61,10 @@ DdsWeightsSource& RelayedWeightsSource::Active() const {
   // A relay that never came gets 3x as long: its process may still be starting.
   const auto patience = ever_matched_ ? fallback_ : 3 * fallback_;
   if (now - *unmatched_since_ < patience) return relay_;
-  spdlog::warn("weights relay: no relay on this host for {:.0f} s; taking the weights from the "
-               "learner",
-               std::chrono::duration<double>(patience).count());
+  spdlog::warn(
+      "weights relay: no relay on this host for {:.0f} s; taking the weights from the "
+      "learner",
+      std::chrono::duration<double>(patience).count());
   direct_ = std::make_unique<DdsWeightsSource>(fleet_, options_);
   return *direct_;
 }

@@ -133,8 +133,7 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
   };
   // Before collecting: heartbeats for rival_probe_s, so that a learner already there hears this
   // actor and says whether its worker id is taken.
-  const auto probe_end =
-      Clock::now() + std::chrono::milliseconds(int64_t(o.rival_probe_s * 1000));
+  const auto probe_end = Clock::now() + std::chrono::milliseconds(int64_t(o.rival_probe_s * 1000));
   for (auto next = Clock::now(); Clock::now() < probe_end && !(o.stop && o.stop->load());) {
     if (Clock::now() >= next) {
       publish_heartbeat("starting");
@@ -240,8 +239,8 @@ ActorProcessResult RunActorProcess(const ActorProcessOptions& o) {
       weights_options.on_newest = [&](int64_t v, int64_t published_ns, int64_t arrived_ns) {
         std::lock_guard lock(arrivals_mu);
         if (result.weights_arrivals.size() < ActorProcessResult::kMaxWeightsArrivals) {
-          result.weights_arrivals.push_back({v, double(published_ns) * 1e-6,
-                                             double(arrived_ns) * 1e-6});
+          result.weights_arrivals.push_back(
+              {v, double(published_ns) * 1e-6, double(arrived_ns) * 1e-6});
         }
       };
       // From the learner, or through the host's relay (this actor's own when it forwards).

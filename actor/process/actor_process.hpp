@@ -55,10 +55,10 @@ struct ActorProcessResult {
   int sessions = 0;  // learners served (1 + restarts seen)
   int64_t last_version = -1;
   double seconds = 0.0;
-  std::string reason;           // why it ended: stopped, budget, learner finished, learner gone
-  int64_t refused_weights = 0;  // weights versions refused (another model, not finite, ...)
-  std::string last_refusal;     // why the last one was
-  int64_t started_at_ms = 0;    // system_clock at the start
+  std::string reason;              // why it ended: stopped, budget, learner finished, learner gone
+  int64_t refused_weights = 0;     // weights versions refused (another model, not finite, ...)
+  std::string last_refusal;        // why the last one was
+  int64_t started_at_ms = 0;       // system_clock at the start
   int64_t relay_fallbacks = 0;     // sessions that turned from the relay to the learner
   int64_t versions_forwarded = 0;  // as the host's relay
   // Each weights version's way here, system_clock in ms: when the learner published it and

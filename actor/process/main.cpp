@@ -93,17 +93,21 @@ int main(int argc, char** argv) {
       nlohmann::json arrivals = nlohmann::json::array();
       for (const auto& a : r.weights_arrivals)
         arrivals.push_back({a.version, a.published_ms, a.arrived_ms});
-      const nlohmann::json j = {
-          {"worker_id", o.worker_id},         {"reason", r.reason},
-          {"agent_steps", r.agent_steps},     {"seconds", r.seconds},
-          {"chunks_sent", r.chunks_sent},     {"chunks_dropped", r.chunks_dropped},
-          {"episodes", r.episodes},           {"last_version", r.last_version},
-          {"sessions", r.sessions},           {"started_at_ms", r.started_at_ms},
-          {"chunks_dropped_at_stop", r.chunks_dropped_at_stop},
-          {"weights_relay", o.weights_relay},
-          {"relay_fallbacks", r.relay_fallbacks},
-          {"versions_forwarded", r.versions_forwarded},
-          {"weights_arrivals", arrivals}};
+      const nlohmann::json j = {{"worker_id", o.worker_id},
+                                {"reason", r.reason},
+                                {"agent_steps", r.agent_steps},
+                                {"seconds", r.seconds},
+                                {"chunks_sent", r.chunks_sent},
+                                {"chunks_dropped", r.chunks_dropped},
+                                {"episodes", r.episodes},
+                                {"last_version", r.last_version},
+                                {"sessions", r.sessions},
+                                {"started_at_ms", r.started_at_ms},
+                                {"chunks_dropped_at_stop", r.chunks_dropped_at_stop},
+                                {"weights_relay", o.weights_relay},
+                                {"relay_fallbacks", r.relay_fallbacks},
+                                {"versions_forwarded", r.versions_forwarded},
+                                {"weights_arrivals", arrivals}};
       std::ofstream(std::filesystem::path(run_dir) /
                     ("actor-" + std::to_string(o.worker_id) + ".json"))
           << j.dump(2) << "\n";

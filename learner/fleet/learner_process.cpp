@@ -68,10 +68,9 @@ struct HeardActor {
 // successor away):
 // duplicate_worker.<host:pid> = worker id, added to `counters`. `by_id`: worker id -> its live
 // actors (started_at_ms, host:pid).
-void AddDuplicateWorkers(
-    const std::map<std::string, HeardActor>& heard,
-    std::map<int64_t, std::vector<std::pair<int64_t, std::string>>>& by_id,
-    std::vector<std::pair<std::string, int64_t>>& counters) {
+void AddDuplicateWorkers(const std::map<std::string, HeardActor>& heard,
+                         std::map<int64_t, std::vector<std::pair<int64_t, std::string>>>& by_id,
+                         std::vector<std::pair<std::string, int64_t>>& counters) {
   for (auto& [id, actors] : by_id) {
     std::sort(actors.begin(), actors.end());
     for (size_t i = 1; i < actors.size(); ++i) {
@@ -170,7 +169,8 @@ LearnerProcessResult RunLearnerProcess(const LearnerProcessOptions& o) {
     tr::StatusMessage for_actors = st;
     AddDuplicateWorkers(heard, by_id, for_actors.counters);
     st.counters.insert(st.counters.end(), workers.begin(), workers.end());
-    for (auto [w, message] : {std::pair{&status_writer, &st}, {&actors_status_writer, &for_actors}}) {
+    for (auto [w, message] :
+         {std::pair{&status_writer, &st}, {&actors_status_writer, &for_actors}}) {
       try {
         w->Publish(*message);
       } catch (const std::exception& e) {
