@@ -37,11 +37,10 @@ while [[ $# -gt 0 ]]; do
   esac
 done
 skip() { echo "SKIPPED: $*"; exit 77; }
-[[ $(id -u) -eq 0 ]] || skip "needs root (ip netns)"
-command -v ip > /dev/null || skip "no iproute2"
-command -v fast-discovery-server > /dev/null || skip "no fast-discovery-server (fastdds-tools)"
+source "$root/tests/multihost/netns_hosts.sh"
+netns_require
 probe="srmtprobe$$"
-ip netns add "$probe" 2> /dev/null || skip "cannot create network namespaces"
+ip netns add "$probe"
 # --loss: tc netem where the kernel has sch_netem, else nftables' random drop (numgen), which
 # kernels without netem (this project's CI machine) usually have.
 loss_with=""
@@ -69,7 +68,6 @@ tag=$$
 subnet="10.$((100 + tag % 100)).$((tag / 100 % 250)).0"
 prefix=${subnet%.0}
 sw="srmt${tag}sw" learner_ns="srmt${tag}l"
-source "$root/tests/multihost/netns_hosts.sh"
 cleanup() {
   # Whatever still runs in the namespaces (a fleet the launcher could not stop) ends with them.
   netns_delete_all

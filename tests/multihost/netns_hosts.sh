@@ -3,6 +3,18 @@
 # root namespace). Namespaces made here are in netns_made, for netns_delete_all.
 netns_made=()
 netns_ports=0
+# netns_require: exits 77 (ctest: skipped), saying why, unless this runs as root with iproute2
+# and fast-discovery-server and can make a network namespace.
+netns_require() {
+  local why="" probe="srmtprobe$$"
+  if [[ $(id -u) -ne 0 ]]; then why="needs root (ip netns)"
+  elif ! command -v ip > /dev/null; then why="no iproute2"
+  elif ! command -v fast-discovery-server > /dev/null; then why="no fast-discovery-server (fastdds-tools)"
+  elif ! ip netns add "$probe" 2> /dev/null; then why="cannot create network namespaces"
+  else ip netns del "$probe"
+  fi
+  [[ -z $why ]] || { echo "SKIPPED: $why"; exit 77; }
+}
 # netns_switch NS: the switch namespace with bridge br0.
 netns_switch() {
   [[ ! -e "/run/netns/$1" ]] || { echo "netns_hosts: namespace $1 exists already" >&2; return 1; }

@@ -40,19 +40,13 @@ while [[ $# -gt 0 ]]; do
     *) echo "netns_scale: unknown argument $1" >&2; exit 2 ;;
   esac
 done
-skip() { echo "SKIPPED: $*"; exit 77; }
-[[ $(id -u) -eq 0 ]] || skip "needs root (ip netns)"
-command -v ip > /dev/null || skip "no iproute2"
-command -v fast-discovery-server > /dev/null || skip "no fast-discovery-server (fastdds-tools)"
-probe="srmtprobe$$"
-ip netns add "$probe" 2> /dev/null || skip "cannot create network namespaces"
-ip netns del "$probe"
+source "$root/tests/multihost/netns_hosts.sh"
+netns_require
 actors=$((hosts * per_host))
 
 tag=$$
 prefix="10.$((100 + tag % 100)).$((tag / 100 % 250))"
 sw="srmt${tag}sw" learner_ns="srmt${tag}l"
-source "$root/tests/multihost/netns_hosts.sh"
 names=()
 cleanup() {
   netns_delete_all
