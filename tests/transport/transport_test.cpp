@@ -525,10 +525,9 @@ TEST_F(TransportProfiles, EachNewestWeightsVersionReportsItsPublishAndArrivalTim
   }
 }
 
-// An actor's relay participant (shared memory, a fixed id) beside its fleet participant (UDP,
-// an id Fast DDS picks): Fast DDS refuses a fixed id that another participant of the process
-// has, in any domain, so the reservation skips the ids this process uses. The relay passes
-// the learner's publish time on.
+// An actor's relay participant (loopback UDP, the host profile of multihost.xml, domain + 1)
+// beside its fleet participant in one process: both come up from the one profiles file, and
+// the relay topic carries the weights with the learner's publish time.
 TEST_F(TransportProfiles, RelayParticipantBesideTheFleetParticipantPassesWeightsOn) {
   ParticipantConfig fleet;
   fleet.profiles_file = kMultiHostProfiles;
