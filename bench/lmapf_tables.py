@@ -3,9 +3,14 @@
 figures quoted there come from docs/results/lmapf and nowhere else.
 
     bench/lmapf_tables.py [RESULTS_DIR]     (default docs/results/lmapf)
+    bench/lmapf_tables.py --versus METHOD [--against A B ...] [RESULTS_DIR]
+        one of ours against published methods: a row per published method, a column per set
+        (the README's table)
 
-Tables: average throughput per set (six-metrics.txt's first block), paired differences of our
-SRMT and planner rows against six published methods (paired-differences.txt), six metrics.
+Tables: average throughput per set with its 95% interval over instances (six-metrics.txt's first
+block), paired differences of our SRMT and planner rows against six published methods
+(paired-differences.txt), six metrics. The intervals are the C++ statistics module's
+(env_server/eval/stats.hpp), written by `srmt_env lmapf --summarize`.
 """
 import os
 import re
@@ -27,24 +32,8 @@ def blocks(path):
     return text, text.split("\n\n")
 
 
-def main():
-    out = sys.argv[1] if len(sys.argv) > 1 else "docs/results/lmapf"
-    six, _ = blocks(os.path.join(out, "six-metrics.txt"))
-    lines = six.splitlines()
-    # Throughput block: header "method Random ..." then rows until a blank line.
-    i = next(k for k, l in enumerate(lines) if l.startswith("method") and "Random" in l)
-    print("| method | " + " | ".join(SETS) + " |")
-    print("|---" * (len(SETS) + 1) + "|")
-    k = i + 1
-    while k < len(lines) and lines[k].strip():
-        parts = lines[k].split()
-        name = parts[0]
-        if name in OURS or name in SHOWN_PUBLISHED:
-            cells = ["" if v == "-" else v for v in parts[1:]]
-            print(f"| {OURS.get(name, name)} | " + " | ".join(cells) + " |")
-        k += 1
-    print()
-    # Paired differences.
+def paired(out):
+    """{(ours, set): {published: (n, "mean ± ci")}} from paired-differences.txt."""
     _, pd_blocks = blocks(os.path.join(out, "paired-differences.txt"))
     table = {}
     for b in pd_blocks:
@@ -58,6 +47,52 @@ def main():
             if mm:
                 rows[mm.group(1)] = (int(mm.group(2)), mm.group(3))
         table[(m, s)] = rows
+    return table
+
+
+def versus(out, method, against):
+    table = paired(out)
+    print("| vs | " + " | ".join(SETS[:-1] + ["Pathfinding (steps)"]) + " |")
+    print("|---" * (len(SETS) + 1) + "|")
+    for v in against:
+        cells = []
+        for s in SETS:
+            rows = table.get((method, s), {})
+            cells.append(rows[v][1] if v in rows else "")
+        print(f"| {v} | " + " | ".join(cells) + " |")
+
+
+def main():
+    args = sys.argv[1:]
+    if args and args[0] == "--versus":
+        method, rest = args[1], args[2:]
+        against = ["Follower", "QPLEX"]
+        if rest and rest[0] == "--against":
+            rest = rest[1:]
+            against = []
+            while rest and not os.path.isdir(rest[0]):
+                against.append(rest.pop(0))
+        versus(rest[0] if rest else "docs/results/lmapf", method, against)
+        return
+    out = args[0] if args else "docs/results/lmapf"
+    six, _ = blocks(os.path.join(out, "six-metrics.txt"))
+    lines = six.splitlines()
+    # Throughput block: header "method Random ..." then rows until a blank line.
+    i = next(k for k, l in enumerate(lines) if l.startswith("method") and "Random" in l)
+    print("| method | " + " | ".join(SETS) + " |")
+    print("|---" * (len(SETS) + 1) + "|")
+    k = i + 1
+    while k < len(lines) and lines[k].strip():
+        # Cells ("1.367 ± 0.045") are separated by two or more spaces.
+        parts = re.split(r"\s{2,}", lines[k].strip())
+        name = parts[0]
+        if name in OURS or name in SHOWN_PUBLISHED:
+            cells = ["" if v == "-" else v for v in parts[1:]]
+            print(f"| {OURS.get(name, name)} | " + " | ".join(cells) + " |")
+        k += 1
+    print()
+    # Paired differences.
+    table = paired(out)
     print("| ours | set | " + " | ".join("vs " + v for v in VS) + " |")
     print("|---" * (len(VS) + 2) + "|")
     for m in ORDER:

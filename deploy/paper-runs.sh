@@ -113,7 +113,8 @@ if [[ $summary_only -eq 0 ]]; then
   if [[ $build -eq 1 ]]; then
     "$root/deploy/install-deps.sh"
     cmake --preset release >/dev/null
-    cmake --build "$build_dir" -j "$(nproc)" --target srmt_train srmt_eval
+    # srmt_fleet_core: the statistics paper_summary.py takes from the build (srmt_fleet.stats).
+    cmake --build "$build_dir" -j "$(nproc)" --target srmt_train srmt_eval srmt_fleet_core
   fi
   train="$build_dir/learner/trainer/cli/srmt_train" eval="$build_dir/actor/eval/srmt_eval"
   [[ -x "$train" && -x "$eval" ]] || { echo "paper-runs.sh: no $train or $eval (build first, or drop --no-build)" >&2; exit 2; }
@@ -173,8 +174,12 @@ if [[ $summary_only -eq 0 ]]; then
   done
 fi
 
+# Debian's python3 (with python3-numpy, which srmt_fleet imports), as the build's package wants.
+py=python3
+[[ -x /usr/bin/python3 ]] && py=/usr/bin/python3
+export SRMT_BUILD_DIR="$build_dir"
 if [[ -n "$results" ]]; then
-  python3 "$root/deploy/paper_summary.py" --out "$results/runs" --plots "$plots" --runs "${runs[@]}"
+  "$py" "$root/deploy/paper_summary.py" --out "$results/runs" --plots "$plots" --runs "${runs[@]}"
 else
-  python3 "$root/deploy/paper_summary.py" --out "$out" --plots "$plots" --runs "${runs[@]}"
+  "$py" "$root/deploy/paper_summary.py" --out "$out" --plots "$plots" --runs "${runs[@]}"
 fi

@@ -2,16 +2,23 @@
 """The Bottleneck sweep's table and figures across training seeds (deploy/paper-runs.sh).
 
 Reads OUT/<reward>-<core>-s<seed>/eval.json (srmt_eval's per-length table) and summary.json
-(srmt_train's), and prints, per (reward, core), the mean and 95% confidence interval across
-seeds (Student's t, n-1 degrees of freedom) of CSR, ISR and SoC per length group. Writes into
---plots: summary.md (the same table), summary.json, and one SVG per reward and metric with all
-cores on one chart (mean across seeds against corridor length, band = 95% CI across seeds; a
-linear and a logarithmic length axis side by side), as the paper draws its Figures 3, 4, 7-9.
+(srmt_train's), and prints, per (reward, core):
+- "solved": k of n training seeds whose policy reaches CSR >= 0.95 at every training length
+  (3..30), with the 95% Wilson interval of k/n;
+- per length group, the mean across seeds of CSR, ISR and SoC with its 95% percentile-bootstrap
+  interval, which stays within the seeds' range (a t-interval over 3 seeds of a [0, 1] metric
+  runs far outside it).
+The intervals come from srmt_fleet.stats, the C++ statistics every table of the project uses
+(build it first: tests/run.sh or deploy/launch-local.sh; SRMT_BUILD_DIR picks the build).
+Writes into --plots: summary.md (the same table), summary.json, and one SVG per reward and
+metric with all cores on one chart (mean across seeds against corridor length, band = the
+bootstrap interval; a linear and a logarithmic length axis side by side), as the paper draws
+its Figures 3, 4, 7-9.
 
   deploy/paper_summary.py --out runs/paper --plots runs/paper/plots --runs sparse:srmt:42 ...
   deploy/paper_summary.py --out docs/results/bottleneck-seeds/runs --plots docs/results/bottleneck-seeds
 
-Without --runs, every run folder under --out is read. Standard library only.
+Without --runs, every run folder under --out is read.
 """
 import argparse
 import json
@@ -20,10 +27,19 @@ import os
 import re
 import sys
 
-# Two-sided 95% Student's t quantiles t(0.975, df) for df = 1..30; 1.96 beyond.
-T975 = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179,
-        2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064,
-        2.060, 2.056, 2.052, 2.048, 2.045, 2.042]
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(os.environ.get("SRMT_BUILD_DIR") or os.path.join(ROOT, "build",
+                                                                                "release"),
+                                "python"))
+try:
+    from srmt_fleet import stats
+except ImportError as e:
+    sys.exit(f"paper_summary.py: cannot import srmt_fleet ({e}); build it first "
+             "(tests/run.sh or deploy/launch-local.sh), set SRMT_BUILD_DIR to another build, and "
+             "run it with Debian's /usr/bin/python3 (python3-numpy)")
+
+SOLVED_CSR = 0.95  # "solved": CSR >= this at every training length
+SOLVED_RANGE = (3, 30)
 CORE_ORDER = ["srmt", "rmt", "attention", "empty", "gru"]
 COLOURS = {"srmt": "#d62728", "rmt": "#1f77b4", "attention": "#2ca02c", "empty": "#7f7f7f",
            "gru": "#ff7f0e"}
@@ -36,17 +52,23 @@ METRICS = {"csr": "CSR (cooperative success rate)", "isr": "ISR (individual succ
 RUN_RE = re.compile(r"^(?P<reward>[a-z_]+)-(?P<core>[a-z]+)-s(?P<seed>\d+)$")
 
 
-def mean_ci(xs):
-    """Mean and half-width of the 95% CI across the values (None for one value)."""
-    xs = [x for x in xs if x is not None and math.isfinite(x)]
-    if not xs:
-        return None, None
-    m = sum(xs) / len(xs)
-    if len(xs) < 2:
-        return m, None
-    sd = math.sqrt(sum((x - m) ** 2 for x in xs) / (len(xs) - 1))
-    t = T975[len(xs) - 2] if len(xs) - 1 <= len(T975) else 1.96
-    return m, t * sd / math.sqrt(len(xs))
+def mean_interval(xs):
+    """(mean, lo, hi) across the finite values: the 95% percentile-bootstrap interval
+    (lo = hi = None for one value; all None for none)."""
+    m = stats.bounded_mean(xs)
+    if m.n == 0:
+        return None, None, None
+    if m.n == 1:
+        return m.mean, None, None
+    return m.mean, m.lo, m.hi
+
+
+def solved(by_len):
+    """Whether a seed's policy reaches SOLVED_CSR at every evaluated training length (None if
+    it evaluated none of them)."""
+    xs = [g["csr"] for x, g in by_len.items()
+          if SOLVED_RANGE[0] <= x <= SOLVED_RANGE[1] and "csr" in g]
+    return None if not xs else min(xs) >= SOLVED_CSR
 
 
 def load_runs(out, wanted):
@@ -87,10 +109,16 @@ COLUMNS = [("CSR 3..30", "csr", 3, 30), ("CSR 31..50", "csr", 31, 50),
            ("SoC L=1000", "soc", 1000, 1000)]
 
 
-def fmt_ci(m, ci, digits):
+def fmt_interval(m, lo, hi, digits):
     if m is None:
         return "-"
-    return f"{m:.{digits}f}" + (f" +- {ci:.{digits}f}" if ci is not None else " (1 seed)")
+    if lo is None:
+        return f"{m:.{digits}f} (1 seed)"
+    return f"{m:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
+
+
+def fmt_solved(c):
+    return "-" if c["n"] == 0 else f"{c['k']}/{c['n']} [{c['lo']:.2f}, {c['hi']:.2f}]"
 
 
 def order(keys):
@@ -109,23 +137,29 @@ def table(runs):
         row = {"reward": key[0], "core": key[1], "seeds": sorted(seeds)}
         sps = [s["agent_steps_per_s"] for _, s in seeds.values() if "agent_steps_per_s" in s]
         row["agent_steps_per_s"] = sum(sps) / len(sps) if sps else None
+        flags = [solved(b) for _, (b, _s) in sorted(seeds.items())]
+        c = stats.k_of_n([1.0 if f else 0.0 for f in flags if f is not None], 0.5)
+        row["solved"] = {"k": c.k, "n": c.n, "lo": c.lo, "hi": c.hi, "per_seed": flags,
+                         "rule": f"CSR >= {SOLVED_CSR} at every length "
+                                 f"{SOLVED_RANGE[0]}..{SOLVED_RANGE[1]}; 95% Wilson interval"}
         for title, metric, lo, hi in COLUMNS:
-            m, ci = mean_ci([group_value(b, metric, lo, hi) for b, _ in seeds.values()])
-            row[title] = {"mean": m, "ci95": ci, "per_seed": [group_value(b, metric, lo, hi)
-                                                              for _, (b, _s) in sorted(seeds.items())]}
+            per_seed = [group_value(b, metric, lo, hi) for _, (b, _s) in sorted(seeds.items())]
+            m, low, high = mean_interval(per_seed)
+            row[title] = {"mean": m, "lo": low, "hi": high, "per_seed": per_seed}
         rows.append(row)
     return rows
 
 
 def print_table(rows, stream, markdown=False):
-    heads = ["run", "seeds", "steps/s"] + [c[0] for c in COLUMNS]
+    heads = ["run", "seeds", "steps/s", "solved 3..30"] + [c[0] for c in COLUMNS]
     lines = []
     for r in rows:
         cells = [f"{r['reward']}/{r['core']}", str(len(r["seeds"])),
-                 f"{r['agent_steps_per_s']:.0f}" if r["agent_steps_per_s"] else "-"]
+                 f"{r['agent_steps_per_s']:.0f}" if r["agent_steps_per_s"] else "-",
+                 fmt_solved(r["solved"])]
         for title, metric, _, _ in COLUMNS:
             c = r[title]
-            cells.append(fmt_ci(c["mean"], c["ci95"], 1 if metric == "soc" else 3))
+            cells.append(fmt_interval(c["mean"], c["lo"], c["hi"], 1 if metric == "soc" else 3))
         lines.append(cells)
     if markdown:
         stream.write("| " + " | ".join(heads) + " |\n|" + "---|" * len(heads) + "\n")
@@ -141,16 +175,35 @@ def print_table(rows, stream, markdown=False):
                                for i, (c, w) in enumerate(zip(cells, widths))) + "\n")
 
 
+def print_solved(rows, stream):
+    """Markdown: a row per reward, a column per core, each cell "k of n (the solved seeds)"."""
+    cores = [c for c in CORE_ORDER if any(r["core"] == c for r in rows)]
+    cores += sorted({r["core"] for r in rows} - set(cores))
+    stream.write("| reward | " + " | ".join(LABELS.get(c, c) for c in cores) + " |\n|"
+                 + "---|" * (len(cores) + 1) + "\n")
+    for reward in dict.fromkeys(r["reward"] for r in rows):
+        cells = []
+        for c in cores:
+            row = next((r for r in rows if r["reward"] == reward and r["core"] == c), None)
+            if row is None or row["solved"]["n"] == 0:
+                cells.append("-")
+                continue
+            good = [str(s) for s, f in zip(row["seeds"], row["solved"]["per_seed"]) if f]
+            cells.append(f"{row['solved']['k']} of {row['solved']['n']}"
+                         + (f" ({', '.join(good)})" if good else ""))
+        stream.write(f"| {reward.replace('_', ' ')} | " + " | ".join(cells) + " |\n")
+
+
 def curves(seeds, metric):
-    """[(length, mean, ci95 or None)] across seeds for the lengths every seed evaluated."""
+    """[(length, mean, lo, hi)] across seeds for the lengths every seed evaluated (lo, hi: the
+    bootstrap interval, None for one seed)."""
     lengths = None
     for by_len, _ in seeds.values():
         ls = {x for x, g in by_len.items() if metric in g}
         lengths = ls if lengths is None else lengths & ls
     pts = []
     for x in sorted(lengths or []):
-        m, ci = mean_ci([b[x][metric] for b, _ in seeds.values()])
-        pts.append((x, m, ci))
+        pts.append((x, *mean_interval([b[x][metric] for b, _ in seeds.values()])))
     return pts
 
 
@@ -201,14 +254,14 @@ def panel(series, x0, y0, w, h, log_x, ylo, yhi, yticks):
              f'{axis}</text>')
     for core, pts in series:
         colour = COLOURS.get(core, "#000")
-        band = [(x, m + ci) for x, m, ci in pts if ci is not None]
-        low = [(x, m - ci) for x, m, ci in pts if ci is not None]
+        band = [(x, hi) for x, _, lo, hi in pts if lo is not None]
+        low = [(x, lo) for x, _, lo, hi in pts if lo is not None]
         if len(band) >= 2:
             poly = " ".join(f"{fx(x):.1f},{fy(min(max(y, ylo), yhi)):.1f}"
                             for x, y in band + low[::-1])
             s.append(f'<polygon class="band" data-core="{core}" points="{poly}" fill="{colour}" '
                      f'fill-opacity="0.18" stroke="none"/>')
-        line = " ".join(f"{fx(x):.1f},{fy(m):.1f}" for x, m, _ in pts)
+        line = " ".join(f"{fx(x):.1f},{fy(m):.1f}" for x, m, _, _ in pts)
         dash = DASHES.get(core, "")
         dash_attr = f' stroke-dasharray="{dash}"' if dash else ""
         s.append(f'<polyline class="mean" data-core="{core}" points="{line}" fill="none" '
@@ -217,11 +270,11 @@ def panel(series, x0, y0, w, h, log_x, ylo, yhi, yticks):
 
 
 def render(reward, metric, per_core):
-    """The SVG for one reward and metric: [(core, n_seeds, [(L, mean, ci)])]."""
+    """The SVG for one reward and metric: [(core, n_seeds, [(L, mean, lo, hi)])]."""
     series = [(core, pts) for core, _, pts in per_core if pts]
     if not series:
         return None
-    ys = [v for _, pts in series for _, m, ci in pts for v in (m - (ci or 0), m + (ci or 0))]
+    ys = [v for _, pts in series for _, m, lo, hi in pts for v in (m, lo, hi) if v is not None]
     if metric in ("csr", "isr"):
         ylo, yhi = -0.04, 1.04  # lines at exactly 0 or 1 stay off the frame
         yticks = nice_ticks(0.0, 1.0)
@@ -231,7 +284,8 @@ def render(reward, metric, per_core):
     W, H, pw, ph, top, left, gap = 1120, 440, 380, 300, 50, 70, 80
     n_max = max(n for _, n, _ in per_core)
     title = (f"Bottleneck, {reward.replace('_', ' ')} reward: {METRICS[metric]}; "
-             f"mean over training seeds, band = 95% CI ({n_max} seed{'s' if n_max > 1 else ''})")
+             f"mean over training seeds, band = 95% bootstrap interval "
+             f"({n_max} seed{'s' if n_max > 1 else ''})")
     s = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" '
          f'font-family="sans-serif">', f'<rect width="{W}" height="{H}" fill="white"/>',
          f'<text x="{W / 2}" y="24" font-size="15" text-anchor="middle">{esc(title)}</text>',
@@ -269,6 +323,9 @@ def main():
     os.makedirs(a.plots, exist_ok=True)
     with open(os.path.join(a.plots, "summary.md"), "w") as f:
         print_table(rows, f, markdown=True)
+        f.write(f"\nSolved (CSR >= {SOLVED_CSR} at every length {SOLVED_RANGE[0]}.."
+                f"{SOLVED_RANGE[1]}), k of n seeds and which:\n\n")
+        print_solved(rows, f)
     with open(os.path.join(a.plots, "summary.json"), "w") as f:
         json.dump(rows, f, indent=1)
         f.write("\n")

@@ -258,13 +258,13 @@ SixMetrics Summarize(const std::filesystem::path& data_dir, const std::filesyste
   // Mean throughput (ep_length on Pathfinding) per set: each method on the instances it shares
   // with all of ours there.
   fmt::print(table,
-             "Average throughput per set (Pathfinding: episode length), each method on "
-             "the instances it shares with {}\n{:<16}",
+             "Average throughput per set (Pathfinding: episode length), mean ± 95% CI (t) over "
+             "instances, each method on the instances it shares with {}\n{:<20}",
              fmt::join(ours, ", "), "method");
-  for (const LmapfSet& set : LmapfSets()) fmt::print(table, " {:>12}", set.title);
+  for (const LmapfSet& set : LmapfSets()) fmt::print(table, " {:>17}", set.title);
   fmt::print(table, "\n");
   for (const std::string& m : methods) {
-    fmt::print(table, "{:<16}", m);
+    fmt::print(table, "{:<20}", m);
     for (const LmapfSet& set : LmapfSets()) {
       auto it = suite.find(set.id);
       std::vector<std::string> join = {m};
@@ -277,11 +277,15 @@ SixMetrics Summarize(const std::filesystem::path& data_dir, const std::filesyste
       const auto rows = it != suite.end() && it->second.count(m) && ours_here
                             ? JoinInstances(it->second, join)
                             : std::vector<std::vector<const InstanceResult*>>{};
-      double sum = 0.0;
+      std::vector<double> values;
       for (const auto& row : rows)
-        sum += row[0]->Metric(set.one_shot ? "ep_length" : "avg_throughput");
-      fmt::print(table, " {:>12}",
-                 rows.empty() ? "-" : fmt::format("{:.3f}", sum / double(rows.size())));
+        values.push_back(row[0]->Metric(set.one_shot ? "ep_length" : "avg_throughput"));
+      const MeanCi c = MeanWithCi(values);
+      const int digits = set.one_shot ? 1 : 3;
+      fmt::print(table, " {:>17}",
+                 values.empty() ? "-"
+                 : c.n >= 2     ? fmt::format("{:.{}f} ± {:.{}f}", c.mean, digits, c.ci95, digits)
+                                : fmt::format("{:.{}f}", c.mean, digits));
     }
     fmt::print(table, "\n");
   }

@@ -24,6 +24,7 @@
 #include "env_server/env/policies.hpp"
 #include "env_server/eval/eval_sets.hpp"
 #include "env_server/eval/evaluation.hpp"
+#include "env_server/eval/stats.hpp"
 #include "env_server/map/map_registry.hpp"
 
 namespace py = pybind11;
@@ -514,4 +515,44 @@ PYBIND11_MODULE(_core, m) {
         py::arg("checkpoint") = "", py::arg("path_planner") = "shortest",
         py::arg("temperature") = 1.0f, py::arg("greedy") = false, py::arg("seed") = 0,
         py::arg("limit") = 0, py::arg("threads") = 2, py::arg("method") = "");
+
+  // The project's one statistics module (env_server/eval/stats.hpp), for the Python summaries.
+  py::module_ st = m.def_submodule("stats", "env_server/eval/stats.hpp: the tables' intervals");
+  st.def("student_t95", &env::StudentT95, py::arg("dof"));
+  st.def(
+      "mean_ci95",
+      [](const std::vector<double>& x) {
+        const env::MeanCi m = env::MeanWithCi(x);
+        return py::make_tuple(m.mean, m.n >= 2 ? py::object(py::float_(m.ci95)) : py::none());
+      },
+      py::arg("samples"));
+  st.def(
+      "paired_difference95",
+      [](const std::vector<double>& a, const std::vector<double>& b) {
+        if (a.size() != b.size()) throw py::value_error("paired_difference95: unequal lengths");
+        const env::MeanCi m = env::PairedDifference(a, b);
+        return py::make_tuple(m.mean, m.n >= 2 ? py::object(py::float_(m.ci95)) : py::none());
+      },
+      py::arg("a"), py::arg("b"));
+  st.def(
+      "wilson95",
+      [](int k, int n) {
+        const env::Interval i = env::Wilson95(k, n);
+        return py::make_tuple(i.lo, i.hi);
+      },
+      py::arg("k"), py::arg("n"));
+  st.def(
+      "count_successes",
+      [](const std::vector<double>& x, double threshold) {
+        const env::SuccessCount c = env::CountSuccesses(x, threshold);
+        return py::make_tuple(c.k, c.n, c.ci.lo, c.ci.hi);
+      },
+      py::arg("samples"), py::arg("threshold"));
+  st.def(
+      "bootstrap_mean95",
+      [](const std::vector<double>& x, int resamples, uint64_t seed) {
+        const env::MeanInterval m = env::BootstrapMean95(x, resamples, seed);
+        return py::make_tuple(m.mean, m.ci.lo, m.ci.hi);
+      },
+      py::arg("samples"), py::arg("resamples") = 10000, py::arg("seed") = 20261225);
 }

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 namespace srmt::env {
@@ -57,6 +58,66 @@ TEST(Stats, PearsonOfLinearNoisyAndConstantData) {
   EXPECT_NEAR(Pearson(x, std::vector<double>{2, 1, 4, 3, 5}), 0.8, 1e-12);
   EXPECT_TRUE(std::isnan(Pearson(x, std::vector<double>(5, 2.0))));
   EXPECT_TRUE(std::isnan(Pearson(std::vector<double>{1}, std::vector<double>{1})));
+}
+
+TEST(Stats, WilsonIntervalMatchesTheScoreFormula) {
+  // Wilson 95% (z = 1.95996): 9 of 10 -> [0.5958, 0.9821], 5 of 10 -> [0.2366, 0.7634].
+  const Interval a = Wilson95(9, 10);
+  EXPECT_NEAR(a.lo, 0.59585, 1e-4);
+  EXPECT_NEAR(a.hi, 0.98212, 1e-4);
+  const Interval b = Wilson95(5, 10);
+  EXPECT_NEAR(b.lo, 0.23659, 1e-4);
+  EXPECT_NEAR(b.hi, 0.76341, 1e-4);
+  // The ends are exact and the interval never leaves [0, 1].
+  EXPECT_EQ(Wilson95(0, 10).lo, 0.0);
+  EXPECT_NEAR(Wilson95(0, 10).hi, 0.27753, 1e-4);
+  EXPECT_EQ(Wilson95(3, 3).hi, 1.0);
+  EXPECT_GT(Wilson95(3, 3).lo, 0.0);
+  EXPECT_EQ(Wilson95(0, 0).lo, 0.0);
+  EXPECT_EQ(Wilson95(0, 0).hi, 1.0);
+  EXPECT_THROW(Wilson95(4, 3), std::invalid_argument);
+  EXPECT_THROW(Wilson95(-1, 3), std::invalid_argument);
+}
+
+TEST(Stats, CountSuccessesCountsAtOrAboveTheThresholdAndNotNan) {
+  const std::vector<double> csr = {1.0, 0.95, 0.949, 0.0, std::nan("")};
+  const SuccessCount c = CountSuccesses(csr, 0.95);
+  EXPECT_EQ(c.k, 2);
+  EXPECT_EQ(c.n, 5);
+  EXPECT_DOUBLE_EQ(c.ci.lo, Wilson95(2, 5).lo);
+  EXPECT_DOUBLE_EQ(c.ci.hi, Wilson95(2, 5).hi);
+}
+
+TEST(Stats, BootstrapIntervalStaysWithinTheSamplesAndRepeats) {
+  // Three seeds of a [0, 1] metric, where the t-interval runs to [-2.2, 3.5].
+  const std::vector<double> v = {1.0, 1.0, 0.0};
+  const MeanInterval m = BootstrapMean95(v);
+  EXPECT_NEAR(m.mean, 2.0 / 3.0, 1e-12);
+  EXPECT_EQ(m.n, 3);
+  EXPECT_GE(m.ci.lo, 0.0);
+  EXPECT_LE(m.ci.hi, 1.0);
+  EXPECT_LT(m.ci.lo, m.mean);
+  // 8/27 of the resamples are all ones and 1/27 all zeros, both beyond 2.5%: [0, 1].
+  EXPECT_EQ(m.ci.lo, 0.0);
+  EXPECT_EQ(m.ci.hi, 1.0);
+  const MeanInterval again = BootstrapMean95(v);
+  EXPECT_EQ(again.ci.lo, m.ci.lo);
+  EXPECT_EQ(again.ci.hi, m.ci.hi);
+  // A constant sample has a point interval; one sample is its own interval; none is NaN.
+  const std::vector<double> c = {0.5, 0.5, 0.5, 0.5};
+  EXPECT_EQ(BootstrapMean95(c).ci.lo, 0.5);
+  EXPECT_EQ(BootstrapMean95(c).ci.hi, 0.5);
+  const std::vector<double> one = {0.25};
+  EXPECT_EQ(BootstrapMean95(one).ci.lo, 0.25);
+  EXPECT_EQ(BootstrapMean95(one).ci.hi, 0.25);
+  EXPECT_TRUE(std::isnan(BootstrapMean95(std::vector<double>{}).mean));
+  // Many samples: close to the normal interval mean +- 1.96 sd / sqrt(n).
+  std::vector<double> many;
+  for (int i = 0; i < 400; ++i) many.push_back(double(i % 2));
+  const MeanInterval w = BootstrapMean95(many);
+  const double half = 1.96 * 0.5 / std::sqrt(400.0);
+  EXPECT_NEAR(w.ci.lo, 0.5 - half, 0.01);
+  EXPECT_NEAR(w.ci.hi, 0.5 + half, 0.01);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""deploy/paper_summary.py: the across-seed means and 95% CIs, and the figures' structure."""
+"""deploy/paper_summary.py: k of n seeds solved, the across-seed means with bounded intervals,
+and the figures' structure."""
 import importlib.util
 import json
 import os
@@ -35,19 +36,23 @@ def write_run(out, reward, core, seed, csr_long, soc_1000, steps_per_s=1000.0):
         json.dump({"agent_steps": 20000000, "agent_steps_per_s": steps_per_s}, f)
 
 
-class MeanCi(unittest.TestCase):
-    def test_student_t_interval(self):
-        m, ci = ps.mean_ci([0.8, 0.9, 1.0])
+class Intervals(unittest.TestCase):
+    def test_bootstrap_interval_stays_in_the_seeds_range(self):
+        m, lo, hi = ps.mean_interval([0.8, 0.9, 1.0])
         self.assertAlmostEqual(m, 0.9)
-        # sd 0.1, t(0.975, 2) = 4.303: 4.303 * 0.1 / sqrt(3)
-        self.assertAlmostEqual(ci, 4.303 * 0.1 / 3 ** 0.5, places=9)
-        m, ci = ps.mean_ci([2.0, 4.0])
-        self.assertAlmostEqual(ci, 12.706 * 2 ** 0.5 / 2 ** 0.5, places=9)
+        self.assertTrue(0.8 <= lo < m < hi <= 1.0, (lo, hi))
+        m, lo, hi = ps.mean_interval([1.0, 1.0, 0.0])  # t would give 0.667 +- 1.434
+        self.assertEqual((lo, hi), (0.0, 1.0))
 
     def test_one_value_has_no_interval(self):
-        self.assertEqual(ps.mean_ci([0.5]), (0.5, None))
-        self.assertEqual(ps.mean_ci([]), (None, None))
-        self.assertEqual(ps.mean_ci([float("nan"), 0.25]), (0.25, None))
+        self.assertEqual(ps.mean_interval([0.5]), (0.5, None, None))
+        self.assertEqual(ps.mean_interval([]), (None, None, None))
+        self.assertEqual(ps.mean_interval([float("nan"), 0.25]), (0.25, None, None))
+
+    def test_solved_needs_csr_095_at_every_training_length(self):
+        self.assertTrue(ps.solved({3: {"csr": 1.0}, 30: {"csr": 0.95}, 100: {"csr": 0.0}}))
+        self.assertFalse(ps.solved({3: {"csr": 1.0}, 30: {"csr": 0.949}}))
+        self.assertIsNone(ps.solved({100: {"csr": 1.0}}))
 
 
 class Sweep(unittest.TestCase):
@@ -76,14 +81,22 @@ class Sweep(unittest.TestCase):
         self.assertEqual(sorted(rows), ["directional/empty", "sparse/gru", "sparse/srmt"])
         srmt = rows["sparse/srmt"]
         self.assertEqual(srmt["seeds"], [42, 43, 44])
-        self.assertAlmostEqual(srmt["CSR 100..1000"]["mean"], 0.9)
-        self.assertAlmostEqual(srmt["CSR 100..1000"]["ci95"], 4.303 * 0.1 / 3 ** 0.5)
+        long = srmt["CSR 100..1000"]
+        self.assertAlmostEqual(long["mean"], 0.9)
+        for got, want in zip(long["per_seed"], [1.0, 0.8, 0.9]):
+            self.assertAlmostEqual(got, want)
+        self.assertTrue(0.8 <= long["lo"] < 0.9 < long["hi"] <= 1.0, long)
         self.assertAlmostEqual(srmt["SoC L=1000"]["mean"], 3020.0)
-        self.assertAlmostEqual(srmt["CSR 3..30"]["ci95"], 0.0)
-        self.assertEqual(rows["sparse/gru"]["CSR 100..1000"]["ci95"], 0.0)
-        self.assertIsNone(rows["directional/empty"]["CSR 100..1000"]["ci95"])
-        self.assertRegex(text, r"sparse/srmt\s+3\s+1000\s+1\.000 \+- 0\.000\s+1\.000 \+- 0\.000"
-                               r"\s+0\.900 \+- 0\.248")
+        self.assertEqual((srmt["CSR 3..30"]["lo"], srmt["CSR 3..30"]["hi"]), (1.0, 1.0))
+        self.assertEqual(rows["sparse/gru"]["CSR 100..1000"]["lo"], 0.5)
+        self.assertIsNone(rows["directional/empty"]["CSR 100..1000"]["lo"])
+        # Every seed has CSR 1 up to L = 50: solved on 3 of 3, Wilson [0.44, 1.00].
+        self.assertEqual((srmt["solved"]["k"], srmt["solved"]["n"]), (3, 3))
+        self.assertAlmostEqual(srmt["solved"]["lo"], 0.4385, places=3)
+        self.assertEqual(srmt["solved"]["hi"], 1.0)
+        self.assertRegex(text, r"sparse/srmt\s+3\s+1000\s+3/3 \[0\.44, 1\.00\]\s+"
+                               r"1\.000 \[1\.000, 1\.000\]\s+1\.000 \[1\.000, 1\.000\]"
+                               r"\s+0\.900 \[0\.800, 1\.000\]")
         self.assertIn("(1 seed)", text)
         md = read(os.path.join(self.plots, "summary.md"))
         self.assertIn("| sparse/srmt | 3 |", md)

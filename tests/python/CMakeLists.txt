@@ -6,7 +6,8 @@ if(TARGET srmt_fleet_core)
                  "SRMT_BUILD_DIR_ABS=${CMAKE_BINARY_DIR}" "PYTHONDONTWRITEBYTECODE=1")
   add_test(NAME python_env
            COMMAND ${SRMT_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
-                   ${CMAKE_CURRENT_SOURCE_DIR}/test_env.py ${CMAKE_CURRENT_SOURCE_DIR}/test_readme_example.py)
+                   ${CMAKE_CURRENT_SOURCE_DIR}/test_env.py ${CMAKE_CURRENT_SOURCE_DIR}/test_readme_example.py
+                   ${CMAKE_CURRENT_SOURCE_DIR}/test_stats.py)
   set_tests_properties(python_env PROPERTIES LABELS unit ENVIRONMENT "${pytest_env}" TIMEOUT 300)
   add_test(NAME python_policies
            COMMAND ${SRMT_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
