@@ -5,7 +5,8 @@ target_include_directories(srmt_policy_eval PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(srmt_policy_eval PUBLIC srmt_actor_core srmt_model_core srmt_env_eval srmt_benchmark fmt::fmt
                       PRIVATE srmt_warnings)
 add_executable(srmt_eval main.cpp)
-target_link_libraries(srmt_eval PRIVATE srmt_policy_eval srmt_render srmt_env_cli CLI11::CLI11 srmt_warnings)
+target_link_libraries(srmt_eval PRIVATE srmt_policy_eval srmt_render srmt_env_cli srmt_checkpoint CLI11::CLI11
+                      srmt_warnings)
 # srmt_eval --decentralised: the env server in process, one srmt_agent process per agent.
 add_library(srmt_decentralised_eval STATIC decentralised_eval.cpp)
 target_include_directories(srmt_decentralised_eval PUBLIC ${PROJECT_SOURCE_DIR})

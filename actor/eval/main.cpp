@@ -10,6 +10,7 @@
 
 #include "actor/eval/decentralised_eval.hpp"
 #include "actor/eval/policy_eval.hpp"
+#include "common/checkpoint/run_folder_layout.hpp"
 #include "common/util/cli_checks.hpp"
 #include "common/util/data_dir.hpp"
 #include "env_server/cli/lmapf_command.hpp"
@@ -31,8 +32,10 @@ int main(int argc, char** argv) {
   srmt::util::StandardCommandLine(app);
   srmt::actor::PolicyEvalOptions o;
   std::string csv, json, plot_dir;
-  auto* ckpt = app.add_option("--checkpoint", o.checkpoint, "SRMT weights (safetensors)")
-                   ->check(CLI::ExistingFile);
+  auto* ckpt = app.add_option("--checkpoint", o.checkpoint,
+                              "SRMT weights (safetensors), or a finished run folder (its "
+                              "final.safetensors; runs/<name>/ of the launchers too)")
+                   ->check(CLI::ExistingPath);
   app.add_option("--policy", o.baseline,
                  "a baseline instead: shortest-path, random, pibt or follower-planner")
       ->check(CLI::IsMember(srmt::env::BaselinePolicyNames()))
@@ -82,6 +85,8 @@ int main(int argc, char** argv) {
   srmt::env::AddLmapfSuiteOptions(*suite_group, suite_options);
   return srmt::util::RunProgram(app, "srmt_eval", [&] {
     app.parse(argc, argv);
+    if (!o.checkpoint.empty())
+      o.checkpoint = srmt::checkpoint::FinalWeightsOf(o.checkpoint).string();
     if (!suite.empty()) {
       if (decentralised) throw std::invalid_argument("--suite runs centralised only");
       suite_options.data_dir = srmt::util::DataDir();

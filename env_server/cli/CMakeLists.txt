@@ -16,5 +16,5 @@ target_link_libraries(srmt_env PRIVATE srmt_env_cli srmt_warnings)
 
 # srmt_plot: runs (learning curves) or evaluation tables overlaid, with a legend.
 add_executable(srmt_plot plot_main.cpp)
-target_link_libraries(srmt_plot PRIVATE srmt_env_eval srmt_render CLI11::CLI11
+target_link_libraries(srmt_plot PRIVATE srmt_env_eval srmt_render srmt_checkpoint CLI11::CLI11
                       nlohmann_json::nlohmann_json srmt_warnings)

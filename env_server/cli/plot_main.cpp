@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "common/checkpoint/run_folder_layout.hpp"
 #include "common/util/cli_checks.hpp"
 #include "env_server/eval/evaluation.hpp"
 #include "env_server/render/learning_curves.hpp"
@@ -46,10 +47,8 @@ srmt::env::RunCurves ReadRun(const fs::path& dir, const std::string& label) {
     if (!fs::exists(dir)) throw std::runtime_error(fmt::format("no such file: '{}'", dir.string()));
     return {label, srmt::env::ReadMetricsJsonl(dir.string(), /*strict=*/true)};
   }
-  for (const fs::path& file : {dir / "metrics.jsonl", dir / "train" / "metrics.jsonl",
-                               dir / "learner" / "metrics.jsonl"}) {
-    if (fs::exists(file)) return {label, srmt::env::ReadMetricsJsonl(file.string(), true)};
-  }
+  const fs::path file = srmt::checkpoint::TrainingRunDir(dir) / "metrics.jsonl";
+  if (fs::exists(file)) return {label, srmt::env::ReadMetricsJsonl(file.string(), true)};
   throw std::runtime_error(fmt::format(
       "no metrics.jsonl in '{}' (nor in its train/ or learner/): give a run folder of srmt_train "
       "or srmt_learner, or the metrics.jsonl itself",

@@ -18,6 +18,7 @@
 #include "common/checkpoint/checkpoint_error.hpp"
 #include "common/checkpoint/checksummed_file.hpp"
 #include "common/checkpoint/manifest.hpp"
+#include "common/checkpoint/run_folder_layout.hpp"
 #include "common/model/checkpoint.hpp"
 #include "common/util/json_input.hpp"
 
@@ -297,17 +298,20 @@ TrainingCheckpoint ReadTrainingCheckpoint(const fs::path& dir) {
   return ck;
 }
 
-ResumePoint FindResumePoint(const fs::path& path, std::ostream* log) {
+ResumePoint FindResumePoint(const fs::path& given, std::ostream* log) {
   std::error_code ec;
-  if (!fs::is_directory(path, ec))
-    throw CheckpointError(path.string() + ": no such run or checkpoint folder");
-  if (CheckpointVersion(path) || fs::exists(path / kCheckpointManifestFile, ec)) {
+  if (!fs::is_directory(given, ec))
+    throw CheckpointError(given.string() + ": no such run or checkpoint folder");
+  if (CheckpointVersion(given) || fs::exists(given / kCheckpointManifestFile, ec)) {
+    const fs::path& path = given;
     ResumePoint rp;
     rp.checkpoint_dir = path;
     rp.run_dir = path.parent_path().parent_path();
     rp.checkpoint = ReadTrainingCheckpoint(path);
     return rp;
   }
+  // A launcher's folder (runs/<name>/ with train/ or learner/ in it) names its run folder.
+  const fs::path path = checkpoint::TrainingRunDir(given);
   const std::vector<fs::path> all = ListCheckpoints(path);
   if (log) {
     for (const auto& e : fs::directory_iterator(CheckpointsDir(path), ec)) {
