@@ -12,3 +12,11 @@ add_test(NAME docs_commands
                  --repo ${PROJECT_SOURCE_DIR} --build ${PROJECT_BINARY_DIR} --allow-none
                  --doc ${docs})
 set_tests_properties(readme_commands docs_commands PROPERTIES LABELS unit)
+# The result tables the documents quote against the committed result files (check_figures.py);
+# deploy/paper_summary.py needs this build's srmt_fleet, hence the package's Python.
+add_test(NAME docs_figures
+         COMMAND ${SRMT_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_figures.py
+                 --repo ${PROJECT_SOURCE_DIR} --python ${SRMT_PYTHON_EXECUTABLE}
+                 --doc README.md docs/lmapf.md docs/paper-runs.md docs/training.md)
+set_tests_properties(docs_figures PROPERTIES LABELS unit
+                     ENVIRONMENT "SRMT_BUILD_DIR=${CMAKE_BINARY_DIR}")

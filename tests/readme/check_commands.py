@@ -10,8 +10,9 @@ argument (configs, profiles, maps, scripts) must exist. Exit status 1 with one l
 problem; 0 when all hold.
 
 A block's plain assignments (`M=build/release/learner/monitor/srmt_monitor`) are substituted
-into its later commands (`$M --http 8080`); flags held in bash arrays (`CFG=(...)`) are not
-followed. A script's flags are its `case` labels (`--name)`) or argparse options; `sbatch ...
+into its later commands (`$M --http 8080`), and so are its bash arrays, over as many lines as
+they take (`CFG=(--config deploy/configs/x.yaml\n --set a=b)`, then `"${CFG[@]}"`): their
+flags are checked against the program that gets them. A script's flags are its `case` labels (`--name)`) or argparse options; `sbatch ...
 deploy/slurm-fleet.sbatch ARGS` checks ARGS against deploy/launch-fleet.sh, which gets them.
 
 With --launcher SCRIPT, every program a document runs from build/release (benchmarks too, but
@@ -49,6 +50,12 @@ def shell_blocks(text):
     return blocks
 
 
+def open_array(text):
+    """Whether text ends inside a bash array assignment NAME=( ... not yet closed."""
+    m = re.search(r"(?:^|[\s;&|])[A-Za-z_][A-Za-z0-9_]*=\(([^()]*)$", text)
+    return m is not None
+
+
 def commands(block):
     joined, buf = [], ""
     for line in block:
@@ -57,6 +64,9 @@ def commands(block):
             line = line[2:]
         if line.endswith("\\"):
             buf += line[:-1] + " "
+            continue
+        if open_array(buf + line):  # NAME=( over several lines: read on to its )
+            buf += line + " "
             continue
         buf += line
         if buf.strip():
@@ -121,7 +131,19 @@ class Checker:
                 self.help_cache[key] = (1, str(e))
         return self.help_cache[key]
 
-    def check_line(self, line, where, variables):
+    def check_line(self, line, where, variables, arrays):
+        # NAME=(words) at the start: an array for later commands ("${NAME[@]}").
+        m = re.match(r"^([A-Za-z_][A-Za-z0-9_]*)=\(([^()]*)\)\s*(?:;\s*(.*))?$", line)
+        if m:
+            words = m.group(2)
+            for name, value in variables.items():
+                words = re.sub(r"\$\{?" + name + r"\b\}?", value, words)
+            arrays[m.group(1)] = words
+            if not m.group(3):
+                return
+            line = m.group(3)
+        for name, words in arrays.items():
+            line = re.sub(r"\"?\$\{" + name + r"\[@\]\}\"?", lambda _: words, line)
         for name, value in variables.items():
             line = re.sub(r"\$\{?" + name + r"\b\}?", value, line)
         commands = split_commands(line)
@@ -206,9 +228,9 @@ def main():
         checker = Checker(o.repo, o.build)
         text = open(os.path.join(o.repo, name), encoding="utf-8").read()
         for i, block in enumerate(shell_blocks(text)):
-            variables = {}
+            variables, arrays = {}, {}
             for c in commands(block):
-                checker.check_line(c, f"{name} block {i + 1}: `{c[:60]}`", variables)
+                checker.check_line(c, f"{name} block {i + 1}: `{c[:60]}`", variables, arrays)
         if targets is not None:
             for b in sorted(checker.built):
                 if b not in targets:
