@@ -36,6 +36,12 @@ std::string Cell(const MeanCi& m, int precision) {
   return fmt::format("{:.{}f} ± {:.{}f}", m.mean, precision, m.ci95, precision);
 }
 
+// CSR of one-shot episodes: the rate with its Wilson interval, "0.950 [0.764, 0.991]".
+std::string CsrCell(const GroupResult& g) {
+  if (g.csr.n < 2) return fmt::format("{:.3f}", g.csr.mean);
+  return fmt::format("{:.3f} [{:.3f}, {:.3f}]", g.csr.mean, g.csr_wilson.lo, g.csr_wilson.hi);
+}
+
 std::string CsvField(const std::string& text) {
   if (text.find_first_of(",\"\n") == std::string::npos) return text;
   std::string out = "\"";
@@ -236,9 +242,18 @@ std::vector<GroupResult> Summarize(std::span<const EvalInstance> instances,
       makespan.push_back(double(e->metrics.makespan));
       tp.push_back(e->metrics.avg_throughput);
     }
-    out.push_back(GroupResult{name, x_of[name], int(eps.size()), MeanWithCi(isr), MeanWithCi(csr),
-                              MeanWithCi(soc), MeanWithCi(makespan), MeanWithCi(tp),
-                              MeanWithCi(runtime), lifelong_of[name]});
+    GroupResult g{name,
+                  x_of[name],
+                  int(eps.size()),
+                  MeanWithCi(isr),
+                  MeanWithCi(csr),
+                  MeanWithCi(soc),
+                  MeanWithCi(makespan),
+                  MeanWithCi(tp),
+                  MeanWithCi(runtime),
+                  lifelong_of[name]};
+    g.csr_wilson = CountSuccesses(csr, 0.5).ci;  // CSR of an episode is exactly 0 or 1
+    out.push_back(std::move(g));
   }
   return out;
 }
@@ -266,16 +281,17 @@ void PrintTable(std::ostream& os, std::span<const GroupResult> groups, const Eva
   for (const auto& g : groups) w = std::max(w, g.group.size());
   std::string head = fmt::format("{:<{}} {:>4}", "group", w, "n");
   if (any_one_shot) {
-    head += fmt::format("  {:>15}  {:>15}  {:>19}  {:>17}", "ISR", "CSR", "SoC", "makespan");
+    head +=
+        fmt::format("  {:>15}  {:>20}  {:>19}  {:>17}", "ISR", "CSR [Wilson]", "SoC", "makespan");
   }
   if (any_lifelong) head += fmt::format("  {:>17}", "throughput");
   fmt::print(os, "{}\n", head);
   for (const auto& g : groups) {
     std::string row = fmt::format("{:<{}} {:>4}", g.group, w, g.episodes);
     if (any_one_shot) {
-      row += g.lifelong ? fmt::format("  {:>15}  {:>15}  {:>19}  {:>17}", "-", "-", "-", "-")
-                        : fmt::format("  {:>15}  {:>15}  {:>19}  {:>17}", Cell(g.isr, 3),
-                                      Cell(g.csr, 3), Cell(g.soc, 1), Cell(g.makespan, 1));
+      row += g.lifelong ? fmt::format("  {:>15}  {:>20}  {:>19}  {:>17}", "-", "-", "-", "-")
+                        : fmt::format("  {:>15}  {:>20}  {:>19}  {:>17}", Cell(g.isr, 3),
+                                      CsrCell(g), Cell(g.soc, 1), Cell(g.makespan, 1));
     }
     if (any_lifelong) row += fmt::format("  {:>17}", g.lifelong ? Cell(g.throughput, 4) : "-");
     fmt::print(os, "{}\n", row);
@@ -284,15 +300,18 @@ void PrintTable(std::ostream& os, std::span<const GroupResult> groups, const Eva
 
 void WriteCsv(std::ostream& os, std::span<const GroupResult> groups, const EvalContext& context) {
   os << "group,x,episodes,isr,isr_ci95,csr,csr_ci95,soc,soc_ci95,makespan,makespan_ci95,"
-        "throughput,throughput_ci95,lifelong,policy,weights,actions,set,seeds\n";
+        "throughput,throughput_ci95,lifelong,policy,weights,actions,set,seeds,csr_lo,csr_hi\n";
   auto ci = [](const MeanCi& m) { return m.n >= 2 ? fmt::format("{:.6g}", m.ci95) : ""; };
   for (const auto& g : groups) {
-    fmt::print(os, "{},{},{},{:.6g},{},{:.6g},{},{:.6g},{},{:.6g},{},{:.6g},{},{},{},{},{},{},{}\n",
-               CsvField(g.group), g.x, g.episodes, g.isr.mean, ci(g.isr), g.csr.mean, ci(g.csr),
-               g.soc.mean, ci(g.soc), g.makespan.mean, ci(g.makespan), g.throughput.mean,
-               ci(g.throughput), g.lifelong ? 1 : 0, CsvField(context.policy),
-               CsvField(context.weights), CsvField(context.actions), CsvField(context.set),
-               context.seeds);
+    const bool wilson = !g.lifelong && g.csr.n >= 2;
+    fmt::print(
+        os, "{},{},{},{:.6g},{},{:.6g},{},{:.6g},{},{:.6g},{},{:.6g},{},{},{},{},{},{},{},{},{}\n",
+        CsvField(g.group), g.x, g.episodes, g.isr.mean, ci(g.isr), g.csr.mean, ci(g.csr),
+        g.soc.mean, ci(g.soc), g.makespan.mean, ci(g.makespan), g.throughput.mean, ci(g.throughput),
+        g.lifelong ? 1 : 0, CsvField(context.policy), CsvField(context.weights),
+        CsvField(context.actions), CsvField(context.set), context.seeds,
+        wilson ? fmt::format("{:.6g}", g.csr_wilson.lo) : "",
+        wilson ? fmt::format("{:.6g}", g.csr_wilson.hi) : "");
   }
 }
 
@@ -315,6 +334,12 @@ std::string ToJson(std::span<const GroupResult> groups, const EvalContext& conte
       j[std::string(key) + "_ci95"] =
           m->n >= 2 ? nlohmann::ordered_json(m->ci95) : nlohmann::ordered_json(nullptr);
     }
+    // One-shot CSR: the Wilson interval of the episodes' success (null where n < 2).
+    const bool wilson = !g.lifelong && g.csr.n >= 2;
+    j["csr_lo"] =
+        wilson ? nlohmann::ordered_json(g.csr_wilson.lo) : nlohmann::ordered_json(nullptr);
+    j["csr_hi"] =
+        wilson ? nlohmann::ordered_json(g.csr_wilson.hi) : nlohmann::ordered_json(nullptr);
     doc["groups"].push_back(std::move(j));
   }
   return doc.dump();
@@ -367,6 +392,12 @@ std::vector<GroupResult> GroupsFromJson(const std::string& text, const std::stri
     read("soc", r.soc);
     read("makespan", r.makespan);
     read("throughput", r.throughput);
+    if (g.contains("csr_lo") && g["csr_lo"].is_number() && g.contains("csr_hi") &&
+        g["csr_hi"].is_number()) {
+      r.csr_wilson = {g["csr_lo"].get<double>(), g["csr_hi"].get<double>()};
+    } else {  // older tables: the t-interval, as they were drawn
+      r.csr_wilson = {r.csr.mean - r.csr.ci95, r.csr.mean + r.csr.ci95};
+    }
     out.push_back(std::move(r));
   }
   return out;

@@ -107,6 +107,10 @@ struct GroupResult {
   MeanCi isr, csr, soc, makespan, throughput;
   MeanCi runtime;         // seconds of action choice per episode
   bool lifelong = false;  // on_target restart: throughput is the measure, ISR..makespan say nothing
+  // One-shot episodes: each episode's CSR is 0 or 1 (all agents on their goals or not), so the
+  // CSR is a success rate over the episode seeds: its 95% Wilson interval (in [0, 1]; the
+  // tables print it, csr.ci95 is the t half-width kept for older readers of the CSV/JSON).
+  Interval csr_wilson{0.0, 1.0};
 };
 
 // What a table was made of, printed above it and stored with its CSV and JSON. Empty fields are

@@ -58,7 +58,10 @@ std::string RenderMetricPlot(std::span<const MetricSeries> series, const std::st
       const MeanCi& m = Pick(*g, metric);
       c.x.push_back(g->x);
       c.y.push_back(m.mean);
-      if (band) {
+      if (band && metric == "csr" && !g->lifelong) {  // a success rate: its Wilson interval
+        c.low.push_back(g->csr_wilson.lo);
+        c.high.push_back(g->csr_wilson.hi);
+      } else if (band) {
         c.low.push_back(m.mean - m.ci95);
         c.high.push_back(m.mean + m.ci95);
       }

@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <vector>
 
 #include "env_server/eval/eval_sets.hpp"
 
@@ -35,6 +36,36 @@ TEST(Evaluation, ShortestPathSolvesSingleAgentOptimally) {
   EXPECT_EQ(groups[0].episodes, 3);
   EXPECT_DOUBLE_EQ(groups[0].csr.mean, 1.0);
   EXPECT_DOUBLE_EQ(groups[0].csr.ci95, 0.0);
+  // 3 successes of 3 episodes: the Wilson interval [0.44, 1], not the t-interval's [1, 1].
+  EXPECT_NEAR(groups[0].csr_wilson.lo, Wilson95(3, 3).lo, 1e-12);
+  EXPECT_EQ(groups[0].csr_wilson.hi, 1.0);
+}
+
+// CSR over episodes is a success rate: the table prints its Wilson interval, which stays in
+// [0, 1] where a t-interval of 19 of 20 runs past 1; the CSV and JSON carry it as csr_lo/csr_hi.
+TEST(Evaluation, CsrCarriesItsWilsonInterval) {
+  GroupResult g;
+  g.group = "L=3";
+  g.x = 3;
+  g.episodes = 20;
+  std::vector<double> csr(20, 1.0);
+  csr[7] = 0.0;
+  g.csr = MeanWithCi(csr);
+  g.csr_wilson = CountSuccesses(csr, 0.5).ci;
+  g.isr = g.csr;
+  EXPECT_GT(g.csr.mean + g.csr.ci95, 1.0);  // what the t-interval would say
+  const std::vector<GroupResult> groups = {g};
+  std::ostringstream table, csv;
+  PrintTable(table, groups);
+  EXPECT_NE(table.str().find("0.950 [0.764, 0.991]"), std::string::npos) << table.str();
+  WriteCsv(csv, groups);
+  EXPECT_NE(csv.str().find(",seeds,csr_lo,csr_hi\n"), std::string::npos) << csv.str();
+  EXPECT_NE(csv.str().find(",0.763869,0.991119\n"), std::string::npos) << csv.str();
+  const std::string json = ToJson(groups);
+  const auto doc = nlohmann::json::parse(json);
+  EXPECT_NEAR(doc["groups"][0]["csr_lo"].get<double>(), 0.7639, 1e-4);
+  const auto back = GroupsFromJson(json, "test");
+  EXPECT_NEAR(back[0].csr_wilson.hi, 0.9911, 1e-4);
 }
 
 TEST(Evaluation, BottleneckGroupsByLengthAndIsThreadIndependent) {
@@ -99,19 +130,21 @@ TEST(Evaluation, TablesCarryTheirContextAndOnlyMeaningfulNumbers) {
             0u)
       << t;
   EXPECT_EQ(t.find("±"), std::string::npos) << t;           // n = 1: no interval
+  EXPECT_EQ(t.find("1.000 ["), std::string::npos) << t;     // nor a Wilson one
   EXPECT_EQ(t.find("throughput"), std::string::npos) << t;  // one-shot: no throughput column
   EXPECT_NE(t.find("makespan"), std::string::npos) << t;
   WriteCsv(csv, one_seed, context);
-  EXPECT_NE(csv.str().find(",lifelong,policy,weights,actions,set,seeds\n"), std::string::npos);
+  EXPECT_NE(csv.str().find(",lifelong,policy,weights,actions,set,seeds,csr_lo,csr_hi\n"), std::string::npos);
   // The CI fields are empty for n = 1; the context's comma-holding fields are quoted.
   EXPECT_NE(csv.str().find(",0,runs/x/final.safetensors,\"weights version 7, 1000 agent-steps\","
-                           "\"sampled at T = 0.7, action seed 3\",bottleneck,1\n"),
+                           "\"sampled at T = 0.7, action seed 3\",bottleneck,1,,\n"),
             std::string::npos)
       << csv.str();
   const auto json = nlohmann::json::parse(ToJson(one_seed, context));
   EXPECT_EQ(json["context"]["actions"], "sampled at T = 0.7, action seed 3");
   EXPECT_EQ(json["context"]["seeds"], 1);
   EXPECT_TRUE(json["groups"][0]["csr_ci95"].is_null());
+  EXPECT_TRUE(json["groups"][0]["csr_lo"].is_null());
 
   const auto two = BottleneckInstances({4}, 2);
   std::ostringstream two_table;
