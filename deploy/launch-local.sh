@@ -6,9 +6,11 @@
 # runs/<name>/ (one log per process). Ctrl-C stops the whole fleet cleanly (final weights
 # written, no process left, no stale Fast DDS shared-memory files).
 # Usage: deploy/launch-local.sh [--name NAME] [--actors N] [--max-env-steps N]
-#          [--max-seconds S] [--seeds N] [--domain D] [--paper] [--in-process]
+#          [--max-seconds S] [--seed N] [--seeds N] [--domain D] [--paper] [--in-process]
 #          [--dashboard PORT]
-#   default: corridors 3..8, directional reward, SRMT core, 1.2M agent-steps, 2 actors
+#   default: deploy/configs/bottleneck-short.yaml (corridors 3..8, directional reward, SRMT
+#            core, 1.6M agent-steps, training seed 1), 2 actors
+#   --seed N: the training seed (experiment.seed); --seeds N: evaluation seeds per length
 #   --paper: the paper's setup (corridors 3..30, Table 1 batch), 2x10^7 agent-steps by default
 #   --in-process: the learner and actor threads in one srmt_train process instead of the fleet
 #   --dashboard PORT: also run srmt_monitor --http PORT (live curves and workers in a browser)
@@ -19,6 +21,7 @@ name="bottleneck-$(date +%Y%m%d-%H%M%S)"
 steps=""
 max_seconds=3600
 seeds=10
+train_seed=""
 paper=0
 in_process=0
 actors=2
@@ -31,14 +34,19 @@ while [[ $# -gt 0 ]]; do
     --max-env-steps) steps="$2"; shift 2 ;;
     --max-seconds) max_seconds="$2"; shift 2 ;;
     --seeds) seeds="$2"; shift 2 ;;
+    --seed) train_seed="$2"; shift 2 ;;
     --domain) domain="$2"; shift 2 ;;
     --paper) paper=1; shift ;;
     --in-process) in_process=1; shift ;;
     --dashboard) dashboard="$2"; shift 2 ;;
-    -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
     *) echo "launch-local: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
+if [[ -n "$train_seed" && ! "$train_seed" =~ ^[0-9]+$ ]]; then
+  echo "launch-local: --seed $train_seed: not a non-negative integer" >&2
+  exit 2
+fi
 if [[ -n "$dashboard" ]]; then
   if [[ ! "$dashboard" =~ ^[0-9]+$ ]] || ((dashboard < 1 || dashboard > 65535)); then
     echo "launch-local: --dashboard $dashboard: not a port (1..65535)" >&2
@@ -60,27 +68,27 @@ cmake --build "$build_dir" -j "$(nproc)" --target srmt_env srmt_train srmt_eval 
 
 run_dir="runs/$name"
 mkdir -p "$run_dir"
-config=deploy/configs/bottleneck-directional-srmt.yaml
 workers=$actors
 [[ $in_process -eq 1 ]] && workers=2
+overrides=(--set sampling.num_workers="$workers")
+[[ -n "$train_seed" ]] && overrides+=(--set experiment.seed="$train_seed")
+# The budget is the config's experiment.train_for_env_steps unless --max-env-steps says.
+budget=()
+[[ -n "$steps" ]] && budget=(--max-env-steps "$steps")
 if [[ $paper -eq 1 ]]; then
-  overrides=(--set sampling.num_workers="$workers")
-  steps=${steps:-20000000}
+  config=deploy/configs/bottleneck-directional-srmt.yaml  # 2x10^7 agent-steps
 else
-  # The short setup the `learning` test checks: it reaches CSR 1.0 in well under a minute.
-  overrides=(--set env.bottleneck_min_length=3 --set env.bottleneck_max_length=8
-             --set sampling.batch_size=2048 --set sampling.num_batches_per_epoch=4
-             --set sampling.num_workers="$workers" --set sampling.num_envs_per_worker=32
-             --set sampling.shuffle_minibatches=true --set experiment.seed=1)
-  steps=${steps:-1200000}
+  # The short setup the `learning` tests check on 10 seeds (SeedsLearning.*): 1.6M agent-steps.
+  config=deploy/configs/bottleneck-short.yaml
 fi
+steps=${steps:-"the config's"}
 
 shm_files() { ls /dev/shm 2>/dev/null | grep -E '^(sem\.)?(fastrtps_|fast_datasharing_)' | sort || true; }
 
 if [[ $in_process -eq 1 ]]; then
   echo "== training in one process: $config ${overrides[*]} for $steps agent-steps =="
   "$build_dir/learner/trainer/cli/srmt_train" --config "$config" "${overrides[@]}" \
-    --max-env-steps "$steps" --max-seconds "$max_seconds" --run-dir "$run_dir/train" \
+    "${budget[@]}" --max-seconds "$max_seconds" --run-dir "$run_dir/train" \
     2>&1 | tee "$run_dir/train.log"
 else
   experiment="$name"
@@ -121,7 +129,7 @@ else
   echo "== $config ${overrides[*]} for $steps agent-steps; logs in $run_dir/ =="
   # The learner's output goes to the terminal and its log; tee ignores Ctrl-C so that the
   # learner's last lines (and final weights) are not cut off by a closed pipe.
-  "$build_dir/learner/fleet/srmt_learner" "${common[@]}" --max-env-steps "$steps" \
+  "$build_dir/learner/fleet/srmt_learner" "${common[@]}" "${budget[@]}" \
     --max-seconds "$max_seconds" --run-dir "$run_dir/train" \
     > >(trap '' INT TERM; exec tee "$run_dir/learner.log") 2>&1 &
   learner=$!
@@ -188,10 +196,16 @@ else
   fi
 fi
 echo
-echo "== trained SRMT policy on the Bottleneck test lengths ($seeds seeds each) =="
+echo "== trained SRMT policy on the Bottleneck test lengths ($seeds seeds each), sampled actions =="
 "$build_dir/actor/eval/srmt_eval" --checkpoint "$run_dir/train/final.safetensors" \
   --set bottleneck --seeds "$seeds" --csv "$run_dir/eval.csv" --json "$run_dir/eval.json" \
   --plot "$run_dir/plots"
+echo
+# Sampled actions keep the policy's exploration; on the longest corridors the 2L+100 step limit
+# leaves 100 steps of slack for it over about 2L moves, so the greedy table is printed too.
+echo "== the same policy, greedy actions =="
+"$build_dir/actor/eval/srmt_eval" --checkpoint "$run_dir/train/final.safetensors" \
+  --set bottleneck --seeds "$seeds" --greedy --json "$run_dir/eval-greedy.json"
 echo
 echo "== shortest-path baseline on the same lengths =="
 "$build_dir/actor/eval/srmt_eval" --policy shortest-path --set bottleneck --seeds "$seeds" \

@@ -9,9 +9,14 @@ target_compile_definitions(test_learning PRIVATE
                            SRMT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/deploy/configs")
 target_link_libraries(test_learning PRIVATE srmt_trainer srmt_actor_core srmt_env_eval GTest::gtest_main
                       srmt_warnings)
-gtest_discover_tests(test_learning TEST_FILTER "-Bf16Learning.*" PROPERTIES LABELS learning
-                     TIMEOUT 900 DISCOVERY_TIMEOUT 60)
-# bf16 against fp32 on 10 seeds each (about 12 minutes on 2 cores): label slow.
+gtest_discover_tests(test_learning TEST_FILTER "-Bf16Learning.*:SeedsLearning.*" PROPERTIES
+                     LABELS learning TIMEOUT 900 DISCOVERY_TIMEOUT 60)
+# The default run on 10 seeds, 9 must solve (about 8 minutes on 2 cores): label slow.
+add_test(NAME SeedsLearning.DefaultRunSolvesNineOfTenSeeds
+         COMMAND test_learning --gtest_filter=SeedsLearning.*)
+set_tests_properties(SeedsLearning.DefaultRunSolvesNineOfTenSeeds
+                     PROPERTIES LABELS "learning;slow" TIMEOUT 1800)
+# bf16 against fp32 on 10 seeds each (about 16 minutes on 2 cores): label slow.
 add_test(NAME Bf16Learning.BottleneckLearnsAsWellAsFp32
          COMMAND test_learning --gtest_filter=Bf16Learning.*)
 set_tests_properties(Bf16Learning.BottleneckLearnsAsWellAsFp32

@@ -1,17 +1,21 @@
-// Learning on Bottleneck: a short in-process run (corridors 3..8, directional reward, srmt
-// core, fixed seeds) must give a policy whose evaluation (sampled actions, as it acts in
-// training) reaches CSR >= 0.9; the greedy evaluation is printed beside it.
-// Bf16Learning (label slow): the same run on seeds 1..10 (SRMT_BF16_SEEDS overrides) with the
-// encoder's Winograd products in fp32 and in bf16 (model.compute); bf16's mean CSR over the
-// seeds must not be below fp32's by more than the 95% confidence interval of the difference
-// (t, 2n - 2 degrees of freedom). Few seeds say little: this short run either finds the
-// corridor's rule within its budget or does not (CSR near 1 or near 0), for either
-// arithmetic (fp32 gave 0 on seeds 4 and 8, bf16 0.108 on seed 2), and any change of
-// rounding anywhere in the model moves which seeds find it.
+// Learning on Bottleneck: the default run (deploy/configs/bottleneck-short.yaml: corridors
+// 3..8, directional reward, srmt core, 1.6M agent-steps) in one process, then its policy
+// evaluated with sampled actions (as it acts in training) on each training length, 20 seeds
+// each; "solved" is CSR >= 0.95 at every length.
+// - BottleneckLearning (label learning): seed 1 solves it; the greedy evaluation is printed.
+// - SeedsLearning (labels learning, slow): seeds 1..10 (SRMT_LEARNING_SEEDS overrides), in
+//   the arithmetic SRMT_LEARNING_COMPUTE names (fp32 unless set; bf16), solve it on at least
+//   9 of 10 (90% of the seeds, rounded up), printed as k of n with the Wilson interval.
+// - Bf16Learning (labels learning, slow): the same seeds (SRMT_BF16_SEEDS) in fp32 and in
+//   bf16; bf16's mean CSR must not be below fp32's by more than the 95% confidence interval of
+//   the difference (t, 2n - 2 degrees of freedom).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -27,23 +31,24 @@
 namespace srmt::learner {
 namespace {
 
+constexpr double kSolvedCsr = 0.95;
+
 struct Evaluated {
   double mean = 0, se = 0;  // sampled-action CSR over the evaluation episodes, its standard error
+  double worst = 0;         // the lowest CSR of a training length
+  bool solved() const { return worst >= kSolvedCsr; }
 };
 
 Evaluated TrainAndEvaluate(const std::string& compute, int seed) {
   std::cout << "== model.compute=" << compute << " experiment.seed=" << seed << "\n";
   LocalTrainingOptions opt;
   opt.config = config::LoadConfigFile(
-      std::string(SRMT_CONFIG_DIR) + "/bottleneck-directional-srmt.yaml",
-      {"env.bottleneck_min_length=3", "env.bottleneck_max_length=8", "sampling.batch_size=2048",
-       "sampling.num_batches_per_epoch=4", "sampling.num_workers=2",
-       "sampling.num_envs_per_worker=32", "sampling.shuffle_minibatches=true",
-       "experiment.seed=" + std::to_string(seed), "model.compute=" + compute});
+      std::string(SRMT_CONFIG_DIR) + "/bottleneck-short.yaml",
+      {"experiment.seed=" + std::to_string(seed), "model.compute=" + compute});
   // A step budget (not time) so a loaded machine trains as far; the time limit is a guard.
   // No early stop: the training CSR is over finished episodes, which favours the short
   // successful ones, so the whole budget is spent.
-  opt.max_env_steps = 1'200'000;
+  opt.max_env_steps = opt.config.experiment.train_for_env_steps;
   opt.max_seconds = 600;
   opt.csr_window = 1000;
   opt.progress = &std::cout;
@@ -69,7 +74,10 @@ Evaluated TrainAndEvaluate(const std::string& compute, int seed) {
   for (bool greedy : {false, true}) {
     const auto episodes = env::RunEvaluation(
         instances, actor::SrmtPolicyFactory(r.model, params, greedy, /*seed=*/7), eval);
-    env::PrintTable(std::cout, env::Summarize(instances, episodes));
+    const auto groups = env::Summarize(instances, episodes);
+    env::PrintTable(std::cout, groups);
+    double worst = 1.0;
+    for (const auto& g : groups) worst = std::min(worst, g.csr.mean);
     double s = 0, s2 = 0;
     for (const auto& e : episodes) {
       s += e.metrics.csr;
@@ -79,32 +87,70 @@ Evaluated TrainAndEvaluate(const std::string& compute, int seed) {
     const double se = std::sqrt(std::max(0.0, s2 / n - mean * mean) / std::max(1.0, n - 1));
     std::cout << "evaluation CSR (" << (greedy ? "greedy" : "sampled")
               << " actions, L=3..8, 20 seeds each): " << mean << " +- " << 1.96 * se << "\n";
-    if (!greedy) sampled = {mean, se};
+    if (!greedy) sampled = {mean, se, worst};
   }
+  std::cout << "lowest CSR of a length (sampled): " << sampled.worst
+            << (sampled.solved() ? " (solved)" : " (not solved)") << "\n";
   return sampled;
 }
 
-TEST(BottleneckLearning, ShortCorridorsReachCsr90) {
-  EXPECT_GE(TrainAndEvaluate("fp32", 1).mean, 0.9);
+TEST(BottleneckLearning, DefaultRunSolvesTheTrainingLengths) {
+  EXPECT_TRUE(TrainAndEvaluate("fp32", 1).solved());
 }
 
-// Seeds from SRMT_BF16_SEEDS (1..10 when unset); anything but two or more integers fails.
-std::vector<int> Bf16Seeds() {
-  const char* env = std::getenv("SRMT_BF16_SEEDS");
+// Seeds from the variable `name` (1..10 when unset); anything but two or more integers fails.
+std::vector<int> SeedsFrom(const char* name) {
+  const char* env = std::getenv(name);
   if (!env) return {1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
   std::istringstream in(env);
   std::vector<int> seeds;
   for (int s; in >> s;) seeds.push_back(s);
   if (!in.eof() || seeds.size() < 2) {
-    ADD_FAILURE() << "SRMT_BF16_SEEDS=\"" << env << "\": want two or more integer seeds";
+    ADD_FAILURE() << name << "=\"" << env << "\": want two or more integer seeds";
     return {};
   }
   return seeds;
 }
 
+TEST(SeedsLearning, DefaultRunSolvesNineOfTenSeeds) {
+  const std::vector<int> seeds = SeedsFrom("SRMT_LEARNING_SEEDS");
+  if (seeds.empty()) return;
+  const char* compute_env = std::getenv("SRMT_LEARNING_COMPUTE");
+  const std::string compute = compute_env ? compute_env : "fp32";
+  std::vector<double> worst;
+  for (int seed : seeds) {
+    worst.push_back(TrainAndEvaluate(compute, seed).worst);
+    std::cout << "seed " << seed << " " << compute << ": lowest CSR of a length " << worst.back()
+              << "\n";
+  }
+  const env::SuccessCount c = env::CountSuccesses(worst, kSolvedCsr);
+  const int need = (9 * c.n + 9) / 10;
+  std::cout << "solved (CSR >= " << kSolvedCsr << " at every length 3..8, " << compute
+            << "): " << c.k << " of " << c.n << " seeds, 95% Wilson interval [" << c.ci.lo << ", "
+            << c.ci.hi << "]\n";
+  // One Markdown row (docs/results/bottleneck-short/seeds.md holds the committed ones):
+  // arithmetic and build, k of n with the Wilson interval, the lowest CSR of a length per seed.
+#ifdef __AVX512F__
+  const std::string build = compute + ", AVX-512 build";
+#else
+  const std::string build = compute + ", build without AVX-512";
+#endif
+  std::ostringstream row;
+  row << "| " << build << " | " << c.k << " of " << c.n << " [" << std::fixed
+      << std::setprecision(2) << c.ci.lo << ", " << c.ci.hi << "] |" << std::setprecision(3);
+  for (double w : worst) row << " " << w << " |";
+  std::cout << "row: " << row.str() << "\n";
+  if (const char* out = std::getenv("SRMT_LEARNING_OUT")) {
+    std::ofstream f(out, std::ios::app);
+    f << row.str() << "\n";
+    EXPECT_TRUE(f.good()) << "SRMT_LEARNING_OUT=" << out << ": cannot append";
+  }
+  EXPECT_GE(c.k, need) << "the default run solved " << c.k << " of " << c.n << " seeds";
+}
+
 TEST(Bf16Learning, BottleneckLearnsAsWellAsFp32) {
   double sum[2] = {0, 0}, sum2[2] = {0, 0};
-  const std::vector<int> seeds = Bf16Seeds();
+  const std::vector<int> seeds = SeedsFrom("SRMT_BF16_SEEDS");
   if (seeds.empty()) return;
   for (int seed : seeds)
     for (int bf16 = 0; bf16 < 2; ++bf16) {
