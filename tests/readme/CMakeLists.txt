@@ -20,3 +20,7 @@ add_test(NAME docs_figures
                  --doc README.md docs/lmapf.md docs/paper-runs.md docs/training.md)
 set_tests_properties(docs_figures PROPERTIES LABELS unit
                      ENVIRONMENT "SRMT_BUILD_DIR=${CMAKE_BINARY_DIR}")
+add_test(NAME docs_figures_checker
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_figures_test.sh ${SRMT_PYTHON_EXECUTABLE}
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(docs_figures_checker PROPERTIES LABELS unit)
