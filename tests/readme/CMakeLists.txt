@@ -24,3 +24,7 @@ add_test(NAME docs_figures_checker
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_figures_test.sh ${SRMT_PYTHON_EXECUTABLE}
                  ${PROJECT_SOURCE_DIR})
 set_tests_properties(docs_figures_checker PROPERTIES LABELS unit)
+add_test(NAME docs_commands_checker
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_commands_test.sh ${SRMT_PYTHON3}
+                 ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+set_tests_properties(docs_commands_checker PROPERTIES LABELS unit)
