@@ -26,6 +26,36 @@ bool Older(int64_t episode, int32_t step, int64_t e2, int32_t s2) {
   return episode < e2 || (episode == e2 && step < s2);
 }
 
+// A step input this agent's model cannot read (other observation or memory sizes, or arrays
+// of other lengths) is an error that names both.
+void CheckStepInput(int a, const transport::StepInputMessage& in, const model::ModelConfig& m) {
+  const int64_t O = int64_t(m.obs_channels) * m.obs_size * m.obs_size;
+  if (in.obs_channels != m.obs_channels || in.obs_size != m.obs_size ||
+      in.hidden_size != m.hidden_size) {
+    throw std::runtime_error(
+        fmt::format("agent {}: step input has observations {}x{}x{} and memory {}, the model wants "
+                    "{}x{}x{} and {}",
+                    a, in.obs_channels, in.obs_size, in.obs_size, in.hidden_size, m.obs_channels,
+                    m.obs_size, m.obs_size, m.hidden_size));
+  }
+  if (int64_t(in.observations.size()) != int64_t(in.num_agents) * O ||
+      int64_t(in.memory.size()) != int64_t(in.num_agents) * m.hidden_size) {
+    throw std::runtime_error(
+        fmt::format("agent {}: step input of {} agents carries {} observation and {} memory values",
+                    a, in.num_agents, in.observations.size(), in.memory.size()));
+  }
+}
+
+// The hello an agent sends until its first step input: no episode, no step.
+transport::AgentOutputMessage Hello(int a, int env_id) {
+  transport::AgentOutputMessage hello;
+  hello.agent_id = a;
+  hello.env_id = env_id;
+  hello.episode = -1;
+  hello.step = -1;
+  return hello;
+}
+
 }  // namespace
 
 AgentProcessStats RunAgentProcess(const AgentProcessOptions& o, const std::atomic<bool>& stop) {
@@ -85,20 +115,7 @@ AgentProcessStats RunAgentProcess(const AgentProcessOptions& o, const std::atomi
         return;
       }
       if (finished) return;  // max_steps reached or failed: only repeats are answered
-      if (in.obs_channels != m.obs_channels || in.obs_size != m.obs_size ||
-          in.hidden_size != m.hidden_size) {
-        throw std::runtime_error(fmt::format(
-            "agent {}: step input has observations {}x{}x{} and memory {}, the model wants "
-            "{}x{}x{} and {}",
-            a, in.obs_channels, in.obs_size, in.obs_size, in.hidden_size, m.obs_channels,
-            m.obs_size, m.obs_size, m.hidden_size));
-      }
-      if (int64_t(in.observations.size()) != int64_t(in.num_agents) * O ||
-          int64_t(in.memory.size()) != int64_t(in.num_agents) * m.hidden_size) {
-        throw std::runtime_error(fmt::format(
-            "agent {}: step input of {} agents carries {} observation and {} memory values", a,
-            in.num_agents, in.observations.size(), in.memory.size()));
-      }
+      CheckStepInput(a, in, m);
       if (in.episode != episode || in.session != session) {  // a new episode or server run
         episode = in.episode;
         session = in.session;
@@ -147,11 +164,7 @@ AgentProcessStats RunAgentProcess(const AgentProcessOptions& o, const std::atomi
     }
     if (!started) {
       lock.unlock();
-      transport::AgentOutputMessage hello;
-      hello.agent_id = a;
-      hello.env_id = o.env_id;
-      hello.episode = -1;
-      hello.step = -1;
+      transport::AgentOutputMessage hello = Hello(a, o.env_id);
       channels.PublishAnswer(hello);
       lock.lock();
       changed.wait_for(lock, milliseconds(200));

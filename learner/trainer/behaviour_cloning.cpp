@@ -14,10 +14,10 @@
 #include <vector>
 
 #include "common/config/resolve.hpp"
-#include "common/nn/params.hpp"
 #include "common/model/agent_memory.hpp"
 #include "common/model/checkpoint.hpp"
 #include "common/model/model.hpp"
+#include "common/nn/params.hpp"
 #include "common/util/rng.hpp"
 #include "env_server/env/environment.hpp"
 #include "env_server/env/episodes.hpp"
@@ -36,198 +36,277 @@ struct ExpertEnv {
   uint64_t episodes = 0;
 };
 
-}  // namespace
+// The loss of one block of rows: cross-entropy to the expert's action and the value's squared
+// error to the n-step return, with their gradients (each scaled by 1 / n); the block's summed
+// cross-entropy and matched actions are added to `ce_sum` and `correct`.
+struct CloningLoss {
+  const int32_t* action;
+  const float* ret;
+  int K;
+  float inv_n;
+  float value_loss_coeff;
 
-BehaviourCloningResult RunBehaviourCloning(const BehaviourCloningOptions& o) {
-  using Clock = std::chrono::steady_clock;
-  const auto start = Clock::now();
-  const config::Config& cfg = o.config;
-  config::Validate(cfg);
+  void operator()(int64_t row0, int64_t cnt, const float* lg, const float* val, float* dl,
+                  float* dv, double& ce_sum, int64_t& correct) const {
+    for (int64_t i = 0; i < cnt; ++i) {
+      const float* l = lg + i * K;
+      float* d = dl + i * K;
+      const int32_t target = action[row0 + i];
+      const float mx = *std::max_element(l, l + K);
+      double z = 0.0;
+      for (int k = 0; k < K; ++k) z += std::exp(double(l[k] - mx));
+      int best = 0;
+      for (int k = 0; k < K; ++k) {
+        const double p = std::exp(double(l[k] - mx)) / z;
+        d[k] = float(p - (k == target ? 1.0 : 0.0)) * inv_n;
+        if (l[k] > l[best]) best = k;
+      }
+      ce_sum += -(double(l[target] - mx) - std::log(z));
+      correct += best == target;
+      const float err = val[i] - ret[row0 + i];
+      dv[i] = value_loss_coeff * err * inv_n;
+    }
+  }
+};
+
+void CheckOptions(const BehaviourCloningOptions& o) {
+  config::Validate(o.config);
   if (o.num_envs < 1) throw std::invalid_argument("bc: num_envs must be >= 1");
   if (o.rollout < 1) throw std::invalid_argument("bc: rollout must be >= 1");
   if (o.epochs < 1) throw std::invalid_argument("bc: epochs must be >= 1");
   if (!(o.learning_rate > 0)) throw std::invalid_argument("bc: learning_rate must be > 0");
   env::MakePolicy(o.expert);  // names the expert now
-  const model::ModelConfig mc = config::ModelConfigFrom(cfg);
-  model::SrmtModel<float> model(mc);
-  const uint64_t seed = uint64_t(cfg.experiment.seed);
-  model.InitWeights(seed);
-  if (!o.init_weights.empty()) {
-    model.params() = model::LoadParamsFor<float>(o.init_weights, mc, "bc: --init-weights");
-  }
-  nn::Adam<float> adam(int64_t(model.params().size()));
-  nn::AdamConfig adam_cfg;
-  adam_cfg.lr = o.learning_rate;
-  adam_cfg.beta1 = cfg.optimizer.adam_beta1;
-  adam_cfg.beta2 = cfg.optimizer.adam_beta2;
-  adam_cfg.eps = cfg.optimizer.adam_eps;
-  std::mt19937_64 dropout_rng(seed);
+}
 
-  const auto source = env::EpisodeSourceFrom(cfg.env);
-  const int E = o.num_envs, A = int(cfg.env.num_agents), H = mc.hidden_size, L = mc.history_len;
-  const int R = o.rollout, K = mc.num_actions;
-  const int64_t rows = int64_t(E) * A;
-  std::vector<ExpertEnv> envs(static_cast<size_t>(E));
-  auto new_episode = [&](int e) {
-    ExpertEnv& x = envs[size_t(e)];
-    const uint64_t episode_seed = util::DeriveSeed(seed, uint64_t(e) << 32 | x.episodes++);
-    env::Episode ep = source->Make(episode_seed);
-    ep.config.obs_radius = mc.obs_size / 2;
+// One cloning run: the expert drives every environment, the model's inference batch of each
+// step is kept as the training batch, and after every R steps the model takes `epochs` steps
+// on it.
+class BehaviourCloning {
+  using Clock = std::chrono::steady_clock;
+
+ public:
+  explicit BehaviourCloning(const BehaviourCloningOptions& o)
+      : o_((CheckOptions(o), o)),
+        cfg_(o.config),
+        mc_(config::ModelConfigFrom(cfg_)),
+        model_(mc_),
+        seed_(uint64_t(cfg_.experiment.seed)),
+        dropout_rng_(seed_),
+        source_(env::EpisodeSourceFrom(cfg_.env)),
+        E_(o.num_envs),
+        A_(int(cfg_.env.num_agents)),
+        H_(mc_.hidden_size),
+        L_(mc_.history_len),
+        R_(o.rollout),
+        rows_(int64_t(E_) * A_),
+        n_(int64_t(R_) * rows_),
+        envs_(static_cast<size_t>(E_)),
+        memory_(E_, A_, H_, L_) {
+    model_.InitWeights(seed_);
+    if (!o.init_weights.empty()) {
+      model_.params() = model::LoadParamsFor<float>(o.init_weights, mc_, "bc: --init-weights");
+    }
+    adam_ = std::make_unique<nn::Adam<float>>(int64_t(model_.params().size()));
+    adam_cfg_.lr = o.learning_rate;
+    adam_cfg_.beta1 = cfg_.optimizer.adam_beta1;
+    adam_cfg_.beta2 = cfg_.optimizer.adam_beta2;
+    adam_cfg_.eps = cfg_.optimizer.adam_eps;
+    for (int e = 0; e < E_; ++e) NewEpisode(e);
+    per_obs_ = envs_[0].env->obs_floats_per_agent();
+    // One collection: R steps of every row, laid out step-major as the model's batch.
+    const auto n = static_cast<size_t>(n_);
+    obs_.resize(n * per_obs_);
+    mem_.resize(n * size_t(H_));
+    hist_.resize(n * size_t(L_) * size_t(H_));
+    first_.resize(n);
+    group_.resize(n);
+    action_.resize(n);
+    reward_.resize(n);
+    value_.resize(n);
+    ret_.resize(n);
+    ended_.resize(n);
+    for (int64_t t = 0; t < R_; ++t) {
+      for (int64_t r = 0; r < rows_; ++r) group_[size_t(t * rows_ + r)] = int32_t(t * E_ + r / A_);
+    }
+    new_mem_.resize(size_t(rows_) * size_t(H_));
+    enc_.resize(size_t(rows_) * size_t(H_));
+    acts_.resize(size_t(A_));
+  }
+
+  BehaviourCloningResult Run() {
+    auto last_progress = start_;
+    while (result_.samples < o_.max_env_steps) {
+      if (o_.max_seconds > 0 && Since(start_) >= o_.max_seconds) break;
+      if (o_.stop && o_.stop->load()) break;
+      for (int t = 0; t < R_; ++t) Step(t);
+      ComputeReturns();
+      TrainOnCollection();
+      result_.samples += n_;
+      result_.expert_throughput = finished_ > 0 ? throughput_sum_ / double(finished_) : 0.0;
+      const auto now = Clock::now();
+      if (o_.progress &&
+          std::chrono::duration<double>(now - last_progress).count() >= o_.progress_every_s) {
+        last_progress = now;
+        const double s = Since(start_);
+        fmt::print(*o_.progress,
+                   "[bc {:6.0f}s] samples {:>10} | {:>6.0f} samples/s | cross-entropy {:.3f} | "
+                   "expert actions matched {:.3f} | expert throughput {:.3f} ({} ep)\n",
+                   s, result_.samples, double(result_.samples) / s, result_.loss, result_.accuracy,
+                   result_.expert_throughput, finished_);
+        o_.progress->flush();
+      }
+    }
+    result_.seconds = Since(start_);
+    if (!o_.out.empty()) {
+      model::SaveCheckpoint(model_, o_.out,
+                            {{"bc_expert", o_.expert},
+                             {"bc_samples", std::to_string(result_.samples)},
+                             {"bc_accuracy", fmt::format("{:.4f}", result_.accuracy)}});
+    }
+    return result_;
+  }
+
+ private:
+  static double Since(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+
+  void NewEpisode(int e) {
+    ExpertEnv& x = envs_[size_t(e)];
+    const uint64_t episode_seed = util::DeriveSeed(seed_, uint64_t(e) << 32 | x.episodes++);
+    env::Episode ep = source_->Make(episode_seed);
+    ep.config.obs_radius = mc_.obs_size / 2;
     x.env = std::make_unique<env::Environment>(std::move(ep.grid), ep.config);
-    if (x.env->num_agents() != A) {
+    if (x.env->num_agents() != A_) {
       throw std::invalid_argument(
-          fmt::format("bc: episode has {} agents, env.num_agents is {}", x.env->num_agents(), A));
+          fmt::format("bc: episode has {} agents, env.num_agents is {}", x.env->num_agents(), A_));
     }
-    x.buffers = std::make_unique<env::EnvBuffers>(A, x.env->obs_radius());
+    x.buffers = std::make_unique<env::EnvBuffers>(A_, x.env->obs_radius());
     x.env->Reset(episode_seed, x.buffers->view());
-    x.expert = env::MakePolicy(o.expert, episode_seed);
+    x.expert = env::MakePolicy(o_.expert, episode_seed);
     x.expert->Reset(episode_seed);
-  };
-  for (int e = 0; e < E; ++e) new_episode(e);
-  model::AgentMemory memory(E, A, H, L);
-  const size_t per_obs = envs[0].env->obs_floats_per_agent();
-
-  // One collection: R steps of every row, laid out step-major as the model's batch.
-  const int64_t n = int64_t(R) * rows;
-  std::vector<float> obs(static_cast<size_t>(n) * per_obs), mem(static_cast<size_t>(n) * H),
-      hist(static_cast<size_t>(n) * L * H);
-  std::vector<uint8_t> first(static_cast<size_t>(n));
-  std::vector<int32_t> group(static_cast<size_t>(n)), action(static_cast<size_t>(n));
-  std::vector<float> reward(static_cast<size_t>(n)), value(static_cast<size_t>(n)),
-      ret(static_cast<size_t>(n));
-  std::vector<uint8_t> ended(static_cast<size_t>(n));
-  for (int64_t t = 0; t < R; ++t) {
-    for (int64_t r = 0; r < rows; ++r) group[size_t(t * rows + r)] = int32_t(t * E + r / A);
   }
-  std::vector<float> new_mem(static_cast<size_t>(rows) * H), enc(static_cast<size_t>(rows) * H);
-  std::vector<int32_t> acts(static_cast<size_t>(A));
 
-  BehaviourCloningResult result;
-  double throughput_sum = 0.0;
-  int64_t finished = 0;
-  const float gamma = float(cfg.ppo.gamma);
-  auto last_progress = start;
-  while (result.samples < o.max_env_steps) {
-    const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-    if (o.max_seconds > 0 && elapsed >= o.max_seconds) break;
-    if (o.stop && o.stop->load()) break;
-    for (int t = 0; t < R; ++t) {
-      // This step's rows of the collection are the model's inference batch as well.
-      const size_t base = size_t(t) * size_t(rows);
-      float* step_obs = obs.data() + base * per_obs;
-      for (int e = 0; e < E; ++e) {
-        const auto& src = envs[size_t(e)].buffers->observations;
-        std::copy(src.begin(), src.end(), step_obs + size_t(e) * A * per_obs);
-      }
-      std::copy(memory.memory().begin(), memory.memory().end(), mem.begin() + long(base * H));
-      std::copy(memory.history().begin(), memory.history().end(),
-                hist.begin() + long(base * L * H));
-      std::copy(memory.first_step().begin(), memory.first_step().end(), first.begin() + long(base));
-      model.Infer(memory.Batch(step_obs),
-                  {nullptr, value.data() + base, new_mem.data(), enc.data()});
-      for (int e = 0; e < E; ++e) {
-        ExpertEnv& x = envs[size_t(e)];
-        x.expert->Act(x.view.Read(*x.env), acts);
-        x.env->Step(acts, x.buffers->view());
-        for (int a = 0; a < A; ++a) {
-          const size_t k = base + size_t(e) * A + size_t(a);
-          action[k] = acts[size_t(a)];
-          reward[k] = x.buffers->rewards[size_t(a)];
-          ended[k] = x.env->done() ? 1 : 0;
-        }
-      }
-      memory.Update(new_mem, enc);
-      for (int e = 0; e < E; ++e) {
-        if (!envs[size_t(e)].env->done()) continue;
-        throughput_sum += envs[size_t(e)].env->metrics().avg_throughput;
-        ++finished;
-        new_episode(e);
-        memory.StartEpisode(e);
+  // Step t of the collection: the model's inputs and value kept, the expert's actions taken.
+  void Step(int t) {
+    // This step's rows of the collection are the model's inference batch as well.
+    const size_t base = size_t(t) * size_t(rows_);
+    float* step_obs = obs_.data() + base * per_obs_;
+    for (int e = 0; e < E_; ++e) {
+      const auto& src = envs_[size_t(e)].buffers->observations;
+      std::copy(src.begin(), src.end(), step_obs + size_t(e) * A_ * per_obs_);
+    }
+    std::copy(memory_.memory().begin(), memory_.memory().end(), mem_.begin() + long(base * H_));
+    std::copy(memory_.history().begin(), memory_.history().end(),
+              hist_.begin() + long(base * L_ * H_));
+    std::copy(memory_.first_step().begin(), memory_.first_step().end(),
+              first_.begin() + long(base));
+    model_.Infer(memory_.Batch(step_obs),
+                 {nullptr, value_.data() + base, new_mem_.data(), enc_.data()});
+    for (int e = 0; e < E_; ++e) {
+      ExpertEnv& x = envs_[size_t(e)];
+      x.expert->Act(x.view.Read(*x.env), acts_);
+      x.env->Step(acts_, x.buffers->view());
+      for (int a = 0; a < A_; ++a) {
+        const size_t k = base + size_t(e) * A_ + size_t(a);
+        action_[k] = acts_[size_t(a)];
+        reward_[k] = x.buffers->rewards[size_t(a)];
+        ended_[k] = x.env->done() ? 1 : 0;
       }
     }
-    // n-step returns under the expert, bootstrapped from the model's value at the last step (and
-    // at an episode's truncation).
-    for (int64_t r = 0; r < rows; ++r) {
-      float g = value[size_t((R - 1) * rows + r)];
-      for (int t = R - 1; t >= 0; --t) {
-        const size_t k = size_t(t * rows + r);
-        if (ended[k]) g = value[k];
-        g = reward[k] + gamma * g;
-        ret[k] = g;
+    memory_.Update(new_mem_, enc_);
+    for (int e = 0; e < E_; ++e) {
+      if (!envs_[size_t(e)].env->done()) continue;
+      throughput_sum_ += envs_[size_t(e)].env->metrics().avg_throughput;
+      ++finished_;
+      NewEpisode(e);
+      memory_.StartEpisode(e);
+    }
+  }
+
+  // n-step returns under the expert, bootstrapped from the model's value at the last step (and
+  // at an episode's truncation).
+  void ComputeReturns() {
+    const float gamma = float(cfg_.ppo.gamma);
+    for (int64_t r = 0; r < rows_; ++r) {
+      float g = value_[size_t((R_ - 1) * rows_ + r)];
+      for (int t = R_ - 1; t >= 0; --t) {
+        const size_t k = size_t(t * rows_ + r);
+        if (ended_[k]) g = value_[k];
+        g = reward_[k] + gamma * g;
+        ret_[k] = g;
       }
     }
+  }
+
+  // `epochs` Adam steps on the whole collection; the first one's loss and accuracy reported.
+  void TrainOnCollection() {
     const model::StepBatch<float> batch{
-        n,          obs.data(),     mem.data(), hist.data(), first.data(),
-        mem.data(), int64_t(R) * E, A,          group.data()};
-    for (int epoch = 0; epoch < o.epochs; ++epoch) {
+        n_,          obs_.data(),      mem_.data(), hist_.data(), first_.data(),
+        mem_.data(), int64_t(R_) * E_, A_,          group_.data()};
+    const CloningLoss loss{action_.data(), ret_.data(), mc_.num_actions, 1.0f / float(n_),
+                           float(o_.value_loss_coeff)};
+    for (int epoch = 0; epoch < o_.epochs; ++epoch) {
       double ce_sum = 0.0;
       int64_t correct = 0;
       std::mutex stats_mu;
-      model.ZeroGrads();
-      const float inv_n = 1.0f / float(n);
-      model.TrainStep(
+      model_.ZeroGrads();
+      model_.TrainStep(
           batch,
           [&](int64_t row0, int64_t cnt, const float* lg, const float* val, float* dl, float* dv) {
             double ce = 0.0;
             int64_t ok = 0;
-            for (int64_t i = 0; i < cnt; ++i) {
-              const float* l = lg + i * K;
-              float* d = dl + i * K;
-              const int32_t target = action[size_t(row0 + i)];
-              const float mx = *std::max_element(l, l + K);
-              double z = 0.0;
-              for (int k = 0; k < K; ++k) z += std::exp(double(l[k] - mx));
-              int best = 0;
-              for (int k = 0; k < K; ++k) {
-                const double p = std::exp(double(l[k] - mx)) / z;
-                d[k] = float(p - (k == target ? 1.0 : 0.0)) * inv_n;
-                if (l[k] > l[best]) best = k;
-              }
-              ce += -(double(l[target] - mx) - std::log(z));
-              ok += best == target;
-              const float err = val[i] - ret[size_t(row0 + i)];
-              dv[i] = float(o.value_loss_coeff) * err * inv_n;
-            }
+            loss(row0, cnt, lg, val, dl, dv, ce, ok);
             std::lock_guard lock(stats_mu);
             ce_sum += ce;
             correct += ok;
           },
-          /*dropout=*/true, &dropout_rng);
+          /*dropout=*/true, &dropout_rng_);
       if (epoch == 0) {
-        result.loss = ce_sum / double(n);
-        result.accuracy = double(correct) / double(n);
+        result_.loss = ce_sum / double(n_);
+        result_.accuracy = double(correct) / double(n_);
       }
-      const int64_t active = model.trainable_prefix();
-      const double norm = o.max_grad_norm > 0
-                              ? nn::clip_grad_norm(model.grads().data(), active, o.max_grad_norm)
+      const int64_t active = model_.trainable_prefix();
+      const double norm = o_.max_grad_norm > 0
+                              ? nn::clip_grad_norm(model_.grads().data(), active, o_.max_grad_norm)
                               : 0.0;
       if (!std::isfinite(norm)) throw std::runtime_error("bc: gradient is not finite");
-      adam.Step(model.params().data(), model.grads().data(), active, adam_cfg);
-      ++result.updates;
-    }
-    result.samples += n;
-    result.expert_throughput = finished > 0 ? throughput_sum / double(finished) : 0.0;
-    const auto now = Clock::now();
-    if (o.progress &&
-        std::chrono::duration<double>(now - last_progress).count() >= o.progress_every_s) {
-      last_progress = now;
-      const double s = std::chrono::duration<double>(now - start).count();
-      fmt::print(*o.progress,
-                 "[bc {:6.0f}s] samples {:>10} | {:>6.0f} samples/s | cross-entropy {:.3f} | "
-                 "expert actions matched {:.3f} | expert throughput {:.3f} ({} ep)\n",
-                 s, result.samples, double(result.samples) / s, result.loss, result.accuracy,
-                 result.expert_throughput, finished);
-      o.progress->flush();
+      adam_->Step(model_.params().data(), model_.grads().data(), active, adam_cfg_);
+      ++result_.updates;
     }
   }
-  result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
-  if (!o.out.empty()) {
-    model::SaveCheckpoint(model, o.out,
-                          {{"bc_expert", o.expert},
-                           {"bc_samples", std::to_string(result.samples)},
-                           {"bc_accuracy", fmt::format("{:.4f}", result.accuracy)}});
-  }
-  return result;
+
+  const Clock::time_point start_ = Clock::now();
+  const BehaviourCloningOptions& o_;
+  const config::Config& cfg_;
+  const model::ModelConfig mc_;
+  model::SrmtModel<float> model_;
+  const uint64_t seed_;
+  std::unique_ptr<nn::Adam<float>> adam_;
+  nn::AdamConfig adam_cfg_;
+  std::mt19937_64 dropout_rng_;
+  const std::unique_ptr<env::EpisodeSource> source_;
+  const int E_, A_, H_, L_, R_;
+  const int64_t rows_, n_;
+  std::vector<ExpertEnv> envs_;
+  model::AgentMemory memory_;
+  size_t per_obs_ = 0;
+  std::vector<float> obs_, mem_, hist_;
+  std::vector<uint8_t> first_;
+  std::vector<int32_t> group_, action_;
+  std::vector<float> reward_, value_, ret_;
+  std::vector<uint8_t> ended_;
+  std::vector<float> new_mem_, enc_;
+  std::vector<int32_t> acts_;
+  BehaviourCloningResult result_;
+  double throughput_sum_ = 0.0;
+  int64_t finished_ = 0;
+};
+
+}  // namespace
+
+BehaviourCloningResult RunBehaviourCloning(const BehaviourCloningOptions& o) {
+  return BehaviourCloning(o).Run();
 }
 
 }  // namespace srmt::learner

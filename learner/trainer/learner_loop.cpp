@@ -390,17 +390,12 @@ nlohmann::json LoopSummary(const LearnerLoopResult& r) {
           {"learning_seconds", r.learning_seconds}};
 }
 
-LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, rollout::ChunkSource& chunks,
-                                 rollout::WeightsPublisher& weights,
-                                 rollout::EpisodeReports* reports) {
-  const config::Config& cfg = options.config;
-  config::Validate(cfg);
-  const model::ModelConfig model_cfg = config::ModelConfigFrom(cfg);
-  const int64_t max_steps =
-      options.max_env_steps > 0 ? options.max_env_steps : cfg.experiment.train_for_env_steps;
-  const double max_seconds =
-      options.max_seconds > 0 ? options.max_seconds : double(cfg.experiment.train_for_seconds);
-  const PpoLearnerConfig learner_cfg = PpoLearnerConfigFrom(cfg);
+namespace {
+
+// The batch must be whole chunks: sampling.batch_size * num_batches_per_epoch a multiple of
+// one chunk's samples.
+PpoLearnerConfig CheckedLearnerConfig(const config::Config& cfg) {
+  PpoLearnerConfig learner_cfg = PpoLearnerConfigFrom(cfg);
   const int64_t per_chunk = cfg.env.num_agents * cfg.sampling.rollout;
   if (learner_cfg.experience_size() % per_chunk != 0) {
     throw std::invalid_argument(fmt::format(
@@ -408,186 +403,274 @@ LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, rollout::Chu
         "sampling.rollout * env.num_agents = {}",
         learner_cfg.experience_size(), per_chunk));
   }
-  RunFolder folder(options.run_dir);  // locked for the whole run
-  PpoLearner learner(model_cfg, learner_cfg);
-  learner.SetDataParallel(options.parallel, RankWorkers(options));
-  learner.set_stop(options.stop);  // a stop signal ends an update between minibatches
-  // The other ranks follow until this function returns (on an exception the command aborts
-  // the whole job instead: they may be inside a collective).
+  return learner_cfg;
+}
+
+model::ModelConfig ValidatedModelConfig(const config::Config& cfg) {
+  config::Validate(cfg);
+  return config::ModelConfigFrom(cfg);
+}
+
+// One run of the learner loop: the learner, its run folder and checkpoints, the episode window,
+// and the loop that takes chunks, trains when a batch is ready and publishes the weights.
+class LearnerLoop {
+ public:
+  LearnerLoop(const LearnerLoopOptions& options, rollout::ChunkSource& chunks,
+              rollout::WeightsPublisher& weights, rollout::EpisodeReports* reports)
+      : options_(options),
+        chunks_(chunks),
+        weights_(weights),
+        reports_(reports),
+        cfg_(options.config),
+        model_cfg_(ValidatedModelConfig(cfg_)),
+        max_steps_(options.max_env_steps > 0 ? options.max_env_steps
+                                             : cfg_.experiment.train_for_env_steps),
+        max_seconds_(options.max_seconds > 0 ? options.max_seconds
+                                             : double(cfg_.experiment.train_for_seconds)),
+        learner_cfg_(CheckedLearnerConfig(cfg_)),
+        folder_(options.run_dir),  // locked for the whole run
+        learner_(model_cfg_, learner_cfg_),
+        release_followers_{learner_},
+        window_(options.csr_window),
+        resume_(options.resume.get()) {
+    learner_.SetDataParallel(options.parallel, RankWorkers(options));
+    learner_.set_stop(options.stop);  // a stop signal ends an update between minibatches
+    if (!options.init_weights.empty() && !options.resume) {
+      learner_.model().params() =
+          model::LoadParamsFor<float>(options.init_weights, model_cfg_, "--init-weights");
+      if (options.progress)
+        *options.progress << "initial weights: " << options.init_weights << "\n";
+    }
+    result_.model = model_cfg_;
+  }
+
+  LearnerLoopResult Run() {
+    double elapsed_before = 0.0;  // of the run before its resumption
+    if (resume_) {
+      CheckCheckpointModel(resume_->checkpoint, model_cfg_, resume_->checkpoint_dir);
+      try {
+        learner_.ImportState(resume_->checkpoint.learner);
+      } catch (const std::invalid_argument& e) {
+        throw checkpoint::CheckpointError(resume_->checkpoint_dir.string() + ": " + e.what());
+      }
+      elapsed_before = ResumeProgress(*resume_, result_, window_);
+    }
+    learner_.ShareState();  // the other ranks start from rank 0's weights, resumed or not
+    if (resume_ && (result_.received_samples >= max_steps_ || elapsed_before >= max_seconds_)) {
+      return NothingToTrain(elapsed_before);
+    }
+    folder_.Open(cfg_, resume_ ? std::optional<int64_t>(learner_.version()) : std::nullopt,
+                 options_.command_flags);
+    t0_ = Clock::now() - std::chrono::duration_cast<Clock::duration>(
+                             std::chrono::duration<double>(elapsed_before));
+    printer_.emplace(options_.progress, options_.progress_every_s, max_steps_, max_seconds_,
+                     cfg_.env.on_target == "restart");
+    schedule_.emplace(options_.checkpoints && folder_.enabled(),
+                      options_.checkpoint_every_s >= 0 ? options_.checkpoint_every_s
+                                                       : double(cfg_.experiment.save_every_sec),
+                      bool(options_.save_actors), options_.run_dir,
+                      int(cfg_.experiment.keep_checkpoints), model_cfg_, config::ToYaml(cfg_),
+                      resume_ ? learner_.version() : -1, result_);
+
+    weights_.Publish(learner_.version(), learner_.model().params());
+    bool stop = false;
+    while (!stop) {
+      if (options_.stop && options_.stop->load()) break;
+      auto chunk = chunks_.Pop(std::chrono::milliseconds(100));
+      if (chunk) Receive(std::move(*chunk));
+      DrainReports();
+      const int64_t steps = result_.received_samples;
+      const double elapsed = Since(t0_);
+      const bool over_budget = steps >= max_steps_ || elapsed >= max_seconds_;
+      if (!over_budget && learner_.Ready()) {
+        const UpdateOutcome outcome = Update(steps);
+        if (outcome == UpdateOutcome::kInterrupted) break;
+        if (outcome == UpdateOutcome::kTargetReached) stop = true;
+      }
+      if (printer_->Due())
+        printer_->Print(elapsed, steps, learner_, last_ ? &*last_ : nullptr, window_);
+      if (over_budget) stop = true;
+    }
+    return Finish();
+  }
+
+ private:
+  enum class UpdateOutcome { kApplied, kInterrupted, kTargetReached };
+
+  // A resumed run whose budget is reached already: its result as the checkpoint has it.
+  LearnerLoopResult NothingToTrain(double elapsed_before) {
+    result_.budget_already_reached = true;
+    result_.version = learner_.version();
+    result_.seconds = elapsed_before;
+    result_.episodes = window_.total;
+    result_.params = learner_.model().params();
+    if (options_.progress) {
+      *options_.progress << fmt::format(
+          "nothing to train: the run ({}) already has {} agent-steps in {:.0f} s, and its budget "
+          "is {} agent-steps or {:.0f} s; give a larger --max-env-steps or --max-seconds to go "
+          "on (summary.json and final.safetensors are left as they are)\n",
+          resume_->checkpoint_dir.string(), result_.received_samples, elapsed_before, max_steps_,
+          max_seconds_);
+    }
+    return std::move(result_);
+  }
+
+  void DrainReports() {
+    if (!reports_) return;
+    for (const auto& m : reports_->DrainEpisodes()) window_.Add(m);
+  }
+
+  void Receive(rollout::TrajectoryChunk chunk) {
+    ++result_.received_chunks;
+    result_.received_samples += chunk.num_samples();
+    const int64_t refused = learner_.refused_chunks();
+    learner_.Add(std::move(chunk));
+    if (learner_.refused_chunks() > refused && options_.progress &&
+        (refused == 0 || Clock::now() >= next_refusal_log_)) {
+      *options_.progress << fmt::format("warning: chunk refused ({} so far): {}\n",
+                                        learner_.refused_chunks(), learner_.last_refusal());
+      next_refusal_log_ = Clock::now() + std::chrono::seconds(10);
+    }
+  }
+
+  // One PPO update on the ready batch, then its metrics, checkpoint and the new weights.
+  UpdateOutcome Update(int64_t steps) {
+    TrainStats update = learner_.Train();
+    if (update.interrupted) {  // stopped: nothing applied, the run ends on the last version
+      if (options_.progress) {
+        *options_.progress << fmt::format(
+            "stopped during update {}: it is not applied; the run ends on version {}\n",
+            learner_.version() + 1, learner_.version());
+      }
+      return UpdateOutcome::kInterrupted;
+    }
+    last_ = std::move(update);
+    CountRefusals();
+    result_.learning_seconds += last_->seconds;
+    result_.trained_samples += last_->samples;
+    if (options_.after_update) options_.after_update(learner_);
+    std::optional<std::string> actors;
+    if (schedule_->enabled() && options_.save_actors) {
+      actors = options_.save_actors();  // waits until every worker is between rollouts
+      // What the workers sent after the batch was complete (chunks of the previous weights,
+      // which the next update drops anyway) and the episodes they finished are taken now,
+      // so that nothing is in flight at the checkpoint.
+      while (auto extra = chunks_.Pop(std::chrono::milliseconds(0))) Receive(std::move(*extra));
+      DrainReports();
+    }
+    const double csr = window_.Mean(&rollout::EpisodeMetrics::csr);
+    const double isr = window_.Mean(&rollout::EpisodeMetrics::isr);
+    const double now = Since(t0_);
+    result_.curve.push_back({steps, now, csr, isr, window_.total});
+    PublishMetrics(steps, now, csr, isr);
+    const bool target =
+        int64_t(window_.window.size()) >= options_.csr_window && csr >= options_.stop_at_csr;
+    if (const bool due = schedule_->Due(); schedule_->WantsSnapshot(due)) {
+      schedule_->Take(
+          {learner_.ExportState(), std::move(actors), ProgressJson(result_, window_, now)}, due,
+          options_.progress);
+    }
+    weights_.Publish(learner_.version(), learner_.model().params());
+    return target ? UpdateOutcome::kTargetReached : UpdateOutcome::kApplied;
+  }
+
+  // A refused update or skipped minibatches: counted and said; too many refusals in a row end
+  // the run.
+  void CountRefusals() {
+    refused_in_a_row_ = last_->refused ? refused_in_a_row_ + 1 : 0;
+    if (refused_in_a_row_ >= kMaxRefusedInARow) {
+      // Training that cannot make a good update any more: stop, non-zero, weights untouched.
+      throw std::runtime_error(fmt::format(
+          "{} updates in a row were refused (the last: {}): training stops with the weights "
+          "of version {} (lower optimizer.learning_rate, or check what the actors send)",
+          refused_in_a_row_, last_->refusal, learner_.version()));
+    }
+    if (!last_->refused && last_->skipped_minibatches == 0) return;
+    result_.refused_updates += last_->refused ? 1 : 0;
+    result_.skipped_minibatches += last_->skipped_minibatches;
+    if (options_.progress) {
+      *options_.progress << fmt::format(
+          "warning: {} not applied, {} not finite; the weights keep their last good values "
+          "(refused updates {}, skipped minibatches {})\n",
+          last_->refused ? "update"
+                         : fmt::format("{} minibatch step(s)", last_->skipped_minibatches),
+          last_->refusal, result_.refused_updates, result_.skipped_minibatches);
+    }
+  }
+
+  // The update's metrics: a line of the run folder's metrics, and to on_update_metrics.
+  void PublishMetrics(int64_t steps, double now, double csr, double isr) {
+    if (!folder_.enabled() && !options_.on_update_metrics) return;
+    const nlohmann::json j =
+        UpdateMetrics(*last_, steps, now, csr, isr, window_, learner_, result_);
+    folder_.AppendMetrics(j);
+    if (options_.on_update_metrics) {
+      std::vector<std::pair<std::string, double>> values;
+      for (const auto& [name, value] : j.items()) {
+        if (value.is_number()) values.emplace_back(name, value.get<double>());
+      }
+      options_.on_update_metrics(values);
+    }
+  }
+
+  LearnerLoopResult Finish() {
+    DrainReports();
+    result_.seconds = Since(t0_);
+    result_.episodes = window_.total;
+    result_.version = learner_.version();
+    result_.dropped_chunks = learner_.dropped_chunks();
+    result_.params = learner_.model().params();
+    printer_->Print(result_.seconds, result_.received_samples, learner_, last_ ? &*last_ : nullptr,
+                    window_);
+    const std::string checkpoint_error = schedule_->Finish(
+        learner_, [&] { return ProgressJson(result_, window_, result_.seconds); });
+    folder_.WriteFinalWeights(learner_.model(), result_.version, result_.received_samples);
+    folder_.WriteCurves();
+    if (options_.write_summary || !checkpoint_error.empty())
+      folder_.WriteSummary(LoopSummary(result_));
+    if (!checkpoint_error.empty())
+      throw checkpoint::CheckpointError("the run's last checkpoint failed: " + checkpoint_error);
+    return std::move(result_);
+  }
+
+  // The other ranks follow until the loop returns (on an exception the command aborts the
+  // whole job instead: they may be inside a collective).
   struct ReleaseFollowers {
     PpoLearner& learner;
     ~ReleaseFollowers() {
       if (std::uncaught_exceptions() == 0) learner.ReleaseFollowers();
     }
-  } release_followers{learner};
-  if (!options.init_weights.empty() && !options.resume) {
-    learner.model().params() =
-        model::LoadParamsFor<float>(options.init_weights, model_cfg, "--init-weights");
-    if (options.progress) *options.progress << "initial weights: " << options.init_weights << "\n";
-  }
-
-  LearnerLoopResult result;
-  result.model = model_cfg;
-  EpisodeWindow window(options.csr_window);
-  double elapsed_before = 0.0;  // of the run before its resumption
-  const ResumePoint* resume = options.resume.get();
-  if (resume) {
-    CheckCheckpointModel(resume->checkpoint, model_cfg, resume->checkpoint_dir);
-    try {
-      learner.ImportState(resume->checkpoint.learner);
-    } catch (const std::invalid_argument& e) {
-      throw checkpoint::CheckpointError(resume->checkpoint_dir.string() + ": " + e.what());
-    }
-    elapsed_before = ResumeProgress(*resume, result, window);
-  }
-  learner.ShareState();  // the other ranks start from rank 0's weights, resumed or not
-
-  if (resume && (result.received_samples >= max_steps || elapsed_before >= max_seconds)) {
-    result.budget_already_reached = true;
-    result.version = learner.version();
-    result.seconds = elapsed_before;
-    result.episodes = window.total;
-    result.params = learner.model().params();
-    if (options.progress) {
-      *options.progress << fmt::format(
-          "nothing to train: the run ({}) already has {} agent-steps in {:.0f} s, and its budget "
-          "is {} agent-steps or {:.0f} s; give a larger --max-env-steps or --max-seconds to go "
-          "on (summary.json and final.safetensors are left as they are)\n",
-          resume->checkpoint_dir.string(), result.received_samples, elapsed_before, max_steps,
-          max_seconds);
-    }
-    return result;
-  }
-  folder.Open(cfg, resume ? std::optional<int64_t>(learner.version()) : std::nullopt,
-              options.command_flags);
-
-  std::optional<TrainStats> last;
-
-  int refused_in_a_row = 0;
-  const auto t0 = Clock::now() - std::chrono::duration_cast<Clock::duration>(
-                                     std::chrono::duration<double>(elapsed_before));
-  ProgressPrinter printer(options.progress, options.progress_every_s, max_steps, max_seconds,
-                          cfg.env.on_target == "restart");
-  auto drain_reports = [&] {
-    if (!reports) return;
-    for (const auto& m : reports->DrainEpisodes()) window.Add(m);
   };
-  auto next_refusal_log = Clock::now();
-  auto receive = [&](rollout::TrajectoryChunk chunk) {
-    ++result.received_chunks;
-    result.received_samples += chunk.num_samples();
-    const int64_t refused = learner.refused_chunks();
-    learner.Add(std::move(chunk));
-    if (learner.refused_chunks() > refused && options.progress &&
-        (refused == 0 || Clock::now() >= next_refusal_log)) {
-      *options.progress << fmt::format("warning: chunk refused ({} so far): {}\n",
-                                       learner.refused_chunks(), learner.last_refusal());
-      next_refusal_log = Clock::now() + std::chrono::seconds(10);
-    }
-  };
-  CheckpointSchedule schedule(
-      options.checkpoints && folder.enabled(),
-      options.checkpoint_every_s >= 0 ? options.checkpoint_every_s
-                                      : double(cfg.experiment.save_every_sec),
-      bool(options.save_actors), options.run_dir, int(cfg.experiment.keep_checkpoints), model_cfg,
-      config::ToYaml(cfg), resume ? learner.version() : -1, result);
 
-  weights.Publish(learner.version(), learner.model().params());
-  bool stop = false;
-  while (!stop) {
-    if (options.stop && options.stop->load()) break;
-    auto chunk = chunks.Pop(std::chrono::milliseconds(100));
-    if (chunk) receive(std::move(*chunk));
-    drain_reports();
-    const int64_t steps = result.received_samples;
-    const double elapsed = Since(t0);
-    const bool over_budget = steps >= max_steps || elapsed >= max_seconds;
-    if (!over_budget && learner.Ready()) {
-      TrainStats update = learner.Train();
-      if (update.interrupted) {  // stopped: nothing applied, the run ends on the last version
-        if (options.progress) {
-          *options.progress << fmt::format(
-              "stopped during update {}: it is not applied; the run ends on version {}\n",
-              learner.version() + 1, learner.version());
-        }
-        break;
-      }
-      last = std::move(update);
-      refused_in_a_row = last->refused ? refused_in_a_row + 1 : 0;
-      if (refused_in_a_row >= kMaxRefusedInARow) {
-        // Training that cannot make a good update any more: stop, non-zero, weights untouched.
-        throw std::runtime_error(fmt::format(
-            "{} updates in a row were refused (the last: {}): training stops with the weights "
-            "of version {} (lower optimizer.learning_rate, or check what the actors send)",
-            refused_in_a_row, last->refusal, learner.version()));
-      }
-      if (last->refused || last->skipped_minibatches > 0) {
-        result.refused_updates += last->refused ? 1 : 0;
-        result.skipped_minibatches += last->skipped_minibatches;
-        if (options.progress) {
-          *options.progress << fmt::format(
-              "warning: {} not applied, {} not finite; the weights keep their last good values "
-              "(refused updates {}, skipped minibatches {})\n",
-              last->refused ? "update"
-                            : fmt::format("{} minibatch step(s)", last->skipped_minibatches),
-              last->refusal, result.refused_updates, result.skipped_minibatches);
-        }
-      }
-      result.learning_seconds += last->seconds;
-      result.trained_samples += last->samples;
-      if (options.after_update) options.after_update(learner);
-      std::optional<std::string> actors;
-      if (schedule.enabled() && options.save_actors) {
-        actors = options.save_actors();  // waits until every worker is between rollouts
-        // What the workers sent after the batch was complete (chunks of the previous weights,
-        // which the next update drops anyway) and the episodes they finished are taken now,
-        // so that nothing is in flight at the checkpoint.
-        while (auto extra = chunks.Pop(std::chrono::milliseconds(0))) receive(std::move(*extra));
-        drain_reports();
-      }
-      const double csr = window.Mean(&rollout::EpisodeMetrics::csr);
-      const double isr = window.Mean(&rollout::EpisodeMetrics::isr);
-      const double now = Since(t0);
-      result.curve.push_back({steps, now, csr, isr, window.total});
-      if (folder.enabled() || options.on_update_metrics) {
-        const nlohmann::json j =
-            UpdateMetrics(*last, steps, now, csr, isr, window, learner, result);
-        folder.AppendMetrics(j);
-        if (options.on_update_metrics) {
-          std::vector<std::pair<std::string, double>> values;
-          for (const auto& [name, value] : j.items()) {
-            if (value.is_number()) values.emplace_back(name, value.get<double>());
-          }
-          options.on_update_metrics(values);
-        }
-      }
-      if (int64_t(window.window.size()) >= options.csr_window && csr >= options.stop_at_csr) {
-        stop = true;
-      }
-      if (const bool due = schedule.Due(); schedule.WantsSnapshot(due)) {
-        schedule.Take({learner.ExportState(), std::move(actors), ProgressJson(result, window, now)},
-                      due, options.progress);
-      }
-      weights.Publish(learner.version(), learner.model().params());
-    }
-    if (printer.Due()) printer.Print(elapsed, steps, learner, last ? &*last : nullptr, window);
-    if (over_budget) stop = true;
-  }
-  drain_reports();
-  result.seconds = Since(t0);
-  result.episodes = window.total;
-  result.version = learner.version();
-  result.dropped_chunks = learner.dropped_chunks();
-  result.params = learner.model().params();
-  printer.Print(result.seconds, result.received_samples, learner, last ? &*last : nullptr, window);
-  const std::string checkpoint_error =
-      schedule.Finish(learner, [&] { return ProgressJson(result, window, result.seconds); });
-  folder.WriteFinalWeights(learner.model(), result.version, result.received_samples);
-  folder.WriteCurves();
-  if (options.write_summary || !checkpoint_error.empty()) folder.WriteSummary(LoopSummary(result));
-  if (!checkpoint_error.empty())
-    throw checkpoint::CheckpointError("the run's last checkpoint failed: " + checkpoint_error);
-  return result;
+  const LearnerLoopOptions& options_;
+  rollout::ChunkSource& chunks_;
+  rollout::WeightsPublisher& weights_;
+  rollout::EpisodeReports* reports_;
+  const config::Config& cfg_;
+  const model::ModelConfig model_cfg_;
+  const int64_t max_steps_;
+  const double max_seconds_;
+  const PpoLearnerConfig learner_cfg_;
+  RunFolder folder_;
+  PpoLearner learner_;
+  ReleaseFollowers release_followers_;
+  LearnerLoopResult result_;
+  EpisodeWindow window_;
+  const ResumePoint* resume_;
+  Clock::time_point t0_;
+  std::optional<ProgressPrinter> printer_;
+  std::optional<CheckpointSchedule> schedule_;
+  std::optional<TrainStats> last_;
+  int refused_in_a_row_ = 0;
+  Clock::time_point next_refusal_log_ = Clock::now();
+};
+
+}  // namespace
+
+LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, rollout::ChunkSource& chunks,
+                                 rollout::WeightsPublisher& weights,
+                                 rollout::EpisodeReports* reports) {
+  return LearnerLoop(options, chunks, weights, reports).Run();
 }
 
 }  // namespace srmt::learner

@@ -6,7 +6,9 @@ or class level (lambdas count within their function); comments and string litera
 stripped first. Prints the N longest, in lines from signature's last line to closing brace,
 and how many are over 120 lines.
 
-    function_lengths.py SOURCE_DIR [N]
+    function_lengths.py SOURCE_DIR [N] [--max L]
+
+With --max L it exits 1, naming each function over L lines (the house's rule is 120).
 """
 import os, re, sys
 
@@ -33,8 +35,14 @@ def strip(text):
         out.append(c); i+=1
     return ''.join(out)
 res=[]
-root=sys.argv[1]
-top_n=int(sys.argv[2]) if len(sys.argv)>2 else 10
+args=sys.argv[1:]
+limit=None
+if '--max' in args:
+    k=args.index('--max'); limit=int(args[k+1]); del args[k:k+2]
+if not args or not os.path.isdir(args[0]):
+    sys.exit("usage: function_lengths.py SOURCE_DIR [N] [--max L]")
+root=args[0]
+top_n=int(args[1]) if len(args)>1 else 10
 for top in ("common","env_server","actor","learner"):
     for r,_,names in os.walk(os.path.join(root,top)):
         for nm in names:
@@ -67,3 +75,8 @@ for top in ("common","env_server","actor","learner"):
 res.sort(reverse=True)
 for x in res[:top_n]: print(x[0], f"{x[1]}:{x[2]}", x[3][-70:])
 print("over 120:",sum(1 for x in res if x[0]>120))
+if limit is not None:
+    over=[x for x in res if x[0]>limit]
+    for x in over: print(f"too long: {x[1]}:{x[2]} is {x[0]} lines (at most {limit})", file=sys.stderr)
+    if not res: sys.exit(f"no functions found under {root}")
+    sys.exit(1 if over else 0)
