@@ -45,6 +45,7 @@ class DdsChunkSink : public rollout::ChunkSink {
   bool Push(rollout::TrajectoryChunk chunk) override;
   transport::TrajectoryWriterStats stats() const { return writer_.stats(); }
   int matched_readers() const { return writer_.matched_readers(); }
+  bool zero_copy() const { return writer_.zero_copy(); }  // the profiles chose zero-copy blocks
 
  private:
   DdsChunkSinkOptions options_;

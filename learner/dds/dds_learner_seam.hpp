@@ -118,6 +118,7 @@ class DdsWeightsPublisher : public rollout::WeightsPublisher {
   void Publish(int64_t version, const std::vector<float>& params) override;
   const std::atomic<int64_t>& version() const { return version_; }
   int matched_readers() const { return writer_.matched_readers(); }
+  bool zero_copy() const { return writer_.zero_copy(); }  // the profiles chose zero-copy blocks
 
  private:
   transport::WeightsWriter writer_;

@@ -36,3 +36,12 @@ target_link_libraries(test_weights_source PRIVATE srmt_actor_dds srmt_model_core
 target_compile_definitions(test_weights_source PRIVATE
   SRMT_DDS_PROFILES_DIR="${SRMT_DDS_PROFILES_DIR}")
 gtest_discover_tests(test_weights_source PROPERTIES LABELS integration TIMEOUT 120)
+
+# The seam's contract, one suite for every implementation: in-process, DDS CDR (local.xml),
+# DDS zero-copy (local-zero-copy.xml). A test program, so it links both halves.
+add_executable(test_seam_conformance seam_conformance_test.cpp)
+target_link_libraries(test_seam_conformance PRIVATE srmt_actor_dds srmt_learner_dds srmt_rollout
+                      srmt_model_core GTest::gtest_main srmt_warnings)
+target_compile_definitions(test_seam_conformance PRIVATE
+  SRMT_DDS_PROFILES_DIR="${SRMT_DDS_PROFILES_DIR}" SRMT_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+gtest_discover_tests(test_seam_conformance PROPERTIES LABELS integration TIMEOUT 180)
