@@ -4,25 +4,19 @@
 #include <nlohmann/json.hpp>
 
 #include "common/util/check.hpp"
+#include "common/util/enum_names.hpp"
 #include "common/util/json_input.hpp"
 
 namespace srmt::model {
 
-const char* CoreName(CoreKind core) {
-  switch (core) {
-    case CoreKind::kSrmt:
-      return "srmt";
-    case CoreKind::kRmt:
-      return "rmt";
-    case CoreKind::kAttention:
-      return "attention";
-    case CoreKind::kEmpty:
-      return "empty";
-    case CoreKind::kGru:
-      return "gru";
-  }
-  return "?";
-}
+namespace {
+
+// In CoreKind order.
+constexpr const char* kCoreNames[] = {"srmt", "rmt", "attention", "empty", "gru"};
+
+}  // namespace
+
+const char* CoreName(CoreKind core) { return util::NameIn(kCoreNames, core); }
 
 const char* ComputeName(nn::Compute compute) {
   return compute == nn::Compute::kBf16 ? "bf16" : "fp32";
@@ -36,11 +30,9 @@ nn::Compute ParseCompute(const std::string& name) {
 }
 
 CoreKind ParseCore(const std::string& name) {
-  for (CoreKind c :
-       {CoreKind::kSrmt, CoreKind::kRmt, CoreKind::kAttention, CoreKind::kEmpty, CoreKind::kGru})
-    if (name == CoreName(c)) return c;
-  SRMT_CHECK(false, "core: unknown core '{}' (srmt, rmt, attention, empty, gru)", name);
-  return CoreKind::kSrmt;
+  const std::optional<CoreKind> core = util::ValueIn<CoreKind>(kCoreNames, name);
+  SRMT_CHECK(core.has_value(), "core: unknown core '{}' ({})", name, util::NamesIn(kCoreNames));
+  return *core;
 }
 
 void ModelConfig::Validate() const {

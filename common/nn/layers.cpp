@@ -207,15 +207,21 @@ void dropout_backward(T* dinp, const T* dout, const T* mask, int64_t n) {
   for (int64_t i = 0; i < n; ++i) dinp[i] += dout[i] * mask[i];
 }
 
+// log sum_j exp(l[j]), shifted by the maximum.
+template <typename T>
+T LogSumExp(const T* l, int64_t A) {
+  const T mx = *std::max_element(l, l + A);
+  T sum = 0;
+  for (int64_t j = 0; j < A; ++j) sum += std::exp(l[j] - mx);
+  return mx + std::log(sum);
+}
+
 template <typename T>
 void categorical_forward(T* log_prob, T* entropy, const T* logits, const int32_t* actions,
                          int64_t N, int64_t A) {
   for (int64_t r = 0; r < N; ++r) {
     const T* l = logits + r * A;
-    const T mx = *std::max_element(l, l + A);
-    T sum = 0;
-    for (int64_t j = 0; j < A; ++j) sum += std::exp(l[j] - mx);
-    const T lse = mx + std::log(sum);
+    const T lse = LogSumExp(l, A);
     if (log_prob) log_prob[r] = l[actions[r]] - lse;
     if (entropy) {
       T h = 0;
@@ -233,10 +239,7 @@ void categorical_backward(T* dlogits, const T* dlog_prob, const T* dentropy, con
                           const int32_t* actions, int64_t N, int64_t A) {
   for (int64_t r = 0; r < N; ++r) {
     const T* l = logits + r * A;
-    const T mx = *std::max_element(l, l + A);
-    T sum = 0;
-    for (int64_t j = 0; j < A; ++j) sum += std::exp(l[j] - mx);
-    const T lse = mx + std::log(sum);
+    const T lse = LogSumExp(l, A);
     T h = 0;
     for (int64_t j = 0; j < A; ++j) h -= std::exp(l[j] - lse) * (l[j] - lse);
     for (int64_t j = 0; j < A; ++j) {

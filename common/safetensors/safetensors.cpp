@@ -9,11 +9,12 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
-#include <stdexcept>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 
 #include "common/util/check.hpp"
 #include "common/util/checked.hpp"
+#include "common/util/enum_names.hpp"
 #include "common/util/json_input.hpp"
 #include "common/util/regular_file.hpp"
 
@@ -21,21 +22,14 @@ namespace srmt::safetensors {
 
 static_assert(std::endian::native == std::endian::little, "safetensors data is little-endian");
 
-const char* DtypeName(Dtype dtype) {
-  switch (dtype) {
-    case Dtype::kF32:
-      return "F32";
-    case Dtype::kF64:
-      return "F64";
-    case Dtype::kU8:
-      return "U8";
-    case Dtype::kI32:
-      return "I32";
-    case Dtype::kI64:
-      return "I64";
-  }
-  return "?";
-}
+namespace {
+
+// In Dtype order.
+constexpr const char* kDtypeNames[] = {"F32", "F64", "U8", "I32", "I64"};
+
+}  // namespace
+
+const char* DtypeName(Dtype dtype) { return util::NameIn(kDtypeNames, dtype); }
 
 std::size_t DtypeSize(Dtype dtype) {
   switch (dtype) {
@@ -70,11 +64,9 @@ std::string DtypeProblem(const std::string& name) {
 }  // namespace
 
 Dtype ParseDtype(const std::string& name) {
-  for (Dtype d : {Dtype::kF32, Dtype::kF64, Dtype::kU8, Dtype::kI32, Dtype::kI64}) {
-    if (name == DtypeName(d)) return d;
-  }
-  SRMT_CHECK(false, "{}", DtypeProblem(name));
-  return Dtype::kF32;
+  const std::optional<Dtype> dtype = util::ValueIn<Dtype>(kDtypeNames, name);
+  SRMT_CHECK(dtype.has_value(), "{}", DtypeProblem(name));
+  return *dtype;
 }
 
 int64_t Tensor::numel() const {

@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <iterator>
 
+#include "common/util/enum_names.hpp"
+
 namespace srmt::transport {
 
 namespace dds = eprosima::fastdds::dds;
@@ -38,29 +40,20 @@ bool MatchedCount::WaitAtLeast(int n, std::chrono::milliseconds timeout) const {
 namespace {
 
 // The first policy id in an incompatible-QoS status, by name.
+constexpr util::EnumName<dds::QosPolicyId_t> kPolicyNames[] = {
+    {dds::DURABILITY_QOS_POLICY_ID, "durability"},
+    {dds::DEADLINE_QOS_POLICY_ID, "deadline"},
+    {dds::LIVELINESS_QOS_POLICY_ID, "liveliness"},
+    {dds::RELIABILITY_QOS_POLICY_ID, "reliability"},
+    {dds::OWNERSHIP_QOS_POLICY_ID, "ownership"},
+    {dds::DESTINATIONORDER_QOS_POLICY_ID, "destination_order"},
+    {dds::PRESENTATION_QOS_POLICY_ID, "presentation"},
+    {dds::DATAREPRESENTATION_QOS_POLICY_ID, "data_representation"},
+    {dds::DISABLEPOSITIVEACKS_QOS_POLICY_ID, "disable_positive_acks"}};
+
 std::string PolicyName(dds::QosPolicyId_t id) {
-  switch (id) {
-    case dds::DURABILITY_QOS_POLICY_ID:
-      return "durability";
-    case dds::DEADLINE_QOS_POLICY_ID:
-      return "deadline";
-    case dds::LIVELINESS_QOS_POLICY_ID:
-      return "liveliness";
-    case dds::RELIABILITY_QOS_POLICY_ID:
-      return "reliability";
-    case dds::OWNERSHIP_QOS_POLICY_ID:
-      return "ownership";
-    case dds::DESTINATIONORDER_QOS_POLICY_ID:
-      return "destination_order";
-    case dds::PRESENTATION_QOS_POLICY_ID:
-      return "presentation";
-    case dds::DATAREPRESENTATION_QOS_POLICY_ID:
-      return "data_representation";
-    case dds::DISABLEPOSITIVEACKS_QOS_POLICY_ID:
-      return "disable_positive_acks";
-    default:
-      return fmt::format("policy {}", static_cast<int>(id));
-  }
+  const char* name = util::NameIn(kPolicyNames, id, nullptr);
+  return name ? std::string(name) : fmt::format("policy {}", static_cast<int>(id));
 }
 
 }  // namespace

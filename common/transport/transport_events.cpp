@@ -3,41 +3,30 @@
 
 #include <spdlog/spdlog.h>
 
+#include "common/util/enum_names.hpp"
 namespace srmt::transport {
 
-const char* EventKindName(EventKind kind) {
-  switch (kind) {
-    case EventKind::kPublicationMatched:
-      return "publication_matched";
-    case EventKind::kSubscriptionMatched:
-      return "subscription_matched";
-    case EventKind::kOfferedIncompatibleQos:
-      return "offered_incompatible_qos";
-    case EventKind::kRequestedIncompatibleQos:
-      return "requested_incompatible_qos";
-    case EventKind::kSampleLost:
-      return "sample_lost";
-    case EventKind::kSampleRejected:
-      return "sample_rejected";
-    case EventKind::kLivelinessLost:
-      return "liveliness_lost";
-    case EventKind::kLivelinessChanged:
-      return "liveliness_changed";
-    case EventKind::kDeadlineMissed:
-      return "deadline_missed";
-    case EventKind::kInconsistentTopic:
-      return "inconsistent_topic";
-    case EventKind::kChunkDropped:
-      return "chunk_dropped";
-    case EventKind::kSequenceGap:
-      return "sequence_gap";
-    case EventKind::kSampleInvalid:
-      return "sample_invalid";
-    case EventKind::kCount_:
-      break;
-  }
-  return "unknown";
-}
+namespace {
+
+// In EventKind order.
+constexpr const char* kEventKindNames[] = {"publication_matched",
+                                           "subscription_matched",
+                                           "offered_incompatible_qos",
+                                           "requested_incompatible_qos",
+                                           "sample_lost",
+                                           "sample_rejected",
+                                           "liveliness_lost",
+                                           "liveliness_changed",
+                                           "deadline_missed",
+                                           "inconsistent_topic",
+                                           "chunk_dropped",
+                                           "sequence_gap",
+                                           "sample_invalid"};
+static_assert(std::size(kEventKindNames) == size_t(EventKind::kCount_), "an event kind unnamed");
+
+}  // namespace
+
+const char* EventKindName(EventKind kind) { return util::NameIn(kEventKindNames, kind, "unknown"); }
 
 TransportEvents::TransportEvents(Handler handler) : handler_(std::move(handler)) {}
 

@@ -6,47 +6,29 @@
 #include <mutex>
 #include <stdexcept>
 
+#include "common/util/enum_names.hpp"
 namespace srmt::env {
 namespace {
 
-const char* InfoName(GrB_Info info) {
-  switch (info) {
-    case GrB_SUCCESS:
-      return "GrB_SUCCESS";
-    case GrB_NO_VALUE:
-      return "GrB_NO_VALUE";
-    case GrB_UNINITIALIZED_OBJECT:
-      return "GrB_UNINITIALIZED_OBJECT";
-    case GrB_NULL_POINTER:
-      return "GrB_NULL_POINTER";
-    case GrB_INVALID_VALUE:
-      return "GrB_INVALID_VALUE";
-    case GrB_INVALID_INDEX:
-      return "GrB_INVALID_INDEX";
-    case GrB_DOMAIN_MISMATCH:
-      return "GrB_DOMAIN_MISMATCH";
-    case GrB_DIMENSION_MISMATCH:
-      return "GrB_DIMENSION_MISMATCH";
-    case GrB_OUTPUT_NOT_EMPTY:
-      return "GrB_OUTPUT_NOT_EMPTY";
-    case GrB_NOT_IMPLEMENTED:
-      return "GrB_NOT_IMPLEMENTED";
-    case GrB_PANIC:
-      return "GrB_PANIC";
-    case GrB_OUT_OF_MEMORY:
-      return "GrB_OUT_OF_MEMORY";
-    case GrB_INSUFFICIENT_SPACE:
-      return "GrB_INSUFFICIENT_SPACE";
-    case GrB_INVALID_OBJECT:
-      return "GrB_INVALID_OBJECT";
-    case GrB_INDEX_OUT_OF_BOUNDS:
-      return "GrB_INDEX_OUT_OF_BOUNDS";
-    case GrB_EMPTY_OBJECT:
-      return "GrB_EMPTY_OBJECT";
-    default:
-      return "unknown GrB_Info";
-  }
-}
+constexpr util::EnumName<GrB_Info> kInfoNames[] = {
+    {GrB_SUCCESS, "GrB_SUCCESS"},
+    {GrB_NO_VALUE, "GrB_NO_VALUE"},
+    {GrB_UNINITIALIZED_OBJECT, "GrB_UNINITIALIZED_OBJECT"},
+    {GrB_NULL_POINTER, "GrB_NULL_POINTER"},
+    {GrB_INVALID_VALUE, "GrB_INVALID_VALUE"},
+    {GrB_INVALID_INDEX, "GrB_INVALID_INDEX"},
+    {GrB_DOMAIN_MISMATCH, "GrB_DOMAIN_MISMATCH"},
+    {GrB_DIMENSION_MISMATCH, "GrB_DIMENSION_MISMATCH"},
+    {GrB_OUTPUT_NOT_EMPTY, "GrB_OUTPUT_NOT_EMPTY"},
+    {GrB_NOT_IMPLEMENTED, "GrB_NOT_IMPLEMENTED"},
+    {GrB_PANIC, "GrB_PANIC"},
+    {GrB_OUT_OF_MEMORY, "GrB_OUT_OF_MEMORY"},
+    {GrB_INSUFFICIENT_SPACE, "GrB_INSUFFICIENT_SPACE"},
+    {GrB_INVALID_OBJECT, "GrB_INVALID_OBJECT"},
+    {GrB_INDEX_OUT_OF_BOUNDS, "GrB_INDEX_OUT_OF_BOUNDS"},
+    {GrB_EMPTY_OBJECT, "GrB_EMPTY_OBJECT"}};
+
+const char* InfoName(GrB_Info info) { return util::NameIn(kInfoNames, info, "unknown GrB_Info"); }
 
 }  // namespace
 

@@ -4,20 +4,16 @@
 namespace srmt::learner {
 
 PpoLossConfig PpoLossConfigFrom(const config::Config& config) {
-  PpoLossConfig c;
-  c.ppo_clip_ratio = config.ppo.ppo_clip_ratio;
-  c.ppo_clip_value = config.ppo.ppo_clip_value;
-  c.value_loss_coeff = config.ppo.value_loss_coeff;
-  c.exploration_loss_coeff = config.ppo.exploration_loss_coeff;
-  return c;
+  const config::PpoSection& p = config.ppo;
+  return {.ppo_clip_ratio = p.ppo_clip_ratio,
+          .ppo_clip_value = p.ppo_clip_value,
+          .value_loss_coeff = p.value_loss_coeff,
+          .exploration_loss_coeff = p.exploration_loss_coeff};
 }
 
 AdvantagesConfig AdvantagesConfigFrom(const config::Config& config) {
-  AdvantagesConfig c;
-  c.gamma = config.ppo.gamma;
-  c.gae_lambda = config.ppo.gae_lambda;
-  c.value_bootstrap = config.ppo.value_bootstrap;
-  return c;
+  const config::PpoSection& p = config.ppo;
+  return {.gamma = p.gamma, .gae_lambda = p.gae_lambda, .value_bootstrap = p.value_bootstrap};
 }
 
 LrSchedulerConfig LrSchedulerConfigFrom(const config::Config& config) {

@@ -6,27 +6,26 @@
 #include <stdexcept>
 
 #include "common/util/check.hpp"
+#include "common/util/enum_names.hpp"
 
 namespace srmt::learner {
 
+namespace {
+
+// In LrSchedule order (Sample Factory's --lr_schedule choices).
+constexpr const char* kLrScheduleNames[] = {"constant", "kl_adaptive_minibatch",
+                                            "kl_adaptive_epoch"};
+
+}  // namespace
+
 LrSchedule ParseLrSchedule(std::string_view name) {
-  if (name == "constant") return LrSchedule::kConstant;
-  if (name == "kl_adaptive_minibatch") return LrSchedule::kKlAdaptiveMinibatch;
-  if (name == "kl_adaptive_epoch") return LrSchedule::kKlAdaptiveEpoch;
-  throw std::invalid_argument("unknown lr_schedule '" + std::string(name) +
-                              "' (expected constant, kl_adaptive_minibatch or kl_adaptive_epoch)");
+  if (const auto schedule = util::ValueIn<LrSchedule>(kLrScheduleNames, name)) return *schedule;
+  throw std::invalid_argument("unknown lr_schedule '" + std::string(name) + "' (expected " +
+                              util::NamesIn(kLrScheduleNames) + ")");
 }
 
 std::string_view LrScheduleName(LrSchedule schedule) {
-  switch (schedule) {
-    case LrSchedule::kConstant:
-      return "constant";
-    case LrSchedule::kKlAdaptiveMinibatch:
-      return "kl_adaptive_minibatch";
-    case LrSchedule::kKlAdaptiveEpoch:
-      return "kl_adaptive_epoch";
-  }
-  return "?";
+  return util::NameIn(kLrScheduleNames, schedule);
 }
 
 LrScheduler::LrScheduler(const LrSchedulerConfig& config)

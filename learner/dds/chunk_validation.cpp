@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "common/rollout/chunk_message.hpp"
+#include "common/util/enum_names.hpp"
 #include "learner/core/value_ranges.hpp"
 
 namespace srmt::learner {
@@ -25,37 +26,15 @@ int64_t FirstNonFinite(std::span<const float> v) {
   return -1;
 }
 
+// In ChunkFault order.
+constexpr const char* kChunkFaultNames[] = {"ok",   "experiment", "header",        "shape",
+                                            "size", "non_finite", "range",         "action",
+                                            "flag", "log_prob",   "future_version"};
+static_assert(std::size(kChunkFaultNames) == size_t(ChunkFault::kCount_), "a fault unnamed");
+
 }  // namespace
 
-const char* ChunkFaultName(ChunkFault f) {
-  switch (f) {
-    case ChunkFault::kOk:
-      return "ok";
-    case ChunkFault::kExperiment:
-      return "experiment";
-    case ChunkFault::kHeader:
-      return "header";
-    case ChunkFault::kShape:
-      return "shape";
-    case ChunkFault::kSize:
-      return "size";
-    case ChunkFault::kNonFinite:
-      return "non_finite";
-    case ChunkFault::kRange:
-      return "range";
-    case ChunkFault::kAction:
-      return "action";
-    case ChunkFault::kFlag:
-      return "flag";
-    case ChunkFault::kLogProb:
-      return "log_prob";
-    case ChunkFault::kFutureVersion:
-      return "future_version";
-    case ChunkFault::kCount_:
-      break;
-  }
-  return "?";
-}
+const char* ChunkFaultName(ChunkFault f) { return util::NameIn(kChunkFaultNames, f); }
 
 ChunkVerdict ValidateChunk(const transport::TrajectoryMessage& c, const ChunkExpectation& x,
                            int64_t learner_version) {
