@@ -1,0 +1,71 @@
+experiment:
+  name: bottleneck-sparse-srmt
+  train_dir: train_dir
+  seed: 44
+  train_for_env_steps: 20000000
+  train_for_seconds: 10000000000
+  save_every_sec: 60
+  keep_checkpoints: 2
+ppo:
+  gamma: 0.9716
+  gae_lambda: 0.95
+  ppo_clip_ratio: 0.2
+  ppo_clip_value: 1.0
+  value_loss_coeff: 0.5
+  exploration_loss_coeff: 0.0156
+  normalize_returns: false
+  value_bootstrap: true
+  reward_scale: 1.0
+  reward_clip: 1000.0
+optimizer:
+  optimizer: adam
+  learning_rate: 0.00013
+  lr_schedule: kl_adaptive_minibatch
+  lr_schedule_kl_threshold: 0.008
+  lr_adaptive_min: 1.0e-06
+  lr_adaptive_max: 0.01
+  adam_eps: 1.0e-06
+  adam_beta1: 0.9
+  adam_beta2: 0.999
+  max_grad_norm: 4.0
+sampling:
+  rollout: 8
+  recurrence: 1
+  batch_size: 16384
+  num_batches_per_epoch: 16
+  num_epochs: 1
+  shuffle_minibatches: true
+  max_policy_lag: 1
+  async_rl: false
+  num_workers: 4
+  num_envs_per_worker: 4
+  normalize_input: false
+env:
+  map_source: bottleneck
+  bottleneck_min_length: 3
+  bottleneck_max_length: 30
+  benchmark: ""
+  map_list: ""
+  map_name_pattern: .*
+  num_agents: 2
+  obs_radius: 2
+  collision_system: block_both
+  on_target: finish
+  observation_type: srmt
+  reward: sparse
+  max_episode_steps: 512
+  path_planner: shortest
+  follower_static_cost: true
+  follower_dynamic_cost: true
+  follower_reset_dynamic_cost: true
+model:
+  preset: bottleneck
+  core: srmt
+  num_filters: 8
+  num_res_blocks: 1
+  hidden_size: 16
+  num_heads: 4
+  history_len: 8
+  max_position_embeddings: 16384
+  dropout: 0.1
+  compute: fp32
