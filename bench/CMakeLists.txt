@@ -27,3 +27,12 @@ target_link_libraries(bench_data_parallel PRIVATE srmt_learner_mpi srmt_config s
 # The encoder's 3x3 convolution: im2col vs Winograd F(2x2,3x3), forward and backward.
 add_executable(bench_conv bench_conv.cpp)
 target_link_libraries(bench_conv PRIVATE srmt_nn benchmark::benchmark srmt_warnings)
+
+# DAgger against plain cloning of PIBT on lifelong MAPF: held-out throughput, paired difference.
+if(TARGET srmt_trainer AND TARGET srmt_actor_core)
+  add_executable(bench_dagger bench_dagger.cpp)
+  target_compile_definitions(bench_dagger PRIVATE
+                             SRMT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/deploy/configs")
+  target_link_libraries(bench_dagger PRIVATE srmt_trainer srmt_actor_core srmt_env_eval
+                        CLI11::CLI11 fmt::fmt srmt_warnings)
+endif()

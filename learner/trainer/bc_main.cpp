@@ -40,6 +40,14 @@ int main(int argc, char** argv) {
   app.add_option("--lr", o.learning_rate, "Adam learning rate")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  app.add_flag("--dagger", o.dagger,
+               "DAgger: the states from a mix of the expert and the policy, labelled by the "
+               "expert (plain cloning without it)");
+  app.add_option("--dagger-ramp", o.dagger_ramp,
+                 "with --dagger: the share of --max-env-steps over which the expert's share of "
+                 "the steps falls from 1 to 0")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   app.add_option("--threads", threads, "threads of the model's kernels (default: as built)");
   app.add_option("--out", o.out, "the cloned weights (safetensors)")->required();
   app.add_option("--init-weights", o.init_weights, "start from these weights (same model)")
@@ -54,8 +62,12 @@ int main(int argc, char** argv) {
     const auto r = srmt::learner::RunBehaviourCloning(o);
     fmt::print(
         "cloned {} on {} agent-steps in {:.0f} s ({} updates): last cross-entropy {:.3f}, "
-        "expert actions matched {:.3f}; expert throughput {:.3f}\nwrote {}\n",
-        o.expert, r.samples, r.seconds, r.updates, r.loss, r.accuracy, r.expert_throughput, o.out);
+        "expert actions matched {:.3f}; {} throughput {:.3f}{}\nwrote {}\n",
+        o.expert, r.samples, r.seconds, r.updates, r.loss, r.accuracy,
+        o.dagger ? "collection" : "expert", r.expert_throughput,
+        o.dagger ? fmt::format(" (DAgger: the policy acted {:.3f} of the steps)", r.policy_share)
+                 : "",
+        o.out);
   } catch (const std::exception& e) {
     fmt::print(stderr, "srmt_bc: error: {}\n", e.what());
     return 1;

@@ -75,6 +75,9 @@ void CheckOptions(const BehaviourCloningOptions& o) {
   if (o.rollout < 1) throw std::invalid_argument("bc: rollout must be >= 1");
   if (o.epochs < 1) throw std::invalid_argument("bc: epochs must be >= 1");
   if (!(o.learning_rate > 0)) throw std::invalid_argument("bc: learning_rate must be > 0");
+  if (o.dagger && !(o.dagger_ramp >= 0 && o.dagger_ramp <= 1)) {
+    throw std::invalid_argument("bc: dagger_ramp must be in [0, 1]");
+  }
   env::MakePolicy(o.expert);  // names the expert now
 }
 
@@ -92,6 +95,7 @@ class BehaviourCloning {
         model_(mc_),
         seed_(uint64_t(cfg_.experiment.seed)),
         dropout_rng_(seed_),
+        act_rng_(util::DeriveSeed(seed_, 0xDA66E5)),
         source_(env::EpisodeSourceFrom(cfg_.env)),
         E_(o.num_envs),
         A_(int(cfg_.env.num_agents)),
@@ -128,6 +132,7 @@ class BehaviourCloning {
     for (int64_t t = 0; t < R_; ++t) {
       for (int64_t r = 0; r < rows_; ++r) group_[size_t(t * rows_ + r)] = int32_t(t * E_ + r / A_);
     }
+    logits_.resize(size_t(rows_) * size_t(mc_.num_actions));
     new_mem_.resize(size_t(rows_) * size_t(H_));
     enc_.resize(size_t(rows_) * size_t(H_));
     acts_.resize(size_t(A_));
@@ -143,6 +148,7 @@ class BehaviourCloning {
       TrainOnCollection();
       result_.samples += n_;
       result_.expert_throughput = finished_ > 0 ? throughput_sum_ / double(finished_) : 0.0;
+      result_.policy_share = double(policy_steps_) / double(result_.samples);
       const auto now = Clock::now();
       if (o_.progress &&
           std::chrono::duration<double>(now - last_progress).count() >= o_.progress_every_s) {
@@ -150,9 +156,12 @@ class BehaviourCloning {
         const double s = Since(start_);
         fmt::print(*o_.progress,
                    "[bc {:6.0f}s] samples {:>10} | {:>6.0f} samples/s | cross-entropy {:.3f} | "
-                   "expert actions matched {:.3f} | expert throughput {:.3f} ({} ep)\n",
+                   "expert actions matched {:.3f} | {} throughput {:.3f} ({} ep){}\n",
                    s, result_.samples, double(result_.samples) / s, result_.loss, result_.accuracy,
-                   result_.expert_throughput, finished_);
+                   o_.dagger ? "collection" : "expert", result_.expert_throughput, finished_,
+                   o_.dagger ? fmt::format(" | policy acted {:.3f}, beta {:.2f}",
+                                           result_.policy_share, ExpertShare())
+                             : "");
         o_.progress->flush();
       }
     }
@@ -201,15 +210,17 @@ class BehaviourCloning {
               hist_.begin() + long(base * L_ * H_));
     std::copy(memory_.first_step().begin(), memory_.first_step().end(),
               first_.begin() + long(base));
-    model_.Infer(memory_.Batch(step_obs),
-                 {nullptr, value_.data() + base, new_mem_.data(), enc_.data()});
+    model_.Infer(memory_.Batch(step_obs), {o_.dagger ? logits_.data() : nullptr,
+                                           value_.data() + base, new_mem_.data(), enc_.data()});
+    const double beta = ExpertShare();
     for (int e = 0; e < E_; ++e) {
       ExpertEnv& x = envs_[size_t(e)];
       x.expert->Act(x.view.Read(*x.env), acts_);
+      for (int a = 0; a < A_; ++a) action_[base + size_t(e) * A_ + size_t(a)] = acts_[size_t(a)];
+      if (beta < 1.0) MixInPolicy(e, beta);
       x.env->Step(acts_, x.buffers->view());
       for (int a = 0; a < A_; ++a) {
         const size_t k = base + size_t(e) * A_ + size_t(a);
-        action_[k] = acts_[size_t(a)];
         reward_[k] = x.buffers->rewards[size_t(a)];
         ended_[k] = x.env->done() ? 1 : 0;
       }
@@ -224,7 +235,32 @@ class BehaviourCloning {
     }
   }
 
-  // n-step returns under the expert, bootstrapped from the model's value at the last step (and
+  // DAgger's beta: the probability that an agent's step is the expert's (1 without DAgger).
+  double ExpertShare() const {
+    if (!o_.dagger) return 1.0;
+    const double ramp = o_.dagger_ramp * double(o_.max_env_steps);
+    return ramp > 0 ? std::max(0.0, 1.0 - double(result_.samples) / ramp) : 0.0;
+  }
+
+  // Environment e's actions (acts_, the expert's): each agent's replaced, with probability
+  // 1 - beta, by one sampled from the policy's logits of this step.
+  void MixInPolicy(int e, double beta) {
+    const int K = mc_.num_actions;
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    weights_.resize(size_t(K));
+    for (int a = 0; a < A_; ++a) {
+      if (u(act_rng_) < beta) continue;
+      const float* l = logits_.data() + (size_t(e) * A_ + size_t(a)) * size_t(K);
+      const float mx = *std::max_element(l, l + K);
+      for (int k = 0; k < K; ++k) weights_[size_t(k)] = std::exp(double(l[k] - mx));
+      std::discrete_distribution<int> pick(weights_.begin(), weights_.end());
+      acts_[size_t(a)] = pick(act_rng_);
+      ++policy_steps_;
+    }
+  }
+
+  // n-step returns under the behaviour (the expert, or DAgger's mix), bootstrapped from the
+  // model's value at the last step (and
   // at an episode's truncation).
   void ComputeReturns() {
     const float gamma = float(cfg_.ppo.gamma);
@@ -285,6 +321,7 @@ class BehaviourCloning {
   std::unique_ptr<nn::Adam<float>> adam_;
   nn::AdamConfig adam_cfg_;
   std::mt19937_64 dropout_rng_;
+  std::mt19937_64 act_rng_;  // DAgger: who acts, and the policy's sampled actions
   const std::unique_ptr<env::EpisodeSource> source_;
   const int E_, A_, H_, L_, R_;
   const int64_t rows_, n_;
@@ -296,11 +333,13 @@ class BehaviourCloning {
   std::vector<int32_t> group_, action_;
   std::vector<float> reward_, value_, ret_;
   std::vector<uint8_t> ended_;
-  std::vector<float> new_mem_, enc_;
+  std::vector<float> logits_, new_mem_, enc_;
   std::vector<int32_t> acts_;
   BehaviourCloningResult result_;
   double throughput_sum_ = 0.0;
   int64_t finished_ = 0;
+  int64_t policy_steps_ = 0;     // DAgger: agent-steps the policy acted
+  std::vector<double> weights_;  // DAgger: one agent's action probabilities (unnormalised)
 };
 
 }  // namespace

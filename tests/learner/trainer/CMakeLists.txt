@@ -36,6 +36,14 @@ add_test(NAME Bf16Learning.LmapfLearnsAsWellAsFp32
 set_tests_properties(Bf16Learning.LmapfLearnsAsWellAsFp32
                      PROPERTIES LABELS "learning;slow" TIMEOUT 1800)
 
+# Behaviour cloning's mechanics (plain and DAgger), a few seconds.
+add_executable(test_behaviour_cloning behaviour_cloning_test.cpp)
+target_compile_definitions(test_behaviour_cloning PRIVATE
+                           SRMT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/deploy/configs")
+target_link_libraries(test_behaviour_cloning PRIVATE srmt_trainer GTest::gtest_main srmt_warnings)
+gtest_discover_tests(test_behaviour_cloning PROPERTIES LABELS unit TIMEOUT 120
+                     DISCOVERY_TIMEOUT 60)
+
 # srmt_train's run folder, --resume keeping the run's flags, and the ETA under --max-seconds.
 add_test(NAME train_cli_run_folder
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/train_cli_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
