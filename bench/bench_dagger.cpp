@@ -21,6 +21,7 @@
 #include "common/config/resolve.hpp"
 #include "common/model/checkpoint.hpp"
 #include "env_server/env/episodes.hpp"
+#include "env_server/eval/eval_sets.hpp"
 #include "env_server/eval/evaluation.hpp"
 #include "env_server/eval/stats.hpp"
 #include "learner/trainer/behaviour_cloning.hpp"
@@ -55,17 +56,8 @@ std::vector<float> Clone(const config::Config& cfg, bool dagger, int64_t steps, 
 // Per-episode throughput of `params` on 24 held-out episodes (seeds the training never drew).
 std::vector<double> HeldOutThroughput(const config::Config& cfg, const std::vector<float>& params) {
   const auto source = env::EpisodeSourceFrom(cfg.env);
-  std::vector<env::EvalInstance> instances;
-  for (uint64_t s = 0; s < 24; ++s) {
-    env::Episode ep = source->Make(2'000'000 + s);
-    env::EvalInstance inst;
-    inst.group = "held-out";
-    inst.grid = ep.grid;
-    inst.config = ep.config;
-    inst.config.obs_radius = int(cfg.env.obs_radius);
-    inst.fixed_seed = true;
-    instances.push_back(std::move(inst));
-  }
+  const std::vector<env::EvalInstance> instances =
+      env::EpisodeInstances(*source, 2'000'000, 24, int(cfg.env.obs_radius));
   env::EvalOptions eval;
   eval.num_threads = 2;
   const auto results = env::RunEvaluation(

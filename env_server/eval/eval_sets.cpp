@@ -97,6 +97,22 @@ std::vector<EvalInstance> BenchmarkInstances(const std::filesystem::path& config
   return out;
 }
 
+std::vector<EvalInstance> EpisodeInstances(const EpisodeSource& source, uint64_t first_seed, int n,
+                                           int obs_radius, const std::string& group) {
+  std::vector<EvalInstance> out;
+  for (int i = 0; i < n; ++i) {
+    Episode ep = source.Make(first_seed + uint64_t(i));
+    EvalInstance inst;
+    inst.group = group;
+    inst.grid = std::move(ep.grid);
+    inst.config = ep.config;
+    inst.config.obs_radius = obs_radius;
+    inst.fixed_seed = true;
+    out.push_back(std::move(inst));
+  }
+  return out;
+}
+
 std::vector<EvalInstance> InstancesForSet(const std::string& set, int num_seeds, int limit,
                                           const EnvConfig& base, const std::vector<int>& lengths) {
   if (set == "bottleneck") {

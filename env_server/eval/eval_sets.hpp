@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "env_server/env/env_config.hpp"
+#include "env_server/env/episodes.hpp"
 #include "env_server/eval/evaluation.hpp"
 
 namespace srmt::env {
@@ -28,6 +29,12 @@ std::vector<EvalInstance> BottleneckInstances(const std::vector<int>& lengths, i
 // `base` supplies observation and reward types.
 std::vector<EvalInstance> BenchmarkInstances(const std::filesystem::path& config, int limit = 0,
                                              const EnvConfig& base = {});
+
+// `n` episodes of a training config's source with the seeds first_seed, first_seed + 1, ...
+// (seeds its training never draws, for a held-out check), each run once with its seed, at
+// `obs_radius`, in one group.
+std::vector<EvalInstance> EpisodeInstances(const EpisodeSource& source, uint64_t first_seed, int n,
+                                           int obs_radius, const std::string& group = "held-out");
 
 // "bottleneck" (at `lengths`, default BottleneckTestLengths()), or a path to a benchmark config
 // or a name in the data folder; throws std::invalid_argument otherwise, and when `lengths` is

@@ -19,6 +19,7 @@
 #include "common/config/resolve.hpp"
 #include "common/model/checkpoint.hpp"
 #include "env_server/env/episodes.hpp"
+#include "env_server/eval/eval_sets.hpp"
 #include "env_server/eval/evaluation.hpp"
 #include "env_server/eval/stats.hpp"
 #include "learner/trainer/behaviour_cloning.hpp"
@@ -85,17 +86,8 @@ Evaluated TrainAndEvaluate(const std::string& compute) {
 
   // Held-out episodes: the same mazes, seeds the training never drew.
   const auto source = env::EpisodeSourceFrom(cfg.env);
-  std::vector<env::EvalInstance> instances;
-  for (uint64_t s = 0; s < 24; ++s) {
-    env::Episode ep = source->Make(1'000'000 + s);
-    env::EvalInstance inst;
-    inst.group = "held-out";
-    inst.grid = ep.grid;
-    inst.config = ep.config;
-    inst.config.obs_radius = int(cfg.env.obs_radius);
-    inst.fixed_seed = true;
-    instances.push_back(std::move(inst));
-  }
+  const std::vector<env::EvalInstance> instances =
+      env::EpisodeInstances(*source, 1'000'000, 24, int(cfg.env.obs_radius));
   env::EvalOptions eval;
   eval.num_threads = 2;
   const model::ModelConfig mc = config::ModelConfigFrom(cfg);
