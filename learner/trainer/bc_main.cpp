@@ -40,13 +40,15 @@ int main(int argc, char** argv) {
   app.add_option("--lr", o.learning_rate, "Adam learning rate")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  app.add_flag("--dagger", o.dagger,
-               "DAgger: the states from a mix of the expert and the policy, labelled by the "
-               "expert (plain cloning without it)");
+  CLI::Option* dagger =
+      app.add_flag("--dagger", o.dagger,
+                   "DAgger: the states from a mix of the expert and the policy, labelled by the "
+                   "expert (plain cloning without it)");
   app.add_option("--dagger-ramp", o.dagger_ramp,
                  "with --dagger: the share of --max-env-steps over which the expert's share of "
                  "the steps falls from 1 to 0")
       ->check(CLI::Range(0.0, 1.0))
+      ->needs(dagger)
       ->capture_default_str();
   app.add_option("--threads", threads, "threads of the model's kernels (default: as built)");
   app.add_option("--out", o.out, "the cloned weights (safetensors)")->required();
