@@ -72,6 +72,14 @@ struct SamplingSection {
   int64_t num_workers = 4;
   int64_t num_envs_per_worker = 4;
   bool normalize_input = false;  // reference
+  // Threads of the learner's SGD step: the minibatch's rows in this many shares, their
+  // gradients summed in share order, so the arithmetic follows this value, not the machine.
+  // 0: the process's thread count (--threads, default 1).
+  int64_t learner_threads = 0;
+  // Rows per forward/backward chunk of that step; each chunk's gradients add to its share's
+  // in order, so this too is part of the arithmetic. Small chunks (64) keep a small model's
+  // activations in cache. 0: as many as fit the model's activation bound (AutoChunkRows).
+  int64_t learner_chunk_rows = 0;
 
   friend bool operator==(const SamplingSection&, const SamplingSection&) = default;
 };

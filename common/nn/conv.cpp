@@ -308,6 +308,29 @@ void wino_input(O* V, const T* inp, const WinoBlock& k, int64_t C, const T* zero
           }
         }
 #endif
+#if defined(__AVX512F__)
+        if constexpr (std::is_same_v<O, float> && std::is_same_v<T, float>) {
+          // 16 channels at a time: the same sums in the same order as the loop below.
+          for (; c + 16 <= C; c += 16) {
+            __m512 d[4][4];
+            for (int i = 0; i < 4; ++i)
+              for (int j = 0; j < 4; ++j) d[i][j] = _mm512_loadu_ps(px[i][j] + c);
+            __m512 r[4][4];
+            for (int j = 0; j < 4; ++j) {
+              r[0][j] = _mm512_sub_ps(d[0][j], d[2][j]);
+              r[1][j] = _mm512_add_ps(d[1][j], d[2][j]);
+              r[2][j] = _mm512_sub_ps(d[2][j], d[1][j]);
+              r[3][j] = _mm512_sub_ps(d[1][j], d[3][j]);
+            }
+            for (int i = 0; i < 4; ++i) {
+              _mm512_storeu_ps(v + (i * 4 + 0) * plane + c, _mm512_sub_ps(r[i][0], r[i][2]));
+              _mm512_storeu_ps(v + (i * 4 + 1) * plane + c, _mm512_add_ps(r[i][1], r[i][2]));
+              _mm512_storeu_ps(v + (i * 4 + 2) * plane + c, _mm512_sub_ps(r[i][2], r[i][1]));
+              _mm512_storeu_ps(v + (i * 4 + 3) * plane + c, _mm512_sub_ps(r[i][1], r[i][3]));
+            }
+          }
+        }
+#endif
 #pragma GCC ivdep
         for (; c < C; ++c) {
           T r[4][4];

@@ -13,13 +13,19 @@ namespace srmt::nn {
 
 namespace {
 int g_num_threads = 1;
+thread_local int t_num_threads = 0;  // this thread's own count; 0: the process's
 }
 
 void SetNumThreads(int n) {
   g_num_threads = std::max(1, n);
   Eigen::setNbThreads(g_num_threads);
 }
-int NumThreads() { return g_num_threads; }
+int NumThreads() { return t_num_threads > 0 ? t_num_threads : g_num_threads; }
+
+ThreadCountScope::ThreadCountScope(int n) : previous_(t_num_threads) {
+  if (n > 0) t_num_threads = n;
+}
+ThreadCountScope::~ThreadCountScope() { t_num_threads = previous_; }
 
 void TuneAllocator() {
   mallopt(M_MMAP_THRESHOLD, 256 << 20);

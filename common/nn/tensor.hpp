@@ -40,6 +40,20 @@ void add_column_sums(T* dst, const T* g, int64_t N, int64_t OC) {
 void SetNumThreads(int n);
 int NumThreads();
 
+// For its lifetime, NumThreads() on this thread is `n` (n <= 0: unchanged), whatever the
+// process's count: the learner's SGD step on all cores while rollout-worker threads in the
+// same process infer on one each.
+class ThreadCountScope {
+ public:
+  explicit ThreadCountScope(int n);
+  ~ThreadCountScope();
+  ThreadCountScope(const ThreadCountScope&) = delete;
+  ThreadCountScope& operator=(const ThreadCountScope&) = delete;
+
+ private:
+  int previous_;
+};
+
 // Keeps large blocks (GEMM packing buffers, activation arenas) in the heap instead of fresh
 // mmap()s that page-fault on every call: raises glibc's mmap and trim thresholds. Process-
 // wide, so only executables call it (srmt_model, actor, learner), once at start.

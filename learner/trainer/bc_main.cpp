@@ -56,6 +56,7 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   CLI11_PARSE(app, argc, argv);
   try {
+    srmt::nn::TuneAllocator();
     o.config = srmt::config::LoadConfig(config_flags);
     o.progress = &std::cout;
     // SIGINT/SIGTERM end the run like a budget (what was trained so far is written).

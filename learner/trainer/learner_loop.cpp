@@ -371,6 +371,7 @@ int64_t RunLearnerFollower(const LearnerRunSettings& settings) {
              "RunLearnerFollower is for ranks > 0 of a data-parallel run");
   const config::Config& cfg = settings.config;
   config::Validate(cfg);
+  const nn::ThreadCountScope threads(int(cfg.sampling.learner_threads));
   PpoLearner learner(config::ModelConfigFrom(cfg), PpoLearnerConfigFrom(cfg));
   learner.SetDataParallel(settings.parallel, RankWorkers(settings));
   return learner.Follow();
@@ -670,6 +671,7 @@ class LearnerLoop {
 LearnerLoopResult RunLearnerLoop(const LearnerLoopOptions& options, rollout::ChunkSource& chunks,
                                  rollout::WeightsPublisher& weights,
                                  rollout::EpisodeReports* reports) {
+  const nn::ThreadCountScope threads(int(options.config.sampling.learner_threads));
   return LearnerLoop(options, chunks, weights, reports).Run();
 }
 

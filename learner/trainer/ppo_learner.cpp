@@ -61,6 +61,7 @@ PpoLearnerConfig PpoLearnerConfigFrom(const config::Config& c) {
   p.num_epochs = c.sampling.num_epochs;
   p.recurrence = c.sampling.recurrence;
   p.shuffle_minibatches = c.sampling.shuffle_minibatches;
+  p.chunk_rows = c.sampling.learner_chunk_rows;
   p.max_policy_lag = c.sampling.max_policy_lag;
   p.max_grad_norm = c.optimizer.max_grad_norm;
   p.adam.eps = c.optimizer.adam_eps;
@@ -585,10 +586,10 @@ TrainStats PpoLearner::TrainOn(std::vector<rollout::TrajectoryChunk> taken,
       };
       model_.ZeroGrads();
       if (parallel()) {
-        model_.TrainStep(x.Batch(in, B), loss, config_.dropout, &rng_, 0, &slice);
+        model_.TrainStep(x.Batch(in, B), loss, config_.dropout, &rng_, config_.chunk_rows, &slice);
         st.loss = ppo_loss_stats(GatherLossSums(*parallel_, parts), norm, config_.loss);
       } else {
-        model_.TrainStep(x.Batch(in, B), loss, config_.dropout, &rng_);
+        model_.TrainStep(x.Batch(in, B), loss, config_.dropout, &rng_, config_.chunk_rows);
         st.loss = ppo_loss_stats(parts.Total(), norm, config_.loss);
       }
       st.grad_norm =

@@ -32,6 +32,8 @@ struct PpoLearnerConfig {
   int64_t num_epochs = 1;
   int64_t recurrence = 1;
   bool shuffle_minibatches = false;
+  // Rows per forward/backward chunk of the SGD step (0: the model's memory bound).
+  int64_t chunk_rows = 0;
   int64_t max_policy_lag = 1;
   double max_grad_norm = 4.0;  // 0: no clipping
   nn::AdamConfig adam;         // lr is taken from the scheduler

@@ -11,6 +11,7 @@
 #include <limits>
 #include <random>
 #include <string>
+#include <thread>
 
 #include "common/nn/attention.hpp"
 #include "common/nn/conv.hpp"
@@ -413,6 +414,26 @@ TEST(GemmNN, MatchesPlainProductAndRowsAreBatchIndependent) {
   gemm_nn(two_threads.data(), cols, af.data(), K, 1, bf.data(), cols, rows, K, cols, false);
   SetNumThreads(1);
   EXPECT_EQ(one_thread, two_threads);
+}
+
+TEST(Threads, ThreadCountScopeIsThisThreadsOnly) {
+  SetNumThreads(1);
+  {
+    const ThreadCountScope scope(3);
+    EXPECT_EQ(NumThreads(), 3);
+    int other = 0;
+    std::thread([&] { other = NumThreads(); }).join();
+    EXPECT_EQ(other, 1);  // a thread started inside the scope keeps the process's count
+    {
+      const ThreadCountScope unchanged(0);
+      EXPECT_EQ(NumThreads(), 3);
+    }
+    EXPECT_EQ(NumThreads(), 3);
+  }
+  EXPECT_EQ(NumThreads(), 1);
+  SetNumThreads(2);
+  EXPECT_EQ(NumThreads(), 2);
+  SetNumThreads(1);
 }
 
 TEST(Attention, CausalSelfAttentionGradients) {

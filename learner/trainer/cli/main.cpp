@@ -100,6 +100,7 @@ int main(int argc, char** argv) {
   if (const auto status = srmt::learner::JoinMpiRanks(mpi, "srmt_train")) return *status;
   const bool parallel = mpi && mpi->size() > 1;
   try {
+    srmt::nn::TuneAllocator();  // large blocks stay in the heap (no page faults per update)
     srmt::learner::LocalTrainingOptions opt;
     srmt::learner::ResolvedRun run = srmt::learner::ResolveRun(app, args, config_flags, resume,
                                                                run_dir, no_run_dir, kKeptFlags, "");
