@@ -8,6 +8,7 @@
 #include <string>
 
 #include "common/model/action_sampling.hpp"
+#include "common/nn/tensor.hpp"
 #include "common/util/check.hpp"
 
 namespace srmt::actor {
@@ -27,6 +28,7 @@ RolloutWorkerConfig RolloutWorkerConfigFrom(const config::Config& cfg, int num_e
   wc.rollout = int(cfg.sampling.rollout);
   wc.reward_scale = cfg.ppo.reward_scale;
   wc.reward_clip = cfg.ppo.reward_clip;
+  wc.inference_threads = int(cfg.sampling.inference_threads);
   const int64_t experience = cfg.sampling.batch_size * cfg.sampling.num_batches_per_epoch;
   const int64_t per_round = int64_t(num_envs) * cfg.env.num_agents * wc.rollout * num_actors;
   wc.rollouts_per_version = cfg.sampling.async_rl ? 0 : (experience + per_round - 1) / per_round;
@@ -126,6 +128,7 @@ void RolloutWorker::RecordInputs(int t) {
 }
 
 bool RolloutWorker::CollectRollout(const std::atomic<bool>& stop) {
+  const nn::ThreadCountScope threads(config_.inference_threads);
   std::unique_lock<std::mutex> rollout_lock;
   if (!UpdateWeights(stop, rollout_lock)) return false;
   const rollout::ChunkShape shape = chunk_shape();

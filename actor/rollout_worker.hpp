@@ -33,6 +33,8 @@ struct RolloutWorkerConfig {
   // Synchronous sampling (Sample Factory async_rl false): after this many rollouts on one
   // weights version the worker waits for newer weights. 0: never waits (async).
   int64_t rollouts_per_version = 0;
+  // Threads of this worker's inference (sampling.inference_threads); 0: the process's count.
+  int inference_threads = 0;
 };
 
 // A worker's config from an experiment config, shared by srmt_train's threads and srmt_actor

@@ -9,7 +9,8 @@
 #   bench/train_throughput.sh --config C --arm before /tmp/old/build/release "--threads 2" \
 #                                         --arm after build/release ""
 #
-# Each --arm LABEL BUILD_DIR ARGS is one srmt_train (BUILD_DIR's) with extra ARGS; with arms,
+# Each --arm LABEL BUILD_DIR ARGS is one srmt_train (BUILD_DIR's) with extra ARGS (a --config
+# among them replaces the common one, for an older tree's copy of a config); with arms,
 # run i of every arm goes before run i+1 of any (paired, so drift hits all arms alike) and the
 # summary gives each arm's median and its ratio to the first arm's. Without arms: this build.
 # The summary's goal ratio is against 40k agent-steps/s (the paper's 2x10^7 agent-step budget
@@ -29,7 +30,7 @@ while [[ $# -gt 0 ]]; do
     --arm)
       [[ $# -ge 4 ]] || { echo "train_throughput.sh: --arm needs LABEL BUILD_DIR ARGS" >&2; exit 2; }
       labels+=("$2"); builds+=("$3"); arm_args+=("$4"); shift 4 ;;
-    -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
     *) echo "train_throughput.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -51,7 +52,9 @@ for r in $(seq 1 "$runs"); do
   for i in "${!labels[@]}"; do
     log="$(mktemp)"
     read -r -a args <<< "${arm_args[$i]}"
-    "${builds[$i]}/learner/trainer/cli/srmt_train" --config "$config" --no-run-dir \
+    cfg=(--config "$config")  # an arm's own --config (an older tree's copy) replaces it
+    [[ " ${arm_args[$i]} " == *" --config "* ]] && cfg=()
+    "${builds[$i]}/learner/trainer/cli/srmt_train" "${cfg[@]}" --no-run-dir \
       --max-env-steps "$steps" "${extra[@]}" "${args[@]}" > "$log" 2>&1 || {
       cat "$log" >&2; rm -f "$log"; exit 1; }
     grep -E "^throughput|^time split" "$log" | sed "s/^/${labels[$i]} run $r: /"

@@ -80,6 +80,11 @@ struct SamplingSection {
   // in order, so this too is part of the arithmetic. Small chunks (64) keep a small model's
   // activations in cache. 0: as many as fit the model's activation bound (AutoChunkRows).
   int64_t learner_chunk_rows = 0;
+  // Threads of each rollout worker's inference: its rows in this many shares (the kernels'
+  // blocking follows a share's rows, so values agree across counts only up to rounding).
+  // More threads than cores pays when the workers wait at different times. 0: the process's
+  // thread count.
+  int64_t inference_threads = 0;
 
   friend bool operator==(const SamplingSection&, const SamplingSection&) = default;
 };

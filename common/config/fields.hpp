@@ -126,6 +126,7 @@ void VisitFields(SamplingSection& c, V&& v) {
   v("num_envs_per_worker", c.num_envs_per_worker, CountUpTo<int64_t>(65536));
   v("normalize_input", c.normalize_input, AnyValue<bool>());
   v("learner_threads", c.learner_threads, InRange<int64_t>(0, 1024, false, false));
+  v("inference_threads", c.inference_threads, InRange<int64_t>(0, 1024, false, false));
   v("learner_chunk_rows", c.learner_chunk_rows, InRange<int64_t>(0, int64_t(1) << 26, false, false));
 }
 

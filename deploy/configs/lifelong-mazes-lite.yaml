@@ -15,10 +15,12 @@ sampling:
   max_policy_lag: 2
   num_workers: 2
   num_envs_per_worker: 4
-  # The SGD step on both cores, in chunks of 64 rows that stay in cache: 1.8x the throughput
-  # of one thread and the model's default chunks (docs/training.md "Throughput").
+  # The SGD step on both cores, in chunks of 64 rows that stay in cache, and each worker's
+  # inference on both: about 2x the throughput of one thread each (docs/training.md
+  # "Throughput").
   learner_threads: 2
   learner_chunk_rows: 64
+  inference_threads: 2
 env:
   obs_radius: 3
   max_episode_steps: 256

@@ -149,8 +149,9 @@ TEST(EnvPoolState, StateThatDoesNotReplayIsRefused) {
 }
 
 struct WorkerRig {
-  explicit WorkerRig(int64_t rollouts_per_version, uint64_t seed = 3) {
+  explicit WorkerRig(int64_t rollouts_per_version, uint64_t seed = 3, int inference_threads = 0) {
     RolloutWorkerConfig wc;
+    wc.inference_threads = inference_threads;
     wc.num_envs = 2;
     wc.rollout = 4;
     wc.seed = seed;
@@ -169,6 +170,30 @@ struct WorkerRig {
   rollout::InProcessWeights weights;
   std::unique_ptr<RolloutWorker> worker;
 };
+
+// sampling.inference_threads splits a worker's rows into that many shares: the same count
+// makes bitwise the same chunks; another count the same values up to rounding (the kernels'
+// blocking follows the share's rows), which is why it is a config key, not a machine fact.
+TEST(RolloutWorkerState, InferenceThreadsAreReproducible) {
+  std::atomic<bool> stop{false};
+  WorkerRig one(0, 3, 1), three(0, 3, 3), again(0, 3, 3);
+  for (WorkerRig* w : {&one, &three, &again}) w->Publish(0);
+  for (int i = 0; i < 4; ++i) {
+    ASSERT_TRUE(three.worker->CollectRollout(stop));
+    ASSERT_TRUE(again.worker->CollectRollout(stop));
+  }
+  ASSERT_TRUE(one.worker->CollectRollout(stop));
+  ASSERT_EQ(three.sink.chunks.size(), again.sink.chunks.size());
+  ASSERT_FALSE(three.sink.chunks.empty());
+  for (size_t i = 0; i < three.sink.chunks.size(); ++i)
+    ExpectSameChunk(three.sink.chunks[i], again.sink.chunks[i]);
+  // The first step of the first chunk: the same observations, so logits within rounding.
+  const auto& a = one.sink.chunks.front().logits;
+  const auto& b = three.sink.chunks.front().logits;
+  ASSERT_EQ(a.size(), b.size());
+  const size_t first_step = a.size() / size_t(one.sink.chunks.front().shape.rollout);
+  for (size_t k = 0; k < first_step; ++k) EXPECT_NEAR(a[k], b[k], 1e-4f) << k;
+}
 
 void ExpectSameContinuation(int64_t rollouts_per_version) {
   std::atomic<bool> stop{false};

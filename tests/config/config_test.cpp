@@ -129,10 +129,12 @@ TEST(Config, LearnerThreadsAndChunkRows) {
   const Config defaults = LoadConfigString("");
   EXPECT_EQ(defaults.sampling.learner_threads, 0);  // the process's thread count, as before
   EXPECT_EQ(defaults.sampling.learner_chunk_rows, 0);
+  EXPECT_EQ(defaults.sampling.inference_threads, 0);
   const Config c = LoadConfigString("sampling:\n  learner_threads: 2\n",
-                                    {"sampling.learner_chunk_rows=64"});
+                                    {"sampling.learner_chunk_rows=64", "sampling.inference_threads=2"});
   EXPECT_EQ(c.sampling.learner_threads, 2);
   EXPECT_EQ(c.sampling.learner_chunk_rows, 64);
+  EXPECT_EQ(c.sampling.inference_threads, 2);
   EXPECT_EQ(ErrorOfYaml("sampling:\n  learner_threads: -1\n"),
             "sampling.learner_threads: must be in [0, 1024], got -1");
   EXPECT_EQ(ErrorOfYaml("", {"sampling.learner_chunk_rows=-8"}),
