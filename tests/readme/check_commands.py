@@ -199,7 +199,7 @@ class Checker:
                 self.problems.append(f"{where}: {program} --help failed")
                 return
         for a in args:
-            if a.startswith("--"):
+            if a.startswith("--") and not any(c.isspace() for c in a):  # "--x y": a quoted value
                 flag = a.split("=", 1)[0]
                 if flag == "--":
                     break
