@@ -75,6 +75,27 @@ TEST(PpoLearner, FormsBatchesTrainsAndVersions) {
   EXPECT_NE(learner.model().params(), before);
 }
 
+// sampling.learner_chunk_rows reaches the model's TrainStep: the same value trains bitwise the
+// same weights, another one the same weights up to the rounding of the chunks' gradient sums.
+TEST(PpoLearner, ChunkRowsAreReproducibleAndOnlyRound) {
+  auto train = [](int64_t chunk_rows) {
+    PpoLearnerConfig cfg = SmallConfig();
+    cfg.dropout = false;
+    cfg.chunk_rows = chunk_rows;
+    PpoLearner learner(model::Preset("bottleneck"), cfg);
+    for (const auto& c : Chunks(learner, 2, 1)) EXPECT_TRUE(learner.Add(c));
+    learner.Train();
+    return learner.model().params();
+  };
+  const std::vector<float> whole = train(0), small = train(16), again = train(16);
+  EXPECT_EQ(small, again);
+  EXPECT_NE(small, whole);  // four chunks per minibatch instead of one: other sums
+  ASSERT_EQ(small.size(), whole.size());
+  float worst = 0.f;
+  for (size_t i = 0; i < small.size(); ++i) worst = std::max(worst, std::abs(small[i] - whole[i]));
+  EXPECT_LT(worst, 1e-5f);
+}
+
 TEST(PpoLearner, FirstMinibatchReproducesTheBehaviourPolicy) {
   // One minibatch on the behaviour weights without dropout: the learner's layout of obs,
   // memory, history, first_step and (compacted) shared memory must give back the logits the
