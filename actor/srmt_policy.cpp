@@ -1,7 +1,9 @@
 // SRMT inference for one evaluation environment at a time.
 #include "actor/srmt_policy.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "common/model/action_sampling.hpp"
 #include "common/util/check.hpp"
@@ -10,8 +12,9 @@ namespace srmt::actor {
 
 SrmtEpisodePolicy::SrmtEpisodePolicy(const model::ModelConfig& config,
                                      const std::vector<float>& params, bool greedy, uint64_t seed,
-                                     float temperature)
+                                     float temperature, bool shield)
     : model_(config), greedy_(greedy), seed_(seed), inv_temperature_(1.0f / temperature) {
+  if (shield) shield_ = std::make_unique<env::PibtPolicy>();
   SRMT_CHECK(temperature > 0.0f && std::isfinite(temperature));
   SRMT_CHECK_EQ(params.size(), model_.params().size());
   scaled_.assign(size_t(config.num_actions), 0.0f);
@@ -32,6 +35,7 @@ void SrmtEpisodePolicy::BeginEpisode(const env::Environment& env, uint64_t seed)
   }
   memory_->StartEpisode(0);
   rng_.Seed(util::DeriveSeed(seed_, seed));
+  if (shield_) shield_->Reset(util::DeriveSeed(seed_, seed));
 }
 
 void SrmtEpisodePolicy::Act(const env::Environment& env, const env::StepOutput& obs,
@@ -50,16 +54,29 @@ void SrmtEpisodePolicy::Act(const env::Environment& env, const env::StepOutput& 
     }
     actions[size_t(a)] = greedy_ ? model::GreedyAction(lg, m.num_actions).action
                                  : model::SampleAction(lg, m.num_actions, rng_).action;
+    if (shield_) {
+      preferences_.resize(size_t(A) * m.num_actions);
+      float* pref = preferences_.data() + size_t(a) * m.num_actions;
+      std::copy_n(lg, m.num_actions, pref);
+      pref[actions[size_t(a)]] = std::numeric_limits<float>::infinity();  // the chosen first
+    }
+  }
+  if (shield_) {
+    shield_->SetPreferences(preferences_, m.num_actions);
+    shield_->Act(view_.Read(env), actions);
   }
   memory_->Update(new_memory_, encoding_);
 }
 
 env::EpisodePolicyFactory SrmtPolicyFactory(const model::ModelConfig& config,
                                             std::shared_ptr<const std::vector<float>> params,
-                                            bool greedy, uint64_t seed, float temperature) {
+                                            bool greedy, uint64_t seed, float temperature,
+                                            bool shield) {
   SRMT_CHECK(params != nullptr);
-  return [config, params, greedy, seed, temperature]() -> std::unique_ptr<env::EpisodePolicy> {
-    return std::make_unique<SrmtEpisodePolicy>(config, *params, greedy, seed, temperature);
+  return [config, params, greedy, seed, temperature,
+          shield]() -> std::unique_ptr<env::EpisodePolicy> {
+    return std::make_unique<SrmtEpisodePolicy>(config, *params, greedy, seed, temperature,
+                                               shield);
   };
 }
 

@@ -57,6 +57,10 @@ int main(int argc, char** argv) {
                  "checkpoints: the path channel's planner, shortest or follower (SRMT-FlwrPlan)")
       ->check(CLI::IsMember({"shortest", "follower"}))
       ->capture_default_str();
+  app.add_flag("--shield", o.shield,
+               "checkpoints: CS-PIBT over the policy's actions (each agent tries its chosen "
+               "action first, then the rest by probability; no collisions)")
+      ->excludes(app.get_option("--policy"));
   app.add_option("--seed", o.seed, "action-sampling seed");
   app.add_option("--csv", csv, "write the table as CSV");
   app.add_option("--json", json, "write the table as JSON");
@@ -87,6 +91,8 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
     if (!o.checkpoint.empty())
       o.checkpoint = srmt::checkpoint::FinalWeightsOf(o.checkpoint).string();
+    if (decentralised && o.shield)
+      throw std::invalid_argument("--shield plans all agents at once: centralised only");
     if (!suite.empty()) {
       if (decentralised) throw std::invalid_argument("--suite runs centralised only");
       suite_options.data_dir = srmt::util::DataDir();

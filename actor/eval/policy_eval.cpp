@@ -17,7 +17,8 @@ namespace srmt::actor {
 std::vector<env::GroupResult> EvaluateSrmt(const model::ModelConfig& config,
                                            std::shared_ptr<const std::vector<float>> params,
                                            std::vector<env::EvalInstance> instances, bool greedy,
-                                           uint64_t seed, int num_threads, float temperature) {
+                                           uint64_t seed, int num_threads, float temperature,
+                                           bool shield) {
   if (config.obs_size % 2 != 1) {
     throw std::invalid_argument(
         fmt::format("model observation size {} is not odd", config.obs_size));
@@ -26,7 +27,8 @@ std::vector<env::GroupResult> EvaluateSrmt(const model::ModelConfig& config,
   env::EvalOptions eval;
   eval.num_threads = num_threads;
   const auto episodes = env::RunEvaluation(
-      instances, actor::SrmtPolicyFactory(config, std::move(params), greedy, seed, temperature),
+      instances,
+      actor::SrmtPolicyFactory(config, std::move(params), greedy, seed, temperature, shield),
       eval);
   return env::Summarize(instances, episodes);
 }
@@ -59,7 +61,7 @@ env::SixMetrics EvaluateLmapfSuite(const PolicyEvalOptions& options, env::LmapfS
   return env::RunLmapfSuite(
       suite,
       actor::SrmtPolicyFactory(config, std::make_shared<const std::vector<float>>(model.params()),
-                               options.greedy, options.seed, options.temperature),
+                               options.greedy, options.seed, options.temperature, options.shield),
       adjust, os);
 }
 
@@ -79,7 +81,7 @@ std::vector<env::GroupResult> EvaluatePolicy(const PolicyEvalOptions& options) {
     const auto model = model::LoadCheckpoint<float>(options.checkpoint);
     return EvaluateSrmt(model.config(), std::make_shared<const std::vector<float>>(model.params()),
                         std::move(instances), options.greedy, options.seed, options.num_threads,
-                        options.temperature);
+                        options.temperature, options.shield);
   }
   env::EvalOptions eval;
   eval.num_seeds = options.num_seeds;
@@ -117,6 +119,7 @@ env::EvalContext PolicyEvalContext(const PolicyEvalOptions& options) {
                   : fmt::format("sampled at T = {:g}", options.temperature);
   if (!options.greedy) c.actions += fmt::format(", action seed {}", options.seed);
   if (options.path_planner != "shortest") c.extra = "path planner " + options.path_planner;
+  if (options.shield) c.extra += std::string(c.extra.empty() ? "" : ", ") + "CS-PIBT shield";
   return c;
 }
 

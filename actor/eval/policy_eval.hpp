@@ -26,6 +26,8 @@ struct PolicyEvalOptions {
   // Checkpoints: the planner of the SRMT observation's path channel the policy was trained with
   // ("follower" for SRMT-FlwrPlan; a checkpoint does not record it).
   std::string path_planner = "shortest";
+  // Checkpoints: CS-PIBT over the policy's actions (SrmtEpisodePolicy's shield).
+  bool shield = false;
 };
 
 // The SRMT policy with `params` (the model's layout order) on `instances`, grouped. Every
@@ -35,7 +37,7 @@ std::vector<env::GroupResult> EvaluateSrmt(const model::ModelConfig& config,
                                            std::shared_ptr<const std::vector<float>> params,
                                            std::vector<env::EvalInstance> instances, bool greedy,
                                            uint64_t seed, int num_threads,
-                                           float temperature = 1.0f);
+                                           float temperature = 1.0f, bool shield = false);
 
 // The POGEMA benchmark's LMAPF suite (RunLmapfSuite) with the checkpoint (its observation
 // window, the SRMT observation) or the baseline of `options`; the method is named

@@ -33,6 +33,20 @@ bool PibtPolicy::MayEnter(int agent, int occupant) const {
   return false;
 }
 
+void PibtPolicy::SetPreferences(std::span<const float> scores, int num_actions) {
+  SRMT_CHECK_EQ(num_actions, kNumActions);
+  preferences_.assign(scores.begin(), scores.end());
+}
+
+uint64_t PibtPolicy::PreferenceRank(int agent, int action) const {
+  if (preferences_.empty()) return 0;
+  const float* s = preferences_.data() + size_t(agent) * kNumActions;
+  uint64_t rank = 0;
+  for (int b = 0; b < kNumActions; ++b)
+    rank += s[b] > s[action] || (s[b] == s[action] && b < action);
+  return rank;
+}
+
 bool PibtPolicy::Plan(int agent, int parent) {
   const Grid& grid = *grid_;
   const int here = now_[size_t(agent)];
@@ -47,10 +61,13 @@ bool PibtPolicy::Plan(int agent, int parent) {
     const int32_t d = field.At(q);
     // Unreachable cells (another component) sort last; among equally close cells an empty one
     // before one that holds an agent (fewer pushes), then at random.
-    const uint64_t dist = d < 0 ? uint64_t(grid.size()) + 1 : uint64_t(d);
+    const uint64_t dist = std::min<uint64_t>(d < 0 ? uint64_t(grid.size()) + 1 : uint64_t(d),
+                                             (uint64_t(1) << 28) - 1);
     const int32_t cell = grid.Index(q);
     const uint64_t held = occupied_now_[size_t(cell)] != -1 && cell != here ? 1 : 0;
-    cand[size_t(n++)] = {(dist << 32) | (held << 31) | (rng_.Next() & 0x7fffffffu), cell};
+    cand[size_t(n++)] = {(PreferenceRank(agent, a) << 60) | (dist << 32) | (held << 31) |
+                             (rng_.Next() & 0x7fffffffu),
+                         cell};
   }
   for (int a = 1; a < n; ++a) {  // insertion sort of at most five
     for (int b = a; b > 0 && cand[size_t(b)] < cand[size_t(b - 1)]; --b) {
@@ -79,6 +96,9 @@ bool PibtPolicy::Plan(int agent, int parent) {
 void PibtPolicy::Act(const PolicyInput& in, std::span<int32_t> actions) {
   const Grid& grid = in.grid;
   const size_t n = in.positions.size();
+  SRMT_CHECK(preferences_.empty() || preferences_.size() == n * kNumActions,
+             "CS-PIBT preferences for {} agents, the step has {}",
+             preferences_.size() / kNumActions, n);
   grid_ = &grid;
   collisions_ = in.collision_system;
   if (priority_.size() != n) {
@@ -121,6 +141,7 @@ void PibtPolicy::Act(const PolicyInput& in, std::span<int32_t> actions) {
   for (int32_t i : order_) {
     if (next_[size_t(i)] == -1) Plan(i, -1);
   }
+  preferences_.clear();  // for one Act only
   for (size_t i = 0; i < n; ++i) {
     actions[i] = 0;
     if (!in.active[i]) continue;

@@ -30,6 +30,12 @@ class PibtPolicy : public Policy {
   void Reset(uint64_t seed) override;
   void Act(const PolicyInput& in, std::span<int32_t> actions) override;
 
+  // CS-PIBT (Veerapaneni et al., ICAPS 2024): for the next Act only, each agent tries its
+  // moves in decreasing `scores` (A x num_actions, e.g. a policy's logits, its chosen action
+  // highest) instead of closest-to-goal first; ties go to the closer cell, then as usual.
+  // The plan stays free of the conflicts above; priorities and pushes are PIBT's.
+  void SetPreferences(std::span<const float> scores, int num_actions);
+
   // The cells chosen by the last Act, row-major indices of the unpadded map (A).
   const std::vector<int32_t>& planned() const { return next_; }
 
@@ -37,8 +43,12 @@ class PibtPolicy : public Policy {
   bool Plan(int agent, int parent);
   bool MayEnter(int agent, int occupant) const;
 
+  // How many of agent's actions rank before `action` in preferences_ (0 without them).
+  uint64_t PreferenceRank(int agent, int action) const;
+
   DistanceCache* cache_;
   util::Rng rng_;
+  std::vector<float> preferences_;  // (A x kNumActions) for the next Act; empty: none
   // Per episode
   std::vector<double> priority_;                              // (A)
   std::vector<Pos> last_target_;                              // (A)

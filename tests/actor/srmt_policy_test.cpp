@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "env_server/eval/eval_sets.hpp"
+#include "env_server/map/random_map.hpp"
 
 namespace srmt::actor {
 namespace {
@@ -99,6 +100,41 @@ TEST(SrmtEpisodePolicy, TemperatureSharpensSampling) {
   }
   EXPECT_EQ(cold_matches, 100);
   EXPECT_LT(warm_matches, 75);
+}
+
+// The CS-PIBT shield on a dense lifelong map with untrained weights: the environment carries
+// out every shielded move (no collisions to refuse), while the bare policy has moves refused.
+TEST(SrmtEpisodePolicy, ShieldedActionsAreNeverRefused) {
+  model::ModelConfig m = model::Preset("bottleneck", model::CoreKind::kSrmt);
+  model::SrmtModel<float> init(m);
+  init.InitWeights(4);
+  const env::Grid grid = env::GenerateRandomMap({12, 12, 0.25}, 11);
+  env::EnvConfig config;
+  config.num_agents = 40;
+  config.obs_radius = m.obs_size / 2;
+  config.observation_type = env::ObservationType::kSrmt;
+  config.on_target = env::OnTarget::kRestart;
+  config.max_episode_steps = 40;
+  config.seed = 6;
+  auto refused = [&](bool shield) {
+    env::Environment env(grid, config);
+    env::EnvBuffers buf(env.num_agents(), env.obs_radius());
+    env.Reset(buf.view());
+    SrmtEpisodePolicy policy(m, init.params(), /*greedy=*/false, 1, 1.0f, shield);
+    policy.BeginEpisode(env, 0);
+    std::vector<int32_t> actions(size_t(env.num_agents()));
+    int64_t n = 0;
+    for (int t = 0; t < 40 && !env.done(); ++t) {
+      const auto before = env.positions();
+      policy.Act(env, buf.view(), actions);
+      env.Step(actions, buf.view());
+      for (int i = 0; i < env.num_agents(); ++i)
+        n += env.position(i) != env::Move(before[size_t(i)], actions[size_t(i)]);
+    }
+    return n;
+  };
+  EXPECT_GT(refused(false), 0);
+  EXPECT_EQ(refused(true), 0);
 }
 
 }  // namespace

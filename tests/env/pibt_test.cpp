@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <set>
 
 #include "env_server/env/environment.hpp"
@@ -101,6 +102,82 @@ TEST(Pibt, PushesAgentOutOfTheWay) {
   env.Step(actions, buffers.view());
   EXPECT_EQ(env.position(0), (Pos{0, 1}));
   EXPECT_EQ(env.position(1), (Pos{0, 2}));
+}
+
+// CS-PIBT preferences: an agent with a free way takes its most preferred move even away from
+// its goal, and the plans stay free of vertex and swap conflicts on dense maps.
+TEST(Pibt, PreferencesOrderTheMoves) {
+  const Grid grid = GenerateRandomMap({16, 16, 0.3}, 7);
+  EnvConfig config;
+  config.num_agents = 24;
+  config.on_target = OnTarget::kRestart;
+  config.max_episode_steps = 200;
+  config.seed = 3;
+  Environment env(grid, config);
+  EnvBuffers buffers(env.num_agents(), env.obs_radius());
+  env.Reset(buffers.view());
+  PibtPolicy pibt{1};
+  pibt.Reset(1);
+  PolicyView view;
+  util::Rng rng(5);
+  std::vector<int32_t> actions(24);
+  std::vector<float> scores(24 * kNumActions);
+  int64_t followed = 0, free_choices = 0;
+  for (int t = 0; t < 200; ++t) {
+    for (auto& x : scores) x = float(rng.Below(1000));
+    const auto before = env.positions();
+    pibt.SetPreferences(scores, kNumActions);
+    pibt.Act(view.Read(env), actions);
+    const std::vector<int32_t> planned = pibt.planned();
+    EXPECT_EQ(std::set<int32_t>(planned.begin(), planned.end()).size(), planned.size());
+    for (int i = 0; i < 24; ++i) {
+      // The agent's best-scored move that the map allows.
+      int best = -1;
+      for (int a = 0; a < kNumActions; ++a) {
+        if (!grid.IsFree(Move(before[size_t(i)], a))) continue;
+        if (best < 0 || scores[size_t(i * kNumActions + a)] > scores[size_t(i * kNumActions + best)])
+          best = a;
+      }
+      const int32_t cell = grid.Index(Move(before[size_t(i)], best));
+      bool contested = false;  // another agent stands there or planned it
+      for (int j = 0; j < 24; ++j)
+        contested |= j != i && (grid.Index(before[size_t(j)]) == cell || planned[size_t(j)] == cell);
+      if (contested) continue;
+      ++free_choices;
+      followed += planned[size_t(i)] == cell;
+    }
+    env.Step(actions, buffers.view());
+    for (int i = 0; i < 24; ++i) EXPECT_EQ(grid.Index(env.position(i)), planned[size_t(i)]);
+  }
+  ASSERT_GT(free_choices, 1000);
+  EXPECT_EQ(followed, free_choices);  // uncontested: always the preferred move
+}
+
+// Preferences are for one Act: every agent told to stay stays, and the next Act, without
+// them, moves the agents towards their goals again.
+TEST(Pibt, PreferencesLastOneStep) {
+  const Grid grid = GenerateRandomMap({12, 12, 0.2}, 9);
+  EnvConfig config;
+  config.num_agents = 8;
+  config.on_target = OnTarget::kRestart;
+  config.max_episode_steps = 50;
+  config.seed = 4;
+  Environment env(grid, config);
+  EnvBuffers buffers(env.num_agents(), env.obs_radius());
+  env.Reset(buffers.view());
+  PibtPolicy pibt{2};
+  pibt.Reset(2);
+  PolicyView view;
+  std::vector<int32_t> actions(8);
+  std::vector<float> stay(8 * kNumActions, 0.0f);
+  for (int i = 0; i < 8; ++i) stay[size_t(i * kNumActions)] = 1.0f;  // action 0: stay
+  pibt.SetPreferences(stay, kNumActions);
+  pibt.Act(view.Read(env), actions);
+  for (int i = 0; i < 8; ++i) EXPECT_EQ(actions[size_t(i)], 0) << i;
+  env.Step(actions, buffers.view());
+  pibt.Act(view.Read(env), actions);
+  EXPECT_GT(std::count_if(actions.begin(), actions.end(), [](int32_t a) { return a != 0; }), 0);
+  EXPECT_THROW(pibt.SetPreferences(std::vector<float>(8 * 4), 4), std::exception);
 }
 
 }  // namespace
