@@ -5,7 +5,8 @@
 # set before the next set. Then the six metrics of everything in the folder.
 # Usage: bench/lmapf_rerun.sh [--out DIR] [--sets "random mazes ..."] [--methods "pibt ..."]
 #        [--threads N]
-# Methods: pibt follower-planner shortest-path SRMT-BC SRMT-FlwrPlan SRMT-FlwrPlan-T0.7
+# Methods: pibt follower-planner shortest-path SRMT-BC SRMT-FlwrPlan SRMT-FlwrPlan-T0.7, and
+# (not by default) SRMT-FlwrPlan-CS-PIBT, the greedy policy under the CS-PIBT shield
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
@@ -53,6 +54,9 @@ for set in $sets; do
       SRMT-FlwrPlan-T0.7)
         "$EVAL" --checkpoint "$FP" --path-planner follower --temperature 0.7 --suite lmapf \
           --sets "$set" --name "$m" --out "$out" --threads "$threads" ;;
+      SRMT-FlwrPlan-CS-PIBT)
+        "$EVAL" --checkpoint "$FP" --path-planner follower --greedy --shield \
+          --suite lmapf --sets "$set" --name "$m" --out "$out" --threads "$threads" ;;
       *) echo "lmapf_rerun.sh: unknown method '$m'" >&2; exit 2 ;;
     esac
   done

@@ -2,7 +2,8 @@
 """Prints docs/lmapf.md's result tables (Markdown) from the committed result files, so that the
 figures quoted there come from docs/results/lmapf and nowhere else.
 
-    bench/lmapf_tables.py [RESULTS_DIR]     (default docs/results/lmapf)
+    bench/lmapf_tables.py [RESULTS_DIR]     (default docs/results/lmapf; docs/results/lmapf-shield:
+                                             the CS-PIBT-shielded SRMT beside PIBT)
     bench/lmapf_tables.py --versus METHOD [--against A B ...] [RESULTS_DIR]
         one of ours against published methods: a row per published method, a column per set
         (the README's table)
@@ -18,11 +19,12 @@ import sys
 
 OURS = {"SRMT-BC": "SRMT-BC", "SRMT-FlwrPlan": "SRMT-FlwrPlan",
         "SRMT-FlwrPlan-T0.7": "SRMT-FlwrPlan, T = 0.7", "follower-planner": "follower-planner",
-        "pibt": "pibt", "shortest-path": "shortest-path"}
+        "pibt": "pibt", "shortest-path": "shortest-path",
+        "SRMT-FlwrPlan-CS-PIBT": "SRMT-FlwrPlan, CS-PIBT shield"}
 SHOWN_PUBLISHED = ["RHCR", "Follower", "MATS-LP", "QMIX", "QPLEX", "MAMBA"]
 VS = ["RHCR", "Follower", "MATS-LP", "QPLEX", "QMIX", "MAMBA"]
 SETS = ["Random", "Mazes", "Warehouse", "MovingAI", "Puzzles", "Pathfinding"]
-ORDER = ["SRMT-FlwrPlan-T0.7", "SRMT-FlwrPlan", "SRMT-BC", "pibt", "follower-planner"]
+ORDER = ["SRMT-FlwrPlan-CS-PIBT", "SRMT-FlwrPlan-T0.7", "SRMT-FlwrPlan", "SRMT-BC", "pibt", "follower-planner"]
 METRICS = ["Performance", "Coordination", "Scalability", "Out-of-Distribution", "Cooperation",
            "Pathfinding"]
 
