@@ -57,10 +57,8 @@ int main(int argc, char** argv) {
                  "checkpoints: the path channel's planner, shortest or follower (SRMT-FlwrPlan)")
       ->check(CLI::IsMember({"shortest", "follower"}))
       ->capture_default_str();
-  app.add_flag("--shield", o.shield,
-               "checkpoints: CS-PIBT over the policy's actions (each agent tries its chosen "
-               "action first, then the rest by probability; no collisions)")
-      ->excludes(app.get_option("--policy"));
+  app.add_flag("--shield", o.shield, "checkpoints: CS-PIBT plans, policy's action first")
+      ->excludes("--policy");
   app.add_option("--seed", o.seed, "action-sampling seed");
   app.add_option("--csv", csv, "write the table as CSV");
   app.add_option("--json", json, "write the table as JSON");
@@ -91,8 +89,6 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
     if (!o.checkpoint.empty())
       o.checkpoint = srmt::checkpoint::FinalWeightsOf(o.checkpoint).string();
-    if (decentralised && o.shield)
-      throw std::invalid_argument("--shield plans all agents at once: centralised only");
     if (!suite.empty()) {
       if (decentralised) throw std::invalid_argument("--suite runs centralised only");
       suite_options.data_dir = srmt::util::DataDir();
@@ -103,6 +99,8 @@ int main(int argc, char** argv) {
     std::string served_stats;
     std::vector<srmt::env::GroupResult> groups;
     if (decentralised) {
+      if (o.shield)
+        throw std::invalid_argument("--shield plans all agents at once: centralised only");
       d.eval = o;
       auto r = srmt::actor::RunDecentralisedEvaluation(d);
       groups = std::move(r.served.groups);
