@@ -75,8 +75,7 @@ env::EpisodePolicyFactory SrmtPolicyFactory(const model::ModelConfig& config,
   SRMT_CHECK(params != nullptr);
   return [config, params, greedy, seed, temperature,
           shield]() -> std::unique_ptr<env::EpisodePolicy> {
-    return std::make_unique<SrmtEpisodePolicy>(config, *params, greedy, seed, temperature,
-                                               shield);
+    return std::make_unique<SrmtEpisodePolicy>(config, *params, greedy, seed, temperature, shield);
   };
 }
 

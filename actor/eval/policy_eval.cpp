@@ -8,8 +8,8 @@
 #include <stdexcept>
 
 #include "actor/srmt_policy.hpp"
-#include "common/safetensors/safetensors.hpp"
 #include "common/model/checkpoint.hpp"
+#include "common/safetensors/safetensors.hpp"
 #include "env_server/eval/eval_sets.hpp"
 
 namespace srmt::actor {
@@ -28,8 +28,7 @@ std::vector<env::GroupResult> EvaluateSrmt(const model::ModelConfig& config,
   eval.num_threads = num_threads;
   const auto episodes = env::RunEvaluation(
       instances,
-      actor::SrmtPolicyFactory(config, std::move(params), greedy, seed, temperature, shield),
-      eval);
+      actor::SrmtPolicyFactory(config, std::move(params), greedy, seed, temperature, shield), eval);
   return env::Summarize(instances, episodes);
 }
 

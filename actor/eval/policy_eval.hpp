@@ -36,8 +36,8 @@ struct PolicyEvalOptions {
 std::vector<env::GroupResult> EvaluateSrmt(const model::ModelConfig& config,
                                            std::shared_ptr<const std::vector<float>> params,
                                            std::vector<env::EvalInstance> instances, bool greedy,
-                                           uint64_t seed, int num_threads,
-                                           float temperature = 1.0f, bool shield = false);
+                                           uint64_t seed, int num_threads, float temperature = 1.0f,
+                                           bool shield = false);
 
 // The POGEMA benchmark's LMAPF suite (RunLmapfSuite) with the checkpoint (its observation
 // window, the SRMT observation) or the baseline of `options`; the method is named

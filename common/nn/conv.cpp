@@ -281,9 +281,26 @@ void wino_input(O* V, const T* inp, const WinoBlock& k, int64_t C, const T* zero
           }
         O* v = V + t * k.ld;
         int64_t c = 0;
-#if defined(__AVX512BF16__) && defined(__AVX512F__)
-        if constexpr (std::is_same_v<O, uint16_t> && std::is_same_v<T, float>) {
-          // 16 channels at a time, converted by vcvtneps2bf16.
+#if defined(__AVX512F__)
+#if defined(__AVX512BF16__)
+        constexpr bool kVector =
+            std::is_same_v<T, float> && (std::is_same_v<O, float> || std::is_same_v<O, uint16_t>);
+#else
+        constexpr bool kVector = std::is_same_v<T, float> && std::is_same_v<O, float>;
+#endif
+        if constexpr (kVector) {
+          // 16 channels at a time, the same sums in the same order as the loop below; bf16
+          // rounded by vcvtneps2bf16.
+          auto put = [&](int xi, __m512 x) {
+            if constexpr (std::is_same_v<O, float>) {
+              _mm512_storeu_ps(v + xi * plane + c, x);
+            } else {
+#if defined(__AVX512BF16__)
+              _mm256_storeu_si256(reinterpret_cast<__m256i*>(v + xi * plane + c),
+                                  (__m256i)_mm512_cvtneps_pbh(x));
+#endif
+            }
+          };
           for (; c + 16 <= C; c += 16) {
             __m512 d[4][4];
             for (int i = 0; i < 4; ++i)
@@ -295,38 +312,11 @@ void wino_input(O* V, const T* inp, const WinoBlock& k, int64_t C, const T* zero
               r[2][j] = _mm512_sub_ps(d[2][j], d[1][j]);
               r[3][j] = _mm512_sub_ps(d[1][j], d[3][j]);
             }
-            auto put = [&](int xi, __m512 x) {
-              _mm256_storeu_si256(reinterpret_cast<__m256i*>(v + xi * plane + c),
-                                  (__m256i)_mm512_cvtneps_pbh(x));
-            };
             for (int i = 0; i < 4; ++i) {
               put(i * 4 + 0, _mm512_sub_ps(r[i][0], r[i][2]));
               put(i * 4 + 1, _mm512_add_ps(r[i][1], r[i][2]));
               put(i * 4 + 2, _mm512_sub_ps(r[i][2], r[i][1]));
               put(i * 4 + 3, _mm512_sub_ps(r[i][1], r[i][3]));
-            }
-          }
-        }
-#endif
-#if defined(__AVX512F__)
-        if constexpr (std::is_same_v<O, float> && std::is_same_v<T, float>) {
-          // 16 channels at a time: the same sums in the same order as the loop below.
-          for (; c + 16 <= C; c += 16) {
-            __m512 d[4][4];
-            for (int i = 0; i < 4; ++i)
-              for (int j = 0; j < 4; ++j) d[i][j] = _mm512_loadu_ps(px[i][j] + c);
-            __m512 r[4][4];
-            for (int j = 0; j < 4; ++j) {
-              r[0][j] = _mm512_sub_ps(d[0][j], d[2][j]);
-              r[1][j] = _mm512_add_ps(d[1][j], d[2][j]);
-              r[2][j] = _mm512_sub_ps(d[2][j], d[1][j]);
-              r[3][j] = _mm512_sub_ps(d[1][j], d[3][j]);
-            }
-            for (int i = 0; i < 4; ++i) {
-              _mm512_storeu_ps(v + (i * 4 + 0) * plane + c, _mm512_sub_ps(r[i][0], r[i][2]));
-              _mm512_storeu_ps(v + (i * 4 + 1) * plane + c, _mm512_add_ps(r[i][1], r[i][2]));
-              _mm512_storeu_ps(v + (i * 4 + 2) * plane + c, _mm512_sub_ps(r[i][2], r[i][1]));
-              _mm512_storeu_ps(v + (i * 4 + 3) * plane + c, _mm512_sub_ps(r[i][1], r[i][3]));
             }
           }
         }

@@ -106,19 +106,38 @@ TEST(Pibt, PushesAgentOutOfTheWay) {
 
 // CS-PIBT preferences: an agent with a free way takes its most preferred move even away from
 // its goal, and the plans stay free of vertex and swap conflicts on dense maps.
-TEST(Pibt, PreferencesOrderTheMoves) {
-  const Grid grid = GenerateRandomMap({16, 16, 0.3}, 7);
-  EnvConfig config;
-  config.num_agents = 24;
-  config.on_target = OnTarget::kRestart;
-  config.max_episode_steps = 200;
-  config.seed = 3;
-  Environment env(grid, config);
-  EnvBuffers buffers(env.num_agents(), env.obs_radius());
-  env.Reset(buffers.view());
-  PibtPolicy pibt{1};
-  pibt.Reset(1);
+// A lifelong episode on a random map, reset, with a PIBT planner.
+struct LifelongRig {
+  LifelongRig(int size, double density, uint64_t map_seed, int agents, int steps, uint64_t seed)
+      : grid(GenerateRandomMap({size, size, density}, map_seed)),
+        env(grid, Config(agents, steps, seed)),
+        buffers(env.num_agents(), env.obs_radius()),
+        pibt(seed) {
+    env.Reset(buffers.view());
+    pibt.Reset(seed);
+  }
+  static EnvConfig Config(int agents, int steps, uint64_t seed) {
+    EnvConfig c;
+    c.num_agents = agents;
+    c.on_target = OnTarget::kRestart;
+    c.max_episode_steps = steps;
+    c.seed = seed;
+    return c;
+  }
+  Grid grid;
+  Environment env;
+  EnvBuffers buffers;
+  PibtPolicy pibt;
   PolicyView view;
+};
+
+TEST(Pibt, PreferencesOrderTheMoves) {
+  LifelongRig rig(16, 0.3, 7, 24, 200, 3);
+  const Grid& grid = rig.grid;
+  Environment& env = rig.env;
+  EnvBuffers& buffers = rig.buffers;
+  PibtPolicy& pibt = rig.pibt;
+  PolicyView& view = rig.view;
   util::Rng rng(5);
   std::vector<int32_t> actions(24);
   std::vector<float> scores(24 * kNumActions);
@@ -135,13 +154,15 @@ TEST(Pibt, PreferencesOrderTheMoves) {
       int best = -1;
       for (int a = 0; a < kNumActions; ++a) {
         if (!grid.IsFree(Move(before[size_t(i)], a))) continue;
-        if (best < 0 || scores[size_t(i * kNumActions + a)] > scores[size_t(i * kNumActions + best)])
+        if (best < 0 ||
+            scores[size_t(i * kNumActions + a)] > scores[size_t(i * kNumActions + best)])
           best = a;
       }
       const int32_t cell = grid.Index(Move(before[size_t(i)], best));
       bool contested = false;  // another agent stands there or planned it
       for (int j = 0; j < 24; ++j)
-        contested |= j != i && (grid.Index(before[size_t(j)]) == cell || planned[size_t(j)] == cell);
+        contested |=
+            j != i && (grid.Index(before[size_t(j)]) == cell || planned[size_t(j)] == cell);
       if (contested) continue;
       ++free_choices;
       followed += planned[size_t(i)] == cell;
@@ -156,18 +177,11 @@ TEST(Pibt, PreferencesOrderTheMoves) {
 // Preferences are for one Act: every agent told to stay stays, and the next Act, without
 // them, moves the agents towards their goals again.
 TEST(Pibt, PreferencesLastOneStep) {
-  const Grid grid = GenerateRandomMap({12, 12, 0.2}, 9);
-  EnvConfig config;
-  config.num_agents = 8;
-  config.on_target = OnTarget::kRestart;
-  config.max_episode_steps = 50;
-  config.seed = 4;
-  Environment env(grid, config);
-  EnvBuffers buffers(env.num_agents(), env.obs_radius());
-  env.Reset(buffers.view());
-  PibtPolicy pibt{2};
-  pibt.Reset(2);
-  PolicyView view;
+  LifelongRig rig(12, 0.2, 9, 8, 50, 4);
+  Environment& env = rig.env;
+  EnvBuffers& buffers = rig.buffers;
+  PibtPolicy& pibt = rig.pibt;
+  PolicyView& view = rig.view;
   std::vector<int32_t> actions(8);
   std::vector<float> stay(8 * kNumActions, 0.0f);
   for (int i = 0; i < 8; ++i) stay[size_t(i * kNumActions)] = 1.0f;  // action 0: stay
