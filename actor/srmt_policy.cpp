@@ -44,6 +44,7 @@ void SrmtEpisodePolicy::Act(const env::Environment& env, const env::StepOutput& 
   const int A = env.num_agents();
   SRMT_CHECK(memory_ != nullptr);
   SRMT_CHECK_EQ(actions.size(), size_t(A));
+  if (shield_) preferences_.resize(size_t(A) * m.num_actions);
   model_.Infer(memory_->Batch(obs.observations.data()),
                {logits_.data(), values_.data(), new_memory_.data(), encoding_.data()});
   for (int a = 0; a < A; ++a) {
@@ -55,7 +56,6 @@ void SrmtEpisodePolicy::Act(const env::Environment& env, const env::StepOutput& 
     actions[size_t(a)] = greedy_ ? model::GreedyAction(lg, m.num_actions).action
                                  : model::SampleAction(lg, m.num_actions, rng_).action;
     if (shield_) {
-      preferences_.resize(size_t(A) * m.num_actions);
       float* pref = preferences_.data() + size_t(a) * m.num_actions;
       std::copy_n(lg, m.num_actions, pref);
       pref[actions[size_t(a)]] = std::numeric_limits<float>::infinity();  // the chosen first

@@ -127,7 +127,8 @@ void VisitFields(SamplingSection& c, V&& v) {
   v("normalize_input", c.normalize_input, AnyValue<bool>());
   v("learner_threads", c.learner_threads, InRange<int64_t>(0, 1024, false, false));
   v("inference_threads", c.inference_threads, InRange<int64_t>(0, 1024, false, false));
-  v("learner_chunk_rows", c.learner_chunk_rows, InRange<int64_t>(0, int64_t(1) << 26, false, false));
+  v("learner_chunk_rows", c.learner_chunk_rows,
+    InRange<int64_t>(0, int64_t(1) << 26, false, false));
 }
 
 template <typename V>
